@@ -1,0 +1,90 @@
+//! Joint values: extensions and one of the two rotation inputs.
+
+use crate::error::ModelError;
+use crate::robot::Robot;
+
+/// How the tubes' rotations are given.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Rotation {
+    /// `rotation`: ψ_i(0), the angle of tube i's material frame at s = 0 (rad), as in eq. 8.
+    Base(Vec<f64>),
+    /// `actuator_rotation`: α_i, the angle imposed at tube i's proximal end (rad), through the
+    /// torsionally compliant straight transmission behind s = 0:
+    /// `ψ_i(0) = α_i + d_i·(u_iz(0⁺) − τ_i(0⁺)) + ∫ τ_i ds` over the held part, `d_i = length_i − e_i`.
+    Actuator(Vec<f64>),
+}
+
+impl Rotation {
+    /// The angles, whichever input they are.
+    pub fn values(&self) -> &[f64] {
+        match self {
+            Rotation::Base(v) | Rotation::Actuator(v) => v,
+        }
+    }
+
+    /// The key this input has in files: `rotation` or `actuator_rotation`.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Rotation::Base(_) => "rotation",
+            Rotation::Actuator(_) => "actuator_rotation",
+        }
+    }
+}
+
+/// A configuration: per-tube extension e_i (m) and rotation input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Configuration {
+    /// `extension` e_i: arc length of tube i's tip beyond s = 0 (m); e_i ≤ 0 is fully retracted.
+    pub extension: Vec<f64>,
+    /// The rotation input.
+    pub rotation: Rotation,
+}
+
+impl Configuration {
+    /// A configuration with base angles ψ_i(0).
+    pub fn with_base_rotation(extension: Vec<f64>, rotation: Vec<f64>) -> Self {
+        Configuration { extension, rotation: Rotation::Base(rotation) }
+    }
+
+    /// A configuration with actuator angles α_i.
+    pub fn with_actuator_rotation(extension: Vec<f64>, actuator_rotation: Vec<f64>) -> Self {
+        Configuration { extension, rotation: Rotation::Actuator(actuator_rotation) }
+    }
+
+    /// The robot's length L = max(0, max e_i).
+    pub fn robot_length(&self) -> f64 {
+        self.extension.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Checks array lengths, finiteness and `extension ≤ length` against `robot`.
+    /// `prefix` is put before the key in errors (e.g. `configuration.`).
+    pub fn validate(&self, robot: &Robot, prefix: &str) -> Result<(), ModelError> {
+        let n = robot.len();
+        let rot_key = format!("{prefix}{}", self.rotation.key());
+        let ext_key = format!("{prefix}extension");
+        for (key, v) in [(&ext_key, &self.extension[..]), (&rot_key, self.rotation.values())] {
+            if v.len() != n {
+                return Err(ModelError::JointCount { key: key.clone(), got: v.len(), tubes: n });
+            }
+            for (i, x) in v.iter().enumerate() {
+                if !x.is_finite() {
+                    return Err(ModelError::JointValue {
+                        key: key.clone(),
+                        index: i,
+                        problem: format!("must be a finite number, got {x}"),
+                    });
+                }
+            }
+        }
+        for (i, (e, t)) in self.extension.iter().zip(robot.tubes()).enumerate() {
+            if *e > t.length {
+                return Err(ModelError::JointValue {
+                    key: ext_key.clone(),
+                    index: i,
+                    problem: format!("{e} is more than the tube's length {}", t.length),
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,97 @@
+//! Error types of the library, one enum per layer.
+
+use thiserror::Error;
+
+/// A tube set or a configuration that the model cannot take.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// A robot needs at least one tube.
+    #[error("tubes: a robot needs at least one tube")]
+    NoTubes,
+    /// A tube's number is missing, non-finite or out of range.
+    #[error("tubes[{index}].{key}: {problem}")]
+    Tube {
+        /// 0-based tube index (innermost first).
+        index: usize,
+        /// The offending key.
+        key: &'static str,
+        /// What is wrong.
+        problem: String,
+    },
+    /// Two neighbouring tubes cannot nest.
+    #[error("tubes[{inner}].outer_diameter: {inner_od} is not below the inner diameter {outer_id} of tubes[{outer}]; the tubes cannot nest")]
+    CannotNest {
+        /// 0-based index of the inner tube.
+        inner: usize,
+        /// 0-based index of the next tube out.
+        outer: usize,
+        /// Outer diameter of the inner tube (m).
+        inner_od: f64,
+        /// Inner diameter of the outer tube (m).
+        outer_id: f64,
+    },
+    /// A joint-value array has the wrong length.
+    #[error("{key}: has {got} values but there are {tubes} tubes")]
+    JointCount {
+        /// The offending key.
+        key: String,
+        /// Its length.
+        got: usize,
+        /// The number of tubes.
+        tubes: usize,
+    },
+    /// A deployment's steps, samples or waypoint times are invalid.
+    #[error("{key}: {problem}")]
+    Deployment {
+        /// The offending key.
+        key: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A joint value is out of range or not finite.
+    #[error("{key}[{index}]: {problem}")]
+    JointValue {
+        /// The offending key.
+        key: String,
+        /// 0-based tube index.
+        index: usize,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SolveError {
+    /// The input is invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// Newton's method (with continuation) did not reach the tolerance.
+    #[error("the torsional boundary value problem did not converge: {iterations} Newton iterations, residual {residual:.3e} rad{}", lambda_note(*.lambda))]
+    NotConverged {
+        /// Newton iterations taken, over all continuation stages.
+        iterations: usize,
+        /// Largest base-angle residual reached at the end (rad).
+        residual: f64,
+        /// For two tubes, the bifurcation parameter λ of eq. 13 (no bifurcation below π²/4).
+        lambda: Option<f64>,
+    },
+    /// The solver options are invalid.
+    #[error("solver option {option}: {problem}")]
+    Options {
+        /// The offending option.
+        option: &'static str,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+fn lambda_note(lambda: Option<f64>) -> String {
+    match lambda {
+        Some(l) => format!(
+            "; bifurcation parameter λ = {l:.4} (eq. 13; bifurcations may occur at λ ≥ π²/4 = {:.4})",
+            std::f64::consts::PI.powi(2) / 4.0
+        ),
+        None => String::new(),
+    }
+}

@@ -1,0 +1,341 @@
+//! Shooting from the tube tips toward the base (eq. 7–8, 9 and 1 integrated together).
+//!
+//! State per present tube j: the angle ψ_j and the torsional strain m_j = u_jz − u_jz*,
+//! which is continuous where the precurved torsion jumps. On a segment (constant
+//! coefficients) eq. 7 reads
+//!
+//! ```text
+//! ψ_j' = m_j + τ_j,   m_j' = (E_jI_j κ_j / (G_jJ_j EI)) Σ_k E_kI_k κ_k sin(ψ_j − ψ_k)
+//!                          = c_j (sin ψ_j · S_x − cos ψ_j · S_y),
+//! S_x = Σ_k E_kI_k κ_k cos ψ_k,  S_y = Σ_k E_kI_k κ_k sin ψ_k.
+//! ```
+//!
+//! Integration starts at s = L with every tube's free-end condition m_j(e_j) = 0 (eq. 8)
+//! built in: tube j joins at its tip with the unknown angle x_j. The equations are invariant
+//! under turning every ψ by one angle, so compact tube 0's tip angle is fixed at 0 and the
+//! common turn is restored afterwards; the unknowns are the N−1 other tip angles and the
+//! residuals the N−1 base-angle differences. The variational equations (∂ψ/∂x, ∂m/∂x)
+//! give the Jacobian exactly.
+//!
+//! The backbone is integrated alongside in the rotation-minimising (Bishop) frame B of
+//! eq. 1 with `u = [S_x, S_y, 0]/EI` (eq. 9 turned by ψ of the backbone tube), relative to
+//! the tip: H(s) = B(L)⁻¹B(s), q(s) = ∫_L^s H e₃. The material frame of the backbone tube
+//! is `R = B R_z(ψ_frame)`, so the frame hand-over where a tube ends (CONVENTIONS.md) is
+//! automatic.
+
+use crate::problem::{Problem, Segment};
+use crate::tableau::{A, B, STAGES};
+use crate::trig::sin_cos;
+
+/// Offsets into the flat state vector.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Layout {
+    /// Present tubes.
+    pub n: usize,
+    /// Variational columns (unknowns).
+    pub cols: usize,
+}
+
+impl Layout {
+    pub fn new(n: usize) -> Self {
+        Layout { n, cols: n.saturating_sub(1) }
+    }
+    pub fn m(&self) -> usize {
+        self.n
+    }
+    pub fn var(&self) -> usize {
+        2 * self.n
+    }
+    /// Offset of H (row-major 3×3), followed by q (3).
+    pub fn kin(&self) -> usize {
+        2 * self.n + 2 * self.n * self.cols
+    }
+    pub fn dim(&self) -> usize {
+        self.kin() + 12
+    }
+}
+
+/// What to integrate besides ψ and m.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Parts {
+    pub variational: bool,
+    pub kinematics: bool,
+}
+
+/// Scratch space reused across integrations.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Workspace {
+    pub y: Vec<f64>,
+    ytmp: Vec<f64>,
+    k: Vec<f64>,
+    sc: Vec<(f64, f64)>,
+    /// Recorded nodes, s descending, stride `Layout::kin() ... ` see `record`.
+    pub nodes: Vec<f64>,
+    /// Arc length of each recorded node.
+    pub node_s: Vec<f64>,
+    /// Segment of each recorded node.
+    pub node_seg: Vec<usize>,
+    /// RK steps taken in the last integration.
+    pub steps: usize,
+}
+
+/// Stride of a recorded node: ψ (n), m (n), H (9), q (3).
+pub(crate) fn node_stride(n: usize) -> usize {
+    2 * n + 12
+}
+
+/// Right-hand side on segment `seg` (index `si`), with coupling scaled by `mu`
+/// (continuation; 1 is the physical problem).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rhs(
+    p: &Problem,
+    lay: Layout,
+    seg: &Segment,
+    si: usize,
+    mu: f64,
+    parts: Parts,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    let n = lay.n;
+    let np = seg.np;
+    let base = si * n;
+    let k = &p.seg_k[base..base + n];
+    let tau = &p.seg_tau[base..base + n];
+    let coef = &p.seg_coef[base..base + n];
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for j in 0..np {
+        let (s, c) = sin_cos(y[j]);
+        sc[j] = (s, c);
+        sx += k[j] * c;
+        sy += k[j] * s;
+    }
+    let m0 = lay.m();
+    for j in 0..np {
+        let (s, c) = sc[j];
+        dy[j] = y[m0 + j] + tau[j];
+        dy[m0 + j] = mu * coef[j] * (s * sx - c * sy);
+    }
+    for j in np..n {
+        dy[j] = 0.0;
+        dy[m0 + j] = 0.0;
+    }
+    if parts.variational {
+        let v0 = lay.var();
+        for col in 0..lay.cols {
+            let o = v0 + col * 2 * n;
+            let (mut a, mut b) = (0.0, 0.0);
+            for j in 0..np {
+                let (s, c) = sc[j];
+                a += k[j] * c * y[o + j];
+                b += k[j] * s * y[o + j];
+            }
+            for j in 0..np {
+                let (s, c) = sc[j];
+                let pj = c * sx + s * sy;
+                dy[o + j] = y[o + n + j];
+                dy[o + n + j] = mu * coef[j] * (pj * y[o + j] - (c * a + s * b));
+            }
+            for j in np..n {
+                dy[o + j] = 0.0;
+                dy[o + n + j] = 0.0;
+            }
+        }
+    }
+    if parts.kinematics {
+        let h0 = lay.kin();
+        let ux = sx / seg.ei;
+        let uy = sy / seg.ei;
+        for r in 0..3 {
+            let (a, b, c) = (y[h0 + 3 * r], y[h0 + 3 * r + 1], y[h0 + 3 * r + 2]);
+            // H [u]×, u = (ux, uy, 0).
+            dy[h0 + 3 * r] = -c * uy;
+            dy[h0 + 3 * r + 1] = c * ux;
+            dy[h0 + 3 * r + 2] = a * uy - b * ux;
+            dy[h0 + 9 + r] = c;
+        }
+    }
+}
+
+/// One explicit Runge–Kutta step of length `h` (negative when going toward the base).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rk_step(
+    p: &Problem,
+    lay: Layout,
+    si: usize,
+    mu: f64,
+    parts: Parts,
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    let d = lay.dim();
+    let seg = &p.segments[si];
+    // Only the parts in use are touched.
+    let lim = if parts.kinematics { d } else if parts.variational { lay.kin() } else { 2 * lay.n };
+    let ranges: [(usize, usize); 2] = if parts.kinematics && !parts.variational {
+        [(0, 2 * lay.n), (lay.kin(), d)]
+    } else {
+        [(0, lim), (0, 0)]
+    };
+    for i in 0..STAGES {
+        ytmp[..d].copy_from_slice(&y[..d]);
+        let (done, rest) = k.split_at_mut(i * d);
+        for (j, aij) in A[i].iter().enumerate().take(i) {
+            if *aij == 0.0 {
+                continue;
+            }
+            let f = h * aij;
+            let kj = &done[j * d..(j + 1) * d];
+            for &(lo, hi) in &ranges {
+                for t in lo..hi {
+                    ytmp[t] += f * kj[t];
+                }
+            }
+        }
+        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
+    }
+    for (i, bi) in B.iter().enumerate() {
+        if *bi == 0.0 {
+            continue;
+        }
+        let f = h * bi;
+        let ki = &k[i * d..(i + 1) * d];
+        for &(lo, hi) in &ranges {
+            for t in lo..hi {
+                y[t] += f * ki[t];
+            }
+        }
+    }
+}
+
+/// Result of one shooting pass.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Shot {
+    /// φ_j: ψ_j(0), less `d_j m_j(0) + ∫τ` for `actuator_rotation` — the quantity the input fixes.
+    pub phi: Vec<f64>,
+    /// ∂φ_j/∂x_c, row-major n × cols.
+    pub dphi: Vec<f64>,
+}
+
+impl Workspace {
+    fn prepare(&mut self, lay: Layout) {
+        let d = lay.dim();
+        self.y.clear();
+        self.y.resize(d, 0.0);
+        self.ytmp.resize(d, 0.0);
+        self.k.resize(STAGES * d, 0.0);
+        self.sc.resize(lay.n, (0.0, 0.0));
+    }
+}
+
+/// Integrates from s = L to s = 0 with relative tip angles `x` (compact tubes 1..) at
+/// coupling `mu`; records nodes when `record`.
+pub(crate) fn shoot(
+    p: &Problem,
+    x: &[f64],
+    mu: f64,
+    parts: Parts,
+    record: bool,
+    ws: &mut Workspace,
+    shot: &mut Shot,
+) {
+    let n = p.n();
+    let lay = Layout::new(n);
+    ws.prepare(lay);
+    ws.nodes.clear();
+    ws.node_s.clear();
+    ws.node_seg.clear();
+    ws.steps = 0;
+    let kin = lay.kin();
+    ws.y[kin] = 1.0;
+    ws.y[kin + 4] = 1.0;
+    ws.y[kin + 8] = 1.0;
+    let mut np_above = 0;
+    let stride = node_stride(n);
+    for si in (0..p.segments.len()).rev() {
+        let seg = &p.segments[si];
+        for j in np_above..seg.np {
+            ws.y[j] = if j == 0 { 0.0 } else { x[j - 1] };
+            ws.y[n + j] = 0.0;
+            if parts.variational {
+                for col in 0..lay.cols {
+                    let o = lay.var() + col * 2 * n;
+                    ws.y[o + j] = if col + 1 == j { 1.0 } else { 0.0 };
+                    ws.y[o + n + j] = 0.0;
+                }
+            }
+        }
+        np_above = seg.np;
+        let h = -(seg.s1 - seg.s0) / seg.steps as f64;
+        if record {
+            push_node(ws, lay, stride, seg.s1, si);
+        }
+        for step in 0..seg.steps {
+            let Workspace { y, ytmp, k, sc, .. } = ws;
+            rk_step(p, lay, si, mu, parts, h, y, ytmp, k, sc);
+            if record {
+                let s = if step + 1 == seg.steps { seg.s0 } else { seg.s1 + h * (step + 1) as f64 };
+                push_node(ws, lay, stride, s, si);
+            }
+        }
+        ws.steps += seg.steps;
+    }
+    shot.phi.clear();
+    shot.dphi.clear();
+    for j in 0..n {
+        shot.phi.push(ws.y[j] - p.held[j] * ws.y[n + j] - p.held_twist[j]);
+    }
+    if parts.variational {
+        for j in 0..n {
+            for col in 0..lay.cols {
+                let o = lay.var() + col * 2 * n;
+                shot.dphi.push(ws.y[o + j] - p.held[j] * ws.y[o + n + j]);
+            }
+        }
+    }
+}
+
+fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize) {
+    let n = lay.n;
+    let start = ws.nodes.len();
+    ws.nodes.resize(start + stride, 0.0);
+    ws.nodes[start..start + 2 * n].copy_from_slice(&ws.y[..2 * n]);
+    ws.nodes[start + 2 * n..start + stride].copy_from_slice(&ws.y[lay.kin()..lay.kin() + 12]);
+    ws.node_s.push(s);
+    ws.node_seg.push(si);
+}
+
+/// Wraps an angle into (−π, π].
+pub(crate) fn wrap(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let r = a - two_pi * (a / two_pi).round();
+    if r <= -std::f64::consts::PI {
+        r + two_pi
+    } else {
+        r
+    }
+}
+
+/// Residuals r_c = wrap((φ_j − φ_0) − (target_j − target_0)), j = c + 1, and their Jacobian
+/// (row-major cols × cols).
+pub(crate) fn residual(p: &Problem, shot: &Shot, r: &mut Vec<f64>, jac: Option<&mut Vec<f64>>) {
+    let n = p.n();
+    let cols = n.saturating_sub(1);
+    r.clear();
+    for j in 1..n {
+        r.push(wrap((shot.phi[j] - shot.phi[0]) - (p.target[j] - p.target[0])));
+    }
+    if let Some(jac) = jac {
+        jac.clear();
+        for j in 1..n {
+            for c in 0..cols {
+                jac.push(shot.dphi[j * cols + c] - shot.dphi[c]);
+            }
+        }
+    }
+}

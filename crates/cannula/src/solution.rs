@@ -1,0 +1,333 @@
+//! A solved configuration: the robot's shape and the tubes' torsion, dense in arc length.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::problem::Problem;
+use crate::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
+use crate::solver::Stats;
+use crate::tableau::STAGES;
+
+/// One interval between two grid nodes, with the quintic Hermite interpolant of p(s)
+/// built from p, p' = R e₃ and p'' at both nodes (eq. 1), as monomials in t = (s − s0)/h.
+#[derive(Debug, Clone)]
+struct Interval {
+    s0: f64,
+    s1: f64,
+    inv_h: f64,
+    node: usize,
+    seg: usize,
+    coef: [[f64; 6]; 3],
+}
+
+/// The equilibrium of one configuration.
+///
+/// Positions come from a quintic Hermite interpolant on the integration grid (error far
+/// below the integration error); frames, angles and twists at an arbitrary s from one
+/// Runge–Kutta step of the same scheme from the grid node below s.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    problem: Problem,
+    /// Node states in increasing s: absolute ψ (n), m (n), B (9, row-major), p (3).
+    nodes: Vec<f64>,
+    node_s: Vec<f64>,
+    intervals: Vec<Interval>,
+    stats: Stats,
+}
+
+/// Backbone samples: arc lengths and positions.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Backbone {
+    /// Arc lengths (m), evenly spaced from 0 to L, ends included.
+    pub s: Vec<f64>,
+    /// Positions (m).
+    pub position: Vec<Vector3<f64>>,
+}
+
+impl Solution {
+    pub(crate) fn new(problem: Problem, ws: &Workspace, shot: &Shot, stats: Stats) -> Self {
+        let n = problem.n();
+        let stride = node_stride(n);
+        let count = ws.node_s.len();
+        let mut nodes = vec![0.0; stride * count];
+        let mut node_s = vec![0.0; count];
+        let mut node_seg = vec![0usize; count];
+        // Reverse into increasing s.
+        for i in 0..count {
+            let src = count - 1 - i;
+            nodes[i * stride..(i + 1) * stride].copy_from_slice(&ws.nodes[src * stride..(src + 1) * stride]);
+            node_s[i] = ws.node_s[src];
+            node_seg[i] = ws.node_seg[src];
+        }
+        if n > 0 {
+            // Common turn c restoring compact tube 0's input; 2π multiples per tube so that
+            // every ψ_j(0) equals its input exactly where the input is ψ(0).
+            let c = problem.target[0] - shot.phi[0];
+            let shift: Vec<f64> = (0..n)
+                .map(|j| {
+                    let turns = ((problem.target[j] - (shot.phi[j] + c)) / std::f64::consts::TAU).round();
+                    c + std::f64::consts::TAU * turns
+                })
+                .collect();
+            let h0 = Matrix3::from_row_slice(&nodes[2 * n..2 * n + 9]);
+            let q0 = Vector3::from_row_slice(&nodes[2 * n + 9..2 * n + 12]);
+            let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), c).into_inner();
+            let left = rz * h0.transpose();
+            for i in 0..count {
+                let node = &mut nodes[i * stride..(i + 1) * stride];
+                for j in 0..n {
+                    node[j] += shift[j];
+                }
+                let h = Matrix3::from_row_slice(&node[2 * n..2 * n + 9]);
+                let q = Vector3::from_row_slice(&node[2 * n + 9..2 * n + 12]);
+                let b = left * h * rz.transpose();
+                let pos = left * (q - q0);
+                for r in 0..3 {
+                    for col in 0..3 {
+                        node[2 * n + 3 * r + col] = b[(r, col)];
+                    }
+                    node[2 * n + 9 + r] = pos[r];
+                }
+            }
+        }
+        let mut sol = Solution { problem, nodes, node_s, intervals: Vec::new(), stats };
+        sol.build_intervals(&node_seg);
+        sol
+    }
+
+    fn build_intervals(&mut self, node_seg: &[usize]) {
+        let n = self.problem.n();
+        let stride = node_stride(n);
+        let deriv = |i: usize| -> [Vector3<f64>; 3] {
+            let node = &self.nodes[i * stride..(i + 1) * stride];
+            let si = node_seg[i];
+            let seg = &self.problem.segments[si];
+            let k = &self.problem.seg_k[si * n..(si + 1) * n];
+            let (mut sx, mut sy) = (0.0, 0.0);
+            for j in 0..seg.np {
+                let (s, c) = node[j].sin_cos();
+                sx += k[j] * c;
+                sy += k[j] * s;
+            }
+            let b = Matrix3::from_row_slice(&node[2 * n..2 * n + 9]);
+            let p = Vector3::from_row_slice(&node[2 * n + 9..2 * n + 12]);
+            let d1 = b.column(2).into_owned();
+            // p'' = B (u × e₃), u = (S_x, S_y, 0)/EI.
+            let d2 = b * Vector3::new(sy / seg.ei, -sx / seg.ei, 0.0);
+            [p, d1, d2]
+        };
+        let mut intervals = Vec::with_capacity(self.node_s.len());
+        for i in 0..self.node_s.len().saturating_sub(1) {
+            if node_seg[i] != node_seg[i + 1] {
+                continue;
+            }
+            let (s0, s1) = (self.node_s[i], self.node_s[i + 1]);
+            let h = s1 - s0;
+            let [p0, v0, a0] = deriv(i);
+            let [p1, v1, a1] = deriv(i + 1);
+            let mut coef = [[0.0; 6]; 3];
+            for r in 0..3 {
+                let (y0, y1) = (p0[r], p1[r]);
+                let (d0, d1) = (h * v0[r], h * v1[r]);
+                let (c0, c1) = (h * h * a0[r], h * h * a1[r]);
+                let dy = y1 - y0;
+                coef[r] = [
+                    y0,
+                    d0,
+                    0.5 * c0,
+                    10.0 * dy - 6.0 * d0 - 4.0 * d1 - 1.5 * c0 + 0.5 * c1,
+                    -15.0 * dy + 8.0 * d0 + 7.0 * d1 + 1.5 * c0 - c1,
+                    6.0 * dy - 3.0 * (d0 + d1) - 0.5 * (c0 - c1),
+                ];
+            }
+            intervals.push(Interval { s0, s1, inv_h: 1.0 / h, node: i, seg: node_seg[i], coef });
+        }
+        self.intervals = intervals;
+    }
+
+    /// The robot's length L (m).
+    pub fn length(&self) -> f64 {
+        self.problem.length
+    }
+
+    /// Number of tubes of the robot (present or not).
+    pub fn tube_count(&self) -> usize {
+        self.problem.n_tubes
+    }
+
+    /// Solver statistics.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    fn interval(&self, s: f64) -> Option<&Interval> {
+        if self.intervals.is_empty() {
+            return None;
+        }
+        let i = self.intervals.partition_point(|iv| iv.s1 < s).min(self.intervals.len() - 1);
+        Some(&self.intervals[i])
+    }
+
+    /// Backbone position p(s) (m), eq. 1; `s` is clamped to [0, L].
+    pub fn position(&self, s: f64) -> Vector3<f64> {
+        match self.interval(s) {
+            Some(iv) => eval(iv, s.clamp(0.0, self.problem.length)),
+            None => Vector3::zeros(),
+        }
+    }
+
+    /// Positions at `count` evenly spaced arc lengths from 0 to L, ends included, appended
+    /// to `out` (cleared first). Faster than calling [`Solution::position`] in a loop.
+    pub fn sample_positions_into(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        out.clear();
+        let l = self.problem.length;
+        if self.intervals.is_empty() {
+            out.resize(count, Vector3::zeros());
+            return;
+        }
+        let mut i = 0;
+        let last = self.intervals.len() - 1;
+        for k in 0..count {
+            let s = if count > 1 { l * k as f64 / (count - 1) as f64 } else { 0.0 };
+            while i < last && self.intervals[i].s1 < s {
+                i += 1;
+            }
+            out.push(eval(&self.intervals[i], s));
+        }
+    }
+
+    /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
+    pub fn sample(&self, count: usize) -> Backbone {
+        let l = self.problem.length;
+        let s = (0..count)
+            .map(|k| if count > 1 { l * k as f64 / (count - 1) as f64 } else { 0.0 })
+            .collect();
+        let mut position = Vec::with_capacity(count);
+        self.sample_positions_into(count, &mut position);
+        Backbone { s, position }
+    }
+
+    /// Full state at s: (absolute ψ and m per compact tube, B, p, segment index).
+    fn state(&self, s: f64) -> Option<(Vec<f64>, Matrix3<f64>, Vector3<f64>, usize)> {
+        let iv = self.interval(s)?;
+        let n = self.problem.n();
+        let stride = node_stride(n);
+        let lay = Layout::new(n);
+        let d = lay.dim();
+        let node = &self.nodes[iv.node * stride..(iv.node + 1) * stride];
+        let mut y = vec![0.0; d];
+        y[..2 * n].copy_from_slice(&node[..2 * n]);
+        y[lay.kin()..lay.kin() + 12].copy_from_slice(&node[2 * n..2 * n + 12]);
+        let h = s.clamp(0.0, self.problem.length) - iv.s0;
+        if h != 0.0 {
+            let mut ytmp = vec![0.0; d];
+            let mut k = vec![0.0; STAGES * d];
+            let mut sc = vec![(0.0, 0.0); n];
+            let parts = Parts { variational: false, kinematics: true };
+            rk_step(&self.problem, lay, iv.seg, 1.0, parts, h, &mut y, &mut ytmp, &mut k, &mut sc);
+        }
+        let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
+        let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
+        y.truncate(2 * n);
+        Some((y, b, p, iv.seg))
+    }
+
+    /// Backbone frame R(s): the material frame of the innermost tube present at s, with R e₃
+    /// the tangent (eq. 1). Re-orthonormalised; `s` is clamped to [0, L].
+    pub fn frame(&self, s: f64) -> Matrix3<f64> {
+        match self.state(s) {
+            Some((y, b, _, si)) => {
+                let j = self.problem.segments[si].frame;
+                let r = b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner();
+                Rotation3::from_matrix_eps(&r, 1e-15, 20, Rotation3::identity()).into_inner()
+            }
+            None => Rotation3::from_axis_angle(&Vector3::z_axis(), self.retracted_angle()).into_inner(),
+        }
+    }
+
+    /// Position and frame at s.
+    pub fn pose(&self, s: f64) -> (Vector3<f64>, Matrix3<f64>) {
+        (self.position(s), self.frame(s))
+    }
+
+    fn retracted_angle(&self) -> f64 {
+        0.0
+    }
+
+    /// Compact index of tube `tube` if it is present at s.
+    fn compact(&self, tube: usize, s: f64) -> Option<usize> {
+        let j = self.problem.active.iter().position(|&i| i == tube)?;
+        (s >= 0.0 && s <= self.problem.ext[j]).then_some(j)
+    }
+
+    /// ψ_i(s) of tube `tube` (0-based, innermost first), or `None` where it is not present.
+    pub fn psi(&self, tube: usize, s: f64) -> Option<f64> {
+        let j = self.compact(tube, s)?;
+        self.state(s).map(|(y, ..)| y[j])
+    }
+
+    /// u_iz(s) = m_i + τ_i(s) of tube `tube`, or `None` where it is not present.
+    pub fn twist(&self, tube: usize, s: f64) -> Option<f64> {
+        let j = self.compact(tube, s)?;
+        let n = self.problem.n();
+        let (y, _, _, si) = self.state(s)?;
+        Some(y[n + j] + self.problem.seg_tau[si * n + j])
+    }
+
+    /// Torsional strain u_iz − u_iz* of tube `tube` at s (the torsional moment over G_iJ_i).
+    pub fn torsional_strain(&self, tube: usize, s: f64) -> Option<f64> {
+        let j = self.compact(tube, s)?;
+        let n = self.problem.n();
+        self.state(s).map(|(y, ..)| y[n + j])
+    }
+
+    /// Tip position p(L).
+    pub fn tip_position(&self) -> Vector3<f64> {
+        self.position(self.problem.length)
+    }
+
+    /// Tip frame R(L).
+    pub fn tip_rotation(&self) -> Matrix3<f64> {
+        self.frame(self.problem.length)
+    }
+
+    /// `base_twist`: u_iz(0) per tube; `None` for a tube not present at s = 0 (e_i ≤ 0).
+    pub fn base_twist(&self) -> Vec<Option<f64>> {
+        (0..self.problem.n_tubes).map(|i| self.twist(i, 0.0)).collect()
+    }
+
+    /// ψ_i at each tube's own tip (absolute), `None` for tubes not present; a warm start.
+    pub fn tip_angles(&self) -> Vec<Option<f64>> {
+        let n = self.problem.n();
+        let stride = node_stride(n);
+        let mut out = vec![None; self.problem.n_tubes];
+        for (j, &tube) in self.problem.active.iter().enumerate() {
+            // The node at the top of the segment ending at e_j.
+            let idx = self
+                .node_s
+                .iter()
+                .enumerate()
+                .rev()
+                .find(|(_, &s)| s <= self.problem.ext[j])
+                .map(|(i, _)| i)
+                .unwrap_or(0);
+            out[tube] = Some(self.nodes[idx * stride + j]);
+        }
+        out
+    }
+
+    /// The extension of each tube in this configuration.
+    pub fn extensions(&self) -> Vec<f64> {
+        let mut e = vec![0.0; self.problem.n_tubes];
+        for (j, &tube) in self.problem.active.iter().enumerate() {
+            e[tube] = self.problem.ext[j];
+        }
+        e
+    }
+}
+
+#[inline(always)]
+fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
+    let t = (s - iv.s0) * iv.inv_h;
+    let h = |c: &[f64; 6]| c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+    Vector3::new(h(&iv.coef[0]), h(&iv.coef[1]), h(&iv.coef[2]))
+}

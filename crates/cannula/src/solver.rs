@@ -1,0 +1,311 @@
+//! Newton's method on the shooting residuals, with a line search, warm starts and
+//! continuation in the torsional coupling.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::configuration::Configuration;
+use crate::error::SolveError;
+use crate::problem::Problem;
+use crate::robot::Robot;
+use crate::shooting::{residual, shoot, Parts, Shot, Workspace};
+use crate::solution::Solution;
+
+/// Solver options. Every field has a documented default (`SolverOptions::default()`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    /// Newton stops when every base-angle residual is at most this (rad). Default 1e-11.
+    pub tolerance: f64,
+    /// Newton iterations allowed per attempt (and per continuation stage). Default 30.
+    pub max_iterations: usize,
+    /// Longest Runge–Kutta step (m). Default 0.01 m.
+    pub max_step: f64,
+    /// Steps are also limited so that the frame turns (bending) and the tube angles oscillate
+    /// (torsion) by about this much per step (rad). Default 0.1 rad, which with the
+    /// 8th-order scheme keeps positions within about 1e-12 m of closed forms on 10-cm robots.
+    pub max_step_angle: f64,
+    /// Whether to fall back on continuation in the torsional coupling (from the untwisted
+    /// solution at zero coupling to the physical problem) when Newton fails. Default true.
+    pub continuation: bool,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            tolerance: 1e-11,
+            max_iterations: 30,
+            max_step: 0.01,
+            max_step_angle: 0.1,
+            continuation: true,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Rejects options that cannot work.
+    pub fn validate(&self) -> Result<(), SolveError> {
+        let bad = |option, problem: String| Err(SolveError::Options { option, problem });
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return bad("tolerance", format!("must be a positive number, got {}", self.tolerance));
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "must be at least 1".into());
+        }
+        if !(self.max_step > 0.0) || self.max_step.is_nan() {
+            return bad("max_step", format!("must be positive, got {}", self.max_step));
+        }
+        if !(self.max_step_angle > 0.0 && self.max_step_angle.is_finite()) {
+            return bad(
+                "max_step_angle",
+                format!("must be a positive number, got {}", self.max_step_angle),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Counters of one solve, for diagnostics and regression tests.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Stats {
+    /// Newton iterations (Jacobian solves), over all attempts and continuation stages.
+    pub iterations: usize,
+    /// Integrations of the shooting equations, line-search trials included.
+    pub integrations: usize,
+    /// Runge–Kutta steps of one integration over [0, L].
+    pub steps: usize,
+    /// Largest base-angle residual of the returned solution (rad).
+    pub residual: f64,
+    /// Continuation stages used (0 when Newton converged from its first start).
+    pub continuation_stages: usize,
+    /// Whether the solve started from a previous solution.
+    pub warm_started: bool,
+    /// det(∂r/∂x) of the reduced shooting Jacobian at the solution (∂ base-angle differences /
+    /// ∂ tip-angle differences); it passes through zero where the solution loses stability.
+    /// `None` for a single tube.
+    pub jacobian_determinant: Option<f64>,
+}
+
+/// A reusable solver; keeps its scratch space between solves.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    options: SolverOptions,
+    ws: Workspace,
+    shot: Shot,
+    r: Vec<f64>,
+    jac: Vec<f64>,
+}
+
+enum Outcome {
+    Converged,
+    Failed,
+}
+
+impl Solver {
+    /// A solver with these options, which are checked.
+    pub fn new(options: SolverOptions) -> Result<Self, SolveError> {
+        options.validate()?;
+        Ok(Solver { options, ws: Workspace::default(), shot: Shot::default(), r: Vec::new(), jac: Vec::new() })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Solves from the default start (no tube twisted), with continuation if that fails.
+    pub fn solve(&mut self, robot: &Robot, config: &Configuration) -> Result<Solution, SolveError> {
+        self.solve_from(robot, config, None)
+    }
+
+    /// Solves starting from the tip angles of `previous` (a solution of the same robot at a
+    /// nearby configuration); falls back on the default start and continuation.
+    pub fn solve_warm(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: &Solution,
+    ) -> Result<Solution, SolveError> {
+        self.solve_from(robot, config, Some(previous))
+    }
+
+    fn solve_from(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: Option<&Solution>,
+    ) -> Result<Solution, SolveError> {
+        config.validate(robot, "")?;
+        let o = &self.options;
+        let p = Problem::new(robot, config, o.max_step, o.max_step_angle);
+        let mut stats = Stats { steps: p.total_steps(), ..Stats::default() };
+        let default_x = default_start(&p);
+        let mut x = default_x.clone();
+        let mut converged = false;
+        if let Some(prev) = previous {
+            if let Some(xw) = warm_start(&p, prev) {
+                stats.warm_started = true;
+                x = xw;
+                converged = matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged);
+                if !converged {
+                    x = default_x.clone();
+                }
+            }
+        }
+        if !converged {
+            converged = matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged);
+        }
+        if !converged && self.options.continuation && p.unknowns() > 0 {
+            x = default_x;
+            converged = self.continuation(&p, &mut x, &mut stats);
+        }
+        if !converged {
+            return Err(SolveError::NotConverged {
+                iterations: stats.iterations,
+                residual: stats.residual,
+                lambda: robot.bifurcation_parameter(p.length),
+            });
+        }
+        stats.jacobian_determinant = if p.unknowns() > 0 {
+            let c = p.unknowns();
+            Some(DMatrix::from_row_slice(c, c, &self.jac).determinant())
+        } else {
+            None
+        };
+        Ok(Solution::new(p, &self.ws, &self.shot, stats))
+    }
+
+    /// One integration at `x`, filling the residual and Jacobian; returns max |r|.
+    fn eval(&mut self, p: &Problem, x: &[f64], mu: f64, stats: &mut Stats) -> f64 {
+        let parts = Parts { variational: true, kinematics: true };
+        shoot(p, x, mu, parts, true, &mut self.ws, &mut self.shot);
+        stats.integrations += 1;
+        residual(p, &self.shot, &mut self.r, Some(&mut self.jac));
+        let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if res.is_nan() {
+            f64::INFINITY
+        } else {
+            res
+        }
+    }
+
+    fn newton(&mut self, p: &Problem, x: &mut Vec<f64>, mu: f64, stats: &mut Stats) -> Outcome {
+        let tol = self.options.tolerance;
+        let mut res = self.eval(p, x, mu, stats);
+        stats.residual = res;
+        if p.unknowns() == 0 {
+            return Outcome::Converged;
+        }
+        let c = p.unknowns();
+        for _ in 0..self.options.max_iterations {
+            if res <= tol {
+                return Outcome::Converged;
+            }
+            stats.iterations += 1;
+            let jac = DMatrix::from_row_slice(c, c, &self.jac);
+            let rhs = DVector::from_iterator(c, self.r.iter().map(|v| -v));
+            let Some(mut dx) = jac.lu().solve(&rhs) else {
+                return Outcome::Failed;
+            };
+            if dx.iter().any(|v| !v.is_finite()) {
+                return Outcome::Failed;
+            }
+            // Trust region: no tip angle moves by more than 1 rad in one step.
+            let big = dx.amax();
+            if big > 1.0 {
+                dx /= big;
+            }
+            let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+            let f0 = norm2(&self.r);
+            let x0 = x.clone();
+            let mut alpha = 1.0;
+            loop {
+                for i in 0..c {
+                    x[i] = x0[i] + alpha * dx[i];
+                }
+                res = self.eval(p, x, mu, stats);
+                if norm2(&self.r) <= (1.0 - 1e-4 * alpha) * f0 || res <= tol {
+                    break;
+                }
+                alpha *= 0.5;
+                if alpha < 1.0 / 1024.0 {
+                    stats.residual = res;
+                    return Outcome::Failed;
+                }
+            }
+            stats.residual = res;
+        }
+        if res <= tol {
+            Outcome::Converged
+        } else {
+            Outcome::Failed
+        }
+    }
+
+    /// Continuation in the coupling μ ∈ [0, 1]: at μ = 0 the default start is exact.
+    fn continuation(&mut self, p: &Problem, x: &mut Vec<f64>, stats: &mut Stats) -> bool {
+        let mut mu: f64 = 0.0;
+        let mut dmu: f64 = 0.25;
+        let mut prev_x = x.clone();
+        let mut prev_mu = 0.0;
+        while mu < 1.0 {
+            let next = (mu + dmu).min(1.0);
+            // Secant predictor from the last two accepted stages.
+            let mut trial: Vec<f64> = x.clone();
+            if mu > prev_mu {
+                let f = (next - mu) / (mu - prev_mu);
+                for i in 0..trial.len() {
+                    trial[i] += f * (x[i] - prev_x[i]);
+                }
+            }
+            stats.continuation_stages += 1;
+            match self.newton(p, &mut trial, next, stats) {
+                Outcome::Converged => {
+                    prev_x.clone_from(x);
+                    prev_mu = mu;
+                    *x = trial;
+                    mu = next;
+                    dmu *= 1.5;
+                }
+                Outcome::Failed => {
+                    dmu *= 0.5;
+                    if dmu < 1e-3 {
+                        return false;
+                    }
+                }
+            }
+        }
+        // The last converged stage is at μ = 1, and the workspace holds its integration.
+        true
+    }
+}
+
+/// Solves one configuration with the given options (a convenience over [`Solver`]).
+pub fn solve(robot: &Robot, config: &Configuration, options: &SolverOptions) -> Result<Solution, SolveError> {
+    Solver::new(options.clone())?.solve(robot, config)
+}
+
+/// Default start: every tube untwisted (u_z = u_z*), relative to compact tube 0.
+fn default_start(p: &Problem) -> Vec<f64> {
+    let n = p.n();
+    if n == 0 {
+        return Vec::new();
+    }
+    let g0 = p.untwisted_tip_angle(0);
+    (1..n).map(|j| p.untwisted_tip_angle(j) - g0).collect()
+}
+
+/// Tip angles of a previous solution, relative to compact tube 0; `None` if it lacks a tube.
+fn warm_start(p: &Problem, prev: &Solution) -> Option<Vec<f64>> {
+    let tips = prev.tip_angles();
+    if p.n() == 0 {
+        return None;
+    }
+    let g0 = tips.get(p.active[0]).copied().flatten()?;
+    let mut x = Vec::with_capacity(p.unknowns());
+    for j in 1..p.n() {
+        match tips.get(p.active[j]).copied().flatten() {
+            Some(t) => x.push(t - g0),
+            None => x.push(p.untwisted_tip_angle(j) - p.untwisted_tip_angle(0)),
+        }
+    }
+    Some(x)
+}
