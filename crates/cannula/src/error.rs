@@ -9,9 +9,9 @@ pub enum ModelError {
     #[error("tubes: a robot needs at least one tube")]
     NoTubes,
     /// A tube's number is missing, non-finite or out of range.
-    #[error("tubes[{index}].{key}: {problem}")]
+    #[error("tubes[{}].{key}: {problem}", .index + 1)]
     Tube {
-        /// 0-based tube index (innermost first).
+        /// 0-based tube index (innermost first); messages print it 1-based, as tubes are numbered.
         index: usize,
         /// The offending key.
         key: &'static str,
@@ -19,7 +19,7 @@ pub enum ModelError {
         problem: String,
     },
     /// Two neighbouring tubes cannot nest.
-    #[error("tubes[{inner}].outer_diameter: {inner_od} is not below the inner diameter {outer_id} of tubes[{outer}]; the tubes cannot nest")]
+    #[error("tubes[{}].outer_diameter: {inner_od} is not below the inner diameter {outer_id} of tubes[{}]; the tubes cannot nest", .inner + 1, .outer + 1)]
     CannotNest {
         /// 0-based index of the inner tube.
         inner: usize,
@@ -49,7 +49,7 @@ pub enum ModelError {
         problem: String,
     },
     /// A joint value is out of range or not finite.
-    #[error("{key}[{index}]: {problem}")]
+    #[error("{key}[{}]: {problem}", .index + 1)]
     JointValue {
         /// The offending key.
         key: String,

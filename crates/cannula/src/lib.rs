@@ -22,6 +22,8 @@
 pub mod configuration;
 pub mod deployment;
 pub mod error;
+pub mod ftl;
+pub mod input;
 mod problem;
 pub mod robot;
 mod shooting;

@@ -1,0 +1,1 @@
+//! The follow-the-leader error metric E of eq. 14.

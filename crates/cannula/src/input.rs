@@ -1,0 +1,1 @@
+//! Input files (TOML or JSON): tubes, a configuration and a deployment.
