@@ -29,6 +29,7 @@ pub mod robot;
 mod shooting;
 pub mod solution;
 pub mod solver;
+pub mod test_problems;
 mod tableau;
 pub mod trig;
 pub mod tube;

@@ -8,6 +8,9 @@
 use crate::configuration::{Configuration, Rotation};
 use crate::robot::Robot;
 
+/// The coarse grid has about this many times fewer steps than the fine one.
+const COARSENING: usize = 4;
+
 /// One arc-length interval on which the set of present tubes and their precurvatures are
 /// constant.
 #[derive(Debug, Clone)]
@@ -24,6 +27,8 @@ pub(crate) struct Segment {
     pub ei: f64,
     /// Runge–Kutta steps on this segment.
     pub steps: usize,
+    /// Steps on the coarse grid used for the first Newton iterations (about a quarter).
+    pub coarse_steps: usize,
 }
 
 /// A configuration's boundary value problem, ready to integrate.
@@ -157,7 +162,8 @@ impl Problem {
                 h = s1 - s0;
             }
             let steps = (((s1 - s0) / h).ceil() as usize).max(1);
-            p.segments.push(Segment { s0, s1, np, frame, ei, steps });
+            let coarse_steps = steps.div_ceil(COARSENING);
+            p.segments.push(Segment { s0, s1, np, frame, ei, steps, coarse_steps });
         }
         p
     }
@@ -182,5 +188,10 @@ impl Problem {
     /// Total Runge–Kutta steps of one integration over [0, L].
     pub fn total_steps(&self) -> usize {
         self.segments.iter().map(|s| s.steps).sum()
+    }
+
+    /// Whether the coarse grid has fewer steps than the fine one.
+    pub fn has_coarse_grid(&self) -> bool {
+        self.segments.iter().any(|s| s.coarse_steps < s.steps)
     }
 }

@@ -67,9 +67,10 @@ pub(crate) struct Parts {
 pub(crate) struct Workspace {
     pub y: Vec<f64>,
     ytmp: Vec<f64>,
-    k: Vec<f64>,
+    f: Vec<f64>,
+    k: Vec<Stages>,
     sc: Vec<(f64, f64)>,
-    /// Recorded nodes, s descending, stride `Layout::kin() ... ` see `record`.
+    /// Recorded nodes in the order integrated (s decreasing), `node_stride` values each.
     pub nodes: Vec<f64>,
     /// Arc length of each recorded node.
     pub node_s: Vec<f64>,
@@ -159,7 +160,12 @@ pub(crate) fn rhs(
     }
 }
 
+/// Stage derivatives, stored per state component: `k[t][i]` is component t of stage i, so
+/// that each stage combination is a fixed-length dot product.
+pub(crate) type Stages = [f64; STAGES];
+
 /// One explicit Runge–Kutta step of length `h` (negative when going toward the base).
+/// `f` is scratch of the state's length; `k` holds one [`Stages`] per state component.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rk_step(
     p: &Problem,
@@ -170,45 +176,47 @@ pub(crate) fn rk_step(
     h: f64,
     y: &mut [f64],
     ytmp: &mut [f64],
-    k: &mut [f64],
+    f: &mut [f64],
+    k: &mut [Stages],
     sc: &mut [(f64, f64)],
 ) {
     let d = lay.dim();
     let seg = &p.segments[si];
     // Only the parts in use are touched.
-    let lim = if parts.kinematics { d } else if parts.variational { lay.kin() } else { 2 * lay.n };
-    let ranges: [(usize, usize); 2] = if parts.kinematics && !parts.variational {
-        [(0, 2 * lay.n), (lay.kin(), d)]
-    } else {
-        [(0, lim), (0, 0)]
+    let torsion = 0..2 * lay.n;
+    let variational = if parts.variational { 2 * lay.n..lay.kin() } else { 0..0 };
+    let kinematics = if parts.kinematics { lay.kin()..d } else { 0..0 };
+    let ranges = [torsion, variational, kinematics];
+    let dot = |a: &Stages, b: &Stages| -> f64 {
+        let mut acc = [0.0; 4];
+        for q in 0..STAGES / 4 {
+            for l in 0..4 {
+                acc[l] += a[4 * q + l] * b[4 * q + l];
+            }
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     };
     for i in 0..STAGES {
-        ytmp[..d].copy_from_slice(&y[..d]);
-        let (done, rest) = k.split_at_mut(i * d);
-        for (j, aij) in A[i].iter().enumerate().take(i) {
-            if *aij == 0.0 {
-                continue;
-            }
-            let f = h * aij;
-            let kj = &done[j * d..(j + 1) * d];
-            for &(lo, hi) in &ranges {
-                for t in lo..hi {
-                    ytmp[t] += f * kj[t];
+        if i == 0 {
+            rhs(p, lay, seg, si, mu, parts, y, f, sc);
+        } else {
+            // Entries of A beyond the diagonal are zero, so stale stages do not contribute.
+            for r in ranges.iter().cloned() {
+                for t in r {
+                    ytmp[t] = y[t] + h * dot(&A[i], &k[t]);
                 }
             }
+            rhs(p, lay, seg, si, mu, parts, ytmp, f, sc);
         }
-        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
-    }
-    for (i, bi) in B.iter().enumerate() {
-        if *bi == 0.0 {
-            continue;
-        }
-        let f = h * bi;
-        let ki = &k[i * d..(i + 1) * d];
-        for &(lo, hi) in &ranges {
-            for t in lo..hi {
-                y[t] += f * ki[t];
+        for r in ranges.iter().cloned() {
+            for t in r {
+                k[t][i] = f[t];
             }
+        }
+    }
+    for r in ranges.iter().cloned() {
+        for t in r {
+            y[t] += h * dot(&B, &k[t]);
         }
     }
 }
@@ -228,22 +236,34 @@ impl Workspace {
         self.y.clear();
         self.y.resize(d, 0.0);
         self.ytmp.resize(d, 0.0);
-        self.k.resize(STAGES * d, 0.0);
+        self.f.resize(d, 0.0);
+        self.k.clear();
+        self.k.resize(d, [0.0; STAGES]);
         self.sc.resize(lay.n, (0.0, 0.0));
     }
 }
 
+/// Which grid to integrate on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Grid {
+    /// The grid the options ask for.
+    Fine,
+    /// About four times fewer steps, for the first Newton iterations.
+    Coarse,
+}
+
 /// Integrates from s = L to s = 0 with relative tip angles `x` (compact tubes 1..) at
-/// coupling `mu`; records nodes when `record`.
+/// coupling `mu`; records nodes when the kinematics are integrated.
 pub(crate) fn shoot(
     p: &Problem,
     x: &[f64],
     mu: f64,
     parts: Parts,
-    record: bool,
+    grid: Grid,
     ws: &mut Workspace,
     shot: &mut Shot,
 ) {
+    let record = parts.kinematics;
     let n = p.n();
     let lay = Layout::new(n);
     ws.prepare(lay);
@@ -271,19 +291,23 @@ pub(crate) fn shoot(
             }
         }
         np_above = seg.np;
-        let h = -(seg.s1 - seg.s0) / seg.steps as f64;
+        let steps = match grid {
+            Grid::Fine => seg.steps,
+            Grid::Coarse => seg.coarse_steps,
+        };
+        let h = -(seg.s1 - seg.s0) / steps as f64;
         if record {
             push_node(ws, lay, stride, seg.s1, si);
         }
-        for step in 0..seg.steps {
-            let Workspace { y, ytmp, k, sc, .. } = ws;
-            rk_step(p, lay, si, mu, parts, h, y, ytmp, k, sc);
+        for step in 0..steps {
+            let Workspace { y, ytmp, f, k, sc, .. } = ws;
+            rk_step(p, lay, si, mu, parts, h, y, ytmp, f, k, sc);
             if record {
-                let s = if step + 1 == seg.steps { seg.s0 } else { seg.s1 + h * (step + 1) as f64 };
+                let s = if step + 1 == steps { seg.s0 } else { seg.s1 + h * (step + 1) as f64 };
                 push_node(ws, lay, stride, s, si);
             }
         }
-        ws.steps += seg.steps;
+        ws.steps += steps;
     }
     shot.phi.clear();
     shot.dphi.clear();

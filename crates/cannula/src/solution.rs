@@ -7,8 +7,9 @@ use crate::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
 use crate::solver::Stats;
 use crate::tableau::STAGES;
 
-/// One interval between two grid nodes, with the quintic Hermite interpolant of p(s)
-/// built from p, p' = R e₃ and p'' at both nodes (eq. 1), as monomials in t = (s − s0)/h.
+/// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
+/// built from p and its first three derivatives at both nodes (eq. 1), as monomials in
+/// t = (s − s0)/h.
 #[derive(Debug, Clone)]
 struct Interval {
     s0: f64,
@@ -16,13 +17,13 @@ struct Interval {
     inv_h: f64,
     node: usize,
     seg: usize,
-    coef: [[f64; 6]; 3],
+    coef: [[f64; 8]; 3],
 }
 
 /// The equilibrium of one configuration.
 ///
-/// Positions come from a quintic Hermite interpolant on the integration grid (error far
-/// below the integration error); frames, angles and twists at an arbitrary s from one
+/// Positions come from a septic Hermite interpolant on the integration grid (its error is
+/// of the order of the integration error); frames, angles and twists at an arbitrary s from one
 /// Runge–Kutta step of the same scheme from the grid node below s.
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -97,23 +98,31 @@ impl Solution {
     fn build_intervals(&mut self, node_seg: &[usize]) {
         let n = self.problem.n();
         let stride = node_stride(n);
-        let deriv = |i: usize| -> [Vector3<f64>; 3] {
+        let deriv = |i: usize| -> [Vector3<f64>; 4] {
             let node = &self.nodes[i * stride..(i + 1) * stride];
             let si = node_seg[i];
             let seg = &self.problem.segments[si];
             let k = &self.problem.seg_k[si * n..(si + 1) * n];
-            let (mut sx, mut sy) = (0.0, 0.0);
+            let tau = &self.problem.seg_tau[si * n..(si + 1) * n];
+            let (mut sx, mut sy, mut dsx, mut dsy) = (0.0, 0.0, 0.0, 0.0);
             for j in 0..seg.np {
                 let (s, c) = node[j].sin_cos();
+                let rate = node[n + j] + tau[j];
                 sx += k[j] * c;
                 sy += k[j] * s;
+                dsx -= k[j] * s * rate;
+                dsy += k[j] * c * rate;
             }
+            let (ux, uy) = (sx / seg.ei, sy / seg.ei);
+            let (dux, duy) = (dsx / seg.ei, dsy / seg.ei);
             let b = Matrix3::from_row_slice(&node[2 * n..2 * n + 9]);
             let p = Vector3::from_row_slice(&node[2 * n + 9..2 * n + 12]);
+            // Eq. 1 in the Bishop frame, u = (S_x, S_y, 0)/EI:
+            // p' = B e₃, p'' = B (u × e₃), p''' = B (u × (u × e₃) + u' × e₃).
             let d1 = b.column(2).into_owned();
-            // p'' = B (u × e₃), u = (S_x, S_y, 0)/EI.
-            let d2 = b * Vector3::new(sy / seg.ei, -sx / seg.ei, 0.0);
-            [p, d1, d2]
+            let d2 = b * Vector3::new(uy, -ux, 0.0);
+            let d3 = b * Vector3::new(duy, -dux, -(ux * ux + uy * uy));
+            [p, d1, d2, d3]
         };
         let mut intervals = Vec::with_capacity(self.node_s.len());
         for i in 0..self.node_s.len().saturating_sub(1) {
@@ -122,21 +131,28 @@ impl Solution {
             }
             let (s0, s1) = (self.node_s[i], self.node_s[i + 1]);
             let h = s1 - s0;
-            let [p0, v0, a0] = deriv(i);
-            let [p1, v1, a1] = deriv(i + 1);
-            let mut coef = [[0.0; 6]; 3];
+            let [p0, v0, a0, j0] = deriv(i);
+            let [p1, v1, a1, j1] = deriv(i + 1);
+            let mut coef = [[0.0; 8]; 3];
             for r in 0..3 {
-                let (y0, y1) = (p0[r], p1[r]);
-                let (d0, d1) = (h * v0[r], h * v1[r]);
-                let (c0, c1) = (h * h * a0[r], h * h * a1[r]);
-                let dy = y1 - y0;
+                // Septic Hermite: Taylor terms at t = 0, then the four end conditions at t = 1.
+                let c0 = p0[r];
+                let c1 = h * v0[r];
+                let c2 = h * h * a0[r] / 2.0;
+                let c3 = h * h * h * j0[r] / 6.0;
+                let big_p = p1[r] - (c0 + c1 + c2 + c3);
+                let big_q = h * v1[r] - (c1 + 2.0 * c2 + 3.0 * c3);
+                let big_r = h * h * a1[r] - (2.0 * c2 + 6.0 * c3);
+                let big_s = h * h * h * j1[r] - 6.0 * c3;
                 coef[r] = [
-                    y0,
-                    d0,
-                    0.5 * c0,
-                    10.0 * dy - 6.0 * d0 - 4.0 * d1 - 1.5 * c0 + 0.5 * c1,
-                    -15.0 * dy + 8.0 * d0 + 7.0 * d1 + 1.5 * c0 - c1,
-                    6.0 * dy - 3.0 * (d0 + d1) - 0.5 * (c0 - c1),
+                    c0,
+                    c1,
+                    c2,
+                    c3,
+                    35.0 * big_p - 15.0 * big_q + 2.5 * big_r - big_s / 6.0,
+                    -84.0 * big_p + 39.0 * big_q - 7.0 * big_r + 0.5 * big_s,
+                    70.0 * big_p - 34.0 * big_q + 6.5 * big_r - 0.5 * big_s,
+                    -20.0 * big_p + 10.0 * big_q - 2.0 * big_r + big_s / 6.0,
                 ];
             }
             intervals.push(Interval { s0, s1, inv_h: 1.0 / h, node: i, seg: node_seg[i], coef });
@@ -184,22 +200,37 @@ impl Solution {
             out.resize(count, Vector3::zeros());
             return;
         }
-        let mut i = 0;
         let last = self.intervals.len() - 1;
-        for k in 0..count {
-            let s = if count > 1 { l * k as f64 / (count - 1) as f64 } else { 0.0 };
-            while i < last && self.intervals[i].s1 < s {
-                i += 1;
-            }
-            out.push(eval(&self.intervals[i], s));
+        out.resize(count, Vector3::zeros());
+        if count == 1 {
+            out[0] = eval(&self.intervals[0], 0.0);
+            return;
         }
+        let step = l / (count - 1) as f64;
+        let mut k = 0;
+        for (i, iv) in self.intervals.iter().enumerate() {
+            // The samples s_k = k·step ≤ s1 (all remaining ones for the last interval).
+            let mut end = k;
+            while end < count && (i == last || step * end as f64 <= iv.s1) {
+                end += 1;
+            }
+            for (m, slot) in out[k..end].iter_mut().enumerate() {
+                *slot = eval(iv, step * (k + m) as f64);
+            }
+            k = end;
+        }
+        out[count - 1] = eval(&self.intervals[last], l);
     }
 
     /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
     pub fn sample(&self, count: usize) -> Backbone {
         let l = self.problem.length;
         let s = (0..count)
-            .map(|k| if count > 1 { l * k as f64 / (count - 1) as f64 } else { 0.0 })
+            .map(|k| match count {
+                1 => 0.0,
+                _ if k + 1 == count => l,
+                _ => l / (count - 1) as f64 * k as f64,
+            })
             .collect();
         let mut position = Vec::with_capacity(count);
         self.sample_positions_into(count, &mut position);
@@ -220,10 +251,11 @@ impl Solution {
         let h = s.clamp(0.0, self.problem.length) - iv.s0;
         if h != 0.0 {
             let mut ytmp = vec![0.0; d];
-            let mut k = vec![0.0; STAGES * d];
+            let mut f = vec![0.0; d];
+            let mut k = vec![[0.0; STAGES]; d];
             let mut sc = vec![(0.0, 0.0); n];
             let parts = Parts { variational: false, kinematics: true };
-            rk_step(&self.problem, lay, iv.seg, 1.0, parts, h, &mut y, &mut ytmp, &mut k, &mut sc);
+            rk_step(&self.problem, lay, iv.seg, 1.0, parts, h, &mut y, &mut ytmp, &mut f, &mut k, &mut sc);
         }
         let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
         let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
@@ -232,13 +264,12 @@ impl Solution {
     }
 
     /// Backbone frame R(s): the material frame of the innermost tube present at s, with R e₃
-    /// the tangent (eq. 1). Re-orthonormalised; `s` is clamped to [0, L].
+    /// the tangent (eq. 1), as integrated (orthonormal to about 1e-13); `s` is clamped to [0, L].
     pub fn frame(&self, s: f64) -> Matrix3<f64> {
         match self.state(s) {
             Some((y, b, _, si)) => {
                 let j = self.problem.segments[si].frame;
-                let r = b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner();
-                Rotation3::from_matrix_eps(&r, 1e-15, 20, Rotation3::identity()).into_inner()
+                b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner()
             }
             None => Rotation3::from_axis_angle(&Vector3::z_axis(), self.retracted_angle()).into_inner(),
         }
@@ -328,6 +359,8 @@ impl Solution {
 #[inline(always)]
 fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
     let t = (s - iv.s0) * iv.inv_h;
-    let h = |c: &[f64; 6]| c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+    let h = |c: &[f64; 8]| {
+        c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * c[7]))))))
+    };
     Vector3::new(h(&iv.coef[0]), h(&iv.coef[1]), h(&iv.coef[2]))
 }

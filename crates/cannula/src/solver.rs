@@ -7,7 +7,7 @@ use crate::configuration::Configuration;
 use crate::error::SolveError;
 use crate::problem::Problem;
 use crate::robot::Robot;
-use crate::shooting::{residual, shoot, Parts, Shot, Workspace};
+use crate::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
 use crate::solution::Solution;
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
@@ -17,10 +17,10 @@ pub struct SolverOptions {
     pub tolerance: f64,
     /// Newton iterations allowed per attempt (and per continuation stage). Default 30.
     pub max_iterations: usize,
-    /// Longest Runge–Kutta step (m). Default 0.01 m.
+    /// Longest Runge–Kutta step (m). Default 0.02 m.
     pub max_step: f64,
     /// Steps are also limited so that the frame turns (bending) and the tube angles oscillate
-    /// (torsion) by about this much per step (rad). Default 0.1 rad, which with the
+    /// (torsion) by about this much per step (rad). Default 0.3 rad, which with the
     /// 8th-order scheme keeps positions within about 1e-12 m of closed forms on 10-cm robots.
     pub max_step_angle: f64,
     /// Whether to fall back on continuation in the torsional coupling (from the untwisted
@@ -33,8 +33,8 @@ impl Default for SolverOptions {
         SolverOptions {
             tolerance: 1e-11,
             max_iterations: 30,
-            max_step: 0.01,
-            max_step_angle: 0.1,
+            max_step: 0.02,
+            max_step_angle: 0.3,
             continuation: true,
         }
     }
@@ -83,6 +83,15 @@ pub struct Stats {
     /// `None` for a single tube.
     pub jacobian_determinant: Option<f64>,
 }
+
+/// Coarse-grid Newton hands over to the fine grid below this residual (rad).
+const COARSE_SWITCH: f64 = 1e-6;
+/// A fine-grid step from a residual below this (rad) is expected to be the last.
+const PREDICT_FINAL: f64 = 1e-5;
+/// Newton iterations over all attempts are capped at this many times `max_iterations`.
+const MAX_ATTEMPTS: usize = 8;
+const VARIATIONAL: Parts = Parts { variational: true, kinematics: false };
+const KINEMATICS: Parts = Parts { variational: false, kinematics: true };
 
 /// A reusable solver; keeps its scratch space between solves.
 #[derive(Debug, Clone)]
@@ -173,12 +182,13 @@ impl Solver {
         Ok(Solution::new(p, &self.ws, &self.shot, stats))
     }
 
-    /// One integration at `x`, filling the residual and Jacobian; returns max |r|.
-    fn eval(&mut self, p: &Problem, x: &[f64], mu: f64, stats: &mut Stats) -> f64 {
-        let parts = Parts { variational: true, kinematics: true };
-        shoot(p, x, mu, parts, true, &mut self.ws, &mut self.shot);
+    /// One integration at `x`, filling the residual (and the Jacobian when the variational
+    /// equations are integrated); returns max |r|, infinite if not finite.
+    fn eval(&mut self, p: &Problem, x: &[f64], mu: f64, grid: Grid, parts: Parts, stats: &mut Stats) -> f64 {
+        shoot(p, x, mu, parts, grid, &mut self.ws, &mut self.shot);
         stats.integrations += 1;
-        residual(p, &self.shot, &mut self.r, Some(&mut self.jac));
+        let jac = if parts.variational { Some(&mut self.jac) } else { None };
+        residual(p, &self.shot, &mut self.r, jac);
         let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if res.is_nan() {
             f64::INFINITY
@@ -187,17 +197,48 @@ impl Solver {
         }
     }
 
+    /// Newton from `x`: first on the coarse grid down to [`COARSE_SWITCH`], then on the fine
+    /// grid down to the tolerance. On success the workspace holds the fine integration of
+    /// the returned `x` with the backbone recorded.
     fn newton(&mut self, p: &Problem, x: &mut Vec<f64>, mu: f64, stats: &mut Stats) -> Outcome {
-        let tol = self.options.tolerance;
-        let mut res = self.eval(p, x, mu, stats);
-        stats.residual = res;
         if p.unknowns() == 0 {
+            stats.residual = self.eval(p, x, mu, Grid::Fine, KINEMATICS, stats);
             return Outcome::Converged;
         }
+        if p.has_coarse_grid() {
+            let mut xc = x.clone();
+            if let Outcome::Converged = self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, stats) {
+                *x = xc;
+            }
+        }
+        let tol = self.options.tolerance;
+        self.iterate(p, x, mu, Grid::Fine, tol, stats)
+    }
+
+    /// Damped Newton on one grid. On the fine grid, the integration expected to be the last
+    /// one (the residual before the step is below [`PREDICT_FINAL`]) carries the backbone
+    /// instead of the variational equations; if it is not the last after all, the Jacobian
+    /// is recomputed.
+    fn iterate(&mut self, p: &Problem, x: &mut [f64], mu: f64, grid: Grid, tol: f64, stats: &mut Stats) -> Outcome {
+        let fine = grid == Grid::Fine;
         let c = p.unknowns();
-        for _ in 0..self.options.max_iterations {
+        let mut res = self.eval(p, x, mu, grid, VARIATIONAL, stats);
+        let (mut has_jac, mut has_kin) = (true, false);
+        stats.residual = res;
+        let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+        for _ in 0..=self.options.max_iterations {
             if res <= tol {
+                if fine && !has_kin {
+                    res = self.eval(p, x, mu, grid, KINEMATICS, stats);
+                    stats.residual = res;
+                }
                 return Outcome::Converged;
+            }
+            if stats.iterations >= self.options.max_iterations * MAX_ATTEMPTS {
+                break;
+            }
+            if !has_jac {
+                res = self.eval(p, x, mu, grid, VARIATIONAL, stats);
             }
             stats.iterations += 1;
             let jac = DMatrix::from_row_slice(c, c, &self.jac);
@@ -213,15 +254,15 @@ impl Solver {
             if big > 1.0 {
                 dx /= big;
             }
-            let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+            let parts = if fine && res <= PREDICT_FINAL { KINEMATICS } else { VARIATIONAL };
             let f0 = norm2(&self.r);
-            let x0 = x.clone();
+            let x0 = x.to_vec();
             let mut alpha = 1.0;
             loop {
                 for i in 0..c {
                     x[i] = x0[i] + alpha * dx[i];
                 }
-                res = self.eval(p, x, mu, stats);
+                res = self.eval(p, x, mu, grid, parts, stats);
                 if norm2(&self.r) <= (1.0 - 1e-4 * alpha) * f0 || res <= tol {
                     break;
                 }
@@ -231,13 +272,11 @@ impl Solver {
                     return Outcome::Failed;
                 }
             }
+            has_jac = parts.variational;
+            has_kin = parts.kinematics;
             stats.residual = res;
         }
-        if res <= tol {
-            Outcome::Converged
-        } else {
-            Outcome::Failed
-        }
+        Outcome::Failed
     }
 
     /// Continuation in the coupling μ ∈ [0, 1]: at μ = 0 the default start is exact.
