@@ -1,1 +1,62 @@
-fn main() {}
+//! The `cannula` command: solve concentric tube robots and analyse follow-the-leader
+//! deployment. Input files and JSON output follow `CONVENTIONS.md`.
+//!
+//! Each subcommand lives in its own module under `commands/` and returns the complete text
+//! for standard output, which is printed only when the command succeeds; errors go to
+//! standard error as `error: <message>` with exit status 1.
+
+mod commands;
+mod error;
+mod output;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Mechanics of concentric tube robots.
+#[derive(Debug, Parser)]
+#[command(name = "cannula", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve the robot's shape in the file's [configuration]
+    Solve(commands::solve::SolveArgs),
+}
+
+impl Command {
+    fn run(&self) -> Result<String, error::CliError> {
+        match self {
+            Command::Solve(args) => commands::solve::run(args),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command.run() {
+        Ok(text) => {
+            let mut stdout = std::io::stdout().lock();
+            match stdout
+                .write_all(text.as_bytes())
+                .and_then(|()| stdout.flush())
+            {
+                Ok(()) => ExitCode::SUCCESS,
+                // The reader went away (e.g. `| head`): nothing more to say.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: cannot write to standard output: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,87 @@
+//! Helpers for running the built `cannula` binary.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Exit status, standard output and standard error of one run.
+pub struct Run {
+    pub ok: bool,
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+pub fn cannula<I, S>(args: I) -> Run
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    let out = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(args)
+        .output()
+        .expect("run cannula");
+    Run {
+        ok: out.status.success(),
+        code: out.status.code(),
+        stdout: String::from_utf8(out.stdout).expect("UTF-8 stdout"),
+        stderr: String::from_utf8(out.stderr).expect("UTF-8 stderr"),
+    }
+}
+
+/// Runs `cannula solve FILE --json [extra...]` and parses the JSON.
+pub fn solve_json(file: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args: Vec<std::ffi::OsString> = vec!["solve".into(), file.into(), "--json".into()];
+    args.extend(extra.iter().map(|s| s.into()));
+    let r = cannula(&args);
+    assert!(r.ok, "cannula solve failed: {}", r.stderr);
+    assert!(
+        !r.stdout.contains("NaN") && !r.stdout.contains("Infinity"),
+        "NaN in output"
+    );
+    serde_json::from_str(&r.stdout).unwrap_or_else(|e| panic!("bad JSON ({e}):\n{}", r.stdout))
+}
+
+/// Writes `text` to `name` in `dir`.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+pub fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap_or_else(|| panic!("not a number: {x}")))
+        .collect()
+}
+
+/// A file with one circular tube of curvature `k`, at extension `l` and base angle `theta`.
+pub fn single_tube(k: f64, l: f64, theta: f64) -> String {
+    format!(
+        "[[tubes]]\nname = \"only\"\nlength = 0.3\ncurvature = {k:?}\nbending_stiffness = 1.0\n\
+         torsional_stiffness = 0.7692307692307692\n\n[configuration]\nextension = [{l:?}]\nrotation = [{theta:?}]\n"
+    )
+}
+
+/// The two-tube pair of the paper at 0.10 m, 160°.
+pub const PAIR: &str = r#"
+[[tubes]]
+name = "inner"
+length = 0.30
+curvature = 12.0
+bending_stiffness = 1.0
+torsional_stiffness = 0.7692307692307692
+
+[[tubes]]
+name = "outer"
+length = 0.30
+curvature = 12.0
+bending_stiffness = 1.0
+torsional_stiffness = 0.7692307692307692
+
+[configuration]
+extension = [0.10, 0.10]
+rotation = [0.0, 2.792526803190927]
+"#;
