@@ -49,7 +49,9 @@ fn bench(c: &mut Criterion) {
     let (robot3, config3) = nitinol_three();
     c.bench_function("nitinol three-tube: solve + 1000 samples", |b| {
         b.iter(|| {
-            let sol = solver.solve(black_box(&robot3), black_box(&config3)).unwrap();
+            let sol = solver
+                .solve(black_box(&robot3), black_box(&config3))
+                .unwrap();
             sol.sample_positions_into(1000, &mut out);
             black_box(&out);
         })

@@ -14,5 +14,9 @@ fn main() {
         sol.sample_positions_into(1000, &mut out);
     }
     let per = start.elapsed().as_secs_f64() / n as f64;
-    println!("{:.2} µs per solve + 1000 samples; tip {:?}", per * 1e6, out.last().unwrap());
+    println!(
+        "{:.2} µs per solve + 1000 samples; tip {:?}",
+        per * 1e6,
+        out.last().unwrap()
+    );
 }

@@ -43,12 +43,18 @@ pub struct Configuration {
 impl Configuration {
     /// A configuration with base angles ψ_i(0).
     pub fn with_base_rotation(extension: Vec<f64>, rotation: Vec<f64>) -> Self {
-        Configuration { extension, rotation: Rotation::Base(rotation) }
+        Configuration {
+            extension,
+            rotation: Rotation::Base(rotation),
+        }
     }
 
     /// A configuration with actuator angles α_i.
     pub fn with_actuator_rotation(extension: Vec<f64>, actuator_rotation: Vec<f64>) -> Self {
-        Configuration { extension, rotation: Rotation::Actuator(actuator_rotation) }
+        Configuration {
+            extension,
+            rotation: Rotation::Actuator(actuator_rotation),
+        }
     }
 
     /// The robot's length L = max(0, max e_i).
@@ -62,9 +68,16 @@ impl Configuration {
         let n = robot.len();
         let rot_key = format!("{prefix}{}", self.rotation.key());
         let ext_key = format!("{prefix}extension");
-        for (key, v) in [(&ext_key, &self.extension[..]), (&rot_key, self.rotation.values())] {
+        for (key, v) in [
+            (&ext_key, &self.extension[..]),
+            (&rot_key, self.rotation.values()),
+        ] {
             if v.len() != n {
-                return Err(ModelError::JointCount { key: key.clone(), got: v.len(), tubes: n });
+                return Err(ModelError::JointCount {
+                    key: key.clone(),
+                    got: v.len(),
+                    tubes: n,
+                });
             }
             for (i, x) in v.iter().enumerate() {
                 if !x.is_finite() {

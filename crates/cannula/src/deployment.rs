@@ -34,37 +34,56 @@ impl Deployment {
             return bad(format!("{prefix}steps"), "must be at least 1".into());
         }
         if self.samples < 2 {
-            return bad(format!("{prefix}samples"), format!("must be at least 2, got {}", self.samples));
+            return bad(
+                format!("{prefix}samples"),
+                format!("must be at least 2, got {}", self.samples),
+            );
         }
         if self.waypoints.len() < 2 {
             return bad(
                 format!("{prefix}waypoints"),
-                format!("needs at least two waypoints (t = 0 and t = 1), got {}", self.waypoints.len()),
+                format!(
+                    "needs at least two waypoints (t = 0 and t = 1), got {}",
+                    self.waypoints.len()
+                ),
             );
         }
         let first_kind = std::mem::discriminant(&self.waypoints[0].configuration.rotation);
         for (i, w) in self.waypoints.iter().enumerate() {
-            let key = format!("{prefix}waypoints[{i}]");
+            let key = format!("{prefix}waypoints[{}]", i + 1);
             if !w.t.is_finite() || !(0.0..=1.0).contains(&w.t) {
-                return bad(format!("{key}.t"), format!("must be a number in [0, 1], got {}", w.t));
+                return bad(
+                    format!("{key}.t"),
+                    format!("must be a number in [0, 1], got {}", w.t),
+                );
             }
             if i == 0 && w.t != 0.0 {
-                return bad(format!("{key}.t"), format!("the first waypoint must be at t = 0, got {}", w.t));
+                return bad(
+                    format!("{key}.t"),
+                    format!("the first waypoint must be at t = 0, got {}", w.t),
+                );
             }
             if i > 0 && w.t <= self.waypoints[i - 1].t {
                 return bad(
                     format!("{key}.t"),
-                    format!("{} does not come after the previous waypoint's t = {}", w.t, self.waypoints[i - 1].t),
+                    format!(
+                        "{} does not come after the previous waypoint's t = {}",
+                        w.t,
+                        self.waypoints[i - 1].t
+                    ),
                 );
             }
             if i + 1 == self.waypoints.len() && w.t != 1.0 {
-                return bad(format!("{key}.t"), format!("the last waypoint must be at t = 1, got {}", w.t));
+                return bad(
+                    format!("{key}.t"),
+                    format!("the last waypoint must be at t = 1, got {}", w.t),
+                );
             }
             if std::mem::discriminant(&w.configuration.rotation) != first_kind {
                 return bad(
                     format!("{key}.{}", w.configuration.rotation.key()),
                     format!(
-                        "every waypoint must give the same rotation input; waypoints[0] gives `{}`",
+                        "every waypoint must give the same rotation input; waypoints[1] gives `{}`",
                         self.waypoints[0].configuration.rotation.key()
                     ),
                 );
@@ -76,7 +95,9 @@ impl Deployment {
 
     /// The times of the shapes, t_k = k/steps for k = 1..steps.
     pub fn times(&self) -> Vec<f64> {
-        (1..=self.steps).map(|k| k as f64 / self.steps as f64).collect()
+        (1..=self.steps)
+            .map(|k| k as f64 / self.steps as f64)
+            .collect()
     }
 
     /// Joint values at time `t` (linear between waypoints; clamped to [0, 1]).
@@ -85,16 +106,29 @@ impl Deployment {
         let t = t.clamp(0.0, 1.0);
         let i = w.partition_point(|p| p.t <= t).clamp(1, w.len() - 1);
         let (a, b) = (&w[i - 1], &w[i]);
-        let f = if b.t > a.t { ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0) } else { 1.0 };
+        let f = if b.t > a.t {
+            ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         let lerp = |x: &[f64], y: &[f64]| -> Vec<f64> {
-            x.iter().zip(y).map(|(p, q)| if f == 1.0 { *q } else { p + f * (q - p) }).collect()
+            x.iter()
+                .zip(y)
+                .map(|(p, q)| if f == 1.0 { *q } else { p + f * (q - p) })
+                .collect()
         };
         let extension = lerp(&a.configuration.extension, &b.configuration.extension);
-        let values = lerp(a.configuration.rotation.values(), b.configuration.rotation.values());
+        let values = lerp(
+            a.configuration.rotation.values(),
+            b.configuration.rotation.values(),
+        );
         let rotation = match a.configuration.rotation {
             Rotation::Base(_) => Rotation::Base(values),
             Rotation::Actuator(_) => Rotation::Actuator(values),
         };
-        Configuration { extension, rotation }
+        Configuration {
+            extension,
+            rotation,
+        }
     }
 }

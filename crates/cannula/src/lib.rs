@@ -29,8 +29,8 @@ pub mod robot;
 mod shooting;
 pub mod solution;
 pub mod solver;
-pub mod test_problems;
 mod tableau;
+pub mod test_problems;
 pub mod trig;
 pub mod tube;
 

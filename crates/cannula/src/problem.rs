@@ -66,8 +66,6 @@ pub(crate) struct Problem {
     pub held_twist: Vec<f64>,
     /// Compact target angle: ψ_j(0) or α_j.
     pub target: Vec<f64>,
-    /// Whether the input is `actuator_rotation`.
-    pub actuator: bool,
 }
 
 impl Problem {
@@ -76,7 +74,9 @@ impl Problem {
     /// about `max_step_angle` rad.
     pub fn new(robot: &Robot, config: &Configuration, max_step: f64, max_step_angle: f64) -> Self {
         let tubes = robot.tubes();
-        let mut active: Vec<usize> = (0..tubes.len()).filter(|&i| config.extension[i] > 0.0).collect();
+        let mut active: Vec<usize> = (0..tubes.len())
+            .filter(|&i| config.extension[i] > 0.0)
+            .collect();
         active.sort_by(|&a, &b| {
             config.extension[b]
                 .partial_cmp(&config.extension[a])
@@ -93,7 +93,13 @@ impl Problem {
         let transition = pick(&|i| config.extension[i] - tubes[i].curved_length);
         let actuator = matches!(config.rotation, Rotation::Actuator(_));
         let target = pick(&|i| config.rotation.values()[i]);
-        let held = pick(&|i| if actuator { tubes[i].length - config.extension[i] } else { 0.0 });
+        let held = pick(&|i| {
+            if actuator {
+                tubes[i].length - config.extension[i]
+            } else {
+                0.0
+            }
+        });
         let held_twist = pick(&|i| {
             if actuator {
                 tubes[i].torsion * (tubes[i].curved_length - config.extension[i]).max(0.0)
@@ -134,7 +140,6 @@ impl Problem {
             held,
             held_twist,
             target,
-            actuator,
         };
         for w in cuts.windows(2) {
             let (s0, s1) = (w[0], w[1]);
@@ -142,7 +147,8 @@ impl Problem {
             let frame = (0..np).min_by_key(|&j| p.active[j]).unwrap_or(0);
             let ei: f64 = p.bend[..np].iter().sum();
             let mid = 0.5 * (s0 + s1);
-            let (mut bend_rate, mut sum_k, mut max_coef, mut max_tau) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            let (mut bend_rate, mut sum_k, mut max_coef, mut max_tau) =
+                (0.0f64, 0.0f64, 0.0f64, 0.0f64);
             for j in 0..n {
                 let curved = j < np && mid > p.transition[j];
                 let k = if curved { p.bend[j] * p.kappa[j] } else { 0.0 };
@@ -157,13 +163,25 @@ impl Problem {
                 max_tau = max_tau.max(t.abs());
             }
             let rate = bend_rate.max((max_coef * sum_k).sqrt()).max(max_tau);
-            let mut h = max_step.min(if rate > 0.0 { max_step_angle / rate } else { f64::INFINITY });
-            if !(h > 0.0) {
+            let mut h = max_step.min(if rate > 0.0 {
+                max_step_angle / rate
+            } else {
+                f64::INFINITY
+            });
+            if h.is_nan() || h <= 0.0 {
                 h = s1 - s0;
             }
             let steps = (((s1 - s0) / h).ceil() as usize).max(1);
             let coarse_steps = steps.div_ceil(COARSENING);
-            p.segments.push(Segment { s0, s1, np, frame, ei, steps, coarse_steps });
+            p.segments.push(Segment {
+                s0,
+                s1,
+                np,
+                frame,
+                ei,
+                steps,
+                coarse_steps,
+            });
         }
         p
     }

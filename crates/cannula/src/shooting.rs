@@ -38,7 +38,10 @@ pub(crate) struct Layout {
 
 impl Layout {
     pub fn new(n: usize) -> Self {
-        Layout { n, cols: n.saturating_sub(1) }
+        Layout {
+            n,
+            cols: n.saturating_sub(1),
+        }
     }
     pub fn m(&self) -> usize {
         self.n
@@ -184,7 +187,11 @@ pub(crate) fn rk_step(
     let seg = &p.segments[si];
     // Only the parts in use are touched.
     let torsion = 0..2 * lay.n;
-    let variational = if parts.variational { 2 * lay.n..lay.kin() } else { 0..0 };
+    let variational = if parts.variational {
+        2 * lay.n..lay.kin()
+    } else {
+        0..0
+    };
     let kinematics = if parts.kinematics { lay.kin()..d } else { 0..0 };
     let ranges = [torsion, variational, kinematics];
     let dot = |a: &Stages, b: &Stages| -> f64 {
@@ -300,10 +307,16 @@ pub(crate) fn shoot(
             push_node(ws, lay, stride, seg.s1, si);
         }
         for step in 0..steps {
-            let Workspace { y, ytmp, f, k, sc, .. } = ws;
+            let Workspace {
+                y, ytmp, f, k, sc, ..
+            } = ws;
             rk_step(p, lay, si, mu, parts, h, y, ytmp, f, k, sc);
             if record {
-                let s = if step + 1 == steps { seg.s0 } else { seg.s1 + h * (step + 1) as f64 };
+                let s = if step + 1 == steps {
+                    seg.s0
+                } else {
+                    seg.s1 + h * (step + 1) as f64
+                };
                 push_node(ws, lay, stride, s, si);
             }
         }
@@ -312,7 +325,8 @@ pub(crate) fn shoot(
     shot.phi.clear();
     shot.dphi.clear();
     for j in 0..n {
-        shot.phi.push(ws.y[j] - p.held[j] * ws.y[n + j] - p.held_twist[j]);
+        shot.phi
+            .push(ws.y[j] - p.held[j] * ws.y[n + j] - p.held_twist[j]);
     }
     if parts.variational {
         for j in 0..n {
@@ -352,13 +366,97 @@ pub(crate) fn residual(p: &Problem, shot: &Shot, r: &mut Vec<f64>, jac: Option<&
     let cols = n.saturating_sub(1);
     r.clear();
     for j in 1..n {
-        r.push(wrap((shot.phi[j] - shot.phi[0]) - (p.target[j] - p.target[0])));
+        r.push(wrap(
+            (shot.phi[j] - shot.phi[0]) - (p.target[j] - p.target[0]),
+        ));
     }
     if let Some(jac) = jac {
         jac.clear();
         for j in 1..n {
             for c in 0..cols {
                 jac.push(shot.dphi[j * cols + c] - shot.dphi[c]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Configuration, Robot, Tube};
+    use proptest::prelude::*;
+
+    fn robot_strategy() -> impl Strategy<Value = (Robot, Configuration, Vec<f64>)> {
+        (2usize..=4).prop_flat_map(|n| {
+            let tube = (
+                0.2f64..0.5,
+                0.1f64..1.0,
+                0.0f64..25.0,
+                -10.0f64..10.0,
+                0.2f64..3.0,
+                0.2f64..3.0,
+            );
+            (
+                proptest::collection::vec(tube, n),
+                proptest::collection::vec(0.01f64..0.2, n),
+                proptest::collection::vec(-3.0f64..3.0, n),
+                proptest::collection::vec(-1.0f64..1.0, n - 1),
+                any::<bool>(),
+            )
+                .prop_map(|(tubes, ext, rot, x, actuator)| {
+                    let tubes: Vec<Tube> = tubes
+                        .into_iter()
+                        .map(|(len, frac, k, tau, ei, gj)| {
+                            Tube::new(len, k, ei, gj)
+                                .with_torsion(tau)
+                                .with_curved_length(len * frac)
+                        })
+                        .collect();
+                    let ext: Vec<f64> = ext
+                        .iter()
+                        .zip(&tubes)
+                        .map(|(e, t)| e.min(t.length))
+                        .collect();
+                    let robot = Robot::new(tubes).unwrap();
+                    let config = if actuator {
+                        Configuration::with_actuator_rotation(ext, rot)
+                    } else {
+                        Configuration::with_base_rotation(ext, rot)
+                    };
+                    (robot, config, x)
+                })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The variational Jacobian equals central differences of the shooting map.
+        #[test]
+        fn jacobian_matches_central_differences((robot, config, x) in robot_strategy()) {
+            let p = Problem::new(&robot, &config, 0.02, 0.3);
+            let parts = Parts { variational: true, kinematics: false };
+            let mut ws = Workspace::default();
+            let mut shot = Shot::default();
+            shoot(&p, &x, 1.0, parts, Grid::Fine, &mut ws, &mut shot);
+            let cols = p.unknowns();
+            let jac = shot.dphi.clone();
+            let phi_at = |xs: &[f64], ws: &mut Workspace| {
+                let mut s = Shot::default();
+                shoot(&p, xs, 1.0, Parts { variational: false, kinematics: false }, Grid::Fine, ws, &mut s);
+                s.phi
+            };
+            let h = 1e-6;
+            for c in 0..cols {
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[c] += h;
+                xm[c] -= h;
+                let (fp, fm) = (phi_at(&xp, &mut ws), phi_at(&xm, &mut ws));
+                for j in 0..p.n() {
+                    let fd = (fp[j] - fm[j]) / (2.0 * h);
+                    let an = jac[j * cols + c];
+                    prop_assert!((fd - an).abs() <= 1e-6 * (1.0 + an.abs()), "∂φ{j}/∂x{c}: {an} vs {fd}");
+                }
             }
         }
     }

@@ -55,7 +55,8 @@ impl Solution {
         // Reverse into increasing s.
         for i in 0..count {
             let src = count - 1 - i;
-            nodes[i * stride..(i + 1) * stride].copy_from_slice(&ws.nodes[src * stride..(src + 1) * stride]);
+            nodes[i * stride..(i + 1) * stride]
+                .copy_from_slice(&ws.nodes[src * stride..(src + 1) * stride]);
             node_s[i] = ws.node_s[src];
             node_seg[i] = ws.node_seg[src];
         }
@@ -65,10 +66,22 @@ impl Solution {
             let c = problem.target[0] - shot.phi[0];
             let shift: Vec<f64> = (0..n)
                 .map(|j| {
-                    let turns = ((problem.target[j] - (shot.phi[j] + c)) / std::f64::consts::TAU).round();
+                    let turns =
+                        ((problem.target[j] - (shot.phi[j] + c)) / std::f64::consts::TAU).round();
                     c + std::f64::consts::TAU * turns
                 })
                 .collect();
+            // The integrated frames leave SO(3) by the integration error (~1e-12 over a
+            // solve); project each node back (Gram–Schmidt keeping the tangent).
+            for i in 0..count {
+                let node = &mut nodes[i * stride..(i + 1) * stride];
+                let h = orthonormalize(&Matrix3::from_row_slice(&node[2 * n..2 * n + 9]));
+                for r in 0..3 {
+                    for col in 0..3 {
+                        node[2 * n + 3 * r + col] = h[(r, col)];
+                    }
+                }
+            }
             let h0 = Matrix3::from_row_slice(&nodes[2 * n..2 * n + 9]);
             let q0 = Vector3::from_row_slice(&nodes[2 * n + 9..2 * n + 12]);
             let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), c).into_inner();
@@ -90,7 +103,13 @@ impl Solution {
                 }
             }
         }
-        let mut sol = Solution { problem, nodes, node_s, intervals: Vec::new(), stats };
+        let mut sol = Solution {
+            problem,
+            nodes,
+            node_s,
+            intervals: Vec::new(),
+            stats,
+        };
         sol.build_intervals(&node_seg);
         sol
     }
@@ -155,7 +174,14 @@ impl Solution {
                     -20.0 * big_p + 10.0 * big_q - 2.0 * big_r + big_s / 6.0,
                 ];
             }
-            intervals.push(Interval { s0, s1, inv_h: 1.0 / h, node: i, seg: node_seg[i], coef });
+            intervals.push(Interval {
+                s0,
+                s1,
+                inv_h: 1.0 / h,
+                node: i,
+                seg: node_seg[i],
+                coef,
+            });
         }
         self.intervals = intervals;
     }
@@ -179,7 +205,10 @@ impl Solution {
         if self.intervals.is_empty() {
             return None;
         }
-        let i = self.intervals.partition_point(|iv| iv.s1 < s).min(self.intervals.len() - 1);
+        let i = self
+            .intervals
+            .partition_point(|iv| iv.s1 < s)
+            .min(self.intervals.len() - 1);
         Some(&self.intervals[i])
     }
 
@@ -238,7 +267,7 @@ impl Solution {
     }
 
     /// Full state at s: (absolute ψ and m per compact tube, B, p, segment index).
-    fn state(&self, s: f64) -> Option<(Vec<f64>, Matrix3<f64>, Vector3<f64>, usize)> {
+    fn state(&self, s: f64) -> Option<State> {
         let iv = self.interval(s)?;
         let n = self.problem.n();
         let stride = node_stride(n);
@@ -254,8 +283,23 @@ impl Solution {
             let mut f = vec![0.0; d];
             let mut k = vec![[0.0; STAGES]; d];
             let mut sc = vec![(0.0, 0.0); n];
-            let parts = Parts { variational: false, kinematics: true };
-            rk_step(&self.problem, lay, iv.seg, 1.0, parts, h, &mut y, &mut ytmp, &mut f, &mut k, &mut sc);
+            let parts = Parts {
+                variational: false,
+                kinematics: true,
+            };
+            rk_step(
+                &self.problem,
+                lay,
+                iv.seg,
+                1.0,
+                parts,
+                h,
+                &mut y,
+                &mut ytmp,
+                &mut f,
+                &mut k,
+                &mut sc,
+            );
         }
         let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
         let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
@@ -271,7 +315,9 @@ impl Solution {
                 let j = self.problem.segments[si].frame;
                 b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner()
             }
-            None => Rotation3::from_axis_angle(&Vector3::z_axis(), self.retracted_angle()).into_inner(),
+            None => {
+                Rotation3::from_axis_angle(&Vector3::z_axis(), self.retracted_angle()).into_inner()
+            }
         }
     }
 
@@ -323,7 +369,9 @@ impl Solution {
 
     /// `base_twist`: u_iz(0) per tube; `None` for a tube not present at s = 0 (e_i ≤ 0).
     pub fn base_twist(&self) -> Vec<Option<f64>> {
-        (0..self.problem.n_tubes).map(|i| self.twist(i, 0.0)).collect()
+        (0..self.problem.n_tubes)
+            .map(|i| self.twist(i, 0.0))
+            .collect()
     }
 
     /// ψ_i at each tube's own tip (absolute), `None` for tubes not present; a warm start.
@@ -356,11 +404,24 @@ impl Solution {
     }
 }
 
+/// The rotation nearest `m` in the Gram–Schmidt sense, keeping the direction of column 3.
+fn orthonormalize(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let z = m.column(2).normalize();
+    let x0 = m.column(0);
+    let x = (x0 - z * z.dot(&x0)).normalize();
+    let y = z.cross(&x);
+    Matrix3::from_columns(&[x, y, z])
+}
+
+/// Absolute ψ and m per compact tube, Bishop frame B, position p, segment index.
+type State = (Vec<f64>, Matrix3<f64>, Vector3<f64>, usize);
+
 #[inline(always)]
 fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
     let t = (s - iv.s0) * iv.inv_h;
     let h = |c: &[f64; 8]| {
-        c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * c[7]))))))
+        c[0] + t
+            * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * c[7]))))))
     };
     Vector3::new(h(&iv.coef[0]), h(&iv.coef[1]), h(&iv.coef[2]))
 }

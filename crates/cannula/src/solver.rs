@@ -45,13 +45,19 @@ impl SolverOptions {
     pub fn validate(&self) -> Result<(), SolveError> {
         let bad = |option, problem: String| Err(SolveError::Options { option, problem });
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
-            return bad("tolerance", format!("must be a positive number, got {}", self.tolerance));
+            return bad(
+                "tolerance",
+                format!("must be a positive number, got {}", self.tolerance),
+            );
         }
         if self.max_iterations == 0 {
             return bad("max_iterations", "must be at least 1".into());
         }
-        if !(self.max_step > 0.0) || self.max_step.is_nan() {
-            return bad("max_step", format!("must be positive, got {}", self.max_step));
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
+            return bad(
+                "max_step",
+                format!("must be positive, got {}", self.max_step),
+            );
         }
         if !(self.max_step_angle > 0.0 && self.max_step_angle.is_finite()) {
             return bad(
@@ -90,8 +96,14 @@ const COARSE_SWITCH: f64 = 1e-6;
 const PREDICT_FINAL: f64 = 1e-5;
 /// Newton iterations over all attempts are capped at this many times `max_iterations`.
 const MAX_ATTEMPTS: usize = 8;
-const VARIATIONAL: Parts = Parts { variational: true, kinematics: false };
-const KINEMATICS: Parts = Parts { variational: false, kinematics: true };
+const VARIATIONAL: Parts = Parts {
+    variational: true,
+    kinematics: false,
+};
+const KINEMATICS: Parts = Parts {
+    variational: false,
+    kinematics: true,
+};
 
 /// A reusable solver; keeps its scratch space between solves.
 #[derive(Debug, Clone)]
@@ -112,7 +124,13 @@ impl Solver {
     /// A solver with these options, which are checked.
     pub fn new(options: SolverOptions) -> Result<Self, SolveError> {
         options.validate()?;
-        Ok(Solver { options, ws: Workspace::default(), shot: Shot::default(), r: Vec::new(), jac: Vec::new() })
+        Ok(Solver {
+            options,
+            ws: Workspace::default(),
+            shot: Shot::default(),
+            r: Vec::new(),
+            jac: Vec::new(),
+        })
     }
 
     /// The options.
@@ -145,7 +163,10 @@ impl Solver {
         config.validate(robot, "")?;
         let o = &self.options;
         let p = Problem::new(robot, config, o.max_step, o.max_step_angle);
-        let mut stats = Stats { steps: p.total_steps(), ..Stats::default() };
+        let mut stats = Stats {
+            steps: p.total_steps(),
+            ..Stats::default()
+        };
         let default_x = default_start(&p);
         let mut x = default_x.clone();
         let mut converged = false;
@@ -184,10 +205,22 @@ impl Solver {
 
     /// One integration at `x`, filling the residual (and the Jacobian when the variational
     /// equations are integrated); returns max |r|, infinite if not finite.
-    fn eval(&mut self, p: &Problem, x: &[f64], mu: f64, grid: Grid, parts: Parts, stats: &mut Stats) -> f64 {
+    fn eval(
+        &mut self,
+        p: &Problem,
+        x: &[f64],
+        mu: f64,
+        grid: Grid,
+        parts: Parts,
+        stats: &mut Stats,
+    ) -> f64 {
         shoot(p, x, mu, parts, grid, &mut self.ws, &mut self.shot);
         stats.integrations += 1;
-        let jac = if parts.variational { Some(&mut self.jac) } else { None };
+        let jac = if parts.variational {
+            Some(&mut self.jac)
+        } else {
+            None
+        };
         residual(p, &self.shot, &mut self.r, jac);
         let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if res.is_nan() {
@@ -207,7 +240,9 @@ impl Solver {
         }
         if p.has_coarse_grid() {
             let mut xc = x.clone();
-            if let Outcome::Converged = self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, stats) {
+            if let Outcome::Converged =
+                self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, stats)
+            {
                 *x = xc;
             }
         }
@@ -219,7 +254,15 @@ impl Solver {
     /// one (the residual before the step is below [`PREDICT_FINAL`]) carries the backbone
     /// instead of the variational equations; if it is not the last after all, the Jacobian
     /// is recomputed.
-    fn iterate(&mut self, p: &Problem, x: &mut [f64], mu: f64, grid: Grid, tol: f64, stats: &mut Stats) -> Outcome {
+    fn iterate(
+        &mut self,
+        p: &Problem,
+        x: &mut [f64],
+        mu: f64,
+        grid: Grid,
+        tol: f64,
+        stats: &mut Stats,
+    ) -> Outcome {
         let fine = grid == Grid::Fine;
         let c = p.unknowns();
         let mut res = self.eval(p, x, mu, grid, VARIATIONAL, stats);
@@ -254,7 +297,11 @@ impl Solver {
             if big > 1.0 {
                 dx /= big;
             }
-            let parts = if fine && res <= PREDICT_FINAL { KINEMATICS } else { VARIATIONAL };
+            let parts = if fine && res <= PREDICT_FINAL {
+                KINEMATICS
+            } else {
+                VARIATIONAL
+            };
             let f0 = norm2(&self.r);
             let x0 = x.to_vec();
             let mut alpha = 1.0;
@@ -318,7 +365,11 @@ impl Solver {
 }
 
 /// Solves one configuration with the given options (a convenience over [`Solver`]).
-pub fn solve(robot: &Robot, config: &Configuration, options: &SolverOptions) -> Result<Solution, SolveError> {
+pub fn solve(
+    robot: &Robot,
+    config: &Configuration,
+    options: &SolverOptions,
+) -> Result<Solution, SolveError> {
     Solver::new(options.clone())?.solve(robot, config)
 }
 

@@ -2,11 +2,14 @@
 //! scheme of Dormand & Prince (DOP853, Hairer–Nørsett–Wanner, *Solving ODEs I*), applied
 //! on a fixed grid. A fixed grid makes the variational equations the exact derivative of the
 //! discrete shooting map, so Newton converges quadratically down to round-off.
+#![allow(clippy::excessive_precision)] // published coefficients, kept as printed
 
 /// Number of stages.
 pub const STAGES: usize = 12;
 
-/// Nodes c_i.
+/// Nodes c_i (for reference and the consistency test; the equations are autonomous on
+/// each segment, so the integrator never needs them).
+#[allow(dead_code)]
 pub const C: [f64; STAGES] = [
     0.0,
     0.526_001_519_587_677_318_785_587_544_488e-1,

@@ -85,5 +85,9 @@ impl Chain {
 /// `((1 − cos κL)/κ · sin θ, −(1 − cos κL)/κ · cos θ, sin(κL)/κ)`.
 pub fn single_arc_tip(kappa: f64, theta: f64, length: f64) -> Vector3<f64> {
     let r = (1.0 - (kappa * length).cos()) / kappa;
-    Vector3::new(r * theta.sin(), -r * theta.cos(), (kappa * length).sin() / kappa)
+    Vector3::new(
+        r * theta.sin(),
+        -r * theta.cos(),
+        (kappa * length).sin() / kappa,
+    )
 }

@@ -6,6 +6,7 @@
 //! π/2 with a 33-bit split of π/2 (exact products for |x| < 2²⁰·π/2), then the classic
 //! fdlibm minimax kernels on [−π/4, π/4]. Absolute error is within one ulp of 1 (2.3·10⁻¹⁶) for |x| ≤ 10⁴
 //! (checked against `f64::sin_cos` in the tests; the benchmark `solve` shows the gain).
+#![allow(clippy::excessive_precision)] // published coefficients, kept as printed
 
 const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// First 33 bits of π/2.
@@ -30,7 +31,7 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// Returns `(sin x, cos x)`. Falls back to the platform functions for |x| > 10⁵ or non-finite x.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() <= 1.0e5) {
+    if x.is_nan() || x.abs() > 1.0e5 {
         return x.sin_cos();
     }
     // Round to nearest by the 1.5·2⁵² trick (exact for |x·2/π| < 2⁵¹); cheaper than `round`.

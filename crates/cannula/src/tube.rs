@@ -31,7 +31,12 @@ pub struct Tube {
 
 impl Tube {
     /// A circular tube, precurved over its whole length, with stiffness given directly.
-    pub fn new(length: f64, curvature: f64, bending_stiffness: f64, torsional_stiffness: f64) -> Self {
+    pub fn new(
+        length: f64,
+        curvature: f64,
+        bending_stiffness: f64,
+        torsional_stiffness: f64,
+    ) -> Self {
         Tube {
             name: None,
             length,
@@ -56,7 +61,12 @@ impl Tube {
         inner_diameter: f64,
     ) -> Self {
         let i = annulus_second_moment(outer_diameter, inner_diameter);
-        let mut t = Tube::new(length, curvature, youngs_modulus * i, shear_modulus * 2.0 * i);
+        let mut t = Tube::new(
+            length,
+            curvature,
+            youngs_modulus * i,
+            shear_modulus * 2.0 * i,
+        );
         t.outer_diameter = Some(outer_diameter);
         t.inner_diameter = Some(inner_diameter);
         t
@@ -95,7 +105,11 @@ impl Tube {
     /// Checks that every number is finite and in range. `index` is the tube's 0-based index,
     /// used in the error.
     pub fn validate(&self, index: usize) -> Result<(), ModelError> {
-        let bad = |key: &'static str, problem: String| ModelError::Tube { index, key, problem };
+        let bad = |key: &'static str, problem: String| ModelError::Tube {
+            index,
+            key,
+            problem,
+        };
         let finite = [
             ("length", self.length),
             ("curved_length", self.curved_length),
@@ -133,7 +147,10 @@ impl Tube {
                 ),
             ));
         }
-        for (key, v) in [("outer_diameter", self.outer_diameter), ("inner_diameter", self.inner_diameter)] {
+        for (key, v) in [
+            ("outer_diameter", self.outer_diameter),
+            ("inner_diameter", self.inner_diameter),
+        ] {
             if let Some(d) = v {
                 if !d.is_finite() {
                     return Err(bad(key, format!("must be a finite number, got {d}")));
@@ -147,7 +164,10 @@ impl Tube {
         }
         if let (Some(od), Some(id)) = (self.outer_diameter, self.inner_diameter) {
             if id < 0.0 {
-                return Err(bad("inner_diameter", format!("must not be negative, got {id}")));
+                return Err(bad(
+                    "inner_diameter",
+                    format!("must not be negative, got {id}"),
+                ));
             }
             if id >= od {
                 return Err(bad(

@@ -30,10 +30,20 @@ fn one_circular_tube_matches_the_sign_check() {
     let (kappa, length) = (12.0, 0.1);
     let robot = Robot::new(vec![Tube::new(0.3, kappa, 1.0, 0.77)]).unwrap();
     for theta in [0.0, 0.7, PI / 2.0, -2.5, PI, 7.0] {
-        let sol = solve(&robot, &Configuration::with_base_rotation(vec![length], vec![theta]));
+        let sol = solve(
+            &robot,
+            &Configuration::with_base_rotation(vec![length], vec![theta]),
+        );
         let err = (sol.tip_position() - single_arc_tip(kappa, theta, length)).norm();
         assert!(err < 1e-13, "θ = {theta}: tip off by {err:e}");
-        let chain = Chain { rotation: theta, pieces: vec![Piece { length, u: Vector3::new(kappa, 0.0, 0.0), turn: 0.0 }] };
+        let chain = Chain {
+            rotation: theta,
+            pieces: vec![Piece {
+                length,
+                u: Vector3::new(kappa, 0.0, 0.0),
+                turn: 0.0,
+            }],
+        };
         let (dp, dr) = compare(&sol, &chain);
         assert!(dp < POS_TOL && dr < ROT_TOL, "θ = {theta}: {dp:e} {dr:e}");
         assert_eq!(sol.stats().iterations, 0);
@@ -44,23 +54,50 @@ fn one_circular_tube_matches_the_sign_check() {
 fn one_helix() {
     for (kappa, tau, theta) in [(10.0, 5.0, 0.3), (25.0, -12.0, -1.0), (4.0, 30.0, 2.0)] {
         let robot = Robot::new(vec![Tube::new(0.4, kappa, 1.0, 0.77).with_torsion(tau)]).unwrap();
-        let sol = solve(&robot, &Configuration::with_base_rotation(vec![0.15], vec![theta]));
-        let chain = Chain { rotation: theta, pieces: vec![Piece { length: 0.15, u: Vector3::new(kappa, 0.0, tau), turn: 0.0 }] };
+        let sol = solve(
+            &robot,
+            &Configuration::with_base_rotation(vec![0.15], vec![theta]),
+        );
+        let chain = Chain {
+            rotation: theta,
+            pieces: vec![Piece {
+                length: 0.15,
+                u: Vector3::new(kappa, 0.0, tau),
+                turn: 0.0,
+            }],
+        };
         let (dp, dr) = compare(&sol, &chain);
-        assert!(dp < POS_TOL && dr < ROT_TOL, "κ {kappa} τ {tau}: {dp:e} {dr:e}");
+        assert!(
+            dp < POS_TOL && dr < ROT_TOL,
+            "κ {kappa} τ {tau}: {dp:e} {dr:e}"
+        );
         assert!((sol.twist(0, 0.0).unwrap() - tau).abs() < 1e-12);
     }
 }
 
 #[test]
 fn straight_then_curved_tube() {
-    let robot = Robot::new(vec![Tube::new(0.3, 15.0, 1.0, 0.77).with_curved_length(0.05)]).unwrap();
-    let sol = solve(&robot, &Configuration::with_base_rotation(vec![0.12], vec![0.4]));
+    let robot = Robot::new(vec![
+        Tube::new(0.3, 15.0, 1.0, 0.77).with_curved_length(0.05)
+    ])
+    .unwrap();
+    let sol = solve(
+        &robot,
+        &Configuration::with_base_rotation(vec![0.12], vec![0.4]),
+    );
     let chain = Chain {
         rotation: 0.4,
         pieces: vec![
-            Piece { length: 0.07, u: Vector3::zeros(), turn: 0.0 },
-            Piece { length: 0.05, u: Vector3::new(15.0, 0.0, 0.0), turn: 0.0 },
+            Piece {
+                length: 0.07,
+                u: Vector3::zeros(),
+                turn: 0.0,
+            },
+            Piece {
+                length: 0.05,
+                u: Vector3::new(15.0, 0.0, 0.0),
+                turn: 0.0,
+            },
         ],
     };
     let (dp, dr) = compare(&sol, &chain);
@@ -75,19 +112,44 @@ fn coplanar_pair(delta: f64, tau: f64, e1: f64, e2: f64) {
     let t2 = Tube::new(0.3, k2, ei2, 1.9).with_torsion(tau);
     let robot = Robot::new(vec![t1, t2]).unwrap();
     let theta = 0.3;
-    let sol = solve(&robot, &Configuration::with_base_rotation(vec![e1, e2], vec![theta, theta + delta]));
+    let sol = solve(
+        &robot,
+        &Configuration::with_base_rotation(vec![e1, e2], vec![theta, theta + delta]),
+    );
     let ei = ei1 + ei2;
     let overlap = e1.min(e2);
-    let both = Vector3::new((ei1 * k1 + ei2 * k2 * delta.cos()) / ei, ei2 * k2 * delta.sin() / ei, tau);
-    let mut pieces = vec![Piece { length: overlap, u: both, turn: 0.0 }];
+    let both = Vector3::new(
+        (ei1 * k1 + ei2 * k2 * delta.cos()) / ei,
+        ei2 * k2 * delta.sin() / ei,
+        tau,
+    );
+    let mut pieces = vec![Piece {
+        length: overlap,
+        u: both,
+        turn: 0.0,
+    }];
     if e1 > e2 {
-        pieces.push(Piece { length: e1 - e2, u: Vector3::new(k1, 0.0, tau), turn: 0.0 });
+        pieces.push(Piece {
+            length: e1 - e2,
+            u: Vector3::new(k1, 0.0, tau),
+            turn: 0.0,
+        });
     } else if e2 > e1 {
-        pieces.push(Piece { length: e2 - e1, u: Vector3::new(k2, 0.0, tau), turn: delta });
+        pieces.push(Piece {
+            length: e2 - e1,
+            u: Vector3::new(k2, 0.0, tau),
+            turn: delta,
+        });
     }
-    let chain = Chain { rotation: theta, pieces };
+    let chain = Chain {
+        rotation: theta,
+        pieces,
+    };
     let (dp, dr) = compare(&sol, &chain);
-    assert!(dp < POS_TOL && dr < ROT_TOL, "Δ {delta} τ {tau} e {e1},{e2}: {dp:e} {dr:e}");
+    assert!(
+        dp < POS_TOL && dr < ROT_TOL,
+        "Δ {delta} τ {tau} e {e1},{e2}: {dp:e} {dr:e}"
+    );
     for s in [0.0, overlap / 2.0, overlap] {
         let d = sol.psi(1, s).unwrap() - sol.psi(0, s).unwrap();
         assert!((d - delta).abs() < 1e-10, "ψ₂ − ψ₁ = {d} at s = {s}");
@@ -119,9 +181,15 @@ fn a_tube_retracted_behind_the_base_changes_nothing() {
     let t3 = Tube::new(0.2, 5.0, 3.0, 2.2);
     let two = Robot::new(vec![t1.clone(), t2.clone()]).unwrap();
     let three = Robot::new(vec![t1.clone(), t2.clone(), t3.clone()]).unwrap();
-    let a = solve(&two, &Configuration::with_base_rotation(vec![0.1, 0.07], vec![0.0, 2.0]));
+    let a = solve(
+        &two,
+        &Configuration::with_base_rotation(vec![0.1, 0.07], vec![0.0, 2.0]),
+    );
     for e3 in [0.0, -0.05] {
-        let b = solve(&three, &Configuration::with_base_rotation(vec![0.1, 0.07, e3], vec![0.0, 2.0, 1.0]));
+        let b = solve(
+            &three,
+            &Configuration::with_base_rotation(vec![0.1, 0.07, e3], vec![0.0, 2.0, 1.0]),
+        );
         for i in 0..=100 {
             let s = 0.1 * i as f64 / 100.0;
             assert!((a.position(s) - b.position(s)).norm() < 1e-15);
@@ -130,8 +198,14 @@ fn a_tube_retracted_behind_the_base_changes_nothing() {
     }
     // The innermost tube retracted: the shape is that of the outer two alone.
     let outer = Robot::new(vec![t2.clone(), t3.clone()]).unwrap();
-    let c = solve(&outer, &Configuration::with_base_rotation(vec![0.07, 0.05], vec![2.0, 1.0]));
-    let d = solve(&three, &Configuration::with_base_rotation(vec![-0.02, 0.07, 0.05], vec![0.0, 2.0, 1.0]));
+    let c = solve(
+        &outer,
+        &Configuration::with_base_rotation(vec![0.07, 0.05], vec![2.0, 1.0]),
+    );
+    let d = solve(
+        &three,
+        &Configuration::with_base_rotation(vec![-0.02, 0.07, 0.05], vec![0.0, 2.0, 1.0]),
+    );
     for i in 0..=100 {
         let s = 0.07 * i as f64 / 100.0;
         assert!((c.position(s) - d.position(s)).norm() < 1e-15);
@@ -143,12 +217,24 @@ fn a_tube_retracted_behind_the_base_changes_nothing() {
 fn actuator_rotation_of_a_helix_through_a_straight_transmission() {
     // One tube: nothing loads it in torsion, so ψ(0) = α + τ·(curved length behind s = 0).
     let (kappa, tau, alpha) = (10.0, 6.0, 0.5);
-    let tube = Tube::new(0.4, kappa, 1.0, 0.77).with_torsion(tau).with_curved_length(0.2);
+    let tube = Tube::new(0.4, kappa, 1.0, 0.77)
+        .with_torsion(tau)
+        .with_curved_length(0.2);
     let robot = Robot::new(vec![tube]).unwrap();
-    let sol = solve(&robot, &Configuration::with_actuator_rotation(vec![0.15], vec![alpha]));
+    let sol = solve(
+        &robot,
+        &Configuration::with_actuator_rotation(vec![0.15], vec![alpha]),
+    );
     let psi0 = alpha + tau * 0.05;
     assert!((sol.psi(0, 0.0).unwrap() - psi0).abs() < 1e-13);
-    let chain = Chain { rotation: psi0, pieces: vec![Piece { length: 0.15, u: Vector3::new(kappa, 0.0, tau), turn: 0.0 }] };
+    let chain = Chain {
+        rotation: psi0,
+        pieces: vec![Piece {
+            length: 0.15,
+            u: Vector3::new(kappa, 0.0, tau),
+            turn: 0.0,
+        }],
+    };
     let (dp, dr) = compare(&sol, &chain);
     assert!(dp < POS_TOL && dr < ROT_TOL, "{dp:e} {dr:e}");
 }
