@@ -376,20 +376,9 @@ impl Solution {
 
     /// ψ_i at each tube's own tip (absolute), `None` for tubes not present; a warm start.
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
-        let n = self.problem.n();
-        let stride = node_stride(n);
         let mut out = vec![None; self.problem.n_tubes];
         for (j, &tube) in self.problem.active.iter().enumerate() {
-            // The node at the top of the segment ending at e_j.
-            let idx = self
-                .node_s
-                .iter()
-                .enumerate()
-                .rev()
-                .find(|(_, &s)| s <= self.problem.ext[j])
-                .map(|(i, _)| i)
-                .unwrap_or(0);
-            out[tube] = Some(self.nodes[idx * stride + j]);
+            out[tube] = self.state(self.problem.ext[j]).map(|(y, ..)| y[j]);
         }
         out
     }

@@ -1,0 +1,31 @@
+//! The whole follow-the-leader analysis of one deployment.
+
+use crate::deployment::Deployment;
+use crate::ftl::exact::{exact_conditions, ExactVerdict};
+use crate::ftl::metric::{ftl_error, FtlError};
+use crate::ftl::run::{run_deployment, DeploymentError, DeploymentRun};
+use crate::robot::Robot;
+use crate::solver::SolverOptions;
+
+/// Everything `cannula ftl` reports about a deployment.
+#[derive(Debug, Clone)]
+pub struct FtlReport {
+    /// The solved steps.
+    pub run: DeploymentRun,
+    /// E of eq. 14, where it happens, and the profile d(t_k).
+    pub error: FtlError,
+    /// The exact-FTL verdict (Sec. IV–V).
+    pub exact: ExactVerdict,
+}
+
+/// Solves `deployment`, computes E (eq. 14) and checks the exact-FTL conditions.
+pub fn analyze(
+    robot: &Robot,
+    deployment: &Deployment,
+    options: &SolverOptions,
+) -> Result<FtlReport, DeploymentError> {
+    let run = run_deployment(robot, deployment, options)?;
+    let error = ftl_error(&run.solutions, &run.times, deployment.samples);
+    let exact = exact_conditions(robot, deployment, &run);
+    Ok(FtlReport { run, error, exact })
+}
