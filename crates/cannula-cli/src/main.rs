@@ -26,12 +26,24 @@ struct Cli {
 enum Command {
     /// Solve the robot's shape in the file's [configuration]
     Solve(commands::solve::SolveArgs),
+    /// Analyse the file's [deployment]: follow-the-leader error E, exact-FTL verdict, λ
+    Ftl(commands::ftl::FtlArgs),
+    /// Plan a deployment that reaches the file's [configuration] following the leader
+    Plan(commands::plan::PlanArgs),
+    /// Regenerate the paper's study (Fig. 3–5) as plots, data and a report
+    Reproduce(commands::reproduce::ReproduceArgs),
+    /// Vary one input of a file and write E or the tip position against it
+    Sweep(commands::sweep::SweepArgs),
 }
 
 impl Command {
     fn run(&self) -> Result<String, error::CliError> {
         match self {
             Command::Solve(args) => commands::solve::run(args),
+            Command::Ftl(args) => commands::ftl::run(args),
+            Command::Plan(args) => commands::plan::run(args),
+            Command::Reproduce(args) => commands::reproduce::run(args),
+            Command::Sweep(args) => commands::sweep::run(args),
         }
     }
 }

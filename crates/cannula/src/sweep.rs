@@ -1,0 +1,1 @@
+//! Sweeps: one input of a file varied over a range (being written).
