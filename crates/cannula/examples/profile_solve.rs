@@ -7,7 +7,10 @@ fn main() {
     let config = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, 160f64.to_radians()]);
     let mut solver = Solver::new(SolverOptions::default()).unwrap();
     let mut out = Vec::new();
-    let n = 20_000;
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(20_000);
     let start = std::time::Instant::now();
     for _ in 0..n {
         let sol = solver.solve(&robot, &config).unwrap();

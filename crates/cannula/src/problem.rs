@@ -8,8 +8,10 @@
 use crate::configuration::{Configuration, Rotation};
 use crate::robot::Robot;
 
-/// The coarse grid has about this many times fewer steps than the fine one.
-const COARSENING: usize = 4;
+/// Steps of the coarse grid, used for the first Newton iterations, turn the frame or the
+/// tube angles by about this much (rad): enough for Newton on the coarse grid to land in the
+/// fine grid's quadratic basin.
+const COARSE_STEP_ANGLE: f64 = 0.8;
 
 /// One arc-length interval on which the set of present tubes and their precurvatures are
 /// constant.
@@ -27,7 +29,7 @@ pub(crate) struct Segment {
     pub ei: f64,
     /// Runge–Kutta steps on this segment.
     pub steps: usize,
-    /// Steps on the coarse grid used for the first Newton iterations (about a quarter).
+    /// Steps on the coarse grid used for the first Newton iterations.
     pub coarse_steps: usize,
 }
 
@@ -172,7 +174,11 @@ impl Problem {
                 h = s1 - s0;
             }
             let steps = (((s1 - s0) / h).ceil() as usize).max(1);
-            let coarse_steps = steps.div_ceil(COARSENING);
+            let coarse_steps = if rate > 0.0 {
+                (((s1 - s0) * rate / COARSE_STEP_ANGLE).ceil() as usize).clamp(1, steps)
+            } else {
+                1
+            };
             p.segments.push(Segment {
                 s0,
                 s1,

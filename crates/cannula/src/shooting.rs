@@ -70,8 +70,7 @@ pub(crate) struct Parts {
 pub(crate) struct Workspace {
     pub y: Vec<f64>,
     ytmp: Vec<f64>,
-    f: Vec<f64>,
-    k: Vec<Stages>,
+    k: Vec<f64>,
     sc: Vec<(f64, f64)>,
     /// Recorded nodes in the order integrated (s decreasing), `node_stride` values each.
     pub nodes: Vec<f64>,
@@ -163,12 +162,50 @@ pub(crate) fn rhs(
     }
 }
 
-/// Stage derivatives, stored per state component: `k[t][i]` is component t of stage i, so
-/// that each stage combination is a fixed-length dot product.
-pub(crate) type Stages = [f64; STAGES];
+/// The non-zero entries of each row of A, as (column, value), and their count.
+const SPARSE_A: ([[(usize, f64); STAGES]; STAGES], [usize; STAGES]) = {
+    let mut rows = [[(0usize, 0.0f64); STAGES]; STAGES];
+    let mut len = [0usize; STAGES];
+    let mut i = 0;
+    while i < STAGES {
+        let mut j = 0;
+        while j < i {
+            if A[i][j] != 0.0 {
+                rows[i][len[i]] = (j, A[i][j]);
+                len[i] += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    (rows, len)
+};
+
+/// The non-zero weights b_i, as (stage, value), and their count.
+const SPARSE_B: ([(usize, f64); STAGES], usize) = {
+    let mut row = [(0usize, 0.0f64); STAGES];
+    let mut len = 0;
+    let mut i = 0;
+    while i < STAGES {
+        if B[i] != 0.0 {
+            row[len] = (i, B[i]);
+            len += 1;
+        }
+        i += 1;
+    }
+    (row, len)
+};
+
+/// y += f·x.
+#[inline(always)]
+fn axpy(f: f64, x: &[f64], y: &mut [f64]) {
+    for (v, xv) in y.iter_mut().zip(x) {
+        *v += f * xv;
+    }
+}
 
 /// One explicit Runge–Kutta step of length `h` (negative when going toward the base).
-/// `f` is scratch of the state's length; `k` holds one [`Stages`] per state component.
+/// `k` holds the stage derivatives, `STAGES` vectors of the state's length, one after another.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rk_step(
     p: &Problem,
@@ -179,51 +216,37 @@ pub(crate) fn rk_step(
     h: f64,
     y: &mut [f64],
     ytmp: &mut [f64],
-    f: &mut [f64],
-    k: &mut [Stages],
+    k: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
     let d = lay.dim();
     let seg = &p.segments[si];
-    // Only the parts in use are touched.
-    let torsion = 0..2 * lay.n;
-    let variational = if parts.variational {
-        2 * lay.n..lay.kin()
-    } else {
-        0..0
+    // Only the parts in use are touched: one or two contiguous ranges.
+    let (first, second) = match (parts.variational, parts.kinematics) {
+        (true, true) => (0..d, 0..0),
+        (true, false) => (0..lay.kin(), 0..0),
+        (false, true) => (0..2 * lay.n, lay.kin()..d),
+        (false, false) => (0..2 * lay.n, 0..0),
     };
-    let kinematics = if parts.kinematics { lay.kin()..d } else { 0..0 };
-    let ranges = [torsion, variational, kinematics];
-    let dot = |a: &Stages, b: &Stages| -> f64 {
-        let mut acc = [0.0; 4];
-        for q in 0..STAGES / 4 {
-            for l in 0..4 {
-                acc[l] += a[4 * q + l] * b[4 * q + l];
+    let ranges = [first, second];
+    let (rows, lens) = &SPARSE_A;
+    rhs(p, lay, seg, si, mu, parts, y, &mut k[..d], sc);
+    for i in 1..STAGES {
+        let (done, rest) = k.split_at_mut(i * d);
+        for r in ranges.iter().filter(|r| !r.is_empty()) {
+            let yt = &mut ytmp[r.clone()];
+            yt.copy_from_slice(&y[r.clone()]);
+            for &(j, a) in &rows[i][..lens[i]] {
+                axpy(h * a, &done[j * d..(j + 1) * d][r.clone()], yt);
             }
         }
-        (acc[0] + acc[1]) + (acc[2] + acc[3])
-    };
-    for i in 0..STAGES {
-        if i == 0 {
-            rhs(p, lay, seg, si, mu, parts, y, f, sc);
-        } else {
-            // Entries of A beyond the diagonal are zero, so stale stages do not contribute.
-            for r in ranges.iter().cloned() {
-                for t in r {
-                    ytmp[t] = y[t] + h * dot(&A[i], &k[t]);
-                }
-            }
-            rhs(p, lay, seg, si, mu, parts, ytmp, f, sc);
-        }
-        for r in ranges.iter().cloned() {
-            for t in r {
-                k[t][i] = f[t];
-            }
-        }
+        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
     }
-    for r in ranges.iter().cloned() {
-        for t in r {
-            y[t] += h * dot(&B, &k[t]);
+    let (brow, blen) = &SPARSE_B;
+    for r in ranges.iter().filter(|r| !r.is_empty()) {
+        let yr = &mut y[r.clone()];
+        for &(i, b) in &brow[..*blen] {
+            axpy(h * b, &k[i * d..(i + 1) * d][r.clone()], yr);
         }
     }
 }
@@ -243,9 +266,8 @@ impl Workspace {
         self.y.clear();
         self.y.resize(d, 0.0);
         self.ytmp.resize(d, 0.0);
-        self.f.resize(d, 0.0);
         self.k.clear();
-        self.k.resize(d, [0.0; STAGES]);
+        self.k.resize(STAGES * d, 0.0);
         self.sc.resize(lay.n, (0.0, 0.0));
     }
 }
@@ -307,10 +329,8 @@ pub(crate) fn shoot(
             push_node(ws, lay, stride, seg.s1, si);
         }
         for step in 0..steps {
-            let Workspace {
-                y, ytmp, f, k, sc, ..
-            } = ws;
-            rk_step(p, lay, si, mu, parts, h, y, ytmp, f, k, sc);
+            let Workspace { y, ytmp, k, sc, .. } = ws;
+            rk_step(p, lay, si, mu, parts, h, y, ytmp, k, sc);
             if record {
                 let s = if step + 1 == steps {
                     seg.s0

@@ -230,25 +230,28 @@ impl Solution {
             return;
         }
         let last = self.intervals.len() - 1;
-        out.resize(count, Vector3::zeros());
+        out.reserve(count);
         if count == 1 {
-            out[0] = eval(&self.intervals[0], 0.0);
+            out.push(eval(&self.intervals[0], 0.0));
             return;
         }
         let step = l / (count - 1) as f64;
         let mut k = 0;
         for (i, iv) in self.intervals.iter().enumerate() {
-            // The samples s_k = k·step ≤ s1 (all remaining ones for the last interval).
-            let mut end = k;
-            while end < count && (i == last || step * end as f64 <= iv.s1) {
-                end += 1;
-            }
-            for (m, slot) in out[k..end].iter_mut().enumerate() {
-                *slot = eval(iv, step * (k + m) as f64);
-            }
+            // The samples s_k = k·step ≤ s1 (all but the end point for the last interval).
+            let end = if i == last {
+                count - 1
+            } else {
+                let mut end = k;
+                while end < count - 1 && step * end as f64 <= iv.s1 {
+                    end += 1;
+                }
+                end
+            };
+            out.extend((k..end).map(|m| eval(iv, step * m as f64)));
             k = end;
         }
-        out[count - 1] = eval(&self.intervals[last], l);
+        out.push(eval(&self.intervals[last], l));
     }
 
     /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
@@ -280,8 +283,7 @@ impl Solution {
         let h = s.clamp(0.0, self.problem.length) - iv.s0;
         if h != 0.0 {
             let mut ytmp = vec![0.0; d];
-            let mut f = vec![0.0; d];
-            let mut k = vec![[0.0; STAGES]; d];
+            let mut k = vec![0.0; STAGES * d];
             let mut sc = vec![(0.0, 0.0); n];
             let parts = Parts {
                 variational: false,
@@ -296,7 +298,6 @@ impl Solution {
                 h,
                 &mut y,
                 &mut ytmp,
-                &mut f,
                 &mut k,
                 &mut sc,
             );
