@@ -158,7 +158,10 @@ pub fn build(
         .iter()
         .map(|&t| {
             if t == 1.0 {
-                return Waypoint { t, configuration: target.clone() };
+                return Waypoint {
+                    t,
+                    configuration: target.clone(),
+                };
             }
             let extension = ext_at(t);
             let rotation = rotation_at(&extension);
