@@ -26,6 +26,11 @@ pub struct SolverOptions {
     /// Whether to fall back on continuation in the torsional coupling (from the untwisted
     /// solution at zero coupling to the physical problem) when Newton fails. Default true.
     pub continuation: bool,
+    /// Whether a solve from the default start that lands on an equilibrium with
+    /// det(∂r/∂x) ≤ 0 (unstable: beyond a bifurcation, λ ≥ π²/4 for two tubes) restarts from
+    /// other tip angles to look for one with det > 0. Warm starts keep their branch (a
+    /// deployment follows its equilibrium and reports a snap instead). Default true.
+    pub prefer_stable: bool,
 }
 
 impl Default for SolverOptions {
@@ -36,6 +41,7 @@ impl Default for SolverOptions {
             max_step: 0.02,
             max_step_angle: 0.3,
             continuation: true,
+            prefer_stable: true,
         }
     }
 }
@@ -88,6 +94,9 @@ pub struct Stats {
     /// ∂ tip-angle differences); it passes through zero where the solution loses stability.
     /// `None` for a single tube.
     pub jacobian_determinant: Option<f64>,
+    /// Restarts from other tip angles made to find a stable equilibrium
+    /// (see [`SolverOptions::prefer_stable`]).
+    pub restarts: usize,
 }
 
 /// Coarse-grid Newton hands over to the fine grid below this residual (rad).
@@ -104,6 +113,16 @@ const KINEMATICS: Parts = Parts {
     variational: false,
     kinematics: true,
 };
+
+/// Offsets (rad) added to one tip angle at a time when looking for a stable equilibrium.
+const RESTART_OFFSETS: [f64; 6] = [
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::PI,
+    std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+    2.0 * std::f64::consts::FRAC_PI_3,
+];
 
 /// A reusable solver; keeps its scratch space between solves.
 #[derive(Debug, Clone)]
@@ -194,13 +213,48 @@ impl Solver {
                 lambda: robot.bifurcation_parameter(p.length),
             });
         }
-        stats.jacobian_determinant = if p.unknowns() > 0 {
-            let c = p.unknowns();
-            Some(DMatrix::from_row_slice(c, c, &self.jac).determinant())
-        } else {
-            None
-        };
+        stats.jacobian_determinant = self.determinant(&p);
+        let unstable = stats.jacobian_determinant.is_some_and(|d| d <= 0.0);
+        if unstable && self.options.prefer_stable && !stats.warm_started {
+            let found = x.clone();
+            let mut stable = false;
+            'offsets: for offset in RESTART_OFFSETS {
+                for c in 0..p.unknowns() {
+                    let mut xr = found.clone();
+                    xr[c] += offset;
+                    stats.restarts += 1;
+                    if matches!(
+                        self.newton(&p, &mut xr, 1.0, &mut stats),
+                        Outcome::Converged
+                    ) && self.determinant(&p).is_some_and(|d| d > 0.0)
+                    {
+                        stable = true;
+                        break 'offsets;
+                    }
+                }
+            }
+            if stable {
+                stats.jacobian_determinant = self.determinant(&p);
+            } else {
+                // Back to the equilibrium first found (the workspace must hold it).
+                x = found;
+                if !matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged) {
+                    return Err(SolveError::NotConverged {
+                        iterations: stats.iterations,
+                        residual: stats.residual,
+                        lambda: robot.bifurcation_parameter(p.length),
+                    });
+                }
+                stats.jacobian_determinant = self.determinant(&p);
+            }
+        }
         Ok(Solution::new(p, &self.ws, &self.shot, stats))
+    }
+
+    /// det of the last computed Jacobian; `None` without unknowns.
+    fn determinant(&self, p: &Problem) -> Option<f64> {
+        let c = p.unknowns();
+        (c > 0).then(|| DMatrix::from_row_slice(c, c, &self.jac).determinant())
     }
 
     /// One integration at `x`, filling the residual (and the Jacobian when the variational
