@@ -138,3 +138,57 @@ mod tests {
         assert!(write_atomic(&dir.path().join("missing/out.txt"), b"x").is_err());
     }
 }
+
+/// A length in metres for people to read, to three significant digits in the unit that
+/// suits it: `2.47 mm`, `31.2 µm`, `4.05 nm`; from 1 m up in metres (`1.25 m`), and below
+/// 1 nm in SI metres with an exponent (`3.1e-13 m`). Zero is `0 m`.
+pub fn reading_length(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x} m");
+    }
+    if x == 0.0 {
+        return "0 m".to_owned();
+    }
+    // Round to three significant digits first, so that 0.9996 mm reads 1.00 mm.
+    let r: f64 = format!("{x:.2e}").parse().unwrap_or(x);
+    let a = r.abs();
+    let (value, unit) = if a >= 1.0 {
+        (r, "m")
+    } else if a >= 1e-3 {
+        (r * 1e3, "mm")
+    } else if a >= 1e-6 {
+        (r * 1e6, "µm")
+    } else if a >= 1e-9 {
+        (r * 1e9, "nm")
+    } else {
+        return format!("{x:.1e} m");
+    };
+    let v = value.abs();
+    let decimals = if v >= 100.0 {
+        0
+    } else if v >= 10.0 {
+        1
+    } else {
+        2
+    };
+    format!("{} {unit}", fixed(value, decimals))
+}
+
+#[cfg(test)]
+mod reading_tests {
+    use super::reading_length;
+
+    #[test]
+    fn lengths_read_in_a_sensible_unit() {
+        assert_eq!(reading_length(0.0), "0 m");
+        assert_eq!(reading_length(2.4712e-3), "2.47 mm");
+        assert_eq!(reading_length(0.1), "100 mm");
+        assert_eq!(reading_length(0.0785), "78.5 mm");
+        assert_eq!(reading_length(31.24e-6), "31.2 µm");
+        assert_eq!(reading_length(0.99996e-3), "1.00 mm");
+        assert_eq!(reading_length(4.049e-9), "4.05 nm");
+        assert_eq!(reading_length(3.14e-13), "3.1e-13 m");
+        assert_eq!(reading_length(1.25), "1.25 m");
+        assert_eq!(reading_length(-2.0e-3), "-2.00 mm");
+    }
+}

@@ -1,14 +1,371 @@
-//! `cannula ftl` (being written).
+//! `cannula ftl FILE`: the follow-the-leader analysis of the file's `[deployment]`: the error
+//! E of eq. 14 and where it is reached, the exact-FTL verdict of Sec. IV–V, λ of eq. 13, the
+//! eq. 10 residual and the snaps found along the deployment.
 
-use clap::Args;
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
+use cannula::ftl::{analyze, ExactCase, FtlReport};
+use cannula::input::InputFile;
+use cannula::{Deployment, SolverOptions};
+use serde_json::{json, Value};
+
+use super::load_input;
 use crate::error::CliError;
+use crate::output::{ensure_finite, exact, fixed, reading_length, write_file};
 
 /// Arguments of `cannula ftl`.
-#[derive(Debug, Args)]
-pub struct FtlArgs {}
+#[derive(Debug, clap::Args)]
+pub struct FtlArgs {
+    /// Input file (.toml or .json) with the tubes and a [deployment]
+    pub file: PathBuf,
+    /// Print the result as JSON (keys of CONVENTIONS.md) instead of a summary
+    #[arg(long)]
+    pub json: bool,
+    /// Also write profile.csv (t,d) and worst_shapes.csv (the worst pair's two shapes) to
+    /// this directory, created if needed
+    #[arg(long, value_name = "DIR")]
+    pub csv: Option<PathBuf>,
+    /// Newton tolerance on the base-angle residuals (rad) [default: 1e-11]
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+}
 
-/// Runs `cannula ftl`.
-pub fn run(_args: &FtlArgs) -> Result<String, CliError> {
-    Ok(String::new())
+/// Header of `profile.csv`: time t_k and d(t_k) (m).
+pub const PROFILE_HEADER: &str = "t,d";
+/// Header of `worst_shapes.csv`: shape 1 (at t1) or 2 (at t2), its time, arc length and
+/// position (m).
+pub const SHAPES_HEADER: &str = "shape,t,s,x,y,z";
+
+/// Solver options with `--tolerance` applied (an error unless it is a positive number).
+pub fn solver_options(tolerance: Option<f64>) -> Result<SolverOptions, CliError> {
+    let mut options = SolverOptions::default();
+    if let Some(tol) = tolerance {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(CliError::new(format!(
+                "--tolerance: must be a positive number, got {tol}"
+            )));
+        }
+        options.tolerance = tol;
+    }
+    Ok(options)
+}
+
+/// Runs `cannula ftl`; returns the text for standard output.
+pub fn run(args: &FtlArgs) -> Result<String, CliError> {
+    let options = solver_options(args.tolerance)?;
+    let label = args.file.display().to_string();
+    let file = load_input(&args.file)?;
+    let deployment = file.deployment.as_ref().ok_or_else(|| {
+        CliError::new(format!(
+            "{label}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
+             `[[deployment.waypoints]]`), which `cannula ftl` needs"
+        ))
+    })?;
+
+    let start = Instant::now();
+    let report = analyze(&file.robot, deployment, &options)
+        .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let elapsed = start.elapsed();
+
+    let what = format!("{label}: the follow-the-leader error");
+    ensure_finite(
+        &what,
+        std::iter::once(&report.error.value)
+            .chain(&report.error.profile)
+            .chain(&report.run.times),
+    )?;
+
+    // Everything is computed before anything is written.
+    let files = match &args.csv {
+        Some(dir) => csv_files(dir, &report, deployment.samples, &label)?,
+        None => Vec::new(),
+    };
+    let text = if args.json {
+        let mut s = serde_json::to_string_pretty(&json_report(&report, deployment))
+            .expect("JSON of finite numbers");
+        s.push('\n');
+        s
+    } else {
+        let written: Vec<(&Path, usize)> = files
+            .iter()
+            .map(|(p, text)| (p.as_path(), text.lines().count().saturating_sub(1)))
+            .collect();
+        summary(&label, &file, deployment, &report, elapsed, &written)
+    };
+    if let Some(dir) = &args.csv {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            CliError::new(format!(
+                "{}: cannot create the directory: {e}",
+                dir.display()
+            ))
+        })?;
+        for (path, contents) in &files {
+            write_file(path, contents.as_bytes())?;
+        }
+    }
+    Ok(text)
+}
+
+/// Contents of `profile.csv` and, when there is a worst pair, `worst_shapes.csv`.
+fn csv_files(
+    dir: &Path,
+    report: &FtlReport,
+    samples: usize,
+    label: &str,
+) -> Result<Vec<(PathBuf, String)>, CliError> {
+    let mut profile = String::with_capacity(48 * report.run.times.len());
+    profile.push_str(PROFILE_HEADER);
+    profile.push('\n');
+    for (t, d) in report.run.times.iter().zip(&report.error.profile) {
+        let _ = writeln!(profile, "{},{}", exact(*t), exact(*d));
+    }
+    let mut files = vec![(dir.join("profile.csv"), profile)];
+    if let Some(w) = report.error.worst {
+        let mut shapes = String::with_capacity(2 * 96 * samples);
+        shapes.push_str(SHAPES_HEADER);
+        shapes.push('\n');
+        for (shape, k, t) in [(1, w.k1, w.t1), (2, w.k2, w.t2)] {
+            let b = report.run.solutions[k].sample(samples);
+            ensure_finite(
+                &format!("{label}: the shape at t = {t}"),
+                b.s.iter().chain(b.position.iter().flat_map(|p| p.iter())),
+            )?;
+            for (s, p) in b.s.iter().zip(&b.position) {
+                let _ = writeln!(
+                    shapes,
+                    "{shape},{},{},{},{},{}",
+                    exact(t),
+                    exact(*s),
+                    exact(p.x),
+                    exact(p.y),
+                    exact(p.z)
+                );
+            }
+        }
+        files.push((dir.join("worst_shapes.csv"), shapes));
+    }
+    Ok(files)
+}
+
+fn finite_or_null(x: Option<f64>) -> Value {
+    match x {
+        Some(v) if v.is_finite() => json!(v),
+        _ => Value::Null,
+    }
+}
+
+/// A stable name for the Sec. V.D case of the tube set.
+pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
+    Some(match case? {
+        ExactCase::OneCurved => "one_curved",
+        ExactCase::CoplanarCircular { opposed: false } => "coplanar_circular_aligned",
+        ExactCase::CoplanarCircular { opposed: true } => "coplanar_circular_opposed",
+        ExactCase::EqualTorsionHelices { opposed: false } => "equal_torsion_helices_aligned",
+        ExactCase::EqualTorsionHelices { opposed: true } => "equal_torsion_helices_opposed",
+    })
+}
+
+/// The `--json` report: the stable keys of CONVENTIONS.md and a few more.
+fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
+    let ex = &report.exact;
+    let worst = match report.error.worst {
+        Some(w) => json!({
+            "t1": w.t1,
+            "t2": w.t2,
+            "s": w.s,
+            "step1": w.k1 + 1,
+            "step2": w.k2 + 1,
+        }),
+        None => Value::Null,
+    };
+    let snaps: Vec<Value> = report
+        .run
+        .snaps
+        .iter()
+        .map(|s| {
+            json!({
+                "step": s.step,
+                "t": s.t,
+                "jump": finite_or_null(Some(s.jump)),
+                "determinant_sign_change": s.determinant_sign_change,
+            })
+        })
+        .collect();
+    json!({
+        "ftl_error": report.error.value,
+        "worst": worst,
+        "exact": {
+            "possible": ex.possible,
+            "reason": ex.reason,
+            "case": case_name(ex.case),
+            "eq10_residual": finite_or_null(Some(ex.eq10_residual)),
+        },
+        "bifurcation_parameter": finite_or_null(ex.bifurcation_parameter),
+        "bifurcation_margin": finite_or_null(ex.bifurcation_margin),
+        "snaps": snaps,
+        "profile": {
+            "t": report.run.times,
+            "d": report.error.profile,
+        },
+        "steps": deployment.steps,
+        "samples": deployment.samples,
+    })
+}
+
+/// A number for reading: three significant digits, with an exponent when very small or
+/// large.
+pub fn reading_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 {
+        "0".to_owned()
+    } else if (1e-3..1e4).contains(&a) {
+        let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
+        fixed(x, decimals)
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+/// `t` for reading, 4 decimals.
+fn time(t: f64) -> String {
+    fixed(t, 4)
+}
+
+/// The lines about λ of eq. 13.
+pub fn lambda_line(lambda: Option<f64>, margin: Option<f64>) -> String {
+    let quarter = PI * PI / 4.0;
+    match (lambda, margin) {
+        (Some(l), Some(m)) if m > 0.0 => format!(
+            "bifurcation parameter λ = {} (eq. 13), {} below π²/4 = {}: no bifurcation",
+            fixed(l, 4),
+            fixed(m, 4),
+            fixed(quarter, 4)
+        ),
+        (Some(l), Some(m)) => format!(
+            "bifurcation parameter λ = {} (eq. 13), {} above π²/4 = {}: the opposed \
+             configuration can bifurcate and snap",
+            fixed(l, 4),
+            fixed(-m, 4),
+            fixed(quarter, 4)
+        ),
+        (Some(l), None) => format!("bifurcation parameter λ = {} (eq. 13)", fixed(l, 4)),
+        _ => "bifurcation parameter λ: does not apply (eq. 13 is for two tubes)".to_owned(),
+    }
+}
+
+/// The lines about snaps: never hidden.
+pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
+    let snaps = &report.run.snaps;
+    if snaps.is_empty() {
+        let _ = writeln!(
+            out,
+            "snaps: none (the solution moved continuously from step to step)"
+        );
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "snaps: {} — the solution JUMPED to another equilibrium (E includes the jump{}):",
+        snaps.len(),
+        if snaps.len() == 1 { "" } else { "s" }
+    );
+    for s in snaps {
+        let prev = s.step.saturating_sub(1) as f64 / steps as f64;
+        let mut line = format!(
+            "  at step {} of {steps} (t = {} → {}): a tube's twist changed by {} rad ({}°)",
+            s.step,
+            time(prev),
+            time(s.t),
+            fixed(s.jump, 3),
+            fixed(s.jump.to_degrees(), 1)
+        );
+        if s.determinant_sign_change {
+            line.push_str("; the shooting Jacobian's determinant changed sign (stability lost)");
+        }
+        let _ = writeln!(out, "{line}");
+    }
+}
+
+fn summary(
+    label: &str,
+    file: &InputFile,
+    deployment: &Deployment,
+    report: &FtlReport,
+    elapsed: Duration,
+    written: &[(&Path, usize)],
+) -> String {
+    let mut out = String::new();
+    let n = file.robot.len();
+    let tubes = if n == 1 {
+        "1 tube".to_owned()
+    } else {
+        format!("{n} tubes")
+    };
+    let final_length = report
+        .run
+        .solutions
+        .last()
+        .map(|s| s.length())
+        .unwrap_or(0.0);
+    let _ = writeln!(
+        out,
+        "{label}: {tubes}, deployment through {} waypoints to a robot length of {}",
+        deployment.waypoints.len(),
+        reading_length(final_length)
+    );
+    let e = &report.error;
+    let _ = writeln!(
+        out,
+        "follow-the-leader error E = {} (eq. 14)",
+        reading_length(e.value)
+    );
+    match e.worst {
+        Some(w) => {
+            let _ = writeln!(
+                out,
+                "  reached between the shapes at t1 = {} and t2 = {} (steps {} and {}), at arc \
+                 length s = {} mm",
+                time(w.t1),
+                time(w.t2),
+                w.k1 + 1,
+                w.k2 + 1,
+                fixed(w.s * 1e3, 2)
+            );
+        }
+        None => {
+            let _ = writeln!(out, "  no two shapes of non-zero length to compare");
+        }
+    }
+    let ex = &report.exact;
+    let _ = writeln!(
+        out,
+        "exact follow-the-leader (Sec. IV–V): {}",
+        if ex.possible { "yes" } else { "no" }
+    );
+    let _ = writeln!(out, "  {}", ex.reason);
+    let _ = writeln!(
+        out,
+        "{}",
+        lambda_line(ex.bifurcation_parameter, ex.bifurcation_margin)
+    );
+    let _ = writeln!(
+        out,
+        "eq. 10 residual: {} 1/m per unit of t (0 for exact follow-the-leader)",
+        reading_number(ex.eq10_residual)
+    );
+    snap_lines(&mut out, report, deployment.steps);
+    for (path, rows) in written {
+        let _ = writeln!(out, "wrote {} ({rows} rows)", path.display());
+    }
+    let _ = writeln!(
+        out,
+        "{} steps × {} samples in {:.3} s",
+        deployment.steps,
+        deployment.samples,
+        elapsed.as_secs_f64()
+    );
+    out
 }
