@@ -21,7 +21,11 @@ fn nitinol_three() -> (Robot, Configuration) {
         Tube::from_material(0.20, 6.0, e, g, 2.00e-3, 1.60e-3).with_curved_length(0.06),
     ];
     let robot = Robot::new(tubes).unwrap();
-    let config = Configuration::with_actuator_rotation(vec![0.15, 0.10, 0.05], vec![0.0, 2.0, 4.0]);
+    // As examples/nitinol-three-tube.toml: actuators at 0°, 60° and 120°.
+    let config = Configuration::with_actuator_rotation(
+        vec![0.15, 0.10, 0.05],
+        vec![0.0, 60f64.to_radians(), 120f64.to_radians()],
+    );
     (robot, config)
 }
 

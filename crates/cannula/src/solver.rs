@@ -90,7 +90,8 @@ pub struct Stats {
     pub continuation_stages: usize,
     /// Whether the solve started from a previous solution.
     pub warm_started: bool,
-    /// det(∂r/∂x) of the reduced shooting Jacobian at the solution (∂ base-angle differences /
+    /// det(∂r/∂x) of the reduced shooting Jacobian at the solution (the last one computed,
+    /// on the coarse grid when the fine grid needed no new one) (∂ base-angle differences /
     /// ∂ tip-angle differences); it passes through zero where the solution loses stability.
     /// `None` for a single tube.
     pub jacobian_determinant: Option<f64>,
@@ -107,6 +108,10 @@ const PREDICT_FINAL: f64 = 1e-5;
 const MAX_ATTEMPTS: usize = 8;
 const VARIATIONAL: Parts = Parts {
     variational: true,
+    kinematics: false,
+};
+const TORSION: Parts = Parts {
+    variational: false,
     kinematics: false,
 };
 const KINEMATICS: Parts = Parts {
@@ -292,22 +297,27 @@ impl Solver {
             stats.residual = self.eval(p, x, mu, Grid::Fine, KINEMATICS, stats);
             return Outcome::Converged;
         }
+        let mut chord = false;
         if p.has_coarse_grid() {
             let mut xc = x.clone();
             if let Outcome::Converged =
-                self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, stats)
+                self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, false, stats)
             {
                 *x = xc;
+                chord = true;
             }
         }
         let tol = self.options.tolerance;
-        self.iterate(p, x, mu, Grid::Fine, tol, stats)
+        self.iterate(p, x, mu, Grid::Fine, tol, chord, stats)
     }
 
     /// Damped Newton on one grid. On the fine grid, the integration expected to be the last
     /// one (the residual before the step is below [`PREDICT_FINAL`]) carries the backbone
     /// instead of the variational equations; if it is not the last after all, the Jacobian
-    /// is recomputed.
+    /// is recomputed. With `chord`, the first step reuses the Jacobian left by the coarse
+    /// grid (a chord step: the coarse solution is within the discretisation error of the fine
+    /// one, so one step with a Jacobian accurate to that error lands at the tolerance).
+    #[allow(clippy::too_many_arguments)]
     fn iterate(
         &mut self,
         p: &Problem,
@@ -315,11 +325,13 @@ impl Solver {
         mu: f64,
         grid: Grid,
         tol: f64,
+        chord: bool,
         stats: &mut Stats,
     ) -> Outcome {
         let fine = grid == Grid::Fine;
         let c = p.unknowns();
-        let mut res = self.eval(p, x, mu, grid, VARIATIONAL, stats);
+        let first = if chord { TORSION } else { VARIATIONAL };
+        let mut res = self.eval(p, x, mu, grid, first, stats);
         let (mut has_jac, mut has_kin) = (true, false);
         stats.residual = res;
         let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
