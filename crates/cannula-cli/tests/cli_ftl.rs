@@ -450,7 +450,7 @@ fn solver_failure_names_the_step() {
     fails(
         dir.path(),
         &f,
-        &["--tolerance", "1e-300"],
+        &["--tolerance", "1e-300", "--max-iterations", "1"],
         &prefix,
         &["deployment step ", " of 10 (t = ", "did not converge"],
     );

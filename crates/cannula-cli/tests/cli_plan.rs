@@ -352,7 +352,16 @@ fn bad_inputs_are_errors() {
     fails(
         dir.path(),
         &f,
-        &["--steps", "10", "--samples", "20", "--tolerance", "1e-300"],
+        &[
+            "--steps",
+            "10",
+            "--samples",
+            "20",
+            "--tolerance",
+            "1e-300",
+            "--max-iterations",
+            "1",
+        ],
         &prefix,
         &["deployment step ", "did not converge"],
     );

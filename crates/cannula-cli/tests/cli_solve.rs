@@ -461,7 +461,8 @@ fn bad_inputs_fail_cleanly() {
 
 #[test]
 fn non_convergence_fails_cleanly() {
-    // The residual cannot get below round-off, so an absurd tolerance cannot be met.
+    // One Newton iteration per attempt cannot bring the residual to an absurd tolerance
+    // (it could only be met by a residual of exactly zero).
     let dir = tmp();
     let f = write(dir.path(), "pair.toml", PAIR);
     let csv = dir.path().join("out.csv");
@@ -470,6 +471,8 @@ fn non_convergence_fails_cleanly() {
         f.to_str().unwrap(),
         "--tolerance",
         "1e-300",
+        "--max-iterations",
+        "1",
         "--json",
         "--csv",
         csv.to_str().unwrap(),

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use cannula::ftl::{analyze, ExactCase, FtlReport};
 use cannula::input::InputFile;
-use cannula::{Deployment, SolverOptions};
+use cannula::Deployment;
 use serde_json::{json, Value};
 
 use super::load_input;
@@ -28,9 +28,8 @@ pub struct FtlArgs {
     /// this directory, created if needed
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
-    /// Newton tolerance on the base-angle residuals (rad) [default: 1e-11]
-    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
-    pub tolerance: Option<f64>,
+    #[command(flatten)]
+    pub solver: super::SolverArgs,
 }
 
 /// Header of `profile.csv`: time t_k and d(t_k) (m).
@@ -39,23 +38,9 @@ pub const PROFILE_HEADER: &str = "t,d";
 /// position (m).
 pub const SHAPES_HEADER: &str = "shape,t,s,x,y,z";
 
-/// Solver options with `--tolerance` applied (an error unless it is a positive number).
-pub fn solver_options(tolerance: Option<f64>) -> Result<SolverOptions, CliError> {
-    let mut options = SolverOptions::default();
-    if let Some(tol) = tolerance {
-        if !(tol.is_finite() && tol > 0.0) {
-            return Err(CliError::new(format!(
-                "--tolerance: must be a positive number, got {tol}"
-            )));
-        }
-        options.tolerance = tol;
-    }
-    Ok(options)
-}
-
 /// Runs `cannula ftl`; returns the text for standard output.
 pub fn run(args: &FtlArgs) -> Result<String, CliError> {
-    let options = solver_options(args.tolerance)?;
+    let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let deployment = file.deployment.as_ref().ok_or_else(|| {

@@ -10,6 +10,8 @@ pub mod sweep;
 use std::path::Path;
 
 use cannula::input::{self, InputFile};
+use cannula::SolverOptions;
+use clap::Args;
 
 use crate::error::CliError;
 
@@ -23,5 +25,36 @@ pub fn tube_label(file: &InputFile, index: usize) -> String {
     match &file.robot.tubes()[index].name {
         Some(name) => format!("tube {} ({name})", index + 1),
         None => format!("tube {}", index + 1),
+    }
+}
+
+/// Solver flags shared by the commands that solve.
+#[derive(Debug, Clone, Args)]
+pub struct SolverArgs {
+    /// Newton tolerance on the base-angle residuals (rad) [default: 1e-11]
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// Newton iterations allowed per attempt [default: 30]
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+}
+
+impl SolverArgs {
+    /// The solver options with these flags applied; an error names a bad flag.
+    pub fn options(&self) -> Result<SolverOptions, CliError> {
+        let mut options = SolverOptions::default();
+        if let Some(tol) = self.tolerance {
+            options.tolerance = tol;
+        }
+        if let Some(n) = self.max_iterations {
+            options.max_iterations = n;
+        }
+        options.validate().map_err(|e| match e {
+            cannula::SolveError::Options { option, problem } => {
+                CliError::new(format!("--{}: {problem}", option.replace('_', "-")))
+            }
+            other => CliError::new(other.to_string()),
+        })?;
+        Ok(options)
     }
 }

@@ -11,7 +11,7 @@ use cannula::input::{to_toml_string, InputFile};
 use cannula::Configuration;
 use serde_json::{json, Value};
 
-use super::ftl::{snap_lines, solver_options};
+use super::ftl::snap_lines;
 use super::load_input;
 use crate::error::CliError;
 use crate::output::{ensure_finite, reading_length, write_file};
@@ -40,9 +40,8 @@ pub struct PlanArgs {
     /// there is no -o)
     #[arg(long)]
     pub json: bool,
-    /// Newton tolerance on the base-angle residuals (rad) [default: 1e-11]
-    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
-    pub tolerance: Option<f64>,
+    #[command(flatten)]
+    pub solver: super::SolverArgs,
 }
 
 /// A stable identifier of a strategy, for scripts.
@@ -55,7 +54,7 @@ fn strategy_id(s: Strategy) -> &'static str {
 
 /// Runs `cannula plan`; returns the text for standard output.
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
-    let options = solver_options(args.tolerance)?;
+    let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let target = file.configuration.as_ref().ok_or_else(|| {

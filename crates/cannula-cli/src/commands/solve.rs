@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::{solve, Backbone, Solution, SolverOptions};
+use cannula::{solve, Backbone, Solution};
 use nalgebra::Matrix3;
 use serde_json::{json, Value};
 
@@ -26,9 +26,8 @@ pub struct SolveArgs {
     /// Also write the sampled backbone (s, position, frame) to this CSV file
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
-    /// Newton tolerance on the base-angle residuals (rad) [default: 1e-11]
-    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
-    pub tolerance: Option<f64>,
+    #[command(flatten)]
+    pub solver: super::SolverArgs,
 }
 
 /// The CSV header: arc length, position and the frame R(s) row by row.
@@ -42,15 +41,7 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
             args.points
         )));
     }
-    let mut options = SolverOptions::default();
-    if let Some(tol) = args.tolerance {
-        if !(tol.is_finite() && tol > 0.0) {
-            return Err(CliError::new(format!(
-                "--tolerance: must be a positive number, got {tol}"
-            )));
-        }
-        options.tolerance = tol;
-    }
+    let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let config = file.configuration.as_ref().ok_or_else(|| {
