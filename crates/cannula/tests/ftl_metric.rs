@@ -1,0 +1,427 @@
+//! The FTL error of eq. 14: the fast branch and bound (`ftl_error`) against the definition
+//! (`ftl_error_brute_force`), closed forms, and real two-tube deployments.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use cannula::ftl::metric::{
+    ftl_error, ftl_error_brute_force, sample_arc_length, DenseCurve, FtlError,
+};
+use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
+use nalgebra::{Rotation3, Vector3};
+use proptest::prelude::*;
+
+/// A helix (circular arc for τ = 0, straight line for κ = τ = 0) parametrised by arc length:
+/// starts at the origin with tangent Q·e₃ and principal normal Q·e₁.
+#[derive(Debug, Clone)]
+struct Helix {
+    kappa: f64,
+    tau: f64,
+    q: Rotation3<f64>,
+    len: f64,
+}
+
+impl Helix {
+    fn new(kappa: f64, tau: f64, roll: f64, pitch: f64, yaw: f64, len: f64) -> Self {
+        Helix {
+            kappa,
+            tau,
+            q: Rotation3::from_euler_angles(roll, pitch, yaw),
+            len,
+        }
+    }
+}
+
+impl DenseCurve for Helix {
+    fn length(&self) -> f64 {
+        self.len
+    }
+
+    fn position(&self, s: f64) -> Vector3<f64> {
+        let (t0, n0, b0) = (Vector3::z(), Vector3::x(), Vector3::y());
+        let w = (self.kappa * self.kappa + self.tau * self.tau).sqrt();
+        let local = if w == 0.0 {
+            t0 * s
+        } else {
+            // Rotation of the Frenet frame about the Darboux vector D = τT₀ + κB₀ at rate ω.
+            let d = (t0 * self.tau + b0 * self.kappa) / w;
+            let t_perp = t0 - d * (self.tau / w);
+            d * (self.tau / w * s)
+                + t_perp * ((w * s).sin() / w)
+                + n0 * (self.kappa / w * (1.0 - (w * s).cos()) / w)
+        };
+        self.q * local
+    }
+}
+
+/// Counts dense evaluations; samples through the inner curve's own sampler.
+struct Counted<'a, C> {
+    inner: &'a C,
+    dense: &'a AtomicUsize,
+}
+
+impl<C: DenseCurve> DenseCurve for Counted<'_, C> {
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+    fn position(&self, s: f64) -> Vector3<f64> {
+        self.dense.fetch_add(1, Ordering::Relaxed);
+        self.inner.position(s)
+    }
+    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        self.inner.sample_positions(count, out)
+    }
+}
+
+fn times(n: usize) -> Vec<f64> {
+    (1..=n).map(|k| k as f64 / n as f64).collect()
+}
+
+/// D(k1, k2) at arc length s, by the definition.
+fn distance_at<C: DenseCurve>(shapes: &[C], k1: usize, k2: usize, s: f64) -> f64 {
+    (shapes[k1].position(s) - shapes[k2].position(s)).norm()
+}
+
+/// Fast and brute force agree: same E and profile bit for bit (the curves sample through
+/// `position`), the same number of pairs, and the fast path's worst pair really reaches E.
+fn check_same<C: DenseCurve>(shapes: &[C], samples: usize) -> (FtlError, FtlError) {
+    let t = times(shapes.len());
+    let fast = ftl_error(shapes, &t, samples);
+    let brute = ftl_error_brute_force(shapes, &t, samples);
+    assert_eq!(fast.value, brute.value, "E");
+    assert_eq!(fast.profile, brute.profile, "profile");
+    assert_eq!(fast.pairs_total, brute.pairs_total);
+    assert_eq!(brute.pairs_evaluated, brute.pairs_total);
+    assert!(fast.pairs_evaluated <= fast.pairs_total);
+    assert_eq!(fast.worst.is_some(), brute.worst.is_some());
+    if let Some(w) = fast.worst {
+        assert!(w.k1 < w.k2);
+        assert_eq!((w.t1, w.t2), (t[w.k1], t[w.k2]));
+        assert_eq!(
+            distance_at(shapes, w.k1, w.k2, w.s),
+            fast.value,
+            "worst pair reaches E"
+        );
+        let shorter = shapes[w.k1].length().min(shapes[w.k2].length());
+        // Exactly one of the shorter one's sample arc lengths (L·m/(M − 1), which can round
+        // an ulp past L at m = M − 1).
+        assert!((0.0..=shorter * (1.0 + f64::EPSILON)).contains(&w.s));
+        assert!((0..samples).any(|m| sample_arc_length(shorter, m, samples) == w.s));
+        assert_eq!(fast.profile[w.k2], fast.value);
+    }
+    (fast, brute)
+}
+
+/// Lengths drawn from a small set, so that equal and zero lengths occur.
+fn length_strategy() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        1 => Just(0.0),
+        2 => prop::sample::select(vec![0.02, 0.05, 0.1]),
+        6 => 0.001f64..0.12,
+    ]
+}
+
+/// Independent random shapes.
+fn random_shapes() -> impl Strategy<Value = Vec<Helix>> {
+    prop::collection::vec(
+        (
+            0.0f64..30.0,
+            -10.0f64..10.0,
+            -0.5f64..0.5,
+            -0.3f64..0.3,
+            -3.2f64..3.2,
+            length_strategy(),
+        )
+            .prop_map(|(k, t, r, p, y, l)| Helix::new(k, t, r, p, y, l)),
+        1..16,
+    )
+}
+
+/// Deployment-like families: parameters drift smoothly along the steps, lengths mostly grow
+/// (with holds, retractions and zero lengths).
+fn smooth_deployment() -> impl Strategy<Value = Vec<Helix>> {
+    (
+        2usize..26,
+        (0.0f64..20.0, -8.0f64..8.0),
+        (-5.0f64..5.0, -5.0f64..5.0, -0.5f64..0.5),
+        prop::collection::vec(
+            prop_oneof![4 => Just(1.0), 1 => Just(0.0), 1 => Just(-0.5)],
+            26,
+        ),
+        0.02f64..0.15,
+    )
+        .prop_map(|(n, (k0, t0), (dk, dt, dy), growth, total)| {
+            let mut len = 0.0f64;
+            (0..n)
+                .map(|k| {
+                    let f = k as f64 / n as f64;
+                    len = (len + growth[k] * total / n as f64).max(0.0);
+                    Helix::new(
+                        (k0 + dk * f).max(0.0),
+                        t0 + dt * f,
+                        0.0,
+                        0.1 * f,
+                        dy * f,
+                        len,
+                    )
+                })
+                .collect()
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn fast_equals_brute_force_on_random_shapes(shapes in random_shapes(), samples in 2usize..70) {
+        check_same(&shapes, samples);
+    }
+
+    #[test]
+    fn fast_equals_brute_force_on_smooth_deployments(shapes in smooth_deployment(), samples in 2usize..90) {
+        check_same(&shapes, samples);
+    }
+
+    #[test]
+    fn identical_shapes_give_zero(shape in random_shapes(), copies in 1usize..6, samples in 2usize..50) {
+        let shapes: Vec<Helix> = (0..copies).map(|_| shape[0].clone()).collect();
+        let (fast, _) = check_same(&shapes, samples);
+        prop_assert_eq!(fast.value, 0.0);
+    }
+}
+
+#[test]
+fn single_and_zero_length_shapes() {
+    let one = [Helix::new(10.0, 0.0, 0.0, 0.0, 0.0, 0.1)];
+    let (fast, _) = check_same(&one, 50);
+    assert_eq!(
+        (
+            fast.value,
+            fast.worst,
+            fast.pairs_total,
+            fast.profile.clone()
+        ),
+        (0.0, None, 0, vec![0.0])
+    );
+
+    let zeros: Vec<Helix> = (0..4)
+        .map(|k| Helix::new(k as f64, 0.0, 0.0, 0.0, 0.0, 0.0))
+        .collect();
+    let (fast, _) = check_same(&zeros, 50);
+    assert_eq!((fast.value, fast.worst, fast.pairs_total), (0.0, None, 0));
+
+    // Zero-length shapes are skipped, not compared (they would give 0 anyway).
+    let mixed = [
+        Helix::new(10.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        Helix::new(10.0, 0.0, 0.0, 0.0, 0.0, 0.05),
+        Helix::new(10.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        Helix::new(12.0, 0.0, 0.0, 0.0, 0.0, 0.08),
+    ];
+    let (fast, _) = check_same(&mixed, 64);
+    assert_eq!(fast.pairs_total, 1);
+    let w = fast.worst.unwrap();
+    assert_eq!((w.k1, w.k2), (1, 3));
+    assert_eq!(fast.profile[0], 0.0);
+    assert_eq!(fast.profile[2], 0.0);
+    assert!(fast.value > 0.0);
+
+    // Identical shapes: E = 0 exactly, reported at some pair.
+    let same: Vec<Helix> = (0..5)
+        .map(|_| Helix::new(12.0, 3.0, 0.1, 0.2, 0.3, 0.1))
+        .collect();
+    let (fast, _) = check_same(&same, 300);
+    assert_eq!(fast.value, 0.0);
+    assert!(fast.worst.is_some());
+}
+
+#[test]
+fn references_and_trait_objects() {
+    let shapes: Vec<Helix> = (1..=12)
+        .map(|k| Helix::new(8.0 + k as f64, 1.0, 0.0, 0.0, 0.0, 0.01 * k as f64))
+        .collect();
+    let t = times(shapes.len());
+    let by_value = ftl_error(&shapes, &t, 200);
+    let refs: Vec<&Helix> = shapes.iter().collect();
+    assert_eq!(ftl_error(&refs, &t, 200), by_value);
+    let dyns: Vec<&dyn DenseCurve> = shapes.iter().map(|s| s as &dyn DenseCurve).collect();
+    assert_eq!(ftl_error(&dyns, &t, 200), by_value);
+    // Times are reported, not used.
+    let t2: Vec<f64> = t.iter().map(|x| 10.0 * x).collect();
+    let w = ftl_error(&shapes, &t2, 200).worst.unwrap();
+    assert_eq!((w.t1, w.t2), (t2[w.k1], t2[w.k2]));
+}
+
+#[test]
+fn prefixes_of_one_curve_follow_the_leader() {
+    // Exact FTL: every shape is a prefix of the same helix.
+    for (kappa, tau) in [(12.0, 0.0), (20.0, 15.0), (0.0, 0.0)] {
+        let shapes: Vec<Helix> = (1..=40)
+            .map(|k| Helix::new(kappa, tau, 0.3, -0.2, 1.0, 0.1 * k as f64 / 40.0))
+            .collect();
+        let (fast, _) = check_same(&shapes, 250);
+        assert!(fast.value <= 1e-12, "E = {}", fast.value);
+    }
+}
+
+#[test]
+fn rotated_arcs_match_the_closed_form() {
+    // One arc, in planes turned by φ_k about the base tangent: |p_a − p_b|(s) =
+    // 2|sin(Δφ/2)|(1 − cos κs)/κ, increasing in s (κs < π), so largest at the shorter tip.
+    let kappa = 12.0;
+    let n = 50;
+    let phi = |k: usize| 0.4 * (k as f64 / n as f64).powi(2);
+    let len = |k: usize| 0.1 * (k + 1) as f64 / n as f64;
+    let shapes: Vec<Helix> = (0..n)
+        .map(|k| Helix::new(kappa, 0.0, 0.0, 0.0, phi(k), len(k)))
+        .collect();
+    let (fast, _) = check_same(&shapes, 400);
+    let (mut want, mut at) = (0.0f64, (0, 0));
+    for a in 0..n {
+        for b in a + 1..n {
+            let v = 2.0 * ((phi(b) - phi(a)) / 2.0).sin().abs() * (1.0 - (kappa * len(a)).cos())
+                / kappa;
+            if v > want {
+                (want, at) = (v, (a, b));
+            }
+        }
+    }
+    assert!(
+        (fast.value - want).abs() <= 1e-15,
+        "{} vs {want}",
+        fast.value
+    );
+    let w = fast.worst.unwrap();
+    assert_eq!((w.k1, w.k2), at);
+    assert!((w.s - len(at.0)).abs() <= 1e-15);
+}
+
+#[test]
+fn coplanar_arcs_of_different_curvature_match_the_closed_form() {
+    // Two arcs tangent at the origin in one plane: the points at arc length s are at chords
+    // c_i = 2 sin(κ_i s/2)/κ_i from the origin, at angles κ_i s/2 from the common tangent, so
+    // |p_1 − p_2|² = c_1² + c_2² − 2 c_1 c_2 cos((κ_1 − κ_2)s/2) (law of cosines).
+    let curvature = |k: usize| 5.0 + 0.5 * k as f64;
+    let len = |k: usize| 0.03 + 0.004 * k as f64;
+    let n = 30;
+    let samples = 257;
+    let shapes: Vec<Helix> = (0..n)
+        .map(|k| Helix::new(curvature(k), 0.0, 0.0, 0.0, 0.0, len(k)))
+        .collect();
+    let (fast, _) = check_same(&shapes, samples);
+    let chord = |kappa: f64, s: f64| 2.0 * (kappa * s / 2.0).sin() / kappa;
+    let mut want = 0.0f64;
+    for a in 0..n {
+        for b in a + 1..n {
+            let (ka, kb) = (curvature(a), curvature(b));
+            let shorter = len(a).min(len(b));
+            for m in 0..samples {
+                let s = sample_arc_length(shorter, m, samples);
+                let (ca, cb) = (chord(ka, s), chord(kb, s));
+                let d2 = ca * ca + cb * cb - 2.0 * ca * cb * ((ka - kb) * s / 2.0).cos();
+                want = want.max(d2.max(0.0).sqrt());
+            }
+        }
+    }
+    assert!(want > 1e-3);
+    assert!(
+        (fast.value - want).abs() <= 1e-12 * want.max(1.0) + 1e-14,
+        "{} vs {want}",
+        fast.value
+    );
+}
+
+/// The two-tube deployment of the paper's Sec. VII: equal tubes (κ = 12 /m), both extended
+/// together to 10 cm, relative base rotation `angle`.
+fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
+    let tube = Tube::new(0.3, 12.0, 1.0, 1.0 / 1.3);
+    let robot = Robot::new(vec![tube.clone(), tube]).unwrap();
+    let mut solver = Solver::new(SolverOptions::default()).unwrap();
+    let mut shapes: Vec<Solution> = Vec::with_capacity(steps);
+    for k in 1..=steps {
+        let e = 0.1 * k as f64 / steps as f64;
+        let config = Configuration::with_base_rotation(vec![e, e], vec![0.0, angle]);
+        let sol = match shapes.last() {
+            Some(previous) => solver.solve_warm(&robot, &config, previous),
+            None => solver.solve(&robot, &config),
+        };
+        shapes.push(sol.unwrap());
+    }
+    shapes
+}
+
+/// Fast against brute force on solver output: `Solution`'s sampler rounds its arc lengths
+/// differently from `position`'s callers (by an ulp), so agreement is to round-off.
+fn check_close(shapes: &[Solution], samples: usize) -> FtlError {
+    let t = times(shapes.len());
+    let fast = ftl_error(shapes, &t, samples);
+    let brute = ftl_error_brute_force(shapes, &t, samples);
+    assert!(
+        (fast.value - brute.value).abs() <= 1e-15,
+        "{} vs {}",
+        fast.value,
+        brute.value
+    );
+    for (f, b) in fast.profile.iter().zip(&brute.profile) {
+        assert!((f - b).abs() <= 1e-15, "{f} vs {b}");
+    }
+    assert_eq!(fast.pairs_total, brute.pairs_total);
+    fast
+}
+
+#[test]
+fn two_tube_deployment_at_160_degrees() {
+    let shapes = deployment(20, 160f64.to_radians());
+    let fast = check_close(&shapes, 100);
+    let brute = ftl_error_brute_force(&shapes, &times(20), 100);
+    assert!(fast.value > 1e-4, "E = {}", fast.value);
+    let (w, wb) = (fast.worst.unwrap(), brute.worst.unwrap());
+    assert_eq!((w.k1, w.k2, w.s), (wb.k1, wb.k2, wb.s));
+    // The profile grows along the deployment, and E is its maximum.
+    assert!(fast.profile.windows(2).all(|p| p[1] >= p[0]));
+    assert_eq!(
+        fast.profile.iter().fold(0.0f64, |m, &x| m.max(x)),
+        fast.value
+    );
+}
+
+#[test]
+fn two_tube_deployment_in_plane_follows_the_leader() {
+    // ψ₂ − ψ₁ = 0: one arc of κ = 12; π: the curvatures cancel, a straight line. Both exact FTL.
+    for angle in [0.0, std::f64::consts::PI] {
+        let shapes = deployment(20, angle);
+        let fast = check_close(&shapes, 100);
+        assert!(fast.value <= 1e-9, "angle {angle}: E = {}", fast.value);
+    }
+}
+
+#[test]
+fn fast_path_needs_few_dense_evaluations() {
+    let shapes = deployment(60, 160f64.to_radians());
+    let samples = 400;
+    let dense = AtomicUsize::new(0);
+    let counted: Vec<Counted<Solution>> = shapes
+        .iter()
+        .map(|s| Counted {
+            inner: s,
+            dense: &dense,
+        })
+        .collect();
+    let t = times(60);
+    let fast = ftl_error(&counted, &t, samples);
+    let fast_dense = dense.swap(0, Ordering::Relaxed);
+    let brute = ftl_error_brute_force(&counted, &t, samples);
+    let brute_dense = dense.load(Ordering::Relaxed);
+    assert_eq!(brute_dense, 60 * 59 / 2 * samples);
+    assert!((fast.value - brute.value).abs() <= 1e-15);
+    // Only the first few, nearly straight steps (d ~ 1e-10 m, within the bounds' slack) need
+    // many; every later step a handful.
+    assert!(
+        fast_dense * 20 < brute_dense,
+        "{fast_dense} of {brute_dense} dense evaluations"
+    );
+    assert!(
+        fast.pairs_evaluated * 4 < fast.pairs_total,
+        "{} of {} pairs",
+        fast.pairs_evaluated,
+        fast.pairs_total
+    );
+}
