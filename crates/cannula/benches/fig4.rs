@@ -3,14 +3,10 @@
 
 use cannula::deployment::{Deployment, Waypoint};
 use cannula::ftl::analyze;
-use cannula::{Configuration, Robot, SolverOptions, Tube};
+use cannula::test_problems::paper_pair;
+use cannula::{Configuration, SolverOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rayon::prelude::*;
-
-fn robot(kappa: f64) -> Robot {
-    let t = Tube::new(0.3, kappa, 1.0, 1.0 / 1.3);
-    Robot::new(vec![t.clone(), t]).unwrap()
-}
 
 /// Both tubes inserted together from 0 to 10 cm at fixed rotations [0, angle].
 fn deployment(angle_deg: f64) -> Deployment {
@@ -34,7 +30,7 @@ fn angles() -> Vec<f64> {
 
 fn bench(c: &mut Criterion) {
     let options = SolverOptions::default();
-    let r = robot(12.0);
+    let r = paper_pair(12.0);
     let d = deployment(160.0);
     let one = analyze(&r, &d, &options).unwrap();
     println!(

@@ -1,37 +1,16 @@
 //! Solve benchmarks: `cargo bench -p cannula --bench solve`.
 
-use cannula::{Configuration, Robot, Solver, SolverOptions, Tube};
+use cannula::test_problems::{nitinol_three, paper_configuration, paper_pair};
+use cannula::{Solver, SolverOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 
-fn paper_pair() -> (Robot, Configuration) {
-    let t = Tube::new(0.3, 12.0, 1.0, 1.0 / 1.3);
-    let robot = Robot::new(vec![t.clone(), t]).unwrap();
-    let config = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, 160f64.to_radians()]);
-    (robot, config)
-}
-
-/// Three nitinol tubes (E = 50 GPa, ν = 0.33) with straight transmissions, actuator input.
-fn nitinol_three() -> (Robot, Configuration) {
-    let e = 50e9;
-    let g = cannula::tube::shear_modulus(e, 0.33);
-    let tubes = vec![
-        Tube::from_material(0.40, 15.0, e, g, 0.92e-3, 0.64e-3).with_curved_length(0.10),
-        Tube::from_material(0.30, 10.0, e, g, 1.40e-3, 1.06e-3).with_curved_length(0.08),
-        Tube::from_material(0.20, 6.0, e, g, 2.00e-3, 1.60e-3).with_curved_length(0.06),
-    ];
-    let robot = Robot::new(tubes).unwrap();
-    // As examples/nitinol-three-tube.toml: actuators at 0°, 60° and 120°.
-    let config = Configuration::with_actuator_rotation(
-        vec![0.15, 0.10, 0.05],
-        vec![0.0, 60f64.to_radians(), 120f64.to_radians()],
-    );
-    (robot, config)
-}
-
 fn bench(c: &mut Criterion) {
     let mut solver = Solver::new(SolverOptions::default()).unwrap();
-    let (robot, config) = paper_pair();
+    let (robot, config) = (
+        paper_pair(12.0),
+        paper_configuration(0.1, 160f64.to_radians()),
+    );
     let mut out: Vec<Vector3<f64>> = Vec::with_capacity(1000);
     c.bench_function("paper pair: solve + 1000 samples", |b| {
         b.iter(|| {
