@@ -249,6 +249,9 @@ impl Solution {
                 end
             };
             out.extend((k..end).map(|m| eval(iv, step * m as f64)));
+            debug_assert!(
+                k == end || step * (end - 1) as f64 == sample_arc_length(l, end - 1, count)
+            );
             k = end;
         }
         out.push(eval(&self.intervals[last], l));
@@ -257,13 +260,7 @@ impl Solution {
     /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
     pub fn sample(&self, count: usize) -> Backbone {
         let l = self.problem.length;
-        let s = (0..count)
-            .map(|k| match count {
-                1 => 0.0,
-                _ if k + 1 == count => l,
-                _ => l / (count - 1) as f64 * k as f64,
-            })
-            .collect();
+        let s = (0..count).map(|k| sample_arc_length(l, k, count)).collect();
         let mut position = Vec::with_capacity(count);
         self.sample_positions_into(count, &mut position);
         Backbone { s, position }
@@ -401,6 +398,20 @@ fn orthonormalize(m: &Matrix3<f64>) -> Matrix3<f64> {
     let x = (x0 - z * z.dot(&x0)).normalize();
     let y = z.cross(&x);
     Matrix3::from_columns(&[x, y, z])
+}
+
+/// The m-th of `count` evenly spaced arc lengths on [0, `length`], ends included:
+/// `(length/(count − 1))·m`, exactly `length` for the last and 0 when `count` ≤ 1. Every
+/// sampler of the crate uses it, so samples taken in different places agree bit for bit.
+#[inline]
+pub fn sample_arc_length(length: f64, m: usize, count: usize) -> f64 {
+    if count <= 1 {
+        0.0
+    } else if m + 1 == count {
+        length
+    } else {
+        length / (count - 1) as f64 * m as f64
+    }
 }
 
 /// Absolute ψ and m per compact tube, Bishop frame B, position p, segment index.

@@ -155,17 +155,9 @@ impl<T: DenseCurve + ?Sized> DenseCurve for &T {
     }
 }
 
-/// The m-th of `count` evenly spaced arc lengths on [0, `length`], ends included:
-/// `length·m/(count − 1)` (0 when `count` ≤ 1), the sample arc lengths s_{k,m} of eq. 14 as
-/// CONVENTIONS.md defines them (it can round an ulp past `length` at m = count − 1).
-#[inline]
-pub fn sample_arc_length(length: f64, m: usize, count: usize) -> f64 {
-    if count > 1 {
-        length * m as f64 / (count - 1) as f64
-    } else {
-        0.0
-    }
-}
+/// The sample arc lengths s_{k,m} of eq. 14: the m-th of `count` evenly spaced arc lengths on
+/// [0, `length`], ends included, exactly as [`Solution`] samples them.
+pub use crate::solution::sample_arc_length;
 
 /// Where the FTL error E of eq. 14 is reached.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -935,7 +927,7 @@ mod tests {
         assert_eq!(sample_arc_length(0.1, 0, 1000), 0.0);
         assert_eq!(sample_arc_length(0.1, 999, 1000), 0.1);
         assert_eq!(sample_arc_length(0.1, 3, 1), 0.0);
-        assert_eq!(sample_arc_length(0.3, 7, 11), 0.3 * 7.0 / 10.0);
+        assert_eq!(sample_arc_length(0.3, 7, 11), 0.3 / 10.0 * 7.0);
     }
 
     #[test]
