@@ -17,7 +17,9 @@ struct Interval {
     inv_h: f64,
     node: usize,
     seg: usize,
-    coef: [[f64; 8]; 3],
+    /// `coef[power]` = [x, y, z, 0]: four lanes, so that Horner's scheme runs on all three
+    /// coordinates at once.
+    coef: [[f64; 4]; 8],
 }
 
 /// The equilibrium of one configuration.
@@ -152,7 +154,7 @@ impl Solution {
             let h = s1 - s0;
             let [p0, v0, a0, j0] = deriv(i);
             let [p1, v1, a1, j1] = deriv(i + 1);
-            let mut coef = [[0.0; 8]; 3];
+            let mut coef = [[0.0; 4]; 8];
             for r in 0..3 {
                 // Septic Hermite: Taylor terms at t = 0, then the four end conditions at t = 1.
                 let c0 = p0[r];
@@ -163,7 +165,7 @@ impl Solution {
                 let big_q = h * v1[r] - (c1 + 2.0 * c2 + 3.0 * c3);
                 let big_r = h * h * a1[r] - (2.0 * c2 + 6.0 * c3);
                 let big_s = h * h * h * j1[r] - 6.0 * c3;
-                coef[r] = [
+                let c = [
                     c0,
                     c1,
                     c2,
@@ -173,6 +175,9 @@ impl Solution {
                     70.0 * big_p - 34.0 * big_q + 6.5 * big_r - 0.5 * big_s,
                     -20.0 * big_p + 10.0 * big_q - 2.0 * big_r + big_s / 6.0,
                 ];
+                for (power, value) in c.into_iter().enumerate() {
+                    coef[power][r] = value;
+                }
             }
             intervals.push(Interval {
                 s0,
@@ -420,9 +425,11 @@ type State = (Vec<f64>, Matrix3<f64>, Vector3<f64>, usize);
 #[inline(always)]
 fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
     let t = (s - iv.s0) * iv.inv_h;
-    let h = |c: &[f64; 8]| {
-        c[0] + t
-            * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * c[7]))))))
-    };
-    Vector3::new(h(&iv.coef[0]), h(&iv.coef[1]), h(&iv.coef[2]))
+    let mut acc = iv.coef[7];
+    for c in iv.coef[..7].iter().rev() {
+        for l in 0..4 {
+            acc[l] = acc[l] * t + c[l];
+        }
+    }
+    Vector3::new(acc[0], acc[1], acc[2])
 }
