@@ -7,7 +7,11 @@
 
 mod commands;
 mod error;
+mod outdir;
 mod output;
+mod plot;
+mod progress;
+mod report;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -1,1 +1,850 @@
-//! The paper's study (Fig. 3–5) as data (being written).
+//! The paper's study as data: the cases of Fig. 3–5 of *Can Concentric Tube Robots Follow The
+//! Leader?* (Sec. V.E and VII), run in parallel, and the resulting series, with the paper's claims
+//! checked against them. No plotting: `cannula reproduce` draws and writes what this computes.
+//!
+//! - **Fig. 3** ([`fig3_cases`]): two circular tubes (κ = 12 1/m, EI = 1 N·m², GJ = EI/1.3,
+//!   0.3 m long), 12 cm of insertion of which 6 cm overlapped, aligned (Δ = ψ₂(0) − ψ₁(0) = 0)
+//!   and opposed (Δ = π); and the same pair with equal helical torsion τ = 10 1/m. Each is
+//!   deployed by the sequence of Sec. V.E (both tubes together to 6 cm, then the inner tube
+//!   alone to 12 cm, base angles held) and analysed with [`analyze`]: E must be ≈ 0.
+//! - **Fig. 4**: E against Δ for κ = 4, 8, 12 1/m: both tubes (EI = 1, ν = 0.3 so GJ = 1/1.3)
+//!   inserted together from 0 to 10 cm with fixed base angles [0, Δ]; 200 steps × 1000 samples.
+//!   Built as [`Sweep`]s of `deployment.waypoints.rotation[2]` over the pair file [`pair_file`].
+//! - **Fig. 5**: E against insertion length ℓ from 0 to 10 cm at Δ = 160°, same curvatures: a
+//!   [`Sweep`] of `deployment.waypoints[2].extension`. Each point is its own deployment to ℓ with
+//!   the same steps, so its shapes are at ℓ·k/steps as the definition of E requires.
+//!
+//! All Fig. 4 and Fig. 5 deployments are independent jobs run at once ([`run_sweeps`]); the
+//! Fig. 5 point at 10 cm is the Fig. 4 point at 160° and is computed once.
+
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::configuration::Configuration;
+use crate::deployment::{Deployment, Waypoint};
+use crate::ftl::plan::{build, Strategy};
+use crate::ftl::{analyze, ExactVerdict, WorstPair};
+use crate::input::InputFile;
+use crate::robot::Robot;
+use crate::solver::SolverOptions;
+use crate::sweep::{run_sweeps, ParamPath, Progress, Sweep, SweepError, SweepPoint};
+use crate::tube::Tube;
+
+/// Bending stiffness EI of every tube of the study (N·m²).
+pub const BENDING_STIFFNESS: f64 = 1.0;
+/// Poisson's ratio ν of the study (Sec. VII).
+pub const POISSON_RATIO: f64 = 0.3;
+/// Physical length of every tube (m).
+pub const TUBE_LENGTH: f64 = 0.3;
+/// Curvatures of Fig. 4 and 5 (1/m).
+pub const CURVATURES: [f64; 3] = [4.0, 8.0, 12.0];
+/// Insertion length of Fig. 4 (m).
+pub const INSERTION: f64 = 0.10;
+/// Δ = ψ₂(0) − ψ₁(0) of Fig. 5 (degrees).
+pub const FIG5_ANGLE_DEG: f64 = 160.0;
+/// Curvature of both tubes of Fig. 3 (1/m).
+pub const FIG3_CURVATURE: f64 = 12.0;
+/// Total insertion of Fig. 3: the inner tube's extension (m).
+pub const FIG3_LENGTH: f64 = 0.12;
+/// Overlapped length of Fig. 3: the outer tube's extension (m).
+pub const FIG3_OVERLAP: f64 = 0.06;
+/// Precurved torsion of both helical tubes of Fig. 3b (1/m).
+pub const FIG3_TORSION: f64 = 10.0;
+/// E at most this (m) counts as zero (exact follow-the-leader).
+pub const ZERO_ERROR: f64 = 1e-9;
+
+/// Torsional stiffness GJ = EI/(1 + ν) of a tube of the study: J = 2I and G = E/(2(1 + ν)).
+pub fn torsional_stiffness() -> f64 {
+    BENDING_STIFFNESS / (1.0 + POISSON_RATIO)
+}
+
+/// One tube of the study with curvature `curvature` (1/m), circular.
+pub fn tube(curvature: f64) -> Tube {
+    Tube::new(
+        TUBE_LENGTH,
+        curvature,
+        BENDING_STIFFNESS,
+        torsional_stiffness(),
+    )
+}
+
+/// What is computed, and how finely.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Shapes per deployment of Fig. 4 and 5.
+    pub steps: usize,
+    /// Samples per shape of Fig. 4 and 5.
+    pub samples: usize,
+    /// Curvatures of Fig. 4 and 5 (1/m).
+    pub curvatures: Vec<f64>,
+    /// Δ of Fig. 4 (degrees), increasing.
+    pub angles_deg: Vec<f64>,
+    /// Insertion lengths of Fig. 5 (m), increasing.
+    pub lengths: Vec<f64>,
+    /// Shapes of each Fig. 3 deployment.
+    pub fig3_steps: usize,
+    /// Samples per shape of each Fig. 3 deployment.
+    pub fig3_samples: usize,
+    /// Points of each Fig. 3 shape kept for drawing.
+    pub fig3_points: usize,
+    /// The solver's options.
+    pub solver: SolverOptions,
+}
+
+impl Settings {
+    /// The paper's study: 200 steps × 1000 samples (Sec. VII); Δ every 5° from 0° to 180°
+    /// with extra points near 180° (172, 174, 176, 177, 178, 179, 179.5°); ℓ every 1 cm from 0
+    /// to 10 cm; Fig. 3 deployments of 120 steps × 241 samples.
+    pub fn paper() -> Self {
+        let mut angles: Vec<f64> = (0..=36).map(|i| 5.0 * i as f64).collect();
+        angles.extend([172.0, 174.0, 176.0, 177.0, 178.0, 179.0, 179.5]);
+        angles.sort_by(f64::total_cmp);
+        angles.dedup();
+        Settings {
+            steps: 200,
+            samples: 1000,
+            curvatures: CURVATURES.to_vec(),
+            angles_deg: angles,
+            lengths: crate::sweep::linspace(0.0, INSERTION, 11),
+            fig3_steps: 120,
+            fig3_samples: 241,
+            fig3_points: 241,
+            solver: SolverOptions::default(),
+        }
+    }
+
+    /// A quick version for tests: Δ ∈ {0, 90, 160, 180}°, ℓ ∈ {0, 2.5, 5, 7.5, 10} cm, 40 steps
+    /// × 200 samples, Fig. 3 with 24 steps × 61 samples.
+    pub fn quick() -> Self {
+        Settings {
+            steps: 40,
+            samples: 200,
+            angles_deg: vec![0.0, 90.0, 160.0, 180.0],
+            lengths: crate::sweep::linspace(0.0, INSERTION, 5),
+            fig3_steps: 24,
+            fig3_samples: 61,
+            fig3_points: 121,
+            ..Settings::paper()
+        }
+    }
+}
+
+/// The Fig. 4/5 pair file: two tubes of curvature `curvature`, inserted together from 0 to
+/// 10 cm with base angles [0, 0] held fixed (waypoints t = 0: extension [0, 0], t = 1:
+/// [0.1, 0.1]), `steps` shapes of `samples` samples. No `[configuration]`.
+pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
+    let robot = Robot::new(vec![
+        tube(curvature).with_name("inner"),
+        tube(curvature).with_name("outer"),
+    ])
+    .expect("valid tubes");
+    let at = |t: f64, e: f64| Waypoint {
+        t,
+        configuration: Configuration::with_base_rotation(vec![e, e], vec![0.0, 0.0]),
+    };
+    InputFile {
+        robot,
+        configuration: None,
+        deployment: Some(Deployment {
+            steps,
+            samples,
+            waypoints: vec![at(0.0, 0.0), at(1.0, INSERTION)],
+        }),
+    }
+}
+
+/// The path of Δ in the pair file: ψ₂(0) in every waypoint (ψ₁(0) = 0).
+pub fn angle_path() -> ParamPath {
+    ParamPath::Waypoint {
+        waypoint: None,
+        key: crate::sweep::JointKey::Rotation,
+        tube: Some(1),
+    }
+}
+
+/// The path of the insertion length in the pair file: both extensions at the last waypoint.
+pub fn length_path() -> ParamPath {
+    ParamPath::Waypoint {
+        waypoint: Some(1),
+        key: crate::sweep::JointKey::Extension,
+        tube: None,
+    }
+}
+
+/// The Fig. 4 sweep of curvature `curvature`: Δ over `settings.angles_deg`.
+pub fn fig4_sweep(settings: &Settings, curvature: f64) -> Result<Sweep, SweepError> {
+    Sweep::new(
+        pair_file(curvature, settings.steps, settings.samples),
+        angle_path(),
+        settings.angles_deg.iter().map(|a| a.to_radians()).collect(),
+    )
+}
+
+/// The Fig. 5 sweep of curvature `curvature`: ℓ over `settings.lengths` at Δ = 160°.
+pub fn fig5_sweep(settings: &Settings, curvature: f64) -> Result<Sweep, SweepError> {
+    let base = crate::sweep::apply(
+        &pair_file(curvature, settings.steps, settings.samples),
+        &angle_path(),
+        FIG5_ANGLE_DEG.to_radians(),
+    )?;
+    Sweep::new(base, length_path(), settings.lengths.clone())
+}
+
+/// One case of Fig. 3.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fig3Case {
+    /// A short identifier (`circular-aligned`, …), used in file columns.
+    pub key: &'static str,
+    /// A title for plots and tables.
+    pub title: String,
+    /// The tubes.
+    pub robot: Robot,
+    /// The final configuration: extensions [12 cm, 6 cm], base angles [0, Δ].
+    pub target: Configuration,
+    /// The Sec. V.E deployment reaching it.
+    pub deployment: Deployment,
+}
+
+/// The four cases of Fig. 3 (a: circular aligned and opposed; b: helical, τ = 10 1/m, aligned
+/// and opposed), each with its Sec. V.E deployment ([`build`] with [`Strategy::Sequential`]:
+/// both tubes together to 6 cm, then the inner tube alone to 12 cm, base angles held).
+pub fn fig3_cases(steps: usize, samples: usize) -> Vec<Fig3Case> {
+    let mut cases = Vec::new();
+    for (helical, shape) in [(false, "circular"), (true, "helical")] {
+        for (delta, how) in [(0.0, "aligned"), (PI, "opposed")] {
+            let t = if helical {
+                tube(FIG3_CURVATURE).with_torsion(FIG3_TORSION)
+            } else {
+                tube(FIG3_CURVATURE)
+            };
+            let robot = Robot::new(vec![t.clone().with_name("inner"), t.with_name("outer")])
+                .expect("valid");
+            let target = Configuration::with_base_rotation(
+                vec![FIG3_LENGTH, FIG3_OVERLAP],
+                vec![0.0, delta],
+            );
+            let deployment = build(&robot, &target, Strategy::Sequential, steps, samples);
+            let key = match (helical, delta == 0.0) {
+                (false, true) => "circular-aligned",
+                (false, false) => "circular-opposed",
+                (true, true) => "helical-aligned",
+                (true, false) => "helical-opposed",
+            };
+            let torsion = if helical {
+                format!(", τ = {FIG3_TORSION} 1/m")
+            } else {
+                String::new()
+            };
+            cases.push(Fig3Case {
+                key,
+                title: format!(
+                    "{shape}{torsion}, {how} (Δ = {}°)",
+                    if delta == 0.0 { 0 } else { 180 }
+                ),
+                robot,
+                target,
+                deployment,
+            });
+        }
+    }
+    cases
+}
+
+/// The result of one Fig. 3 case.
+#[derive(Debug, Clone)]
+pub struct Fig3Result {
+    /// The case.
+    pub case: Fig3Case,
+    /// E of its deployment (m).
+    pub ftl_error: f64,
+    /// Where E is reached.
+    pub worst: Option<WorstPair>,
+    /// The exact-FTL verdict of the conditions (Sec. IV–V).
+    pub exact: ExactVerdict,
+    /// The final shape: `fig3_points` arc lengths from 0 to 12 cm and positions.
+    pub s: Vec<f64>,
+    /// Positions of the final shape (m).
+    pub position: Vec<Vector3<f64>>,
+    /// The tip position of every step of the deployment (on the final shape when the robot
+    /// follows the leader).
+    pub tips: Vec<Vector3<f64>>,
+    /// The overlapped length (m): s ≤ this is the two-tube part.
+    pub overlap: f64,
+    /// Wall time of the case (s).
+    pub seconds: f64,
+}
+
+/// One point of a Fig. 4 or Fig. 5 curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// Δ (degrees) for Fig. 4, insertion length (m) for Fig. 5.
+    pub x: f64,
+    /// E (m).
+    pub ftl_error: f64,
+    /// Snaps found along the deployment.
+    pub snaps: usize,
+    /// Seconds solving the deployment's steps (one thread).
+    pub solve_seconds: f64,
+    /// Seconds computing E (wall time of the parallel metric).
+    pub metric_seconds: f64,
+}
+
+/// One curve of Fig. 4 or 5: one curvature.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// κ of both tubes (1/m).
+    pub curvature: f64,
+    /// λ of eq. 13 over the 10-cm overlap (`Robot::bifurcation_parameter(0.1)`).
+    pub lambda: f64,
+    /// The points, in increasing x.
+    pub points: Vec<Point>,
+}
+
+impl Series {
+    /// E at `x` (exactly), if the series has that point.
+    pub fn at(&self, x: f64) -> Option<f64> {
+        self.points.iter().find(|p| p.x == x).map(|p| p.ftl_error)
+    }
+
+    /// The point of largest E.
+    pub fn peak(&self) -> Option<&Point> {
+        self.points
+            .iter()
+            .max_by(|a, b| a.ftl_error.total_cmp(&b.ftl_error))
+    }
+}
+
+/// Where the time went.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Timing {
+    /// Wall time of the whole study (s).
+    pub wall_seconds: f64,
+    /// Deployments of Fig. 4 and 5 computed (shared points once).
+    pub deployments: usize,
+    /// Sum over those deployments of the time solving their steps (s, one thread each).
+    pub solve_seconds: f64,
+    /// Sum over those deployments of the wall time of computing E (s).
+    pub metric_seconds: f64,
+    /// Sum of the Fig. 3 cases' wall times (s).
+    pub fig3_seconds: f64,
+    /// Threads of the pool the study ran on.
+    pub threads: usize,
+}
+
+/// The whole study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// What was computed.
+    pub settings: Settings,
+    /// Fig. 3, in the order of [`fig3_cases`].
+    pub fig3: Vec<Fig3Result>,
+    /// Fig. 4: one series per curvature, x = Δ in degrees.
+    pub fig4: Vec<Series>,
+    /// Fig. 5: one series per curvature, x = insertion length in m.
+    pub fig5: Vec<Series>,
+    /// Where the time went.
+    pub timing: Timing,
+}
+
+/// Why the study failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// A Fig. 4 or Fig. 5 sweep could not be built or run.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// A Fig. 3 case could not be solved.
+    #[error("Fig. 3, {case}: {problem}")]
+    Fig3 {
+        /// The case's key.
+        case: &'static str,
+        /// The deployment's error.
+        problem: String,
+    },
+}
+
+/// Runs one Fig. 3 case: [`analyze`] its deployment, and keeps the final shape and the tip
+/// positions along the way.
+pub fn run_fig3_case(
+    case: &Fig3Case,
+    points: usize,
+    options: &SolverOptions,
+) -> Result<Fig3Result, StudyError> {
+    let start = Instant::now();
+    let report =
+        analyze(&case.robot, &case.deployment, options).map_err(|e| SweepError::Evaluate {
+            path: format!("fig3 {}", case.key),
+            value: FIG3_LENGTH,
+            problem: e.to_string(),
+        })?;
+    let last = report.run.solutions.last().expect("at least one step");
+    let backbone = last.sample(points.max(2));
+    let tips = report
+        .run
+        .solutions
+        .iter()
+        .map(|sol| sol.tip_position())
+        .collect();
+    Ok(Fig3Result {
+        case: case.clone(),
+        ftl_error: report.error.value,
+        worst: report.error.worst,
+        exact: report.exact,
+        s: backbone.s,
+        position: backbone.position,
+        tips,
+        overlap: case.target.extension[1],
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+fn series(curvature: f64, points: &[SweepPoint], x: impl Fn(f64) -> f64) -> Series {
+    let robot = pair_file(curvature, 1, 2).robot;
+    Series {
+        curvature,
+        lambda: robot.bifurcation_parameter(INSERTION).expect("two tubes"),
+        points: points
+            .iter()
+            .map(|p| Point {
+                x: x(p.value),
+                ftl_error: p.outcome.ftl_error().expect("a deployment sweep"),
+                snaps: p.snaps,
+                solve_seconds: p.solve_seconds,
+                metric_seconds: p.metric_seconds,
+            })
+            .collect(),
+    }
+}
+
+/// Runs the study: the Fig. 3 cases and every Fig. 4 and Fig. 5 deployment, all in parallel.
+/// `progress(done, total)` counts deployments (from any thread).
+pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyError> {
+    let start = Instant::now();
+    let mut sweeps = Vec::new();
+    for &k in &settings.curvatures {
+        sweeps.push(fig4_sweep(settings, k)?);
+    }
+    for &k in &settings.curvatures {
+        sweeps.push(fig5_sweep(settings, k)?);
+    }
+    let cases = fig3_cases(settings.fig3_steps, settings.fig3_samples);
+    let fig3_total = cases.len();
+    let fig3_done = AtomicUsize::new(0);
+    let sweep_done = AtomicUsize::new(0);
+    let sweep_total = AtomicUsize::new(0);
+    let report = |fig3: usize, done: usize| {
+        progress(
+            fig3 + done,
+            fig3_total + sweep_total.load(Ordering::Relaxed),
+        );
+    };
+    let (fig3, points) = rayon::join(
+        || {
+            cases
+                .par_iter()
+                .map(|c| {
+                    let r = run_fig3_case(c, settings.fig3_points, &settings.solver);
+                    let f = fig3_done.fetch_add(1, Ordering::Relaxed) + 1;
+                    report(f, sweep_done.load(Ordering::Relaxed));
+                    r
+                })
+                .collect::<Result<Vec<_>, _>>()
+        },
+        || {
+            run_sweeps(&sweeps, &settings.solver, &|done, total| {
+                sweep_total.store(total, Ordering::Relaxed);
+                sweep_done.store(done, Ordering::Relaxed);
+                report(fig3_done.load(Ordering::Relaxed), done);
+            })
+        },
+    );
+    let fig3 = fig3?;
+    let points = points?;
+    let nk = settings.curvatures.len();
+    let fig4: Vec<Series> = settings
+        .curvatures
+        .iter()
+        .zip(&points[..nk])
+        .map(|(&k, p)| series(k, p, f64::to_degrees))
+        .collect();
+    // Δ in degrees as listed, not as converted back from radians.
+    let fig4 = fig4
+        .into_iter()
+        .map(|mut s| {
+            for (p, &a) in s.points.iter_mut().zip(&settings.angles_deg) {
+                p.x = a;
+            }
+            s
+        })
+        .collect();
+    let fig5 = settings
+        .curvatures
+        .iter()
+        .zip(&points[nk..])
+        .map(|(&k, p)| series(k, p, |x| x))
+        .collect();
+    // Distinct deployments (shared points once), for the timing totals.
+    let mut distinct: Vec<&InputFile> = Vec::new();
+    let mut timing = Timing::default();
+    for (s, pts) in sweeps.iter().zip(&points) {
+        for (v, p) in s.variants().iter().zip(pts) {
+            if !distinct.contains(&v) {
+                distinct.push(v);
+                timing.deployments += 1;
+                timing.solve_seconds += p.solve_seconds;
+                timing.metric_seconds += p.metric_seconds;
+            }
+        }
+    }
+    timing.fig3_seconds = fig3.iter().map(|r: &Fig3Result| r.seconds).sum();
+    timing.threads = rayon::current_num_threads();
+    timing.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(Study {
+        settings: settings.clone(),
+        fig3,
+        fig4,
+        fig5,
+        timing,
+    })
+}
+
+/// How a claim of the paper fares against the data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The data agree.
+    Holds,
+    /// The data agree for some cases and contradict it for others.
+    Partly,
+    /// The data contradict it.
+    Contradicted,
+}
+
+impl Verdict {
+    /// A word for reports.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Partly => "partly contradicted",
+            Verdict::Contradicted => "contradicted",
+        }
+    }
+
+    fn of(all: usize, good: usize) -> Verdict {
+        if good == all {
+            Verdict::Holds
+        } else if good == 0 {
+            Verdict::Contradicted
+        } else {
+            Verdict::Partly
+        }
+    }
+}
+
+/// A claim of the paper checked against the computed data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finding {
+    /// The claim, as the paper makes it (with where).
+    pub claim: &'static str,
+    /// How it fares.
+    pub verdict: Verdict,
+    /// What the data show, with numbers.
+    pub evidence: String,
+}
+
+/// A length in mm with 3 significant decimals, for evidence.
+fn mm(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-6 {
+        format!("{x:.2e} m")
+    } else {
+        format!("{:.3} mm", x * 1e3)
+    }
+}
+
+/// Δ as written in degrees.
+fn deg(a: f64) -> String {
+    format!("{a}°")
+}
+
+impl Study {
+    /// The Fig. 4 series of curvature `k`.
+    pub fn fig4_series(&self, k: f64) -> Option<&Series> {
+        self.fig4.iter().find(|s| s.curvature == k)
+    }
+
+    /// The Fig. 5 series of curvature `k`.
+    pub fn fig5_series(&self, k: f64) -> Option<&Series> {
+        self.fig5.iter().find(|s| s.curvature == k)
+    }
+
+    /// The paper's claims about Fig. 3–5 (Sec. V–VII and the captions), each checked against
+    /// the data of this study. Thresholds are stated in the evidence.
+    pub fn findings(&self) -> Vec<Finding> {
+        let mut out = Vec::new();
+        let zero = |x: f64| x <= ZERO_ERROR;
+
+        // Fig. 3.
+        let good = self
+            .fig3
+            .iter()
+            .filter(|r| zero(r.ftl_error) && r.exact.possible)
+            .count();
+        let worst = self.fig3.iter().fold(0.0f64, |m, r| m.max(r.ftl_error));
+        out.push(Finding {
+            claim: "All of these configurations can be reached in a perfect follow-the-leader \
+                    manner (Fig. 3 caption)",
+            verdict: Verdict::of(self.fig3.len(), good),
+            evidence: format!(
+                "E along the Sec. V.E sequence is at most {worst:.2e} m over the {} cases \
+                 (≤ {ZERO_ERROR:e} m counts as zero); the exact-FTL conditions are met in {good} \
+                 of them",
+                self.fig3.len()
+            ),
+        });
+
+        // Fig. 4: zero at nπ.
+        let ends: Vec<(f64, f64, f64)> = self
+            .fig4
+            .iter()
+            .filter_map(|s| Some((s.curvature, s.at(0.0)?, s.at(180.0)?)))
+            .collect();
+        let good = ends.iter().filter(|e| zero(e.1) && zero(e.2)).count();
+        let at = |i: usize| {
+            ends.iter()
+                .fold(0.0f64, |m, e| m.max(if i == 1 { e.1 } else { e.2 }))
+        };
+        out.push(Finding {
+            claim: "E equals zero when the angular difference is nπ (Fig. 4 caption)",
+            verdict: Verdict::of(ends.len(), good),
+            evidence: format!(
+                "largest E at 0°: {:.2e} m, at 180°: {:.2e} m (≤ {ZERO_ERROR:e} m counts as zero)",
+                at(1),
+                at(2)
+            ),
+        });
+
+        // Fig. 4: grows with the angle until close to 180°.
+        let mut good = 0;
+        let mut notes = Vec::new();
+        for s in &self.fig4 {
+            let Some(peak) = s.peak() else { continue };
+            let rising = s
+                .points
+                .windows(2)
+                .take_while(|w| w[1].x <= peak.x)
+                .all(|w| w[1].ftl_error >= w[0].ftl_error);
+            let close = peak.x >= 150.0;
+            if rising && close {
+                good += 1;
+            }
+            notes.push(format!(
+                "κ = {}: E rises {}to its maximum {} at {}{}",
+                s.curvature,
+                if rising { "" } else { "(not monotonically) " },
+                mm(peak.ftl_error),
+                deg(peak.x),
+                if close {
+                    String::new()
+                } else {
+                    format!(", then falls over {}–180°", deg(peak.x))
+                }
+            ));
+        }
+        out.push(Finding {
+            claim: "As the rotation between the tubes increases, E increases until the angle \
+                    becomes close to 180°, where it sharply decreases to zero (Sec. VII)",
+            verdict: Verdict::of(self.fig4.len(), good),
+            evidence: format!(
+                "{} (a maximum at 150° or more counts as close to 180°)",
+                notes.join("; ")
+            ),
+        });
+
+        // Fig. 4: grows with curvature.
+        let mut total = 0;
+        let mut good = 0;
+        let mut bad = Vec::new();
+        let mut sorted: Vec<&Series> = self.fig4.iter().collect();
+        sorted.sort_by(|a, b| a.curvature.total_cmp(&b.curvature));
+        for &a in &self.settings.angles_deg {
+            if a <= 0.0 || a >= 180.0 {
+                continue;
+            }
+            let e: Vec<f64> = sorted.iter().filter_map(|s| s.at(a)).collect();
+            total += 1;
+            if e.windows(2).all(|w| w[1] > w[0]) {
+                good += 1;
+            } else {
+                bad.push(deg(a));
+            }
+        }
+        let example = |a: f64| {
+            sorted
+                .iter()
+                .filter_map(|s| Some(format!("{} (κ = {})", mm(s.at(a)?), s.curvature)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let shown = self
+            .settings
+            .angles_deg
+            .iter()
+            .copied()
+            .find(|&a| a == FIG5_ANGLE_DEG)
+            .unwrap_or(90.0);
+        out.push(Finding {
+            claim: "E increases with increasing curvature of the tube pair (Fig. 4 caption)",
+            verdict: Verdict::of(total, good),
+            evidence: if bad.is_empty() {
+                format!(
+                    "at all {total} angles strictly between 0° and 180°, E grows with κ; e.g. \
+                     at {}: {}",
+                    deg(shown),
+                    example(shown)
+                )
+            } else {
+                format!(
+                    "E grows with κ at {good} of {total} angles; not at {}",
+                    bad.join(", ")
+                )
+            },
+        });
+
+        // λ.
+        if let Some(s) = self.fig4.iter().find(|s| s.curvature == 12.0) {
+            let ok = (s.lambda - 1.87).abs() < 5e-3 && s.lambda < PI * PI / 4.0;
+            out.push(Finding {
+                claim: "For κ = 12 1/m the bifurcation parameter is λ = 1.87 < π²/4 (Sec. VII)",
+                verdict: if ok {
+                    Verdict::Holds
+                } else {
+                    Verdict::Contradicted
+                },
+                evidence: format!(
+                    "λ = {:.4} (eq. 13 over 10 cm), π²/4 = {:.4}",
+                    s.lambda,
+                    PI * PI / 4.0
+                ),
+            });
+        }
+        let all: Vec<&Series> = self.fig4.iter().chain(&self.fig5).collect();
+        let runs: usize = all.iter().map(|s| s.points.len()).sum();
+        let snaps: usize = all.iter().flat_map(|s| &s.points).map(|p| p.snaps).sum();
+        let below = self
+            .fig4
+            .iter()
+            .filter(|s| s.lambda < PI * PI / 4.0)
+            .count();
+        out.push(Finding {
+            claim: "In all of the situations tested no bifurcation is present (Sec. VII)",
+            verdict: if snaps == 0 && below == self.fig4.len() {
+                Verdict::Holds
+            } else {
+                Verdict::Contradicted
+            },
+            evidence: format!(
+                "λ < π²/4 for {below} of {} curvatures (largest {:.3}); {snaps} snaps found in \
+                 the {runs} deployments",
+                self.fig4.len(),
+                self.fig4.iter().fold(0.0f64, |m, s| m.max(s.lambda))
+            ),
+        });
+
+        // Fig. 5.
+        let mut good = 0;
+        let mut notes = Vec::new();
+        for s in &self.fig5 {
+            let starts_at_zero = s
+                .points
+                .first()
+                .is_some_and(|p| p.x == 0.0 && p.ftl_error == 0.0);
+            let grows = s
+                .points
+                .windows(2)
+                .all(|w| w[1].ftl_error >= w[0].ftl_error);
+            if starts_at_zero && grows {
+                good += 1;
+            }
+            let last = s.points.last();
+            notes.push(format!(
+                "κ = {}: {}{}{}",
+                s.curvature,
+                if starts_at_zero {
+                    "0 at length 0, "
+                } else {
+                    "not 0 at length 0, "
+                },
+                if grows {
+                    "non-decreasing"
+                } else {
+                    "decreasing somewhere"
+                },
+                last.map(|p| format!(" up to {} at {} cm", mm(p.ftl_error), p.x * 100.0))
+                    .unwrap_or_default()
+            ));
+        }
+        out.push(Finding {
+            claim: "The error grows monotonically with insertion length, and is zero at zero \
+                    length (Sec. VII, Fig. 5)",
+            verdict: Verdict::of(self.fig5.len(), good),
+            evidence: format!("at {}: {}", deg(FIG5_ANGLE_DEG), notes.join("; ")),
+        });
+
+        // A few mm over 10 cm.
+        let best = self
+            .fig4
+            .iter()
+            .flat_map(|s| s.points.iter().map(move |p| (s.curvature, p)))
+            .max_by(|a, b| a.1.ftl_error.total_cmp(&b.1.ftl_error));
+        if let Some((k, p)) = best {
+            let e = p.ftl_error;
+            let ok = (1e-3..10e-3).contains(&e);
+            let low = self
+                .fig4
+                .iter()
+                .min_by(|a, b| a.curvature.total_cmp(&b.curvature))
+                .and_then(|s| s.peak().map(|p| (s.curvature, p.ftl_error)));
+            out.push(Finding {
+                claim: "Two circularly curved tubes with curvatures gradual enough to avoid \
+                        bifurcations approximate follow-the-leader behaviour with deviations on \
+                        the order of a few mm over a 10 cm insertion (Sec. VII)",
+                verdict: if ok {
+                    Verdict::Holds
+                } else {
+                    Verdict::Contradicted
+                },
+                evidence: format!(
+                    "the largest E over 10 cm is {} (κ = {k}, {}){}; 1–10 mm counts as a few mm",
+                    mm(e),
+                    deg(p.x),
+                    low.map(|(k, e)| format!(", and at most {} for κ = {k}", mm(e)))
+                        .unwrap_or_default()
+                ),
+            });
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lambda_of_the_paper() {
+        let r = pair_file(12.0, 1, 2).robot;
+        let l = r.bifurcation_parameter(INSERTION).unwrap();
+        assert!((l - 1.872).abs() < 5e-4, "{l}");
+    }
+
+    #[test]
+    fn shared_point_is_the_same_file() {
+        let s = Settings::quick();
+        let a = fig4_sweep(&s, 12.0).unwrap();
+        let b = fig5_sweep(&s, 12.0).unwrap();
+        let i = s.angles_deg.iter().position(|&x| x == 160.0).unwrap();
+        assert_eq!(&a.variants()[i], b.variants().last().unwrap());
+    }
+}

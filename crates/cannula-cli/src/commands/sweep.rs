@@ -1,14 +1,262 @@
-//! `cannula sweep` (being written).
+//! `cannula sweep FILE --param PATH --from A --to B --count N [--out DIR] [--json]`: varies one
+//! input of a file over N evenly spaced values and writes E (for a deployment) or the tip
+//! position (for a configuration) against it: `sweep.csv`, `sweep.svg` and `sweep.png` in DIR
+//! (default `sweep/`), and a table (or JSON) on standard output.
+//!
+//! Paths, validation and the parallel run are the library's (`cannula::sweep`); this module
+//! parses the arguments, draws and writes.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
 use clap::Args;
+use plotters::prelude::SeriesLabelPosition;
+use serde_json::json;
 
+use cannula::sweep::{linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepPoint};
+use cannula::SolverOptions;
+
+use super::load_input;
 use crate::error::CliError;
+use crate::outdir::publish;
+use crate::output::{ensure_finite, exact, fixed};
+use crate::plot::{render, Line, LineChart, PALETTE};
+use crate::progress::Progress;
 
 /// Arguments of `cannula sweep`.
 #[derive(Debug, Args)]
-pub struct SweepArgs {}
+pub struct SweepArgs {
+    /// Input file (.toml or .json)
+    pub file: PathBuf,
+    /// The input varied, e.g. `configuration.rotation[2]`, `tubes[1].curvature`,
+    /// `deployment.waypoints[2].rotation[2]` (indices from 1; leave one out for all)
+    #[arg(long, value_name = "PATH")]
+    pub param: String,
+    /// First value (SI units)
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub from: f64,
+    /// Last value (SI units)
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    pub to: f64,
+    /// Number of evenly spaced values, ends included
+    #[arg(long, value_name = "N")]
+    pub count: usize,
+    /// Output folder for sweep.csv, sweep.svg and sweep.png
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    pub out: PathBuf,
+    /// Print the results as JSON instead of a table
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Every file `sweep` writes into its folder.
+pub const FILES: [&str; 3] = ["sweep.csv", "sweep.svg", "sweep.png"];
+
+/// CSV header for a sweep of E.
+pub const FTL_HEADER: &str = "value,ftl_error";
+/// CSV header for a sweep of the tip position.
+pub const TIP_HEADER: &str = "value,tip_x,tip_y,tip_z";
 
 /// Runs `cannula sweep`.
-pub fn run(_args: &SweepArgs) -> Result<String, CliError> {
-    Ok(String::new())
+pub fn run(args: &SweepArgs) -> Result<String, CliError> {
+    if args.count == 0 {
+        return Err(CliError::new("--count: must be at least 1, got 0"));
+    }
+    for (name, v) in [("--from", args.from), ("--to", args.to)] {
+        if !v.is_finite() {
+            return Err(CliError::new(format!(
+                "{name}: must be a finite number, got {v}"
+            )));
+        }
+    }
+    let path: ParamPath = args
+        .param
+        .parse()
+        .map_err(|e| CliError::new(format!("--param: {e}")))?;
+    let label = args.file.display().to_string();
+    let file = load_input(&args.file)?;
+    let values = linspace(args.from, args.to, args.count);
+    let sweep =
+        Sweep::new(file, path, values).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let bar = Progress::new("variants", args.quiet);
+    let points = run_sweep(&sweep, &SolverOptions::default(), &|d, t| bar.update(d, t));
+    bar.finish();
+    let points = points.map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    ensure_finite(
+        &format!("{label}: a result"),
+        points.iter().flat_map(numbers).collect::<Vec<_>>().iter(),
+    )?;
+
+    let csv = csv(sweep.measure, &points);
+    let chart = chart(&label, &sweep, &points);
+    let plot =
+        render(&chart).map_err(|e| CliError::new(format!("sweep: cannot draw the plot: {e}")))?;
+    publish(
+        &args.out,
+        &FILES,
+        &[
+            ("sweep.csv".into(), csv.into_bytes()),
+            ("sweep.svg".into(), plot.svg.into_bytes()),
+            ("sweep.png".into(), plot.png),
+        ],
+    )?;
+    Ok(if args.json {
+        let mut s = serde_json::to_string_pretty(&json_report(&sweep, &points, args))
+            .expect("JSON of finite numbers");
+        s.push('\n');
+        s
+    } else {
+        table(&label, &sweep, &points, args)
+    })
+}
+
+fn numbers(p: &SweepPoint) -> Vec<f64> {
+    match &p.outcome {
+        Outcome::Ftl(e) => vec![p.value, e.value],
+        Outcome::Tip(t) => vec![p.value, t.x, t.y, t.z],
+    }
+}
+
+fn csv(measure: Measure, points: &[SweepPoint]) -> String {
+    let mut out = String::from(match measure {
+        Measure::FtlError => FTL_HEADER,
+        Measure::TipPosition => TIP_HEADER,
+    });
+    out.push('\n');
+    for p in points {
+        let fields: Vec<String> = numbers(p).into_iter().map(exact).collect();
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+fn unit(path: &ParamPath) -> String {
+    match path.unit() {
+        "" => String::new(),
+        u => format!(" ({u})"),
+    }
+}
+
+fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
+    let x_label = format!("{}{}", sweep.path, unit(&sweep.path));
+    let lines = match sweep.measure {
+        Measure::FtlError => vec![Line {
+            name: "E".into(),
+            points: points
+                .iter()
+                .map(|p| (p.value, p.outcome.ftl_error().unwrap_or(0.0) * 1e3))
+                .collect(),
+            color: PALETTE[0],
+        }],
+        Measure::TipPosition => (0..3)
+            .map(|i| Line {
+                name: format!("tip {}", ["x", "y", "z"][i]),
+                points: points
+                    .iter()
+                    .map(|p| (p.value, p.outcome.tip().map_or(0.0, |t| t[i]) * 1e3))
+                    .collect(),
+                color: PALETTE[i],
+            })
+            .collect(),
+    };
+    LineChart {
+        title: match sweep.measure {
+            Measure::FtlError => format!("Follow-the-leader error against {}", sweep.path),
+            Measure::TipPosition => format!("Tip position against {}", sweep.path),
+        },
+        x_label,
+        y_label: match sweep.measure {
+            Measure::FtlError => "E (mm)".into(),
+            Measure::TipPosition => "tip position (mm)".into(),
+        },
+        lines,
+        subtitle: Some(label.to_owned()),
+        legend_at: SeriesLabelPosition::UpperRight,
+    }
+}
+
+fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> String {
+    let mut out = String::new();
+    let what = match sweep.measure {
+        Measure::FtlError => "E of the [deployment]",
+        Measure::TipPosition => "tip position of the [configuration]",
+    };
+    let _ = writeln!(
+        out,
+        "{label}: {} from {} to {} ({} value{}), {what}",
+        sweep.path,
+        args.from,
+        args.to,
+        points.len(),
+        if points.len() == 1 { "" } else { "s" }
+    );
+    let head = format!("{}{}", sweep.path, unit(&sweep.path));
+    let w = head.chars().count().max(12);
+    match sweep.measure {
+        Measure::FtlError => {
+            let _ = writeln!(out, "  {head:>w$} {:>14}", "E (mm)");
+            for p in points {
+                let e = p.outcome.ftl_error().unwrap_or(0.0);
+                let _ = writeln!(out, "  {:>w$} {:>14}", p.value, fixed(e * 1e3, 6));
+            }
+        }
+        Measure::TipPosition => {
+            let _ = writeln!(
+                out,
+                "  {head:>w$} {:>12} {:>12} {:>12}",
+                "x (mm)", "y (mm)", "z (mm)"
+            );
+            for p in points {
+                let t = p.outcome.tip().unwrap_or_default();
+                let _ = writeln!(
+                    out,
+                    "  {:>w$} {:>12} {:>12} {:>12}",
+                    p.value,
+                    fixed(t.x * 1e3, 6),
+                    fixed(t.y * 1e3, 6),
+                    fixed(t.z * 1e3, 6)
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        out,
+        "Wrote {}/ (sweep.csv, sweep.svg, sweep.png).",
+        args.out.display()
+    );
+    out
+}
+
+fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_json::Value {
+    let values: Vec<f64> = points.iter().map(|p| p.value).collect();
+    let mut v = json!({
+        "param": sweep.path.to_string(),
+        "unit": sweep.path.unit(),
+        "values": values,
+        "out": args.out.display().to_string(),
+    });
+    match sweep.measure {
+        Measure::FtlError => {
+            v["measure"] = json!("ftl_error");
+            v["ftl_error"] = json!(points
+                .iter()
+                .map(|p| p.outcome.ftl_error().unwrap_or(0.0))
+                .collect::<Vec<_>>());
+        }
+        Measure::TipPosition => {
+            v["measure"] = json!("tip_position");
+            v["tip_position"] = json!(points
+                .iter()
+                .map(|p| {
+                    let t = p.outcome.tip().unwrap_or_default();
+                    vec![t.x, t.y, t.z]
+                })
+                .collect::<Vec<_>>());
+        }
+    }
+    v
 }
