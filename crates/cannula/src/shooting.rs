@@ -43,18 +43,32 @@ impl Layout {
             cols: n.saturating_sub(1),
         }
     }
-    pub fn m(&self) -> usize {
-        self.n
-    }
-    pub fn var(&self) -> usize {
-        2 * self.n
-    }
-    /// Offset of H (row-major 3×3), followed by q (3).
+    /// Offset of H (row-major 3×3), followed by q (3): first, so that every combination of
+    /// parts integrated is one contiguous range (kinematics, angles and strains,
+    /// variational columns).
     pub fn kin(&self) -> usize {
-        2 * self.n + 2 * self.n * self.cols
+        0
+    }
+    /// Offset of the angles ψ (n), followed by the strains m (n).
+    pub fn psi(&self) -> usize {
+        12
+    }
+    /// Offset of the variational columns (∂ψ/∂x_c then ∂m/∂x_c, 2n each).
+    pub fn var(&self) -> usize {
+        12 + 2 * self.n
     }
     pub fn dim(&self) -> usize {
-        self.kin() + 12
+        self.var() + 2 * self.n * self.cols
+    }
+    /// The range of the state integrated for `parts`.
+    pub fn active(&self, parts: Parts) -> std::ops::Range<usize> {
+        let lo = if parts.kinematics { 0 } else { self.psi() };
+        let hi = if parts.variational {
+            self.dim()
+        } else {
+            self.var()
+        };
+        lo..hi
     }
 }
 
@@ -105,6 +119,9 @@ pub(crate) fn rhs(
     let n = lay.n;
     let np = seg.np;
     let base = si * n;
+    // Kinematics first, then ψ, m and the variational columns (see `Layout`).
+    let (yk, y) = y.split_at(lay.psi());
+    let (dk, dy) = dy.split_at_mut(lay.psi());
     let k = &p.seg_k[base..base + n];
     let tau = &p.seg_tau[base..base + n];
     let coef = &p.seg_coef[base..base + n];
@@ -115,7 +132,7 @@ pub(crate) fn rhs(
         sx += k[j] * c;
         sy += k[j] * s;
     }
-    let m0 = lay.m();
+    let m0 = n;
     for j in 0..np {
         let (s, c) = sc[j];
         dy[j] = y[m0 + j] + tau[j];
@@ -126,7 +143,7 @@ pub(crate) fn rhs(
         dy[m0 + j] = 0.0;
     }
     if parts.variational {
-        let v0 = lay.var();
+        let v0 = 2 * n;
         for col in 0..lay.cols {
             let o = v0 + col * 2 * n;
             let (mut a, mut b) = (0.0, 0.0);
@@ -148,16 +165,15 @@ pub(crate) fn rhs(
         }
     }
     if parts.kinematics {
-        let h0 = lay.kin();
         let ux = sx / seg.ei;
         let uy = sy / seg.ei;
         for r in 0..3 {
-            let (a, b, c) = (y[h0 + 3 * r], y[h0 + 3 * r + 1], y[h0 + 3 * r + 2]);
+            let (a, b, c) = (yk[3 * r], yk[3 * r + 1], yk[3 * r + 2]);
             // H [u]×, u = (ux, uy, 0).
-            dy[h0 + 3 * r] = -c * uy;
-            dy[h0 + 3 * r + 1] = c * ux;
-            dy[h0 + 3 * r + 2] = a * uy - b * ux;
-            dy[h0 + 9 + r] = c;
+            dk[3 * r] = -c * uy;
+            dk[3 * r + 1] = c * ux;
+            dk[3 * r + 2] = a * uy - b * ux;
+            dk[9 + r] = c;
         }
     }
 }
@@ -219,35 +235,98 @@ pub(crate) fn rk_step(
     k: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
+    // Only the parts in use are touched: one contiguous range. Its common lengths get
+    // fixed-size code (unrolled, no bounds checks): most of a solve is spent here.
+    let r = lay.active(parts);
+    macro_rules! fixed {
+        ($($len:literal),*) => {
+            match r.len() {
+                $($len => stages::<$len>(p, lay, si, mu, parts, h, y, ytmp, k, sc, r.start),)*
+                _ => stages_dyn(p, lay, si, mu, parts, h, y, ytmp, k, sc, r),
+            }
+        };
+    }
+    fixed!(2, 4, 6, 8, 14, 16, 18, 20, 26, 32)
+}
+
+/// [`rk_step`] on the active range `lo..lo + L`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stages<const L: usize>(
+    p: &Problem,
+    lay: Layout,
+    si: usize,
+    mu: f64,
+    parts: Parts,
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+    lo: usize,
+) {
     let d = lay.dim();
     let seg = &p.segments[si];
-    // Only the parts in use are touched: one or two contiguous ranges.
-    let (first, second) = match (parts.variational, parts.kinematics) {
-        (true, true) => (0..d, 0..0),
-        (true, false) => (0..lay.kin(), 0..0),
-        (false, true) => (0..2 * lay.n, lay.kin()..d),
-        (false, false) => (0..2 * lay.n, 0..0),
-    };
-    let ranges = [first, second];
     let (rows, lens) = &SPARSE_A;
     rhs(p, lay, seg, si, mu, parts, y, &mut k[..d], sc);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * d);
-        for r in ranges.iter().filter(|r| !r.is_empty()) {
-            let yt = &mut ytmp[r.clone()];
-            yt.copy_from_slice(&y[r.clone()]);
+        {
+            let yt: &mut [f64; L] = (&mut ytmp[lo..lo + L]).try_into().unwrap();
+            yt.copy_from_slice(&y[lo..lo + L]);
             for &(j, a) in &rows[i][..lens[i]] {
-                axpy(h * a, &done[j * d..(j + 1) * d][r.clone()], yt);
+                let f = h * a;
+                let kj: &[f64; L] = done[j * d + lo..j * d + lo + L].try_into().unwrap();
+                for l in 0..L {
+                    yt[l] += f * kj[l];
+                }
             }
         }
         rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
     }
     let (brow, blen) = &SPARSE_B;
-    for r in ranges.iter().filter(|r| !r.is_empty()) {
-        let yr = &mut y[r.clone()];
-        for &(i, b) in &brow[..*blen] {
-            axpy(h * b, &k[i * d..(i + 1) * d][r.clone()], yr);
+    let yr: &mut [f64; L] = (&mut y[lo..lo + L]).try_into().unwrap();
+    for &(i, b) in &brow[..*blen] {
+        let f = h * b;
+        let ki: &[f64; L] = k[i * d + lo..i * d + lo + L].try_into().unwrap();
+        for l in 0..L {
+            yr[l] += f * ki[l];
         }
+    }
+}
+
+/// [`rk_step`] on any active range.
+#[allow(clippy::too_many_arguments)]
+fn stages_dyn(
+    p: &Problem,
+    lay: Layout,
+    si: usize,
+    mu: f64,
+    parts: Parts,
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+    r: std::ops::Range<usize>,
+) {
+    let d = lay.dim();
+    let seg = &p.segments[si];
+    let (rows, lens) = &SPARSE_A;
+    rhs(p, lay, seg, si, mu, parts, y, &mut k[..d], sc);
+    for i in 1..STAGES {
+        let (done, rest) = k.split_at_mut(i * d);
+        let yt = &mut ytmp[r.clone()];
+        yt.copy_from_slice(&y[r.clone()]);
+        for &(j, a) in &rows[i][..lens[i]] {
+            axpy(h * a, &done[j * d..(j + 1) * d][r.clone()], yt);
+        }
+        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
+    }
+    let (brow, blen) = &SPARSE_B;
+    let yr = &mut y[r.clone()];
+    for &(i, b) in &brow[..*blen] {
+        axpy(h * b, &k[i * d..(i + 1) * d][r.clone()], yr);
     }
 }
 
@@ -266,7 +345,7 @@ impl Workspace {
         self.y.clear();
         self.y.resize(d, 0.0);
         self.ytmp.resize(d, 0.0);
-        self.k.clear();
+        // Stages are only read where they were written in the same step.
         self.k.resize(STAGES * d, 0.0);
         self.sc.resize(lay.n, (0.0, 0.0));
     }
@@ -301,6 +380,7 @@ pub(crate) fn shoot(
     ws.node_seg.clear();
     ws.steps = 0;
     let kin = lay.kin();
+    let p0 = lay.psi();
     ws.y[kin] = 1.0;
     ws.y[kin + 4] = 1.0;
     ws.y[kin + 8] = 1.0;
@@ -309,8 +389,8 @@ pub(crate) fn shoot(
     for si in (0..p.segments.len()).rev() {
         let seg = &p.segments[si];
         for j in np_above..seg.np {
-            ws.y[j] = if j == 0 { 0.0 } else { x[j - 1] };
-            ws.y[n + j] = 0.0;
+            ws.y[p0 + j] = if j == 0 { 0.0 } else { x[j - 1] };
+            ws.y[p0 + n + j] = 0.0;
             if parts.variational {
                 for col in 0..lay.cols {
                     let o = lay.var() + col * 2 * n;
@@ -346,7 +426,7 @@ pub(crate) fn shoot(
     shot.dphi.clear();
     for j in 0..n {
         shot.phi
-            .push(ws.y[j] - p.held[j] * ws.y[n + j] - p.held_twist[j]);
+            .push(ws.y[p0 + j] - p.held[j] * ws.y[p0 + n + j] - p.held_twist[j]);
     }
     if parts.variational {
         for j in 0..n {
@@ -362,7 +442,8 @@ fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize) 
     let n = lay.n;
     let start = ws.nodes.len();
     ws.nodes.resize(start + stride, 0.0);
-    ws.nodes[start..start + 2 * n].copy_from_slice(&ws.y[..2 * n]);
+    let p0 = lay.psi();
+    ws.nodes[start..start + 2 * n].copy_from_slice(&ws.y[p0..p0 + 2 * n]);
     ws.nodes[start + 2 * n..start + stride].copy_from_slice(&ws.y[lay.kin()..lay.kin() + 12]);
     ws.node_s.push(s);
     ws.node_seg.push(si);

@@ -280,7 +280,8 @@ impl Solution {
         let d = lay.dim();
         let node = &self.nodes[iv.node * stride..(iv.node + 1) * stride];
         let mut y = vec![0.0; d];
-        y[..2 * n].copy_from_slice(&node[..2 * n]);
+        let p0 = lay.psi();
+        y[p0..p0 + 2 * n].copy_from_slice(&node[..2 * n]);
         y[lay.kin()..lay.kin() + 12].copy_from_slice(&node[2 * n..2 * n + 12]);
         let h = s.clamp(0.0, self.problem.length) - iv.s0;
         if h != 0.0 {
@@ -306,7 +307,7 @@ impl Solution {
         }
         let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
         let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
-        y.truncate(2 * n);
+        let y = y[p0..p0 + 2 * n].to_vec();
         Some((y, b, p, iv.seg))
     }
 
