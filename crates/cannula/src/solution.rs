@@ -346,6 +346,20 @@ impl Solution {
         self.state(s).map(|(y, ..)| y[j])
     }
 
+    /// ψ_i(s) of every tube (`None` where a tube is not present), from one evaluation of the
+    /// state: cheaper than calling [`Solution::psi`] per tube.
+    pub fn psi_all(&self, s: f64) -> Vec<Option<f64>> {
+        let mut out = vec![None; self.problem.n_tubes];
+        if let Some((y, ..)) = self.state(s) {
+            for (j, &tube) in self.problem.active.iter().enumerate() {
+                if s >= 0.0 && s <= self.problem.ext[j] {
+                    out[tube] = Some(y[j]);
+                }
+            }
+        }
+        out
+    }
+
     /// u_iz(s) = m_i + τ_i(s) of tube `tube`, or `None` where it is not present.
     pub fn twist(&self, tube: usize, s: f64) -> Option<f64> {
         let j = self.compact(tube, s)?;

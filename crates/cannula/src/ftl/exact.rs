@@ -384,13 +384,14 @@ fn eq10_residual(robot: &Robot, run: &DeploymentRun) -> f64 {
             let Some(first) = (0..n).find(|&i| present_a[i]) else {
                 continue;
             };
-            let (Some(p1a), Some(p1b)) = (sa.psi(first, s), sb.psi(first, s)) else {
+            let (psi_a, psi_b) = (sa.psi_all(s), sb.psi_all(s));
+            let (Some(p1a), Some(p1b)) = (psi_a[first], psi_b[first]) else {
                 continue;
             };
             let p1 = 0.5 * (p1a + p1b);
             let (mut r1, mut r2, mut ei) = (0.0, 0.0, 0.0);
             for j in (0..n).filter(|&j| present_a[j]) {
-                let (Some(pa), Some(pb)) = (sa.psi(j, s), sb.psi(j, s)) else {
+                let (Some(pa), Some(pb)) = (psi_a[j], psi_b[j]) else {
                     continue;
                 };
                 let ka = kappa_at(&tubes[j], ca.extension[j], s);
