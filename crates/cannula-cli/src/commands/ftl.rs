@@ -325,12 +325,7 @@ fn summary(
         }
     }
     let ex = &report.exact;
-    let _ = writeln!(
-        out,
-        "exact follow-the-leader (Sec. IV–V): {}",
-        if ex.possible { "yes" } else { "no" }
-    );
-    let _ = writeln!(out, "  {}", ex.reason);
+    verdict_lines(&mut out, ex);
     let _ = writeln!(
         out,
         "{}",
@@ -353,4 +348,14 @@ fn summary(
         elapsed.as_secs_f64()
     );
     out
+}
+
+/// The exact-FTL verdict as two lines of the human summary.
+pub fn verdict_lines(out: &mut String, ex: &cannula::ftl::ExactVerdict) {
+    let _ = writeln!(
+        out,
+        "exact follow-the-leader (Sec. IV–V): {}",
+        if ex.possible { "yes" } else { "no" }
+    );
+    let _ = writeln!(out, "  {}", ex.reason);
 }

@@ -203,13 +203,7 @@ fn summary(
         planned.deployment.waypoints.len()
     );
     let _ = writeln!(out, "strategy: {}", planned.strategy.name());
-    let ex = &planned.report.exact;
-    let _ = writeln!(
-        out,
-        "exact follow-the-leader (Sec. IV–V): {}",
-        if ex.possible { "yes" } else { "no" }
-    );
-    let _ = writeln!(out, "  {}", ex.reason);
+    super::ftl::verdict_lines(&mut out, &planned.report.exact);
     let _ = writeln!(
         out,
         "follow-the-leader error E = {} (eq. 14)",
