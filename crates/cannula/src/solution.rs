@@ -319,19 +319,14 @@ impl Solution {
                 let j = self.problem.segments[si].frame;
                 b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner()
             }
-            None => {
-                Rotation3::from_axis_angle(&Vector3::z_axis(), self.retracted_angle()).into_inner()
-            }
+            // No tube is present (every extension ≤ 0): the frame at the base is the identity.
+            None => Matrix3::identity(),
         }
     }
 
     /// Position and frame at s.
     pub fn pose(&self, s: f64) -> (Vector3<f64>, Matrix3<f64>) {
         (self.position(s), self.frame(s))
-    }
-
-    fn retracted_angle(&self) -> f64 {
-        0.0
     }
 
     /// Compact index of tube `tube` if it is present at s.
