@@ -7,26 +7,6 @@ mod common;
 use common::*;
 use serde_json::Value;
 
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().unwrap()
-}
-
-const TUBES: &str = r#"
-[[tubes]]
-name = "inner"
-length = 0.30
-curvature = 12.0
-bending_stiffness = 1.0
-torsional_stiffness = 0.7692307692307692
-
-[[tubes]]
-name = "outer"
-length = 0.30
-curvature = 12.0
-bending_stiffness = 1.0
-torsional_stiffness = 0.7692307692307692
-"#;
-
 /// A `[deployment]` of `steps` × `samples` through `(t, extension, rotation)` waypoints.
 fn deployment(steps: usize, samples: usize, waypoints: &[(f64, [f64; 2], [f64; 2])]) -> String {
     let mut s = format!("\n[deployment]\nsteps = {steps}\nsamples = {samples}\n");
@@ -347,36 +327,17 @@ fn snaps_are_reported() {
     assert!(r.stdout.contains("above π²/4"), "{}", r.stdout);
 }
 
-/// Runs `ftl` (summary and --json, with --csv) and checks: exit status 1, empty stdout, one
-/// line `error: <prefix>...` on stderr containing each of `parts`, no CSV directory.
+/// `ftl FILE --csv DIR [extra]` fails cleanly and creates no CSV directory.
 fn fails(dir: &std::path::Path, f: &std::path::Path, extra: &[&str], prefix: &str, parts: &[&str]) {
-    let csv = dir.join("csv-out");
-    for json in [false, true] {
-        let mut args: Vec<String> = vec![
-            "ftl".into(),
-            f.to_str().unwrap().into(),
-            "--csv".into(),
-            csv.to_str().unwrap().into(),
-        ];
-        args.extend(extra.iter().map(|s| s.to_string()));
-        if json {
-            args.push("--json".into());
-        }
-        let r = cannula(&args);
-        assert!(!r.ok, "accepted:\n{}", r.stdout);
-        assert_eq!(r.code, Some(1));
-        assert_eq!(r.stdout, "", "something on stdout");
-        assert!(
-            r.stderr.starts_with(&format!("error: {prefix}")),
-            "{}",
-            r.stderr
-        );
-        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
-        for p in parts {
-            assert!(r.stderr.contains(p), "{p:?} not in {}", r.stderr);
-        }
-        assert!(!csv.exists(), "CSV directory created");
-    }
+    assert_fails_cleanly(
+        "ftl",
+        f,
+        "--csv",
+        &dir.join("csv-out"),
+        extra,
+        prefix,
+        parts,
+    );
 }
 
 #[test]

@@ -10,26 +10,6 @@ use std::path::Path;
 use common::*;
 use serde_json::Value;
 
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().unwrap()
-}
-
-const TUBES: &str = r#"
-[[tubes]]
-name = "inner"
-length = 0.30
-curvature = 12.0
-bending_stiffness = 1.0
-torsional_stiffness = 0.7692307692307692
-
-[[tubes]]
-name = "outer"
-length = 0.30
-curvature = 12.0
-bending_stiffness = 1.0
-torsional_stiffness = 0.7692307692307692
-"#;
-
 /// The tubes with the target `[configuration]`.
 fn target(extension: [f64; 2], rotation: [f64; 2]) -> String {
     format!(
@@ -252,36 +232,9 @@ fn steps_and_samples_default_to_the_files_deployment() {
     );
 }
 
-/// Runs `plan FILE -o OUT [extra]` (summary and --json) and checks: exit status 1, empty
-/// stdout, one line `error: <prefix>...` on stderr containing each of `parts`, no OUT.
+/// `plan FILE -o OUT [extra]` fails cleanly and writes no OUT.
 fn fails(dir: &Path, f: &Path, extra: &[&str], prefix: &str, parts: &[&str]) {
-    let out = dir.join("out.toml");
-    for json in [false, true] {
-        let mut args: Vec<String> = vec![
-            "plan".into(),
-            f.to_str().unwrap().into(),
-            "-o".into(),
-            out.to_str().unwrap().into(),
-        ];
-        args.extend(extra.iter().map(|s| s.to_string()));
-        if json {
-            args.push("--json".into());
-        }
-        let r = cannula(&args);
-        assert!(!r.ok, "accepted:\n{}", r.stdout);
-        assert_eq!(r.code, Some(1));
-        assert_eq!(r.stdout, "", "something on stdout");
-        assert!(
-            r.stderr.starts_with(&format!("error: {prefix}")),
-            "{}",
-            r.stderr
-        );
-        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
-        for p in parts {
-            assert!(r.stderr.contains(p), "{p:?} not in {}", r.stderr);
-        }
-        assert!(!out.exists(), "output written");
-    }
+    assert_fails_cleanly("plan", f, "-o", &dir.join("out.toml"), extra, prefix, parts);
 }
 
 #[test]

@@ -85,3 +85,65 @@ torsional_stiffness = 0.7692307692307692
 extension = [0.10, 0.10]
 rotation = [0.0, 2.792526803190927]
 "#;
+
+/// A fresh temporary folder.
+pub fn tmp() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+/// The paper's two tubes (κ = 12 1/m, EI = 1 N·m², GJ = EI/1.3), without joint values.
+pub const TUBES: &str = r#"
+[[tubes]]
+name = "inner"
+length = 0.30
+curvature = 12.0
+bending_stiffness = 1.0
+torsional_stiffness = 0.7692307692307692
+
+[[tubes]]
+name = "outer"
+length = 0.30
+curvature = 12.0
+bending_stiffness = 1.0
+torsional_stiffness = 0.7692307692307692
+"#;
+
+/// Runs `cannula COMMAND FILE OUTPUT_FLAG OUTPUT [extra]` (summary and --json) and checks:
+/// exit status 1, empty stdout, one line `error: <prefix>...` on stderr containing each of
+/// `parts`, and nothing at OUTPUT.
+pub fn assert_fails_cleanly(
+    command: &str,
+    f: &Path,
+    output_flag: &str,
+    output: &Path,
+    extra: &[&str],
+    prefix: &str,
+    parts: &[&str],
+) {
+    for json in [false, true] {
+        let mut args: Vec<String> = vec![
+            command.into(),
+            f.to_str().unwrap().into(),
+            output_flag.into(),
+            output.to_str().unwrap().into(),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        if json {
+            args.push("--json".into());
+        }
+        let r = cannula(&args);
+        assert!(!r.ok, "accepted:\n{}", r.stdout);
+        assert_eq!(r.code, Some(1));
+        assert_eq!(r.stdout, "", "something on stdout");
+        assert!(
+            r.stderr.starts_with(&format!("error: {prefix}")),
+            "{}",
+            r.stderr
+        );
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+        for p in parts {
+            assert!(r.stderr.contains(p), "{p:?} not in {}", r.stderr);
+        }
+        assert!(!output.exists(), "output written at {}", output.display());
+    }
+}
