@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use cannula::input::InputError;
+use cannula::io::InputError;
 
 /// A failed command; its message is printed as `error: <message>`.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-use cannula::paper::{self, Series, Study};
+use cannula::study::paper::{self, Series, Study};
 
 use crate::output::{exact, fixed};
 

@@ -27,7 +27,7 @@ fn every_example_loads_and_solves() {
         eprintln!("no example files under examples/");
     }
     for f in files {
-        let input = cannula::input::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        let input = cannula::io::load(&f).unwrap_or_else(|e| panic!("{e}"));
         if input.configuration.is_none() {
             continue;
         }

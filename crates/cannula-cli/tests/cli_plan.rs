@@ -73,7 +73,7 @@ fn coplanar_target_is_planned_exactly() {
     assert!(v.get("toml").is_none());
 
     // The written file: tubes, the target, and a deployment of 40 × 200 that `ftl` accepts.
-    let file = cannula::input::load(&out).unwrap_or_else(|e| panic!("{e}"));
+    let file = cannula::io::load(&out).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(file.robot.len(), 2);
     let cfg = file.configuration.as_ref().unwrap();
     assert_eq!(cfg.extension, vec![0.12, 0.06]);
@@ -180,8 +180,7 @@ fn default_output_is_toml_on_stdout_and_summary_on_stderr() {
         "50",
     ]);
     assert!(r.ok, "{}", r.stderr);
-    let parsed =
-        cannula::input::parse_str(&r.stdout, cannula::input::Format::Toml, "stdout").unwrap();
+    let parsed = cannula::io::parse_str(&r.stdout, cannula::io::Format::Toml, "stdout").unwrap();
     assert_eq!(parsed.deployment.as_ref().unwrap().steps, 20);
     assert!(
         r.stderr.contains("strategy: sequential (Sec. V.E)"),
@@ -219,12 +218,9 @@ fn steps_and_samples_default_to_the_files_deployment() {
         (Some(12), Some(40))
     );
     // The planned deployment replaces the file's.
-    let planned = cannula::input::parse_str(
-        v["toml"].as_str().unwrap(),
-        cannula::input::Format::Toml,
-        "x",
-    )
-    .unwrap();
+    let planned =
+        cannula::io::parse_str(v["toml"].as_str().unwrap(), cannula::io::Format::Toml, "x")
+            .unwrap();
     let d = planned.deployment.unwrap();
     assert_eq!(
         d.waypoints.last().unwrap().configuration.extension,

@@ -178,7 +178,7 @@ fn quick_reproduce_writes_valid_files_and_reuses_its_folder() {
     );
 
     // The ready-made pair file loads: κ = 12, Δ = 160°, 10 cm.
-    let pair = cannula::input::load(&out.join("pair.toml")).unwrap();
+    let pair = cannula::io::load(&out.join("pair.toml")).unwrap();
     assert_eq!(pair.robot.tubes()[0].curvature, 12.0);
     let d = pair.deployment.unwrap();
     let last = &d.waypoints.last().unwrap().configuration;

@@ -1,10 +1,10 @@
 //! One point and one curve of the paper's Fig. 4 (E against the angle between two tubes):
 //! `cargo bench -p cannula --bench fig4`.
 
-use cannula::deployment::{Deployment, Waypoint};
 use cannula::ftl::analyze;
 use cannula::test_problems::paper_pair;
 use cannula::{Configuration, SolverOptions};
+use cannula::{Deployment, Waypoint};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rayon::prelude::*;
 

@@ -8,7 +8,8 @@ use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use cannula::ftl::metric::{ftl_error, ftl_error_brute_force, DenseCurve};
+use cannula::ftl::{ftl_error, ftl_error_brute_force};
+use cannula::geometry::DenseCurve;
 use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use nalgebra::Vector3;

@@ -6,7 +6,14 @@
 //! The forward model is the torsional multi-point boundary value problem of N tubes
 //! (eq. 7–8 of *Can Concentric Tube Robots Follow The Leader?*), the closed-form bending
 //! curvature (eq. 9) and the backbone kinematics (eq. 1). See `docs/` for units, frames and
-//! the file format.
+//! the file format, and `docs/architecture.md` for the layers:
+//!
+//! - [`model`]: tubes, robots, configurations and deployments (validated data);
+//! - [`geometry`]: angles, dense curves and their samples, shared by every model;
+//! - [`mechanics`]: the models that solve for the equilibrium shape ([`mechanics::torsion`]);
+//! - [`analysis`]: what is computed from solved shapes ([`analysis::ftl`]);
+//! - [`study`]: runs over parameters of the model (plans, sweeps, the paper's study);
+//! - [`io`]: the input file format.
 //!
 //! ```
 //! use cannula::{Configuration, Robot, SolverOptions, Tube, solve};
@@ -19,27 +26,17 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod configuration;
-pub mod deployment;
-pub mod error;
-pub mod ftl;
-pub mod input;
-pub mod paper;
-mod problem;
-pub mod robot;
-mod shooting;
-pub mod solution;
-pub mod solver;
-pub mod sweep;
-mod tableau;
+pub mod analysis;
+pub mod geometry;
+pub mod io;
+pub mod mechanics;
+pub mod model;
+mod numerics;
+pub mod study;
+#[cfg(any(test, feature = "test-problems"))]
 pub mod test_problems;
-pub mod trig;
-pub mod tube;
 
-pub use configuration::{Configuration, Rotation};
-pub use deployment::{Deployment, Waypoint};
-pub use error::{ModelError, SolveError};
-pub use robot::Robot;
-pub use solution::{Backbone, Solution};
-pub use solver::{solve, Solver, SolverOptions, Stats};
-pub use tube::Tube;
+pub use analysis::ftl;
+pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions, Stats};
+pub use mechanics::SolveError;
+pub use model::{Configuration, Deployment, ModelError, Robot, Rotation, Tube, Waypoint};

@@ -109,7 +109,7 @@ pub fn paper_configuration(length: f64, angle: f64) -> crate::Configuration {
 /// 0.05 m, actuators at 0°, 60° and 120°.
 pub fn nitinol_three() -> (crate::Robot, crate::Configuration) {
     let e = 50e9;
-    let g = crate::tube::shear_modulus(e, 0.33);
+    let g = crate::model::shear_modulus(e, 0.33);
     let tubes = vec![
         crate::Tube::from_material(0.40, 15.0, e, g, 0.92e-3, 0.64e-3).with_curved_length(0.10),
         crate::Tube::from_material(0.30, 10.0, e, g, 1.40e-3, 1.06e-3).with_curved_length(0.08),

@@ -1,8 +1,9 @@
 //! Follow-the-leader analysis: exact cases, broken sequences and approximate FTL (Sec. V–VII).
 
-use cannula::deployment::{Deployment, Waypoint};
-use cannula::ftl::{analyze, plan, ExactCase, FtlReport, Strategy};
+use cannula::ftl::{analyze, ExactCase, FtlReport};
+use cannula::study::{plan, Strategy};
 use cannula::{Configuration, Robot, SolverOptions, Tube};
+use cannula::{Deployment, Waypoint};
 use std::f64::consts::PI;
 
 const STEPS: usize = 40;

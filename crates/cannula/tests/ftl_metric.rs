@@ -3,9 +3,8 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use cannula::ftl::metric::{
-    ftl_error, ftl_error_brute_force, sample_arc_length, DenseCurve, FtlError,
-};
+use cannula::ftl::{ftl_error, ftl_error_brute_force, FtlMetric};
+use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
@@ -83,7 +82,7 @@ fn distance_at<C: DenseCurve>(shapes: &[C], k1: usize, k2: usize, s: f64) -> f64
 
 /// Fast and brute force agree: same E and profile bit for bit (the curves sample through
 /// `position`), the same number of pairs, and the fast path's worst pair really reaches E.
-fn check_same<C: DenseCurve>(shapes: &[C], samples: usize) -> (FtlError, FtlError) {
+fn check_same<C: DenseCurve>(shapes: &[C], samples: usize) -> (FtlMetric, FtlMetric) {
     let t = times(shapes.len());
     let fast = ftl_error(shapes, &t, samples);
     let brute = ftl_error_brute_force(shapes, &t, samples);
@@ -350,7 +349,7 @@ fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
 
 /// Fast against brute force on solver output: `Solution`'s sampler rounds its arc lengths
 /// differently from `position`'s callers (by an ulp), so agreement is to round-off.
-fn check_close(shapes: &[Solution], samples: usize) -> FtlError {
+fn check_close(shapes: &[Solution], samples: usize) -> FtlMetric {
     let t = times(shapes.len());
     let fast = ftl_error(shapes, &t, samples);
     let brute = ftl_error_brute_force(shapes, &t, samples);

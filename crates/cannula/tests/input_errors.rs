@@ -1,6 +1,6 @@
 //! Bad input files: every error names the file, the key and the problem.
 
-use cannula::input::{load, parse_str, Format, InputError};
+use cannula::io::{load, parse_str, Format, InputError};
 
 const FILE: &str = "robot.toml";
 

@@ -1,6 +1,6 @@
 //! `to_toml_string` writes files that read back to the same robot, configuration and deployment.
 
-use cannula::input::{parse_str, to_toml_string, Format, InputFile};
+use cannula::io::{parse_str, to_toml_string, Format, InputFile};
 use cannula::{Configuration, Deployment, Robot, Tube, Waypoint};
 use proptest::prelude::*;
 

@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use cannula::paper::{self, Settings, Study, Verdict, ZERO_ERROR};
+use cannula::study::paper::{self, Settings, Study, Verdict, ZERO_ERROR};
 
 fn study() -> &'static Study {
     static STUDY: OnceLock<Study> = OnceLock::new();

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use cannula::ftl::{analyze, ExactCase, FtlReport};
-use cannula::input::InputFile;
+use cannula::io::InputFile;
 use cannula::Deployment;
 use serde_json::{json, Value};
 

@@ -9,7 +9,7 @@ pub mod sweep;
 
 use std::path::Path;
 
-use cannula::input::{self, InputFile};
+use cannula::io::{self, InputFile};
 use cannula::SolverOptions;
 use clap::Args;
 
@@ -17,7 +17,7 @@ use crate::error::CliError;
 
 /// Loads and validates an input file; errors name the file, the key and the problem.
 pub fn load_input(path: &Path) -> Result<InputFile, CliError> {
-    Ok(input::load(path)?)
+    Ok(io::load(path)?)
 }
 
 /// How a file's tube `index` (0-based) is called in messages: `tube 2 (outer)`.

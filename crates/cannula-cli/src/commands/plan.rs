@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::ftl::{plan, Plan, Strategy};
-use cannula::input::{to_toml_string, InputFile};
+use cannula::io::{to_toml_string, InputFile};
+use cannula::study::{plan, Plan, Strategy};
 use cannula::Configuration;
 use serde_json::{json, Value};
 

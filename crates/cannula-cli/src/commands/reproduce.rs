@@ -2,7 +2,7 @@
 //! study of `cannula::paper`) as SVG and PNG plots, CSV data, `report.md` and a ready-made
 //! input file, and prints a summary.
 //!
-//! The computation is the library's ([`cannula::paper::run`], built from the same sweeps as
+//! The computation is the library's ([`cannula::study::paper::run`], built from the same sweeps as
 //! `cannula sweep`); this module only draws and writes. The output folder is published as
 //! described in `outdir.rs`: built in a fresh temporary folder beside it, then swapped in (new
 //! folder) or its own files replaced (existing folder), so no stale file of an earlier run is
@@ -12,8 +12,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use cannula::input::to_toml_string;
-use cannula::paper::{self, Settings, Study};
+use cannula::io::to_toml_string;
+use cannula::study::paper::{self, Settings, Study};
 use plotters::prelude::SeriesLabelPosition;
 
 use crate::error::CliError;

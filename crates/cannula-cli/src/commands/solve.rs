@@ -131,7 +131,7 @@ fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
 
 fn summary(
     label: &str,
-    file: &cannula::input::InputFile,
+    file: &cannula::io::InputFile,
     solution: &Solution,
     elapsed: Duration,
 ) -> String {

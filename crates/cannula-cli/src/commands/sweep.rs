@@ -13,7 +13,7 @@ use clap::Args;
 use plotters::prelude::SeriesLabelPosition;
 use serde_json::json;
 
-use cannula::sweep::{linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepPoint};
+use cannula::study::sweep::{linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepPoint};
 use cannula::SolverOptions;
 
 use super::load_input;
@@ -122,7 +122,7 @@ fn numbers(p: &SweepPoint) -> Vec<f64> {
 
 fn csv(measure: Measure, points: &[SweepPoint]) -> String {
     let mut out = String::from(match measure {
-        Measure::FtlError => FTL_HEADER,
+        Measure::FtlMetric => FTL_HEADER,
         Measure::TipPosition => TIP_HEADER,
     });
     out.push('\n');
@@ -144,7 +144,7 @@ fn unit(path: &ParamPath) -> String {
 fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
     let x_label = format!("{}{}", sweep.path, unit(&sweep.path));
     let lines = match sweep.measure {
-        Measure::FtlError => vec![Line {
+        Measure::FtlMetric => vec![Line {
             name: "E".into(),
             points: points
                 .iter()
@@ -165,12 +165,12 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
     };
     LineChart {
         title: match sweep.measure {
-            Measure::FtlError => format!("Follow-the-leader error against {}", sweep.path),
+            Measure::FtlMetric => format!("Follow-the-leader error against {}", sweep.path),
             Measure::TipPosition => format!("Tip position against {}", sweep.path),
         },
         x_label,
         y_label: match sweep.measure {
-            Measure::FtlError => "E (mm)".into(),
+            Measure::FtlMetric => "E (mm)".into(),
             Measure::TipPosition => "tip position (mm)".into(),
         },
         lines,
@@ -182,7 +182,7 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
 fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> String {
     let mut out = String::new();
     let what = match sweep.measure {
-        Measure::FtlError => "E of the [deployment]",
+        Measure::FtlMetric => "E of the [deployment]",
         Measure::TipPosition => "tip position of the [configuration]",
     };
     let _ = writeln!(
@@ -197,7 +197,7 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
     let head = format!("{}{}", sweep.path, unit(&sweep.path));
     let w = head.chars().count().max(12);
     match sweep.measure {
-        Measure::FtlError => {
+        Measure::FtlMetric => {
             let _ = writeln!(out, "  {head:>w$} {:>14}", "E (mm)");
             for p in points {
                 let e = p.outcome.ftl_error().unwrap_or(0.0);
@@ -240,7 +240,7 @@ fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_
         "out": args.out.display().to_string(),
     });
     match sweep.measure {
-        Measure::FtlError => {
+        Measure::FtlMetric => {
             v["measure"] = json!("ftl_error");
             v["ftl_error"] = json!(points
                 .iter()

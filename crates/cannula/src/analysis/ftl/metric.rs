@@ -92,72 +92,15 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use crate::numerics::parallel;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
-use crate::solution::Solution;
+use crate::geometry::DenseCurve;
 
 /// Smallest relative Lipschitz slack η assumed for the curves.
 const LIPSCHITZ_SLACK: f64 = 1.0e-6;
 
-/// A shape with dense evaluation, as needed by the FTL error of eq. 14.
-///
-/// The curve must be parametrised by arc length (|p′(s)| = 1, so |p(s) − p(s′)| ≤ |s − s′|)
-/// on [0, [`length`](DenseCurve::length)]; the bounds of [`ftl_error`] rely on it (up to a
-/// relative slack of 10⁻⁶, see the [module documentation](self)). Implemented for
-/// [`Solution`] and for references to implementors (`&T`, `&dyn DenseCurve`).
-pub trait DenseCurve: Sync {
-    /// The curve's length L (m).
-    fn length(&self) -> f64;
-
-    /// Position p(s) (m) at arc length s ∈ [0, L], evaluated densely (not interpolated from
-    /// samples).
-    fn position(&self, s: f64) -> Vector3<f64>;
-
-    /// Positions at the `count` evenly spaced arc lengths
-    /// [`sample_arc_length`]`(L, m, count)`, m = 0..count, written to `out` (cleared first;
-    /// exactly `count` of them). Should equal [`position`](Self::position) there: where arc
-    /// lengths of two shapes coincide [`ftl_error`] uses samples instead of dense evaluations,
-    /// so any difference shows up as a difference from [`ftl_error_brute_force`]. The default
-    /// calls `position` in a loop; implementations may be faster.
-    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
-        out.clear();
-        let l = self.length();
-        out.extend((0..count).map(|m| self.position(sample_arc_length(l, m, count))));
-    }
-}
-
-impl DenseCurve for Solution {
-    fn length(&self) -> f64 {
-        Solution::length(self)
-    }
-
-    fn position(&self, s: f64) -> Vector3<f64> {
-        Solution::position(self, s)
-    }
-
-    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
-        self.sample_positions_into(count, out);
-    }
-}
-
-impl<T: DenseCurve + ?Sized> DenseCurve for &T {
-    fn length(&self) -> f64 {
-        (**self).length()
-    }
-
-    fn position(&self, s: f64) -> Vector3<f64> {
-        (**self).position(s)
-    }
-
-    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
-        (**self).sample_positions(count, out)
-    }
-}
-
-/// The sample arc lengths s_{k,m} of eq. 14: the m-th of `count` evenly spaced arc lengths on
-/// [0, `length`], ends included, exactly as [`Solution`] samples them.
-pub use crate::solution::sample_arc_length;
+pub use crate::geometry::sample_arc_length;
 
 /// Where the FTL error E of eq. 14 is reached.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,7 +120,7 @@ pub struct WorstPair {
 
 /// The FTL error of eq. 14 of a deployment, with its location and per-step profile.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FtlError {
+pub struct FtlMetric {
     /// E (m): the largest distance over all pairs of shapes and all sample arc lengths of the
     /// shorter shape of each pair. 0 with fewer than two shapes of non-zero length.
     pub value: f64,
@@ -208,7 +151,7 @@ fn assemble(
     times: &[f64],
     act: &[usize],
     steps: Vec<(usize, StepBest)>,
-) -> FtlError {
+) -> FtlMetric {
     let mut profile = vec![0.0; n_shapes];
     let mut value = 0.0;
     let mut worst = None;
@@ -232,7 +175,7 @@ fn assemble(
         }
     }
     let n = act.len();
-    FtlError {
+    FtlMetric {
         value,
         worst,
         profile,
@@ -253,7 +196,7 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
     shapes: &[C],
     times: &[f64],
     samples: usize,
-) -> FtlError {
+) -> FtlMetric {
     assert_eq!(shapes.len(), times.len(), "one time per shape");
     let act: Vec<usize> = (0..shapes.len())
         .filter(|&k| active(shapes[k].length()))
@@ -304,7 +247,7 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 ///
 /// # Panics
 /// If `times` and `shapes` differ in length.
-pub fn ftl_error<C: DenseCurve>(shapes: &[C], times: &[f64], samples: usize) -> FtlError {
+pub fn ftl_error<C: DenseCurve>(shapes: &[C], times: &[f64], samples: usize) -> FtlMetric {
     assert_eq!(shapes.len(), times.len(), "one time per shape");
     if samples < 2 {
         return ftl_error_brute_force(shapes, times, samples);
@@ -316,10 +259,7 @@ pub fn ftl_error<C: DenseCurve>(shapes: &[C], times: &[f64], samples: usize) -> 
         return assemble(shapes.len(), times, &act, Vec::new());
     }
     let ctx = Context::new(shapes, &act, samples);
-    let steps: Vec<(usize, StepBest)> = (1..act.len())
-        .into_par_iter()
-        .map(|ka| (ka, ctx.step(ka)))
-        .collect();
+    let steps: Vec<(usize, StepBest)> = parallel::map_range(1..act.len(), |ka| (ka, ctx.step(ka)));
     assemble(shapes.len(), times, &act, steps)
 }
 
@@ -601,14 +541,12 @@ fn step_groups(n: usize) -> Vec<(usize, usize)> {
 
 impl<'a, C: DenseCurve> Context<'a, C> {
     fn new(curves: &'a [C], act: &[usize], count: usize) -> Self {
-        let sampled: Vec<(Shape<'a, C>, f64)> = act
-            .par_iter()
-            .map(|&k| Shape::new(&curves[k], count))
-            .collect();
+        let sampled: Vec<(Shape<'a, C>, f64)> =
+            parallel::map(act, |&k| Shape::new(&curves[k], count));
         let ratio2 = sampled.iter().fold(0.0f64, |m, x| m.max(x.1));
         let eta = LIPSCHITZ_SLACK.max(4.0 * (ratio2.sqrt() - 1.0));
         let mut shapes: Vec<Shape<'a, C>> = sampled.into_iter().map(|x| x.0).collect();
-        shapes.par_iter_mut().for_each(|s| s.set_slack(eta));
+        parallel::for_each_mut(&mut shapes, |s| s.set_slack(eta));
         let mut scale = 0.0f64;
         for s in &shapes {
             scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
@@ -623,17 +561,14 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             let r = (lo..=hi).fold(lo, |r, i| if shapes[i].len > shapes[r].len { i } else { r });
             jobs.extend((0..=hi).map(|i| (gi, r, i)));
         }
-        let mut trees: Vec<Vec<Vec<Node>>> = jobs
-            .par_iter()
-            .map(|&(_, r, i)| {
-                let g = Reference {
-                    len: shapes[r].len,
-                    scale: shapes[r].scale,
-                    pts: &shapes[r].pts,
-                };
-                build_tree(&shapes[i], &g, eta)
-            })
-            .collect();
+        let mut trees: Vec<Vec<Vec<Node>>> = parallel::map(&jobs, |&(_, r, i)| {
+            let g = Reference {
+                len: shapes[r].len,
+                scale: shapes[r].scale,
+                pts: &shapes[r].pts,
+            };
+            build_tree(&shapes[i], &g, eta)
+        });
         let mut groups: Vec<Group> = spans
             .iter()
             .map(|&(_, hi)| Group {
@@ -1059,7 +994,7 @@ mod tests {
         let brute = ftl_error_brute_force(&shapes, &times, 200);
         assert_eq!(
             fast,
-            FtlError {
+            FtlMetric {
                 pairs_evaluated: fast.pairs_evaluated,
                 ..brute
             }

@@ -23,9 +23,10 @@
 //! is `R = B R_z(ψ_frame)`, so the frame hand-over where a tube ends (CONVENTIONS.md) is
 //! automatic.
 
-use crate::problem::{Problem, Segment};
-use crate::tableau::{A, B, STAGES};
-use crate::trig::sin_cos;
+use super::problem::{Problem, Segment};
+use crate::geometry::trig::sin_cos;
+use crate::geometry::wrap;
+use crate::numerics::tableau::{A, B, STAGES};
 
 /// Offsets into the flat state vector.
 #[derive(Debug, Clone, Copy)]
@@ -447,17 +448,6 @@ fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize) 
     ws.nodes[start + 2 * n..start + stride].copy_from_slice(&ws.y[lay.kin()..lay.kin() + 12]);
     ws.node_s.push(s);
     ws.node_seg.push(si);
-}
-
-/// Wraps an angle into (−π, π].
-pub(crate) fn wrap(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let r = a - two_pi * (a / two_pi).round();
-    if r <= -std::f64::consts::PI {
-        r + two_pi
-    } else {
-        r
-    }
 }
 
 /// Residuals r_c = wrap((φ_j − φ_0) − (target_j − target_0)), j = c + 1, and their Jacobian

@@ -3,12 +3,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::configuration::Configuration;
-use crate::error::SolveError;
-use crate::problem::Problem;
-use crate::robot::Robot;
-use crate::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
-use crate::solution::Solution;
+use super::problem::Problem;
+use super::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
+use crate::mechanics::torsion::Solution;
+use crate::mechanics::SolveError;
+use crate::model::Configuration;
+use crate::model::Robot;
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
 #[derive(Debug, Clone, PartialEq)]

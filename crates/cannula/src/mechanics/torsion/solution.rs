@@ -1,11 +1,12 @@
 //! A solved configuration: the robot's shape and the tubes' torsion, dense in arc length.
 
+use crate::geometry::sample_arc_length;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::problem::Problem;
-use crate::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
-use crate::solver::Stats;
-use crate::tableau::STAGES;
+use super::problem::Problem;
+use super::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
+use crate::mechanics::torsion::Stats;
+use crate::numerics::tableau::STAGES;
 
 /// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
 /// built from p and its first three derivatives at both nodes (eq. 1), as monomials in
@@ -415,20 +416,6 @@ fn orthonormalize(m: &Matrix3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[x, y, z])
 }
 
-/// The m-th of `count` evenly spaced arc lengths on [0, `length`], ends included:
-/// `(length/(count − 1))·m`, exactly `length` for the last and 0 when `count` ≤ 1. Every
-/// sampler of the crate uses it, so samples taken in different places agree bit for bit.
-#[inline]
-pub fn sample_arc_length(length: f64, m: usize, count: usize) -> f64 {
-    if count <= 1 {
-        0.0
-    } else if m + 1 == count {
-        length
-    } else {
-        length / (count - 1) as f64 * m as f64
-    }
-}
-
 /// Absolute ψ and m per compact tube, Bishop frame B, position p, segment index.
 type State = (Vec<f64>, Matrix3<f64>, Vector3<f64>, usize);
 
@@ -442,4 +429,18 @@ fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
         }
     }
     Vector3::new(acc[0], acc[1], acc[2])
+}
+
+impl crate::geometry::DenseCurve for Solution {
+    fn length(&self) -> f64 {
+        Solution::length(self)
+    }
+
+    fn position(&self, s: f64) -> Vector3<f64> {
+        Solution::position(self, s)
+    }
+
+    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        self.sample_positions_into(count, out);
+    }
 }

@@ -1,12 +1,12 @@
 //! Solving a deployment: one warm-started solve per step, with snaps detected.
 
-use crate::configuration::Configuration;
-use crate::deployment::Deployment;
-use crate::error::{ModelError, SolveError};
-use crate::robot::Robot;
-use crate::shooting::wrap;
-use crate::solution::Solution;
-use crate::solver::{Solver, SolverOptions};
+use crate::geometry::wrap;
+use crate::mechanics::torsion::Solution;
+use crate::mechanics::torsion::{Solver, SolverOptions};
+use crate::model::Configuration;
+use crate::model::Deployment;
+use crate::model::Robot;
+use crate::{mechanics::SolveError, model::ModelError};
 
 /// Why a deployment could not be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,11 +1,11 @@
 //! Follow-the-leader plans: a deployment that reaches a target configuration.
 
-use crate::configuration::{Configuration, Rotation};
-use crate::deployment::{Deployment, Waypoint};
-use crate::ftl::analysis::{analyze, FtlReport};
-use crate::ftl::run::DeploymentError;
-use crate::robot::Robot;
-use crate::solver::SolverOptions;
+use crate::analysis::ftl::analysis::{analyze, FtlReport};
+use crate::analysis::ftl::run::DeploymentError;
+use crate::mechanics::torsion::SolverOptions;
+use crate::model::Robot;
+use crate::model::{Configuration, Rotation};
+use crate::model::{Deployment, Waypoint};
 
 /// How a plan moves the tubes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,11 +4,9 @@
 pub mod analysis;
 pub mod exact;
 pub mod metric;
-pub mod plan;
 pub mod run;
 
 pub use analysis::{analyze, FtlReport};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
-pub use metric::{ftl_error, DenseCurve, FtlError, WorstPair};
-pub use plan::{plan, Plan, Strategy};
+pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
 pub use run::{run_deployment, DeploymentError, DeploymentRun, Snap};

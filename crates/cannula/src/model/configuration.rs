@@ -1,7 +1,7 @@
 //! Joint values: extensions and one of the two rotation inputs.
 
-use crate::error::ModelError;
-use crate::robot::Robot;
+use crate::model::ModelError;
+use crate::model::Robot;
 
 /// How the tubes' rotations are given.
 #[derive(Debug, Clone, PartialEq)]

@@ -24,10 +24,10 @@
 
 use std::f64::consts::PI;
 
-use crate::deployment::Deployment;
-use crate::ftl::run::DeploymentRun;
-use crate::robot::{bifurcation_parameter, Robot};
-use crate::tube::Tube;
+use crate::analysis::ftl::run::DeploymentRun;
+use crate::model::Deployment;
+use crate::model::Tube;
+use crate::model::{bifurcation_parameter, Robot};
 
 /// Lengths (m) closer than this are equal.
 const LENGTH_EPS: f64 = 1e-12;

@@ -1,6 +1,6 @@
 //! One precurved tube: geometry, precurvature and stiffness.
 
-use crate::error::ModelError;
+use crate::model::ModelError;
 
 /// A tube of a concentric tube robot.
 ///

@@ -1,11 +1,11 @@
 //! The whole follow-the-leader analysis of one deployment.
 
-use crate::deployment::Deployment;
-use crate::ftl::exact::{exact_conditions, ExactVerdict};
-use crate::ftl::metric::{ftl_error, FtlError};
-use crate::ftl::run::{run_deployment, DeploymentError, DeploymentRun};
-use crate::robot::Robot;
-use crate::solver::SolverOptions;
+use crate::analysis::ftl::exact::{exact_conditions, ExactVerdict};
+use crate::analysis::ftl::metric::{ftl_error, FtlMetric};
+use crate::analysis::ftl::run::{run_deployment, DeploymentError, DeploymentRun};
+use crate::mechanics::torsion::SolverOptions;
+use crate::model::Deployment;
+use crate::model::Robot;
 
 /// Everything `cannula ftl` reports about a deployment.
 #[derive(Debug, Clone)]
@@ -13,7 +13,7 @@ pub struct FtlReport {
     /// The solved steps.
     pub run: DeploymentRun,
     /// E of eq. 14, where it happens, and the profile d(t_k).
-    pub error: FtlError,
+    pub error: FtlMetric,
     /// The exact-FTL verdict (Sec. IV–V).
     pub exact: ExactVerdict,
 }

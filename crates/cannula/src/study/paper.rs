@@ -21,18 +21,18 @@ use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::numerics::parallel;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
-use crate::configuration::Configuration;
-use crate::deployment::{Deployment, Waypoint};
-use crate::ftl::plan::{build, Strategy};
-use crate::ftl::{analyze, ExactVerdict, WorstPair};
-use crate::input::InputFile;
-use crate::robot::Robot;
-use crate::solver::SolverOptions;
-use crate::sweep::{run_sweeps, ParamPath, Progress, Sweep, SweepError, SweepPoint};
-use crate::tube::Tube;
+use crate::analysis::ftl::{analyze, ExactVerdict, WorstPair};
+use crate::io::InputFile;
+use crate::mechanics::torsion::SolverOptions;
+use crate::model::Configuration;
+use crate::model::Robot;
+use crate::model::Tube;
+use crate::model::{Deployment, Waypoint};
+use crate::study::plan::{build, Strategy};
+use crate::study::sweep::{run_sweeps, ParamPath, Progress, Sweep, SweepError, SweepPoint};
 
 /// Bending stiffness EI of every tube of the study (N·m²).
 pub const BENDING_STIFFNESS: f64 = 1.0;
@@ -109,7 +109,7 @@ impl Settings {
             samples: 1000,
             curvatures: CURVATURES.to_vec(),
             angles_deg: angles,
-            lengths: crate::sweep::linspace(0.0, INSERTION, 11),
+            lengths: crate::study::sweep::linspace(0.0, INSERTION, 11),
             fig3_steps: 120,
             fig3_samples: 241,
             fig3_points: 241,
@@ -124,7 +124,7 @@ impl Settings {
             steps: 40,
             samples: 200,
             angles_deg: vec![0.0, 90.0, 160.0, 180.0],
-            lengths: crate::sweep::linspace(0.0, INSERTION, 5),
+            lengths: crate::study::sweep::linspace(0.0, INSERTION, 5),
             fig3_steps: 24,
             fig3_samples: 61,
             fig3_points: 121,
@@ -161,7 +161,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
 pub fn angle_path() -> ParamPath {
     ParamPath::Waypoint {
         waypoint: None,
-        key: crate::sweep::JointKey::Rotation,
+        key: crate::study::sweep::JointKey::Rotation,
         tube: Some(1),
     }
 }
@@ -170,7 +170,7 @@ pub fn angle_path() -> ParamPath {
 pub fn length_path() -> ParamPath {
     ParamPath::Waypoint {
         waypoint: Some(1),
-        key: crate::sweep::JointKey::Extension,
+        key: crate::study::sweep::JointKey::Extension,
         tube: None,
     }
 }
@@ -186,7 +186,7 @@ pub fn fig4_sweep(settings: &Settings, curvature: f64) -> Result<Sweep, SweepErr
 
 /// The Fig. 5 sweep of curvature `curvature`: ℓ over `settings.lengths` at Δ = 160°.
 pub fn fig5_sweep(settings: &Settings, curvature: f64) -> Result<Sweep, SweepError> {
-    let base = crate::sweep::apply(
+    let base = crate::study::sweep::apply(
         &pair_file(curvature, settings.steps, settings.samples),
         &angle_path(),
         FIG5_ANGLE_DEG.to_radians(),
@@ -441,17 +441,16 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
             fig3_total + sweep_total.load(Ordering::Relaxed),
         );
     };
-    let (fig3, points) = rayon::join(
+    let (fig3, points) = parallel::join(
         || {
-            cases
-                .par_iter()
-                .map(|c| {
-                    let r = run_fig3_case(c, settings.fig3_points, &settings.solver);
-                    let f = fig3_done.fetch_add(1, Ordering::Relaxed) + 1;
-                    report(f, sweep_done.load(Ordering::Relaxed));
-                    r
-                })
-                .collect::<Result<Vec<_>, _>>()
+            parallel::map(&cases, |c| {
+                let r = run_fig3_case(c, settings.fig3_points, &settings.solver);
+                let f = fig3_done.fetch_add(1, Ordering::Relaxed) + 1;
+                report(f, sweep_done.load(Ordering::Relaxed));
+                r
+            })
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
         },
         || {
             run_sweeps(&sweeps, &settings.solver, &|done, total| {
@@ -500,7 +499,7 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
         }
     }
     timing.fig3_seconds = fig3.iter().map(|r: &Fig3Result| r.seconds).sum();
-    timing.threads = rayon::current_num_threads();
+    timing.threads = parallel::threads();
     timing.wall_seconds = start.elapsed().as_secs_f64();
     Ok(Study {
         settings: settings.clone(),

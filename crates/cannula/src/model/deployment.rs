@@ -1,8 +1,8 @@
 //! Deployments: piecewise-linear paths through waypoints in joint space.
 
-use crate::configuration::{Configuration, Rotation};
-use crate::error::ModelError;
-use crate::robot::Robot;
+use crate::model::ModelError;
+use crate::model::Robot;
+use crate::model::{Configuration, Rotation};
 
 /// One waypoint of a deployment: joint values at time `t`.
 #[derive(Debug, Clone, PartialEq)]

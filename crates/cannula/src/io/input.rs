@@ -6,7 +6,7 @@
 //! what is wrong; syntax errors give the line and column.
 //!
 //! ```
-//! use cannula::input::{parse_str, to_toml_string, Format};
+//! use cannula::io::{parse_str, to_toml_string, Format};
 //! let text = r#"
 //! [[tubes]]
 //! length = 0.3
@@ -33,11 +33,11 @@ use std::path::Path;
 use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
 use thiserror::Error;
 
-use crate::configuration::{Configuration, Rotation};
-use crate::deployment::{Deployment, Waypoint};
-use crate::error::ModelError;
-use crate::robot::Robot;
-use crate::tube::{self, Tube};
+use crate::model::ModelError;
+use crate::model::Robot;
+use crate::model::{self as tube, Tube};
+use crate::model::{Configuration, Rotation};
+use crate::model::{Deployment, Waypoint};
 
 /// The contents of an input file, validated.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,8 +5,8 @@
 //! extension, longest first, ties innermost first. The tubes present on a segment are then a
 //! prefix `0..np` of that order, and compact tube 0 (the longest) is present on all of [0, L].
 
-use crate::configuration::{Configuration, Rotation};
-use crate::robot::Robot;
+use crate::model::Robot;
+use crate::model::{Configuration, Rotation};
 
 /// Steps of the coarse grid, used for the first Newton iterations, turn the frame or the
 /// tube angles by about this much (rad): enough for Newton on the coarse grid to land in the

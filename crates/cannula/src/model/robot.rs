@@ -1,7 +1,7 @@
 //! A validated set of nested tubes.
 
-use crate::error::ModelError;
-use crate::tube::Tube;
+use crate::model::ModelError;
+use crate::model::Tube;
 
 /// A set of N ≥ 1 nested tubes, innermost first (tube 1 has the smallest diameter).
 #[derive(Debug, Clone, PartialEq)]

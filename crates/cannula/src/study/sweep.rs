@@ -23,7 +23,7 @@
 //! `[deployment]`, else the tip position.
 //!
 //! ```
-//! use cannula::sweep::{apply, linspace, ParamPath};
+//! use cannula::study::sweep::{apply, linspace, ParamPath};
 //! let text = r#"
 //! [[tubes]]
 //! length = 0.3
@@ -35,7 +35,7 @@
 //! extension = [0.1]
 //! rotation = [0.0]
 //! "#;
-//! let file = cannula::input::parse_str(text, cannula::input::Format::Toml, "robot.toml").unwrap();
+//! let file = cannula::io::parse_str(text, cannula::io::Format::Toml, "robot.toml").unwrap();
 //! let path: ParamPath = "configuration.rotation[1]".parse().unwrap();
 //! let turned = apply(&file, &path, 1.5).unwrap();
 //! assert_eq!(turned.configuration.unwrap().rotation.values(), &[1.5]);
@@ -50,15 +50,15 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::numerics::parallel;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::configuration::{Configuration, Rotation};
-use crate::ftl::{ftl_error, run_deployment, FtlError};
-use crate::input::InputFile;
-use crate::robot::Robot;
-use crate::solver::{solve, SolverOptions};
+use crate::analysis::ftl::{ftl_error, run_deployment, FtlMetric};
+use crate::io::InputFile;
+use crate::mechanics::torsion::{solve, SolverOptions};
+use crate::model::Robot;
+use crate::model::{Configuration, Rotation};
 
 /// A number of a tube that a sweep can set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -109,7 +109,7 @@ impl TubeField {
         }
     }
 
-    fn get(self, t: &crate::tube::Tube) -> f64 {
+    fn get(self, t: &crate::model::Tube) -> f64 {
         match self {
             TubeField::Length => t.length,
             TubeField::CurvedLength => t.curved_length,
@@ -120,7 +120,7 @@ impl TubeField {
         }
     }
 
-    fn set(self, t: &mut crate::tube::Tube, value: f64) {
+    fn set(self, t: &mut crate::model::Tube, value: f64) {
         let slot = match self {
             TubeField::Length => &mut t.length,
             TubeField::CurvedLength => &mut t.curved_length,
@@ -548,7 +548,7 @@ pub fn linspace(from: f64, to: f64, count: usize) -> Vec<f64> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Measure {
     /// E of eq. 14 over the file's `[deployment]`.
-    FtlError,
+    FtlMetric,
     /// The tip position of the file's `[configuration]`.
     TipPosition,
 }
@@ -565,7 +565,7 @@ impl Measure {
         match path {
             ParamPath::Waypoint { .. } | ParamPath::WaypointTime { .. } => {
                 if file.deployment.is_some() {
-                    Ok(Measure::FtlError)
+                    Ok(Measure::FtlMetric)
                 } else {
                     Err(err("the file has no [deployment] table"))
                 }
@@ -578,7 +578,7 @@ impl Measure {
                 }
             }
             ParamPath::Tube { .. } => match (&file.deployment, &file.configuration) {
-                (Some(_), _) => Ok(Measure::FtlError),
+                (Some(_), _) => Ok(Measure::FtlMetric),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(
                     "the file has neither a [configuration] nor a [deployment] table, so there \
@@ -593,7 +593,7 @@ impl Measure {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// E of the deployment, with where it is reached and the profile d(t_k).
-    Ftl(FtlError),
+    Ftl(FtlMetric),
     /// The tip position p(L) (m).
     Tip(Vector3<f64>),
 }
@@ -644,7 +644,7 @@ pub fn evaluate(
 ) -> Result<SweepPoint, String> {
     let start = Instant::now();
     match measure {
-        Measure::FtlError => {
+        Measure::FtlMetric => {
             let d = file
                 .deployment
                 .as_ref()
@@ -762,15 +762,12 @@ pub fn run_sweeps(
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     progress(0, total);
-    let results: Vec<Result<SweepPoint, String>> = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|&(file, measure, value)| {
+    let results: Vec<Result<SweepPoint, String>> =
+        parallel::map_each(&jobs, |&(file, measure, value)| {
             let r = evaluate(file, measure, value, options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             r
-        })
-        .collect();
+        });
     sweeps
         .iter()
         .zip(&job_of)
@@ -847,7 +844,7 @@ mod tests {
                  extension = [0.1, 0.1]\nrotation = [0, 2.0]\n",
             );
         }
-        crate::input::parse_str(&text, crate::input::Format::Toml, "f.toml").unwrap()
+        crate::io::parse_str(&text, crate::io::Format::Toml, "f.toml").unwrap()
     }
 
     #[test]
@@ -900,9 +897,9 @@ mod tests {
     fn measures_follow_the_path() {
         let f = file(true);
         let m = |p: &str| Measure::for_path(&f, &p.parse().unwrap()).unwrap();
-        assert_eq!(m("tubes.curvature"), Measure::FtlError);
+        assert_eq!(m("tubes.curvature"), Measure::FtlMetric);
         assert_eq!(m("configuration.rotation[2]"), Measure::TipPosition);
-        assert_eq!(m("deployment.waypoints.rotation[2]"), Measure::FtlError);
+        assert_eq!(m("deployment.waypoints.rotation[2]"), Measure::FtlMetric);
         let g = file(false);
         let p: ParamPath = "tubes.curvature".parse().unwrap();
         assert_eq!(Measure::for_path(&g, &p).unwrap(), Measure::TipPosition);

@@ -1,0 +1,3 @@
+//! Analyses of solved shapes and deployments: follow-the-leader.
+
+pub mod ftl;

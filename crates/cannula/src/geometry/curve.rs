@@ -1,0 +1,58 @@
+//! Dense curves: shapes that can be evaluated at any arc length, and their samples.
+
+use nalgebra::Vector3;
+
+/// The m-th of `count` evenly spaced arc lengths on [0, `length`], ends included:
+/// `(length/(count − 1))·m`, exactly `length` for the last and 0 when `count` ≤ 1. Every
+/// sampler of the crate uses it, so samples taken in different places agree bit for bit.
+#[inline]
+pub fn sample_arc_length(length: f64, m: usize, count: usize) -> f64 {
+    if count <= 1 {
+        0.0
+    } else if m + 1 == count {
+        length
+    } else {
+        length / (count - 1) as f64 * m as f64
+    }
+}
+
+/// A shape with dense evaluation, as needed by the FTL error of eq. 14.
+///
+/// The curve must be parametrised by arc length (|p′(s)| = 1, so |p(s) − p(s′)| ≤ |s − s′|)
+/// on [0, [`length`](DenseCurve::length)]; the bounds of the follow-the-leader error (`analysis::ftl::ftl_error`) rely on it (up to a
+/// relative slack of 10⁻⁶, see `analysis::ftl::metric`). Implemented for
+/// the torsion model's `Solution` and for references to implementors (`&T`, `&dyn DenseCurve`).
+pub trait DenseCurve: Sync {
+    /// The curve's length L (m).
+    fn length(&self) -> f64;
+
+    /// Position p(s) (m) at arc length s ∈ [0, L], evaluated densely (not interpolated from
+    /// samples).
+    fn position(&self, s: f64) -> Vector3<f64>;
+
+    /// Positions at the `count` evenly spaced arc lengths
+    /// [`sample_arc_length`]`(L, m, count)`, m = 0..count, written to `out` (cleared first;
+    /// exactly `count` of them). Should equal [`position`](Self::position) there: where arc
+    /// lengths of two shapes coincide the follow-the-leader error (`analysis::ftl::ftl_error`) uses samples instead of dense evaluations,
+    /// so any difference shows up as a difference from its brute-force reference. The default
+    /// calls `position` in a loop; implementations may be faster.
+    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        out.clear();
+        let l = self.length();
+        out.extend((0..count).map(|m| self.position(sample_arc_length(l, m, count))));
+    }
+}
+
+impl<T: DenseCurve + ?Sized> DenseCurve for &T {
+    fn length(&self) -> f64 {
+        (**self).length()
+    }
+
+    fn position(&self, s: f64) -> Vector3<f64> {
+        (**self).position(s)
+    }
+
+    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        (**self).sample_positions(count, out)
+    }
+}

@@ -1,0 +1,8 @@
+//! Geometry shared by every model: angles, sample arc lengths, dense curves.
+
+mod angle;
+mod curve;
+pub(crate) mod trig;
+
+pub use angle::wrap;
+pub use curve::{sample_arc_length, DenseCurve};

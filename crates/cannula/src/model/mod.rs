@@ -1,0 +1,16 @@
+//! The model: tubes, the robot they make, joint values (configurations) and deployments.
+//!
+//! Validated data only; nothing here solves anything.
+
+mod configuration;
+mod deployment;
+mod error;
+mod robot;
+mod tube;
+
+pub use configuration::{Configuration, Rotation};
+pub use deployment::{Deployment, Waypoint};
+pub use error::ModelError;
+pub use robot::{bifurcation_parameter, Robot};
+pub(crate) use tube::shear_modulus;
+pub use tube::Tube;

@@ -1,0 +1,4 @@
+//! Numerical building blocks: Runge–Kutta tables and data parallelism.
+
+pub(crate) mod parallel;
+pub(crate) mod tableau;
