@@ -37,6 +37,6 @@ pub mod study;
 pub mod test_problems;
 
 pub use analysis::ftl;
-pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions, Stats};
-pub use mechanics::SolveError;
+pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions};
+pub use mechanics::{Equilibrium, Mechanics, SolveError, Stats};
 pub use model::{Configuration, Deployment, ModelError, Robot, Rotation, Tube, Waypoint};

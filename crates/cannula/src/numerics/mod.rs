@@ -1,4 +1,6 @@
-//! Numerical building blocks: Runge–Kutta tables and data parallelism.
+//! Numerical building blocks: Newton's method with continuation, Runge–Kutta tables and
+//! data parallelism.
 
+pub(crate) mod newton;
 pub(crate) mod parallel;
 pub(crate) mod tableau;

@@ -1,8 +1,8 @@
 //! Solving a deployment: one warm-started solve per step, with snaps detected.
 
 use crate::geometry::wrap;
-use crate::mechanics::torsion::Solution;
-use crate::mechanics::torsion::{Solver, SolverOptions};
+use crate::mechanics::torsion::{Solution, Solver, SolverOptions};
+use crate::mechanics::{Equilibrium, Mechanics};
 use crate::model::Configuration;
 use crate::model::Deployment;
 use crate::model::Robot;
@@ -42,15 +42,16 @@ pub struct Snap {
     pub determinant_sign_change: bool,
 }
 
-/// The solved steps of a deployment.
+/// The solved steps of a deployment, with the shapes of any model (the torsion model's
+/// [`Solution`] by default).
 #[derive(Debug, Clone)]
-pub struct DeploymentRun {
+pub struct DeploymentRun<S = Solution> {
     /// t_k = k/steps, k = 1..steps.
     pub times: Vec<f64>,
     /// The joint values at each t_k.
     pub configurations: Vec<Configuration>,
     /// The solution at each t_k.
-    pub solutions: Vec<Solution>,
+    pub solutions: Vec<S>,
     /// Snaps found between consecutive steps.
     pub snaps: Vec<Snap>,
 }
@@ -61,8 +62,8 @@ pub const SNAP_ANGLE: f64 = 0.25;
 /// See [`SNAP_ANGLE`].
 pub const SNAP_RATIO: f64 = 8.0;
 
-/// Solves every step t_k of `deployment` (validated against `robot`), each warm-started from
-/// the previous one, and looks for snaps.
+/// Solves every step t_k of `deployment` (validated against `robot`) with the torsion model,
+/// each warm-started from the previous one, and looks for snaps.
 pub fn run_deployment(
     robot: &Robot,
     deployment: &Deployment,
@@ -75,14 +76,25 @@ pub fn run_deployment(
         t: 0.0,
         source: e,
     })?;
+    run_deployment_with(&mut solver, robot, deployment)
+}
+
+/// Solves every step t_k of `deployment` with the model `mechanics`, each warm-started from
+/// the previous one, and looks for snaps.
+pub fn run_deployment_with<M: Mechanics>(
+    mechanics: &mut M,
+    robot: &Robot,
+    deployment: &Deployment,
+) -> Result<DeploymentRun<M::Shape>, DeploymentError> {
+    deployment.validate(robot, "deployment.")?;
     let times = deployment.times();
     let mut configurations = Vec::with_capacity(times.len());
-    let mut solutions: Vec<Solution> = Vec::with_capacity(times.len());
+    let mut solutions: Vec<M::Shape> = Vec::with_capacity(times.len());
     for (k, &t) in times.iter().enumerate() {
         let config = deployment.configuration_at(t);
         let result = match solutions.last() {
-            Some(prev) => solver.solve_warm(robot, &config, prev),
-            None => solver.solve(robot, &config),
+            Some(prev) => mechanics.solve_warm(robot, &config, prev),
+            None => mechanics.solve(robot, &config),
         };
         let sol = result.map_err(|source| DeploymentError::Step {
             step: k + 1,
@@ -103,7 +115,7 @@ pub fn run_deployment(
 }
 
 /// Twist angle of every tube, ψ_i(e_i) − ψ_i(0) (`None` where the tube is absent).
-fn twist_angles(sol: &Solution) -> Vec<Option<f64>> {
+fn twist_angles<S: Equilibrium>(sol: &S) -> Vec<Option<f64>> {
     sol.tip_angles()
         .iter()
         .enumerate()
@@ -111,7 +123,7 @@ fn twist_angles(sol: &Solution) -> Vec<Option<f64>> {
         .collect()
 }
 
-fn find_snaps(times: &[f64], solutions: &[Solution]) -> Vec<Snap> {
+fn find_snaps<S: Equilibrium>(times: &[f64], solutions: &[S]) -> Vec<Snap> {
     let twists: Vec<Vec<Option<f64>>> = solutions.iter().map(twist_angles).collect();
     let changes: Vec<f64> = (1..solutions.len())
         .map(|k| {
@@ -128,7 +140,7 @@ fn find_snaps(times: &[f64], solutions: &[Solution]) -> Vec<Snap> {
     let mut snaps = Vec::new();
     for (i, &jump) in changes.iter().enumerate() {
         let k = i + 1;
-        let det = |s: &Solution| s.stats().jacobian_determinant;
+        let det = |s: &S| s.stats().jacobian_determinant;
         let sign_change = match (det(&solutions[k - 1]), det(&solutions[k])) {
             (Some(a), Some(b)) => a * b < 0.0,
             _ => false,

@@ -7,4 +7,4 @@ mod solution;
 mod solver;
 
 pub use solution::{Backbone, Solution};
-pub use solver::{solve, Solver, SolverOptions, Stats};
+pub use solver::{solve, Solver, SolverOptions};

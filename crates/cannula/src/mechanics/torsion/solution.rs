@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::problem::Problem;
 use super::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
-use crate::mechanics::torsion::Stats;
+use crate::mechanics::Stats;
 use crate::numerics::tableau::STAGES;
 
 /// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
@@ -442,5 +442,27 @@ impl crate::geometry::DenseCurve for Solution {
 
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         self.sample_positions_into(count, out);
+    }
+}
+
+impl crate::mechanics::Equilibrium for Solution {
+    fn tube_count(&self) -> usize {
+        Solution::tube_count(self)
+    }
+
+    fn frame(&self, s: f64) -> Matrix3<f64> {
+        Solution::frame(self, s)
+    }
+
+    fn psi(&self, tube: usize, s: f64) -> Option<f64> {
+        Solution::psi(self, tube, s)
+    }
+
+    fn tip_angles(&self) -> Vec<Option<f64>> {
+        Solution::tip_angles(self)
+    }
+
+    fn stats(&self) -> &crate::mechanics::Stats {
+        Solution::stats(self)
     }
 }

@@ -1,14 +1,15 @@
 //! Newton's method on the shooting residuals, with a line search, warm starts and
 //! continuation in the torsional coupling.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::problem::Problem;
 use super::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
 use crate::mechanics::torsion::Solution;
-use crate::mechanics::SolveError;
+use crate::mechanics::{SolveError, Stats};
 use crate::model::Configuration;
 use crate::model::Robot;
+use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
 #[derive(Debug, Clone, PartialEq)]
@@ -75,50 +76,6 @@ impl SolverOptions {
     }
 }
 
-/// Counters of one solve, for diagnostics and regression tests.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Stats {
-    /// Newton iterations (Jacobian solves), over all attempts and continuation stages.
-    pub iterations: usize,
-    /// Integrations of the shooting equations, line-search trials included.
-    pub integrations: usize,
-    /// Runge–Kutta steps of one integration over [0, L].
-    pub steps: usize,
-    /// Largest base-angle residual of the returned solution (rad).
-    pub residual: f64,
-    /// Continuation stages used (0 when Newton converged from its first start).
-    pub continuation_stages: usize,
-    /// Whether the solve started from a previous solution.
-    pub warm_started: bool,
-    /// det(∂r/∂x) of the reduced shooting Jacobian at the solution (the last one computed,
-    /// on the coarse grid when the fine grid needed no new one) (∂ base-angle differences /
-    /// ∂ tip-angle differences); it passes through zero where the solution loses stability.
-    /// `None` for a single tube.
-    pub jacobian_determinant: Option<f64>,
-    /// Restarts from other tip angles made to find a stable equilibrium
-    /// (see [`SolverOptions::prefer_stable`]).
-    pub restarts: usize,
-}
-
-/// Coarse-grid Newton hands over to the fine grid below this residual (rad).
-const COARSE_SWITCH: f64 = 1e-6;
-/// A fine-grid step from a residual below this (rad) is expected to be the last.
-const PREDICT_FINAL: f64 = 1e-5;
-/// Newton iterations over all attempts are capped at this many times `max_iterations`.
-const MAX_ATTEMPTS: usize = 8;
-const VARIATIONAL: Parts = Parts {
-    variational: true,
-    kinematics: false,
-};
-const TORSION: Parts = Parts {
-    variational: false,
-    kinematics: false,
-};
-const KINEMATICS: Parts = Parts {
-    variational: false,
-    kinematics: true,
-};
-
 /// Offsets (rad) added to one tip angle at a time when looking for a stable equilibrium.
 const RESTART_OFFSETS: [f64; 6] = [
     std::f64::consts::FRAC_PI_2,
@@ -137,11 +94,6 @@ pub struct Solver {
     shot: Shot,
     r: Vec<f64>,
     jac: Vec<f64>,
-}
-
-enum Outcome {
-    Converged,
-    Failed,
 }
 
 impl Solver {
@@ -187,100 +139,144 @@ impl Solver {
         config.validate(robot, "")?;
         let o = &self.options;
         let p = Problem::new(robot, config, o.max_step, o.max_step_angle);
-        let mut stats = Stats {
-            steps: p.total_steps(),
-            ..Stats::default()
+        let newton = Newton {
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
         };
+        let (continuation, prefer_stable) = (o.continuation, o.prefer_stable);
+        let mut sys = System {
+            p: &p,
+            ws: &mut self.ws,
+            shot: &mut self.shot,
+            r: &mut self.r,
+            jac: &mut self.jac,
+            integrations: 0,
+        };
+        let mut progress = Progress::default();
+        let mut warm_started = false;
         let default_x = default_start(&p);
         let mut x = default_x.clone();
         let mut converged = false;
-        if let Some(prev) = previous {
-            if let Some(xw) = warm_start(&p, prev) {
-                stats.warm_started = true;
-                x = xw;
-                converged = matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged);
-                if !converged {
-                    x = default_x.clone();
-                }
+        if let Some(xw) = previous.and_then(|prev| warm_start(&p, prev)) {
+            warm_started = true;
+            x = xw;
+            converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
+            if !converged {
+                x = default_x.clone();
             }
         }
         if !converged {
-            converged = matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged);
+            converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
         }
-        if !converged && self.options.continuation && p.unknowns() > 0 {
+        if !converged && continuation && p.unknowns() > 0 {
             x = default_x;
-            converged = self.continuation(&p, &mut x, &mut stats);
+            converged = newton.continuation(&mut sys, &mut x, &mut progress);
         }
+        let not_converged = |progress: &Progress| SolveError::NotConverged {
+            iterations: progress.iterations,
+            residual: progress.residual,
+            lambda: robot.bifurcation_parameter(p.length),
+        };
         if !converged {
-            return Err(SolveError::NotConverged {
-                iterations: stats.iterations,
-                residual: stats.residual,
-                lambda: robot.bifurcation_parameter(p.length),
-            });
+            return Err(not_converged(&progress));
         }
-        stats.jacobian_determinant = self.determinant(&p);
-        let unstable = stats.jacobian_determinant.is_some_and(|d| d <= 0.0);
-        if unstable && self.options.prefer_stable && !stats.warm_started {
+        let mut restarts = 0;
+        if sys.determinant().is_some_and(|d| d <= 0.0) && prefer_stable && !warm_started {
             let found = x.clone();
-            let mut stable = false;
-            'offsets: for offset in RESTART_OFFSETS {
-                for c in 0..p.unknowns() {
-                    let mut xr = found.clone();
-                    xr[c] += offset;
-                    stats.restarts += 1;
-                    if matches!(
-                        self.newton(&p, &mut xr, 1.0, &mut stats),
-                        Outcome::Converged
-                    ) && self.determinant(&p).is_some_and(|d| d > 0.0)
-                    {
-                        stable = true;
-                        break 'offsets;
-                    }
-                }
-            }
-            if stable {
-                stats.jacobian_determinant = self.determinant(&p);
-            } else {
+            let stable =
+                restart_for_stable(&newton, &mut sys, &found, &mut progress, &mut restarts);
+            if stable.is_none() {
                 // Back to the equilibrium first found (the workspace must hold it).
                 x = found;
-                if !matches!(self.newton(&p, &mut x, 1.0, &mut stats), Outcome::Converged) {
-                    return Err(SolveError::NotConverged {
-                        iterations: stats.iterations,
-                        residual: stats.residual,
-                        lambda: robot.bifurcation_parameter(p.length),
-                    });
+                if !newton.solve(&mut sys, &mut x, 1.0, &mut progress) {
+                    return Err(not_converged(&progress));
                 }
-                stats.jacobian_determinant = self.determinant(&p);
             }
         }
+        let stats = Stats {
+            iterations: progress.iterations,
+            integrations: sys.integrations,
+            steps: p.total_steps(),
+            residual: progress.residual,
+            continuation_stages: progress.stages,
+            warm_started,
+            jacobian_determinant: sys.determinant(),
+            restarts,
+        };
         Ok(Solution::new(p, &self.ws, &self.shot, stats))
     }
+}
 
+/// Newton from the equilibrium `found` with one tip angle at a time shifted by each of
+/// [`RESTART_OFFSETS`], until an equilibrium with det(∂r/∂x) > 0 is found; `None` if none is.
+fn restart_for_stable(
+    newton: &Newton,
+    sys: &mut System<'_>,
+    found: &[f64],
+    progress: &mut Progress,
+    restarts: &mut usize,
+) -> Option<Vec<f64>> {
+    for offset in RESTART_OFFSETS {
+        for c in 0..sys.p.unknowns() {
+            let mut xr = found.to_vec();
+            xr[c] += offset;
+            *restarts += 1;
+            if newton.solve(sys, &mut xr, 1.0, progress)
+                && sys.determinant().is_some_and(|d| d > 0.0)
+            {
+                return Some(xr);
+            }
+        }
+    }
+    None
+}
+
+/// The shooting problem of one configuration as a [`NewtonSystem`]: unknowns are the tip
+/// angles of compact tubes 1.. relative to compact tube 0, residuals the base-angle
+/// differences (eq. 8), μ the torsional coupling of eq. 7.
+struct System<'a> {
+    p: &'a Problem,
+    ws: &'a mut Workspace,
+    shot: &'a mut Shot,
+    r: &'a mut Vec<f64>,
+    jac: &'a mut Vec<f64>,
+    integrations: usize,
+}
+
+impl System<'_> {
     /// det of the last computed Jacobian; `None` without unknowns.
-    fn determinant(&self, p: &Problem) -> Option<f64> {
-        let c = p.unknowns();
-        (c > 0).then(|| DMatrix::from_row_slice(c, c, &self.jac).determinant())
+    fn determinant(&self) -> Option<f64> {
+        let c = self.p.unknowns();
+        (c > 0).then(|| DMatrix::from_row_slice(c, c, self.jac).determinant())
+    }
+}
+
+impl NewtonSystem for System<'_> {
+    fn unknowns(&self) -> usize {
+        self.p.unknowns()
     }
 
-    /// One integration at `x`, filling the residual (and the Jacobian when the variational
-    /// equations are integrated); returns max |r|, infinite if not finite.
-    fn eval(
-        &mut self,
-        p: &Problem,
-        x: &[f64],
-        mu: f64,
-        grid: Grid,
-        parts: Parts,
-        stats: &mut Stats,
-    ) -> f64 {
-        shoot(p, x, mu, parts, grid, &mut self.ws, &mut self.shot);
-        stats.integrations += 1;
+    fn has_coarse(&self) -> bool {
+        self.p.has_coarse_grid()
+    }
+
+    fn evaluate(&mut self, x: &[f64], mu: f64, resolution: Resolution, output: Output) -> f64 {
+        let grid = match resolution {
+            Resolution::Fine => Grid::Fine,
+            Resolution::Coarse => Grid::Coarse,
+        };
+        let parts = Parts {
+            variational: output == Output::Jacobian,
+            kinematics: output == Output::Solution,
+        };
+        shoot(self.p, x, mu, parts, grid, self.ws, self.shot);
+        self.integrations += 1;
         let jac = if parts.variational {
-            Some(&mut self.jac)
+            Some(&mut *self.jac)
         } else {
             None
         };
-        residual(p, &self.shot, &mut self.r, jac);
+        residual(self.p, self.shot, self.r, jac);
         let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if res.is_nan() {
             f64::INFINITY
@@ -289,144 +285,12 @@ impl Solver {
         }
     }
 
-    /// Newton from `x`: first on the coarse grid down to [`COARSE_SWITCH`], then on the fine
-    /// grid down to the tolerance. On success the workspace holds the fine integration of
-    /// the returned `x` with the backbone recorded.
-    fn newton(&mut self, p: &Problem, x: &mut Vec<f64>, mu: f64, stats: &mut Stats) -> Outcome {
-        if p.unknowns() == 0 {
-            stats.residual = self.eval(p, x, mu, Grid::Fine, KINEMATICS, stats);
-            return Outcome::Converged;
-        }
-        let mut chord = false;
-        if p.has_coarse_grid() {
-            let mut xc = x.clone();
-            if let Outcome::Converged =
-                self.iterate(p, &mut xc, mu, Grid::Coarse, COARSE_SWITCH, false, stats)
-            {
-                *x = xc;
-                chord = true;
-            }
-        }
-        let tol = self.options.tolerance;
-        self.iterate(p, x, mu, Grid::Fine, tol, chord, stats)
+    fn residual(&self) -> &[f64] {
+        self.r
     }
 
-    /// Damped Newton on one grid. On the fine grid, the integration expected to be the last
-    /// one (the residual before the step is below [`PREDICT_FINAL`]) carries the backbone
-    /// instead of the variational equations; if it is not the last after all, the Jacobian
-    /// is recomputed. With `chord`, the first step reuses the Jacobian left by the coarse
-    /// grid (a chord step: the coarse solution is within the discretisation error of the fine
-    /// one, so one step with a Jacobian accurate to that error lands at the tolerance).
-    #[allow(clippy::too_many_arguments)]
-    fn iterate(
-        &mut self,
-        p: &Problem,
-        x: &mut [f64],
-        mu: f64,
-        grid: Grid,
-        tol: f64,
-        chord: bool,
-        stats: &mut Stats,
-    ) -> Outcome {
-        let fine = grid == Grid::Fine;
-        let c = p.unknowns();
-        let first = if chord { TORSION } else { VARIATIONAL };
-        let mut res = self.eval(p, x, mu, grid, first, stats);
-        let (mut has_jac, mut has_kin) = (true, false);
-        stats.residual = res;
-        let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
-        for _ in 0..=self.options.max_iterations {
-            if res <= tol {
-                if fine && !has_kin {
-                    res = self.eval(p, x, mu, grid, KINEMATICS, stats);
-                    stats.residual = res;
-                }
-                return Outcome::Converged;
-            }
-            if stats.iterations >= self.options.max_iterations * MAX_ATTEMPTS {
-                break;
-            }
-            if !has_jac {
-                res = self.eval(p, x, mu, grid, VARIATIONAL, stats);
-            }
-            stats.iterations += 1;
-            let jac = DMatrix::from_row_slice(c, c, &self.jac);
-            let rhs = DVector::from_iterator(c, self.r.iter().map(|v| -v));
-            let Some(mut dx) = jac.lu().solve(&rhs) else {
-                return Outcome::Failed;
-            };
-            if dx.iter().any(|v| !v.is_finite()) {
-                return Outcome::Failed;
-            }
-            // Trust region: no tip angle moves by more than 1 rad in one step.
-            let big = dx.amax();
-            if big > 1.0 {
-                dx /= big;
-            }
-            let parts = if fine && res <= PREDICT_FINAL {
-                KINEMATICS
-            } else {
-                VARIATIONAL
-            };
-            let f0 = norm2(&self.r);
-            let x0 = x.to_vec();
-            let mut alpha = 1.0;
-            loop {
-                for i in 0..c {
-                    x[i] = x0[i] + alpha * dx[i];
-                }
-                res = self.eval(p, x, mu, grid, parts, stats);
-                if norm2(&self.r) <= (1.0 - 1e-4 * alpha) * f0 || res <= tol {
-                    break;
-                }
-                alpha *= 0.5;
-                if alpha < 1.0 / 1024.0 {
-                    stats.residual = res;
-                    return Outcome::Failed;
-                }
-            }
-            has_jac = parts.variational;
-            has_kin = parts.kinematics;
-            stats.residual = res;
-        }
-        Outcome::Failed
-    }
-
-    /// Continuation in the coupling μ ∈ [0, 1]: at μ = 0 the default start is exact.
-    fn continuation(&mut self, p: &Problem, x: &mut Vec<f64>, stats: &mut Stats) -> bool {
-        let mut mu: f64 = 0.0;
-        let mut dmu: f64 = 0.25;
-        let mut prev_x = x.clone();
-        let mut prev_mu = 0.0;
-        while mu < 1.0 {
-            let next = (mu + dmu).min(1.0);
-            // Secant predictor from the last two accepted stages.
-            let mut trial: Vec<f64> = x.clone();
-            if mu > prev_mu {
-                let f = (next - mu) / (mu - prev_mu);
-                for i in 0..trial.len() {
-                    trial[i] += f * (x[i] - prev_x[i]);
-                }
-            }
-            stats.continuation_stages += 1;
-            match self.newton(p, &mut trial, next, stats) {
-                Outcome::Converged => {
-                    prev_x.clone_from(x);
-                    prev_mu = mu;
-                    *x = trial;
-                    mu = next;
-                    dmu *= 1.5;
-                }
-                Outcome::Failed => {
-                    dmu *= 0.5;
-                    if dmu < 1e-3 {
-                        return false;
-                    }
-                }
-            }
-        }
-        // The last converged stage is at μ = 1, and the workspace holds its integration.
-        true
+    fn jacobian(&self) -> &[f64] {
+        self.jac
     }
 }
 
@@ -464,4 +328,21 @@ fn warm_start(p: &Problem, prev: &Solution) -> Option<Vec<f64>> {
         }
     }
     Some(x)
+}
+
+impl crate::mechanics::Mechanics for Solver {
+    type Shape = Solution;
+
+    fn solve(&mut self, robot: &Robot, config: &Configuration) -> Result<Solution, SolveError> {
+        Solver::solve(self, robot, config)
+    }
+
+    fn solve_warm(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: &Solution,
+    ) -> Result<Solution, SolveError> {
+        Solver::solve_warm(self, robot, config, previous)
+    }
 }

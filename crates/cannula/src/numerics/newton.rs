@@ -1,0 +1,266 @@
+//! Damped Newton's method on a square nonlinear system r(x; μ) = 0, with a coarse-then-fine
+//! schedule and continuation in a parameter μ ∈ [0, 1].
+//!
+//! A model's shooting problem implements [`NewtonSystem`]; the loop, the line search, the
+//! trust region and the continuation schedule live here once for every model.
+
+/// How finely a system is discretised for one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Resolution {
+    /// The resolution the caller asked for: the one the solution is returned on.
+    Fine,
+    /// A cheaper one for the first iterations (see [`NewtonSystem::has_coarse`]).
+    Coarse,
+}
+
+/// What an evaluation must compute besides the residual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Output {
+    /// The residual alone.
+    Residual,
+    /// The residual and its Jacobian ∂r/∂x.
+    Jacobian,
+    /// The residual, recording whatever the returned solution needs (for a shooting
+    /// problem: the dense shape). The evaluation expected to be the last is of this kind.
+    Solution,
+}
+
+/// A square system r(x; μ) = 0 that Newton's method can solve.
+pub(crate) trait NewtonSystem {
+    /// Number of unknowns (and residuals).
+    fn unknowns(&self) -> usize;
+
+    /// Whether [`Resolution::Coarse`] differs from [`Resolution::Fine`].
+    fn has_coarse(&self) -> bool;
+
+    /// Evaluates at `x` and parameter `mu`; returns max |r_i|, or +∞ if any r_i is not finite.
+    fn evaluate(&mut self, x: &[f64], mu: f64, resolution: Resolution, output: Output) -> f64;
+
+    /// The residual of the last evaluation.
+    fn residual(&self) -> &[f64];
+
+    /// The Jacobian (row-major) of the last evaluation with [`Output::Jacobian`].
+    fn jacobian(&self) -> &[f64];
+}
+
+/// Iterations and the residual reached, accumulated over every attempt of one solve.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Progress {
+    /// Newton iterations (Jacobian solves).
+    pub iterations: usize,
+    /// Largest residual component after the last evaluation.
+    pub residual: f64,
+    /// Continuation stages tried.
+    pub stages: usize,
+}
+
+/// Settings of [`Newton`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Newton {
+    /// Converged when every residual is at most this.
+    pub tolerance: f64,
+    /// Iterations allowed per attempt; over all attempts of a solve at most
+    /// [`MAX_ATTEMPTS`] times this.
+    pub max_iterations: usize,
+}
+
+/// Coarse Newton hands over to the fine resolution below this residual.
+const COARSE_SWITCH: f64 = 1e-6;
+/// A fine step from a residual below this is expected to be the last.
+const PREDICT_FINAL: f64 = 1e-5;
+/// Newton iterations over all attempts are capped at this many times `max_iterations`.
+pub(crate) const MAX_ATTEMPTS: usize = 8;
+/// Steps halve at most this many times in the line search.
+const MIN_STEP: f64 = 1.0 / 1024.0;
+
+impl Newton {
+    /// Newton from `x`: first on the coarse resolution down to [`COARSE_SWITCH`], then on the
+    /// fine one down to the tolerance. On success the system's last evaluation is an
+    /// [`Output::Solution`] at the returned `x`.
+    pub fn solve<S: NewtonSystem>(
+        &self,
+        sys: &mut S,
+        x: &mut Vec<f64>,
+        mu: f64,
+        progress: &mut Progress,
+    ) -> bool {
+        if sys.unknowns() == 0 {
+            progress.residual = sys.evaluate(x, mu, Resolution::Fine, Output::Solution);
+            return true;
+        }
+        let mut chord = false;
+        if sys.has_coarse() {
+            let mut xc = x.clone();
+            if self.iterate(
+                sys,
+                &mut xc,
+                mu,
+                Resolution::Coarse,
+                COARSE_SWITCH,
+                false,
+                progress,
+            ) {
+                *x = xc;
+                chord = true;
+            }
+        }
+        self.iterate(
+            sys,
+            x,
+            mu,
+            Resolution::Fine,
+            self.tolerance,
+            chord,
+            progress,
+        )
+    }
+
+    /// Damped Newton at one resolution. On the fine resolution the evaluation expected to be
+    /// the last (the residual before the step is below [`PREDICT_FINAL`]) records the solution
+    /// instead of the Jacobian; if it is not the last after all, the Jacobian is recomputed.
+    /// With `chord`, the first step reuses the Jacobian left by the coarse resolution (the
+    /// coarse solution is within the discretisation error of the fine one, so one step with a
+    /// Jacobian accurate to that error lands at the tolerance).
+    #[allow(clippy::too_many_arguments)]
+    fn iterate<S: NewtonSystem>(
+        &self,
+        sys: &mut S,
+        x: &mut [f64],
+        mu: f64,
+        resolution: Resolution,
+        tol: f64,
+        chord: bool,
+        progress: &mut Progress,
+    ) -> bool {
+        let fine = resolution == Resolution::Fine;
+        let first = if chord {
+            Output::Residual
+        } else {
+            Output::Jacobian
+        };
+        let mut res = sys.evaluate(x, mu, resolution, first);
+        let (mut has_jac, mut has_solution) = (true, false);
+        progress.residual = res;
+        for _ in 0..=self.max_iterations {
+            if res <= tol {
+                if fine && !has_solution {
+                    res = sys.evaluate(x, mu, resolution, Output::Solution);
+                    progress.residual = res;
+                }
+                return true;
+            }
+            if progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
+                break;
+            }
+            if !has_jac {
+                res = sys.evaluate(x, mu, resolution, Output::Jacobian);
+            }
+            progress.iterations += 1;
+            let Some(dx) = newton_step(sys) else {
+                return false;
+            };
+            let output = if fine && res <= PREDICT_FINAL {
+                Output::Solution
+            } else {
+                Output::Jacobian
+            };
+            match line_search(sys, x, &dx, mu, resolution, output, tol) {
+                Ok(r) => res = r,
+                Err(r) => {
+                    progress.residual = r;
+                    return false;
+                }
+            }
+            has_jac = output == Output::Jacobian;
+            has_solution = output == Output::Solution;
+            progress.residual = res;
+        }
+        false
+    }
+
+    /// Continuation in μ from 0 (where `x` must be the exact solution) to 1, with a secant
+    /// predictor and adaptive stage length. On success `x` solves μ = 1 and the system's last
+    /// evaluation is its [`Output::Solution`].
+    pub fn continuation<S: NewtonSystem>(
+        &self,
+        sys: &mut S,
+        x: &mut Vec<f64>,
+        progress: &mut Progress,
+    ) -> bool {
+        let mut mu: f64 = 0.0;
+        let mut dmu: f64 = 0.25;
+        let mut prev_x = x.clone();
+        let mut prev_mu = 0.0;
+        while mu < 1.0 {
+            let next = (mu + dmu).min(1.0);
+            let mut trial: Vec<f64> = x.clone();
+            if mu > prev_mu {
+                let f = (next - mu) / (mu - prev_mu);
+                for i in 0..trial.len() {
+                    trial[i] += f * (x[i] - prev_x[i]);
+                }
+            }
+            progress.stages += 1;
+            if self.solve(sys, &mut trial, next, progress) {
+                prev_x.clone_from(x);
+                prev_mu = mu;
+                *x = trial;
+                mu = next;
+                dmu *= 1.5;
+            } else {
+                dmu *= 0.5;
+                if dmu < 1e-3 {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// The Newton step −J⁻¹r, shortened so that no unknown moves by more than 1 (trust region);
+/// `None` when J is singular or the step is not finite.
+fn newton_step<S: NewtonSystem>(sys: &S) -> Option<nalgebra::DVector<f64>> {
+    let c = sys.unknowns();
+    let jac = nalgebra::DMatrix::from_row_slice(c, c, sys.jacobian());
+    let rhs = nalgebra::DVector::from_iterator(c, sys.residual().iter().map(|v| -v));
+    let mut dx = jac.lu().solve(&rhs)?;
+    if dx.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let big = dx.amax();
+    if big > 1.0 {
+        dx /= big;
+    }
+    Some(dx)
+}
+
+/// Backtracking (Armijo on |r|²) along `dx` from `x`; returns the new max |r|, or as an error
+/// the last one tried when the step had to shrink below [`MIN_STEP`].
+fn line_search<S: NewtonSystem>(
+    sys: &mut S,
+    x: &mut [f64],
+    dx: &nalgebra::DVector<f64>,
+    mu: f64,
+    resolution: Resolution,
+    output: Output,
+    tol: f64,
+) -> Result<f64, f64> {
+    let norm2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let f0 = norm2(sys.residual());
+    let x0 = x.to_vec();
+    let mut alpha = 1.0;
+    loop {
+        for i in 0..x.len() {
+            x[i] = x0[i] + alpha * dx[i];
+        }
+        let res = sys.evaluate(x, mu, resolution, output);
+        if norm2(sys.residual()) <= (1.0 - 1e-4 * alpha) * f0 || res <= tol {
+            return Ok(res);
+        }
+        alpha *= 0.5;
+        if alpha < MIN_STEP {
+            return Err(res);
+        }
+    }
+}
