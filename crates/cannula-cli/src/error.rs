@@ -1,30 +1,85 @@
-//! The error of a subcommand: one message naming the file, the key and the problem.
+//! The error of a subcommand. Library errors are kept typed until here; `Display` is the one
+//! place where they become the message printed as `error: <message>`, naming the file, the
+//! key and the problem.
 
-use std::fmt;
-
+use cannula::ftl::DeploymentError;
 use cannula::io::InputError;
+use cannula::study::paper::StudyError;
+use cannula::study::sweep::SweepError;
+use cannula::SolveError;
 
-/// A failed command; its message is printed as `error: <message>`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CliError(String);
+/// A failed command.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// The input file could not be read or is invalid.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The file's configuration could not be solved.
+    #[error("{file}: {source}")]
+    Solve {
+        /// The input file, as given.
+        file: String,
+        /// The solver's error.
+        #[source]
+        source: SolveError,
+    },
+    /// The file's deployment could not be solved.
+    #[error("{file}: {source}")]
+    Deployment {
+        /// The input file, as given.
+        file: String,
+        /// The deployment's error.
+        #[source]
+        source: DeploymentError,
+    },
+    /// A sweep could not be built or run.
+    #[error("{file}: {source}")]
+    Sweep {
+        /// The input file, as given.
+        file: String,
+        /// The sweep's error.
+        #[source]
+        source: SweepError,
+    },
+    /// The paper's study failed.
+    #[error("reproduce: {0}")]
+    Study(#[source] StudyError),
+    /// A command-line flag has a bad value.
+    #[error("--{flag}: {problem}")]
+    Flag {
+        /// The flag, without its dashes.
+        flag: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A file or folder could not be written.
+    #[error("{}: cannot {what}: {source}", .path.display())]
+    Write {
+        /// The path.
+        path: std::path::PathBuf,
+        /// What was being done ("write the file", "create the folder" …).
+        what: String,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Anything else, as a complete message.
+    #[error("{0}")]
+    Message(String),
+}
 
 impl CliError {
-    /// An error with this message.
+    /// An error with this complete message.
     pub fn new(message: impl Into<String>) -> Self {
-        CliError(message.into())
+        CliError::Message(message.into())
     }
-}
 
-impl fmt::Display for CliError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for CliError {}
-
-impl From<InputError> for CliError {
-    fn from(e: InputError) -> Self {
-        CliError(e.to_string())
+    /// A bad value of flag `--flag`.
+    pub fn flag(flag: impl Into<String>, problem: impl Into<String>) -> Self {
+        CliError::Flag {
+            flag: flag.into(),
+            problem: problem.into(),
+        }
     }
 }

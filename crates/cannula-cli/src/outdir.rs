@@ -29,8 +29,12 @@ impl Drop for TempDir {
     }
 }
 
-fn io(path: &Path, what: &str, e: std::io::Error) -> CliError {
-    CliError::new(format!("{}: cannot {what}: {e}", path.display()))
+fn io(path: &Path, what: &str, source: std::io::Error) -> CliError {
+    CliError::Write {
+        path: path.to_path_buf(),
+        what: what.into(),
+        source,
+    }
 }
 
 /// Publishes `files` (name, contents) into `dir` as described in the module documentation.

@@ -47,8 +47,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 
 /// [`write_atomic`], with the error as a CLI message naming the file.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    write_atomic(path, bytes)
-        .map_err(|e| CliError::new(format!("{}: cannot write the file: {e}", path.display())))
+    write_atomic(path, bytes).map_err(|source| CliError::Write {
+        path: path.to_path_buf(),
+        what: "write the file".into(),
+        source,
+    })
 }
 
 /// `x` with `decimals` decimals, without a minus sign on a value that rounds to zero.

@@ -51,8 +51,11 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     })?;
 
     let start = Instant::now();
-    let report = analyze(&file.robot, deployment, &options)
-        .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let report =
+        analyze(&file.robot, deployment, &options).map_err(|source| CliError::Deployment {
+            file: label.clone(),
+            source,
+        })?;
     let elapsed = start.elapsed();
 
     let what = format!("{label}: the follow-the-leader error");
@@ -156,32 +159,9 @@ pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
 /// The `--json` report: the stable keys of CONVENTIONS.md and a few more.
 fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
     let ex = &report.exact;
-    let worst = match report.error.worst {
-        Some(w) => json!({
-            "t1": w.t1,
-            "t2": w.t2,
-            "s": w.s,
-            "step1": w.k1 + 1,
-            "step2": w.k2 + 1,
-        }),
-        None => Value::Null,
-    };
-    let snaps: Vec<Value> = report
-        .run
-        .snaps
-        .iter()
-        .map(|s| {
-            json!({
-                "step": s.step,
-                "t": s.t,
-                "jump": finite_or_null(Some(s.jump)),
-                "determinant_sign_change": s.determinant_sign_change,
-            })
-        })
-        .collect();
     json!({
         "ftl_error": report.error.value,
-        "worst": worst,
+        "worst": report.error.worst,
         "exact": {
             "possible": ex.possible,
             "reason": ex.reason,
@@ -190,7 +170,7 @@ fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
         },
         "bifurcation_parameter": finite_or_null(ex.bifurcation_parameter),
         "bifurcation_margin": finite_or_null(ex.bifurcation_margin),
-        "snaps": snaps,
+        "snaps": report.run.snaps,
         "profile": {
             "t": report.run.times,
             "d": report.error.profile,

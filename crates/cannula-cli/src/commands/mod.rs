@@ -51,7 +51,7 @@ impl SolverArgs {
         }
         options.validate().map_err(|e| match e {
             cannula::SolveError::Options { option, problem } => {
-                CliError::new(format!("--{}: {problem}", option.replace('_', "-")))
+                CliError::flag(option.replace('_', "-"), problem)
             }
             other => CliError::new(other.to_string()),
         })?;

@@ -72,19 +72,25 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         .or(file.deployment.as_ref().map(|d| d.samples))
         .unwrap_or(DEFAULT_SAMPLES);
     if steps < 1 {
-        return Err(CliError::new(format!(
-            "--steps: must be at least 1, got {steps}"
-        )));
+        return Err(CliError::flag(
+            "steps",
+            format!("must be at least 1, got {steps}"),
+        ));
     }
     if samples < 2 {
-        return Err(CliError::new(format!(
-            "--samples: must be at least 2, got {samples}"
-        )));
+        return Err(CliError::flag(
+            "samples",
+            format!("must be at least 2, got {samples}"),
+        ));
     }
 
     let start = Instant::now();
-    let planned = plan(&file.robot, target, steps, samples, &options)
-        .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let planned = plan(&file.robot, target, steps, samples, &options).map_err(|source| {
+        CliError::Deployment {
+            file: label.clone(),
+            source,
+        }
+    })?;
     let elapsed = start.elapsed();
     let what = format!("{label}: the planned deployment");
     ensure_finite(

@@ -62,7 +62,7 @@ pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
     let bar = Progress::new("deployments", args.quiet);
     let study = paper::run(&settings, &|done, total| bar.update(done, total));
     bar.finish();
-    let study = study.map_err(|e| CliError::new(format!("reproduce: {e}")))?;
+    let study = study.map_err(CliError::Study)?;
     check_finite(&study)?;
 
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();

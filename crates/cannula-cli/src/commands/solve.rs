@@ -36,10 +36,10 @@ pub const CSV_HEADER: &str = "s,x,y,z,r11,r12,r13,r21,r22,r23,r31,r32,r33";
 /// Runs `cannula solve`; returns the text for standard output.
 pub fn run(args: &SolveArgs) -> Result<String, CliError> {
     if args.points < 2 {
-        return Err(CliError::new(format!(
-            "--points: must be at least 2, got {}",
-            args.points
-        )));
+        return Err(CliError::flag(
+            "points",
+            format!("must be at least 2, got {}", args.points),
+        ));
     }
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
@@ -52,8 +52,10 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
     })?;
 
     let start = Instant::now();
-    let solution =
-        solve(&file.robot, config, &options).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let solution = solve(&file.robot, config, &options).map_err(|source| CliError::Solve {
+        file: label.clone(),
+        source,
+    })?;
     let elapsed = start.elapsed();
 
     let backbone = solution.sample(args.points);
@@ -108,24 +110,13 @@ fn finite_or_null(x: Option<f64>) -> Value {
 /// The `--json` report: the stable keys of CONVENTIONS.md plus `length` and `stats`.
 fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
     let tip = solution.tip_position();
-    let st = solution.stats();
     json!({
         "tip_position": [tip.x, tip.y, tip.z],
         "tip_rotation": rows(&solution.tip_rotation()),
         "base_twist": solution.base_twist().into_iter().map(finite_or_null).collect::<Vec<_>>(),
-        "backbone": {
-            "s": backbone.s,
-            "position": backbone.position.iter().map(|p| vec![p.x, p.y, p.z]).collect::<Vec<_>>(),
-        },
+        "backbone": backbone,
         "length": solution.length(),
-        "stats": {
-            "iterations": st.iterations,
-            "integrations": st.integrations,
-            "rk_steps": st.steps,
-            "residual": finite_or_null(Some(st.residual)),
-            "continuation_stages": st.continuation_stages,
-            "jacobian_determinant": finite_or_null(st.jacobian_determinant),
-        },
+        "stats": solution.stats(),
     })
 }
 

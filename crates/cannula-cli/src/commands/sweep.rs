@@ -13,7 +13,9 @@ use clap::Args;
 use plotters::prelude::SeriesLabelPosition;
 use serde_json::json;
 
-use cannula::study::sweep::{linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepPoint};
+use cannula::study::sweep::{
+    linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepError, SweepPoint,
+};
 use cannula::SolverOptions;
 
 use super::load_input;
@@ -63,28 +65,32 @@ pub const TIP_HEADER: &str = "value,tip_x,tip_y,tip_z";
 /// Runs `cannula sweep`.
 pub fn run(args: &SweepArgs) -> Result<String, CliError> {
     if args.count == 0 {
-        return Err(CliError::new("--count: must be at least 1, got 0"));
+        return Err(CliError::flag("count", "must be at least 1, got 0"));
     }
-    for (name, v) in [("--from", args.from), ("--to", args.to)] {
+    for (name, v) in [("from", args.from), ("to", args.to)] {
         if !v.is_finite() {
-            return Err(CliError::new(format!(
-                "{name}: must be a finite number, got {v}"
-            )));
+            return Err(CliError::flag(
+                name,
+                format!("must be a finite number, got {v}"),
+            ));
         }
     }
     let path: ParamPath = args
         .param
         .parse()
-        .map_err(|e| CliError::new(format!("--param: {e}")))?;
+        .map_err(|e: SweepError| CliError::flag("param", e.to_string()))?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let values = linspace(args.from, args.to, args.count);
-    let sweep =
-        Sweep::new(file, path, values).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let sweep_error = |source| CliError::Sweep {
+        file: label.clone(),
+        source,
+    };
+    let sweep = Sweep::new(file, path, values).map_err(sweep_error)?;
     let bar = Progress::new("variants", args.quiet);
     let points = run_sweep(&sweep, &SolverOptions::default(), &|d, t| bar.update(d, t));
     bar.finish();
-    let points = points.map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let points = points.map_err(sweep_error)?;
     ensure_finite(
         &format!("{label}: a result"),
         points.iter().flat_map(numbers).collect::<Vec<_>>().iter(),
@@ -122,7 +128,7 @@ fn numbers(p: &SweepPoint) -> Vec<f64> {
 
 fn csv(measure: Measure, points: &[SweepPoint]) -> String {
     let mut out = String::from(match measure {
-        Measure::FtlMetric => FTL_HEADER,
+        Measure::FtlError => FTL_HEADER,
         Measure::TipPosition => TIP_HEADER,
     });
     out.push('\n');
@@ -144,7 +150,7 @@ fn unit(path: &ParamPath) -> String {
 fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
     let x_label = format!("{}{}", sweep.path, unit(&sweep.path));
     let lines = match sweep.measure {
-        Measure::FtlMetric => vec![Line {
+        Measure::FtlError => vec![Line {
             name: "E".into(),
             points: points
                 .iter()
@@ -165,12 +171,12 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
     };
     LineChart {
         title: match sweep.measure {
-            Measure::FtlMetric => format!("Follow-the-leader error against {}", sweep.path),
+            Measure::FtlError => format!("Follow-the-leader error against {}", sweep.path),
             Measure::TipPosition => format!("Tip position against {}", sweep.path),
         },
         x_label,
         y_label: match sweep.measure {
-            Measure::FtlMetric => "E (mm)".into(),
+            Measure::FtlError => "E (mm)".into(),
             Measure::TipPosition => "tip position (mm)".into(),
         },
         lines,
@@ -182,7 +188,7 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
 fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> String {
     let mut out = String::new();
     let what = match sweep.measure {
-        Measure::FtlMetric => "E of the [deployment]",
+        Measure::FtlError => "E of the [deployment]",
         Measure::TipPosition => "tip position of the [configuration]",
     };
     let _ = writeln!(
@@ -197,7 +203,7 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
     let head = format!("{}{}", sweep.path, unit(&sweep.path));
     let w = head.chars().count().max(12);
     match sweep.measure {
-        Measure::FtlMetric => {
+        Measure::FtlError => {
             let _ = writeln!(out, "  {head:>w$} {:>14}", "E (mm)");
             for p in points {
                 let e = p.outcome.ftl_error().unwrap_or(0.0);
@@ -240,7 +246,7 @@ fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_
         "out": args.out.display().to_string(),
     });
     match sweep.measure {
-        Measure::FtlMetric => {
+        Measure::FtlError => {
             v["measure"] = json!("ftl_error");
             v["ftl_error"] = json!(points
                 .iter()

@@ -56,3 +56,16 @@ impl<T: DenseCurve + ?Sized> DenseCurve for &T {
         (**self).sample_positions(count, out)
     }
 }
+
+/// Serialises points as a list of [x, y, z] (for `#[serde(serialize_with)]`).
+pub fn serialize_points<S: serde::Serializer>(
+    points: &[Vector3<f64>],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(points.len()))?;
+    for p in points {
+        seq.serialize_element(&[p.x, p.y, p.z])?;
+    }
+    seq.end()
+}

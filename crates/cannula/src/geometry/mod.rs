@@ -5,4 +5,4 @@ mod curve;
 pub(crate) mod trig;
 
 pub use angle::wrap;
-pub use curve::{sample_arc_length, DenseCurve};
+pub use curve::{sample_arc_length, serialize_points, DenseCurve};

@@ -35,7 +35,7 @@ use thiserror::Error;
 
 use crate::model::ModelError;
 use crate::model::Robot;
-use crate::model::{self as tube, Tube};
+use crate::model::{self as tube, Tube, TubeField};
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
 
@@ -344,20 +344,6 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
 // Walking the tree into the model's types.
 
 const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment"];
-const TUBE_KEYS: &[&str] = &[
-    "name",
-    "length",
-    "curved_length",
-    "curvature",
-    "torsion",
-    "bending_stiffness",
-    "torsional_stiffness",
-    "youngs_modulus",
-    "poisson_ratio",
-    "shear_modulus",
-    "outer_diameter",
-    "inner_diameter",
-];
 const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotation"];
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
@@ -571,7 +557,7 @@ impl Walker<'_> {
 
     fn tube(&self, node: &Node, index: usize) -> Result<Tube, InputError> {
         let t = self.table(node, format!("tubes[{}]", index + 1), "a table ([[tubes]])")?;
-        self.check_keys(&t, TUBE_KEYS)?;
+        self.check_keys(&t, &TubeField::input_keys())?;
         let name = match t.get("name") {
             None => None,
             Some(Node::Str(s)) => Some(s.clone()),
@@ -624,60 +610,7 @@ impl Walker<'_> {
                 tube.inner_diameter = inner;
                 tube
             }
-            (true, false) => {
-                let needed = |key: &str| -> Result<f64, InputError> {
-                    match t.get(key) {
-                        Some(n) => self.number(n, &t.key(key)),
-                        None => Err(self.invalid(
-                            t.path.clone(),
-                            format!("missing key `{key}` (needed with `{}`)", material[0]),
-                        )),
-                    }
-                };
-                let e = needed("youngs_modulus")?;
-                let e = self.positive(&t, "youngs_modulus", e)?;
-                let g = match (t.has("poisson_ratio"), t.has("shear_modulus")) {
-                    (true, true) => {
-                        return Err(self.invalid(
-                            t.path.clone(),
-                            "give `poisson_ratio` or `shear_modulus`, not both",
-                        ))
-                    }
-                    (false, false) => {
-                        return Err(self.invalid(
-                            t.path.clone(),
-                            "missing key `poisson_ratio` (or `shear_modulus`), needed with `youngs_modulus`",
-                        ))
-                    }
-                    (true, false) => {
-                        let nu = self.req_number(&t, "poisson_ratio")?;
-                        if !(nu > -1.0 && nu <= 0.5) {
-                            return Err(self.invalid(
-                                t.key("poisson_ratio"),
-                                format!("must be in (-1, 0.5], got {}", show(nu)),
-                            ));
-                        }
-                        tube::shear_modulus(e, nu)
-                    }
-                    (false, true) => {
-                        let g = self.req_number(&t, "shear_modulus")?;
-                        self.positive(&t, "shear_modulus", g)?
-                    }
-                };
-                let od = needed("outer_diameter")?;
-                let od = self.positive(&t, "outer_diameter", od)?;
-                let id = needed("inner_diameter")?;
-                if id < 0.0 {
-                    return Err(self.invalid(t.key("inner_diameter"), format!("must not be negative, got {}", show(id))));
-                }
-                if id >= od {
-                    return Err(self.invalid(
-                        t.key("inner_diameter"),
-                        format!("{} is not below the outer diameter {}", show(id), show(od)),
-                    ));
-                }
-                Tube::from_material(length, curvature, e, g, od, id)
-            }
+            (true, false) => self.material_tube(&t, length, curvature, material[0])?,
         };
         tube.name = name;
         tube.curved_length = curved_length.unwrap_or(length);
@@ -685,26 +618,88 @@ impl Walker<'_> {
         Ok(tube)
     }
 
+    /// A tube whose stiffness comes from its material and cross-section (`first` is the
+    /// first material key found, for messages).
+    fn material_tube(
+        &self,
+        t: &Table,
+        length: f64,
+        curvature: f64,
+        first: &str,
+    ) -> Result<Tube, InputError> {
+        let needed = |key: &str| -> Result<f64, InputError> {
+            match t.get(key) {
+                Some(n) => self.number(n, &t.key(key)),
+                None => Err(self.invalid(
+                    t.path.clone(),
+                    format!("missing key `{key}` (needed with `{first}`)"),
+                )),
+            }
+        };
+        let e = needed("youngs_modulus")?;
+        let e = self.positive(t, "youngs_modulus", e)?;
+        let both = "give `poisson_ratio` or `shear_modulus`, not both";
+        let neither =
+            "missing key `poisson_ratio` (or `shear_modulus`), needed with `youngs_modulus`";
+        let g = match self.one_of(t, ["poisson_ratio", "shear_modulus"], both, neither)? {
+            (0, nu) => {
+                let nu = self.number(nu, &t.key("poisson_ratio"))?;
+                if !(nu > -1.0 && nu <= 0.5) {
+                    return Err(self.invalid(
+                        t.key("poisson_ratio"),
+                        format!("must be in (-1, 0.5], got {}", show(nu)),
+                    ));
+                }
+                tube::shear_modulus(e, nu)
+            }
+            (_, g) => {
+                let g = self.number(g, &t.key("shear_modulus"))?;
+                self.positive(t, "shear_modulus", g)?
+            }
+        };
+        let od = needed("outer_diameter")?;
+        let od = self.positive(t, "outer_diameter", od)?;
+        let id = needed("inner_diameter")?;
+        if id < 0.0 {
+            return Err(self.invalid(
+                t.key("inner_diameter"),
+                format!("must not be negative, got {}", show(id)),
+            ));
+        }
+        if id >= od {
+            return Err(self.invalid(
+                t.key("inner_diameter"),
+                format!("{} is not below the outer diameter {}", show(id), show(od)),
+            ));
+        }
+        Ok(Tube::from_material(length, curvature, e, g, od, id))
+    }
+
+    /// Which one of two keys `t` gives, with its value; `both` or `neither` as the problem
+    /// otherwise.
+    fn one_of<'n>(
+        &self,
+        t: &Table<'n>,
+        keys: [&str; 2],
+        both: &str,
+        neither: &str,
+    ) -> Result<(usize, &'n Node), InputError> {
+        match (t.get(keys[0]), t.get(keys[1])) {
+            (Some(a), None) => Ok((0, a)),
+            (None, Some(b)) => Ok((1, b)),
+            (Some(_), Some(_)) => Err(self.invalid(t.path.clone(), both)),
+            (None, None) => Err(self.invalid(t.path.clone(), neither)),
+        }
+    }
+
     /// Extension and exactly one rotation input from a configuration or waypoint table.
     fn joints(&self, t: &Table) -> Result<Configuration, InputError> {
         let extension = self.number_array(self.required(t, "extension")?, &t.key("extension"))?;
-        let rotation = match (t.get("rotation"), t.get("actuator_rotation")) {
-            (Some(r), None) => Rotation::Base(self.number_array(r, &t.key("rotation"))?),
-            (None, Some(a)) => {
-                Rotation::Actuator(self.number_array(a, &t.key("actuator_rotation"))?)
-            }
-            (Some(_), Some(_)) => {
-                return Err(self.invalid(
-                    t.path.clone(),
-                    "give exactly one of `rotation` and `actuator_rotation`, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(self.invalid(
-                    t.path.clone(),
-                    "give exactly one of `rotation` and `actuator_rotation`; neither is given",
-                ))
-            }
+        let both = "give exactly one of `rotation` and `actuator_rotation`, not both";
+        let neither = "give exactly one of `rotation` and `actuator_rotation`; neither is given";
+        let rotation = match self.one_of(t, ["rotation", "actuator_rotation"], both, neither)? {
+            (0, r) => Rotation::Base(self.number_array(r, &t.key("rotation"))?),
+            (_, a) => Rotation::Actuator(self.number_array(a, &t.key("actuator_rotation"))?),
         };
         Ok(Configuration {
             extension,
@@ -833,18 +828,10 @@ pub fn to_toml_string(
         if let Some(name) = &t.name {
             out.push_str(&format!("name = {}\n", toml::Value::String(name.clone())));
         }
-        let mut field = |key: &str, x: f64| out.push_str(&format!("{key} = {}\n", toml_float(x)));
-        field("length", t.length);
-        field("curved_length", t.curved_length);
-        field("curvature", t.curvature);
-        field("torsion", t.torsion);
-        field("bending_stiffness", t.bending_stiffness);
-        field("torsional_stiffness", t.torsional_stiffness);
-        if let Some(od) = t.outer_diameter {
-            field("outer_diameter", od);
-        }
-        if let Some(id) = t.inner_diameter {
-            field("inner_diameter", id);
+        for field in TubeField::ALL {
+            if let Some(x) = field.get(t) {
+                out.push_str(&format!("{} = {}\n", field.key(), toml_float(x)));
+            }
         }
     }
     if let Some(c) = configuration {

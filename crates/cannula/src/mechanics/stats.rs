@@ -1,13 +1,14 @@
 //! Counters of one solve, shared by every model.
 
 /// Counters of one solve, for diagnostics and regression tests.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Stats {
     /// Newton iterations (Jacobian solves), over all attempts and continuation stages.
     pub iterations: usize,
     /// Integrations of the shooting equations, line-search trials included.
     pub integrations: usize,
     /// Runge–Kutta steps of one integration over [0, L].
+    #[serde(rename = "rk_steps")]
     pub steps: usize,
     /// Largest residual of the returned solution (for the torsion model: base-angle residual, rad).
     pub residual: f64,

@@ -3,14 +3,17 @@
 use crate::model::ModelError;
 use crate::model::Robot;
 
-/// How the tubes' rotations are given.
-#[derive(Debug, Clone, PartialEq)]
+/// How the tubes' rotations are given. Serialises as the file format does: one key,
+/// `rotation` or `actuator_rotation`, with the angles.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum Rotation {
     /// `rotation`: ψ_i(0), the angle of tube i's material frame at s = 0 (rad), as in eq. 8.
+    #[serde(rename = "rotation")]
     Base(Vec<f64>),
     /// `actuator_rotation`: α_i, the angle imposed at tube i's proximal end (rad), through the
     /// torsionally compliant straight transmission behind s = 0:
     /// `ψ_i(0) = α_i + d_i·(u_iz(0⁺) − τ_i(0⁺)) + ∫ τ_i ds` over the held part, `d_i = length_i − e_i`.
+    #[serde(rename = "actuator_rotation")]
     Actuator(Vec<f64>),
 }
 
@@ -31,12 +34,14 @@ impl Rotation {
     }
 }
 
-/// A configuration: per-tube extension e_i (m) and rotation input.
-#[derive(Debug, Clone, PartialEq)]
+/// A configuration: per-tube extension e_i (m) and rotation input. Serialises with the keys
+/// of the file format's `[configuration]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Configuration {
     /// `extension` e_i: arc length of tube i's tip beyond s = 0 (m); e_i ≤ 0 is fully retracted.
     pub extension: Vec<f64>,
     /// The rotation input.
+    #[serde(flatten)]
     pub rotation: Rotation,
 }
 

@@ -4,18 +4,21 @@ use crate::model::ModelError;
 use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 
-/// One waypoint of a deployment: joint values at time `t`.
-#[derive(Debug, Clone, PartialEq)]
+/// One waypoint of a deployment: joint values at time `t`. Serialises with the keys of the
+/// file format's `[[deployment.waypoints]]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Waypoint {
     /// Time in [0, 1].
     pub t: f64,
     /// The joint values at `t`.
+    #[serde(flatten)]
     pub configuration: Configuration,
 }
 
-/// A deployment (CONVENTIONS.md): joint values move linearly between waypoints; shapes are
+/// A deployment (docs/file-format.md): joint values move linearly between waypoints; shapes are
 /// taken at t_k = k/steps, k = 1..steps, each sampled at `samples` evenly spaced arc lengths.
-#[derive(Debug, Clone, PartialEq)]
+/// Serialises with the keys of the file format's `[deployment]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Deployment {
     /// Number of shapes taken along the deployment.
     pub steps: usize,

@@ -13,4 +13,4 @@ pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
 pub use robot::{bifurcation_parameter, Robot};
 pub(crate) use tube::shear_modulus;
-pub use tube::Tube;
+pub use tube::{Tube, TubeField};

@@ -4,7 +4,9 @@ use crate::model::ModelError;
 use crate::model::Tube;
 
 /// A set of N ≥ 1 nested tubes, innermost first (tube 1 has the smallest diameter).
-#[derive(Debug, Clone, PartialEq)]
+/// Serialises as the list of its tubes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(transparent)]
 pub struct Robot {
     tubes: Vec<Tube>,
 }

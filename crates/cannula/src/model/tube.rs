@@ -6,10 +6,12 @@ use crate::model::ModelError;
 ///
 /// The distal `curved_length` of the tube carries the constant precurvature
 /// `u* = [κ, 0, τ]` in its material frame (Frenet–Serret convention, the `u_ix*`, `u_iz*`
-/// of eq. 7); the proximal rest is straight (`u* = 0`).
-#[derive(Debug, Clone, PartialEq)]
+/// of eq. 7); the proximal rest is straight (`u* = 0`). Serialises with the keys of the file
+/// format's `[[tubes]]` (stiffness given directly; unknown diameters and name left out).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Tube {
     /// Optional label, used in messages only.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// Physical length of the tube (m).
     pub length: f64,
@@ -24,8 +26,10 @@ pub struct Tube {
     /// Torsional stiffness GJ (N·m²).
     pub torsional_stiffness: f64,
     /// Outer diameter (m), when known; used to check that the tubes nest.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub outer_diameter: Option<f64>,
     /// Inner diameter (m), when known; used to check that the tubes nest.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub inner_diameter: Option<f64>,
 }
 
@@ -110,17 +114,14 @@ impl Tube {
             key,
             problem,
         };
-        let finite = [
-            ("length", self.length),
-            ("curved_length", self.curved_length),
-            ("curvature", self.curvature),
-            ("torsion", self.torsion),
-            ("bending_stiffness", self.bending_stiffness),
-            ("torsional_stiffness", self.torsional_stiffness),
-        ];
-        for (key, v) in finite {
-            if !v.is_finite() {
-                return Err(bad(key, format!("must be a finite number, got {v}")));
+        for field in TubeField::ALL {
+            if let Some(v) = field.get(self) {
+                if !v.is_finite() {
+                    return Err(bad(
+                        field.key(),
+                        format!("must be a finite number, got {v}"),
+                    ));
+                }
             }
         }
         for (key, v) in [
@@ -147,16 +148,6 @@ impl Tube {
                 ),
             ));
         }
-        for (key, v) in [
-            ("outer_diameter", self.outer_diameter),
-            ("inner_diameter", self.inner_diameter),
-        ] {
-            if let Some(d) = v {
-                if !d.is_finite() {
-                    return Err(bad(key, format!("must be a finite number, got {d}")));
-                }
-            }
-        }
         if let Some(od) = self.outer_diameter {
             if od <= 0.0 {
                 return Err(bad("outer_diameter", format!("must be positive, got {od}")));
@@ -177,6 +168,124 @@ impl Tube {
             }
         }
         Ok(())
+    }
+}
+
+/// A number stored in a [`Tube`]: the one table of tube keys, used by parsing, writing,
+/// validation and sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TubeField {
+    /// `length` (m).
+    Length,
+    /// `curved_length` (m).
+    CurvedLength,
+    /// `curvature` κ (1/m).
+    Curvature,
+    /// `torsion` τ (1/m).
+    Torsion,
+    /// `bending_stiffness` EI (N·m²).
+    BendingStiffness,
+    /// `torsional_stiffness` GJ (N·m²).
+    TorsionalStiffness,
+    /// `outer_diameter` (m), optional.
+    OuterDiameter,
+    /// `inner_diameter` (m), optional.
+    InnerDiameter,
+}
+
+impl TubeField {
+    /// Every field, in the order of the file format.
+    pub const ALL: [TubeField; 8] = [
+        TubeField::Length,
+        TubeField::CurvedLength,
+        TubeField::Curvature,
+        TubeField::Torsion,
+        TubeField::BendingStiffness,
+        TubeField::TorsionalStiffness,
+        TubeField::OuterDiameter,
+        TubeField::InnerDiameter,
+    ];
+
+    /// The fields every tube has (the diameters are optional); these a sweep can set.
+    pub const SWEEPABLE: [TubeField; 6] = [
+        TubeField::Length,
+        TubeField::CurvedLength,
+        TubeField::Curvature,
+        TubeField::Torsion,
+        TubeField::BendingStiffness,
+        TubeField::TorsionalStiffness,
+    ];
+
+    /// Keys that input files may give instead of the stiffnesses (the material and its
+    /// cross-section with the diameters), in the file format's order.
+    pub const MATERIAL_KEYS: [&'static str; 3] =
+        ["youngs_modulus", "poisson_ratio", "shear_modulus"];
+
+    /// The key in files.
+    pub fn key(self) -> &'static str {
+        match self {
+            TubeField::Length => "length",
+            TubeField::CurvedLength => "curved_length",
+            TubeField::Curvature => "curvature",
+            TubeField::Torsion => "torsion",
+            TubeField::BendingStiffness => "bending_stiffness",
+            TubeField::TorsionalStiffness => "torsional_stiffness",
+            TubeField::OuterDiameter => "outer_diameter",
+            TubeField::InnerDiameter => "inner_diameter",
+        }
+    }
+
+    /// The unit, for labels.
+    pub fn unit(self) -> &'static str {
+        match self {
+            TubeField::Length
+            | TubeField::CurvedLength
+            | TubeField::OuterDiameter
+            | TubeField::InnerDiameter => "m",
+            TubeField::Curvature | TubeField::Torsion => "1/m",
+            TubeField::BendingStiffness | TubeField::TorsionalStiffness => "N·m²",
+        }
+    }
+
+    /// The value in `t` (`None` for a diameter that is not known).
+    pub fn get(self, t: &Tube) -> Option<f64> {
+        match self {
+            TubeField::Length => Some(t.length),
+            TubeField::CurvedLength => Some(t.curved_length),
+            TubeField::Curvature => Some(t.curvature),
+            TubeField::Torsion => Some(t.torsion),
+            TubeField::BendingStiffness => Some(t.bending_stiffness),
+            TubeField::TorsionalStiffness => Some(t.torsional_stiffness),
+            TubeField::OuterDiameter => t.outer_diameter,
+            TubeField::InnerDiameter => t.inner_diameter,
+        }
+    }
+
+    /// Sets the value in `t`.
+    pub fn set(self, t: &mut Tube, value: f64) {
+        match self {
+            TubeField::Length => t.length = value,
+            TubeField::CurvedLength => t.curved_length = value,
+            TubeField::Curvature => t.curvature = value,
+            TubeField::Torsion => t.torsion = value,
+            TubeField::BendingStiffness => t.bending_stiffness = value,
+            TubeField::TorsionalStiffness => t.torsional_stiffness = value,
+            TubeField::OuterDiameter => t.outer_diameter = Some(value),
+            TubeField::InnerDiameter => t.inner_diameter = Some(value),
+        }
+    }
+
+    /// Every key a `[[tubes]]` table may have, in the file format's order: `name`, the
+    /// fields every tube has, the material keys, the diameters.
+    pub fn input_keys() -> Vec<&'static str> {
+        let mut keys = vec!["name"];
+        keys.extend(Self::SWEEPABLE.iter().map(|f| f.key()));
+        keys.extend(Self::MATERIAL_KEYS);
+        keys.extend([
+            TubeField::OuterDiameter.key(),
+            TubeField::InnerDiameter.key(),
+        ]);
+        keys
     }
 }
 

@@ -57,81 +57,8 @@ use thiserror::Error;
 use crate::analysis::ftl::{ftl_error, run_deployment, FtlMetric};
 use crate::io::InputFile;
 use crate::mechanics::torsion::{solve, SolverOptions};
-use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
-
-/// A number of a tube that a sweep can set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TubeField {
-    /// `length` (m).
-    Length,
-    /// `curved_length` (m).
-    CurvedLength,
-    /// `curvature` κ (1/m).
-    Curvature,
-    /// `torsion` τ (1/m).
-    Torsion,
-    /// `bending_stiffness` EI (N·m²).
-    BendingStiffness,
-    /// `torsional_stiffness` GJ (N·m²).
-    TorsionalStiffness,
-}
-
-impl TubeField {
-    /// Every field, in the order of the file format.
-    pub const ALL: [TubeField; 6] = [
-        TubeField::Length,
-        TubeField::CurvedLength,
-        TubeField::Curvature,
-        TubeField::Torsion,
-        TubeField::BendingStiffness,
-        TubeField::TorsionalStiffness,
-    ];
-
-    /// The key in files.
-    pub fn key(self) -> &'static str {
-        match self {
-            TubeField::Length => "length",
-            TubeField::CurvedLength => "curved_length",
-            TubeField::Curvature => "curvature",
-            TubeField::Torsion => "torsion",
-            TubeField::BendingStiffness => "bending_stiffness",
-            TubeField::TorsionalStiffness => "torsional_stiffness",
-        }
-    }
-
-    /// The unit, for labels.
-    pub fn unit(self) -> &'static str {
-        match self {
-            TubeField::Length | TubeField::CurvedLength => "m",
-            TubeField::Curvature | TubeField::Torsion => "1/m",
-            TubeField::BendingStiffness | TubeField::TorsionalStiffness => "N·m²",
-        }
-    }
-
-    fn get(self, t: &crate::model::Tube) -> f64 {
-        match self {
-            TubeField::Length => t.length,
-            TubeField::CurvedLength => t.curved_length,
-            TubeField::Curvature => t.curvature,
-            TubeField::Torsion => t.torsion,
-            TubeField::BendingStiffness => t.bending_stiffness,
-            TubeField::TorsionalStiffness => t.torsional_stiffness,
-        }
-    }
-
-    fn set(self, t: &mut crate::model::Tube, value: f64) {
-        let slot = match self {
-            TubeField::Length => &mut t.length,
-            TubeField::CurvedLength => &mut t.curved_length,
-            TubeField::Curvature => &mut t.curvature,
-            TubeField::Torsion => &mut t.torsion,
-            TubeField::BendingStiffness => &mut t.bending_stiffness,
-            TubeField::TorsionalStiffness => &mut t.torsional_stiffness,
-        };
-        *slot = value;
-    }
-}
+use crate::model::{Robot, TubeField};
 
 /// A joint-value array of a configuration or waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -288,7 +215,7 @@ impl FromStr for ParamPath {
         let zero = |i: Option<usize>| i.map(|i| i - 1);
         match segs.as_slice() {
             [("tubes", tube), (field, None)] => {
-                let field = TubeField::ALL
+                let field = TubeField::SWEEPABLE
                     .into_iter()
                     .find(|f| f.key() == *field)
                     .ok_or_else(unknown)?;
@@ -367,7 +294,7 @@ impl ParamPath {
             let range = tube_range(file.robot.len(), self, tube)?;
             return Ok(file.robot.tubes()[range]
                 .iter()
-                .map(|t| field.get(t))
+                .filter_map(|t| field.get(t))
                 .collect());
         }
         let mut out = Vec::new();
@@ -548,7 +475,7 @@ pub fn linspace(from: f64, to: f64, count: usize) -> Vec<f64> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Measure {
     /// E of eq. 14 over the file's `[deployment]`.
-    FtlMetric,
+    FtlError,
     /// The tip position of the file's `[configuration]`.
     TipPosition,
 }
@@ -565,7 +492,7 @@ impl Measure {
         match path {
             ParamPath::Waypoint { .. } | ParamPath::WaypointTime { .. } => {
                 if file.deployment.is_some() {
-                    Ok(Measure::FtlMetric)
+                    Ok(Measure::FtlError)
                 } else {
                     Err(err("the file has no [deployment] table"))
                 }
@@ -578,7 +505,7 @@ impl Measure {
                 }
             }
             ParamPath::Tube { .. } => match (&file.deployment, &file.configuration) {
-                (Some(_), _) => Ok(Measure::FtlMetric),
+                (Some(_), _) => Ok(Measure::FtlError),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(
                     "the file has neither a [configuration] nor a [deployment] table, so there \
@@ -644,7 +571,7 @@ pub fn evaluate(
 ) -> Result<SweepPoint, String> {
     let start = Instant::now();
     match measure {
-        Measure::FtlMetric => {
+        Measure::FtlError => {
             let d = file
                 .deployment
                 .as_ref()
@@ -897,9 +824,9 @@ mod tests {
     fn measures_follow_the_path() {
         let f = file(true);
         let m = |p: &str| Measure::for_path(&f, &p.parse().unwrap()).unwrap();
-        assert_eq!(m("tubes.curvature"), Measure::FtlMetric);
+        assert_eq!(m("tubes.curvature"), Measure::FtlError);
         assert_eq!(m("configuration.rotation[2]"), Measure::TipPosition);
-        assert_eq!(m("deployment.waypoints.rotation[2]"), Measure::FtlMetric);
+        assert_eq!(m("deployment.waypoints.rotation[2]"), Measure::FtlError);
         let g = file(false);
         let p: ParamPath = "tubes.curvature".parse().unwrap();
         assert_eq!(Measure::for_path(&g, &p).unwrap(), Measure::TipPosition);

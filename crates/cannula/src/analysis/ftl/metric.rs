@@ -102,12 +102,15 @@ const LIPSCHITZ_SLACK: f64 = 1.0e-6;
 
 pub use crate::geometry::sample_arc_length;
 
-/// Where the FTL error E of eq. 14 is reached.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Where the FTL error E of eq. 14 is reached. Serialises as `t1`, `t2`, `s` and the 1-based
+/// steps `step1`, `step2`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct WorstPair {
     /// Index (into the `shapes` slice, 0-based) of the earlier shape of the pair.
+    #[serde(rename = "step1", serialize_with = "one_based")]
     pub k1: usize,
     /// Index (0-based) of the later shape of the pair, k2 > k1.
+    #[serde(rename = "step2", serialize_with = "one_based")]
     pub k2: usize,
     /// Time of shape `k1`.
     pub t1: f64,
@@ -118,8 +121,13 @@ pub struct WorstPair {
     pub s: f64,
 }
 
+/// Serialises a 0-based index as the 1-based number users see.
+fn one_based<S: serde::Serializer>(k: &usize, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u64(*k as u64 + 1)
+}
+
 /// The FTL error of eq. 14 of a deployment, with its location and per-step profile.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FtlMetric {
     /// E (m): the largest distance over all pairs of shapes and all sample arc lengths of the
     /// shorter shape of each pair. 0 with fewer than two shapes of non-zero length.

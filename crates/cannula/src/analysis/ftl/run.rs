@@ -30,7 +30,7 @@ pub enum DeploymentError {
 
 /// A jump of the solution between two consecutive steps: the tubes snapped to another
 /// equilibrium branch (through a bifurcation) instead of moving continuously.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Snap {
     /// 1-based index of the step after the jump.
     pub step: usize,

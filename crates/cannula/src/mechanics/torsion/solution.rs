@@ -38,12 +38,14 @@ pub struct Solution {
     stats: Stats,
 }
 
-/// Backbone samples: arc lengths and positions.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// Backbone samples: arc lengths and positions. Serialises as `s` and `position` (a list of
+/// [x, y, z]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Backbone {
     /// Arc lengths (m), evenly spaced from 0 to L, ends included.
     pub s: Vec<f64>,
     /// Positions (m).
+    #[serde(serialize_with = "crate::geometry::serialize_points")]
     pub position: Vec<Vector3<f64>>,
 }
 
