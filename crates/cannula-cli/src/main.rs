@@ -7,6 +7,7 @@
 
 mod commands;
 mod error;
+mod findings;
 mod outdir;
 mod output;
 mod plot;

@@ -72,6 +72,39 @@ pub fn exact(x: f64) -> String {
     }
 }
 
+/// How [`length_mm`] writes a length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MmStyle {
+    /// Decimals of the value in mm.
+    pub decimals: usize,
+    /// Text after the value in mm: `" mm"` in a sentence, `""` in a column headed in mm.
+    pub unit: &'static str,
+    /// A length that is not zero but smaller than this (m), where mm would read 0, is written
+    /// in m with an exponent instead (`0.0`: never).
+    pub small: f64,
+    /// Decimals of that exponent form.
+    pub small_decimals: usize,
+}
+
+/// A length `x` (m) in mm as `style` says: `2.518 mm`, `2.5177`, or `3.2e-9 m` when small.
+pub fn length_mm(x: f64, style: MmStyle) -> String {
+    if x != 0.0 && x.abs() < style.small {
+        format!("{x:.d$e} m", d = style.small_decimals)
+    } else {
+        format!("{}{}", fixed(x * 1e3, style.decimals), style.unit)
+    }
+}
+
+/// An angle in degrees as written, shortest form: `160°`, `179.5°`.
+pub fn degrees(a: f64) -> String {
+    format!("{a}°")
+}
+
+/// A length `x` (m) in cm to 0.001 cm, shortest form without the unit: `7.5`, `10`.
+pub fn centimetres(x: f64) -> String {
+    format!("{}", (x * 1e5).round() / 1e3)
+}
+
 /// An error unless every number is finite (no NaN or infinity is ever printed).
 pub fn ensure_finite<'a>(
     what: &str,
@@ -114,6 +147,32 @@ mod tests {
         }
         assert_eq!(exact(0.25), "0.25");
         assert_eq!(exact(1e-7), "1e-7");
+    }
+
+    #[test]
+    fn lengths_in_mm() {
+        let sentence = MmStyle {
+            decimals: 3,
+            unit: " mm",
+            small: 1e-6,
+            small_decimals: 2,
+        };
+        assert_eq!(length_mm(2.5177e-3, sentence), "2.518 mm");
+        assert_eq!(length_mm(0.0, sentence), "0.000 mm");
+        assert_eq!(length_mm(3.21e-9, sentence), "3.21e-9 m");
+        let column = MmStyle {
+            decimals: 4,
+            unit: "",
+            small: 0.0,
+            small_decimals: 0,
+        };
+        assert_eq!(length_mm(3.21e-9, column), "0.0000");
+        assert_eq!(length_mm(-1e-12, column), "0.0000");
+        assert_eq!(degrees(179.5), "179.5°");
+        assert_eq!(degrees(160.0), "160°");
+        assert_eq!(centimetres(0.075), "7.5");
+        assert_eq!(centimetres(0.1), "10");
+        assert_eq!(centimetres(0.07000000000000001), "7");
     }
 
     #[test]

@@ -8,6 +8,7 @@
 
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -141,16 +142,7 @@ impl Figure for LineChart {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let pts = self.lines.iter().flat_map(|l| l.points.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        let (x0, x1) = padded(x0, x1, false);
-        let (y0, y1) = padded(y0, y1, y0 >= 0.0);
+        let ((x0, x1), (y0, y1)) = self.ranges();
         let area = root
             .titled(&self.title, ("sans-serif", 22).into_font().color(&BLACK))
             .map_err(err)?;
@@ -173,17 +165,38 @@ impl Figure for LineChart {
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| tick(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
+        let mesh = Mesh {
+            x: &self.x_label,
+            y: &self.y_label,
+            label_size: 14,
+            desc_size: 16,
+            light: RGBColor(235, 235, 235),
+            ticks: None,
+        };
+        mesh.draw(&mut chart)?;
+        self.draw_lines(&mut chart)
+    }
+}
+
+impl LineChart {
+    /// The axis ranges: every point, padded; y from 0 when no value is negative.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let pts = self.lines.iter().flat_map(|l| l.points.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        (padded(x0, x1, false), padded(y0, y1, y0 >= 0.0))
+    }
+
+    /// The lines with their markers, and the legend.
+    fn draw_lines<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+    ) -> Result<(), String> {
         for line in &self.lines {
             let color = line.color;
             chart
@@ -270,36 +283,7 @@ impl Figure for ShapeFigure {
                 (16, 10),
             )
             .map_err(err)?;
-        // Legend of the line styles.
-        let legend_y = 48;
-        let items: [(&str, ShapeStyle); 3] = [
-            ("overlapped (two tubes)", PALETTE[0].stroke_width(5)),
-            ("inner tube alone", PALETTE[3].stroke_width(2)),
-            ("tip along the deployment", BLACK.filled()),
-        ];
-        let mut x = 16;
-        for (name, style) in items {
-            if style.filled {
-                header
-                    .draw(&Circle::new((x + 15, legend_y), 3, style))
-                    .map_err(err)?;
-            } else {
-                header
-                    .draw(&PathElement::new(
-                        vec![(x, legend_y), (x + 30, legend_y)],
-                        style,
-                    ))
-                    .map_err(err)?;
-            }
-            header
-                .draw_text(
-                    name,
-                    &("sans-serif", 14).into_font().color(&BLACK),
-                    (x + 38, legend_y - 8),
-                )
-                .map_err(err)?;
-            x += 38 + 9 * name.len() as i32 + 24;
-        }
+        draw_legend(&header)?;
         // One scale for every panel: the largest extent of any shape in any direction.
         let mut half = 0.0f64;
         for p in &self.panels {
@@ -321,61 +305,138 @@ impl Figure for ShapeFigure {
                     (16, 6),
                 )
                 .map_err(err)?;
-            for ((a, b, view), cell) in VIEWS.iter().zip(row.split_evenly((1, 3))) {
-                let (ca, cb) = (center(p, *a), center(p, *b));
-                let mut chart = ChartBuilder::on(&cell)
-                    .margin(PANEL_MARGIN)
-                    .x_label_area_size(LABEL_BOTTOM)
-                    .y_label_area_size(LABEL_LEFT)
-                    .build_cartesian_2d(ca - half..ca + half, cb - half..cb + half)
-                    .map_err(err)?;
-                chart
-                    .configure_mesh()
-                    .x_desc(format!("{} (mm)", AXES[*a]))
-                    .y_desc(format!("{} (mm)", AXES[*b]))
-                    .x_labels(5)
-                    .y_labels(5)
-                    .label_style(("sans-serif", 12))
-                    .axis_desc_style(("sans-serif", 13))
-                    .x_label_formatter(&|x| tick(*x))
-                    .y_label_formatter(&|y| tick(*y))
-                    .light_line_style(RGBColor(240, 240, 240))
-                    .draw()
-                    .map_err(err)?;
-                let proj = |q: &[f64; 3]| (q[*a], q[*b]);
-                chart
-                    .draw_series(LineSeries::new(
-                        p.overlapped.iter().map(proj),
-                        PALETTE[0].stroke_width(5),
-                    ))
-                    .map_err(err)?;
-                chart
-                    .draw_series(LineSeries::new(
-                        p.single.iter().map(proj),
-                        PALETTE[3].stroke_width(2),
-                    ))
-                    .map_err(err)?;
-                chart
-                    .draw_series(
-                        p.tips
-                            .iter()
-                            .map(|q| Circle::new(proj(q), 2, BLACK.filled())),
-                    )
-                    .map_err(err)?;
-                let view_label = format!("{view} view");
-                chart
-                    .plotting_area()
-                    .draw(&Text::new(
-                        view_label,
-                        (ca - half * 0.95, cb + half * 0.95),
-                        ("sans-serif", 12)
-                            .into_font()
-                            .color(&RGBColor(110, 110, 110)),
-                    ))
-                    .map_err(err)?;
+            for (&view, cell) in VIEWS.iter().zip(row.split_evenly((1, 3))) {
+                draw_view(&cell, p, view, half)?;
             }
         }
         Ok(())
+    }
+}
+
+/// The legend of the line styles of a [`ShapeFigure`], in its header.
+fn draw_legend<DB: DrawingBackend>(header: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    let legend_y = 48;
+    let items: [(&str, ShapeStyle); 3] = [
+        ("overlapped (two tubes)", PALETTE[0].stroke_width(5)),
+        ("inner tube alone", PALETTE[3].stroke_width(2)),
+        ("tip along the deployment", BLACK.filled()),
+    ];
+    let mut x = 16;
+    for (name, style) in items {
+        if style.filled {
+            header
+                .draw(&Circle::new((x + 15, legend_y), 3, style))
+                .map_err(err)?;
+        } else {
+            header
+                .draw(&PathElement::new(
+                    vec![(x, legend_y), (x + 30, legend_y)],
+                    style,
+                ))
+                .map_err(err)?;
+        }
+        header
+            .draw_text(
+                name,
+                &("sans-serif", 14).into_font().color(&BLACK),
+                (x + 38, legend_y - 8),
+            )
+            .map_err(err)?;
+        x += 38 + 9 * name.len() as i32 + 24;
+    }
+    Ok(())
+}
+
+/// One projection `(a, b, name)` of a shape, centred, `half` mm from the centre to each side.
+fn draw_view<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    p: &ShapePanel,
+    (a, b, view): (usize, usize, &str),
+    half: f64,
+) -> Result<(), String> {
+    let (ca, cb) = (center(p, a), center(p, b));
+    let mut chart = ChartBuilder::on(cell)
+        .margin(PANEL_MARGIN)
+        .x_label_area_size(LABEL_BOTTOM)
+        .y_label_area_size(LABEL_LEFT)
+        .build_cartesian_2d(ca - half..ca + half, cb - half..cb + half)
+        .map_err(err)?;
+    let (x, y) = (format!("{} (mm)", AXES[a]), format!("{} (mm)", AXES[b]));
+    let mesh = Mesh {
+        x: &x,
+        y: &y,
+        label_size: 12,
+        desc_size: 13,
+        light: RGBColor(240, 240, 240),
+        ticks: Some(5),
+    };
+    mesh.draw(&mut chart)?;
+    let proj = |q: &[f64; 3]| (q[a], q[b]);
+    chart
+        .draw_series(LineSeries::new(
+            p.overlapped.iter().map(proj),
+            PALETTE[0].stroke_width(5),
+        ))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(
+            p.single.iter().map(proj),
+            PALETTE[3].stroke_width(2),
+        ))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            p.tips
+                .iter()
+                .map(|q| Circle::new(proj(q), 2, BLACK.filled())),
+        )
+        .map_err(err)?;
+    chart
+        .plotting_area()
+        .draw(&Text::new(
+            format!("{view} view"),
+            (ca - half * 0.95, cb + half * 0.95),
+            ("sans-serif", 12)
+                .into_font()
+                .color(&RGBColor(110, 110, 110)),
+        ))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// A chart on f64 axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The grid, ticks and axis labels of a chart: one style for every plot.
+struct Mesh<'a> {
+    /// Label of the x axis.
+    x: &'a str,
+    /// Label of the y axis.
+    y: &'a str,
+    /// Font size of the tick labels.
+    label_size: u32,
+    /// Font size of the axis labels.
+    desc_size: u32,
+    /// Colour of the fine grid.
+    light: RGBColor,
+    /// Ticks per axis, when not plotters' default.
+    ticks: Option<usize>,
+}
+
+impl Mesh<'_> {
+    fn draw<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> Result<(), String> {
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(self.x)
+            .y_desc(self.y)
+            .label_style(("sans-serif", self.label_size))
+            .axis_desc_style(("sans-serif", self.desc_size))
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| tick(*y))
+            .light_line_style(self.light);
+        if let Some(n) = self.ticks {
+            mesh.x_labels(n).y_labels(n);
+        }
+        mesh.draw().map_err(err)
     }
 }
 

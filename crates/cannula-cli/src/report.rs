@@ -1,12 +1,13 @@
 //! The data files, the Markdown report and the terminal summary of `cannula reproduce`, all
-//! built from a [`Study`] (the plots are in `plot.rs`).
+//! built from a [`Study`] and the run's wall time (the plots are in `plot.rs`, the findings'
+//! sentences in `findings.rs`).
 
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-use cannula::study::paper::{self, Series, Study};
+use cannula::study::paper::{self, Series, Settings, Study, QUARTER_PI_SQUARED};
 
-use crate::output::{exact, fixed};
+use crate::findings::{claim_text, evidence_text, short_claim, verdict_mark, verdict_word};
+use crate::output::{centimetres, degrees, exact, fixed, length_mm, MmStyle};
 
 /// Header of `fig4.csv`.
 pub const FIG4_HEADER: &str = "curvature,angle_deg,ftl_error,lambda";
@@ -15,39 +16,35 @@ pub const FIG5_HEADER: &str = "curvature,insertion_length,ftl_error";
 /// Header of `fig3.csv`.
 pub const FIG3_HEADER: &str = "case,s,x,y,z,overlapped,ftl_error";
 
-/// `fig4.csv`: one row per (curvature, angle), SI units (E in m, angle in degrees).
-pub fn fig4_csv(study: &Study) -> String {
-    let mut out = format!("{FIG4_HEADER}\n");
-    for s in &study.fig4 {
+/// A CSV of curves with `header`: one row per (curvature, x), E, and λ when `lambda`.
+fn series_csv(header: &str, series: &[Series], lambda: bool) -> String {
+    let mut out = format!("{header}\n");
+    for s in series {
         for p in &s.points {
-            let _ = writeln!(
-                out,
-                "{},{},{},{}",
-                exact(s.curvature),
-                exact(p.x),
-                exact(p.ftl_error),
-                exact(s.lambda)
-            );
-        }
-    }
-    out
-}
-
-/// `fig5.csv`: one row per (curvature, insertion length), SI units.
-pub fn fig5_csv(study: &Study) -> String {
-    let mut out = format!("{FIG5_HEADER}\n");
-    for s in &study.fig5 {
-        for p in &s.points {
-            let _ = writeln!(
+            let _ = write!(
                 out,
                 "{},{},{}",
                 exact(s.curvature),
                 exact(p.x),
                 exact(p.ftl_error)
             );
+            if lambda {
+                let _ = write!(out, ",{}", exact(s.lambda));
+            }
+            out.push('\n');
         }
     }
     out
+}
+
+/// `fig4.csv`: one row per (curvature, angle), SI units (E in m, angle in degrees).
+pub fn fig4_csv(study: &Study) -> String {
+    series_csv(FIG4_HEADER, &study.fig4, true)
+}
+
+/// `fig5.csv`: one row per (curvature, insertion length), SI units.
+pub fn fig5_csv(study: &Study) -> String {
+    series_csv(FIG5_HEADER, &study.fig5, false)
 }
 
 /// `fig3.csv`: the final shape of every case (s, position, whether s is in the overlapped
@@ -72,17 +69,33 @@ pub fn fig3_csv(study: &Study) -> String {
     out
 }
 
-fn mm(x: f64) -> String {
-    fixed(x * 1e3, 4)
+/// E in the summary: mm with 4 decimals.
+const PLAIN_MM: MmStyle = MmStyle {
+    decimals: 4,
+    unit: "",
+    small: 0.0,
+    small_decimals: 0,
+};
+
+/// E in a table cell: mm with 4 decimals, or in m with an exponent where that would read 0.
+const CELL_MM: MmStyle = MmStyle {
+    decimals: 4,
+    unit: "",
+    small: 5e-8,
+    small_decimals: 1,
+};
+
+fn cell(x: f64) -> String {
+    length_mm(x, CELL_MM)
 }
 
-/// E for a table cell: mm with 4 decimals, or scientific notation in m where that would read 0.
-fn cell(x: f64) -> String {
-    if x != 0.0 && x.abs() < 5e-8 {
-        format!("{x:.1e} m")
-    } else {
-        mm(x)
-    }
+/// How the study was run: what the CLI knows and the library does not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    /// `--quick`.
+    pub quick: bool,
+    /// Wall time of the study (s), measured by the command.
+    pub seconds: f64,
 }
 
 fn table_by_x(out: &mut String, series: &[Series], x_head: &str, x_fmt: impl Fn(f64) -> String) {
@@ -109,11 +122,30 @@ fn table_by_x(out: &mut String, series: &[Series], x_head: &str, x_fmt: impl Fn(
     }
 }
 
+/// `values` written with `f`, separated by ", ".
+fn list(values: &[f64], f: impl Fn(f64) -> String) -> String {
+    values.iter().map(|&v| f(v)).collect::<Vec<_>>().join(", ")
+}
+
 /// `report.md`: parameters, the findings against the paper's claims, tables of every plotted
-/// value, λ per curve and the timing.
-pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
-    let st = &study.settings;
+/// value, λ per curve and the work done with the wall time.
+pub fn markdown(study: &Study, run: Run, files: &[&str]) -> String {
     let mut out = String::new();
+    intro(&mut out, run.quick);
+    parameters(&mut out, &study.settings);
+    claims(&mut out, study);
+    fig3_table(&mut out, study);
+    lambda_table(&mut out, study);
+    curve_tables(&mut out, study);
+    timing(&mut out, study, run.seconds);
+    out.push_str("## Files\n\n");
+    for f in files {
+        let _ = writeln!(out, "- `{f}`");
+    }
+    out
+}
+
+fn intro(out: &mut String, quick: bool) {
     out.push_str(
         "# Reproduction of Fig. 3–5 of *Can Concentric Tube Robots Follow The Leader?*\n\n",
     );
@@ -131,7 +163,9 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
              are close to, not equal to, the full study's.\n\n",
         );
     }
+}
 
+fn parameters(out: &mut String, st: &Settings) {
     out.push_str("## Parameters\n\n");
     let _ = writeln!(
         out,
@@ -159,17 +193,9 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
         out,
         "- Fig. 4: κ ∈ {{{}}} 1/m; both tubes inserted together from 0 to {} cm with base \
          angles [0, Δ] held; Δ ∈ {{{}}}°; {} steps × {} samples.",
-        st.curvatures
-            .iter()
-            .map(|k| k.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
+        list(&st.curvatures, |k| k.to_string()),
         paper::INSERTION * 100.0,
-        st.angles_deg
-            .iter()
-            .map(|a| a.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
+        list(&st.angles_deg, |a| a.to_string()),
         st.steps,
         st.samples
     );
@@ -178,11 +204,7 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
         "- Fig. 5: Δ = {}°, insertion length ℓ ∈ {{{}}} cm, each its own deployment from 0 to \
          ℓ with {} steps × {} samples.",
         paper::FIG5_ANGLE_DEG,
-        st.lengths
-            .iter()
-            .map(|l| format!("{}", (l * 1e5).round() / 1e3))
-            .collect::<Vec<_>>()
-            .join(", "),
+        list(&st.lengths, centimetres),
         st.steps,
         st.samples
     );
@@ -191,24 +213,24 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
         "- Solver: Newton tolerance {:e} rad, steps warm-started along each deployment.\n",
         st.solver.tolerance
     );
+}
 
+fn claims(out: &mut String, study: &Study) {
     out.push_str("## The paper's claims against the data\n\n");
     for f in study.findings() {
-        let mark = match f.verdict {
-            paper::Verdict::Holds => "✅",
-            paper::Verdict::Partly => "⚠️",
-            paper::Verdict::Contradicted => "❌",
-        };
         let _ = writeln!(
             out,
-            "- {mark} **{}** — *{}*: {}.",
-            f.claim,
-            f.verdict.word(),
-            f.evidence
+            "- {} **{}** — *{}*: {}.",
+            verdict_mark(f.verdict),
+            claim_text(f.claim()),
+            verdict_word(f.verdict),
+            evidence_text(&f.evidence)
         );
     }
     out.push('\n');
+}
 
+fn fig3_table(out: &mut String, study: &Study) {
     out.push_str("## Fig. 3: exact follow-the-leader shapes\n\n![Fig. 3](fig3.png)\n\n");
     out.push_str("| case | E (m) | exact-FTL conditions | tip (mm) |\n|---|---:|---|---|\n");
     for r in &study.fig3 {
@@ -226,95 +248,90 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
         );
     }
     out.push('\n');
+}
 
-    out.push_str("## λ of each curve (eq. 13, 10 cm overlap)\n\n| κ (1/m) | λ | λ / (π²/4) |\n|---:|---:|---:|\n");
+fn lambda_table(out: &mut String, study: &Study) {
+    out.push_str(
+        "## λ of each curve (eq. 13, 10 cm overlap)\n\n| κ (1/m) | λ | λ / (π²/4) |\n\
+         |---:|---:|---:|\n",
+    );
     for s in &study.fig4 {
         let _ = writeln!(
             out,
             "| {} | {:.4} | {:.3} |",
             s.curvature,
             s.lambda,
-            s.lambda / (PI * PI / 4.0)
+            s.lambda / QUARTER_PI_SQUARED
         );
     }
     out.push('\n');
+}
 
+fn curve_tables(out: &mut String, study: &Study) {
     out.push_str(
         "## Fig. 4: E (mm) against Δ = ψ₂(0) − ψ₁(0), 10 cm insertion\n\n![Fig. 4](fig4.png)\n\n",
     );
-    table_by_x(&mut out, &study.fig4, "Δ (°)", |x| format!("{x}"));
+    table_by_x(out, &study.fig4, "Δ (°)", |x| format!("{x}"));
     out.push('\n');
     out.push_str("## Fig. 5: E (mm) against insertion length, Δ = 160°\n\n![Fig. 5](fig5.png)\n\n");
-    table_by_x(&mut out, &study.fig5, "ℓ (cm)", |x| {
-        format!("{}", (x * 1e5).round() / 1e3)
-    });
+    table_by_x(out, &study.fig5, "ℓ (cm)", centimetres);
     out.push('\n');
+}
 
-    let t = &study.timing;
+/// The work done and the wall time, and the deployments whose metric cost most: the pairs of
+/// shapes it examined sample by sample are what E's time goes to.
+fn timing(out: &mut String, study: &Study, seconds: f64) {
+    let w = &study.work;
+    let points = study.fig4.iter().chain(&study.fig5).map(|s| s.points.len());
     out.push_str("## Timing\n\n");
-    let _ =
-        writeln!(
+    let _ = writeln!(
         out,
         "{} Fig. 4/5 deployments ({} shared points computed once) and {} Fig. 3 cases in {:.2} s \
-         of wall time on {} threads. Summed over the deployments: solving the steps {:.2} s, \
-         computing E {:.2} s (wall times of jobs that ran side by side, so the sum exceeds the \
-         total); Fig. 3 {:.2} s.\n",
-        t.deployments,
-        study.fig4.iter().chain(&study.fig5).map(|s| s.points.len()).sum::<usize>()
-            - t.deployments,
+         of wall time on {} threads; {} equilibria solved. E's metric, which takes most of the \
+         time, examined {} of the {} pairs of shapes of those deployments sample by sample (its \
+         bounds dismissed the others).\n",
+        w.deployments,
+        points.sum::<usize>() - w.deployments,
         study.fig3.len(),
-        t.wall_seconds,
-        t.threads,
-        t.solve_seconds,
-        t.metric_seconds,
-        t.fig3_seconds
+        seconds,
+        w.threads,
+        w.solves,
+        w.pairs_evaluated,
+        w.pairs_total
     );
-    let mut slow: Vec<(f64, String)> = study
-        .fig4
-        .iter()
-        .flat_map(|s| {
-            s.points.iter().map(move |p| {
-                (
-                    p.solve_seconds + p.metric_seconds,
-                    format!(
-                        "Fig. 4, κ = {}, Δ = {}°, E = {}",
-                        s.curvature,
-                        p.x,
-                        cell(p.ftl_error)
-                    ),
-                )
-            })
-        })
-        .chain(study.fig5.iter().flat_map(|s| {
-            s.points.iter().map(move |p| {
-                (
-                    p.solve_seconds + p.metric_seconds,
-                    format!(
-                        "Fig. 5, κ = {}, ℓ = {} cm, E = {}",
-                        s.curvature,
-                        (p.x * 1e5).round() / 1e3,
-                        cell(p.ftl_error)
-                    ),
-                )
-            })
-        }))
-        .collect();
-    slow.sort_by(|a, b| b.0.total_cmp(&a.0));
-    out.push_str("Slowest deployments:\n\n");
-    for (secs, what) in slow.iter().take(5) {
-        let _ = writeln!(out, "- {what}: {secs:.2} s");
+    let mut costly: Vec<(usize, usize, String)> = Vec::new();
+    for s in &study.fig4 {
+        for p in &s.points {
+            let what = format!(
+                "Fig. 4, κ = {}, Δ = {}, E = {}",
+                s.curvature,
+                degrees(p.x),
+                cell(p.ftl_error)
+            );
+            costly.push((p.pairs_evaluated, p.pairs_total, what));
+        }
+    }
+    for s in &study.fig5 {
+        for p in &s.points {
+            let what = format!(
+                "Fig. 5, κ = {}, ℓ = {} cm, E = {}",
+                s.curvature,
+                centimetres(p.x),
+                cell(p.ftl_error)
+            );
+            costly.push((p.pairs_evaluated, p.pairs_total, what));
+        }
+    }
+    costly.sort_by(|a, b| b.0.cmp(&a.0));
+    out.push_str("Deployments whose metric examined the most pairs sample by sample:\n\n");
+    for (evaluated, total, what) in costly.iter().take(5) {
+        let _ = writeln!(out, "- {what}: {evaluated} of {total} pairs");
     }
     out.push('\n');
-
-    out.push_str("## Files\n\n");
-    for f in files {
-        let _ = writeln!(out, "- `{f}`");
-    }
-    out
 }
 
 /// The summary printed on standard output.
-pub fn summary(study: &Study, dir: &str) -> String {
+pub fn summary(study: &Study, run: Run, dir: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -323,14 +340,35 @@ pub fn summary(study: &Study, dir: &str) -> String {
     for r in &study.fig3 {
         let _ = writeln!(out, "  {:<16} {:.2e}", r.case.key, r.ftl_error);
     }
+    fig4_summary(&mut out, study);
+    fig5_summary(&mut out, study);
+    let _ = writeln!(out, "Claims of the paper:");
+    for f in study.findings() {
+        let _ = writeln!(
+            out,
+            "  [{}] {}",
+            verdict_word(f.verdict),
+            short_claim(f.claim())
+        );
+    }
+    let _ = writeln!(
+        out,
+        "Wrote {dir}/ (report.md, fig3–5 .svg/.png/.csv) in {:.2} s.",
+        run.seconds
+    );
+    out
+}
+
+fn fig4_summary(out: &mut String, study: &Study) {
+    let mm = |x: f64| length_mm(x, PLAIN_MM);
     let angles: Vec<f64> = [0.0, 45.0, 90.0, 135.0, 160.0, 175.0, 180.0]
         .into_iter()
         .filter(|a| study.settings.angles_deg.contains(a))
         .collect();
     let _ = writeln!(out, "Fig. 4: E (mm) at 10 cm against Δ");
     let _ = write!(out, "  {:>10} {:>7}", "κ (1/m)", "λ");
-    for a in &angles {
-        let _ = write!(out, " {:>9}", format!("{a}°"));
+    for &a in &angles {
+        let _ = write!(out, " {:>9}", degrees(a));
     }
     let _ = writeln!(out, " {:>16}", "max");
     for s in &study.fig4 {
@@ -340,10 +378,14 @@ pub fn summary(study: &Study, dir: &str) -> String {
         }
         let peak = s
             .peak()
-            .map(|p| format!("{} at {}°", mm(p.ftl_error), p.x))
+            .map(|p| format!("{} at {}", mm(p.ftl_error), degrees(p.x)))
             .unwrap_or_default();
         let _ = writeln!(out, " {peak:>16}");
     }
+}
+
+fn fig5_summary(out: &mut String, study: &Study) {
+    let mm = |x: f64| length_mm(x, PLAIN_MM);
     let _ = writeln!(out, "Fig. 5: E (mm) at Δ = 160° against insertion length");
     let _ = write!(out, "  {:>10}", "κ (1/m)");
     let lengths = &study.settings.lengths;
@@ -354,8 +396,8 @@ pub fn summary(study: &Study, dir: &str) -> String {
         .filter(|(i, _)| lengths.len() <= 6 || i % 2 == 0)
         .map(|(_, l)| l)
         .collect();
-    for l in &shown {
-        let _ = write!(out, " {:>8}", format!("{}cm", (l * 1e5).round() / 1e3));
+    for &l in &shown {
+        let _ = write!(out, " {:>8}", format!("{}cm", centimetres(l)));
     }
     out.push('\n');
     for s in &study.fig5 {
@@ -365,15 +407,4 @@ pub fn summary(study: &Study, dir: &str) -> String {
         }
         out.push('\n');
     }
-    let _ = writeln!(out, "Claims of the paper:");
-    for f in study.findings() {
-        let short: String = f.claim.split(" (").next().unwrap_or(f.claim).to_owned();
-        let _ = writeln!(out, "  [{}] {short}", f.verdict.word());
-    }
-    let _ = writeln!(
-        out,
-        "Wrote {dir}/ (report.md, fig3–5 .svg/.png/.csv) in {:.2} s.",
-        study.timing.wall_seconds
-    );
-    out
 }

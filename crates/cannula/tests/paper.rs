@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use cannula::study::paper::{self, Settings, Study, Verdict, ZERO_ERROR};
+use cannula::study::paper::{self, Claim, Evidence, Finding, Settings, Study, Verdict, ZERO_ERROR};
 
 fn study() -> &'static Study {
     static STUDY: OnceLock<Study> = OnceLock::new();
@@ -111,39 +111,146 @@ fn lambda_of_the_paper() {
     }
 }
 
+fn finding(claim: Claim) -> Finding {
+    study()
+        .findings()
+        .into_iter()
+        .find(|f| f.claim() == claim)
+        .unwrap_or_else(|| panic!("no finding {claim:?}"))
+}
+
 #[test]
 fn findings_read_the_data() {
-    let f = study().findings();
-    assert!(f.len() >= 6);
-    let verdict = |start: &str| {
-        f.iter()
-            .find(|x| x.claim.starts_with(start))
-            .unwrap_or_else(|| panic!("no finding {start}"))
-            .verdict
-    };
-    assert_eq!(verdict("All of these configurations"), Verdict::Holds);
-    assert_eq!(verdict("E equals zero"), Verdict::Holds);
-    assert_eq!(
-        verdict("E increases with increasing curvature"),
-        Verdict::Holds
-    );
-    assert_eq!(verdict("The error grows monotonically"), Verdict::Holds);
-    assert_eq!(verdict("For κ = 12"), Verdict::Holds);
+    let s = study();
+    assert_eq!(s.findings().len(), 8);
+    for claim in [
+        Claim::Fig3Exact,
+        Claim::ZeroAtMultiplesOfPi,
+        Claim::GrowsWithCurvature,
+        Claim::GrowsWithLength,
+        Claim::LambdaOfPaper,
+        Claim::NoBifurcation,
+        Claim::FewMillimetres,
+    ] {
+        assert_eq!(finding(claim).verdict, Verdict::Holds, "{claim:?}");
+    }
     // κ = 4 peaks at 90° in the quick angles, far from 180°: the data contradict the claim
     // that E grows until close to 180° for every curvature.
+    let f = finding(Claim::RisesUntilNear180);
+    assert_eq!(f.verdict, Verdict::Partly);
+    let Evidence::RisesUntilNear180 { peaks } = f.evidence else {
+        panic!("{f:?}")
+    };
+    assert_eq!(peaks.len(), 3);
+    for p in &peaks {
+        let series = s.fig4_series(p.curvature).unwrap();
+        assert_eq!(p.ftl_error, series.peak().unwrap().ftl_error);
+        assert_eq!(p.angle_deg, series.peak().unwrap().x);
+        assert!(p.rising, "κ = {}", p.curvature);
+    }
+    assert_eq!(peaks[0].angle_deg, 90.0);
+    assert!(!peaks[0].close_to_180() && peaks[2].close_to_180());
+}
+
+#[test]
+fn findings_carry_the_numbers_of_the_series() {
+    let s = study();
+    let Evidence::Fig3Exact {
+        cases,
+        exact,
+        largest_error,
+    } = finding(Claim::Fig3Exact).evidence
+    else {
+        panic!()
+    };
+    assert_eq!((cases, exact), (4, 4));
+    let worst = s.fig3.iter().map(|r| r.ftl_error).fold(0.0, f64::max);
+    assert_eq!(largest_error, worst);
+
+    let Evidence::GrowsWithCurvature {
+        angles,
+        failing,
+        example_angle,
+        example,
+    } = finding(Claim::GrowsWithCurvature).evidence
+    else {
+        panic!()
+    };
+    // 90° and 160° lie strictly between 0° and 180°.
+    assert_eq!((angles, failing.len(), example_angle), (2, 0, 160.0));
+    let ks: Vec<f64> = example.iter().map(|v| v.curvature).collect();
+    assert_eq!(ks, [4.0, 8.0, 12.0]);
+    for v in &example {
+        assert_eq!(
+            Some(v.ftl_error),
+            s.fig4_series(v.curvature).unwrap().at(160.0)
+        );
+    }
+
+    let Evidence::FewMillimetres {
+        largest,
+        angle_deg,
+        least_curved,
+    } = finding(Claim::FewMillimetres).evidence
+    else {
+        panic!()
+    };
+    assert_eq!((largest.curvature, angle_deg), (12.0, 160.0));
     assert_eq!(
-        verdict("As the rotation between the tubes increases"),
-        Verdict::Partly
+        Some(largest.ftl_error),
+        s.fig4_series(12.0).unwrap().at(160.0)
     );
-    for x in &f {
-        assert!(!x.evidence.is_empty());
+    let low = least_curved.unwrap();
+    assert_eq!(low.curvature, 4.0);
+    assert_eq!(
+        low.ftl_error,
+        s.fig4_series(4.0).unwrap().peak().unwrap().ftl_error
+    );
+
+    let Evidence::NoBifurcation {
+        curves,
+        below,
+        snaps,
+        deployments,
+        ..
+    } = finding(Claim::NoBifurcation).evidence
+    else {
+        panic!()
+    };
+    assert_eq!((curves, below, snaps, deployments), (3, 3, 0, 3 * (4 + 5)));
+
+    let Evidence::GrowsWithLength { angle_deg, curves } = finding(Claim::GrowsWithLength).evidence
+    else {
+        panic!()
+    };
+    assert_eq!(angle_deg, 160.0);
+    for c in &curves {
+        assert!(c.zero_at_zero && c.non_decreasing, "{c:?}");
+        let (l, e) = c.last.unwrap();
+        assert_eq!(l, 0.1);
+        assert_eq!(Some(e), s.fig4_series(c.curvature).unwrap().at(160.0));
     }
 }
 
 #[test]
-fn timing_is_recorded() {
-    let t = study().timing;
+fn work_is_counted() {
+    let s = study();
+    let w = s.work;
     // 3 curvatures × (4 angles + 5 lengths), the 10-cm length shared with 160°.
-    assert_eq!(t.deployments, 3 * (4 + 5 - 1));
-    assert!(t.wall_seconds > 0.0 && t.metric_seconds > 0.0 && t.solve_seconds > 0.0);
+    assert_eq!(w.deployments, 3 * (4 + 5 - 1));
+    // 40 steps per Fig. 4/5 deployment, 24 per Fig. 3 case.
+    assert_eq!(w.solves, w.deployments * 40 + 4 * 24);
+    assert!(w.threads >= 1);
+    // The metric pairs of the distinct deployments: all Fig. 4 points, Fig. 5 but its last.
+    let points = s
+        .fig4
+        .iter()
+        .flat_map(|x| &x.points)
+        .chain(s.fig5.iter().flat_map(|x| &x.points[..x.points.len() - 1]));
+    let (evaluated, total) = points.fold((0, 0), |(e, t), p| {
+        assert!(p.pairs_evaluated <= p.pairs_total);
+        (e + p.pairs_evaluated, t + p.pairs_total)
+    });
+    assert_eq!((w.pairs_evaluated, w.pairs_total), (evaluated, total));
+    assert!(0 < evaluated && evaluated < total);
 }

@@ -9,6 +9,7 @@
 //! left among the new ones and other files are kept.
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
 
@@ -60,7 +61,9 @@ pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
         Settings::paper()
     };
     let bar = Progress::new("deployments", args.quiet);
+    let start = Instant::now();
     let study = paper::run(&settings, &|done, total| bar.update(done, total));
+    let seconds = start.elapsed().as_secs_f64();
     bar.finish();
     let study = study.map_err(|e| CliError::new(format!("reproduce: {e}")))?;
     check_finite(&study)?;
@@ -87,11 +90,19 @@ pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
     );
     toml.push_str(&to_toml_string(&pair.robot, None, pair.deployment.as_ref()));
     files.push(("pair.toml".into(), toml.into_bytes()));
-    let md = report::markdown(&study, args.quick, &FILES);
+    let run = report::Run {
+        quick: args.quick,
+        seconds,
+    };
+    let md = report::markdown(&study, run, &FILES);
     files.insert(0, ("report.md".into(), md.into_bytes()));
     publish(&args.out, &FILES, &files)?;
 
-    Ok(report::summary(&study, &args.out.display().to_string()))
+    Ok(report::summary(
+        &study,
+        run,
+        &args.out.display().to_string(),
+    ))
 }
 
 fn check_finite(study: &Study) -> Result<(), CliError> {

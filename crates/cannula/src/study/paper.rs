@@ -19,7 +19,6 @@
 
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use crate::numerics::parallel;
 use nalgebra::Vector3;
@@ -32,7 +31,15 @@ use crate::model::Robot;
 use crate::model::Tube;
 use crate::model::{Deployment, Waypoint};
 use crate::study::plan::{build, Strategy};
-use crate::study::sweep::{run_sweeps, ParamPath, Progress, Sweep, SweepError, SweepPoint};
+use crate::study::sweep::{
+    run_sweeps, Outcome, ParamPath, Progress, Sweep, SweepError, SweepPoint,
+};
+
+mod findings;
+pub use findings::{
+    Claim, CurveValue, Evidence, Finding, LengthCurve, Peak, Verdict, FEW_MM, LAMBDA_TOLERANCE,
+    NEAR_180_DEG, PAPER_LAMBDA, QUARTER_PI_SQUARED,
+};
 
 /// Bending stiffness EI of every tube of the study (N·m²).
 pub const BENDING_STIFFNESS: f64 = 1.0;
@@ -274,8 +281,6 @@ pub struct Fig3Result {
     pub tips: Vec<Vector3<f64>>,
     /// The overlapped length (m): s ≤ this is the two-tube part.
     pub overlap: f64,
-    /// Wall time of the case (s).
-    pub seconds: f64,
 }
 
 /// One point of a Fig. 4 or Fig. 5 curve.
@@ -287,10 +292,11 @@ pub struct Point {
     pub ftl_error: f64,
     /// Snaps found along the deployment.
     pub snaps: usize,
-    /// Seconds solving the deployment's steps (one thread).
-    pub solve_seconds: f64,
-    /// Seconds computing E (wall time of the parallel metric).
-    pub metric_seconds: f64,
+    /// Pairs of shapes E's metric examined sample by sample ([`FtlMetric::pairs_evaluated`](crate::analysis::ftl::FtlMetric::pairs_evaluated)):
+    /// the measure of its cost, which is most of the deployment's.
+    pub pairs_evaluated: usize,
+    /// Pairs of shapes of non-zero length ([`FtlMetric::pairs_total`](crate::analysis::ftl::FtlMetric::pairs_total)).
+    pub pairs_total: usize,
 }
 
 /// One curve of Fig. 4 or 5: one curvature.
@@ -318,20 +324,20 @@ impl Series {
     }
 }
 
-/// Where the time went.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Timing {
-    /// Wall time of the whole study (s).
-    pub wall_seconds: f64,
+/// How much was computed: counts only (the library keeps no clock; `cannula reproduce` times
+/// the run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Work {
     /// Deployments of Fig. 4 and 5 computed (shared points once).
     pub deployments: usize,
-    /// Sum over those deployments of the time solving their steps (s, one thread each).
-    pub solve_seconds: f64,
-    /// Sum over those deployments of the wall time of computing E (s).
-    pub metric_seconds: f64,
-    /// Sum of the Fig. 3 cases' wall times (s).
-    pub fig3_seconds: f64,
-    /// Threads of the pool the study ran on.
+    /// Equilibria solved: the steps of those deployments and of the Fig. 3 cases.
+    pub solves: usize,
+    /// Pairs of shapes E's metric examined sample by sample over those deployments
+    /// ([`FtlMetric::pairs_evaluated`](crate::analysis::ftl::FtlMetric::pairs_evaluated)).
+    pub pairs_evaluated: usize,
+    /// Pairs of shapes of non-zero length over those deployments ([`FtlMetric::pairs_total`](crate::analysis::ftl::FtlMetric::pairs_total)).
+    pub pairs_total: usize,
+    /// Threads of the pool the study ran on ([`parallel::threads`]).
     pub threads: usize,
 }
 
@@ -346,8 +352,8 @@ pub struct Study {
     pub fig4: Vec<Series>,
     /// Fig. 5: one series per curvature, x = insertion length in m.
     pub fig5: Vec<Series>,
-    /// Where the time went.
-    pub timing: Timing,
+    /// How much was computed.
+    pub work: Work,
 }
 
 /// Why the study failed.
@@ -373,7 +379,6 @@ pub fn run_fig3_case(
     points: usize,
     options: &SolverOptions,
 ) -> Result<Fig3Result, StudyError> {
-    let start = Instant::now();
     let report =
         analyze(&case.robot, &case.deployment, options).map_err(|e| SweepError::Evaluate {
             path: format!("fig3 {}", case.key),
@@ -397,7 +402,6 @@ pub fn run_fig3_case(
         position: backbone.position,
         tips,
         overlap: case.target.extension[1],
-        seconds: start.elapsed().as_secs_f64(),
     })
 }
 
@@ -408,21 +412,80 @@ fn series(curvature: f64, points: &[SweepPoint], x: impl Fn(f64) -> f64) -> Seri
         lambda: robot.bifurcation_parameter(INSERTION).expect("two tubes"),
         points: points
             .iter()
-            .map(|p| Point {
-                x: x(p.value),
-                ftl_error: p.outcome.ftl_error().expect("a deployment sweep"),
-                snaps: p.snaps,
-                solve_seconds: p.solve_seconds,
-                metric_seconds: p.metric_seconds,
+            .map(|p| {
+                let Outcome::Ftl(metric) = &p.outcome else {
+                    unreachable!("the paper's sweeps are deployment sweeps")
+                };
+                Point {
+                    x: x(p.value),
+                    ftl_error: metric.value,
+                    snaps: p.snaps,
+                    pairs_evaluated: metric.pairs_evaluated,
+                    pairs_total: metric.pairs_total,
+                }
             })
             .collect(),
     }
 }
 
+/// The counts of [`Work`]: distinct deployments of `sweeps` (a point two sweeps share once),
+/// with their steps and metric pairs, and the steps of the Fig. 3 cases.
+fn work(sweeps: &[Sweep], points: &[Vec<SweepPoint>], fig3: &[Fig3Result]) -> Work {
+    let mut distinct: Vec<&InputFile> = Vec::new();
+    let mut work = Work {
+        solves: fig3.iter().map(|r| r.tips.len()).sum(),
+        threads: parallel::threads(),
+        ..Work::default()
+    };
+    for (s, pts) in sweeps.iter().zip(points) {
+        for (v, p) in s.variants().iter().zip(pts) {
+            if distinct.contains(&v) {
+                continue;
+            }
+            distinct.push(v);
+            work.deployments += 1;
+            work.solves += v.deployment.as_ref().map_or(0, |d| d.steps);
+            if let Outcome::Ftl(metric) = &p.outcome {
+                work.pairs_evaluated += metric.pairs_evaluated;
+                work.pairs_total += metric.pairs_total;
+            }
+        }
+    }
+    work
+}
+
+/// The Fig. 4 and Fig. 5 series from the points of their sweeps (Fig. 4's first, one sweep per
+/// curvature each).
+fn fig4_and_fig5(settings: &Settings, points: &[Vec<SweepPoint>]) -> (Vec<Series>, Vec<Series>) {
+    let nk = settings.curvatures.len();
+    let fig4: Vec<Series> = settings
+        .curvatures
+        .iter()
+        .zip(&points[..nk])
+        .map(|(&k, p)| series(k, p, f64::to_degrees))
+        .collect();
+    // Δ in degrees as listed, not as converted back from radians.
+    let fig4 = fig4
+        .into_iter()
+        .map(|mut s| {
+            for (p, &a) in s.points.iter_mut().zip(&settings.angles_deg) {
+                p.x = a;
+            }
+            s
+        })
+        .collect();
+    let fig5 = settings
+        .curvatures
+        .iter()
+        .zip(&points[nk..])
+        .map(|(&k, p)| series(k, p, |x| x))
+        .collect();
+    (fig4, fig5)
+}
+
 /// Runs the study: the Fig. 3 cases and every Fig. 4 and Fig. 5 deployment, all in parallel.
 /// `progress(done, total)` counts deployments (from any thread).
 pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyError> {
-    let start = Instant::now();
     let mut sweeps = Vec::new();
     for &k in &settings.curvatures {
         sweeps.push(fig4_sweep(settings, k)?);
@@ -462,109 +525,15 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
     );
     let fig3 = fig3?;
     let points = points?;
-    let nk = settings.curvatures.len();
-    let fig4: Vec<Series> = settings
-        .curvatures
-        .iter()
-        .zip(&points[..nk])
-        .map(|(&k, p)| series(k, p, f64::to_degrees))
-        .collect();
-    // Δ in degrees as listed, not as converted back from radians.
-    let fig4 = fig4
-        .into_iter()
-        .map(|mut s| {
-            for (p, &a) in s.points.iter_mut().zip(&settings.angles_deg) {
-                p.x = a;
-            }
-            s
-        })
-        .collect();
-    let fig5 = settings
-        .curvatures
-        .iter()
-        .zip(&points[nk..])
-        .map(|(&k, p)| series(k, p, |x| x))
-        .collect();
-    // Distinct deployments (shared points once), for the timing totals.
-    let mut distinct: Vec<&InputFile> = Vec::new();
-    let mut timing = Timing::default();
-    for (s, pts) in sweeps.iter().zip(&points) {
-        for (v, p) in s.variants().iter().zip(pts) {
-            if !distinct.contains(&v) {
-                distinct.push(v);
-                timing.deployments += 1;
-                timing.solve_seconds += p.solve_seconds;
-                timing.metric_seconds += p.metric_seconds;
-            }
-        }
-    }
-    timing.fig3_seconds = fig3.iter().map(|r: &Fig3Result| r.seconds).sum();
-    timing.threads = parallel::threads();
-    timing.wall_seconds = start.elapsed().as_secs_f64();
+    let (fig4, fig5) = fig4_and_fig5(settings, &points);
+    let work = work(&sweeps, &points, &fig3);
     Ok(Study {
         settings: settings.clone(),
         fig3,
         fig4,
         fig5,
-        timing,
+        work,
     })
-}
-
-/// How a claim of the paper fares against the data.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    /// The data agree.
-    Holds,
-    /// The data agree for some cases and contradict it for others.
-    Partly,
-    /// The data contradict it.
-    Contradicted,
-}
-
-impl Verdict {
-    /// A word for reports.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::Partly => "partly contradicted",
-            Verdict::Contradicted => "contradicted",
-        }
-    }
-
-    fn of(all: usize, good: usize) -> Verdict {
-        if good == all {
-            Verdict::Holds
-        } else if good == 0 {
-            Verdict::Contradicted
-        } else {
-            Verdict::Partly
-        }
-    }
-}
-
-/// A claim of the paper checked against the computed data.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Finding {
-    /// The claim, as the paper makes it (with where).
-    pub claim: &'static str,
-    /// How it fares.
-    pub verdict: Verdict,
-    /// What the data show, with numbers.
-    pub evidence: String,
-}
-
-/// A length in mm with 3 significant decimals, for evidence.
-fn mm(x: f64) -> String {
-    if x != 0.0 && x.abs() < 1e-6 {
-        format!("{x:.2e} m")
-    } else {
-        format!("{:.3} mm", x * 1e3)
-    }
-}
-
-/// Δ as written in degrees.
-fn deg(a: f64) -> String {
-    format!("{a}°")
 }
 
 impl Study {
@@ -576,254 +545,6 @@ impl Study {
     /// The Fig. 5 series of curvature `k`.
     pub fn fig5_series(&self, k: f64) -> Option<&Series> {
         self.fig5.iter().find(|s| s.curvature == k)
-    }
-
-    /// The paper's claims about Fig. 3–5 (Sec. V–VII and the captions), each checked against
-    /// the data of this study. Thresholds are stated in the evidence.
-    pub fn findings(&self) -> Vec<Finding> {
-        let mut out = Vec::new();
-        let zero = |x: f64| x <= ZERO_ERROR;
-
-        // Fig. 3.
-        let good = self
-            .fig3
-            .iter()
-            .filter(|r| zero(r.ftl_error) && r.exact.possible)
-            .count();
-        let worst = self.fig3.iter().fold(0.0f64, |m, r| m.max(r.ftl_error));
-        out.push(Finding {
-            claim: "All of these configurations can be reached in a perfect follow-the-leader \
-                    manner (Fig. 3 caption)",
-            verdict: Verdict::of(self.fig3.len(), good),
-            evidence: format!(
-                "E along the Sec. V.E sequence is at most {worst:.2e} m over the {} cases \
-                 (≤ {ZERO_ERROR:e} m counts as zero); the exact-FTL conditions are met in {good} \
-                 of them",
-                self.fig3.len()
-            ),
-        });
-
-        // Fig. 4: zero at nπ.
-        let ends: Vec<(f64, f64, f64)> = self
-            .fig4
-            .iter()
-            .filter_map(|s| Some((s.curvature, s.at(0.0)?, s.at(180.0)?)))
-            .collect();
-        let good = ends.iter().filter(|e| zero(e.1) && zero(e.2)).count();
-        let at = |i: usize| {
-            ends.iter()
-                .fold(0.0f64, |m, e| m.max(if i == 1 { e.1 } else { e.2 }))
-        };
-        out.push(Finding {
-            claim: "E equals zero when the angular difference is nπ (Fig. 4 caption)",
-            verdict: Verdict::of(ends.len(), good),
-            evidence: format!(
-                "largest E at 0°: {:.2e} m, at 180°: {:.2e} m (≤ {ZERO_ERROR:e} m counts as zero)",
-                at(1),
-                at(2)
-            ),
-        });
-
-        // Fig. 4: grows with the angle until close to 180°.
-        let mut good = 0;
-        let mut notes = Vec::new();
-        for s in &self.fig4 {
-            let Some(peak) = s.peak() else { continue };
-            let rising = s
-                .points
-                .windows(2)
-                .take_while(|w| w[1].x <= peak.x)
-                .all(|w| w[1].ftl_error >= w[0].ftl_error);
-            let close = peak.x >= 150.0;
-            if rising && close {
-                good += 1;
-            }
-            notes.push(format!(
-                "κ = {}: E rises {}to its maximum {} at {}{}",
-                s.curvature,
-                if rising { "" } else { "(not monotonically) " },
-                mm(peak.ftl_error),
-                deg(peak.x),
-                if close {
-                    String::new()
-                } else {
-                    format!(", then falls over {}–180°", deg(peak.x))
-                }
-            ));
-        }
-        out.push(Finding {
-            claim: "As the rotation between the tubes increases, E increases until the angle \
-                    becomes close to 180°, where it sharply decreases to zero (Sec. VII)",
-            verdict: Verdict::of(self.fig4.len(), good),
-            evidence: format!(
-                "{} (a maximum at 150° or more counts as close to 180°)",
-                notes.join("; ")
-            ),
-        });
-
-        // Fig. 4: grows with curvature.
-        let mut total = 0;
-        let mut good = 0;
-        let mut bad = Vec::new();
-        let mut sorted: Vec<&Series> = self.fig4.iter().collect();
-        sorted.sort_by(|a, b| a.curvature.total_cmp(&b.curvature));
-        for &a in &self.settings.angles_deg {
-            if a <= 0.0 || a >= 180.0 {
-                continue;
-            }
-            let e: Vec<f64> = sorted.iter().filter_map(|s| s.at(a)).collect();
-            total += 1;
-            if e.windows(2).all(|w| w[1] > w[0]) {
-                good += 1;
-            } else {
-                bad.push(deg(a));
-            }
-        }
-        let example = |a: f64| {
-            sorted
-                .iter()
-                .filter_map(|s| Some(format!("{} (κ = {})", mm(s.at(a)?), s.curvature)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let shown = self
-            .settings
-            .angles_deg
-            .iter()
-            .copied()
-            .find(|&a| a == FIG5_ANGLE_DEG)
-            .unwrap_or(90.0);
-        out.push(Finding {
-            claim: "E increases with increasing curvature of the tube pair (Fig. 4 caption)",
-            verdict: Verdict::of(total, good),
-            evidence: if bad.is_empty() {
-                format!(
-                    "at all {total} angles strictly between 0° and 180°, E grows with κ; e.g. \
-                     at {}: {}",
-                    deg(shown),
-                    example(shown)
-                )
-            } else {
-                format!(
-                    "E grows with κ at {good} of {total} angles; not at {}",
-                    bad.join(", ")
-                )
-            },
-        });
-
-        // λ.
-        if let Some(s) = self.fig4.iter().find(|s| s.curvature == 12.0) {
-            let ok = (s.lambda - 1.87).abs() < 5e-3 && s.lambda < PI * PI / 4.0;
-            out.push(Finding {
-                claim: "For κ = 12 1/m the bifurcation parameter is λ = 1.87 < π²/4 (Sec. VII)",
-                verdict: if ok {
-                    Verdict::Holds
-                } else {
-                    Verdict::Contradicted
-                },
-                evidence: format!(
-                    "λ = {:.4} (eq. 13 over 10 cm), π²/4 = {:.4}",
-                    s.lambda,
-                    PI * PI / 4.0
-                ),
-            });
-        }
-        let all: Vec<&Series> = self.fig4.iter().chain(&self.fig5).collect();
-        let runs: usize = all.iter().map(|s| s.points.len()).sum();
-        let snaps: usize = all.iter().flat_map(|s| &s.points).map(|p| p.snaps).sum();
-        let below = self
-            .fig4
-            .iter()
-            .filter(|s| s.lambda < PI * PI / 4.0)
-            .count();
-        out.push(Finding {
-            claim: "In all of the situations tested no bifurcation is present (Sec. VII)",
-            verdict: if snaps == 0 && below == self.fig4.len() {
-                Verdict::Holds
-            } else {
-                Verdict::Contradicted
-            },
-            evidence: format!(
-                "λ < π²/4 for {below} of {} curvatures (largest {:.3}); {snaps} snaps found in \
-                 the {runs} deployments",
-                self.fig4.len(),
-                self.fig4.iter().fold(0.0f64, |m, s| m.max(s.lambda))
-            ),
-        });
-
-        // Fig. 5.
-        let mut good = 0;
-        let mut notes = Vec::new();
-        for s in &self.fig5 {
-            let starts_at_zero = s
-                .points
-                .first()
-                .is_some_and(|p| p.x == 0.0 && p.ftl_error == 0.0);
-            let grows = s
-                .points
-                .windows(2)
-                .all(|w| w[1].ftl_error >= w[0].ftl_error);
-            if starts_at_zero && grows {
-                good += 1;
-            }
-            let last = s.points.last();
-            notes.push(format!(
-                "κ = {}: {}{}{}",
-                s.curvature,
-                if starts_at_zero {
-                    "0 at length 0, "
-                } else {
-                    "not 0 at length 0, "
-                },
-                if grows {
-                    "non-decreasing"
-                } else {
-                    "decreasing somewhere"
-                },
-                last.map(|p| format!(" up to {} at {} cm", mm(p.ftl_error), p.x * 100.0))
-                    .unwrap_or_default()
-            ));
-        }
-        out.push(Finding {
-            claim: "The error grows monotonically with insertion length, and is zero at zero \
-                    length (Sec. VII, Fig. 5)",
-            verdict: Verdict::of(self.fig5.len(), good),
-            evidence: format!("at {}: {}", deg(FIG5_ANGLE_DEG), notes.join("; ")),
-        });
-
-        // A few mm over 10 cm.
-        let best = self
-            .fig4
-            .iter()
-            .flat_map(|s| s.points.iter().map(move |p| (s.curvature, p)))
-            .max_by(|a, b| a.1.ftl_error.total_cmp(&b.1.ftl_error));
-        if let Some((k, p)) = best {
-            let e = p.ftl_error;
-            let ok = (1e-3..10e-3).contains(&e);
-            let low = self
-                .fig4
-                .iter()
-                .min_by(|a, b| a.curvature.total_cmp(&b.curvature))
-                .and_then(|s| s.peak().map(|p| (s.curvature, p.ftl_error)));
-            out.push(Finding {
-                claim: "Two circularly curved tubes with curvatures gradual enough to avoid \
-                        bifurcations approximate follow-the-leader behaviour with deviations on \
-                        the order of a few mm over a 10 cm insertion (Sec. VII)",
-                verdict: if ok {
-                    Verdict::Holds
-                } else {
-                    Verdict::Contradicted
-                },
-                evidence: format!(
-                    "the largest E over 10 cm is {} (κ = {k}, {}){}; 1–10 mm counts as a few mm",
-                    mm(e),
-                    deg(p.x),
-                    low.map(|(k, e)| format!(", and at most {} for κ = {k}", mm(e)))
-                        .unwrap_or_default()
-                ),
-            });
-        }
-        out
     }
 }
 

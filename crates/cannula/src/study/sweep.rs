@@ -48,7 +48,6 @@
 use std::fmt;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use crate::numerics::parallel;
 use nalgebra::Vector3;
@@ -623,26 +622,19 @@ pub struct SweepPoint {
     pub value: f64,
     /// What was computed.
     pub outcome: Outcome,
-    /// Time spent solving (the deployment's steps, or the configuration), in seconds of one
-    /// thread.
-    pub solve_seconds: f64,
-    /// Time spent computing E (0 for a tip position), in seconds of wall time (the metric is
-    /// itself parallel).
-    pub metric_seconds: f64,
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
 }
 
 /// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
 /// the previous one, [`run_deployment`]) and computes E ([`ftl_error`]), or solves the
-/// configuration and takes its tip. Returns the point for `value`, timed.
+/// configuration and takes its tip. Returns the point for `value`.
 pub fn evaluate(
     file: &InputFile,
     measure: Measure,
     value: f64,
     options: &SolverOptions,
 ) -> Result<SweepPoint, String> {
-    let start = Instant::now();
     match measure {
         Measure::FtlMetric => {
             let d = file
@@ -650,14 +642,10 @@ pub fn evaluate(
                 .as_ref()
                 .ok_or("the file has no [deployment] table")?;
             let run = run_deployment(&file.robot, d, options).map_err(|e| e.to_string())?;
-            let solved = start.elapsed().as_secs_f64();
             let error = ftl_error(&run.solutions, &run.times, d.samples);
-            let metric = start.elapsed().as_secs_f64() - solved;
             Ok(SweepPoint {
                 value,
                 outcome: Outcome::Ftl(error),
-                solve_seconds: solved,
-                metric_seconds: metric,
                 snaps: run.snaps.len(),
             })
         }
@@ -671,8 +659,6 @@ pub fn evaluate(
             Ok(SweepPoint {
                 value,
                 outcome: Outcome::Tip(tip),
-                solve_seconds: start.elapsed().as_secs_f64(),
-                metric_seconds: 0.0,
                 snaps: 0,
             })
         }
