@@ -9,17 +9,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use cannula::ftl::{ftl_error, ftl_error_brute_force};
-use cannula::geometry::DenseCurve;
-use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
+use cannula::test_problems::Counted;
+use cannula::{Configuration, Solution, Solver, SolverOptions};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use nalgebra::Vector3;
 
 const STEPS: usize = 200;
 const SAMPLES: usize = 1000;
 
 fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
-    let tube = Tube::new(0.3, 12.0, 1.0, 1.0 / 1.3);
-    let robot = Robot::new(vec![tube.clone(), tube]).expect("robot");
+    let robot = cannula::test_problems::paper_pair(12.0);
     let mut solver = Solver::new(SolverOptions::default()).expect("options");
     let mut shapes: Vec<Solution> = Vec::with_capacity(steps);
     for k in 1..=steps {
@@ -34,25 +32,6 @@ fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
     shapes
 }
 
-/// Counts dense evaluations (sampling goes through `Solution`'s own sampler).
-struct Counted<'a> {
-    inner: &'a Solution,
-    dense: &'a AtomicUsize,
-}
-
-impl DenseCurve for Counted<'_> {
-    fn length(&self) -> f64 {
-        self.inner.length()
-    }
-    fn position(&self, s: f64) -> Vector3<f64> {
-        self.dense.fetch_add(1, Ordering::Relaxed);
-        self.inner.position(s)
-    }
-    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
-        self.inner.sample_positions_into(count, out)
-    }
-}
-
 fn bench(c: &mut Criterion) {
     let shapes = deployment(STEPS, 160f64.to_radians());
     let times: Vec<f64> = (1..=STEPS).map(|k| k as f64 / STEPS as f64).collect();
@@ -63,7 +42,7 @@ fn bench(c: &mut Criterion) {
 
     // Work counts, once.
     let dense = AtomicUsize::new(0);
-    let counted: Vec<Counted> = shapes
+    let counted: Vec<Counted<Solution>> = shapes
         .iter()
         .map(|s| Counted {
             inner: s,

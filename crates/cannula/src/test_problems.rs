@@ -92,11 +92,34 @@ pub fn single_arc_tip(kappa: f64, theta: f64, length: f64) -> Vector3<f64> {
     )
 }
 
-/// The paper's tube pair (Sec. VII): two 0.30-m tubes precurved over their whole length with
-/// curvature `kappa`, EI = 1 N·m², GJ = EI/1.3 (ν = 0.3).
+/// The text of `examples/paper-pair.toml`: the paper's pair, its configuration (10 cm at 0 and
+/// 160°) and the Fig. 4 deployment.
+pub const PAPER_PAIR_TOML: &str = include_str!("../../../examples/paper-pair.toml");
+
+/// `examples/paper-pair.toml`, parsed.
+pub fn paper_pair_file() -> crate::io::InputFile {
+    crate::io::parse_str(
+        PAPER_PAIR_TOML,
+        crate::io::Format::Toml,
+        "examples/paper-pair.toml",
+    )
+    .expect("examples/paper-pair.toml is valid")
+}
+
+/// The paper's tube pair (Sec. VII) as `examples/paper-pair.toml` gives it: two 0.30-m tubes
+/// precurved over their whole length, EI = 1 N·m², GJ = EI/1.3 (ν = 0.3); here with
+/// curvature `kappa` (the file has 12 1/m).
 pub fn paper_pair(kappa: f64) -> crate::Robot {
-    let t = crate::Tube::new(0.3, kappa, 1.0, 1.0 / 1.3);
-    crate::Robot::new(vec![t.clone(), t]).expect("valid tubes")
+    let tubes = paper_pair_file()
+        .robot
+        .tubes()
+        .iter()
+        .map(|t| crate::Tube {
+            curvature: kappa,
+            ..t.clone()
+        })
+        .collect();
+    crate::Robot::new(tubes).expect("valid tubes")
 }
 
 /// The paper's configuration: both tubes extended by `length` at base angles 0 and `angle`.
@@ -120,4 +143,31 @@ pub fn nitinol_three() -> (crate::Robot, crate::Configuration) {
         vec![0.0, 60f64.to_radians(), 120f64.to_radians()],
     );
     (crate::Robot::new(tubes).expect("valid tubes"), config)
+}
+
+/// A curve that counts its dense evaluations ([`DenseCurve::position`]) in `dense`, so tests
+/// and benchmarks can measure how much work the FTL metric does; evenly spaced samples go
+/// through the inner curve's own sampler and are not counted.
+///
+/// [`DenseCurve::position`]: crate::geometry::DenseCurve::position
+#[derive(Debug)]
+pub struct Counted<'a, C> {
+    /// The curve measured.
+    pub inner: &'a C,
+    /// Dense evaluations so far.
+    pub dense: &'a std::sync::atomic::AtomicUsize,
+}
+
+impl<C: crate::geometry::DenseCurve> crate::geometry::DenseCurve for Counted<'_, C> {
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+    fn position(&self, s: f64) -> Vector3<f64> {
+        self.dense
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.inner.position(s)
+    }
+    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
+        self.inner.sample_positions(count, out)
+    }
 }

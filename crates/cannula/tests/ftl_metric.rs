@@ -5,7 +5,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use cannula::ftl::{ftl_error, ftl_error_brute_force, FtlMetric};
 use cannula::geometry::{sample_arc_length, DenseCurve};
-use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
+use cannula::test_problems::Counted;
+use cannula::{Configuration, Solution, Solver, SolverOptions};
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
 
@@ -49,25 +50,6 @@ impl DenseCurve for Helix {
                 + n0 * (self.kappa / w * (1.0 - (w * s).cos()) / w)
         };
         self.q * local
-    }
-}
-
-/// Counts dense evaluations; samples through the inner curve's own sampler.
-struct Counted<'a, C> {
-    inner: &'a C,
-    dense: &'a AtomicUsize,
-}
-
-impl<C: DenseCurve> DenseCurve for Counted<'_, C> {
-    fn length(&self) -> f64 {
-        self.inner.length()
-    }
-    fn position(&self, s: f64) -> Vector3<f64> {
-        self.dense.fetch_add(1, Ordering::Relaxed);
-        self.inner.position(s)
-    }
-    fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
-        self.inner.sample_positions(count, out)
     }
 }
 
@@ -331,8 +313,7 @@ fn coplanar_arcs_of_different_curvature_match_the_closed_form() {
 /// The two-tube deployment of the paper's Sec. VII: equal tubes (κ = 12 /m), both extended
 /// together to 10 cm, relative base rotation `angle`.
 fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
-    let tube = Tube::new(0.3, 12.0, 1.0, 1.0 / 1.3);
-    let robot = Robot::new(vec![tube.clone(), tube]).unwrap();
+    let robot = cannula::test_problems::paper_pair(12.0);
     let mut solver = Solver::new(SolverOptions::default()).unwrap();
     let mut shapes: Vec<Solution> = Vec::with_capacity(steps);
     for k in 1..=steps {

@@ -15,8 +15,7 @@ fn three_tubes() -> Robot {
 }
 
 fn paper_pair() -> Robot {
-    let t = Tube::new(0.3, 12.0, 1.0, 1.0 / 1.3);
-    Robot::new(vec![t.clone(), t]).unwrap()
+    cannula::test_problems::paper_pair(12.0)
 }
 
 fn solve(robot: &Robot, config: &Configuration) -> Solution {

@@ -1,10 +1,9 @@
 //! Continuation, stable-branch restarts and honest failure.
 
-use cannula::{Configuration, Robot, Solution, SolveError, SolverOptions, Tube};
+use cannula::{Configuration, Robot, Solution, SolveError, SolverOptions};
 
 fn pair(kappa: f64) -> Robot {
-    let t = Tube::new(0.3, kappa, 1.0, 1.0 / 1.3);
-    Robot::new(vec![t.clone(), t]).unwrap()
+    cannula::test_problems::paper_pair(kappa)
 }
 
 fn config(angle_deg: f64) -> Configuration {

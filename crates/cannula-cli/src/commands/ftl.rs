@@ -138,13 +138,6 @@ fn csv_files(
     Ok(files)
 }
 
-fn finite_or_null(x: Option<f64>) -> Value {
-    match x {
-        Some(v) if v.is_finite() => json!(v),
-        _ => Value::Null,
-    }
-}
-
 /// A stable name for the Sec. V.D case of the tube set.
 pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
     Some(match case? {
@@ -166,10 +159,10 @@ fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
             "possible": ex.possible,
             "reason": ex.reason,
             "case": case_name(ex.case),
-            "eq10_residual": finite_or_null(Some(ex.eq10_residual)),
+            "eq10_residual": ex.eq10_residual,
         },
-        "bifurcation_parameter": finite_or_null(ex.bifurcation_parameter),
-        "bifurcation_margin": finite_or_null(ex.bifurcation_margin),
+        "bifurcation_parameter": ex.bifurcation_parameter,
+        "bifurcation_margin": ex.bifurcation_margin,
         "snaps": report.run.snaps,
         "profile": {
             "t": report.run.times,

@@ -100,20 +100,13 @@ fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn finite_or_null(x: Option<f64>) -> Value {
-    match x {
-        Some(v) if v.is_finite() => json!(v),
-        _ => Value::Null,
-    }
-}
-
 /// The `--json` report: the stable keys of CONVENTIONS.md plus `length` and `stats`.
 fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
     let tip = solution.tip_position();
     json!({
         "tip_position": [tip.x, tip.y, tip.z],
         "tip_rotation": rows(&solution.tip_rotation()),
-        "base_twist": solution.base_twist().into_iter().map(finite_or_null).collect::<Vec<_>>(),
+        "base_twist": solution.base_twist(),
         "backbone": backbone,
         "length": solution.length(),
         "stats": solution.stats(),

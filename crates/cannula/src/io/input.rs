@@ -96,6 +96,7 @@ impl fmt::Display for Format {
 /// Why an input file could not be loaded. The `Display` of every variant starts with the
 /// file's label, then names the key (or the line and column) and the problem.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum InputError {
     /// The file could not be read.
     #[error("{file}: cannot read the file: {source}")]

@@ -6,6 +6,7 @@ use crate::model::ModelError;
 
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// The input is invalid.
     #[error(transparent)]

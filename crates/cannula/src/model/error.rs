@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// A tube set or a configuration that the model cannot take.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// A robot needs at least one tube.
     #[error("tubes: a robot needs at least one tube")]

@@ -48,15 +48,15 @@
 use std::fmt;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use crate::numerics::parallel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::analysis::ftl::{ftl_error, run_deployment, FtlMetric};
+use crate::analysis::ftl::{ftl_error, run_deployment, DeploymentError, FtlMetric};
 use crate::io::InputFile;
 use crate::mechanics::torsion::{solve, SolverOptions};
+use crate::mechanics::SolveError;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Robot, TubeField};
 
@@ -142,6 +142,7 @@ waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
 /// Why a sweep could not be set up or run. Every message starts with the path.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SweepError {
     /// The path is not one of the accepted forms, or does not fit the file.
     #[error("{path}: {problem}")]
@@ -162,15 +163,31 @@ pub enum SweepError {
         problem: String,
     },
     /// Solving the variant failed.
-    #[error("{path} = {value}: {problem}")]
+    #[error("{path} = {value}: {source}")]
     Evaluate {
         /// The path.
         path: String,
         /// The value.
         value: f64,
         /// The solver's or the deployment's error.
-        problem: String,
+        #[source]
+        source: EvaluateError,
     },
+}
+
+/// Why one variant could not be evaluated.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum EvaluateError {
+    /// The measure needs a table the file does not have (`"deployment"` or `"configuration"`).
+    #[error("the file has no [{0}] table")]
+    MissingTable(&'static str),
+    /// The configuration could not be solved.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    /// The deployment could not be solved.
+    #[error(transparent)]
+    Deployment(#[from] DeploymentError),
 }
 
 /// One `name` or `name[index]` segment of a path (index as written, 1-based).
@@ -550,60 +567,43 @@ pub struct SweepPoint {
     pub value: f64,
     /// What was computed.
     pub outcome: Outcome,
-    /// Time spent solving (the deployment's steps, or the configuration), in seconds of one
-    /// thread.
-    pub solve_seconds: f64,
-    /// Time spent computing E (0 for a tip position), in seconds of wall time (the metric is
-    /// itself parallel).
-    pub metric_seconds: f64,
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
 }
 
 /// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
 /// the previous one, [`run_deployment`]) and computes E ([`ftl_error`]), or solves the
-/// configuration and takes its tip. Returns the point for `value`, timed.
+/// configuration and takes its tip. Returns the point for `value`.
 pub fn evaluate(
     file: &InputFile,
     measure: Measure,
     value: f64,
     options: &SolverOptions,
-) -> Result<SweepPoint, String> {
-    let start = Instant::now();
-    match measure {
+) -> Result<SweepPoint, EvaluateError> {
+    let (outcome, snaps) = match measure {
         Measure::FtlError => {
             let d = file
                 .deployment
                 .as_ref()
-                .ok_or("the file has no [deployment] table")?;
-            let run = run_deployment(&file.robot, d, options).map_err(|e| e.to_string())?;
-            let solved = start.elapsed().as_secs_f64();
+                .ok_or(EvaluateError::MissingTable("deployment"))?;
+            let run = run_deployment(&file.robot, d, options)?;
             let error = ftl_error(&run.solutions, &run.times, d.samples);
-            let metric = start.elapsed().as_secs_f64() - solved;
-            Ok(SweepPoint {
-                value,
-                outcome: Outcome::Ftl(error),
-                solve_seconds: solved,
-                metric_seconds: metric,
-                snaps: run.snaps.len(),
-            })
+            (Outcome::Ftl(error), run.snaps.len())
         }
         Measure::TipPosition => {
             let c = file
                 .configuration
                 .as_ref()
-                .ok_or("the file has no [configuration] table")?;
-            let sol = solve(&file.robot, c, options).map_err(|e| e.to_string())?;
-            let tip = sol.tip_position();
-            Ok(SweepPoint {
-                value,
-                outcome: Outcome::Tip(tip),
-                solve_seconds: start.elapsed().as_secs_f64(),
-                metric_seconds: 0.0,
-                snaps: 0,
-            })
+                .ok_or(EvaluateError::MissingTable("configuration"))?;
+            let tip = solve(&file.robot, c, options)?.tip_position();
+            (Outcome::Tip(tip), 0)
         }
-    }
+    };
+    Ok(SweepPoint {
+        value,
+        outcome,
+        snaps,
+    })
 }
 
 /// A sweep: a base file, a parameter and its values. Every variant is built and validated by
@@ -689,7 +689,7 @@ pub fn run_sweeps(
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     progress(0, total);
-    let results: Vec<Result<SweepPoint, String>> =
+    let results: Vec<Result<SweepPoint, EvaluateError>> =
         parallel::map_each(&jobs, |&(file, measure, value)| {
             let r = evaluate(file, measure, value, options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
@@ -707,10 +707,10 @@ pub fn run_sweeps(
                         value,
                         ..point.clone()
                     }),
-                    Err(problem) => Err(SweepError::Evaluate {
+                    Err(source) => Err(SweepError::Evaluate {
                         path: s.path.to_string(),
                         value,
-                        problem: problem.clone(),
+                        source: source.clone(),
                     }),
                 })
                 .collect()

@@ -10,6 +10,7 @@ use crate::{mechanics::SolveError, model::ModelError};
 
 /// Why a deployment could not be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DeploymentError {
     /// The deployment is invalid.
     #[error(transparent)]
