@@ -3,31 +3,40 @@
 //!
 //! The verdict is judged from these conditions, not from the error metric E:
 //!
-//! 1. **Sequence (Sec. V.E).** Between consecutive shapes no tube retracts; the tubes that move
-//!    are exactly tubes whose tips are at the robot's tip, and they move together by the same
-//!    length (so all tubes advance overlapped, then stop one after another, and a tube that has
-//!    stopped never moves again); no step change of precurvature moves inside the exposed
-//!    length [0, L] (a straight-then-curved tube advancing with its transition beyond s = 0);
-//!    every precurved tube keeps its base angle ψ_i(0) (with `actuator_rotation` a helical
-//!    tube's actuator must turn by τ_i per unit of insertion for that).
+//! 1. **Sequence (Sec. V.E).** Judged on the deployment's path (its waypoints, joined by
+//!    straight legs), not on the sampled steps, so that nothing between two steps is missed.
+//!    No tube retracts; the tubes that move are exactly tubes whose tips are at the robot's
+//!    tip, and they move together by the same length (so all tubes advance overlapped, then
+//!    stop one after another, and a tube that has stopped never moves again); a tube comes
+//!    out at s = 0 only while the robot has zero length (else it appears behind the tip); no
+//!    step change of precurvature moves inside the exposed length [0, L] (a straight-then-
+//!    curved tube advancing with its transition beyond s = 0); every precurved tube keeps
+//!    its base angle ψ_i(0) (with `actuator_rotation` a helical tube's actuator must turn by
+//!    τ_i per unit of insertion for that).
 //! 2. **Tube set (Sec. V.D, extended to N tubes as in Sec. VI).** At most one precurved tube;
 //!    or precurved tubes of equal torsion (all circular, or helices of equal torsion) whose
 //!    curvatures lie in one plane, ψ_j(0) − ψ_i(0) = nπ, for every pair that overlaps.
 //! 3. **Stability (Sec. V.C).** For two tubes in the opposed (odd n) configuration, λ of eq. 13
-//!    over their largest overlapped precurved length must stay below π²/4. For more tubes the
-//!    paper gives no criterion; the sign of the shooting Jacobian's determinant along the
-//!    deployment is used (it changes where the solution loses stability).
+//!    over their largest overlapped precurved length on the path must stay below π²/4. For
+//!    more tubes the paper gives no criterion; the sign of the shooting Jacobian's
+//!    determinant along the deployment is used (it changes where the solution loses
+//!    stability).
 //!
-//! The paper's footnote 2 case — precurvatures equal and aligned, where a tube ending inside
-//! the robot may move without changing the curve — relaxes the "only tubes at the tip move"
-//! rule.
+//! The paper's footnote 2 case — every tube precurved alike (equal curvature, aligned, no
+//! straight part exposed), where a tube ending inside the robot may move without changing
+//! the curve — relaxes the "only tubes at the tip move" rule.
+//!
+//! Every broken condition is a [`Violation`]; the verdict lists them in the order above
+//! (sequence by time) and its `reason` is the first one's sentence.
 
 use std::f64::consts::PI;
+use std::fmt;
 
 use crate::analysis::ftl::run::DeploymentRun;
+use crate::analysis::ftl::violation::{TubeRef, Violation};
 use crate::model::Deployment;
 use crate::model::Tube;
-use crate::model::{bifurcation_parameter, Robot};
+use crate::model::{bifurcation_parameter, Robot, Rotation};
 
 /// Lengths (m) closer than this are equal.
 const LENGTH_EPS: f64 = 1e-12;
@@ -51,13 +60,27 @@ pub enum ExactCase {
     },
 }
 
+impl ExactCase {
+    fn opposed(self) -> bool {
+        matches!(
+            self,
+            ExactCase::CoplanarCircular { opposed: true }
+                | ExactCase::EqualTorsionHelices { opposed: true }
+        )
+    }
+}
+
 /// The outcome of the exact-FTL check of a deployment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExactVerdict {
-    /// Whether this deployment of this tube set meets the exact-FTL conditions.
+    /// Whether this deployment of this tube set meets the exact-FTL conditions
+    /// (`violations` is empty).
     pub possible: bool,
-    /// A plain sentence saying why.
+    /// A plain sentence saying why: the first violation's, or what makes it exact.
     pub reason: String,
+    /// Every broken condition, tube set first, then the sequence in the order of the path,
+    /// then base angles and stability. Empty when `possible`.
+    pub violations: Vec<Violation>,
     /// The Sec. V.D case of the tube set, where it is one.
     pub case: Option<ExactCase>,
     /// Largest |eq. 10| along the deployment, divided by Σ E_jI_j: the rate of change of the
@@ -70,21 +93,16 @@ pub struct ExactVerdict {
     pub bifurcation_margin: Option<f64>,
 }
 
-fn label(robot: &Robot, i: usize) -> String {
-    match &robot.tubes()[i].name {
-        Some(n) => format!("{} (\"{n}\")", i + 1),
-        None => format!("{}", i + 1),
+impl fmt::Display for ExactVerdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.reason)
     }
 }
 
-/// Angle between the curvature directions of two tubes, in degrees in [0, 180], for reading.
-fn apart(delta: f64) -> String {
-    let d = delta.cos().clamp(-1.0, 1.0).acos().to_degrees();
-    let whole = format!("{d:.0}");
-    if whole == "0" || whole == "180" {
-        format!("{d:.4}°")
-    } else {
-        format!("{whole}°")
+fn tube_ref(robot: &Robot, i: usize) -> TubeRef {
+    TubeRef {
+        index: i,
+        name: robot.tubes()[i].name.clone(),
     }
 }
 
@@ -97,271 +115,440 @@ fn kappa_at(t: &Tube, e: f64, s: f64) -> f64 {
     }
 }
 
-/// Checks the exact-FTL conditions of `deployment` of `robot`, using its solved steps `run`.
+/// Checks the exact-FTL conditions of `deployment` of `robot`, using its solved steps `run`
+/// for the angles, eq. 10 and stability, and the deployment's path for the sequence.
 pub fn exact_conditions(
     robot: &Robot,
     deployment: &Deployment,
     run: &DeploymentRun,
 ) -> ExactVerdict {
-    let tubes = robot.tubes();
-    let n = tubes.len();
-    let mut configs = vec![deployment.configuration_at(0.0)];
-    configs.extend(run.configurations.iter().cloned());
-    let curved: Vec<usize> = (0..n).filter(|&i| tubes[i].curvature != 0.0).collect();
-
-    // λ over the largest overlapped precurved length, for two tubes.
-    let lambda = if n == 2 {
-        let overlap = configs
-            .iter()
-            .map(|c| {
-                let lo = |i: usize| (c.extension[i] - tubes[i].curved_length).max(0.0);
-                let hi = c.extension[0].min(c.extension[1]);
-                (hi - lo(0).max(lo(1))).max(0.0)
-            })
-            .fold(0.0, f64::max);
-        Some(bifurcation_parameter(&tubes[0], &tubes[1], overlap))
-    } else {
-        None
-    };
+    let curved: Vec<usize> = (0..robot.len())
+        .filter(|&i| robot.tubes()[i].curvature != 0.0)
+        .collect();
+    let lambda = (robot.len() == 2).then(|| {
+        let t = robot.tubes();
+        bifurcation_parameter(&t[0], &t[1], largest_overlap(robot, deployment, run))
+    });
     let margin = lambda.map(|l| PI * PI / 4.0 - l);
-    let eq10 = eq10_residual(robot, run);
-    let verdict = |possible: bool, reason: String, case: Option<ExactCase>| ExactVerdict {
-        possible,
+    let (case, mut violations) = tube_set(robot, run, &curved);
+    let identical = footnote_two(robot, deployment, case);
+    violations.extend(sequence(robot, deployment, &run.times, identical));
+    violations.extend(base_angles(robot, deployment, run, &curved));
+    if case.is_some_and(ExactCase::opposed) {
+        violations.extend(stability(run, lambda));
+    }
+    let reason = match violations.first() {
+        Some(v) => v.to_string(),
+        None => success(robot, &curved, case, lambda, margin),
+    };
+    ExactVerdict {
+        possible: violations.is_empty(),
         reason,
+        violations,
         case,
-        eq10_residual: eq10,
+        eq10_residual: eq10_residual(robot, run),
         bifurcation_parameter: lambda,
         bifurcation_margin: margin,
-    };
+    }
+}
 
-    // Tube set (Sec. V.D).
-    let case;
-    if curved.len() <= 1 {
-        case = Some(ExactCase::OneCurved);
-    } else {
-        let tau0 = tubes[curved[0]].torsion;
-        for &j in &curved[1..] {
-            if tubes[j].torsion != tau0 {
-                let (a, b) = (curved[0], j);
-                let what = if tau0 == 0.0 || tubes[j].torsion == 0.0 {
-                    "one is circular and the other helical".to_string()
-                } else {
-                    format!(
-                        "they are helices of unequal torsion ({} and {} 1/m)",
-                        tubes[a].torsion, tubes[b].torsion
-                    )
-                };
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tubes {} and {} are precurved but {what}; only equal torsions can (Sec. V.B)",
-                        label(robot, a),
-                        label(robot, b)
-                    ),
-                    None,
-                );
-            }
-        }
-        // Planarity of every pair, where they first overlap (that the angles then stay is
-        // checked with the sequence below).
-        let mut opposed = false;
-        for (ai, &a) in curved.iter().enumerate() {
-            for &b in &curved[ai + 1..] {
-                let first = run
-                    .solutions
-                    .iter()
-                    .find_map(|s| Some((s.psi(a, 0.0)?, s.psi(b, 0.0)?)));
-                {
-                    let Some((pa, pb)) = first else { continue };
-                    let delta = pb - pa;
-                    let turns = delta / PI;
-                    if (turns - turns.round()).abs() * PI > ANGLE_EPS {
-                        let shape = if tau0 == 0.0 {
-                            "circular"
-                        } else {
-                            "helical with equal torsion"
-                        };
-                        return verdict(
-                            false,
-                            format!(
-                                "cannot follow the leader: tubes {} and {} are {shape} but {} apart; only 0° or 180° can",
-                                label(robot, a),
-                                label(robot, b),
-                                apart(delta)
-                            ),
-                            None,
-                        );
-                    }
-                    if (turns.round() as i64).rem_euclid(2) == 1 {
-                        opposed = true;
-                    }
-                }
-            }
-        }
-        case = Some(if tau0 == 0.0 {
-            ExactCase::CoplanarCircular { opposed }
-        } else {
-            ExactCase::EqualTorsionHelices { opposed }
-        });
-    }
-    // Footnote 2: equal, aligned precurvatures.
-    let identical = curved.len() >= 2
-        && curved
-            .iter()
-            .all(|&i| tubes[i].curvature == tubes[curved[0]].curvature)
-        && matches!(
-            case,
-            Some(ExactCase::CoplanarCircular { opposed: false })
-                | Some(ExactCase::EqualTorsionHelices { opposed: false })
-        );
-
-    // Sequence (Sec. V.E).
-    for k in 1..configs.len() {
-        let (a, b) = (&configs[k - 1], &configs[k]);
-        let tip = a.robot_length();
-        let step = k;
-        let moving: Vec<usize> = (0..n)
-            .filter(|&i| b.extension[i] - a.extension[i] > LENGTH_EPS)
-            .collect();
-        for i in 0..n {
-            let de = b.extension[i] - a.extension[i];
-            if de < -LENGTH_EPS {
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tube {} is retracted at step {step} (t = {:.4}); every tube must advance or stay",
-                        label(robot, i),
-                        run.times[k - 1]
-                    ),
-                    case,
-                );
-            }
-        }
-        for &i in &moving {
-            let present_before = a.extension[i] > 0.0;
-            if present_before && a.extension[i] < tip - LENGTH_EPS && !identical {
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tube {} moves at step {step} (t = {:.4}) while its tip is inside the robot, {:.1} mm behind the tip; once a tube has stopped behind the tip it must stay (Sec. V.E)",
-                        label(robot, i),
-                        run.times[k - 1],
-                        (tip - a.extension[i]) * 1e3
-                    ),
-                    case,
-                );
-            }
-            let de = b.extension[i] - a.extension[i];
-            let de0 = b.extension[moving[0]] - a.extension[moving[0]];
-            if (de - de0).abs() > LENGTH_EPS && present_before {
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tubes {} and {} advance by different lengths at step {step}; tubes at the tip must advance together",
-                        label(robot, moving[0]),
-                        label(robot, i)
-                    ),
-                    case,
-                );
-            }
-            let t = &tubes[i];
-            if t.curvature != 0.0 && b.extension[i] - t.curved_length > LENGTH_EPS {
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tube {} advances with the start of its precurved part inside the robot (at s = {:.1} mm at step {step}); a step change of precurvature must not enter the exposed length (Sec. V.E)",
-                        label(robot, i),
-                        (b.extension[i] - t.curved_length) * 1e3
-                    ),
-                    case,
-                );
-            }
-        }
-    }
-    // Base angles of precurved tubes are held.
-    for &i in &curved {
-        let angles: Vec<f64> = run.solutions.iter().filter_map(|s| s.psi(i, 0.0)).collect();
-        if let (Some(first), Some(worst)) = (
-            angles.first(),
-            angles
-                .iter()
-                .map(|a| (a - angles[0]).abs())
-                .reduce(f64::max),
-        ) {
-            if worst > ANGLE_EPS {
-                let _ = first;
-                let hint = if tubes[i].torsion != 0.0 {
-                    format!(
-                        "; a helical tube's actuator must turn by τ = {} rad per metre of insertion to hold it",
-                        tubes[i].torsion
-                    )
-                } else {
-                    String::new()
-                };
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader: tube {}'s angle at s = 0 changes by {:.3}° during the deployment; it must stay fixed{hint}",
-                        label(robot, i),
-                        worst.to_degrees()
-                    ),
-                    case,
-                );
-            }
-        }
-    }
-    // Stability of the opposed solutions.
-    if let Some(ExactCase::CoplanarCircular { opposed: true })
-    | Some(ExactCase::EqualTorsionHelices { opposed: true }) = case
-    {
-        if let Some(l) = lambda {
-            if l >= PI * PI / 4.0 {
-                return verdict(
-                    false,
-                    format!(
-                        "cannot follow the leader reliably: the tubes are opposed (180°) and λ = {l:.3} is not below π²/4 = {:.3}, so that configuration can snap (Sec. V.C)",
-                        PI * PI / 4.0
-                    ),
-                    case,
-                );
-            }
-        } else if run
-            .solutions
-            .iter()
-            .any(|s| s.stats().jacobian_determinant.is_some_and(|d| d <= 0.0))
-        {
-            return verdict(
-                false,
-                "cannot follow the leader reliably: some tubes are opposed and the solution loses stability along the deployment (the shooting Jacobian's determinant changes sign)".into(),
-                case,
-            );
-        }
-    }
+/// The sentence of an exact deployment.
+fn success(
+    robot: &Robot,
+    curved: &[usize],
+    case: Option<ExactCase>,
+    lambda: Option<f64>,
+    margin: Option<f64>,
+) -> String {
+    let side = |opposed: bool| if opposed { "opposed" } else { "aligned" };
     let what = match case {
         Some(ExactCase::OneCurved) if curved.is_empty() => "no tube is precurved".to_string(),
-        Some(ExactCase::OneCurved) => format!("only tube {} is precurved", label(robot, curved[0])),
-        Some(ExactCase::CoplanarCircular { opposed }) => format!(
-            "the circular tubes lie in one plane ({})",
-            if opposed { "opposed" } else { "aligned" }
-        ),
+        Some(ExactCase::OneCurved) => {
+            format!("only tube {} is precurved", tube_ref(robot, curved[0]))
+        }
+        Some(ExactCase::CoplanarCircular { opposed }) => {
+            format!("the circular tubes lie in one plane ({})", side(opposed))
+        }
         Some(ExactCase::EqualTorsionHelices { opposed }) => format!(
             "the helices have equal torsion and lie in one plane ({})",
-            if opposed { "opposed" } else { "aligned" }
+            side(opposed)
         ),
         None => String::new(),
     };
     let stab = match (case, margin) {
-        (Some(ExactCase::CoplanarCircular { opposed: true }), Some(m))
-        | (Some(ExactCase::EqualTorsionHelices { opposed: true }), Some(m)) => {
+        (Some(c), Some(m)) if c.opposed() => {
             format!("; λ = {:.3} is {m:.3} below π²/4", lambda.unwrap_or(0.0))
         }
         _ => String::new(),
     };
-    verdict(
-        true,
-        format!("follows the leader exactly: {what} and the deployment keeps the sequence of Sec. V.E{stab}"),
+    format!("follows the leader exactly: {what} and the deployment keeps the sequence of Sec. V.E{stab}")
+}
+
+// ---------------------------------------------------------------------------------------
+// Tube set (Sec. V.D).
+
+/// The Sec. V.D case of the precurved tubes `curved`, or why they have none.
+fn tube_set(
+    robot: &Robot,
+    run: &DeploymentRun,
+    curved: &[usize],
+) -> (Option<ExactCase>, Vec<Violation>) {
+    if curved.len() <= 1 {
+        return (Some(ExactCase::OneCurved), Vec::new());
+    }
+    let tubes = robot.tubes();
+    let tau0 = tubes[curved[0]].torsion;
+    if let Some(&j) = curved[1..].iter().find(|&&j| tubes[j].torsion != tau0) {
+        let v = Violation::UnequalTorsion {
+            a: tube_ref(robot, curved[0]),
+            b: tube_ref(robot, j),
+            torsion_a: tau0,
+            torsion_b: tubes[j].torsion,
+        };
+        return (None, vec![v]);
+    }
+    let mut opposed = false;
+    for (ai, &a) in curved.iter().enumerate() {
+        for &b in &curved[ai + 1..] {
+            match pair_angle(run, a, b) {
+                Some(Ok(odd)) => opposed |= odd,
+                Some(Err(angle)) => {
+                    let v = Violation::NotCoplanar {
+                        a: tube_ref(robot, a),
+                        b: tube_ref(robot, b),
+                        angle,
+                        helical: tau0 != 0.0,
+                    };
+                    return (None, vec![v]);
+                }
+                None => {}
+            }
+        }
+    }
+    let case = if tau0 == 0.0 {
+        ExactCase::CoplanarCircular { opposed }
+    } else {
+        ExactCase::EqualTorsionHelices { opposed }
+    };
+    (Some(case), Vec::new())
+}
+
+/// ψ_b(0) − ψ_a(0) where tubes `a` and `b` are first both present: `Ok(odd)` for a
+/// multiple nπ (odd n: opposed), `Err(angle)` otherwise; `None` if they never are.
+/// That the angles then stay is checked by [`base_angles`].
+fn pair_angle(run: &DeploymentRun, a: usize, b: usize) -> Option<Result<bool, f64>> {
+    let (pa, pb) = run
+        .solutions
+        .iter()
+        .find_map(|s| Some((s.psi(a, 0.0)?, s.psi(b, 0.0)?)))?;
+    let delta = pb - pa;
+    let turns = delta / PI;
+    if (turns - turns.round()).abs() * PI > ANGLE_EPS {
+        return Some(Err(delta));
+    }
+    Some(Ok((turns.round() as i64).rem_euclid(2) == 1))
+}
+
+/// Footnote 2: every tube precurved with the same curvature, aligned, and no straight part
+/// ever exposed; then a tube inside the robot may move without changing the curve.
+fn footnote_two(robot: &Robot, deployment: &Deployment, case: Option<ExactCase>) -> bool {
+    let tubes = robot.tubes();
+    let aligned = matches!(
         case,
-    )
+        Some(ExactCase::CoplanarCircular { opposed: false })
+            | Some(ExactCase::EqualTorsionHelices { opposed: false })
+    );
+    let all_curved_alike = tubes.len() >= 2
+        && tubes
+            .iter()
+            .all(|t| t.curvature != 0.0 && t.curvature == tubes[0].curvature);
+    let never_straight = deployment.waypoints.iter().all(|w| {
+        let e = &w.configuration.extension;
+        tubes
+            .iter()
+            .zip(e)
+            .all(|(t, &e)| e - t.curved_length <= LENGTH_EPS)
+    });
+    aligned && all_curved_alike && never_straight
+}
+
+// ---------------------------------------------------------------------------------------
+// Sequence (Sec. V.E), on the path.
+
+/// One straight leg of the path: extensions `a` at `t0` to `b` at `t1`.
+struct Leg<'a> {
+    t0: f64,
+    t1: f64,
+    a: &'a [f64],
+    b: &'a [f64],
+}
+
+impl Leg<'_> {
+    /// Extensions at fraction `f` ∈ [0, 1] of the leg.
+    fn at(&self, f: f64) -> Vec<f64> {
+        self.a
+            .iter()
+            .zip(self.b)
+            .map(|(p, q)| p + f * (q - p))
+            .collect()
+    }
+    fn time(&self, f: f64) -> f64 {
+        self.t0 + f * (self.t1 - self.t0)
+    }
+    /// Fraction of the leg at which tube `i`'s extension reaches `level` (clamped to [0, 1]).
+    fn reaches(&self, i: usize, level: f64) -> f64 {
+        let de = self.b[i] - self.a[i];
+        if de == 0.0 {
+            return 0.0;
+        }
+        ((level - self.a[i]) / de).clamp(0.0, 1.0)
+    }
+}
+
+fn robot_length(e: &[f64]) -> f64 {
+    e.iter().copied().fold(0.0, f64::max)
+}
+
+/// The 1-based step in which path time `t` is first seen moving: the first k with t_k > t.
+fn step_after(times: &[f64], t: f64) -> usize {
+    (times.partition_point(|&x| x <= t) + 1).clamp(1, times.len().max(1))
+}
+
+/// Every Sec. V.E sequence violation along the path, in the order of the legs.
+fn sequence(
+    robot: &Robot,
+    deployment: &Deployment,
+    times: &[f64],
+    identical: bool,
+) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for w in deployment.waypoints.windows(2) {
+        let leg = Leg {
+            t0: w[0].t,
+            t1: w[1].t,
+            a: &w[0].configuration.extension,
+            b: &w[1].configuration.extension,
+        };
+        out.extend(retractions(robot, &leg, times));
+        if !identical {
+            out.extend(behind_the_tip(robot, &leg, times));
+        }
+        out.extend(unequal_advance(robot, &leg, times));
+        out.extend(transitions(robot, deployment, &leg, times));
+    }
+    out
+}
+
+fn moving<'l>(leg: &'l Leg<'_>) -> impl Iterator<Item = usize> + 'l {
+    (0..leg.a.len()).filter(|&i| leg.b[i] - leg.a[i] > LENGTH_EPS)
+}
+
+fn retractions(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
+    let step = step_after(times, leg.t0);
+    (0..leg.a.len())
+        .filter(|&i| leg.b[i] - leg.a[i] < -LENGTH_EPS)
+        .map(|i| Violation::Retracted {
+            tube: tube_ref(robot, i),
+            step,
+            t: times[step - 1],
+        })
+        .collect()
+}
+
+/// Moving tubes that come out behind the tip, or move while behind it. On a leg, e_i − L is
+/// concave (L = max e_j is convex), so a moving tube is at the tip wherever it is present
+/// if it is at the tip where it comes out (or at the leg's start) and at the leg's end; a
+/// tube that falls behind by the leg's end does so because another one present then
+/// advances by more, which [`unequal_advance`] reports.
+fn behind_the_tip(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for i in moving(leg) {
+        if leg.b[i] <= 0.0 {
+            continue;
+        }
+        let f = if leg.a[i] > 0.0 {
+            0.0
+        } else {
+            leg.reaches(i, 0.0)
+        };
+        let e = leg.at(f);
+        let (t, step) = (leg.time(f), step_after(times, leg.time(f)));
+        let tip = robot_length(&e);
+        if leg.a[i] <= 0.0 && tip > LENGTH_EPS {
+            let tube = tube_ref(robot, i);
+            let robot_length = tip;
+            out.push(Violation::AppearsBehindTip {
+                tube,
+                step,
+                t,
+                robot_length,
+            });
+        } else if e[i] < tip - LENGTH_EPS {
+            let (tube, t, behind) = (tube_ref(robot, i), times[step - 1], tip - e[i]);
+            out.push(Violation::MovesBehindTip {
+                tube,
+                step,
+                t,
+                behind,
+            });
+        }
+    }
+    out
+}
+
+/// Moving tubes present at the leg's end that advance by different lengths.
+fn unequal_advance(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
+    let de = |i: usize| leg.b[i] - leg.a[i];
+    let present: Vec<usize> = moving(leg).filter(|&i| leg.b[i] > 0.0).collect();
+    let Some(&first) = present.first() else {
+        return Vec::new();
+    };
+    let step = step_after(times, leg.t0);
+    present[1..]
+        .iter()
+        .filter(|&&i| (de(i) - de(first)).abs() > LENGTH_EPS)
+        .map(|&i| Violation::UnequalAdvance {
+            a: tube_ref(robot, first),
+            b: tube_ref(robot, i),
+            step,
+        })
+        .collect()
+}
+
+/// Moving precurved tubes whose transition to the straight part enters s > 0.
+fn transitions(robot: &Robot, deployment: &Deployment, leg: &Leg, times: &[f64]) -> Vec<Violation> {
+    let tubes = robot.tubes();
+    let mut out = Vec::new();
+    for i in moving(leg) {
+        let t = &tubes[i];
+        if t.curvature == 0.0 || leg.b[i] - t.curved_length <= LENGTH_EPS {
+            continue;
+        }
+        let f = leg.reaches(i, t.curved_length + LENGTH_EPS);
+        let step = step_after(times, leg.time(f));
+        let at = times[step - 1].min(leg.t1);
+        let s = deployment.configuration_at(at).extension[i] - t.curved_length;
+        out.push(Violation::TransitionEnters {
+            tube: tube_ref(robot, i),
+            step,
+            s,
+        });
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------
+// Base angles and stability.
+
+/// Precurved tubes whose base angle ψ_i(0) changes: over the solved steps, and for
+/// `rotation` inputs also on the path's legs where the tube is present.
+fn base_angles(
+    robot: &Robot,
+    deployment: &Deployment,
+    run: &DeploymentRun,
+    curved: &[usize],
+) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for &i in curved {
+        let mut angles: Vec<f64> = run.solutions.iter().filter_map(|s| s.psi(i, 0.0)).collect();
+        angles.extend(path_base_angles(deployment, i));
+        let Some(&first) = angles.first() else {
+            continue;
+        };
+        let change = angles.iter().map(|a| (a - first).abs()).fold(0.0, f64::max);
+        if change > ANGLE_EPS {
+            out.push(Violation::BaseAngleChanges {
+                tube: tube_ref(robot, i),
+                change,
+                torsion: robot.tubes()[i].torsion,
+            });
+        }
+    }
+    out
+}
+
+/// ψ_i(0) at both ends of every leg where tube `i` is present, for `rotation` inputs.
+fn path_base_angles(deployment: &Deployment, i: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    for w in deployment.waypoints.windows(2) {
+        let (a, b) = (&w[0].configuration, &w[1].configuration);
+        let present = a.extension[i].max(b.extension[i]) > 0.0;
+        if let (true, Rotation::Base(ra), Rotation::Base(rb)) = (present, &a.rotation, &b.rotation)
+        {
+            out.extend([ra[i], rb[i]]);
+        }
+    }
+    out
+}
+
+/// Stability of opposed tubes: λ < π²/4 for two (Sec. V.C), else det(∂r/∂x) > 0 throughout.
+fn stability(run: &DeploymentRun, lambda: Option<f64>) -> Option<Violation> {
+    match lambda {
+        Some(l) if l >= PI * PI / 4.0 => Some(Violation::Bifurcation { lambda: l }),
+        Some(_) => None,
+        None => run
+            .solutions
+            .iter()
+            .any(|s| s.stats().jacobian_determinant.is_some_and(|d| d <= 0.0))
+            .then_some(Violation::LosesStability),
+    }
+}
+
+/// The largest overlapped precurved length of two tubes on the path, over the solved steps,
+/// the waypoints and every point of a leg where the overlap can have a kink.
+fn largest_overlap(robot: &Robot, deployment: &Deployment, run: &DeploymentRun) -> f64 {
+    let t = robot.tubes();
+    let overlap = |e: &[f64]| {
+        let lo = |i: usize| (e[i] - t[i].curved_length).max(0.0);
+        (e[0].min(e[1]) - lo(0).max(lo(1))).max(0.0)
+    };
+    let mut best = run
+        .configurations
+        .iter()
+        .map(|c| overlap(&c.extension))
+        .fold(0.0, f64::max);
+    for w in deployment.waypoints.windows(2) {
+        let (a, b) = (&w[0].configuration.extension, &w[1].configuration.extension);
+        let leg = Leg {
+            t0: w[0].t,
+            t1: w[1].t,
+            a,
+            b,
+        };
+        for f in overlap_kinks(robot, &leg) {
+            best = best.max(overlap(&leg.at(f)));
+        }
+    }
+    best
+}
+
+/// Fractions of a leg where two of e_1, e_2, e_1 − c_1, e_2 − c_2 and 0 cross, and its ends.
+fn overlap_kinks(robot: &Robot, leg: &Leg) -> Vec<f64> {
+    let t = robot.tubes();
+    let line = |k: usize| -> (f64, f64) {
+        match k {
+            0 | 1 => (leg.a[k], leg.b[k]),
+            2 | 3 => (
+                leg.a[k - 2] - t[k - 2].curved_length,
+                leg.b[k - 2] - t[k - 2].curved_length,
+            ),
+            _ => (0.0, 0.0),
+        }
+    };
+    let mut out = vec![0.0, 1.0];
+    for p in 0..5 {
+        for q in p + 1..5 {
+            let ((p0, p1), (q0, q1)) = (line(p), line(q));
+            let slope = (p1 - p0) - (q1 - q0);
+            if slope != 0.0 {
+                let f = (q0 - p0) / slope;
+                if (0.0..=1.0).contains(&f) {
+                    out.push(f);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Largest |eq. 10| / EI between consecutive solved steps, by finite differences in t.

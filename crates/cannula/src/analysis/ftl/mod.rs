@@ -5,8 +5,10 @@ pub mod analysis;
 pub mod exact;
 pub mod metric;
 pub mod run;
+pub mod violation;
 
 pub use analysis::{analyze, FtlReport};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
 pub use run::{run_deployment, DeploymentError, DeploymentRun, Snap};
+pub use violation::{TubeRef, Violation};
