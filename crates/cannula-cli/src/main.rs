@@ -1,5 +1,5 @@
 //! The `cannula` command: solve concentric tube robots and analyse follow-the-leader
-//! deployment. Input files and JSON output follow `CONVENTIONS.md`.
+//! deployment. Input files follow docs/file-format.md, the JSON output docs/json-output.md.
 //!
 //! Each subcommand lives in its own module under `commands/` and returns the complete text
 //! for standard output, which is printed only when the command succeeds; errors go to

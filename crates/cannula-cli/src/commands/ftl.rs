@@ -21,7 +21,7 @@ use crate::output::{ensure_finite, exact, fixed, reading_length, write_file};
 pub struct FtlArgs {
     /// Input file (.toml or .json) with the tubes and a [deployment]
     pub file: PathBuf,
-    /// Print the result as JSON (keys of CONVENTIONS.md) instead of a summary
+    /// Print the result as JSON (stable keys: docs/json-output.md) instead of a summary
     #[arg(long)]
     pub json: bool,
     /// Also write profile.csv (t,d) and worst_shapes.csv (the worst pair's two shapes) to
@@ -153,7 +153,7 @@ pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
     })
 }
 
-/// The `--json` report: the stable keys of CONVENTIONS.md and a few more.
+/// The `--json` report: the stable keys of docs/json-output.md and a few more.
 fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
     let ex = &report.exact;
     let worst = match report.error.worst {

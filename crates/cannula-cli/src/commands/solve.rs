@@ -17,7 +17,7 @@ use crate::output::{ensure_finite, exact, fixed, write_file};
 pub struct SolveArgs {
     /// Input file (.toml or .json) with the tubes and a [configuration]
     pub file: PathBuf,
-    /// Print the result as JSON (keys of CONVENTIONS.md) instead of a summary
+    /// Print the result as JSON (stable keys: docs/json-output.md) instead of a summary
     #[arg(long)]
     pub json: bool,
     /// Number of evenly spaced backbone points, ends included (JSON and CSV)
@@ -41,6 +41,9 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
             args.points
         )));
     }
+    let max = cannula::model::limits::MAX_POINTS;
+    cannula::model::limits::check_count(args.points, max, 13.0 * 8.0, "points")
+        .map_err(|problem| CliError::new(format!("--points: {problem}")))?;
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
@@ -105,7 +108,7 @@ fn finite_or_null(x: Option<f64>) -> Value {
     }
 }
 
-/// The `--json` report: the stable keys of CONVENTIONS.md plus `length` and `stats`.
+/// The `--json` report: the stable keys of docs/json-output.md plus `length` and `stats`.
 fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
     let tip = solution.tip_position();
     let st = solution.stats();

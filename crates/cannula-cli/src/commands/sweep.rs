@@ -65,6 +65,9 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
     if args.count == 0 {
         return Err(CliError::new("--count: must be at least 1, got 0"));
     }
+    let max = cannula::model::limits::MAX_SWEEP_COUNT;
+    cannula::model::limits::check_count(args.count, max, 1024.0, "points")
+        .map_err(|problem| CliError::new(format!("--count: {problem}")))?;
     for (name, v) in [("--from", args.from), ("--to", args.to)] {
         if !v.is_finite() {
             return Err(CliError::new(format!(

@@ -1,6 +1,6 @@
 //! Input files (TOML or JSON): tubes, a configuration and a deployment.
 //!
-//! The structure is fixed by `CONVENTIONS.md`: a top-level array of tables `tubes` (innermost
+//! The structure is documented in docs/file-format.md: a top-level array of tables `tubes` (innermost
 //! first), an optional table `configuration` and an optional table `deployment`. Unknown keys
 //! are errors. Every error names the file, the key (tubes and waypoints numbered from 1) and
 //! what is wrong; syntax errors give the line and column.
@@ -497,15 +497,10 @@ impl Walker<'_> {
         match node {
             Node::Int(i) if *i >= 1 => usize::try_from(*i).map_err(|_| bad(i.to_string())),
             Node::Int(i) => Err(bad(i.to_string())),
-            // An integral float (e.g. JSON `200.0`) is accepted.
-            Node::Float(x)
-                if x.is_finite()
-                    && *x >= 1.0
-                    && x.fract() == 0.0
-                    && *x <= 9.007_199_254_740_992e15 =>
-            {
-                Ok(*x as usize)
-            }
+            // A float is refused even when integral (`200.0`): the key is a count.
+            Node::Float(x) if x.is_finite() && x.fract() == 0.0 => Err(bad(format!(
+                "{x:?}, a floating-point number; write it without a decimal point or exponent"
+            ))),
             Node::Float(x) => Err(bad(show(*x))),
             other => Err(bad(kind(other).to_owned())),
         }
@@ -818,7 +813,7 @@ fn write_joints(out: &mut String, c: &Configuration) {
     ));
 }
 
-/// The TOML input file (CONVENTIONS.md keys) of a robot and, optionally, a configuration and a
+/// The TOML input file (the keys of docs/file-format.md) of a robot and, optionally, a configuration and a
 /// deployment. Stiffness is written directly (`bending_stiffness`, `torsional_stiffness`),
 /// with the diameters when known; numbers are written so that they read back exactly, so
 /// `parse_str(&to_toml_string(r, c, d), Format::Toml, _)` gives back `r`, `c` and `d`.

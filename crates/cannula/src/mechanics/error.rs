@@ -6,6 +6,7 @@ use crate::model::ModelError;
 
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// The input is invalid.
     #[error(transparent)]
@@ -19,6 +20,23 @@ pub enum SolveError {
         residual: f64,
         /// For two tubes, the bifurcation parameter λ of eq. 13 (no bifurcation below π²/4).
         lambda: Option<f64>,
+    },
+    /// One integration over [0, L] would need more Runge–Kutta steps than
+    /// [`crate::model::limits::MAX_INTEGRATION_STEPS`]: the work (and the dense output's
+    /// memory) would be unbounded. Refused before anything is integrated.
+    #[error("tubes[{}].{key}: this configuration would need {steps:.3e} Runge–Kutta steps per integration over its {length} m, more than the maximum of {limit} (docs/limits.md); the tube's `{key}` sets how fine the grid must be", .tube + 1)]
+    TooMuchWork {
+        /// 0-based index of the tube that makes the finest segment's grid fine.
+        tube: usize,
+        /// Its key: `curvature`, `torsion`, `torsional_stiffness` (the coupling κ√(EI/GJ)) or
+        /// `length` (steps of at most `max_step`).
+        key: &'static str,
+        /// Steps one integration would need.
+        steps: f64,
+        /// The maximum.
+        limit: usize,
+        /// The robot's length L (m).
+        length: f64,
     },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]

@@ -13,7 +13,7 @@ pub struct Waypoint {
     pub configuration: Configuration,
 }
 
-/// A deployment (CONVENTIONS.md): joint values move linearly between waypoints; shapes are
+/// A deployment (docs/file-format.md): joint values move linearly between waypoints; shapes are
 /// taken at t_k = k/steps, k = 1..steps, each sampled at `samples` evenly spaced arc lengths.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Deployment {
@@ -39,6 +39,7 @@ impl Deployment {
                 format!("must be at least 2, got {}", self.samples),
             );
         }
+        self.check_sizes(prefix)?;
         if self.waypoints.len() < 2 {
             return bad(
                 format!("{prefix}waypoints"),
@@ -89,6 +90,48 @@ impl Deployment {
                 );
             }
             w.configuration.validate(robot, &format!("{key}."))?;
+        }
+        Ok(())
+    }
+
+    /// Checks `steps`, `samples`, their product and the number of waypoints against the
+    /// maxima of [`crate::model::limits`], naming the key and the memory it would need.
+    fn check_sizes(&self, prefix: &str) -> Result<(), ModelError> {
+        use crate::model::limits::*;
+        let bad = |key: &str, problem: String| {
+            Err(ModelError::Deployment {
+                key: format!("{prefix}{key}"),
+                problem,
+            })
+        };
+        // A shape is at least its time, joint values and a solution of a few hundred bytes.
+        let checks = [
+            ("steps", self.steps, MAX_DEPLOYMENT_STEPS, 512.0, "steps"),
+            ("samples", self.samples, MAX_SAMPLES, 24.0, "samples"),
+            (
+                "waypoints",
+                self.waypoints.len(),
+                MAX_WAYPOINTS,
+                64.0,
+                "waypoints",
+            ),
+        ];
+        for (key, count, max, bytes, what) in checks {
+            if let Err(problem) = check_count(count, max, bytes, what) {
+                return bad(key, problem);
+            }
+        }
+        let points = self.steps.saturating_mul(self.samples);
+        if points > MAX_DEPLOYMENT_POINTS {
+            return bad(
+                "samples",
+                format!(
+                    "{} steps × {} samples = {points} sampled points, more than the maximum of {MAX_DEPLOYMENT_POINTS} (it would need about {} of memory; docs/limits.md)",
+                    self.steps,
+                    self.samples,
+                    memory(points as f64, 24.0)
+                ),
+            );
         }
         Ok(())
     }

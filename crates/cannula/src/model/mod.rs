@@ -5,6 +5,7 @@
 mod configuration;
 mod deployment;
 mod error;
+pub mod limits;
 mod robot;
 mod tube;
 

@@ -102,7 +102,8 @@ impl Tube {
         self.length - self.curved_length
     }
 
-    /// Checks that every number is finite and in range. `index` is the tube's 0-based index,
+    /// Checks that every number is finite and in range, and within the bounds of
+    /// [`crate::model::limits`] (what no tube can be). `index` is the tube's 0-based index,
     /// used in the error.
     pub fn validate(&self, index: usize) -> Result<(), ModelError> {
         let bad = |key: &'static str, problem: String| ModelError::Tube {
@@ -176,7 +177,7 @@ impl Tube {
                 ));
             }
         }
-        Ok(())
+        crate::model::limits::check_tube(self, index)
     }
 }
 

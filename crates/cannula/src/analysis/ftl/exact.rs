@@ -361,39 +361,51 @@ fn retractions(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
 /// tube that falls behind by the leg's end does so because another one present then
 /// advances by more, which [`unequal_advance`] reports.
 fn behind_the_tip(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
-    let mut out = Vec::new();
-    for i in moving(leg) {
-        if leg.b[i] <= 0.0 {
-            continue;
-        }
-        let f = if leg.a[i] > 0.0 {
-            0.0
-        } else {
-            leg.reaches(i, 0.0)
-        };
-        let e = leg.at(f);
-        let (t, step) = (leg.time(f), step_after(times, leg.time(f)));
-        let tip = robot_length(&e);
-        if leg.a[i] <= 0.0 && tip > LENGTH_EPS {
-            let tube = tube_ref(robot, i);
-            let robot_length = tip;
-            out.push(Violation::AppearsBehindTip {
-                tube,
-                step,
-                t,
-                robot_length,
-            });
-        } else if e[i] < tip - LENGTH_EPS {
-            let (tube, t, behind) = (tube_ref(robot, i), times[step - 1], tip - e[i]);
-            out.push(Violation::MovesBehindTip {
-                tube,
-                step,
-                t,
-                behind,
-            });
-        }
+    moving(leg)
+        .filter(|&i| leg.b[i] > 0.0)
+        .filter_map(|i| tip_violation(robot, leg, times, i))
+        .collect()
+}
+
+/// Whether moving tube `i` (present at the leg's end) is behind the tip where it is present.
+fn tip_violation(robot: &Robot, leg: &Leg, times: &[f64], i: usize) -> Option<Violation> {
+    let tube = tube_ref(robot, i);
+    let emerges = leg.a[i] <= 0.0;
+    let f = if emerges { leg.reaches(i, 0.0) } else { 0.0 };
+    let e = leg.at(f);
+    let (t, step) = (leg.time(f), step_after(times, leg.time(f)));
+    let tip = robot_length(&e);
+    if emerges && tip > LENGTH_EPS {
+        let robot_length = tip;
+        return Some(Violation::AppearsBehindTip {
+            tube,
+            step,
+            t,
+            robot_length,
+        });
     }
-    out
+    let t = times[step - 1];
+    if e[i] < tip - LENGTH_EPS {
+        let behind = tip - e[i];
+        return Some(Violation::MovesBehindTip {
+            tube,
+            step,
+            t,
+            behind,
+        });
+    }
+    if emerges && leg.b[i] < robot_length(leg.b) - LENGTH_EPS {
+        // Came out with the tip but slower than another tube: behind it right after.
+        let e = leg.at(((t.min(leg.t1) - leg.t0) / (leg.t1 - leg.t0)).clamp(0.0, 1.0));
+        let behind = robot_length(&e) - e[i];
+        return Some(Violation::MovesBehindTip {
+            tube,
+            step,
+            t,
+            behind,
+        });
+    }
+    None
 }
 
 /// Moving tubes present at the leg's end that advance by different lengths.

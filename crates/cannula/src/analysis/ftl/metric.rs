@@ -1,6 +1,6 @@
 //! The follow-the-leader error E of eq. 14 (Sec. VII), computed exactly and fast.
 //!
-//! # Definition (CONVENTIONS.md, "Follow-the-leader error")
+//! # Definition (docs/model.md, "Follow-the-leader error (eq. 14)")
 //!
 //! A deployment yields shapes k = 1..K, one per time t_k. Shape k is a space curve p_k(s),
 //! s ∈ [0, L_k], parametrised by arc length, sampled at `samples` = M evenly spaced arc

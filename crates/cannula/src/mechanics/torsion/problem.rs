@@ -5,6 +5,8 @@
 //! extension, longest first, ties innermost first. The tubes present on a segment are then a
 //! prefix `0..np` of that order, and compact tube 0 (the longest) is present on all of [0, L].
 
+use crate::mechanics::SolveError;
+use crate::model::limits::MAX_INTEGRATION_STEPS;
 use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 
@@ -12,6 +14,44 @@ use crate::model::{Configuration, Rotation};
 /// tube angles by about this much (rad): enough for Newton on the coarse grid to land in the
 /// fine grid's quadratic basin.
 const COARSE_STEP_ANGLE: f64 = 0.8;
+
+/// The Runge–Kutta steps of one integration, counted while the grid is built, and what
+/// makes the finest segment fine: a tube (its index in the robot) and its key.
+#[derive(Debug, Default)]
+struct Work {
+    steps: f64,
+    worst: f64,
+    cause: (usize, &'static str),
+}
+
+impl Work {
+    fn add(&mut self, steps: f64, cause: (usize, &'static str)) {
+        self.steps += steps;
+        if steps > self.worst {
+            self.worst = steps;
+            self.cause = cause;
+        }
+    }
+
+    fn fits(&self) -> bool {
+        self.steps <= MAX_INTEGRATION_STEPS as f64
+    }
+
+    /// [`SolveError::TooMuchWork`] if the steps are more than [`MAX_INTEGRATION_STEPS`].
+    fn check(&self, p: &Problem) -> Result<(), SolveError> {
+        if self.fits() {
+            return Ok(());
+        }
+        let (tube, key) = self.cause;
+        Err(SolveError::TooMuchWork {
+            tube,
+            key,
+            steps: self.steps,
+            limit: MAX_INTEGRATION_STEPS,
+            length: p.length,
+        })
+    }
+}
 
 /// One arc-length interval on which the set of present tubes and their precurvatures are
 /// constant.
@@ -73,8 +113,14 @@ pub(crate) struct Problem {
 impl Problem {
     /// Builds the problem; `robot` and `config` must have been validated together.
     /// Steps are at most `max_step` long and turn the frame or the tube angles by at most
-    /// about `max_step_angle` rad.
-    pub fn new(robot: &Robot, config: &Configuration, max_step: f64, max_step_angle: f64) -> Self {
+    /// about `max_step_angle` rad. Fails with [`SolveError::TooMuchWork`], before anything is
+    /// integrated, when one integration would need more than [`MAX_INTEGRATION_STEPS`].
+    pub fn new(
+        robot: &Robot,
+        config: &Configuration,
+        max_step: f64,
+        max_step_angle: f64,
+    ) -> Result<Self, SolveError> {
         let tubes = robot.tubes();
         let mut active: Vec<usize> = (0..tubes.len())
             .filter(|&i| config.extension[i] > 0.0)
@@ -143,53 +189,96 @@ impl Problem {
             held_twist,
             target,
         };
+        let mut work = Work::default();
         for w in cuts.windows(2) {
-            let (s0, s1) = (w[0], w[1]);
-            let np = p.ext.iter().take_while(|&&e| e >= s1).count();
-            let frame = (0..np).min_by_key(|&j| p.active[j]).unwrap_or(0);
-            let ei: f64 = p.bend[..np].iter().sum();
-            let mid = 0.5 * (s0 + s1);
-            let (mut bend_rate, mut sum_k, mut max_coef, mut max_tau) =
-                (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            for j in 0..n {
-                let curved = j < np && mid > p.transition[j];
-                let k = if curved { p.bend[j] * p.kappa[j] } else { 0.0 };
-                let t = if curved { p.tau[j] } else { 0.0 };
-                let c = if j < np { k / (p.tors[j] * ei) } else { 0.0 };
-                p.seg_k.push(k);
-                p.seg_tau.push(t);
-                p.seg_coef.push(c);
-                bend_rate += k.abs() / ei;
-                sum_k += k.abs();
-                max_coef = max_coef.max(c.abs());
-                max_tau = max_tau.max(t.abs());
+            match p.segment(w[0], w[1], max_step, max_step_angle, &mut work) {
+                Some(seg) => p.segments.push(seg),
+                None => break,
             }
-            let rate = bend_rate.max((max_coef * sum_k).sqrt()).max(max_tau);
-            let mut h = max_step.min(if rate > 0.0 {
-                max_step_angle / rate
-            } else {
-                f64::INFINITY
-            });
-            if h.is_nan() || h <= 0.0 {
-                h = s1 - s0;
-            }
-            let steps = (((s1 - s0) / h).ceil() as usize).max(1);
-            let coarse_steps = if rate > 0.0 {
-                (((s1 - s0) * rate / COARSE_STEP_ANGLE).ceil() as usize).clamp(1, steps)
-            } else {
-                1
-            };
-            p.segments.push(Segment {
-                s0,
-                s1,
-                np,
-                frame,
-                ei,
-                steps,
-                coarse_steps,
-            });
         }
-        p
+        work.check(&p)?;
+        Ok(p)
+    }
+
+    /// The segment [s0, s1]: its present tubes, coefficients and step counts. Counts the
+    /// steps in `work` and returns `None` when they would be too many to store.
+    fn segment(
+        &mut self,
+        s0: f64,
+        s1: f64,
+        max_step: f64,
+        max_step_angle: f64,
+        work: &mut Work,
+    ) -> Option<Segment> {
+        let n = self.ext.len();
+        let np = self.ext.iter().take_while(|&&e| e >= s1).count();
+        let frame = (0..np).min_by_key(|&j| self.active[j]).unwrap_or(0);
+        let ei: f64 = self.bend[..np].iter().sum();
+        let mid = 0.5 * (s0 + s1);
+        let (mut bend_rate, mut sum_k, mut max_coef, mut max_tau) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut causes = [(0usize, 0.0f64); 3];
+        for j in 0..n {
+            let curved = j < np && mid > self.transition[j];
+            let k = if curved {
+                self.bend[j] * self.kappa[j]
+            } else {
+                0.0
+            };
+            let t = if curved { self.tau[j] } else { 0.0 };
+            let c = if j < np { k / (self.tors[j] * ei) } else { 0.0 };
+            self.seg_k.push(k);
+            self.seg_tau.push(t);
+            self.seg_coef.push(c);
+            for (slot, v) in causes.iter_mut().zip([k.abs() / ei, t.abs(), c.abs()]) {
+                if v > slot.1 {
+                    *slot = (j, v);
+                }
+            }
+            bend_rate += k.abs() / ei;
+            sum_k += k.abs();
+            max_coef = max_coef.max(c.abs());
+            max_tau = max_tau.max(t.abs());
+        }
+        let coupling = (max_coef * sum_k).sqrt();
+        let rate = bend_rate.max(coupling).max(max_tau);
+        let mut h = max_step.min(if rate > 0.0 {
+            max_step_angle / rate
+        } else {
+            f64::INFINITY
+        });
+        if h.is_nan() || h <= 0.0 {
+            h = s1 - s0;
+        }
+        let steps_f = ((s1 - s0) / h).ceil().max(1.0);
+        let cause = if h >= max_step {
+            (0, "length")
+        } else if rate == bend_rate {
+            (causes[0].0, "curvature")
+        } else if rate == max_tau {
+            (causes[1].0, "torsion")
+        } else {
+            (causes[2].0, "torsional_stiffness")
+        };
+        work.add(steps_f, (self.active[cause.0], cause.1));
+        if !work.fits() {
+            return None;
+        }
+        let steps = steps_f as usize;
+        let coarse_steps = if rate > 0.0 {
+            (((s1 - s0) * rate / COARSE_STEP_ANGLE).ceil() as usize).clamp(1, steps)
+        } else {
+            1
+        };
+        Some(Segment {
+            s0,
+            s1,
+            np,
+            frame,
+            ei,
+            steps,
+            coarse_steps,
+        })
     }
 
     /// Number of present tubes.

@@ -20,7 +20,7 @@
 //! The backbone is integrated alongside in the rotation-minimising (Bishop) frame B of
 //! eq. 1 with `u = [S_x, S_y, 0]/EI` (eq. 9 turned by ψ of the backbone tube), relative to
 //! the tip: H(s) = B(L)⁻¹B(s), q(s) = ∫_L^s H e₃. The material frame of the backbone tube
-//! is `R = B R_z(ψ_frame)`, so the frame hand-over where a tube ends (CONVENTIONS.md) is
+//! is `R = B R_z(ψ_frame)`, so the frame hand-over where a tube ends (docs/model.md, "Frames") is
 //! automatic.
 
 use super::problem::{Problem, Segment};
@@ -524,7 +524,7 @@ mod tests {
         /// The variational Jacobian equals central differences of the shooting map.
         #[test]
         fn jacobian_matches_central_differences((robot, config, x) in robot_strategy()) {
-            let p = Problem::new(&robot, &config, 0.02, 0.3);
+            let p = Problem::new(&robot, &config, 0.02, 0.3).unwrap();
             let parts = Parts { variational: true, kinematics: false };
             let mut ws = Workspace::default();
             let mut shot = Shot::default();

@@ -186,7 +186,7 @@ impl Solver {
     ) -> Result<Solution, SolveError> {
         config.validate(robot, "")?;
         let o = &self.options;
-        let p = Problem::new(robot, config, o.max_step, o.max_step_angle);
+        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
         let mut stats = Stats {
             steps: p.total_steps(),
             ..Stats::default()

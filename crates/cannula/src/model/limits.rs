@@ -1,0 +1,117 @@
+//! Bounds on inputs and on work (docs/limits.md): what no tube can be, and how large a
+//! deployment, a sampling or a solve may get before it is refused up front, with an error
+//! naming the key, instead of running for hours or aborting on memory.
+
+use std::f64::consts::PI;
+
+use crate::model::ModelError;
+use crate::model::Tube;
+
+/// Most turns (2π rad) a tube's precurvature or precurved torsion may make over its curved
+/// part: |κ|·curved_length, |τ|·curved_length and the torsional wavenumber
+/// |κ|·√(EI/GJ)·curved_length (the rate at which eq. 7 twists the tube) are each at most
+/// 2π·`MAX_TURNS` rad. A real tube makes well under one turn.
+pub const MAX_TURNS: f64 = 100.0;
+/// Largest bending strain r·κ at the outer surface, `outer_diameter / 2 × |curvature|`,
+/// checked where the diameters are given: 1 (100 %). Superelastic nitinol takes about 8 %.
+pub const MAX_STRAIN: f64 = 1.0;
+/// Smallest bending or torsional stiffness accepted (N·m²); below it products of stiffness
+/// (eq. 13) underflow.
+pub const MIN_STIFFNESS: f64 = 1e-30;
+/// Largest bending or torsional stiffness accepted (N·m²); above it they overflow.
+pub const MAX_STIFFNESS: f64 = 1e30;
+/// Most Runge–Kutta steps one integration over [0, L] may take; a configuration whose grid
+/// needs more is refused with [`crate::SolveError::TooMuchWork`] before any integration.
+/// Each step is kept for the dense output, 8·(2N + 12) + 16 bytes (176 B for 4 tubes).
+pub const MAX_INTEGRATION_STEPS: usize = 50_000;
+/// Most shapes (`deployment.steps`) a deployment may take.
+pub const MAX_DEPLOYMENT_STEPS: usize = 100_000;
+/// Most samples per shape (`deployment.samples`).
+pub const MAX_SAMPLES: usize = 1_000_000;
+/// Most sampled points of a whole deployment, `steps × samples`: the error metric keeps them
+/// all (24 bytes each, so 240 MB at the limit).
+pub const MAX_DEPLOYMENT_POINTS: usize = 10_000_000;
+/// Most waypoints of a deployment.
+pub const MAX_WAYPOINTS: usize = 100_000;
+/// Most backbone points a solution may be sampled at (`cannula solve --points`), 13 numbers
+/// of 8 bytes each in the CSV rows.
+pub const MAX_POINTS: usize = 10_000_000;
+
+/// Most points of a sweep (`cannula sweep --count`), each a solve or a deployment whose
+/// results are kept (about a kilobyte each, more with deployments).
+pub const MAX_SWEEP_COUNT: usize = 100_000;
+
+/// Bytes a `count` of items of `size` bytes need, for messages: "1.2 GB".
+pub fn memory(count: f64, size: f64) -> String {
+    let b = count * size;
+    let (v, unit) = if b >= 1e9 {
+        (b / 1e9, "GB")
+    } else if b >= 1e6 {
+        (b / 1e6, "MB")
+    } else if b >= 1e3 {
+        (b / 1e3, "kB")
+    } else {
+        (b, "B")
+    };
+    format!("{v:.3} {unit}")
+}
+
+/// Checks a count against its maximum: `Err(problem)` naming the memory it would need.
+pub fn check_count(count: usize, max: usize, item_bytes: f64, what: &str) -> Result<(), String> {
+    if count > max {
+        return Err(format!(
+            "{count} is more than the maximum of {max} {what} (it would need about {} of memory; docs/limits.md)",
+            memory(count as f64, item_bytes)
+        ));
+    }
+    Ok(())
+}
+
+/// Rejects what no tube can be (called by [`Tube::validate`] after the basic checks):
+/// stiffness outside [`MIN_STIFFNESS`, `MAX_STIFFNESS`], a strain above [`MAX_STRAIN`],
+/// more than [`MAX_TURNS`] turns of curvature, torsion or torsional wavenumber.
+pub(crate) fn check_tube(t: &Tube, index: usize) -> Result<(), ModelError> {
+    let bad = |key: &'static str, problem: String| ModelError::Tube {
+        index,
+        key,
+        problem,
+    };
+    for (key, v) in [
+        ("bending_stiffness", t.bending_stiffness),
+        ("torsional_stiffness", t.torsional_stiffness),
+    ] {
+        if !(MIN_STIFFNESS..=MAX_STIFFNESS).contains(&v) {
+            return Err(bad(key, format!(
+                "{v} N·m² is outside the accepted range [{MIN_STIFFNESS:e}, {MAX_STIFFNESS:e}] (docs/limits.md)"
+            )));
+        }
+    }
+    if let Some(od) = t.outer_diameter {
+        let strain = 0.5 * od * t.curvature.abs();
+        if strain > MAX_STRAIN {
+            return Err(bad("curvature", format!(
+                "{} 1/m bends the outer surface by a strain outer_diameter / 2 × curvature = {:.3e} % (outer_diameter {od} m), more than {} %: no tube can be bent that far (docs/limits.md)",
+                t.curvature, strain * 100.0, MAX_STRAIN * 100.0
+            )));
+        }
+    }
+    let wavenumber = t.curvature.abs() * (t.bending_stiffness / t.torsional_stiffness).sqrt();
+    for (key, what, rate) in [
+        ("curvature", "curvature × curved_length", t.curvature.abs()),
+        ("torsion", "torsion × curved_length", t.torsion.abs()),
+        (
+            "torsional_stiffness",
+            "curvature × √(bending_stiffness / torsional_stiffness) × curved_length",
+            wavenumber,
+        ),
+    ] {
+        let angle = rate * t.curved_length;
+        if angle > 2.0 * PI * MAX_TURNS {
+            return Err(bad(key, format!(
+                "{what} = {angle:.3e} rad is {:.3e} turns over the curved part, more than the {MAX_TURNS} turns any tube can make (docs/limits.md)",
+                angle / (2.0 * PI)
+            )));
+        }
+    }
+    Ok(())
+}
