@@ -82,7 +82,7 @@ pub(crate) fn check_tube(t: &Tube, index: usize) -> Result<(), ModelError> {
     ] {
         if !(MIN_STIFFNESS..=MAX_STIFFNESS).contains(&v) {
             return Err(bad(key, format!(
-                "{v} N·m² is outside the accepted range [{MIN_STIFFNESS:e}, {MAX_STIFFNESS:e}] (docs/limits.md)"
+                "{v:e} N·m² is outside the accepted range [{MIN_STIFFNESS:e}, {MAX_STIFFNESS:e}] (docs/limits.md)"
             )));
         }
     }
