@@ -247,20 +247,24 @@ fn a_solve_that_would_need_too_many_steps_stops_before_integrating() {
     let c = Configuration::with_base_rotation(vec![1000.0], vec![0.0]);
     let sol = cannula::solve(&long, &c, &SolverOptions::default()).unwrap();
     assert_eq!(sol.stats().steps, limits::MAX_INTEGRATION_STEPS);
-    // Steps that turn the frame by 1e-6 rad: the curvature of the outer tube (tube 2) sets
-    // the grid.
-    let pair = Robot::new(vec![
-        Tube::new(0.3, 1.0, 1.0, 0.8),
-        Tube::new(0.3, 10.0, 1.0, 0.8),
-    ])
-    .unwrap();
-    let c = Configuration::with_base_rotation(vec![0.1, 0.2], vec![0.0, 0.0]);
+    // Steps that turn the frame or the tube angles by 1e-6 rad, with tube 1 retracted: the
+    // outer tube (tube 2, κ = 10 1/m, alone on [0, 0.2]) sets the grid. Its bending rate is κ = 10; the
+    // torsional coupling of eq. 7 turns its angle at κ√(EI/GJ): 8.94 with GJ = 1.25 (the
+    // curvature names the step), 11.2 with GJ = 0.8 (the torsional stiffness does).
     let fine = SolverOptions {
         max_step_angle: 1e-6,
         ..SolverOptions::default()
     };
-    match cannula::solve(&pair, &c, &fine).unwrap_err() {
-        SolveError::TooMuchWork { tube, key, .. } => assert_eq!((tube, key), (1, "curvature")),
-        other => panic!("{other:?}"),
+    let c = Configuration::with_base_rotation(vec![0.0, 0.2], vec![0.0, 0.0]);
+    for (gj, expected) in [(1.25, "curvature"), (0.8, "torsional_stiffness")] {
+        let pair = Robot::new(vec![
+            Tube::new(0.3, 1.0, 1.0, gj),
+            Tube::new(0.3, 10.0, 1.0, gj),
+        ])
+        .unwrap();
+        match cannula::solve(&pair, &c, &fine).unwrap_err() {
+            SolveError::TooMuchWork { tube, key, .. } => assert_eq!((tube, key), (1, expected)),
+            other => panic!("{other:?}"),
+        }
     }
 }

@@ -343,3 +343,91 @@ proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Deployments of random robots through random waypoints.
+
+/// One tube's joint values at a waypoint: held from the previous waypoint (`None`), or an
+/// extension from −1 cm to the tube's length (as a fraction) and a base angle.
+fn joint() -> impl Strategy<Value = Option<(f64, f64)>> {
+    prop_oneof![
+        1 => Just(None),
+        2 => (-0.05..=1.0f64, -PI..PI).prop_map(Some),
+    ]
+}
+
+/// A random robot of 1–3 tubes and a random deployment of it: 2–4 waypoints at random
+/// times, each tube either held from the waypoint before or moved anywhere (in, out,
+/// behind the tip, turned), 3–14 steps.
+fn random_deployment() -> impl Strategy<Value = (Robot, Deployment)> {
+    (
+        proptest::collection::vec(tube(), 1..=3),
+        proptest::collection::vec(proptest::collection::vec(joint(), 3), 2..=4),
+        proptest::collection::vec(0.02..0.98f64, 2),
+        3usize..15,
+    )
+        .prop_map(|(tubes, joints, inner_times, steps)| {
+            let n = tubes.len();
+            let mut times: Vec<f64> = inner_times.into_iter().take(joints.len() - 2).collect();
+            times.sort_by(f64::total_cmp);
+            times.dedup();
+            times.insert(0, 0.0);
+            times.push(1.0);
+            let mut ext = vec![0.0; n];
+            let mut rot = vec![0.0; n];
+            let mut waypoints = Vec::new();
+            for (k, &t) in times.iter().enumerate() {
+                for (i, tube) in tubes.iter().enumerate() {
+                    if let Some((frac, angle)) = joints[k.min(joints.len() - 1)][i] {
+                        ext[i] = if frac < 0.0 {
+                            0.2 * frac
+                        } else {
+                            frac * tube.length
+                        };
+                        rot[i] = angle;
+                    }
+                }
+                waypoints.push(Waypoint {
+                    t,
+                    configuration: Configuration::with_base_rotation(ext.clone(), rot.clone()),
+                });
+            }
+            let robot = Robot::new(tubes).unwrap();
+            (
+                robot,
+                Deployment {
+                    steps,
+                    samples: 30,
+                    waypoints,
+                },
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// On any deployment of any robot, `possible = true` implies E ≤ 1e-9 m; E is finite;
+    /// and a "no" names at least one violation whose sentence is the reason.
+    #[test]
+    fn possible_implies_no_error_on_random_deployments((robot, d) in random_deployment()) {
+        let r = match analyze(&robot, &d, &opts()) {
+            Ok(r) => r,
+            Err(cannula::ftl::DeploymentError::Step { .. }) => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+        };
+        prop_assert!(r.error.value.is_finite());
+        if r.exact.possible {
+            prop_assert!(
+                r.error.value <= 1e-9,
+                "possible but E = {:e}: {} {:?}",
+                r.error.value,
+                r.exact.reason,
+                d.waypoints
+            );
+        } else {
+            prop_assert!(!r.exact.violations.is_empty());
+            prop_assert_eq!(r.exact.reason.clone(), r.exact.violations[0].to_string());
+        }
+    }
+}
