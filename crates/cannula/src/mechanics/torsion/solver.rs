@@ -138,7 +138,7 @@ impl Solver {
     ) -> Result<Solution, SolveError> {
         config.validate(robot, "")?;
         let o = &self.options;
-        let p = Problem::new(robot, config, o.max_step, o.max_step_angle);
+        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
         let newton = Newton {
             tolerance: o.tolerance,
             max_iterations: o.max_iterations,
