@@ -2,6 +2,7 @@
 
 mod angle;
 mod curve;
+pub mod helix;
 pub(crate) mod trig;
 
 pub use angle::wrap;

@@ -185,18 +185,23 @@ pub fn load(path: &Path) -> Result<InputFile, InputError> {
 
 /// Parses and validates the text of an input file; `file_label` starts every error message.
 pub fn parse_str(text: &str, format: Format, file_label: &str) -> Result<InputFile, InputError> {
-    let root = match format {
-        Format::Toml => parse_toml(text, file_label)?,
-        Format::Json => parse_json(text, file_label)?,
-    };
+    let root = parse_tree(text, format, file_label)?;
     Walker { file: file_label }.input_file(&root)
+}
+
+/// The document tree of a TOML or JSON text (syntax errors named with `file_label`).
+pub(crate) fn parse_tree(text: &str, format: Format, file_label: &str) -> Result<Node, InputError> {
+    match format {
+        Format::Toml => parse_toml(text, file_label),
+        Format::Json => parse_json(text, file_label),
+    }
 }
 
 // ---------------------------------------------------------------------------------------
 // A format-neutral document tree, keeping the keys' order.
 
 #[derive(Debug, Clone, PartialEq)]
-enum Node {
+pub(crate) enum Node {
     Table(Vec<(String, Node)>),
     Array(Vec<Node>),
     Float(f64),
@@ -362,7 +367,7 @@ const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotatio
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
 
-fn kind(node: &Node) -> &'static str {
+pub(crate) fn kind(node: &Node) -> &'static str {
     match node {
         Node::Table(_) => "a table",
         Node::Array(_) => "an array",
@@ -375,7 +380,7 @@ fn kind(node: &Node) -> &'static str {
 }
 
 /// A number as TOML spells it (`inf`, `-inf`, `nan`), else Rust's shortest round-trip form.
-fn show(x: f64) -> String {
+pub(crate) fn show(x: f64) -> String {
     if x.is_nan() {
         "nan".into()
     } else {
@@ -392,29 +397,29 @@ fn join(path: &str, key: &str) -> String {
 }
 
 /// A table with its path, for key look-ups and messages.
-struct Table<'a> {
-    path: String,
-    entries: &'a [(String, Node)],
+pub(crate) struct Table<'a> {
+    pub(crate) path: String,
+    pub(crate) entries: &'a [(String, Node)],
 }
 
 impl<'a> Table<'a> {
-    fn get(&self, key: &str) -> Option<&'a Node> {
+    pub(crate) fn get(&self, key: &str) -> Option<&'a Node> {
         self.entries.iter().find(|(k, _)| k == key).map(|(_, v)| v)
     }
     fn has(&self, key: &str) -> bool {
         self.get(key).is_some()
     }
-    fn key(&self, key: &str) -> String {
+    pub(crate) fn key(&self, key: &str) -> String {
         join(&self.path, key)
     }
 }
 
-struct Walker<'f> {
-    file: &'f str,
+pub(crate) struct Walker<'f> {
+    pub(crate) file: &'f str,
 }
 
 impl Walker<'_> {
-    fn invalid(&self, key: impl Into<String>, problem: impl Into<String>) -> InputError {
+    pub(crate) fn invalid(&self, key: impl Into<String>, problem: impl Into<String>) -> InputError {
         InputError::Invalid {
             file: self.file.to_owned(),
             key: key.into(),
@@ -429,14 +434,19 @@ impl Walker<'_> {
         }
     }
 
-    fn table<'a>(&self, node: &'a Node, path: String, what: &str) -> Result<Table<'a>, InputError> {
+    pub(crate) fn table<'a>(
+        &self,
+        node: &'a Node,
+        path: String,
+        what: &str,
+    ) -> Result<Table<'a>, InputError> {
         match node {
             Node::Table(entries) => Ok(Table { path, entries }),
             other => Err(self.invalid(path, format!("must be {what}, got {}", kind(other)))),
         }
     }
 
-    fn check_keys(&self, t: &Table, known: &[&str]) -> Result<(), InputError> {
+    pub(crate) fn check_keys(&self, t: &Table, known: &[&str]) -> Result<(), InputError> {
         if let Some((k, _)) = t.entries.iter().find(|(k, _)| !known.contains(&k.as_str())) {
             let list = known.join(", ");
             let problem = if t.path.is_empty() {
@@ -449,12 +459,12 @@ impl Walker<'_> {
         Ok(())
     }
 
-    fn required<'a>(&self, t: &Table<'a>, key: &str) -> Result<&'a Node, InputError> {
+    pub(crate) fn required<'a>(&self, t: &Table<'a>, key: &str) -> Result<&'a Node, InputError> {
         t.get(key)
             .ok_or_else(|| self.invalid(t.path.clone(), format!("missing key `{key}`")))
     }
 
-    fn number(&self, node: &Node, key: &str) -> Result<f64, InputError> {
+    pub(crate) fn number(&self, node: &Node, key: &str) -> Result<f64, InputError> {
         let x = match node {
             Node::Float(x) => *x,
             Node::Int(i) => *i as f64,
@@ -468,16 +478,16 @@ impl Walker<'_> {
         Ok(x)
     }
 
-    fn opt_number(&self, t: &Table, key: &str) -> Result<Option<f64>, InputError> {
+    pub(crate) fn opt_number(&self, t: &Table, key: &str) -> Result<Option<f64>, InputError> {
         t.get(key).map(|n| self.number(n, &t.key(key))).transpose()
     }
 
-    fn req_number(&self, t: &Table, key: &str) -> Result<f64, InputError> {
+    pub(crate) fn req_number(&self, t: &Table, key: &str) -> Result<f64, InputError> {
         let n = self.required(t, key)?;
         self.number(n, &t.key(key))
     }
 
-    fn positive(&self, t: &Table, key: &str, x: f64) -> Result<f64, InputError> {
+    pub(crate) fn positive(&self, t: &Table, key: &str, x: f64) -> Result<f64, InputError> {
         if x > 0.0 {
             Ok(x)
         } else {
@@ -485,7 +495,7 @@ impl Walker<'_> {
         }
     }
 
-    fn positive_integer(&self, t: &Table, key: &str) -> Result<usize, InputError> {
+    pub(crate) fn positive_integer(&self, t: &Table, key: &str) -> Result<usize, InputError> {
         let path = t.key(key);
         let node = self.required(t, key)?;
         let bad = |got: String| {
@@ -511,7 +521,7 @@ impl Walker<'_> {
         }
     }
 
-    fn number_array(&self, node: &Node, key: &str) -> Result<Vec<f64>, InputError> {
+    pub(crate) fn number_array(&self, node: &Node, key: &str) -> Result<Vec<f64>, InputError> {
         match node {
             Node::Array(items) => items
                 .iter()
@@ -570,7 +580,22 @@ impl Walker<'_> {
     }
 
     fn tube(&self, node: &Node, index: usize) -> Result<Tube, InputError> {
-        let t = self.table(node, format!("tubes[{}]", index + 1), "a table ([[tubes]])")?;
+        self.tube_in(node, "tubes", index)
+    }
+
+    /// Tube `index` (0-based) of the array of tables `section` (`tubes`, or a design task's
+    /// `catalog`), with the keys of `[[tubes]]`.
+    pub(crate) fn tube_in(
+        &self,
+        node: &Node,
+        section: &str,
+        index: usize,
+    ) -> Result<Tube, InputError> {
+        let t = self.table(
+            node,
+            format!("{section}[{}]", index + 1),
+            &format!("a table ([[{section}]])"),
+        )?;
         self.check_keys(&t, TUBE_KEYS)?;
         let name = match t.get("name") {
             None => None,

@@ -1,5 +1,7 @@
-//! The file format: parsing and validating input files (TOML or JSON) and writing them.
+//! The file format: parsing and validating input files (TOML or JSON) and writing them; design task files.
 
 mod input;
+mod task;
 
 pub use input::{load, parse_str, to_toml_string, Format, InputError, InputFile};
+pub use task::{load_task, parse_task_str};

@@ -1,5 +1,6 @@
-//! Studies over parameters of the model: plans, sweeps and the paper's study.
+//! Studies over parameters of the model: plans, sweeps, the paper's study and tube-set design.
 
+pub mod design;
 pub mod paper;
 pub mod plan;
 pub mod sweep;

@@ -1,0 +1,194 @@
+//! The real mechanics of a design: its robot, final configuration and Sec. V.E deployment,
+//! solved step by step with the FTL metric (eq. 14) and the exact-FTL conditions
+//! (`analysis::ftl::analyze`), and the design's numbers recomputed on the solved backbone.
+
+use crate::analysis::ftl::{analyze, FtlReport};
+use crate::mechanics::torsion::{Solution, SolverOptions};
+use crate::model::{Configuration, Deployment, ModelError, Robot, Waypoint};
+use crate::study::design::evaluate::{
+    angle_between, judge, min_clearance, point_clearance, tangent, Design, Miss,
+};
+use crate::study::design::task::DesignTask;
+
+/// Arc-length step (m) of the clearance samples on the solved backbone.
+pub const CHECK_STEP: f64 = 5e-6;
+/// A checked design must have E of eq. 14 at most this (m).
+pub const EXACT_LIMIT: f64 = 1e-9;
+
+/// The stability test of a solved equilibrium, used for designs of three tubes, in one
+/// place so that a better test can replace it: today the sign of the shooting Jacobian's
+/// determinant (`Stats::jacobian_determinant > 0`).
+pub fn is_stable(solution: &Solution) -> bool {
+    solution
+        .stats()
+        .jacobian_determinant
+        .is_some_and(|d| d > 0.0)
+}
+
+impl Design {
+    /// The design's robot: its catalog tubes, innermost first, names kept (an error if
+    /// they do not nest).
+    pub fn robot(&self, task: &DesignTask) -> Result<Robot, ModelError> {
+        let tubes = self
+            .tubes
+            .iter()
+            .map(|&i| task.catalog[i].clone())
+            .collect();
+        Robot::new(tubes)
+    }
+
+    /// The final joint values.
+    pub fn configuration(&self) -> Configuration {
+        Configuration::with_base_rotation(self.extension.clone(), self.rotation.clone())
+    }
+
+    /// The Sec. V.E deployment from every tube retracted: all tubes advance together, then
+    /// the outermost stops and the rest go on, and so on, at constant tip speed; the base
+    /// angles are held. Each stop is put at a time k/steps (the nearest to constant speed),
+    /// so that every step moves exactly the tubes at the tip.
+    pub fn deployment(&self, steps: usize, samples: usize) -> Deployment {
+        let total = self.extension[0];
+        let joints = |upto: f64| {
+            let e = self.extension.iter().map(|&e| e.min(upto)).collect();
+            Configuration::with_base_rotation(e, self.rotation.clone())
+        };
+        // The distinct stops before the end, in order.
+        let mut stops: Vec<f64> = Vec::new();
+        for &e in self.extension.iter().rev() {
+            if e < total && stops.last().map_or(true, |&p| e > p) {
+                stops.push(e);
+            }
+        }
+        let times: Vec<f64> = if stops.len() < steps {
+            let mut ks: Vec<usize> = Vec::with_capacity(stops.len());
+            for (j, &e) in stops.iter().enumerate() {
+                let k = ((e / total) * steps as f64).round() as usize;
+                let lo = ks.last().map_or(1, |&p| p + 1);
+                ks.push(k.clamp(lo, steps - (stops.len() - j)));
+            }
+            ks.iter().map(|&k| k as f64 / steps as f64).collect()
+        } else {
+            // Too few steps to put every stop on the grid: each at its own time.
+            stops.iter().map(|&e| e / total).collect()
+        };
+        let mut waypoints = vec![Waypoint {
+            t: 0.0,
+            configuration: joints(0.0),
+        }];
+        for (&t, &e) in times.iter().zip(&stops) {
+            waypoints.push(Waypoint {
+                t,
+                configuration: joints(e),
+            });
+        }
+        waypoints.push(Waypoint {
+            t: 1.0,
+            configuration: joints(total),
+        });
+        Deployment {
+            steps,
+            samples,
+            waypoints,
+        }
+    }
+}
+
+/// Clearance on the solved backbone: every tube's exposed segment sampled at `CHECK_STEP`,
+/// ends included, with the outer radius of the outermost tube present.
+fn solved_clearance(
+    task: &DesignTask,
+    d: &Design,
+    sol: &Solution,
+) -> Option<crate::study::design::Clearance> {
+    if task.obstacles.is_empty() && task.lumen.is_none() {
+        return None;
+    }
+    let n = d.extension.len();
+    let mut best = None;
+    let mut start = 0.0;
+    for m in (0..n).rev() {
+        let end = d.extension[m];
+        let radius = task.catalog[d.tubes[m]]
+            .outer_diameter
+            .map_or(0.0, |od| od / 2.0);
+        let count = ((end - start) / CHECK_STEP).ceil().max(1.0) as usize;
+        for k in 0..=count {
+            let s = start + (end - start) * k as f64 / count as f64;
+            best = min_clearance(best, point_clearance(task, &sol.position(s), radius, s));
+        }
+        start = end;
+    }
+    best
+}
+
+/// Solves the design's deployment and replaces its numbers by the solved ones; the design is
+/// feasible after the check only if the solved tip, direction, clearance and λ meet the task,
+/// the deployment follows the leader exactly by the conditions of Sec. IV–V with
+/// E ≤ [`EXACT_LIMIT`], and, for three tubes, every step is stable ([`is_stable`]).
+pub fn check(
+    task: &DesignTask,
+    design: &Design,
+    options: &SolverOptions,
+    opposed: bool,
+) -> (Design, Option<FtlReport>) {
+    let mut d = design.clone();
+    let robot = match d.robot(task) {
+        Ok(r) => r,
+        Err(e) => {
+            d.miss = Some(Miss::Mechanics(format!(
+                "its tubes do not make a robot: {e}"
+            )));
+            return (d, None);
+        }
+    };
+    let deployment = d.deployment(task.design.steps, task.design.samples);
+    let report = match analyze(&robot, &deployment, options) {
+        Ok(r) => r,
+        Err(e) => {
+            d.miss = Some(Miss::Mechanics(format!(
+                "the solver fails on its deployment: {e}"
+            )));
+            return (d, None);
+        }
+    };
+    let Some(last) = report.run.solutions.last() else {
+        d.miss = Some(Miss::Mechanics("its deployment has no step".into()));
+        return (d, Some(report));
+    };
+    d.tip_error = (last.tip_position() - task.target.point).norm();
+    d.direction_error = task
+        .target
+        .direction
+        .map(|dir| angle_between(&tangent(&last.tip_rotation()), &dir));
+    d.clearance = solved_clearance(task, &d, last);
+    d.bifurcation_parameter =
+        robot.bifurcation_parameter(d.extension.get(1).copied().unwrap_or(0.0));
+    d.checked = Some((report.error.value, report.exact.reason.clone()));
+    d.miss = judge(task, &d, opposed).or_else(|| mechanics_miss(&d, &report));
+    (d, Some(report))
+}
+
+fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {
+    if !report.exact.possible {
+        return Some(Miss::Mechanics(format!(
+            "the FTL check rejects its deployment: {}",
+            report.exact.reason
+        )));
+    }
+    if !(report.error.value <= EXACT_LIMIT) {
+        return Some(Miss::Mechanics(format!(
+            "its deployment's follow-the-leader error E = {:.3e} m is above {EXACT_LIMIT:e} m",
+            report.error.value
+        )));
+    }
+    if d.tubes.len() == 3 {
+        if let Some(k) = report.run.solutions.iter().position(|s| !is_stable(s)) {
+            return Some(Miss::Mechanics(format!(
+                "the solved shape is not stable at step {} of its deployment (t = {:.4})",
+                k + 1,
+                report.run.times[k]
+            )));
+        }
+    }
+    None
+}
