@@ -10,6 +10,7 @@ mod error;
 mod outdir;
 mod output;
 mod plot;
+mod plot3d;
 mod progress;
 mod report;
 
@@ -38,6 +39,8 @@ enum Command {
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Vary one input of a file and write E or the tip position against it
     Sweep(commands::sweep::SweepArgs),
+    /// Choose catalog tubes and a follow-the-leader deployment that reach a target
+    Design(commands::design::DesignArgs),
 }
 
 impl Command {
@@ -48,6 +51,7 @@ impl Command {
             Command::Plan(args) => commands::plan::run(args),
             Command::Reproduce(args) => commands::reproduce::run(args),
             Command::Sweep(args) => commands::sweep::run(args),
+            Command::Design(args) => commands::design::run(args),
         }
     }
 }

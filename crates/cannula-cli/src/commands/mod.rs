@@ -1,6 +1,7 @@
 //! The subcommands, one module each. A command's `run` returns the whole text for standard
 //! output; `main` prints it only if the command succeeded.
 
+pub mod design;
 pub mod ftl;
 pub mod plan;
 pub mod reproduce;

@@ -129,7 +129,6 @@ pub fn check(
     task: &DesignTask,
     design: &Design,
     options: &SolverOptions,
-    opposed: bool,
 ) -> (Design, Option<FtlReport>) {
     let mut d = design.clone();
     let robot = match d.robot(task) {
@@ -164,6 +163,7 @@ pub fn check(
     d.bifurcation_parameter =
         robot.bifurcation_parameter(d.extension.get(1).copied().unwrap_or(0.0));
     d.checked = Some((report.error.value, report.exact.reason.clone()));
+    let opposed = d.is_opposed(task);
     d.miss = judge(task, &d, opposed).or_else(|| mechanics_miss(&d, &report));
     (d, Some(report))
 }

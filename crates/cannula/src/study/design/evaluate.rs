@@ -17,9 +17,9 @@ use crate::study::design::task::{DesignTask, Lumen};
 pub const SEARCH_STEP: f64 = 2.5e-4;
 /// Clearances closer than this (m) rank as equal, so that fewer tubes and less curvature
 /// decide between them.
-pub const CLEARANCE_STEP: f64 = 1e-4;
+pub const CLEARANCE_STEP: f64 = 5e-4;
 /// A design's outermost tube must be extended at least this much (m); less is the smaller set.
-pub const MIN_EXTENSION: f64 = 1e-4;
+pub const MIN_EXTENSION: f64 = 1e-3;
 
 /// What limits a clearance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -268,6 +268,11 @@ pub(crate) fn tangent(r: &Matrix3<f64>) -> Vector3<f64> {
 }
 
 impl Design {
+    /// Whether two of its precurved tubes are opposed (their curvatures point apart).
+    pub fn is_opposed(&self, task: &DesignTask) -> bool {
+        TubeSet::new(task, self.tubes.clone(), self.opposed.clone()).is_opposed(task)
+    }
+
     /// The closed-form backbone of the design (its chain of helix segments, rotated by θ):
     /// what the search uses in place of the solver.
     pub fn chain(&self, task: &DesignTask) -> Chain {

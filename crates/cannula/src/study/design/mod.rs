@@ -205,28 +205,46 @@ fn refine_family(task: &DesignTask, set: &TubeSet, goal: Goal, mut best: Design)
     best
 }
 
+/// The closed-form search: every tube set's candidates, ranked by [`rank`] (feasible ones
+/// first), before any check by the mechanics.
+#[derive(Debug, Clone)]
+pub struct Search {
+    /// The candidates, best first (at most a few per tube set).
+    pub candidates: Vec<Design>,
+    /// Tube sets searched (with their relative angles).
+    pub sets: usize,
+    /// Ordered sets of two or more tubes that nest.
+    pub nesting: usize,
+    /// Candidates found on the closed form before keeping the best of each set.
+    pub found: usize,
+}
+
+/// Searches every tube set of the task on the closed form, in parallel (steps 1–3 of the
+/// module documentation).
+pub fn search(task: &DesignTask) -> Search {
+    let (sets, nesting) = tube_sets(task);
+    let goal = Goal::new(&task.target.point);
+    let results = parallel::map(&sets, |set| search_set(task, set, goal));
+    let found = results.iter().map(|(_, c)| c).sum();
+    let mut candidates: Vec<Design> = results.into_iter().flat_map(|(d, _)| d).collect();
+    candidates.sort_by(rank);
+    Search {
+        candidates,
+        sets: sets.len(),
+        nesting,
+        found,
+    }
+}
+
 /// Searches the catalog for designs reaching the task's target (see the module
 /// documentation) and returns up to `top` feasible designs checked by the mechanics, best
 /// first; or, when none is feasible, the nearest miss.
-pub fn design(
-    task: &DesignTask,
-    top: usize,
-    options: &SolverOptions,
-) -> Result<DesignReport, NoDesign> {
-    let (sets, nesting) = tube_sets(task);
-    let goal = Goal::new(&task.target.point);
-    let found = parallel::map(&sets, |set| search_set(task, set, goal));
-    let candidates: usize = found.iter().map(|(_, c)| c).sum();
-    let mut all: Vec<(Design, bool)> = Vec::new();
-    for (set, (designs, _)) in sets.iter().zip(found) {
-        let opposed = set.is_opposed(task);
-        all.extend(designs.into_iter().map(|d| (d, opposed)));
-    }
-    all.sort_by(|a, b| rank(&a.0, &b.0));
+pub fn design(task: &DesignTask, top: usize, options: &SolverOptions) -> Result<DesignReport, NoDesign> {
+    let found = search(task);
     let mut designs = Vec::new();
     let mut misses: Vec<Design> = Vec::new();
     let mut checks = 0;
-    for (d, opposed) in &all {
+    for d in &found.candidates {
         if designs.len() >= top.max(1) || checks >= top.max(1) + EXTRA_CHECKS {
             break;
         }
@@ -235,7 +253,7 @@ pub fn design(
             break;
         }
         checks += 1;
-        let (checked, _) = check(task, d, options, *opposed);
+        let (checked, _) = check(task, d, options);
         if checked.miss.is_none() {
             designs.push(checked);
         } else {
@@ -246,8 +264,8 @@ pub fn design(
     if designs.is_empty() {
         misses.sort_by(rank);
         return Err(NoDesign {
-            sets: sets.len(),
-            nesting,
+            sets: found.sets,
+            nesting: found.nesting,
             max_tubes: task.design.max_tubes,
             nearest: misses.into_iter().next().map(Box::new),
             limits: (
@@ -260,7 +278,7 @@ pub fn design(
     }
     Ok(DesignReport {
         designs,
-        sets: sets.len(),
-        candidates,
+        sets: found.sets,
+        candidates: found.found,
     })
 }
