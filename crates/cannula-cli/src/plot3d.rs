@@ -67,8 +67,10 @@ impl DesignFigure {
                     .join(", "),
                 d.set_rotation.to_degrees(),
                 d.tip_error * 1e3,
-                d.clearance
-                    .map_or(String::new(), |c| format!(", clearance {:.2} mm", c.value * 1e3))
+                d.clearance.map_or(String::new(), |c| format!(
+                    ", clearance {:.2} mm",
+                    c.value * 1e3
+                ))
             ),
             segments,
             spheres: task
@@ -76,7 +78,10 @@ impl DesignFigure {
                 .iter()
                 .map(|o| (mm(&o.center), o.radius * 1e3))
                 .collect(),
-            lumen: task.lumen.as_ref().map_or(Vec::new(), |l| l.centreline.iter().map(mm).collect()),
+            lumen: task
+                .lumen
+                .as_ref()
+                .map_or(Vec::new(), |l| l.centreline.iter().map(mm).collect()),
             target: mm(&task.target.point),
             arrow,
         })
@@ -124,10 +129,18 @@ impl Figure for DesignFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (header, body) = root.split_vertically(70);
         header
-            .draw_text(&self.title, &("sans-serif", 22).into_font().color(&BLACK), (16, 10))
+            .draw_text(
+                &self.title,
+                &("sans-serif", 22).into_font().color(&BLACK),
+                (16, 10),
+            )
             .map_err(err)?;
         header
-            .draw_text(&self.subtitle, &("sans-serif", 15).into_font().color(&BLACK), (16, 42))
+            .draw_text(
+                &self.subtitle,
+                &("sans-serif", 15).into_font().color(&BLACK),
+                (16, 42),
+            )
             .map_err(err)?;
         let (c, h) = self.cube();
         let mut chart = ChartBuilder::on(&body)
@@ -149,10 +162,18 @@ impl Figure for DesignFigure {
             .map_err(err)?;
         if !self.lumen.is_empty() {
             chart
-                .draw_series(LineSeries::new(self.lumen.iter().map(plot_xyz), RGBColor(150, 150, 150).stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    self.lumen.iter().map(plot_xyz),
+                    RGBColor(150, 150, 150).stroke_width(2),
+                ))
                 .map_err(err)?
                 .label("lumen centreline")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(150, 150, 150).stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(
+                        vec![(x, y), (x + 20, y)],
+                        RGBColor(150, 150, 150).stroke_width(2),
+                    )
+                });
         }
         for (i, (center, r)) in self.spheres.iter().enumerate() {
             let color = PALETTE[3].mix(0.55);
@@ -173,23 +194,40 @@ impl Figure for DesignFigure {
             chart
                 .draw_series(LineSeries::new(pts.iter().map(plot_xyz), style))
                 .map_err(err)?
-                .label(format!("{tubes} tube{} overlapped", if *tubes == 1 { "" } else { "s" }))
+                .label(if *tubes == 1 {
+                    "innermost tube alone".to_string()
+                } else {
+                    format!("{tubes} tubes overlapped")
+                })
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
         chart
-            .draw_series(std::iter::once(Circle::new(plot_xyz(&self.target), 5, BLACK.filled())))
+            .draw_series(std::iter::once(Circle::new(
+                plot_xyz(&self.target),
+                5,
+                BLACK.filled(),
+            )))
             .map_err(err)?
             .label("target")
             .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
         if let Some(a) = &self.arrow {
             chart
-                .draw_series(LineSeries::new([plot_xyz(&self.target), plot_xyz(a)], BLACK.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    [plot_xyz(&self.target), plot_xyz(a)],
+                    BLACK.stroke_width(2),
+                ))
                 .map_err(err)?
                 .label("wanted direction")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
         }
         chart
-            .draw_series(std::iter::once(Circle::new((0.0, 0.0, 0.0), 4, PALETTE[2].filled())))
+            .draw_series(std::iter::once(Circle::new(
+                (0.0, 0.0, 0.0),
+                4,
+                PALETTE[2].filled(),
+            )))
             .map_err(err)?
             .label("base (s = 0)")
             .legend(|(x, y)| Circle::new((x + 10, y), 4, PALETTE[2].filled()));
@@ -203,7 +241,9 @@ impl Figure for DesignFigure {
             .map_err(err)?;
         let _ = body.draw_text(
             "axes in mm: x, z (insertion, up), y",
-            &("sans-serif", 12).into_font().color(&RGBColor(110, 110, 110)),
+            &("sans-serif", 12)
+                .into_font()
+                .color(&RGBColor(110, 110, 110)),
             (16, 770),
         );
         Ok(())
@@ -215,17 +255,25 @@ fn wire_sphere(c: &[f64; 3], r: f64) -> Vec<Vec<(f64, f64, f64)>> {
     use std::f64::consts::PI;
     let mut rings = Vec::new();
     let ring = |f: &dyn Fn(f64) -> [f64; 3]| -> Vec<(f64, f64, f64)> {
-        (0..=48).map(|k| plot_xyz(&f(2.0 * PI * k as f64 / 48.0))).collect()
+        (0..=48)
+            .map(|k| plot_xyz(&f(2.0 * PI * k as f64 / 48.0)))
+            .collect()
     };
     for i in 1..=5 {
         let lat = -PI / 2.0 + PI * i as f64 / 6.0;
         let (rz, z) = (r * lat.cos(), r * lat.sin());
-        rings.push(ring(&|a: f64| [c[0] + rz * a.cos(), c[1] + rz * a.sin(), c[2] + z]));
+        rings.push(ring(&|a: f64| {
+            [c[0] + rz * a.cos(), c[1] + rz * a.sin(), c[2] + z]
+        }));
     }
     for j in 0..6 {
         let lon = PI * j as f64 / 6.0;
         rings.push(ring(&|a: f64| {
-            [c[0] + r * a.cos() * lon.cos(), c[1] + r * a.cos() * lon.sin(), c[2] + r * a.sin()]
+            [
+                c[0] + r * a.cos() * lon.cos(),
+                c[1] + r * a.cos() * lon.sin(),
+                c[2] + r * a.sin(),
+            ]
         }));
     }
     rings

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cannula::io::{load_task, to_toml_string};
-use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit};
+use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP};
 use serde_json::{json, Value};
 
 use crate::error::CliError;
@@ -53,7 +53,8 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
     }
     let task = load_task(&args.task)?;
     let start = Instant::now();
-    let report = design(&task, top, &options).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let report =
+        design(&task, top, &options).map_err(|e| CliError::new(format!("{label}: {e}")))?;
     let elapsed = start.elapsed().as_secs_f64();
     let numbers: Vec<f64> = report.designs.iter().flat_map(design_numbers).collect();
     ensure_finite(&format!("{label}: the designs"), &numbers)?;
@@ -110,7 +111,9 @@ fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliE
         "# tubes {}; tip {} from the target; E = {}",
         clean(&d.names.join(", ")),
         reading_length(d.tip_error),
-        d.checked.as_ref().map_or("?".into(), |c| reading_length(c.0))
+        d.checked
+            .as_ref()
+            .map_or("?".into(), |c| reading_length(c.0))
     );
     out.push_str(&to_toml_string(
         &robot,
@@ -185,7 +188,8 @@ fn table(
     );
     let _ = writeln!(
         out,
-        "ranked by clearance (0.1 mm steps), then fewer tubes, then less total curvature; numbers from the solved mechanics"
+        "ranked by clearance (in steps of {}), then fewer tubes, then less total curvature; numbers from the solved mechanics",
+        reading_length(CLEARANCE_STEP)
     );
     let rows: Vec<[String; 9]> = report
         .designs
@@ -193,7 +197,11 @@ fn table(
         .enumerate()
         .map(|(i, d)| {
             let ext: Vec<String> = d.extension.iter().map(|e| fixed(e * 1e3, 2)).collect();
-            let rot: Vec<String> = d.rotation.iter().map(|r| fixed(r.to_degrees(), 1)).collect();
+            let rot: Vec<String> = d
+                .rotation
+                .iter()
+                .map(|r| fixed(r.to_degrees(), 1))
+                .collect();
             [
                 format!("{}", i + 1),
                 d.names.join(" + "),
@@ -206,7 +214,9 @@ fn table(
                     format!("{} ({})", reading_length(c.value), limit_name(c.limit))
                 }),
                 d.bifurcation_parameter.map_or("-".into(), |l| fixed(l, 3)),
-                d.checked.as_ref().map_or("-".into(), |c| reading_length(c.0)),
+                d.checked
+                    .as_ref()
+                    .map_or("-".into(), |c| reading_length(c.0)),
             ]
         })
         .collect();

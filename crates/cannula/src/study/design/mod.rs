@@ -239,7 +239,11 @@ pub fn search(task: &DesignTask) -> Search {
 /// Searches the catalog for designs reaching the task's target (see the module
 /// documentation) and returns up to `top` feasible designs checked by the mechanics, best
 /// first; or, when none is feasible, the nearest miss.
-pub fn design(task: &DesignTask, top: usize, options: &SolverOptions) -> Result<DesignReport, NoDesign> {
+pub fn design(
+    task: &DesignTask,
+    top: usize,
+    options: &SolverOptions,
+) -> Result<DesignReport, NoDesign> {
     let found = search(task);
     let mut designs = Vec::new();
     let mut misses: Vec<Design> = Vec::new();
