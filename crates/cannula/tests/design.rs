@@ -63,7 +63,7 @@ fn names(d: &Design) -> Vec<&str> {
 fn single_tube_found_again() {
     let a = tube("a", 10.0, 0.0, 1.0e-3, 0.8e-3);
     let b = tube("b", 25.0, 0.0, 1.0e-3, 0.8e-3);
-    let (tip, _) = solved_tip(&[a.clone()], &[0.12], &[0.7]);
+    let (tip, _) = solved_tip(std::slice::from_ref(&a), &[0.12], &[0.7]);
     let t = task(vec![b, a], tip, 1);
     let designs = run(&t, 3);
     assert_checked(&t, &designs);

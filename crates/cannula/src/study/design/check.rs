@@ -175,7 +175,7 @@ fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {
             report.exact.reason
         )));
     }
-    if !(report.error.value <= EXACT_LIMIT) {
+    if report.error.value.is_nan() || report.error.value > EXACT_LIMIT {
         return Some(Miss::Mechanics(format!(
             "its deployment's follow-the-leader error E = {:.3e} m is above {EXACT_LIMIT:e} m",
             report.error.value

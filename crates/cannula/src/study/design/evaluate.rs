@@ -164,14 +164,14 @@ pub(crate) fn closed_form(task: &DesignTask, set: &TubeSet, x: &Lengths) -> Opti
     let mut clearance = None;
     if !task.obstacles.is_empty() || task.lumen.is_some() {
         let mut s0 = 0.0;
-        for m in 0..n {
-            let count = (x[m] / SEARCH_STEP).ceil().max(1.0) as usize;
+        for (&len, &radius) in x.iter().zip(&set.radius).take(n) {
+            let count = (len / SEARCH_STEP).ceil().max(1.0) as usize;
             for k in 0..=count {
-                let s = s0 + x[m] * k as f64 / count as f64;
+                let s = s0 + len * k as f64 / count as f64;
                 let p = turn * chain_pose(0.0, pieces, s).0;
-                clearance = min_clearance(clearance, point_clearance(task, &p, set.radius[m], s));
+                clearance = min_clearance(clearance, point_clearance(task, &p, radius, s));
             }
-            s0 += x[m];
+            s0 += len;
         }
     }
     let mut d = Design {

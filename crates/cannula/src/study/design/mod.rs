@@ -247,16 +247,15 @@ pub fn design(
     let found = search(task);
     let mut designs = Vec::new();
     let mut misses: Vec<Design> = Vec::new();
-    let mut checks = 0;
-    for d in &found.candidates {
-        if designs.len() >= top.max(1) || checks >= top.max(1) + EXTRA_CHECKS {
+    let limit = top.max(1) + EXTRA_CHECKS;
+    for (checks, d) in found.candidates.iter().enumerate() {
+        if designs.len() >= top.max(1) || checks >= limit {
             break;
         }
         if d.miss.is_some() {
             misses.push(d.clone());
             break;
         }
-        checks += 1;
         let (checked, _) = check(task, d, options);
         if checked.miss.is_none() {
             designs.push(checked);

@@ -70,8 +70,8 @@ impl TubeSet {
         for m in 0..n {
             let present = n - m;
             let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..present {
-                let sign = if opposed[i] { -1.0 } else { 1.0 };
+            for (i, &o) in opposed.iter().enumerate().take(present) {
+                let sign = if o { -1.0 } else { 1.0 };
                 num += sign * t(i).bending_stiffness * t(i).curvature;
                 den += t(i).bending_stiffness;
             }
@@ -79,14 +79,14 @@ impl TubeSet {
             radius[m] = t(present - 1).outer_diameter.map_or(0.0, |d| d / 2.0);
         }
         let mut cap = f64::INFINITY;
-        for i in 0..n {
+        for (i, c) in caps.iter_mut().enumerate().take(n) {
             let own = if curved(t(i)) {
                 t(i).curved_length
             } else {
                 t(i).length
             };
             cap = cap.min(own).min(t(i).length);
-            caps[i] = cap;
+            *c = cap;
         }
         TubeSet {
             tubes,
@@ -101,8 +101,8 @@ impl TubeSet {
     /// The chain's pieces from the base for segment lengths `x` (x[0]: all tubes, …).
     pub(crate) fn pieces(&self, x: &[f64]) -> [Piece; MAX_SET] {
         let mut p = [Piece::helix(0.0, 0.0, 0.0); MAX_SET];
-        for m in 0..self.len() {
-            p[m] = Piece::helix(x[m], self.k[m], self.tau);
+        for (m, piece) in p.iter_mut().enumerate().take(self.len()) {
+            *piece = Piece::helix(x[m], self.k[m], self.tau);
         }
         p
     }
@@ -117,9 +117,9 @@ impl TubeSet {
     pub(crate) fn segments(&self, e: &[f64]) -> [f64; MAX_SET] {
         let n = self.len();
         let mut x = [0.0; MAX_SET];
-        for m in 0..n {
+        for (m, xm) in x.iter_mut().enumerate().take(n) {
             let i = n - 1 - m;
-            x[m] = e[i] - if m == 0 { 0.0 } else { e[i + 1] };
+            *xm = e[i] - if m == 0 { 0.0 } else { e[i + 1] };
         }
         x
     }
@@ -128,10 +128,10 @@ impl TubeSet {
     pub(crate) fn project(&self, x: &mut [f64]) {
         let n = self.len();
         let mut sum = 0.0;
-        for m in 0..n {
+        for (m, xm) in x.iter_mut().enumerate().take(n) {
             let cap = self.caps[n - 1 - m];
-            x[m] = x[m].clamp(0.0, (cap - sum).max(0.0));
-            sum += x[m];
+            *xm = xm.clamp(0.0, (cap - sum).max(0.0));
+            sum += *xm;
         }
     }
 
