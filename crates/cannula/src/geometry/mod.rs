@@ -6,4 +6,4 @@ pub mod helix;
 pub(crate) mod trig;
 
 pub use angle::wrap;
-pub use curve::{sample_arc_length, DenseCurve};
+pub use curve::{sample_arc_length, serialize_points, DenseCurve};
