@@ -4,6 +4,7 @@
 
 use cannula::ftl::DeploymentError;
 use cannula::io::InputError;
+use cannula::study::design::NoDesign;
 use cannula::study::paper::StudyError;
 use cannula::study::sweep::SweepError;
 use cannula::SolveError;
@@ -41,6 +42,15 @@ pub enum CliError {
         /// The sweep's error.
         #[source]
         source: SweepError,
+    },
+    /// No design of the task's catalog is feasible (the nearest miss in the message).
+    #[error("{file}: {source}")]
+    Design {
+        /// The task file, as given.
+        file: String,
+        /// Why, with the nearest miss.
+        #[source]
+        source: Box<NoDesign>,
     },
     /// The paper's study failed.
     #[error("reproduce: {0}")]

@@ -6,9 +6,11 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use cannula::io::InputError;
 use cannula::study::design::{Design, DesignTask};
 use cannula::SolverOptions;
 
+use crate::error::CliError;
 use crate::plot::{Figure, PALETTE};
 
 /// The figure of one design.
@@ -32,11 +34,24 @@ fn mm(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
 }
 
 impl DesignFigure {
-    /// Solves the design's final configuration and collects what the figure shows.
-    pub fn new(task: &DesignTask, d: &Design) -> Result<DesignFigure, String> {
-        let robot = d.robot(task).map_err(|e| e.to_string())?;
-        let sol = cannula::solve(&robot, &d.configuration(), &SolverOptions::default())
-            .map_err(|e| format!("the design plot: {e}"))?;
+    /// Solves the design's final configuration and collects what the figure shows; errors
+    /// name the task file `label`.
+    pub fn new(
+        task: &DesignTask,
+        d: &Design,
+        label: &str,
+        options: &SolverOptions,
+    ) -> Result<DesignFigure, CliError> {
+        let robot = d.robot(task).map_err(|source| InputError::Model {
+            file: label.to_owned(),
+            source,
+        })?;
+        let sol = cannula::solve(&robot, &d.configuration(), options).map_err(|source| {
+            CliError::Solve {
+                file: label.to_owned(),
+                source,
+            }
+        })?;
         let n = d.extension.len();
         let mut segments = Vec::new();
         let mut start = 0.0;

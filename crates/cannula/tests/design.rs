@@ -330,3 +330,100 @@ fn nothing_nests_fails_saying_so() {
     assert!(text.contains("no two catalog tubes nest"), "{text}");
     assert!(text.contains("nearest miss: tubes"), "{text}");
 }
+
+/// An opposed pair of λ = 1.33·L²κ₁κ₂ ≈ 2.25 at its final overlap (below π²/4 = 2.467 but
+/// above π²/4 − 0.25): the default margin rejects it, a margin of 0.1 accepts it.
+#[test]
+fn stability_margin_is_honoured() {
+    let inner = tube("inner", 10.0, 0.0, 1.0e-3, 0.8e-3);
+    let outer = tube("outer", 10.0, 0.0, 1.6e-3, 1.2e-3);
+    let (extension, rotation) = ([0.18, 0.13], [0.5, 0.5 + PI]);
+    let lambda = cannula::model::bifurcation_parameter(&inner, &outer, extension[1]);
+    let limit = PI * PI / 4.0;
+    assert!(lambda < limit - 0.1 && lambda > limit - 0.25, "λ = {lambda}");
+    let (tip, _) = solved_tip(&[inner.clone(), outer.clone()], &extension, &rotation);
+    let mut t = task(vec![inner, outer], tip, 2);
+    t.target.tolerance = 1e-4;
+    let is_known = |d: &Design| {
+        d.tubes.len() == 2
+            && d.opposed[1]
+            && (d.extension[0] - extension[0]).abs() < 1e-7
+            && (d.extension[1] - extension[1]).abs() < 1e-7
+    };
+    // Default margin 0.25: no returned design is an opposed pair at or above the limit.
+    match design(&t, 8, &SolverOptions::default()) {
+        Ok(r) => {
+            assert!(!r.designs.iter().any(is_known), "{:#?}", r.designs);
+            for d in r.designs.iter().filter(|d| d.is_opposed(&t)) {
+                assert!(d.bifurcation_parameter.unwrap() < limit - 0.25, "{d:?}");
+            }
+        }
+        Err(e) => {
+            let near = e.nearest.as_ref().expect("a nearest miss");
+            assert!(matches!(near.miss, Some(Miss::Stability(..))), "{e}");
+            assert!(e.to_string().contains("stability_margin"), "{e}");
+        }
+    }
+    // A margin of 0.1 lets it through, and its checked λ is the known one.
+    t.design.stability_margin = 0.1;
+    let designs = run(&t, 8);
+    assert_checked(&t, &designs);
+    let d = designs.iter().find(|d| is_known(d)).expect("the opposed pair");
+    assert!((d.bifurcation_parameter.unwrap() - lambda).abs() < 1e-9);
+}
+
+#[test]
+fn obstacle_on_the_target_fails_naming_it() {
+    let (tip, _) = solved_tip(
+        &[obstacle_catalog()[0].clone(), obstacle_catalog()[2].clone()],
+        &[0.17, 0.09],
+        &[0.0, 0.0],
+    );
+    let mut t = task(obstacle_catalog(), tip, 2);
+    t.obstacles.push(Obstacle {
+        center: tip,
+        radius: 0.004,
+    });
+    let err = design(&t, 1, &SolverOptions::default()).unwrap_err();
+    let near = err.nearest.as_ref().expect("a nearest miss");
+    let Some(Miss::Clearance(c)) = near.miss else {
+        panic!("{err}")
+    };
+    assert!(c.value < 0.0, "{c:?}");
+    let text = err.to_string();
+    assert!(text.contains("hits obstacle 1") && text.contains("deep"), "{text}");
+}
+
+/// The bug shared with issue 8: a design whose stop falls between two steps (here the outer
+/// tube stops at t = 0.07/0.16 = 0.4375, between steps 87 and 88 of 200) follows the leader
+/// exactly, and `ftl`'s verdict must say so, as design's does on the grid.
+#[test]
+#[ignore = "needs the fuzz branch's exact-FTL judgement"]
+fn a_stop_between_two_steps_is_judged_exact() {
+    let inner = tube("inner", 14.0, 0.0, 1.0e-3, 0.8e-3);
+    let outer = tube("outer", 6.0, 0.0, 1.6e-3, 1.2e-3);
+    let (tip, _) = solved_tip(&[inner.clone(), outer.clone()], &[0.16, 0.07], &[-1.1, -1.1]);
+    let t = task(vec![inner, outer], tip, 2);
+    let d = run(&t, 4)
+        .into_iter()
+        .find(|d| d.tubes.len() == 2 && !d.opposed[1])
+        .expect("the aligned pair");
+    let robot = d.robot(&t).unwrap();
+    let at = |e: f64| cannula::Waypoint {
+        t: e / d.extension[0],
+        configuration: Configuration::with_base_rotation(
+            d.extension.iter().map(|&x| x.min(e)).collect(),
+            d.rotation.clone(),
+        ),
+    };
+    let deployment = cannula::Deployment {
+        steps: 200,
+        samples: 200,
+        waypoints: vec![at(0.0), at(d.extension[1]), at(d.extension[0])],
+    };
+    let k = deployment.waypoints[1].t * 200.0;
+    assert!((k - k.round()).abs() > 0.1, "the stop is between two steps");
+    let report = cannula::ftl::analyze(&robot, &deployment, &SolverOptions::default()).unwrap();
+    assert!(report.error.value <= 1e-9, "E = {:e}", report.error.value);
+    assert!(report.exact.possible, "{}", report.exact.reason);
+}

@@ -7,7 +7,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{load_task, to_toml_string};
+use cannula::io::{load_task, to_toml_string, InputError};
+use cannula::SolverOptions;
 use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP};
 use serde_json::{json, Value};
 
@@ -49,12 +50,14 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
     let label = args.task.display().to_string();
     let top = args.top.unwrap_or(DEFAULT_TOP);
     if top < 1 {
-        return Err(CliError::new("--top: must be at least 1, got 0"));
+        return Err(CliError::flag("top", "must be at least 1, got 0"));
     }
     let task = load_task(&args.task)?;
     let start = Instant::now();
-    let report =
-        design(&task, top, &options).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let report = design(&task, top, &options).map_err(|source| CliError::Design {
+        file: label.clone(),
+        source: Box::new(source),
+    })?;
     let elapsed = start.elapsed().as_secs_f64();
     let numbers: Vec<f64> = report.designs.iter().flat_map(design_numbers).collect();
     ensure_finite(&format!("{label}: the designs"), &numbers)?;
@@ -66,7 +69,7 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
         None => None,
     };
     let plot = match &args.plot {
-        Some(_) => Some(plot_files(&task, best)?),
+        Some(_) => Some(plot_files(&label, &task, best, &options)?),
         None => None,
     };
     let text = if args.json {
@@ -100,9 +103,10 @@ fn design_numbers(d: &Design) -> Vec<f64> {
 /// The best design as an input file: its tubes (catalog names kept, innermost first), the
 /// final `[configuration]` and its exact `[deployment]` from every tube retracted.
 fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliError> {
-    let robot = d
-        .robot(task)
-        .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let robot = d.robot(task).map_err(|source| InputError::Model {
+        file: label.to_owned(),
+        source,
+    })?;
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(out, "# Designed by `cannula design` from {}", clean(label));
@@ -123,8 +127,13 @@ fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliE
     Ok(out)
 }
 
-fn plot_files(task: &DesignTask, d: &Design) -> Result<Vec<(String, Vec<u8>)>, CliError> {
-    let fig = DesignFigure::new(task, d).map_err(CliError::new)?;
+fn plot_files(
+    label: &str,
+    task: &DesignTask,
+    d: &Design,
+    options: &SolverOptions,
+) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let fig = DesignFigure::new(task, d, label, options)?;
     let r = render(&fig).map_err(|e| CliError::new(format!("the design plot: {e}")))?;
     Ok(vec![
         (PLOT_FILES[0].to_owned(), r.svg.into_bytes()),
