@@ -1,8 +1,10 @@
 //! `cannula design` on a 20-tube catalog (four sizes of five tubes: arcs, equal-torsion
 //! helices, a straight tube) against one target behind an obstacle: the closed-form search
 //! over every nesting tube set (up to two tubes, the default), and the whole design with the
-//! best one checked by the mechanics (200 steps × 1000 samples).
+//! best one checked by the mechanics (200 steps × 1000 samples); the same two for the
+//! example task `examples/design-task.toml` (12 tubes, two obstacles).
 
+use cannula::io::load_task;
 use cannula::study::design::{design, search, DesignTask, Obstacle};
 use cannula::{SolverOptions, Tube};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -58,6 +60,16 @@ fn bench(c: &mut Criterion) {
     g.bench_function("design (search + check of the best), 20 tubes", |b| {
         b.iter(|| design(&t, 1, &SolverOptions::default()).unwrap())
     });
+    let example =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/design-task.toml");
+    let e = load_task(&example).expect("the example task");
+    g.bench_function("search, examples/design-task.toml", |b| {
+        b.iter(|| search(&e))
+    });
+    g.bench_function(
+        "design (search + check of the best), examples/design-task.toml",
+        |b| b.iter(|| design(&e, 1, &SolverOptions::default()).unwrap()),
+    );
     g.finish();
 }
 

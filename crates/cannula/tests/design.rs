@@ -340,7 +340,10 @@ fn stability_margin_is_honoured() {
     let (extension, rotation) = ([0.18, 0.13], [0.5, 0.5 + PI]);
     let lambda = cannula::model::bifurcation_parameter(&inner, &outer, extension[1]);
     let limit = PI * PI / 4.0;
-    assert!(lambda < limit - 0.1 && lambda > limit - 0.25, "λ = {lambda}");
+    assert!(
+        lambda < limit - 0.1 && lambda > limit - 0.25,
+        "λ = {lambda}"
+    );
     let (tip, _) = solved_tip(&[inner.clone(), outer.clone()], &extension, &rotation);
     let mut t = task(vec![inner, outer], tip, 2);
     t.target.tolerance = 1e-4;
@@ -368,7 +371,10 @@ fn stability_margin_is_honoured() {
     t.design.stability_margin = 0.1;
     let designs = run(&t, 8);
     assert_checked(&t, &designs);
-    let d = designs.iter().find(|d| is_known(d)).expect("the opposed pair");
+    let d = designs
+        .iter()
+        .find(|d| is_known(d))
+        .expect("the opposed pair");
     assert!((d.bifurcation_parameter.unwrap() - lambda).abs() < 1e-9);
 }
 
@@ -391,7 +397,10 @@ fn obstacle_on_the_target_fails_naming_it() {
     };
     assert!(c.value < 0.0, "{c:?}");
     let text = err.to_string();
-    assert!(text.contains("hits obstacle 1") && text.contains("deep"), "{text}");
+    assert!(
+        text.contains("hits obstacle 1") && text.contains("deep"),
+        "{text}"
+    );
 }
 
 /// The bug shared with issue 8: a design whose stop falls between two steps (here the outer
@@ -402,7 +411,11 @@ fn obstacle_on_the_target_fails_naming_it() {
 fn a_stop_between_two_steps_is_judged_exact() {
     let inner = tube("inner", 14.0, 0.0, 1.0e-3, 0.8e-3);
     let outer = tube("outer", 6.0, 0.0, 1.6e-3, 1.2e-3);
-    let (tip, _) = solved_tip(&[inner.clone(), outer.clone()], &[0.16, 0.07], &[-1.1, -1.1]);
+    let (tip, _) = solved_tip(
+        &[inner.clone(), outer.clone()],
+        &[0.16, 0.07],
+        &[-1.1, -1.1],
+    );
     let t = task(vec![inner, outer], tip, 2);
     let d = run(&t, 4)
         .into_iter()

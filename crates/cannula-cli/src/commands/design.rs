@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cannula::io::{load_task, to_toml_string, InputError};
-use cannula::SolverOptions;
 use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP};
+use cannula::SolverOptions;
 use serde_json::{json, Value};
 
 use crate::error::CliError;
