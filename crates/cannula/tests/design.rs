@@ -407,7 +407,6 @@ fn obstacle_on_the_target_fails_naming_it() {
 /// tube stops at t = 0.07/0.16 = 0.4375, between steps 87 and 88 of 200) follows the leader
 /// exactly, and `ftl`'s verdict must say so, as design's does on the grid.
 #[test]
-#[ignore = "needs the fuzz branch's exact-FTL judgement"]
 fn a_stop_between_two_steps_is_judged_exact() {
     let inner = tube("inner", 14.0, 0.0, 1.0e-3, 0.8e-3);
     let outer = tube("outer", 6.0, 0.0, 1.6e-3, 1.2e-3);
