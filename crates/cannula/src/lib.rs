@@ -38,5 +38,5 @@ pub mod test_problems;
 
 pub use analysis::ftl;
 pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions};
-pub use mechanics::{Equilibrium, Mechanics, SolveError, Stats};
+pub use mechanics::{Equilibrium, Mechanics, SolveError, Stability, Stats};
 pub use model::{Configuration, Deployment, ModelError, Robot, Rotation, Tube, Waypoint};

@@ -7,12 +7,14 @@
 //! the solver or the analyses. Today's model is [`torsion`]: no external load, eq. 7–9.
 
 mod error;
+mod stability;
 mod stats;
 pub mod torsion;
 
 use nalgebra::Matrix3;
 
 pub use error::SolveError;
+pub use stability::Stability;
 pub use stats::Stats;
 
 use crate::geometry::DenseCurve;
@@ -36,6 +38,11 @@ pub trait Equilibrium: DenseCurve + Clone + Send + Sync {
 
     /// The solve's counters.
     fn stats(&self) -> &Stats;
+
+    /// The equilibrium's stability (Jacobi test, docs/stability.md), where the model has one.
+    fn stability(&self) -> Option<&Stability> {
+        None
+    }
 }
 
 /// A model of the robot's mechanics: solves configurations of a robot for equilibria.

@@ -1,10 +1,13 @@
 //! The torsion-only model (no external load): the multi-point boundary value problem of
 //! eq. 7–8 solved by shooting, the bending curvature of eq. 9 and the kinematics of eq. 1.
 
+mod jacobi;
 mod problem;
 mod shooting;
 mod solution;
 mod solver;
+mod tip;
 
 pub use solution::{Backbone, Solution};
 pub use solver::{solve, Solver, SolverOptions};
+pub use tip::{equilibrium_at_tip_angles, stability_at_tip_angles};

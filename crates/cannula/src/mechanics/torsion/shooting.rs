@@ -95,6 +95,12 @@ pub(crate) struct Workspace {
     pub node_seg: Vec<usize>,
     /// RK steps taken in the last integration.
     pub steps: usize,
+    /// det Z(s) of the Jacobi test at each recorded node, when the variational equations
+    /// were integrated with the kinematics (see [`super::jacobi`]); empty otherwise.
+    pub node_det: Vec<f64>,
+    /// d(det Z)/ds at each recorded node, alongside `node_det`.
+    pub node_ddet: Vec<f64>,
+    det_scratch: Vec<f64>,
 }
 
 /// Stride of a recorded node: ψ (n), m (n), H (9), q (3).
@@ -247,7 +253,7 @@ pub(crate) fn rk_step(
             }
         };
     }
-    fixed!(2, 4, 6, 8, 14, 16, 18, 20, 26, 32)
+    fixed!(2, 4, 6, 8, 14, 16, 18, 20, 26, 30, 32, 44)
 }
 
 /// [`rk_step`] on the active range `lo..lo + L`.
@@ -338,6 +344,10 @@ pub(crate) struct Shot {
     pub phi: Vec<f64>,
     /// ∂φ_j/∂x_c, row-major n × cols.
     pub dphi: Vec<f64>,
+    /// ∂ψ_j(0)/∂x_c, row-major n × cols (with the variational equations only).
+    pub dpsi0: Vec<f64>,
+    /// ∂m_j(0)/∂x_c, row-major n × cols (with the variational equations only).
+    pub dm0: Vec<f64>,
 }
 
 impl Workspace {
@@ -379,6 +389,8 @@ pub(crate) fn shoot(
     ws.nodes.clear();
     ws.node_s.clear();
     ws.node_seg.clear();
+    ws.node_det.clear();
+    ws.node_ddet.clear();
     ws.steps = 0;
     let kin = lay.kin();
     let p0 = lay.psi();
@@ -401,13 +413,14 @@ pub(crate) fn shoot(
             }
         }
         np_above = seg.np;
+        let det_np = if parts.variational { seg.np } else { 0 };
         let steps = match grid {
             Grid::Fine => seg.steps,
             Grid::Coarse => seg.coarse_steps,
         };
         let h = -(seg.s1 - seg.s0) / steps as f64;
         if record {
-            push_node(ws, lay, stride, seg.s1, si);
+            push_node(ws, lay, stride, seg.s1, si, det_np);
         }
         for step in 0..steps {
             let Workspace { y, ytmp, k, sc, .. } = ws;
@@ -418,13 +431,15 @@ pub(crate) fn shoot(
                 } else {
                     seg.s1 + h * (step + 1) as f64
                 };
-                push_node(ws, lay, stride, s, si);
+                push_node(ws, lay, stride, s, si, det_np);
             }
         }
         ws.steps += steps;
     }
     shot.phi.clear();
     shot.dphi.clear();
+    shot.dpsi0.clear();
+    shot.dm0.clear();
     for j in 0..n {
         shot.phi
             .push(ws.y[p0 + j] - p.held[j] * ws.y[p0 + n + j] - p.held_twist[j]);
@@ -434,13 +449,24 @@ pub(crate) fn shoot(
             for col in 0..lay.cols {
                 let o = lay.var() + col * 2 * n;
                 shot.dphi.push(ws.y[o + j] - p.held[j] * ws.y[o + n + j]);
+                shot.dpsi0.push(ws.y[o + j]);
+                shot.dm0.push(ws.y[o + n + j]);
             }
         }
     }
 }
 
-fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize) {
+fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize, det_np: usize) {
     let n = lay.n;
+    if det_np > 0 {
+        let det = jacobi_det(ws, lay, det_np, None);
+        ws.node_det.push(det);
+        // Jacobi's formula column by column: (∂ψ/∂x_c)' = ∂m/∂x_c, and 𝟙 is constant.
+        let ddet = (1..det_np)
+            .map(|c| jacobi_det(ws, lay, det_np, Some(c)))
+            .sum();
+        ws.node_ddet.push(ddet);
+    }
     let start = ws.nodes.len();
     ws.nodes.resize(start + stride, 0.0);
     let p0 = lay.psi();
@@ -448,6 +474,56 @@ fn push_node(ws: &mut Workspace, lay: Layout, stride: usize, s: f64, si: usize) 
     ws.nodes[start + 2 * n..start + stride].copy_from_slice(&ws.y[lay.kin()..lay.kin() + 12]);
     ws.node_s.push(s);
     ws.node_seg.push(si);
+}
+
+/// det Z(s) of the Jacobi test (docs/stability.md) from the current state: the
+/// `np` × `np` determinant of [𝟙, ∂ψ/∂x_1, …, ∂ψ/∂x_{np−1}] over the tubes present at s
+/// (compact tubes 0..np), the column 𝟙 standing for the rigid turn of every tip angle.
+/// With `derivative = Some(c)`, column c holds ∂m/∂x_c instead (a term of d(det Z)/ds).
+fn jacobi_det(ws: &mut Workspace, lay: Layout, np: usize, derivative: Option<usize>) -> f64 {
+    let n = lay.n;
+    let a = &mut ws.det_scratch;
+    a.clear();
+    a.resize(np * np, 0.0);
+    for i in 0..np {
+        a[i * np] = 1.0;
+        for c in 1..np {
+            let strain = if derivative == Some(c) { n } else { 0 };
+            a[i * np + c] = ws.y[lay.var() + (c - 1) * 2 * n + strain + i];
+        }
+    }
+    lu_det(a, np)
+}
+
+/// Determinant of the row-major `k` × `k` matrix `a` by Gaussian elimination with partial
+/// pivoting (overwrites `a`): for the small matrices of the Jacobi test, without allocating.
+pub(crate) fn lu_det(a: &mut [f64], k: usize) -> f64 {
+    let mut det = 1.0;
+    for col in 0..k {
+        let piv = (col..k)
+            .max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs()))
+            .unwrap_or(col);
+        if a[piv * k + col] == 0.0 {
+            return 0.0;
+        }
+        if piv != col {
+            for c in 0..k {
+                a.swap(piv * k + c, col * k + c);
+            }
+            det = -det;
+        }
+        let d = a[col * k + col];
+        det *= d;
+        for r in col + 1..k {
+            let f = a[r * k + col] / d;
+            if f != 0.0 {
+                for c in col..k {
+                    a[r * k + c] -= f * a[col * k + c];
+                }
+            }
+        }
+    }
+    det
 }
 
 /// Residuals r_c = wrap((φ_j − φ_0) − (target_j − target_0)), j = c + 1, and their Jacobian

@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::problem::Problem;
 use super::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
-use crate::mechanics::Stats;
+use crate::mechanics::{Stability, Stats};
 use crate::numerics::tableau::STAGES;
 
 /// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
@@ -36,6 +36,7 @@ pub struct Solution {
     node_s: Vec<f64>,
     intervals: Vec<Interval>,
     stats: Stats,
+    stability: Stability,
 }
 
 /// Backbone samples: arc lengths and positions.
@@ -49,6 +50,7 @@ pub struct Backbone {
 
 impl Solution {
     pub(crate) fn new(problem: Problem, ws: &Workspace, shot: &Shot, stats: Stats) -> Self {
+        let stability = super::jacobi::stability(&problem, ws, shot);
         let n = problem.n();
         let stride = node_stride(n);
         let count = ws.node_s.len();
@@ -112,6 +114,7 @@ impl Solution {
             node_s,
             intervals: Vec::new(),
             stats,
+            stability,
         };
         sol.build_intervals(&node_seg);
         sol
@@ -205,6 +208,80 @@ impl Solution {
     /// Solver statistics.
     pub fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    pub(crate) fn set_stats(&mut self, stats: Stats) {
+        self.stats = stats;
+    }
+
+    /// Each tube's rotation input of the kind the configuration uses: ψ_i(0) for `rotation`,
+    /// α_i = ψ_i(0) − d_i m_i(0) − ∫τ_i over the held part for `actuator_rotation`
+    /// (CONVENTIONS.md); `None` for a retracted tube.
+    pub fn input_rotations(&self) -> Vec<Option<f64>> {
+        let p = &self.problem;
+        let n = p.n();
+        let mut out = vec![None; p.n_tubes];
+        if let Some((y, ..)) = self.state(0.0) {
+            for (j, &tube) in p.active.iter().enumerate() {
+                out[tube] = Some(y[j] - p.held[j] * y[n + j] - p.held_twist[j]);
+            }
+        }
+        out
+    }
+
+    /// The Jacobi test of this equilibrium (docs/stability.md): stable or not, its conjugate
+    /// points and the stability measure.
+    pub fn stability(&self) -> &Stability {
+        &self.stability
+    }
+
+    /// The elastic energy (J): Σ_j ∫ ½G_jJ_j(u_jz − u_jz*)² + ½E_jI_j|u_xy − u_jxy*|² ds over
+    /// the robot, which with the bending of eq. 9 is
+    /// ∫ Σ_j ½G_jJ_j m_j² + Σ_j ½E_jI_jκ_j² − |Σ_j E_jI_jκ_j e^{iψ_j}|²/(2EI) ds, plus
+    /// Σ_j ½G_jJ_j d_j m_j(0)² in the held transmissions under `actuator_rotation`.
+    /// Gauss–Legendre (4 points) on every integration step.
+    pub fn elastic_energy(&self) -> f64 {
+        const X: [f64; 4] = [
+            0.069_431_844_202_973_71,
+            0.330_009_478_207_571_9,
+            0.669_990_521_792_428_1,
+            0.930_568_155_797_026_3,
+        ];
+        const W: [f64; 4] = [
+            0.173_927_422_568_726_9,
+            0.326_072_577_431_273_1,
+            0.326_072_577_431_273_1,
+            0.173_927_422_568_726_9,
+        ];
+        let p = &self.problem;
+        let n = p.n();
+        let density = |s: f64| -> f64 {
+            let Some((y, _, _, si)) = self.state(s) else {
+                return 0.0;
+            };
+            let seg = &p.segments[si];
+            let k = &p.seg_k[si * n..(si + 1) * n];
+            let (mut e, mut sx, mut sy) = (0.0, 0.0, 0.0);
+            for j in 0..seg.np {
+                e += 0.5 * p.tors[j] * y[n + j] * y[n + j] + 0.5 * k[j] * k[j] / p.bend[j];
+                sx += k[j] * y[j].cos();
+                sy += k[j] * y[j].sin();
+            }
+            e - (sx * sx + sy * sy) / (2.0 * seg.ei)
+        };
+        let mut total = 0.0;
+        for iv in &self.intervals {
+            let h = iv.s1 - iv.s0;
+            for (x, w) in X.iter().zip(W) {
+                total += w * h * density(iv.s0 + x * h);
+            }
+        }
+        if let Some((y, ..)) = self.state(0.0) {
+            for j in 0..n {
+                total += 0.5 * p.tors[j] * p.held[j] * y[n + j] * y[n + j];
+            }
+        }
+        total
     }
 
     fn interval(&self, s: f64) -> Option<&Interval> {
@@ -456,6 +533,10 @@ impl crate::mechanics::Equilibrium for Solution {
 
     fn psi(&self, tube: usize, s: f64) -> Option<f64> {
         Solution::psi(self, tube, s)
+    }
+
+    fn stability(&self) -> Option<&Stability> {
+        Some(&self.stability)
     }
 
     fn tip_angles(&self) -> Vec<Option<f64>> {

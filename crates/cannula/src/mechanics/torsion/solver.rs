@@ -5,6 +5,7 @@ use nalgebra::DMatrix;
 
 use super::problem::Problem;
 use super::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
+use crate::numerics::parallel;
 use crate::mechanics::torsion::Solution;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::Configuration;
@@ -25,12 +26,16 @@ pub struct SolverOptions {
     /// 8th-order scheme keeps positions within about 1e-12 m of closed forms on 10-cm robots.
     pub max_step_angle: f64,
     /// Whether to fall back on continuation in the torsional coupling (from the untwisted
-    /// solution at zero coupling to the physical problem) when Newton fails. Default true.
+    /// solution at zero coupling to the physical problem) when Newton fails, and then on
+    /// Newton from the most promising points of a scan of the tip-angle torus. Default true.
     pub continuation: bool,
-    /// Whether a solve from the default start that lands on an equilibrium with
-    /// det(∂r/∂x) ≤ 0 (unstable: beyond a bifurcation, λ ≥ π²/4 for two tubes) restarts from
-    /// other tip angles to look for one with det > 0. Warm starts keep their branch (a
-    /// deployment follows its equilibrium and reports a snap instead). Default true.
+    /// Whether a solve from the default start that lands on an unstable equilibrium (a
+    /// conjugate point, by the Jacobi test of docs/stability.md: beyond a bifurcation, λ ≥ π²/4
+    /// for two tubes) searches the tip-angle torus for a stable one (Newton from many starts, in
+    /// parallel), returning the stable equilibrium of least elastic energy; only if none
+    /// exists is the unstable one returned, flagged in [`Solution::stability`]. Warm starts
+    /// keep their branch (a deployment follows its equilibrium and reports where it loses
+    /// stability). Default true.
     pub prefer_stable: bool,
 }
 
@@ -75,16 +80,6 @@ impl SolverOptions {
         Ok(())
     }
 }
-
-/// Offsets (rad) added to one tip angle at a time when looking for a stable equilibrium.
-const RESTART_OFFSETS: [f64; 6] = [
-    std::f64::consts::FRAC_PI_2,
-    -std::f64::consts::FRAC_PI_2,
-    std::f64::consts::PI,
-    std::f64::consts::FRAC_PI_4,
-    -std::f64::consts::FRAC_PI_4,
-    2.0 * std::f64::consts::FRAC_PI_3,
-];
 
 /// A reusable solver; keeps its scratch space between solves.
 #[derive(Debug, Clone)]
@@ -169,66 +164,187 @@ impl Solver {
             converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
         }
         if !converged && continuation && p.unknowns() > 0 {
-            x = default_x;
+            x = default_x.clone();
             converged = newton.continuation(&mut sys, &mut x, &mut progress);
         }
-        let not_converged = |progress: &Progress| SolveError::NotConverged {
-            iterations: progress.iterations,
-            residual: progress.residual,
-            lambda: robot.bifurcation_parameter(p.length),
+        let integrations = sys.integrations;
+        let first = converged.then(|| {
+            let stats = make_stats(&p, &progress, integrations, warm_started, sys.determinant());
+            Solution::new(p.clone(), sys.ws, sys.shot, stats)
+        });
+        let search_wanted = match &first {
+            Some(sol) => !sol.stability().stable && prefer_stable && !warm_started,
+            None => continuation,
         };
-        if !converged {
-            return Err(not_converged(&progress));
+        if !search_wanted {
+            return first.ok_or(SolveError::NotConverged {
+                iterations: progress.iterations,
+                residual: progress.residual,
+                lambda: robot.bifurcation_parameter(p.length),
+            });
         }
-        let mut restarts = 0;
-        if sys.determinant().is_some_and(|d| d <= 0.0) && prefer_stable && !warm_started {
-            let found = x.clone();
-            let stable =
-                restart_for_stable(&newton, &mut sys, &found, &mut progress, &mut restarts);
-            if stable.is_none() {
-                // Back to the equilibrium first found (the workspace must hold it).
-                x = found;
-                if !newton.solve(&mut sys, &mut x, 1.0, &mut progress) {
-                    return Err(not_converged(&progress));
-                }
+        // Unstable, or no convergence: Newton from every promising point of the tip-angle
+        // torus (in parallel); the stable equilibrium of least energy wins.
+        let center = if converged { x } else { default_x };
+        let (found, tries, iterations, integrations_search) = search(&newton, &p, &center);
+        let chosen = pick(found, first);
+        match chosen {
+            Some(mut sol) => {
+                let mut st = sol.stats().clone();
+                st.iterations = progress.iterations + iterations;
+                st.integrations = integrations + integrations_search;
+                st.continuation_stages = progress.stages;
+                st.warm_started = warm_started;
+                st.restarts = tries;
+                sol.set_stats(st);
+                Ok(sol)
             }
+            None => Err(SolveError::NotConverged {
+                iterations: progress.iterations + iterations,
+                residual: progress.residual,
+                lambda: robot.bifurcation_parameter(p.length),
+            }),
         }
-        let stats = Stats {
-            iterations: progress.iterations,
-            integrations: sys.integrations,
-            steps: p.total_steps(),
-            residual: progress.residual,
-            continuation_stages: progress.stages,
-            warm_started,
-            jacobian_determinant: sys.determinant(),
-            restarts,
-        };
-        Ok(Solution::new(p, &self.ws, &self.shot, stats))
     }
 }
 
-/// Newton from the equilibrium `found` with one tip angle at a time shifted by each of
-/// [`RESTART_OFFSETS`], until an equilibrium with det(∂r/∂x) > 0 is found; `None` if none is.
-fn restart_for_stable(
-    newton: &Newton,
-    sys: &mut System<'_>,
-    found: &[f64],
-    progress: &mut Progress,
-    restarts: &mut usize,
-) -> Option<Vec<f64>> {
-    for offset in RESTART_OFFSETS {
-        for c in 0..sys.p.unknowns() {
-            let mut xr = found.to_vec();
-            xr[c] += offset;
-            *restarts += 1;
-            if newton.solve(sys, &mut xr, 1.0, progress)
-                && sys.determinant().is_some_and(|d| d > 0.0)
-            {
-                return Some(xr);
-            }
-        }
+fn make_stats(
+    p: &Problem,
+    progress: &Progress,
+    integrations: usize,
+    warm_started: bool,
+    det: Option<f64>,
+) -> Stats {
+    Stats {
+        iterations: progress.iterations,
+        integrations,
+        steps: p.total_steps(),
+        residual: progress.residual,
+        continuation_stages: progress.stages,
+        warm_started,
+        jacobian_determinant: det,
+        restarts: 0,
     }
-    None
+}
+
+/// Integrating ψ and m alone.
+const TORSION: Parts = Parts {
+    variational: false,
+    kinematics: false,
+};
+
+/// Grid points per unknown of the tip-angle scan behind [`search`], by number of unknowns.
+fn scan_points(unknowns: usize) -> usize {
+    match unknowns {
+        1 => 64,
+        2 => 24,
+        3 => 10,
+        _ => 5,
+    }
+}
+
+/// Most Newton starts taken from the scan.
+const MAX_STARTS: usize = 24;
+
+/// Scans the torus of relative tip angles around `center` (one coarse integration per grid
+/// point), takes the local minima of |r|² as starts, and runs Newton from each in parallel.
+/// Returns the converged solutions (in start order), the starts tried, and the Newton
+/// iterations and integrations spent.
+fn search(newton: &Newton, p: &Problem, center: &[f64]) -> (Vec<Solution>, usize, usize, usize) {
+    let c = p.unknowns();
+    if c == 0 {
+        return (Vec::new(), 0, 0, 0);
+    }
+    let m = scan_points(c);
+    let total = m.pow(c as u32);
+    let point = |idx: usize| -> Vec<f64> {
+        let mut k = idx;
+        (0..c)
+            .map(|d| {
+                let i = k % m;
+                k /= m;
+                center[d] + std::f64::consts::TAU * i as f64 / m as f64
+            })
+            .collect()
+    };
+    let grid = if p.has_coarse_grid() { Grid::Coarse } else { Grid::Fine };
+    let f: Vec<f64> = parallel::map_range(0..total, |idx| {
+        let (mut ws, mut shot, mut r) = (Workspace::default(), Shot::default(), Vec::new());
+        shoot(p, &point(idx), 1.0, TORSION, grid, &mut ws, &mut shot);
+        residual(p, &shot, &mut r, None);
+        let v: f64 = r.iter().map(|v| v * v).sum();
+        if v.is_finite() {
+            v
+        } else {
+            f64::INFINITY
+        }
+    });
+    let mut minima: Vec<usize> = (0..total)
+        .filter(|&idx| f[idx].is_finite() && is_local_min(&f, idx, m, c))
+        .collect();
+    minima.sort_by(|&a, &b| f[a].total_cmp(&f[b]).then(a.cmp(&b)));
+    minima.truncate(MAX_STARTS);
+    let starts: Vec<Vec<f64>> = minima.iter().map(|&i| point(i)).collect();
+    let results = parallel::map_each(&starts, |x0| {
+        let (mut ws, mut shot, mut r, mut jac) =
+            (Workspace::default(), Shot::default(), Vec::new(), Vec::new());
+        let mut sys = System {
+            p,
+            ws: &mut ws,
+            shot: &mut shot,
+            r: &mut r,
+            jac: &mut jac,
+            integrations: 0,
+        };
+        let mut progress = Progress::default();
+        let mut x = x0.clone();
+        let ok = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
+        let integrations = sys.integrations;
+        let sol = ok.then(|| {
+            let stats = make_stats(p, &progress, integrations, false, sys.determinant());
+            Solution::new(p.clone(), sys.ws, sys.shot, stats)
+        });
+        (sol, progress.iterations, integrations)
+    });
+    let iterations = results.iter().map(|r| r.1).sum();
+    let integrations = results.iter().map(|r| r.2).sum::<usize>() + total;
+    let found = results.into_iter().filter_map(|r| r.0).collect();
+    (found, starts.len(), iterations, integrations)
+}
+
+/// Whether grid point `idx` of an `m`^`c` periodic grid is at most every neighbour's value.
+fn is_local_min(f: &[f64], idx: usize, m: usize, c: usize) -> bool {
+    let coords: Vec<usize> = (0..c).map(|d| (idx / m.pow(d as u32)) % m).collect();
+    let neighbours = 3usize.pow(c as u32);
+    (0..neighbours).all(|code| {
+        let mut k = code;
+        let mut j = 0;
+        for (d, &x) in coords.iter().enumerate() {
+            let step = k % 3;
+            k /= 3;
+            let xd = (x + m + step - 1) % m;
+            j += xd * m.pow(d as u32);
+        }
+        j == idx || f[idx] <= f[j]
+    })
+}
+
+/// The stable solution of least elastic energy among `found` and `first`; if none is stable,
+/// `first` (the equilibrium the solve reached, flagged unstable), else the found one of least
+/// energy.
+fn pick(found: Vec<Solution>, first: Option<Solution>) -> Option<Solution> {
+    let least = |sols: Vec<Solution>| {
+        sols.into_iter()
+            .map(|s| (s.elastic_energy(), s))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, s)| s)
+    };
+    let (stable, unstable): (Vec<Solution>, Vec<Solution>) =
+        found.into_iter().partition(|s| s.stability().stable);
+    if let Some(s) = least(stable) {
+        return Some(s);
+    }
+    first.or_else(|| least(unstable))
 }
 
 /// The shooting problem of one configuration as a [`NewtonSystem`]: unknowns are the tip
@@ -265,8 +381,10 @@ impl NewtonSystem for System<'_> {
             Resolution::Fine => Grid::Fine,
             Resolution::Coarse => Grid::Coarse,
         };
+        // The solution's integration carries the variational equations too: the Jacobi test
+        // (docs/stability.md) reads det Z(s) at every node.
         let parts = Parts {
-            variational: output == Output::Jacobian,
+            variational: output != Output::Residual,
             kinematics: output == Output::Solution,
         };
         shoot(self.p, x, mu, parts, grid, self.ws, self.shot);
