@@ -1,0 +1,315 @@
+//! The equilibrium curve of one tube's rotation input (CONVENTIONS.md, "Branches").
+
+use std::f64::consts::TAU;
+
+use nalgebra::Vector3;
+
+use crate::mechanics::torsion::{equilibrium_at_tip_angles, Solution, SolverOptions};
+use crate::mechanics::SolveError;
+use crate::model::{Configuration, Robot};
+
+/// Why a stability analysis could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// Solving the configuration (or one point of the curve) failed.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    /// The request does not fit the robot.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// One equilibrium on the curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BranchPoint {
+    /// Tube K's rotation input (rad), continuous along the curve.
+    pub rotation: f64,
+    /// ψ_i at each tube's end (rad; `None` for a retracted tube).
+    pub tip_angles: Vec<Option<f64>>,
+    /// The Jacobi test's verdict.
+    pub stable: bool,
+    /// Elastic energy (J).
+    pub energy: f64,
+    /// The stability measure (docs/stability.md).
+    pub measure: f64,
+    /// Tip position (m).
+    #[serde(skip)]
+    pub tip_position: Vector3<f64>,
+}
+
+/// A turning point of the curve: ∂(input)/∂(tip angle) = 0, where stability changes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Fold {
+    /// Tube K's rotation input at the fold (rad).
+    pub rotation: f64,
+    /// ψ_i at each tube's end (rad).
+    pub tip_angles: Vec<Option<f64>>,
+}
+
+/// Where a rotation past a fold takes the robot: the stable equilibrium with the same input
+/// on another part of the curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SnapThrough {
+    /// Index of the fold in [`Branches::folds`].
+    pub fold: usize,
+    /// The input at the fold (rad).
+    pub rotation: f64,
+    /// Tip angles of the equilibrium snapped to (rad).
+    pub to_tip_angles: Vec<Option<f64>>,
+    /// How far the tip jumps (m).
+    pub tip_jump: f64,
+}
+
+/// The equilibrium curve of tube K's rotation input over one period.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Branches {
+    /// Tube K (0-based).
+    pub tube: usize,
+    /// Points in order along the curve (tube K's tip angle relative to the others advancing
+    /// by 2π over the period).
+    pub points: Vec<BranchPoint>,
+    /// The folds of that period.
+    pub folds: Vec<Fold>,
+    /// Where the robot snaps to past each fold that ends a stable part of the curve.
+    pub snaps: Vec<SnapThrough>,
+}
+
+/// The curve's parametrisation: tube K's tip angle relative to the other tube's, θ.
+struct Curve<'a> {
+    robot: &'a Robot,
+    config: &'a Configuration,
+    options: &'a SolverOptions,
+    k: usize,
+    other: usize,
+    /// The other tube's input, which stays fixed.
+    other_input: f64,
+}
+
+impl Curve<'_> {
+    /// The equilibrium at θ, turned so that the other tube's input is the file's.
+    fn at(&self, theta: f64) -> Result<(BranchPoint, Solution), SolveError> {
+        let mut tips = vec![0.0; self.robot.len()];
+        tips[self.k] = theta;
+        let sol = equilibrium_at_tip_angles(self.robot, self.config, &tips, self.options)?;
+        let inputs = sol.input_rotations();
+        let (uk, uo) = (inputs[self.k].unwrap_or(0.0), inputs[self.other].unwrap_or(0.0));
+        let shift = self.other_input - uo;
+        let st = sol.stability();
+        let tip_angles = sol
+            .tip_angles()
+            .into_iter()
+            .map(|t| t.map(|v| v + shift))
+            .collect();
+        let rz = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), shift);
+        let point = BranchPoint {
+            rotation: uk + shift,
+            tip_angles,
+            stable: st.stable,
+            energy: sol.elastic_energy(),
+            measure: st.measure,
+            tip_position: rz * sol.tip_position(),
+        };
+        Ok((point, sol))
+    }
+
+    /// Signed ∂(input)/∂θ up to a positive factor: (−1)^(conjugate points) |measure|.
+    fn slope(&self, theta: f64) -> Result<f64, SolveError> {
+        let (p, sol) = self.at(theta)?;
+        let sign = if sol.stability().count() % 2 == 0 { 1.0 } else { -1.0 };
+        Ok(sign * p.measure.abs())
+    }
+}
+
+/// Traces every equilibrium of `config` as tube `tube`'s rotation input (of the kind the
+/// configuration uses) runs over a full turn, the other inputs fixed, by stepping tube K's
+/// tip angle relative to the other tube's over one period in `points` steps from the
+/// equilibrium the solver returns for `config`. Folds (zeros of ∂r/∂x, where the stability
+/// measure changes sign) are located by bisection. Two present tubes only.
+pub fn branches(
+    robot: &Robot,
+    config: &Configuration,
+    tube: usize,
+    points: usize,
+    options: &SolverOptions,
+) -> Result<Branches, StabilityError> {
+    config.validate(robot, "").map_err(SolveError::from)?;
+    let present: Vec<usize> = (0..robot.len())
+        .filter(|&i| config.extension[i] > 0.0)
+        .collect();
+    if present.len() != 2 || !present.contains(&tube) {
+        return Err(StabilityError::Unsupported(format!(
+            "branches: traced for two present tubes, tube {} among them; this configuration has \
+             {} present tube(s){}",
+            tube + 1,
+            present.len(),
+            if present.contains(&tube) { "" } else { " and tube K is retracted" }
+        )));
+    }
+    if points < 2 {
+        return Err(StabilityError::Unsupported(format!(
+            "branches: points must be at least 2, got {points}"
+        )));
+    }
+    let other = present[0] + present[1] - tube;
+    let start = crate::mechanics::torsion::solve(robot, config, options)?;
+    let tips = start.tip_angles();
+    let theta0 = tips[tube].unwrap_or(0.0) - tips[other].unwrap_or(0.0);
+    let curve = Curve {
+        robot,
+        config,
+        options,
+        k: tube,
+        other,
+        other_input: config.rotation.values()[other],
+    };
+    let thetas: Vec<f64> = (0..points)
+        .map(|i| theta0 + TAU * i as f64 / points as f64)
+        .collect();
+    let evaluated: Vec<Result<(BranchPoint, f64), SolveError>> =
+        crate::numerics::parallel::map(&thetas, |&th| {
+            let (p, sol) = curve.at(th)?;
+            let sign = if sol.stability().count() % 2 == 0 { 1.0 } else { -1.0 };
+            let slope = sign * p.measure.abs();
+            Ok((p, slope))
+        });
+    let mut pts = Vec::with_capacity(points);
+    let mut slopes = Vec::with_capacity(points);
+    for r in evaluated {
+        let (p, s) = r?;
+        pts.push(p);
+        slopes.push(s);
+    }
+    unwrap_rotations(&mut pts);
+    let folds = find_folds(&curve, &thetas, &slopes, &pts)?;
+    let snaps = find_snaps(&curve, &pts, &folds)?;
+    Ok(Branches {
+        tube,
+        points: pts,
+        folds: folds.into_iter().map(|(_, f)| f).collect(),
+        snaps,
+    })
+}
+
+/// Makes tube K's input continuous along the curve (no 2π jumps between neighbours).
+fn unwrap_rotations(pts: &mut [BranchPoint]) {
+    for i in 1..pts.len() {
+        let d = pts[i].rotation - pts[i - 1].rotation;
+        pts[i].rotation -= TAU * (d / TAU).round();
+    }
+}
+
+/// Folds between neighbouring points where the slope changes sign (the closing interval from
+/// the last point back to the first included), by bisection in θ; returned with their θ.
+fn find_folds(
+    curve: &Curve<'_>,
+    thetas: &[f64],
+    slopes: &[f64],
+    pts: &[BranchPoint],
+) -> Result<Vec<(f64, Fold)>, SolveError> {
+    let n = thetas.len();
+    let mut folds = Vec::new();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let (a, b) = (thetas[i], if j == 0 { thetas[0] + TAU } else { thetas[j] });
+        let (sa, sb) = (slopes[i], slopes[j]);
+        if sa == 0.0 || sa.signum() == sb.signum() {
+            continue;
+        }
+        let (mut lo, mut hi) = (a, b);
+        for _ in 0..50 {
+            let m = 0.5 * (lo + hi);
+            if curve.slope(m)?.signum() == sa.signum() {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        let (p, _) = curve.at(0.5 * (lo + hi))?;
+        let reference = pts[i].rotation;
+        let rotation = p.rotation - TAU * ((p.rotation - reference) / TAU).round();
+        folds.push((
+            0.5 * (lo + hi),
+            Fold {
+                rotation,
+                tip_angles: p.tip_angles,
+            },
+        ));
+    }
+    Ok(folds)
+}
+
+/// For each fold that ends a stable stretch, the first stable point beyond it along the curve
+/// whose input equals the fold's (mod 2π), located by bisection between neighbours.
+fn find_snaps(
+    curve: &Curve<'_>,
+    pts: &[BranchPoint],
+    folds: &[(f64, Fold)],
+) -> Result<Vec<SnapThrough>, SolveError> {
+    let n = pts.len();
+    let period = TAU / n as f64;
+    let theta0 = curve_theta0(curve, pts);
+    let mut out = Vec::new();
+    for (fi, (theta_f, fold)) in folds.iter().enumerate() {
+        // Index of the point just before the fold.
+        let i = (((theta_f - theta0) / period).floor() as isize).rem_euclid(n as isize) as usize;
+        let before_stable = pts[i].stable;
+        let after_stable = pts[(i + 1) % n].stable;
+        if before_stable == after_stable {
+            continue;
+        }
+        // Walk away from the stable side.
+        let forward = before_stable;
+        let (fp, _) = curve.at(*theta_f)?;
+        let level = fold.rotation;
+        let diff = |p: &BranchPoint| {
+            let d = p.rotation - level;
+            d - TAU * (d / TAU).round()
+        };
+        for step in 1..n {
+            let (a, b) = if forward {
+                ((i + step) % n, (i + step + 1) % n)
+            } else {
+                ((i + n + 1 - step) % n, (i + 2 * n - step) % n)
+            };
+            let (da, db) = (diff(&pts[a]), diff(&pts[b]));
+            // A crossing of the level, not a 2π wrap of the difference.
+            if da.signum() == db.signum() || (da - db).abs() > std::f64::consts::PI {
+                continue;
+            }
+            if !(pts[a].stable && pts[b].stable) {
+                continue;
+            }
+            let ta = theta0 + period * a as f64;
+            let mut tb = theta0 + period * b as f64;
+            if b == 0 && a == n - 1 {
+                tb += TAU;
+            }
+            let (mut lo, mut hi) = if ta < tb { (ta, tb) } else { (tb, ta) };
+            let d_lo = if ta < tb { da } else { db };
+            for _ in 0..50 {
+                let m = 0.5 * (lo + hi);
+                let (pm, _) = curve.at(m)?;
+                if diff(&pm).signum() == d_lo.signum() {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            let (target, _) = curve.at(0.5 * (lo + hi))?;
+            out.push(SnapThrough {
+                fold: fi,
+                rotation: level,
+                tip_jump: (target.tip_position - fp.tip_position).norm(),
+                to_tip_angles: target.tip_angles,
+            });
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// θ of the first point.
+fn curve_theta0(curve: &Curve<'_>, pts: &[BranchPoint]) -> f64 {
+    let p = &pts[0];
+    p.tip_angles[curve.k].unwrap_or(0.0) - p.tip_angles[curve.other].unwrap_or(0.0)
+}
