@@ -12,6 +12,7 @@ mod output;
 mod plot;
 mod progress;
 mod report;
+mod scurve;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -38,6 +39,10 @@ enum Command {
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Vary one input of a file and write E or the tip position against it
     Sweep(commands::sweep::SweepArgs),
+    /// Trace every equilibrium as one tube's rotation runs over a full turn: folds and snaps
+    Branches(commands::branches::BranchesArgs),
+    /// Can the tubes snap at the file's extensions, however they are turned?
+    Stability(commands::stability::StabilityArgs),
 }
 
 impl Command {
@@ -48,6 +53,8 @@ impl Command {
             Command::Plan(args) => commands::plan::run(args),
             Command::Reproduce(args) => commands::reproduce::run(args),
             Command::Sweep(args) => commands::sweep::run(args),
+            Command::Branches(args) => commands::branches::run(args),
+            Command::Stability(args) => commands::stability::run(args),
         }
     }
 }

@@ -138,7 +138,12 @@ fn the_issue_example_is_flagged_and_the_stable_equilibrium_found() {
 /// Morse index of the discretised energy: the number of negative eigenvalues of its Hessian,
 /// by central second differences, over ψ at `cells` cells per segment between the cuts.
 /// Returns (index, smallest |eigenvalue| relative to the largest).
-fn discrete_index(robot: &Robot, config: &Configuration, sol: &Solution, cells: usize) -> (usize, f64) {
+fn discrete_index(
+    robot: &Robot,
+    config: &Configuration,
+    sol: &Solution,
+    cells: usize,
+) -> (usize, f64) {
     let tubes = robot.tubes();
     let ext = &config.extension;
     let actuator = matches!(config.rotation, cannula::Rotation::Actuator(_));
@@ -173,7 +178,12 @@ fn discrete_index(robot: &Robot, config: &Configuration, sol: &Solution, cells: 
     }
     let index_of = |i: usize, k: usize| var.iter().position(|&v| v == (i, k));
     let psi0: Vec<Vec<f64>> = (0..tubes.len())
-        .map(|i| nodes.iter().map(|&s| sol.psi(i, s.min(ext[i])).unwrap_or(0.0)).collect())
+        .map(|i| {
+            nodes
+                .iter()
+                .map(|&s| sol.psi(i, s.min(ext[i])).unwrap_or(0.0))
+                .collect()
+        })
         .collect();
     // Local energy of cell [k, k+1] (and the transmissions at k = 0).
     let cell_energy = |psi: &dyn Fn(usize, usize) -> f64, k: usize| -> f64 {
@@ -187,7 +197,11 @@ fn discrete_index(robot: &Robot, config: &Configuration, sol: &Solution, cells: 
             let d = (psi(i, k + 1) - psi(i, k)) / h;
             e += 0.5 * t.torsional_stiffness * d * d * h;
             let curved = mid > ext[i] - t.curved_length;
-            let kk = if curved { t.bending_stiffness * t.curvature } else { 0.0 };
+            let kk = if curved {
+                t.bending_stiffness * t.curvature
+            } else {
+                0.0
+            };
             let a = 0.5 * (psi(i, k) + psi(i, k + 1));
             sx += kk * a.cos();
             sy += kk * a.sin();
@@ -211,7 +225,12 @@ fn discrete_index(robot: &Robot, config: &Configuration, sol: &Solution, cells: 
                 continue;
             }
             let mut total = 0.0;
-            for (sa, sb, w) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+            for (sa, sb, w) in [
+                (1.0, 1.0, 1.0),
+                (1.0, -1.0, -1.0),
+                (-1.0, 1.0, -1.0),
+                (-1.0, -1.0, 1.0),
+            ] {
                 let psi = |i: usize, k: usize| {
                     let mut v = psi0[i][k];
                     if (i, k) == (ia, ka) {
@@ -259,9 +278,18 @@ fn random_robot(rng: &mut Rng, n: usize) -> (Robot, Configuration, Vec<f64>) {
     let mut ext = Vec::new();
     for _ in 0..n {
         let len = rng.range(0.15, 0.3);
-        let t = Tube::new(len, rng.range(5.0, 25.0), rng.range(0.3, 2.0), rng.range(0.3, 2.0))
-            .with_curved_length(len * rng.range(0.3, 1.0))
-            .with_torsion(if rng.next() < 0.3 { rng.range(-8.0, 8.0) } else { 0.0 });
+        let t = Tube::new(
+            len,
+            rng.range(5.0, 25.0),
+            rng.range(0.3, 2.0),
+            rng.range(0.3, 2.0),
+        )
+        .with_curved_length(len * rng.range(0.3, 1.0))
+        .with_torsion(if rng.next() < 0.3 {
+            rng.range(-8.0, 8.0)
+        } else {
+            0.0
+        });
         ext.push(rng.range(0.05, 1.0) * len);
         tubes.push(t);
     }
@@ -283,7 +311,8 @@ fn labels_agree_with_the_second_variation_of_the_discretised_energy() {
     for case in 0..40 {
         let n = 2 + case % 2;
         let (robot, config, tips) = random_robot(&mut rng, n);
-        let sol = equilibrium_at_tip_angles(&robot, &config, &tips, &SolverOptions::default()).unwrap();
+        let sol =
+            equilibrium_at_tip_angles(&robot, &config, &tips, &SolverOptions::default()).unwrap();
         let st = sol.stability().clone();
         let (index, gap) = discrete_index(&robot, &config, &sol, 60);
         let _ = gap;
@@ -292,8 +321,15 @@ fn labels_agree_with_the_second_variation_of_the_discretised_energy() {
         }
         checked += 1;
         unstable += usize::from(!st.stable);
-        assert_eq!(index, st.count(), "case {case}: {st:?}, discrete index {index}");
+        assert_eq!(
+            index,
+            st.count(),
+            "case {case}: {st:?}, discrete index {index}"
+        );
     }
     eprintln!("{checked} checked, {unstable} unstable");
-    assert!(checked >= 25 && unstable >= 5, "{checked} checked, {unstable} unstable");
+    assert!(
+        checked >= 25 && unstable >= 5,
+        "{checked} checked, {unstable} unstable"
+    );
 }

@@ -171,6 +171,8 @@ fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
         "bifurcation_parameter": finite_or_null(ex.bifurcation_parameter),
         "bifurcation_margin": finite_or_null(ex.bifurcation_margin),
         "snaps": report.run.snaps,
+        "refined_steps": report.run.refined_steps,
+        "stability": report.run.stability,
         "profile": {
             "t": report.run.times,
             "d": report.error.profile,
@@ -221,19 +223,30 @@ pub fn lambda_line(lambda: Option<f64>, margin: Option<f64>) -> String {
     }
 }
 
-/// The lines about snaps: never hidden.
+/// The lines about snaps: never hidden. A snap is a jump of the solution that bisecting the
+/// step does not remove (docs/ftl.md, "Snaps").
 pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
-    let snaps = &report.run.snaps;
+    let run = &report.run;
+    let snaps = &run.snaps;
+    let refined = run.refined_steps.len();
+    let refined_note = if refined > 0 {
+        format!(
+            "; {refined} step{} with a large change of twist, bisected and found continuous",
+            if refined == 1 { "" } else { "s" }
+        )
+    } else {
+        String::new()
+    };
     if snaps.is_empty() {
         let _ = writeln!(
             out,
-            "snaps: none (the solution moved continuously from step to step)"
+            "snaps: none (the solution moved continuously from step to step{refined_note})"
         );
         return;
     }
     let _ = writeln!(
         out,
-        "snaps: {} — the solution JUMPED to another equilibrium (E includes the jump{}):",
+        "snaps: {} — the solution JUMPED to another equilibrium (E includes the jump{}{refined_note}):",
         snaps.len(),
         if snaps.len() == 1 { "" } else { "s" }
     );
@@ -247,10 +260,71 @@ pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
             fixed(s.jump, 3),
             fixed(s.jump.to_degrees(), 1)
         );
+        if s.resolved {
+            let _ = write!(
+                line,
+                "; located between t = {} and {} (jump {} rad)",
+                fixed(s.between[0], 7),
+                fixed(s.between[1], 7),
+                fixed(s.located_jump, 3)
+            );
+        } else {
+            line.push_str(
+                "; the steps are TOO COARSE TO TELL whether this is a snap (the bisection of \
+                 the step ran out of its budget or a refined solve failed): use more steps",
+            );
+        }
         if s.determinant_sign_change {
-            line.push_str("; the shooting Jacobian's determinant changed sign (stability lost)");
+            line.push_str("; the shooting Jacobian's determinant changed sign");
         }
         let _ = writeln!(out, "{line}");
+    }
+}
+
+/// The line about stability along the deployment (docs/stability.md).
+pub fn stability_line(out: &mut String, report: &FtlReport, steps: usize) {
+    let Some(st) = &report.run.stability else {
+        return;
+    };
+    let t = st.least_measure_step as f64 / steps as f64;
+    if st.unstable_steps.is_empty() {
+        let _ = writeln!(
+            out,
+            "stability: every step stable (Jacobi test); smallest stability measure {} at step \
+             {} (t = {})",
+            fixed(st.least_measure, 4),
+            st.least_measure_step,
+            time(t)
+        );
+    } else {
+        let shown: Vec<String> = st
+            .unstable_steps
+            .iter()
+            .take(10)
+            .map(|k| k.to_string())
+            .collect();
+        let more = st.unstable_steps.len().saturating_sub(10);
+        let _ = writeln!(
+            out,
+            "stability: UNSTABLE at {} step{} ({}{}): the deployment passes onto an unstable \
+             branch from step {}; smallest stability measure {} at step {} (t = {})",
+            st.unstable_steps.len(),
+            if st.unstable_steps.len() == 1 {
+                ""
+            } else {
+                "s"
+            },
+            shown.join(", "),
+            if more > 0 {
+                format!(", and {more} more")
+            } else {
+                String::new()
+            },
+            st.unstable_steps[0],
+            fixed(st.least_measure, 4),
+            st.least_measure_step,
+            time(t)
+        );
     }
 }
 
@@ -317,6 +391,7 @@ fn summary(
         reading_number(ex.eq10_residual)
     );
     snap_lines(&mut out, report, deployment.steps);
+    stability_line(&mut out, report, deployment.steps);
     for (path, rows) in written {
         let _ = writeln!(out, "wrote {} ({rows} rows)", path.display());
     }

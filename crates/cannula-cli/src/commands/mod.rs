@@ -1,10 +1,12 @@
 //! The subcommands, one module each. A command's `run` returns the whole text for standard
 //! output; `main` prints it only if the command succeeded.
 
+pub mod branches;
 pub mod ftl;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
+pub mod stability;
 pub mod sweep;
 
 use std::path::Path;

@@ -79,6 +79,14 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
             .chain(backbone.position.iter().flat_map(|p| p.iter())),
     )?;
     ensure_finite(&what, frames.iter().flat_map(|r| r.iter()))?;
+    let stability = solution.stability();
+    ensure_finite(
+        &format!("{label}: the stability measure"),
+        std::iter::once(&stability.measure).chain(&stability.conjugate_points),
+    )?;
+    if !stability.stable {
+        eprintln!("{}", unstable_warning(&label, stability));
+    }
 
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&json_report(&solution, &backbone))
@@ -115,6 +123,7 @@ fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
         "tip_rotation": rows(&solution.tip_rotation()),
         "base_twist": solution.base_twist().into_iter().map(finite_or_null).collect::<Vec<_>>(),
         "backbone": backbone,
+        "stability": solution.stability(),
         "length": solution.length(),
         "stats": solution.stats(),
     })
@@ -167,6 +176,11 @@ fn summary(
         };
         let _ = writeln!(out, "  {label:<width$}  {value}");
     }
+    let _ = writeln!(
+        out,
+        "stability:          {}",
+        stability_text(solution.stability())
+    );
     let st = solution.stats();
     let mut line = format!(
         "solver: {} Newton iteration{}, residual {:.2e} rad, {} RK steps, {} integration{}",
@@ -182,6 +196,51 @@ fn summary(
     }
     let _ = writeln!(out, "{line}, {:.3} ms", elapsed.as_secs_f64() * 1e3);
     out
+}
+
+/// Where the conjugate points are, for reading: `s = 12.3 mm` on the robot, `12.3 mm behind
+/// s = 0 (transmission)` in the held transmissions.
+fn point_text(s: f64) -> String {
+    if s >= 0.0 {
+        format!("s = {} mm", fixed(s * 1e3, 2))
+    } else {
+        format!("{} mm behind s = 0 (transmission)", fixed(-s * 1e3, 2))
+    }
+}
+
+/// The stability verdict of the human summary: "stable (…)" or "UNSTABLE (n conjugate points
+/// at …)" (docs/stability.md).
+pub fn stability_text(st: &cannula::Stability) -> String {
+    if st.stable {
+        return format!(
+            "stable (Jacobi test: no conjugate point; stability measure {})",
+            fixed(st.measure, 4)
+        );
+    }
+    let n = st.count();
+    let places: Vec<String> = st.conjugate_points.iter().map(|&s| point_text(s)).collect();
+    if places.is_empty() {
+        return format!(
+            "UNSTABLE (at a fold: stability measure {})",
+            fixed(st.measure, 4)
+        );
+    }
+    format!(
+        "UNSTABLE ({n} conjugate point{} at {}; stability measure {})",
+        if n == 1 { "" } else { "s" },
+        places.join(", "),
+        fixed(st.measure, 4)
+    )
+}
+
+/// The warning on standard error when the only equilibrium found is unstable.
+fn unstable_warning(label: &str, st: &cannula::Stability) -> String {
+    format!(
+        "warning: {label}: no stable equilibrium was found for this configuration; the shape \
+         returned is {}: a saddle of the elastic energy that a real robot cannot hold (it snaps \
+         to another shape). See `cannula branches` and `cannula stability`.",
+        stability_text(st)
+    )
 }
 
 fn csv(backbone: &Backbone, frames: &[Matrix3<f64>]) -> String {

@@ -92,7 +92,10 @@ impl Curve<'_> {
         tips[self.k] = theta;
         let sol = equilibrium_at_tip_angles(self.robot, self.config, &tips, self.options)?;
         let inputs = sol.input_rotations();
-        let (uk, uo) = (inputs[self.k].unwrap_or(0.0), inputs[self.other].unwrap_or(0.0));
+        let (uk, uo) = (
+            inputs[self.k].unwrap_or(0.0),
+            inputs[self.other].unwrap_or(0.0),
+        );
         let shift = self.other_input - uo;
         let st = sol.stability();
         let tip_angles = sol
@@ -115,7 +118,11 @@ impl Curve<'_> {
     /// Signed ∂(input)/∂θ up to a positive factor: (−1)^(conjugate points) |measure|.
     fn slope(&self, theta: f64) -> Result<f64, SolveError> {
         let (p, sol) = self.at(theta)?;
-        let sign = if sol.stability().count() % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if sol.stability().count() % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
         Ok(sign * p.measure.abs())
     }
 }
@@ -142,7 +149,11 @@ pub fn branches(
              {} present tube(s){}",
             tube + 1,
             present.len(),
-            if present.contains(&tube) { "" } else { " and tube K is retracted" }
+            if present.contains(&tube) {
+                ""
+            } else {
+                " and tube K is retracted"
+            }
         )));
     }
     if points < 2 {
@@ -168,7 +179,11 @@ pub fn branches(
     let evaluated: Vec<Result<(BranchPoint, f64), SolveError>> =
         crate::numerics::parallel::map(&thetas, |&th| {
             let (p, sol) = curve.at(th)?;
-            let sign = if sol.stability().count() % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if sol.stability().count() % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            };
             let slope = sign * p.measure.abs();
             Ok((p, slope))
         });

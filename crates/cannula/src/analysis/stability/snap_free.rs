@@ -206,7 +206,13 @@ fn refine(
         }
     }
     let (measure, _, rotation) = measure_at(robot, config, present, options, &x)?;
-    Ok((Worst { rotation, measure: measure.min(best) }, evals + 1))
+    Ok((
+        Worst {
+            rotation,
+            measure: measure.min(best),
+        },
+        evals + 1,
+    ))
 }
 
 /// For two present tubes, the λ (eq. 13 over the overlapped length) at which the set stops

@@ -5,12 +5,12 @@ use nalgebra::DMatrix;
 
 use super::problem::Problem;
 use super::shooting::{residual, shoot, Grid, Parts, Shot, Workspace};
-use crate::numerics::parallel;
 use crate::mechanics::torsion::Solution;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::Configuration;
 use crate::model::Robot;
 use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
+use crate::numerics::parallel;
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
 #[derive(Debug, Clone, PartialEq)]
@@ -267,7 +267,11 @@ fn search(newton: &Newton, p: &Problem, center: &[f64]) -> (Vec<Solution>, usize
             })
             .collect()
     };
-    let grid = if p.has_coarse_grid() { Grid::Coarse } else { Grid::Fine };
+    let grid = if p.has_coarse_grid() {
+        Grid::Coarse
+    } else {
+        Grid::Fine
+    };
     let f: Vec<f64> = parallel::map_range(0..total, |idx| {
         let (mut ws, mut shot, mut r) = (Workspace::default(), Shot::default(), Vec::new());
         shoot(p, &point(idx), 1.0, TORSION, grid, &mut ws, &mut shot);
@@ -286,8 +290,12 @@ fn search(newton: &Newton, p: &Problem, center: &[f64]) -> (Vec<Solution>, usize
     minima.truncate(MAX_STARTS);
     let starts: Vec<Vec<f64>> = minima.iter().map(|&i| point(i)).collect();
     let results = parallel::map_each(&starts, |x0| {
-        let (mut ws, mut shot, mut r, mut jac) =
-            (Workspace::default(), Shot::default(), Vec::new(), Vec::new());
+        let (mut ws, mut shot, mut r, mut jac) = (
+            Workspace::default(),
+            Shot::default(),
+            Vec::new(),
+            Vec::new(),
+        );
         let mut sys = System {
             p,
             ws: &mut ws,
