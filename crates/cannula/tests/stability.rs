@@ -333,3 +333,91 @@ fn labels_agree_with_the_second_variation_of_the_discretised_energy() {
         "{checked} checked, {unstable} unstable"
     );
 }
+
+/// Tube 2 of the pair (λ ≈ 27.8) turned through a full turn at fixed extensions.
+fn turning_deployment(steps: usize) -> (Robot, cannula::Deployment) {
+    let t = Tube::new(0.3853, 12.0, 1.0, GJ);
+    let robot = Robot::new(vec![t.clone(), t]).unwrap();
+    let e = vec![0.3853, 0.3853];
+    let wp = |t: f64, r: f64| cannula::Waypoint {
+        t,
+        configuration: Configuration::with_base_rotation(e.clone(), vec![0.0, r]),
+    };
+    let d = cannula::Deployment {
+        steps,
+        samples: 11,
+        waypoints: vec![wp(0.0, 0.0), wp(1.0, 2.0 * PI)],
+    };
+    (robot, d)
+}
+
+#[test]
+fn a_turn_past_a_fold_snaps_at_every_step_count_where_the_branches_fold() {
+    use cannula::analysis::stability::branches;
+    let (robot, d) = turning_deployment(50);
+    let curve = branches(
+        &robot,
+        &d.configuration_at(0.0),
+        1,
+        360,
+        &SolverOptions::default(),
+    )
+    .unwrap();
+    assert!(!curve.folds.is_empty());
+    // The folds' inputs, mod 2π, in [0, 2π).
+    let folds: Vec<f64> = curve
+        .folds
+        .iter()
+        .map(|f| f.rotation.rem_euclid(2.0 * PI))
+        .collect();
+    let mut located = Vec::new();
+    for steps in [5, 50] {
+        let (robot, d) = turning_deployment(steps);
+        let run = cannula::ftl::run_deployment(&robot, &d, &SolverOptions::default()).unwrap();
+        assert!(!run.snaps.is_empty(), "{steps} steps: no snap");
+        for s in &run.snaps {
+            assert!(s.resolved, "{steps} steps: {s:?}");
+            // Input (tube 2's rotation) at the located interval: 2π t.
+            let (a, b) = (2.0 * PI * s.between[0], 2.0 * PI * s.between[1]);
+            assert!(b - a < 2.0 * PI / steps as f64 / 1000.0, "{s:?}");
+            assert!(
+                folds
+                    .iter()
+                    .any(|&f| (f - a).abs() < 1e-3 || (f - b).abs() < 1e-3),
+                "{steps} steps: snap at input {a}..{b}, folds at {folds:?}"
+            );
+        }
+        located.push(2.0 * PI * run.snaps[0].between[0]);
+        // Every step after a resolved snap is stable again.
+        let st = run.stability.as_ref().unwrap();
+        assert!(st.unstable_steps.is_empty(), "{st:?}");
+    }
+    // The first snap is at the same input whatever the step count.
+    assert!((located[0] - located[1]).abs() < 1e-3, "{located:?}");
+}
+
+#[test]
+fn a_continuous_deployment_with_coarse_steps_has_no_snap() {
+    // The paper pair at λ = 1.872 (below π²/4): monotone, so a turn never snaps, however
+    // coarse the steps; the large changes of twist are bisected and found continuous.
+    let t = Tube::new(0.3, 12.0, 1.0, GJ);
+    let robot = Robot::new(vec![t.clone(), t]).unwrap();
+    let e = vec![0.1, 0.1];
+    let wp = |t: f64, r: f64| cannula::Waypoint {
+        t,
+        configuration: Configuration::with_base_rotation(e.clone(), vec![0.0, r]),
+    };
+    let d = cannula::Deployment {
+        steps: 4,
+        samples: 11,
+        waypoints: vec![wp(0.0, 0.0), wp(1.0, 2.0 * PI)],
+    };
+    let run = cannula::ftl::run_deployment(&robot, &d, &SolverOptions::default()).unwrap();
+    assert!(run.snaps.is_empty(), "{:?}", run.snaps);
+    assert!(!run.refined_steps.is_empty());
+    let st = run.stability.unwrap();
+    assert!(
+        st.unstable_steps.is_empty() && st.least_measure > 0.0,
+        "{st:?}"
+    );
+}
