@@ -421,3 +421,65 @@ fn a_continuous_deployment_with_coarse_steps_has_no_snap() {
         "{st:?}"
     );
 }
+
+/// Wraps an angle into (−π, π].
+fn wrap(x: f64) -> f64 {
+    let y = x.rem_euclid(2.0 * PI);
+    if y > PI {
+        y - 2.0 * PI
+    } else {
+        y
+    }
+}
+
+#[test]
+fn the_solver_returns_a_stable_equilibrium_whenever_a_scan_finds_one() {
+    // Two-tube robots far past the bifurcation, cross-checked by scanning the relative tip
+    // angle: every equilibrium with the file's inputs is a zero of the input difference.
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    let options = SolverOptions::default();
+    let mut with_stable = 0;
+    for case in 0..12 {
+        let (robot, config, _) = random_robot(&mut rng, 2);
+        let mut config = config;
+        // Push λ up: both tubes fully overlapped over a long stretch.
+        let e = robot.tubes()[0].length.min(robot.tubes()[1].length);
+        config.extension = vec![e, e];
+        let inputs = config.rotation.values().to_vec();
+        let target = inputs[1] - inputs[0];
+        let gap = |theta: f64| {
+            let sol = equilibrium_at_tip_angles(&robot, &config, &[0.0, theta], &options).unwrap();
+            let r = sol.input_rotations();
+            (
+                wrap(r[1].unwrap() - r[0].unwrap() - target),
+                sol.stability().stable,
+            )
+        };
+        let m = 720;
+        let thetas: Vec<f64> = (0..=m).map(|i| 2.0 * PI * i as f64 / m as f64).collect();
+        let vals: Vec<(f64, bool)> = thetas.iter().map(|&t| gap(t)).collect();
+        let mut stable_exists = false;
+        for i in 0..m {
+            let (a, b) = (vals[i].0, vals[i + 1].0);
+            if a.signum() != b.signum() && (a - b).abs() < PI {
+                let (mut lo, mut hi) = (thetas[i], thetas[i + 1]);
+                for _ in 0..50 {
+                    let mid = 0.5 * (lo + hi);
+                    if gap(mid).0.signum() == a.signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let (_, stable) = gap(0.5 * (lo + hi));
+                stable_exists |= stable;
+            }
+        }
+        let sol = cannula::solve(&robot, &config, &options).unwrap();
+        if stable_exists {
+            with_stable += 1;
+            assert!(sol.stability().stable, "case {case}: {:?}", sol.stability());
+        }
+    }
+    assert!(with_stable >= 10, "{with_stable}");
+}

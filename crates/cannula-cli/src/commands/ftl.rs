@@ -224,7 +224,7 @@ pub fn lambda_line(lambda: Option<f64>, margin: Option<f64>) -> String {
 }
 
 /// The lines about snaps: never hidden. A snap is a jump of the solution that bisecting the
-/// step does not remove (docs/ftl.md, "Snaps").
+/// step does not remove (docs/stability.md, "Snaps along a deployment").
 pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
     let run = &report.run;
     let snaps = &run.snaps;

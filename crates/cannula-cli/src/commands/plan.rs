@@ -245,6 +245,7 @@ fn summary(
         }
     }
     snap_lines(&mut out, &planned.report, planned.deployment.steps);
+    super::ftl::stability_line(&mut out, &planned.report, planned.deployment.steps);
     match &args.output {
         Some(p) => {
             let _ = writeln!(out, "wrote {}", p.display());

@@ -207,7 +207,13 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
             let _ = writeln!(out, "  {head:>w$} {:>14}", "E (mm)");
             for p in points {
                 let e = p.outcome.ftl_error().unwrap_or(0.0);
-                let _ = writeln!(out, "  {:>w$} {:>14}", p.value, fixed(e * 1e3, 6));
+                let _ = writeln!(
+                    out,
+                    "  {:>w$} {:>14}{}",
+                    p.value,
+                    fixed(e * 1e3, 6),
+                    if p.stable { "" } else { "  UNSTABLE steps" }
+                );
             }
         }
         Measure::TipPosition => {
@@ -220,11 +226,12 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
                 let t = p.outcome.tip().unwrap_or_default();
                 let _ = writeln!(
                     out,
-                    "  {:>w$} {:>12} {:>12} {:>12}",
+                    "  {:>w$} {:>12} {:>12} {:>12}{}",
                     p.value,
                     fixed(t.x * 1e3, 6),
                     fixed(t.y * 1e3, 6),
-                    fixed(t.z * 1e3, 6)
+                    fixed(t.z * 1e3, 6),
+                    if p.stable { "" } else { "  UNSTABLE" }
                 );
             }
         }
@@ -244,6 +251,7 @@ fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_
         "unit": sweep.path.unit(),
         "values": values,
         "out": args.out.display().to_string(),
+        "stable": points.iter().map(|p| p.stable).collect::<Vec<_>>(),
     });
     match sweep.measure {
         Measure::FtlError => {

@@ -11,7 +11,7 @@ pub enum SolveError {
     #[error(transparent)]
     Model(#[from] ModelError),
     /// Newton's method (with continuation) did not reach the tolerance.
-    #[error("the torsional boundary value problem did not converge: {iterations} Newton iterations, residual {residual:.3e} rad{}", lambda_note(*.lambda))]
+    #[error("the torsional boundary value problem did not converge: {iterations} Newton iterations, residual {residual:.3e} rad{}; more Newton iterations per attempt may help (solver option max_iterations, `--max-iterations` on the command line; default 30)", lambda_note(*.lambda))]
     NotConverged {
         /// Newton iterations taken, over all continuation stages.
         iterations: usize,

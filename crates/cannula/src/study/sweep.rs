@@ -558,6 +558,9 @@ pub struct SweepPoint {
     pub metric_seconds: f64,
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
+    /// Whether the shape (every step's shape, for a deployment) is stable by the Jacobi test
+    /// (docs/stability.md).
+    pub stable: bool,
 }
 
 /// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
@@ -586,6 +589,10 @@ pub fn evaluate(
                 solve_seconds: solved,
                 metric_seconds: metric,
                 snaps: run.snaps.len(),
+                stable: run
+                    .stability
+                    .as_ref()
+                    .map_or(true, |st| st.unstable_steps.is_empty()),
             })
         }
         Measure::TipPosition => {
@@ -601,6 +608,7 @@ pub fn evaluate(
                 solve_seconds: start.elapsed().as_secs_f64(),
                 metric_seconds: 0.0,
                 snaps: 0,
+                stable: sol.stability().stable,
             })
         }
     }

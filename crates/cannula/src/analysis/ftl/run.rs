@@ -214,7 +214,7 @@ fn run_stability<S: Equilibrium>(solutions: &[S]) -> Option<RunStability> {
     out
 }
 
-/// The bisection of one step (docs/ftl.md, "Snaps"): warm-started solves at the midpoints of
+/// The bisection of one step (docs/stability.md, "Snaps along a deployment"): warm-started solves at the midpoints of
 /// every sub-step whose twist changes by more than [`SNAP_ANGLE`], down to
 /// [`REFINE_DEPTH`] levels; a jump that survives to the last level is a snap.
 struct Refine<'a, M: Mechanics> {
