@@ -149,11 +149,19 @@ fn branches_are_monotone_exactly_below_the_critical_lambda() {
             }
         }
         if !monotone {
-            // Two folds per period, each a snap with a non-zero tip jump.
-            assert_eq!(folds.len(), 2, "λ = {lam}");
+            // Just past critical, two folds per period (four past 9π²/4, where folds also
+            // separate one from two conjugate points); the two that end the stable stretch
+            // snap, with a non-zero tip jump, to a stable point of the same input.
+            let expected = if lam > 9.0 * critical { 4 } else { 2 };
+            assert_eq!(folds.len(), expected, "λ = {lam}");
             let snaps = v["snaps"].as_array().unwrap();
-            assert!(!snaps.is_empty());
-            assert!(snaps.iter().all(|s| s["tip_jump"].as_f64().unwrap() > 0.0));
+            assert_eq!(snaps.len(), 2, "λ = {lam}: {snaps:?}");
+            for s in snaps {
+                assert!(s["tip_jump"].as_f64().unwrap() > 1e-3, "{s}");
+                let fold = &folds[s["fold"].as_u64().unwrap() as usize];
+                let d = s["rotation"].as_f64().unwrap() - fold["rotation"].as_f64().unwrap();
+                assert!(d.abs() < 1e-12);
+            }
         }
     }
 }
@@ -178,8 +186,12 @@ fn branches_plot_writes_the_s_curve() {
         out.to_str().unwrap(),
     ]);
     assert!(r.ok, "{}", r.stderr);
-    assert!(r.stdout.contains("folds: 2"), "{}", r.stdout);
-    assert!(r.stdout.contains("SNAPS"), "{}", r.stdout);
+    assert!(r.stdout.contains("folds: 4"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("snaps to the stable equilibrium"),
+        "{}",
+        r.stdout
+    );
     let svg = std::fs::read_to_string(out.join("branches.svg")).unwrap();
     roxmltree::Document::parse(&svg).unwrap();
     assert!(svg.contains("UNSTABLE"));

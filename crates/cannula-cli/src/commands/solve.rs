@@ -259,3 +259,27 @@ fn csv(backbone: &Backbone, frames: &[Matrix3<f64>]) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_verdict_names_every_conjugate_point() {
+        let st = cannula::Stability {
+            stable: false,
+            conjugate_points: vec![-0.01, 0.0123],
+            measure: -0.25,
+        };
+        let text = stability_text(&st);
+        assert_eq!(
+            text,
+            "UNSTABLE (2 conjugate points at 10.00 mm behind s = 0 (transmission), \
+             s = 12.30 mm; stability measure -0.2500)"
+        );
+        let warning = unstable_warning("f.toml", &st);
+        assert!(warning.starts_with("warning: f.toml: no stable equilibrium"));
+        let st = cannula::Stability::trivial();
+        assert!(stability_text(&st).starts_with("stable (Jacobi test"));
+    }
+}

@@ -194,9 +194,9 @@ pub fn branches(
         pts.push(p);
         slopes.push(s);
     }
-    unwrap_rotations(&mut pts);
+    unwrap_rotations(&curve, &thetas, &slopes, &mut pts)?;
     let folds = find_folds(&curve, &thetas, &slopes, &pts)?;
-    let snaps = find_snaps(&curve, &pts, &folds)?;
+    let snaps = find_snaps(&curve, &thetas, &slopes, &pts, &folds)?;
     Ok(Branches {
         tube,
         points: pts,
@@ -205,12 +205,76 @@ pub fn branches(
     })
 }
 
-/// Makes tube K's input continuous along the curve (no 2π jumps between neighbours).
-fn unwrap_rotations(pts: &mut [BranchPoint]) {
-    for i in 1..pts.len() {
-        let d = pts[i].rotation - pts[i - 1].rotation;
-        pts[i].rotation -= TAU * (d / TAU).round();
+/// Largest predicted change of the input (rad) over an interval taken without subdividing it.
+const SAFE_INCREMENT: f64 = 0.5;
+/// Most halvings of an interval when unwrapping the input.
+const MAX_HALVINGS: usize = 12;
+
+impl Curve<'_> {
+    /// The raw input and signed slope at θ.
+    fn input_and_slope(&self, theta: f64) -> Result<(f64, f64), SolveError> {
+        let (p, sol) = self.at(theta)?;
+        let sign = if sol.stability().count() % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
+        Ok((p.rotation, sign * p.measure.abs()))
     }
+
+    /// The continuous change of tube K's input from θ = `a` to `b`, given the raw inputs
+    /// (known up to whole turns) and slopes d(input)/dθ at both ends: the wrapped difference
+    /// nearest to the trapezoidal prediction h(s_a + s_b)/2, the interval halved (with new
+    /// evaluations) until the prediction is below [`SAFE_INCREMENT`].
+    #[allow(clippy::too_many_arguments)]
+    fn increment(
+        &self,
+        a: f64,
+        b: f64,
+        ra: f64,
+        rb: f64,
+        sa: f64,
+        sb: f64,
+        depth: usize,
+    ) -> Result<f64, SolveError> {
+        let h = b - a;
+        if h.abs() * sa.abs().max(sb.abs()) <= SAFE_INCREMENT || depth >= MAX_HALVINGS {
+            let predicted = 0.5 * h * (sa + sb);
+            let d = rb - ra;
+            return Ok(d - TAU * ((d - predicted) / TAU).round());
+        }
+        let m = 0.5 * (a + b);
+        let (rm, sm) = self.input_and_slope(m)?;
+        Ok(self.increment(a, m, ra, rm, sa, sm, depth + 1)?
+            + self.increment(m, b, rm, rb, sm, sb, depth + 1)?)
+    }
+}
+
+/// Makes tube K's input continuous along the curve ([`Curve::increment`] between
+/// neighbours), starting from the first point's value.
+fn unwrap_rotations(
+    curve: &Curve<'_>,
+    thetas: &[f64],
+    slopes: &[f64],
+    pts: &mut [BranchPoint],
+) -> Result<(), SolveError> {
+    let raw: Vec<f64> = pts.iter().map(|p| p.rotation).collect();
+    let increments: Vec<Result<f64, SolveError>> =
+        crate::numerics::parallel::map_range(1..pts.len(), |i| {
+            curve.increment(
+                thetas[i - 1],
+                thetas[i],
+                raw[i - 1],
+                raw[i],
+                slopes[i - 1],
+                slopes[i],
+                0,
+            )
+        });
+    for (i, d) in increments.into_iter().enumerate() {
+        pts[i + 1].rotation = pts[i].rotation + d?;
+    }
+    Ok(())
 }
 
 /// Folds between neighbouring points where the slope changes sign (the closing interval from
@@ -239,9 +303,11 @@ fn find_folds(
                 hi = m;
             }
         }
-        let (p, _) = curve.at(0.5 * (lo + hi))?;
-        let reference = pts[i].rotation;
-        let rotation = p.rotation - TAU * ((p.rotation - reference) / TAU).round();
+        let theta_f = 0.5 * (lo + hi);
+        let (p, _) = curve.at(theta_f)?;
+        let (rf, sf) = curve.input_and_slope(theta_f)?;
+        let raw_i = curve.at(a)?.0.rotation;
+        let rotation = pts[i].rotation + curve.increment(a, theta_f, raw_i, rf, sa, sf, 0)?;
         folds.push((
             0.5 * (lo + hi),
             Fold {
@@ -254,77 +320,79 @@ fn find_folds(
 }
 
 /// For each fold that ends a stable stretch, the first stable point beyond it along the curve
-/// whose input equals the fold's (mod 2π), located by bisection between neighbours.
+/// (the curve continued periodically: θ + 2π has the input + 2π) whose input equals the fold's
+/// up to whole turns, located by bisection in θ.
 fn find_snaps(
     curve: &Curve<'_>,
+    thetas: &[f64],
+    slopes: &[f64],
     pts: &[BranchPoint],
     folds: &[(f64, Fold)],
 ) -> Result<Vec<SnapThrough>, SolveError> {
     let n = pts.len();
     let period = TAU / n as f64;
-    let theta0 = curve_theta0(curve, pts);
+    let theta0 = thetas[0];
+    // Point j of the periodic continuation (any integer j): (θ, input, slope, stable).
+    let ext = |j: isize| {
+        let (q, r) = (j.div_euclid(n as isize), j.rem_euclid(n as isize) as usize);
+        let turn = TAU * q as f64;
+        (
+            thetas[r] + turn,
+            pts[r].rotation + turn,
+            slopes[r],
+            pts[r].stable,
+        )
+    };
     let mut out = Vec::new();
     for (fi, (theta_f, fold)) in folds.iter().enumerate() {
-        // Index of the point just before the fold.
-        let i = (((theta_f - theta0) / period).floor() as isize).rem_euclid(n as isize) as usize;
-        let before_stable = pts[i].stable;
-        let after_stable = pts[(i + 1) % n].stable;
-        if before_stable == after_stable {
+        let i = ((theta_f - theta0) / period).floor() as isize;
+        let (before, after) = (ext(i).3, ext(i + 1).3);
+        if before == after {
             continue;
         }
-        // Walk away from the stable side.
-        let forward = before_stable;
-        let (fp, _) = curve.at(*theta_f)?;
+        let forward = before;
         let level = fold.rotation;
-        let diff = |p: &BranchPoint| {
-            let d = p.rotation - level;
-            d - TAU * (d / TAU).round()
-        };
-        for step in 1..n {
-            let (a, b) = if forward {
-                ((i + step) % n, (i + step + 1) % n)
+        let (fp, _) = curve.at(*theta_f)?;
+        for step in 1..=n as isize {
+            let (ja, jb) = if forward {
+                (i + step, i + step + 1)
             } else {
-                ((i + n + 1 - step) % n, (i + 2 * n - step) % n)
+                (i - step, i - step + 1)
             };
-            let (da, db) = (diff(&pts[a]), diff(&pts[b]));
-            // A crossing of the level, not a 2π wrap of the difference.
-            if da.signum() == db.signum() || (da - db).abs() > std::f64::consts::PI {
+            let (ta, ra, sa, st_a) = ext(ja);
+            let (tb, rb, _, st_b) = ext(jb);
+            if !(st_a && st_b) {
                 continue;
             }
-            if !(pts[a].stable && pts[b].stable) {
+            let (lo, hi) = (ra.min(rb), ra.max(rb));
+            let k = ((lo - level) / TAU).ceil();
+            let target = level + TAU * k;
+            if !(target > lo && target < hi) {
                 continue;
             }
-            let ta = theta0 + period * a as f64;
-            let mut tb = theta0 + period * b as f64;
-            if b == 0 && a == n - 1 {
-                tb += TAU;
-            }
-            let (mut lo, mut hi) = if ta < tb { (ta, tb) } else { (tb, ta) };
-            let d_lo = if ta < tb { da } else { db };
+            // Bisection on the continuous input between the two points.
+            let raw_a = curve.at(ta)?.0.rotation;
+            let (mut x0, mut x1) = (ta, tb);
+            let below_at_a = ra < target;
             for _ in 0..50 {
-                let m = 0.5 * (lo + hi);
-                let (pm, _) = curve.at(m)?;
-                if diff(&pm).signum() == d_lo.signum() {
-                    lo = m;
+                let m = 0.5 * (x0 + x1);
+                let (rm, sm) = curve.input_and_slope(m)?;
+                let r = ra + curve.increment(ta, m, raw_a, rm, sa, sm, 0)?;
+                if (r < target) == below_at_a {
+                    x0 = m;
                 } else {
-                    hi = m;
+                    x1 = m;
                 }
             }
-            let (target, _) = curve.at(0.5 * (lo + hi))?;
+            let (to, _) = curve.at(0.5 * (x0 + x1))?;
             out.push(SnapThrough {
                 fold: fi,
                 rotation: level,
-                tip_jump: (target.tip_position - fp.tip_position).norm(),
-                to_tip_angles: target.tip_angles,
+                tip_jump: (to.tip_position - fp.tip_position).norm(),
+                to_tip_angles: to.tip_angles,
             });
             break;
         }
     }
     Ok(out)
-}
-
-/// θ of the first point.
-fn curve_theta0(curve: &Curve<'_>, pts: &[BranchPoint]) -> f64 {
-    let p = &pts[0];
-    p.tip_angles[curve.k].unwrap_or(0.0) - p.tip_angles[curve.other].unwrap_or(0.0)
 }
