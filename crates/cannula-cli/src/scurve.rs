@@ -125,10 +125,10 @@ impl Figure for SCurve {
             y0 = y0.min(y);
             y1 = y1.max(y);
         }
-        if !(x0 < x1) {
+        if x0 >= x1 || x0.is_nan() || x1.is_nan() {
             (x0, x1) = (x0 - 1.0, x0 + 1.0);
         }
-        if !(y0 < y1) {
+        if y0 >= y1 || y0.is_nan() || y1.is_nan() {
             (y0, y1) = (y0 - 1.0, y0 + 1.0);
         }
         let (px, py) = (0.04 * (x1 - x0), 0.05 * (y1 - y0));
