@@ -14,6 +14,7 @@ mod plot;
 mod plot3d;
 mod progress;
 mod report;
+mod scurve;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -42,6 +43,10 @@ enum Command {
     Sweep(commands::sweep::SweepArgs),
     /// Choose catalog tubes and a follow-the-leader deployment that reach a target
     Design(commands::design::DesignArgs),
+    /// Trace every equilibrium as one tube's rotation runs over a full turn: folds and snaps
+    Branches(commands::branches::BranchesArgs),
+    /// Can the tubes snap at the file's extensions, however they are turned?
+    Stability(commands::stability::StabilityArgs),
 }
 
 impl Command {
@@ -53,6 +58,8 @@ impl Command {
             Command::Reproduce(args) => commands::reproduce::run(args),
             Command::Sweep(args) => commands::sweep::run(args),
             Command::Design(args) => commands::design::run(args),
+            Command::Branches(args) => commands::branches::run(args),
+            Command::Stability(args) => commands::stability::run(args),
         }
     }
 }

@@ -2,10 +2,12 @@
 //! output; `main` prints it only if the command succeeded.
 
 pub mod design;
+pub mod branches;
 pub mod ftl;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
+pub mod stability;
 pub mod sweep;
 
 use std::path::Path;

@@ -569,6 +569,9 @@ pub struct SweepPoint {
     pub outcome: Outcome,
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
+    /// Whether the shape (every step's shape, for a deployment) is stable by the Jacobi test
+    /// (docs/stability.md).
+    pub stable: bool,
 }
 
 /// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
@@ -580,7 +583,7 @@ pub fn evaluate(
     value: f64,
     options: &SolverOptions,
 ) -> Result<SweepPoint, EvaluateError> {
-    let (outcome, snaps) = match measure {
+    let (outcome, snaps, stable) = match measure {
         Measure::FtlError => {
             let d = file
                 .deployment
@@ -588,21 +591,26 @@ pub fn evaluate(
                 .ok_or(EvaluateError::MissingTable("deployment"))?;
             let run = run_deployment(&file.robot, d, options)?;
             let error = ftl_error(&run.solutions, &run.times, d.samples);
-            (Outcome::Ftl(error), run.snaps.len())
+            let stable = run
+                .stability
+                .as_ref()
+                .map_or(true, |st| st.unstable_steps.is_empty());
+            (Outcome::Ftl(error), run.snaps.len(), stable)
         }
         Measure::TipPosition => {
             let c = file
                 .configuration
                 .as_ref()
                 .ok_or(EvaluateError::MissingTable("configuration"))?;
-            let tip = solve(&file.robot, c, options)?.tip_position();
-            (Outcome::Tip(tip), 0)
+            let sol = solve(&file.robot, c, options)?;
+            (Outcome::Tip(sol.tip_position()), 0, sol.stability().stable)
         }
     };
     Ok(SweepPoint {
         value,
         outcome,
         snaps,
+        stable,
     })
 }
 

@@ -10,5 +10,8 @@ pub mod violation;
 pub use analysis::{analyze, FtlReport};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
-pub use run::{run_deployment, run_deployment_with, DeploymentError, DeploymentRun, Snap};
+pub use run::{
+    run_deployment, run_deployment_with, DeploymentError, DeploymentRun, RunStability, Snap,
+    REFINE_BUDGET, REFINE_DEPTH, SNAP_ANGLE,
+};
 pub use violation::{TubeRef, Violation};
