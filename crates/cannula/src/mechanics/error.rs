@@ -20,6 +20,16 @@ pub enum SolveError {
         /// For two tubes, the bifurcation parameter λ of eq. 13 (no bifurcation below π²/4).
         lambda: Option<f64>,
     },
+    /// The loaded model's Newton's method (with continuation in the load) did not converge.
+    #[error("the loaded boundary value problem did not converge: {iterations} Newton iterations, scaled residual {residual:.3e}, {stages} load-continuation stages")]
+    LoadNotConverged {
+        /// Newton iterations taken, over all stages.
+        iterations: usize,
+        /// Largest scaled residual at the end (forces × L²/EI, moments × L/EI, strains × L).
+        residual: f64,
+        /// Stages of the continuation in the load tried.
+        stages: usize,
+    },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]
     Options {

@@ -8,6 +8,7 @@
 
 mod error;
 mod stats;
+pub mod loaded;
 pub mod torsion;
 
 use nalgebra::Matrix3;

@@ -23,4 +23,7 @@ pub struct Stats {
     /// Restarts from other tip angles made to find a stable equilibrium
     /// (see the torsion solver's `SolverOptions::prefer_stable`).
     pub restarts: usize,
+    /// Stages of the continuation in the external load (loaded model only; 0 when the load
+    /// was applied in one Newton solve or there is none).
+    pub load_steps: usize,
 }

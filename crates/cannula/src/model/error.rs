@@ -58,4 +58,12 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// An external load (`[loads]`) is invalid.
+    #[error("{key}: {problem}")]
+    Load {
+        /// The offending key, e.g. `loads.tip_force` or `loads.point_forces[2].s`.
+        key: String,
+        /// What is wrong.
+        problem: String,
+    },
 }

@@ -5,12 +5,14 @@
 mod configuration;
 mod deployment;
 mod error;
+mod loads;
 mod robot;
 mod tube;
 
 pub use configuration::{Configuration, Rotation};
 pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
+pub use loads::{Loads, PointForce};
 pub use robot::{bifurcation_parameter, Robot};
 pub(crate) use tube::shear_modulus;
 pub use tube::Tube;

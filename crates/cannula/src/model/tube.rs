@@ -27,6 +27,8 @@ pub struct Tube {
     pub outer_diameter: Option<f64>,
     /// Inner diameter (m), when known; used to check that the tubes nest.
     pub inner_diameter: Option<f64>,
+    /// Density ρ (kg/m³), when known; gravity loads ρ A g per unit length (`[loads].gravity`).
+    pub density: Option<f64>,
 }
 
 impl Tube {
@@ -47,6 +49,7 @@ impl Tube {
             torsional_stiffness,
             outer_diameter: None,
             inner_diameter: None,
+            density: None,
         }
     }
 
@@ -95,6 +98,18 @@ impl Tube {
         self.outer_diameter = Some(outer);
         self.inner_diameter = Some(inner);
         self
+    }
+
+    /// Sets the density ρ (kg/m³), used by gravity loads.
+    pub fn with_density(mut self, density: f64) -> Self {
+        self.density = Some(density);
+        self
+    }
+
+    /// Cross-section area π(OD² − ID²)/4 (m²), when both diameters are known.
+    pub fn area(&self) -> Option<f64> {
+        let (od, id) = (self.outer_diameter?, self.inner_diameter?);
+        Some(std::f64::consts::PI * (od * od - id * id) / 4.0)
     }
 
     /// Length of the straight proximal part (m).
@@ -155,6 +170,11 @@ impl Tube {
                 if !d.is_finite() {
                     return Err(bad(key, format!("must be a finite number, got {d}")));
                 }
+            }
+        }
+        if let Some(rho) = self.density {
+            if !(rho.is_finite() && rho > 0.0) {
+                return Err(bad("density", format!("must be a positive number, got {rho}")));
             }
         }
         if let Some(od) = self.outer_diameter {

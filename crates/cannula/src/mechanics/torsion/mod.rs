@@ -1,7 +1,7 @@
 //! The torsion-only model (no external load): the multi-point boundary value problem of
 //! eq. 7–8 solved by shooting, the bending curvature of eq. 9 and the kinematics of eq. 1.
 
-mod problem;
+pub(crate) mod problem;
 mod shooting;
 mod solution;
 mod solver;

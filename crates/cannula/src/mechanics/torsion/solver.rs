@@ -202,6 +202,7 @@ impl Solver {
             warm_started,
             jacobian_determinant: sys.determinant(),
             restarts,
+            load_steps: 0,
         };
         Ok(Solution::new(p, &self.ws, &self.shot, stats))
     }

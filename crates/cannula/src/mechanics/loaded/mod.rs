@@ -1,0 +1,24 @@
+//! The loaded model: the Cosserat-rod model of concentric tubes under external loads
+//! (Rucker, Jones & Webster 2010; Dupont et al. 2010), CONVENTIONS.md "External loads".
+//!
+//! A shared centreline bends under the total internal moment and the tubes' precurvatures;
+//! each tube twists as in eq. 7; force and moment balance n' = −f, m' = −p' × n. The state
+//! (see [`shooting`](self) for the equations) is integrated from the base to the tip; the
+//! unknowns at s = 0 are n(0), the bending moment (m_x, m_y)(0) and every tube's torsional
+//! strain w_j(0) (so m_z(0) = Σ G_jJ_j w_j(0)); the conditions are n(L) = F, the bending part
+//! of m(L) = M, zero torsional moment at every tube's end except the innermost tube at the
+//! tip, which carries M·t. Carrying m as state keeps it continuous where tubes end. Point
+//! forces are jumps of n; the problem is cut there. Newton's method on the scaled residuals
+//! uses the exact Jacobian of the variational equations and is started from the unloaded
+//! (torsion model) equilibrium, applying large loads by continuation (`Stats::load_steps`).
+//! With zero load it reproduces the torsion model. [`sensitivity`] gives the tip compliance
+//! and the actuation Jacobian by the implicit-function theorem.
+
+mod problem;
+pub mod sensitivity;
+mod shooting;
+mod solution;
+mod solver;
+
+pub use solution::LoadedSolution;
+pub use solver::LoadedSolver;

@@ -1,0 +1,425 @@
+//! Shooting from the base to the tip through the Cosserat equations of concentric tubes.
+//!
+//! State y = [p, B, n, m, ψ_j, w_j]: position, the backbone's rotation-minimising (Bishop)
+//! frame B (row-major; u_z = 0), the internal force n and moment m (base frame), every
+//! present tube's angle ψ_j about the backbone's z axis and torsional strain
+//! w_j = u_jz − u_jz*. On a segment of constant coefficients
+//!
+//! ```text
+//! b = Bᵀ m,   u_x = (b_x + S_x)/EI,   u_y = (b_y + S_y)/EI,   S = Σ_j E_jI_j κ_j (cos ψ_j, sin ψ_j),
+//! p' = B e₃,   B' = B [u]×,   n' = −μ f,   m' = −p' × n,
+//! ψ_j' = w_j + τ_j,   w_j' = (E_jI_j κ_j / G_jJ_j)(sin ψ_j u_x − cos ψ_j u_y),
+//! ```
+//!
+//! which with n = m = 0 is eq. 7 and 9 exactly. Tube j's material frame is B R_z(ψ_j).
+//! The variational equations (the exact linearisation of the right-hand side, integrated by
+//! the same Runge–Kutta steps) give the derivative of the discrete shooting map.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
+use crate::numerics::tableau::{A, B as WEIGHTS, STAGES};
+
+/// Which grid to integrate on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Grid {
+    /// The grid of the options.
+    Fine,
+    /// The cheaper grid for the first Newton iterations.
+    Coarse,
+}
+
+/// Scratch space and results of one shooting pass.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Workspace {
+    /// State and variational columns (`dim · (1 + cols)`), at the tip after [`shoot`].
+    pub y: Vec<f64>,
+    ytmp: Vec<f64>,
+    k: Vec<f64>,
+    sc: Vec<(f64, f64)>,
+    /// Per compact tube j: w_j(e_j) and its derivative along each column (`1 + cols` values).
+    pub ends: Vec<f64>,
+    /// Per compact tube j: the right-hand side w_j' just below e_j (for moving ends).
+    pub end_rates: Vec<f64>,
+    /// Recorded states (`dim` each) in increasing s, with their arc length and segment.
+    pub nodes: Vec<f64>,
+    /// See `nodes`.
+    pub node_s: Vec<f64>,
+    /// See `nodes`.
+    pub node_seg: Vec<usize>,
+    /// Variational columns of the last pass.
+    pub cols: usize,
+}
+
+/// The state derivative f(y) on `seg` at load `mu` (state part only, `dim` values).
+#[inline(always)]
+pub(crate) fn rhs_state(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) -> (f64, f64) {
+    let n = p.n();
+    let np = seg.np;
+    let base = seg.tseg * n;
+    let k = &p.base.seg_k[base..base + n];
+    let tau = &p.base.seg_tau[base..base + n];
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for j in 0..np {
+        let (s, c) = y[PSI + j].sin_cos();
+        sc[j] = (s, c);
+        sx += k[j] * c;
+        sy += k[j] * s;
+    }
+    let b = &y[BF..BF + 9];
+    let m = &y[MM..MM + 3];
+    let bx = b[0] * m[0] + b[3] * m[1] + b[6] * m[2];
+    let by = b[1] * m[0] + b[4] * m[1] + b[7] * m[2];
+    let ux = (bx + sx) / seg.ei;
+    let uy = (by + sy) / seg.ei;
+    let t = [b[2], b[5], b[8]];
+    dy[P..P + 3].copy_from_slice(&t);
+    for r in 0..3 {
+        let (a, bb, c) = (b[3 * r], b[3 * r + 1], b[3 * r + 2]);
+        dy[BF + 3 * r] = -c * uy;
+        dy[BF + 3 * r + 1] = c * ux;
+        dy[BF + 3 * r + 2] = a * uy - bb * ux;
+    }
+    let nf = &y[NF..NF + 3];
+    for r in 0..3 {
+        dy[NF + r] = -mu * seg.line_force[r];
+    }
+    dy[MM] = -(t[1] * nf[2] - t[2] * nf[1]);
+    dy[MM + 1] = -(t[2] * nf[0] - t[0] * nf[2]);
+    dy[MM + 2] = -(t[0] * nf[1] - t[1] * nf[0]);
+    let w0 = PSI + n;
+    for j in 0..np {
+        let (s, c) = sc[j];
+        dy[PSI + j] = y[w0 + j] + tau[j];
+        dy[w0 + j] = k[j] / p.base.tors[j] * (s * ux - c * uy);
+    }
+    for j in np..n {
+        dy[PSI + j] = 0.0;
+        dy[w0 + j] = 0.0;
+    }
+    (ux, uy)
+}
+
+/// f(y) and its linearisation along every variational column.
+#[inline(always)]
+fn rhs(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    cols: usize,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    let d = p.dim();
+    let n = p.n();
+    let np = seg.np;
+    let (ux, uy) = rhs_state(p, seg, mu, &y[..d], &mut dy[..d], sc);
+    let base = seg.tseg * n;
+    let k = &p.base.seg_k[base..base + n];
+    let b = &y[BF..BF + 9];
+    let m = &y[MM..MM + 3];
+    let nf = &y[NF..NF + 3];
+    let t = [b[2], b[5], b[8]];
+    let w0 = PSI + n;
+    for col in 0..cols {
+        let o = d * (col + 1);
+        let (yv, dv) = (&y[o..o + d], &mut dy[o..o + d]);
+        let (mut dsx, mut dsy) = (0.0, 0.0);
+        for j in 0..np {
+            let (s, c) = sc[j];
+            dsx -= k[j] * s * yv[PSI + j];
+            dsy += k[j] * c * yv[PSI + j];
+        }
+        let db = &yv[BF..BF + 9];
+        let dm = &yv[MM..MM + 3];
+        let dbx = db[0] * m[0] + db[3] * m[1] + db[6] * m[2] + b[0] * dm[0] + b[3] * dm[1] + b[6] * dm[2];
+        let dby = db[1] * m[0] + db[4] * m[1] + db[7] * m[2] + b[1] * dm[0] + b[4] * dm[1] + b[7] * dm[2];
+        let dux = (dbx + dsx) / seg.ei;
+        let duy = (dby + dsy) / seg.ei;
+        let dt = [db[2], db[5], db[8]];
+        dv[P..P + 3].copy_from_slice(&dt);
+        for r in 0..3 {
+            let (a, bb, c) = (b[3 * r], b[3 * r + 1], b[3 * r + 2]);
+            let (da, dbb, dc) = (db[3 * r], db[3 * r + 1], db[3 * r + 2]);
+            dv[BF + 3 * r] = -dc * uy - c * duy;
+            dv[BF + 3 * r + 1] = dc * ux + c * dux;
+            dv[BF + 3 * r + 2] = da * uy + a * duy - dbb * ux - bb * dux;
+        }
+        let dn = &yv[NF..NF + 3];
+        dv[NF] = 0.0;
+        dv[NF + 1] = 0.0;
+        dv[NF + 2] = 0.0;
+        dv[MM] = -(dt[1] * nf[2] - dt[2] * nf[1] + t[1] * dn[2] - t[2] * dn[1]);
+        dv[MM + 1] = -(dt[2] * nf[0] - dt[0] * nf[2] + t[2] * dn[0] - t[0] * dn[2]);
+        dv[MM + 2] = -(dt[0] * nf[1] - dt[1] * nf[0] + t[0] * dn[1] - t[1] * dn[0]);
+        for j in 0..np {
+            let (s, c) = sc[j];
+            let dpsi = yv[PSI + j];
+            dv[PSI + j] = yv[w0 + j];
+            dv[w0 + j] = k[j] / p.base.tors[j]
+                * (c * dpsi * ux + s * dux + s * dpsi * uy - c * duy);
+        }
+        for j in np..n {
+            dv[PSI + j] = 0.0;
+            dv[w0 + j] = 0.0;
+        }
+    }
+}
+
+/// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the first `len` values.
+#[allow(clippy::too_many_arguments)]
+fn rk_step(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    cols: usize,
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    let len = p.dim() * (cols + 1);
+    rhs(p, seg, mu, cols, &y[..len], &mut k[..len], sc);
+    for i in 1..STAGES {
+        let (done, rest) = k.split_at_mut(i * len);
+        let yt = &mut ytmp[..len];
+        yt.copy_from_slice(&y[..len]);
+        for (j, &a) in A[i][..i].iter().enumerate() {
+            if a != 0.0 {
+                let f = h * a;
+                for (v, kv) in yt.iter_mut().zip(&done[j * len..(j + 1) * len]) {
+                    *v += f * kv;
+                }
+            }
+        }
+        rhs(p, seg, mu, cols, yt, &mut rest[..len], sc);
+    }
+    for (i, &b) in WEIGHTS.iter().enumerate() {
+        if b != 0.0 {
+            let f = h * b;
+            for (v, kv) in y[..len].iter_mut().zip(&k[i * len..(i + 1) * len]) {
+                *v += f * kv;
+            }
+        }
+    }
+}
+
+/// One Runge–Kutta step of the state alone (dense evaluation of a solution).
+pub(crate) fn state_step(p: &LoadedProblem, si: usize, h: f64, y: &mut [f64]) {
+    let d = p.dim();
+    let mut ytmp = vec![0.0; d];
+    let mut k = vec![0.0; STAGES * d];
+    let mut sc = vec![(0.0, 0.0); p.n()];
+    rk_step(p, &p.segs[si], 1.0, 0, h, y, &mut ytmp, &mut k, &mut sc);
+}
+
+/// The state at s = 0 from scaled unknowns `x` (see [`LoadedProblem::unknowns`]).
+pub(crate) fn base_state(p: &LoadedProblem, x: &[f64], y: &mut [f64]) {
+    let n = p.n();
+    let b = &p.base;
+    y[..p.dim()].fill(0.0);
+    y[BF] = 1.0;
+    y[BF + 4] = 1.0;
+    y[BF + 8] = 1.0;
+    if x.len() < 5 + n {
+        return;
+    }
+    for r in 0..3 {
+        y[NF + r] = x[r] / p.scale_f;
+    }
+    y[MM] = x[3] / p.scale_m;
+    y[MM + 1] = x[4] / p.scale_m;
+    let mut mz = 0.0;
+    for j in 0..n {
+        let w = x[5 + j] / p.scale_w;
+        y[PSI + n + j] = w;
+        y[PSI + j] = b.target[j] + b.held[j] * w + b.held_twist[j];
+        mz += b.tors[j] * w;
+    }
+    y[MM + 2] = mz;
+}
+
+/// The variational seed of unknown `c`: ∂y(0)/∂x_c.
+pub(crate) fn seed(p: &LoadedProblem, c: usize, v: &mut [f64]) {
+    let n = p.n();
+    v.fill(0.0);
+    match c {
+        0..=2 => v[NF + c] = 1.0 / p.scale_f,
+        3 | 4 => v[MM + c - 3] = 1.0 / p.scale_m,
+        _ => {
+            let j = c - 5;
+            v[PSI + n + j] = 1.0 / p.scale_w;
+            v[PSI + j] = p.base.held[j] / p.scale_w;
+            v[MM + 2] = p.base.tors[j] / p.scale_w;
+        }
+    }
+}
+
+/// Hook called at every segment boundary s1 (after segment `si`, before the next one's
+/// point-force jump), with the state and variational columns; used for moving break points.
+pub(crate) type Boundary<'a> = &'a mut dyn FnMut(usize, &mut [f64]);
+
+/// Integrates from s = 0 to L. `extra` seeds columns beyond the unknowns' (each `dim`
+/// values); with `jacobian`, the unknowns' columns are integrated too. Records the nodes
+/// when `record`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shoot(
+    p: &LoadedProblem,
+    x: &[f64],
+    mu: f64,
+    grid: Grid,
+    jacobian: bool,
+    extra: &[Vec<f64>],
+    record: bool,
+    ws: &mut Workspace,
+    mut boundary: Option<Boundary<'_>>,
+) {
+    let d = p.dim();
+    let n = p.n();
+    let unk = if jacobian { p.unknowns() } else { 0 };
+    let cols = unk + extra.len();
+    ws.cols = cols;
+    let len = d * (cols + 1);
+    ws.y.resize(len, 0.0);
+    ws.ytmp.resize(len, 0.0);
+    ws.k.resize(STAGES * len, 0.0);
+    ws.sc.resize(n, (0.0, 0.0));
+    ws.ends.clear();
+    ws.ends.resize(n * (cols + 1), 0.0);
+    ws.end_rates.clear();
+    ws.end_rates.resize(n, 0.0);
+    ws.nodes.clear();
+    ws.node_s.clear();
+    ws.node_seg.clear();
+    base_state(p, x, &mut ws.y);
+    for c in 0..unk {
+        seed(p, c, &mut ws.y[d * (c + 1)..d * (c + 2)]);
+    }
+    for (e, v) in extra.iter().enumerate() {
+        ws.y[d * (unk + e + 1)..d * (unk + e + 2)].copy_from_slice(v);
+    }
+    let mut dtmp = vec![0.0; d];
+    for (si, seg) in p.segs.iter().enumerate() {
+        for r in 0..3 {
+            ws.y[NF + r] -= mu * seg.jump[r];
+        }
+        let steps = match grid {
+            Grid::Fine => seg.steps,
+            Grid::Coarse => seg.coarse_steps,
+        };
+        let h = (seg.s1 - seg.s0) / steps as f64;
+        if record {
+            push_node(ws, d, seg.s0, si);
+        }
+        for step in 0..steps {
+            let Workspace { y, ytmp, k, sc, .. } = ws;
+            rk_step(p, seg, mu, cols, h, y, ytmp, k, sc);
+            if record {
+                let s = if step + 1 == steps {
+                    seg.s1
+                } else {
+                    seg.s0 + h * (step + 1) as f64
+                };
+                push_node(ws, d, s, si);
+            }
+        }
+        let np_next = p.segs.get(si + 1).map_or(0, |s| s.np);
+        if np_next < seg.np {
+            rhs_state(p, seg, mu, &ws.y[..d], &mut dtmp, &mut ws.sc);
+        }
+        for j in np_next..seg.np {
+            for c in 0..=cols {
+                ws.ends[j * (cols + 1) + c] = ws.y[d * c + PSI + n + j];
+            }
+            ws.end_rates[j] = dtmp[PSI + n + j];
+        }
+        if let Some(hook) = boundary.as_mut() {
+            hook(si, &mut ws.y);
+        }
+    }
+}
+
+fn push_node(ws: &mut Workspace, d: usize, s: f64, si: usize) {
+    let start = ws.nodes.len();
+    ws.nodes.extend_from_slice(&ws.y[..d]);
+    debug_assert_eq!(ws.nodes.len(), start + d);
+    ws.node_s.push(s);
+    ws.node_seg.push(si);
+}
+
+/// The tip frame B(L) and force/moment of a state.
+pub(crate) fn tip_parts(y: &[f64]) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    (
+        Matrix3::from_row_slice(&y[BF..BF + 9]),
+        Vector3::from_row_slice(&y[NF..NF + 3]),
+        Vector3::from_row_slice(&y[MM..MM + 3]),
+    )
+}
+
+/// Scaled residuals r(x; μ) of the tip and tube-end conditions, and with `jac` their
+/// derivative along the first `cols` variational columns (row-major `unknowns × cols`):
+/// n(L) = μF, (Bᵀ(m(L) − μM))_xy = 0, w_c(L) = μ M·t/G_cJ_c for the tube carrying the tip,
+/// w_j(e_j) = 0 for the others.
+pub(crate) fn residual(
+    p: &LoadedProblem,
+    ws: &Workspace,
+    mu: f64,
+    r: &mut Vec<f64>,
+    jac: Option<(&mut Vec<f64>, usize)>,
+) {
+    let d = p.dim();
+    let n = p.n();
+    let cols_all = ws.cols;
+    let (b, nf, m) = tip_parts(&ws.y[..d]);
+    let f = p.tip_force * mu;
+    let mt = p.tip_moment * mu;
+    let q = b.transpose() * (m - mt);
+    let t = b.column(2).into_owned();
+    let tc = p.tip_carrier;
+    r.clear();
+    for i in 0..3 {
+        r.push((nf[i] - f[i]) * p.scale_f);
+    }
+    r.push(q[0] * p.scale_m);
+    r.push(q[1] * p.scale_m);
+    for j in 0..n {
+        let mut w = ws.ends[j * (cols_all + 1)];
+        if j == tc {
+            w -= mt.dot(&t) / p.base.tors[j];
+        }
+        r.push(w * p.scale_w);
+    }
+    if let Some((jac, cols)) = jac {
+        jac.clear();
+        let mut rows = vec![vec![0.0; cols]; 5 + n];
+        for c in 0..cols {
+            let v = &ws.y[d * (c + 1)..d * (c + 2)];
+            let (db, dn, dm) = tip_parts(v);
+            let dq = db.transpose() * (m - mt) + b.transpose() * dm;
+            for i in 0..3 {
+                rows[i][c] = dn[i] * p.scale_f;
+            }
+            rows[3][c] = dq[0] * p.scale_m;
+            rows[4][c] = dq[1] * p.scale_m;
+            for j in 0..n {
+                let mut dw = ws.ends[j * (cols_all + 1) + c + 1];
+                if j == tc {
+                    dw -= mt.dot(&db.column(2).into_owned()) / p.base.tors[j];
+                }
+                rows[5 + j][c] = dw * p.scale_w;
+            }
+        }
+        for row in rows {
+            jac.extend(row);
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! A solved loaded configuration: shape, frames, tube angles and internal loads, dense in s.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
+use super::shooting::{rhs_state, state_step};
+use crate::geometry::sample_arc_length;
+use crate::mechanics::torsion::Backbone;
+use crate::mechanics::Stats;
+
+/// Septic Hermite interpolant of p on one grid interval, as monomials in t = (s − s0)/h.
+#[derive(Debug, Clone)]
+struct Interval {
+    s0: f64,
+    s1: f64,
+    inv_h: f64,
+    node: usize,
+    coef: [[f64; 3]; 8],
+}
+
+/// The equilibrium of one configuration under external loads.
+///
+/// Positions come from a septic Hermite interpolant built from p, p′, p″, p‴ at the grid
+/// nodes (eq. 1 with the loaded curvature); frames, angles and internal loads at any s from
+/// one Runge–Kutta step from the node below.
+#[derive(Debug, Clone)]
+pub struct LoadedSolution {
+    pub(crate) problem: LoadedProblem,
+    nodes: Vec<f64>,
+    node_s: Vec<f64>,
+    node_seg: Vec<usize>,
+    intervals: Vec<Interval>,
+    /// Scaled unknowns at the solution.
+    pub(crate) x: Vec<f64>,
+    stats: Stats,
+}
+
+impl LoadedSolution {
+    pub(crate) fn new(
+        problem: LoadedProblem,
+        nodes: Vec<f64>,
+        node_s: Vec<f64>,
+        node_seg: Vec<usize>,
+        x: Vec<f64>,
+        stats: Stats,
+    ) -> Self {
+        let mut sol = LoadedSolution {
+            problem,
+            nodes,
+            node_s,
+            node_seg,
+            intervals: Vec::new(),
+            x,
+            stats,
+        };
+        sol.build_intervals();
+        sol
+    }
+
+    /// p, p′, p″, p‴ at node i: p′ = B e₃, p″ = B (u × e₃), p‴ = B (u × (u × e₃) + u′ × e₃),
+    /// u′ = (b′ + S′)/EI with b = Bᵀm, b′ = −u × b + (v_y, −v_x, 0), v = Bᵀn.
+    fn derivatives(&self, i: usize) -> [Vector3<f64>; 4] {
+        let p = &self.problem;
+        let d = p.dim();
+        let n = p.n();
+        let y = &self.nodes[i * d..(i + 1) * d];
+        let seg = &p.segs[self.node_seg[i]];
+        let mut dy = vec![0.0; d];
+        let mut sc = vec![(0.0, 0.0); n];
+        let (ux, uy) = rhs_state(p, seg, 1.0, y, &mut dy, &mut sc);
+        let k = &p.base.seg_k[seg.tseg * n..(seg.tseg + 1) * n];
+        let (mut dsx, mut dsy) = (0.0, 0.0);
+        for j in 0..seg.np {
+            let (s, c) = sc[j];
+            dsx -= k[j] * s * dy[PSI + j];
+            dsy += k[j] * c * dy[PSI + j];
+        }
+        let b = Matrix3::from_row_slice(&y[BF..BF + 9]);
+        let bm = b.transpose() * Vector3::from_row_slice(&y[MM..MM + 3]);
+        let v = b.transpose() * Vector3::from_row_slice(&y[NF..NF + 3]);
+        let dbx = -uy * bm[2] + v[1];
+        let dby = ux * bm[2] - v[0];
+        let (dux, duy) = ((dbx + dsx) / seg.ei, (dby + dsy) / seg.ei);
+        [
+            Vector3::from_row_slice(&y[P..P + 3]),
+            b.column(2).into_owned(),
+            b * Vector3::new(uy, -ux, 0.0),
+            b * Vector3::new(duy, -dux, -(ux * ux + uy * uy)),
+        ]
+    }
+
+    fn build_intervals(&mut self) {
+        let mut intervals = Vec::with_capacity(self.node_s.len());
+        for i in 0..self.node_s.len().saturating_sub(1) {
+            if self.node_seg[i] != self.node_seg[i + 1] {
+                continue;
+            }
+            let (s0, s1) = (self.node_s[i], self.node_s[i + 1]);
+            let h = s1 - s0;
+            let [p0, v0, a0, j0] = self.derivatives(i);
+            let [p1, v1, a1, j1] = self.derivatives(i + 1);
+            let mut coef = [[0.0; 3]; 8];
+            for r in 0..3 {
+                let c0 = p0[r];
+                let c1 = h * v0[r];
+                let c2 = h * h * a0[r] / 2.0;
+                let c3 = h * h * h * j0[r] / 6.0;
+                let bp = p1[r] - (c0 + c1 + c2 + c3);
+                let bq = h * v1[r] - (c1 + 2.0 * c2 + 3.0 * c3);
+                let br = h * h * a1[r] - (2.0 * c2 + 6.0 * c3);
+                let bs = h * h * h * j1[r] - 6.0 * c3;
+                let c = [
+                    c0,
+                    c1,
+                    c2,
+                    c3,
+                    35.0 * bp - 15.0 * bq + 2.5 * br - bs / 6.0,
+                    -84.0 * bp + 39.0 * bq - 7.0 * br + 0.5 * bs,
+                    70.0 * bp - 34.0 * bq + 6.5 * br - 0.5 * bs,
+                    -20.0 * bp + 10.0 * bq - 2.0 * br + bs / 6.0,
+                ];
+                for (power, value) in c.into_iter().enumerate() {
+                    coef[power][r] = value;
+                }
+            }
+            intervals.push(Interval {
+                s0,
+                s1,
+                inv_h: 1.0 / h,
+                node: i,
+                coef,
+            });
+        }
+        self.intervals = intervals;
+    }
+
+    fn interval(&self, s: f64) -> Option<&Interval> {
+        if self.intervals.is_empty() {
+            return None;
+        }
+        let i = self
+            .intervals
+            .partition_point(|iv| iv.s1 < s)
+            .min(self.intervals.len() - 1);
+        Some(&self.intervals[i])
+    }
+
+    /// The robot's length L (m).
+    pub fn length(&self) -> f64 {
+        self.problem.base.length
+    }
+
+    /// Number of tubes of the robot (present or not).
+    pub fn tube_count(&self) -> usize {
+        self.problem.base.n_tubes
+    }
+
+    /// Solver statistics (`load_steps`: stages of the load continuation).
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// Backbone position p(s) (m), eq. 1; `s` clamped to [0, L].
+    pub fn position(&self, s: f64) -> Vector3<f64> {
+        match self.interval(s) {
+            Some(iv) => {
+                let t = (s.clamp(0.0, self.length()) - iv.s0) * iv.inv_h;
+                let mut acc = iv.coef[7];
+                for c in iv.coef[..7].iter().rev() {
+                    for l in 0..3 {
+                        acc[l] = acc[l] * t + c[l];
+                    }
+                }
+                Vector3::new(acc[0], acc[1], acc[2])
+            }
+            None => Vector3::zeros(),
+        }
+    }
+
+    /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
+    pub fn sample(&self, count: usize) -> Backbone {
+        let l = self.length();
+        let s: Vec<f64> = (0..count).map(|k| sample_arc_length(l, k, count)).collect();
+        let position = s.iter().map(|&si| self.position(si)).collect();
+        Backbone { s, position }
+    }
+
+    /// The full state at s (from the node below, one Runge–Kutta step) and its segment.
+    fn state(&self, s: f64) -> Option<(Vec<f64>, usize)> {
+        let iv = self.interval(s)?;
+        let d = self.problem.dim();
+        let mut y = self.nodes[iv.node * d..(iv.node + 1) * d].to_vec();
+        let si = self.node_seg[iv.node];
+        let h = s.clamp(0.0, self.length()) - iv.s0;
+        if h != 0.0 {
+            state_step(&self.problem, si, h, &mut y);
+        }
+        Some((y, si))
+    }
+
+    /// Backbone frame R(s) = B(s) R_z(ψ_f(s)): the material frame of the innermost tube
+    /// present at s (base frame).
+    pub fn frame(&self, s: f64) -> Matrix3<f64> {
+        match self.state(s) {
+            Some((y, si)) => {
+                let j = self.problem.segs[si].frame;
+                Matrix3::from_row_slice(&y[BF..BF + 9])
+                    * Rotation3::from_axis_angle(&Vector3::z_axis(), y[PSI + j]).into_inner()
+            }
+            None => Matrix3::identity(),
+        }
+    }
+
+    /// Internal force n(s) (N, base frame).
+    pub fn internal_force(&self, s: f64) -> Vector3<f64> {
+        self.state(s)
+            .map_or(Vector3::zeros(), |(y, _)| Vector3::from_row_slice(&y[NF..NF + 3]))
+    }
+
+    /// Internal moment m(s) (N·m, base frame).
+    pub fn internal_moment(&self, s: f64) -> Vector3<f64> {
+        self.state(s)
+            .map_or(Vector3::zeros(), |(y, _)| Vector3::from_row_slice(&y[MM..MM + 3]))
+    }
+
+    /// `base_force`: n(0), what the robot transmits to its base (base frame).
+    pub fn base_force(&self) -> Vector3<f64> {
+        self.node(0, NF)
+    }
+
+    /// `base_moment`: m(0) (base frame).
+    pub fn base_moment(&self) -> Vector3<f64> {
+        self.node(0, MM)
+    }
+
+    fn node(&self, i: usize, at: usize) -> Vector3<f64> {
+        let d = self.problem.dim();
+        if self.nodes.len() < (i + 1) * d {
+            return Vector3::zeros();
+        }
+        Vector3::from_row_slice(&self.nodes[i * d + at..i * d + at + 3])
+    }
+
+    fn compact(&self, tube: usize, s: f64) -> Option<usize> {
+        let j = self.problem.base.active.iter().position(|&i| i == tube)?;
+        (s >= 0.0 && s <= self.problem.base.ext[j]).then_some(j)
+    }
+
+    /// ψ_i(s) of tube `tube`, `None` where it is absent.
+    pub fn psi(&self, tube: usize, s: f64) -> Option<f64> {
+        let j = self.compact(tube, s)?;
+        self.state(s).map(|(y, _)| y[PSI + j])
+    }
+
+    /// Torsional strain u_iz − u_iz* of tube `tube` at s.
+    pub fn torsional_strain(&self, tube: usize, s: f64) -> Option<f64> {
+        let j = self.compact(tube, s)?;
+        let n = self.problem.n();
+        self.state(s).map(|(y, _)| y[PSI + n + j])
+    }
+
+    /// `base_twist`: u_iz(0) per tube, `None` for a tube not present at s = 0.
+    pub fn base_twist(&self) -> Vec<Option<f64>> {
+        let n = self.problem.n();
+        (0..self.tube_count())
+            .map(|i| {
+                let j = self.compact(i, 0.0)?;
+                let seg = self.problem.segs.first()?;
+                Some(self.torsional_strain(i, 0.0)? + self.problem.base.seg_tau[seg.tseg * n + j])
+            })
+            .collect()
+    }
+
+    /// Tip position p(L).
+    pub fn tip_position(&self) -> Vector3<f64> {
+        self.position(self.length())
+    }
+
+    /// Tip frame R(L).
+    pub fn tip_rotation(&self) -> Matrix3<f64> {
+        self.frame(self.length())
+    }
+
+    /// ψ_i at each tube's own end, `None` for tubes not present.
+    pub fn tip_angles(&self) -> Vec<Option<f64>> {
+        let mut out = vec![None; self.tube_count()];
+        for (j, &tube) in self.problem.base.active.iter().enumerate() {
+            out[tube] = self.state(self.problem.base.ext[j]).map(|(y, _)| y[PSI + j]);
+        }
+        out
+    }
+
+    /// Physical base unknowns: n(0), (m_x, m_y)(0) and w_j(0) per tube (`None` if absent).
+    pub(crate) fn base_unknowns(&self) -> (Vector3<f64>, [f64; 2], Vec<Option<f64>>) {
+        let p = &self.problem;
+        let mut w = vec![None; self.tube_count()];
+        for (j, &tube) in p.base.active.iter().enumerate() {
+            w[tube] = Some(self.x[5 + j] / p.scale_w);
+        }
+        if self.x.len() < 5 {
+            return (Vector3::zeros(), [0.0; 2], w);
+        }
+        (
+            Vector3::new(self.x[0], self.x[1], self.x[2]) / p.scale_f,
+            [self.x[3] / p.scale_m, self.x[4] / p.scale_m],
+            w,
+        )
+    }
+}
+
+impl crate::geometry::DenseCurve for LoadedSolution {
+    fn length(&self) -> f64 {
+        LoadedSolution::length(self)
+    }
+
+    fn position(&self, s: f64) -> Vector3<f64> {
+        LoadedSolution::position(self, s)
+    }
+}
+
+impl crate::mechanics::Equilibrium for LoadedSolution {
+    fn tube_count(&self) -> usize {
+        LoadedSolution::tube_count(self)
+    }
+
+    fn frame(&self, s: f64) -> Matrix3<f64> {
+        LoadedSolution::frame(self, s)
+    }
+
+    fn psi(&self, tube: usize, s: f64) -> Option<f64> {
+        LoadedSolution::psi(self, tube, s)
+    }
+
+    fn tip_angles(&self) -> Vec<Option<f64>> {
+        LoadedSolution::tip_angles(self)
+    }
+
+    fn stats(&self) -> &Stats {
+        LoadedSolution::stats(self)
+    }
+}

@@ -1,0 +1,244 @@
+//! Newton's method on the loaded shooting residuals, started from the unloaded (torsion
+//! model) equilibrium, with continuation in the load.
+
+use super::problem::LoadedProblem;
+use super::shooting::{residual, shoot, Grid, Workspace};
+use super::solution::LoadedSolution;
+use crate::mechanics::torsion::{Solver, SolverOptions};
+use crate::mechanics::{SolveError, Stats};
+use crate::model::{Configuration, Loads, Robot};
+use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
+
+/// Loads whose dimensionless size ([`LoadedProblem`]'s Σ|F|L²/EI + |M|L/EI + |f|L³/EI)
+/// is at most this are applied in one Newton solve from the unloaded equilibrium; larger
+/// ones (or when that fails) by continuation in the load.
+const DIRECT_LOAD: f64 = 1.0;
+
+/// A reusable solver of the loaded model (the Cosserat rod model of concentric tubes).
+#[derive(Debug, Clone)]
+pub struct LoadedSolver {
+    options: SolverOptions,
+    loads: Loads,
+    torsion: Solver,
+    ws: Workspace,
+    r: Vec<f64>,
+    jac: Vec<f64>,
+    deployment: bool,
+}
+
+impl LoadedSolver {
+    /// A solver of `loads` with these options (the tolerance applies to the scaled residuals:
+    /// forces × L²/EI, moments × L/EI, torsional strains × L).
+    pub fn new(options: SolverOptions, loads: Loads) -> Result<Self, SolveError> {
+        Ok(LoadedSolver {
+            torsion: Solver::new(options.clone())?,
+            options,
+            loads,
+            ws: Workspace::default(),
+            r: Vec::new(),
+            jac: Vec::new(),
+            deployment: false,
+        })
+    }
+
+    /// For deployments: a point force beyond the current tip is left out instead of being an
+    /// error (CONVENTIONS.md: it acts at the steps where s ≤ L(t)).
+    pub fn for_deployment(mut self) -> Self {
+        self.deployment = true;
+        self
+    }
+
+    /// The loads.
+    pub fn loads(&self) -> &Loads {
+        &self.loads
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Solves from the unloaded equilibrium.
+    pub fn solve(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<LoadedSolution, SolveError> {
+        self.solve_from(robot, config, None)
+    }
+
+    /// Solves starting from `previous` (same robot and loads, nearby configuration); falls
+    /// back on the cold start.
+    pub fn solve_warm(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: &LoadedSolution,
+    ) -> Result<LoadedSolution, SolveError> {
+        self.solve_from(robot, config, Some(previous))
+    }
+
+    fn solve_from(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: Option<&LoadedSolution>,
+    ) -> Result<LoadedSolution, SolveError> {
+        config.validate(robot, "")?;
+        self.loads.validate(robot)?;
+        if !self.deployment {
+            self.loads.check_length(config.robot_length().max(0.0))?;
+        }
+        let o = &self.options;
+        let p = LoadedProblem::new(robot, config, &self.loads, o.max_step, o.max_step_angle);
+        let newton = Newton {
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
+        };
+        let mut progress = Progress::default();
+        let mut stats = Stats::default();
+        let mut x = Vec::new();
+        let mut converged = false;
+        let mut sys = System {
+            p: &p,
+            ws: &mut self.ws,
+            r: &mut self.r,
+            jac: &mut self.jac,
+            integrations: 0,
+        };
+        if let Some(xw) = previous.and_then(|prev| warm_start(&p, prev)) {
+            stats.warm_started = true;
+            x = xw;
+            converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
+        }
+        if !converged {
+            let unloaded = self.torsion.solve(robot, config)?;
+            let ts = unloaded.stats();
+            stats.continuation_stages = ts.continuation_stages;
+            stats.restarts = ts.restarts;
+            let x0: Vec<f64> = if p.unknowns() == 0 {
+                Vec::new()
+            } else {
+                let mut x0 = vec![0.0; p.unknowns()];
+                for (j, &tube) in p.base.active.iter().enumerate() {
+                    x0[5 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
+                }
+                x0
+            };
+            if p.load_size <= DIRECT_LOAD {
+                x.clone_from(&x0);
+                converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
+            }
+            if !converged {
+                x = x0;
+                converged = newton.solve(&mut sys, &mut x, 0.0, &mut progress)
+                    && newton.continuation(&mut sys, &mut x, &mut progress);
+            }
+        }
+        if !converged {
+            return Err(SolveError::LoadNotConverged {
+                iterations: progress.iterations,
+                residual: progress.residual,
+                stages: progress.stages,
+            });
+        }
+        stats.iterations = progress.iterations;
+        stats.integrations = sys.integrations;
+        stats.steps = p.total_steps();
+        stats.residual = progress.residual;
+        stats.load_steps = progress.stages;
+        let ws = &mut self.ws;
+        let (nodes, node_s, node_seg) = (
+            std::mem::take(&mut ws.nodes),
+            std::mem::take(&mut ws.node_s),
+            std::mem::take(&mut ws.node_seg),
+        );
+        Ok(LoadedSolution::new(p, nodes, node_s, node_seg, x, stats))
+    }
+}
+
+/// Base unknowns of a previous solution, rescaled to this problem; `None` if it lacks a tube.
+fn warm_start(p: &LoadedProblem, prev: &LoadedSolution) -> Option<Vec<f64>> {
+    if p.unknowns() == 0 {
+        return None;
+    }
+    let (n0, m0, w) = prev.base_unknowns();
+    let mut x = vec![0.0; p.unknowns()];
+    for r in 0..3 {
+        x[r] = n0[r] * p.scale_f;
+    }
+    x[3] = m0[0] * p.scale_m;
+    x[4] = m0[1] * p.scale_m;
+    for (j, &tube) in p.base.active.iter().enumerate() {
+        x[5 + j] = (*w.get(tube)?)? * p.scale_w;
+    }
+    Some(x)
+}
+
+/// The loaded shooting problem as a [`NewtonSystem`]; μ scales every load.
+struct System<'a> {
+    p: &'a LoadedProblem,
+    ws: &'a mut Workspace,
+    r: &'a mut Vec<f64>,
+    jac: &'a mut Vec<f64>,
+    integrations: usize,
+}
+
+impl NewtonSystem for System<'_> {
+    fn unknowns(&self) -> usize {
+        self.p.unknowns()
+    }
+
+    fn has_coarse(&self) -> bool {
+        self.p.has_coarse_grid()
+    }
+
+    fn evaluate(&mut self, x: &[f64], mu: f64, resolution: Resolution, output: Output) -> f64 {
+        let grid = match resolution {
+            Resolution::Fine => Grid::Fine,
+            Resolution::Coarse => Grid::Coarse,
+        };
+        let jacobian = output == Output::Jacobian;
+        let record = output == Output::Solution;
+        shoot(self.p, x, mu, grid, jacobian, &[], record, self.ws, None);
+        self.integrations += 1;
+        let cols = self.p.unknowns();
+        let jac = jacobian.then_some((&mut *self.jac, cols));
+        residual(self.p, self.ws, mu, self.r, jac);
+        let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if res.is_nan() {
+            f64::INFINITY
+        } else {
+            res
+        }
+    }
+
+    fn residual(&self) -> &[f64] {
+        self.r
+    }
+
+    fn jacobian(&self) -> &[f64] {
+        self.jac
+    }
+}
+
+impl crate::mechanics::Mechanics for LoadedSolver {
+    type Shape = LoadedSolution;
+
+    fn solve(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<LoadedSolution, SolveError> {
+        LoadedSolver::solve(self, robot, config)
+    }
+
+    fn solve_warm(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: &LoadedSolution,
+    ) -> Result<LoadedSolution, SolveError> {
+        LoadedSolver::solve_warm(self, robot, config, previous)
+    }
+}
