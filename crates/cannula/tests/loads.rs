@@ -211,3 +211,190 @@ fn uniform_load_on_a_straight_cantilever_matches_small_deflection_theory() {
     let sol_g = loaded(&robot, &config, Loads { gravity: Vector3::new(g, 0.0, 0.0), ..Loads::default() });
     assert!((sol_g.tip_position() - sol.tip_position()).norm() < 1e-15);
 }
+
+use cannula::mechanics::loaded::sensitivity::sensitivity;
+use nalgebra::{Matrix3, Matrix6};
+
+/// Tip position and rotation of a loaded solve.
+fn tip_pose(robot: &Robot, config: &Configuration, loads: &Loads) -> (Vector3<f64>, Matrix3<f64>) {
+    let sol = loaded(robot, config, loads.clone());
+    (sol.tip_position(), sol.tip_rotation())
+}
+
+/// Central difference of [tip position; rotation vector] (δR = [δθ]× R).
+fn central(plus: (Vector3<f64>, Matrix3<f64>), minus: (Vector3<f64>, Matrix3<f64>), r0: &Matrix3<f64>, h: f64) -> [f64; 6] {
+    let dp = (plus.0 - minus.0) / (2.0 * h);
+    let w = (plus.1 - minus.1) * r0.transpose() / (2.0 * h);
+    [dp[0], dp[1], dp[2], 0.5 * (w[(2, 1)] - w[(1, 2)]), 0.5 * (w[(0, 2)] - w[(2, 0)]), 0.5 * (w[(1, 0)] - w[(0, 1)])]
+}
+
+/// Steps of 2e-5 of the load scales EI/L² and EI/L: round-off and truncation both ≲1e-8.
+fn compliance_by_differences(robot: &Robot, config: &Configuration, loads: &Loads) -> Matrix6<f64> {
+    let r0 = tip_pose(robot, config, loads).1;
+    let l = config.robot_length();
+    let ei: f64 = robot
+        .tubes()
+        .iter()
+        .zip(&config.extension)
+        .filter(|(_, &e)| e > 0.0)
+        .map(|(t, _)| t.bending_stiffness)
+        .sum();
+    let mut c = Matrix6::zeros();
+    for k in 0..6 {
+        let h = 2e-5 * if k < 3 { ei / (l * l) } else { ei / l };
+        let mut lp = loads.clone();
+        let mut lm = loads.clone();
+        if k < 3 {
+            lp.tip_force[k] += h;
+            lm.tip_force[k] -= h;
+        } else {
+            lp.tip_moment[k - 3] += h;
+            lm.tip_moment[k - 3] -= h;
+        }
+        let col = central(tip_pose(robot, config, &lp), tip_pose(robot, config, &lm), &r0, h);
+        for i in 0..6 {
+            c[(i, k)] = col[i];
+        }
+    }
+    c
+}
+
+#[test]
+fn small_load_compliance_of_a_straight_tube() {
+    let (l, ei, gj) = (0.1, 2.0, 1.5);
+    let robot = Robot::new(vec![Tube::new(0.3, 0.0, ei, gj)]).unwrap();
+    let config = Configuration::with_base_rotation(vec![l], vec![0.3]);
+    let sol = loaded(&robot, &config, Loads::default());
+    let c = sensitivity(&sol).unwrap().tip_compliance;
+    let mut expected = Matrix6::zeros();
+    let (a, b, e, t) = (l.powi(3) / (3.0 * ei), l * l / (2.0 * ei), l / ei, l / gj);
+    expected[(0, 0)] = a;
+    expected[(1, 1)] = a;
+    expected[(0, 4)] = b;
+    expected[(4, 0)] = b;
+    expected[(1, 3)] = -b;
+    expected[(3, 1)] = -b;
+    expected[(3, 3)] = e;
+    expected[(4, 4)] = e;
+    expected[(5, 5)] = t;
+    let err = (c - expected).abs().max();
+    assert!(err < 1e-10 * expected.abs().max(), "compliance off by {err:e}:\n{c}");
+}
+
+fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
+    let tubes = vec![
+        Tube::new(0.35, 14.0, 0.8, 0.6).with_curved_length(0.08),
+        Tube::new(0.3, 8.0, 1.5, 1.1).with_torsion(3.0).with_curved_length(0.12),
+        Tube::new(0.2, 4.0, 2.5, 2.0).with_curved_length(0.05),
+    ];
+    let staggered = Robot::new(tubes).unwrap();
+    let (nit, mut nit_config) = nitinol_three();
+    // Outer tube at 0.055 m: no break points coincide (at 0.05 m its end would meet the inner
+    // tube's transition, where the derivative in extension is one-sided).
+    nit_config.extension[2] = 0.055;
+    let dense: Vec<Tube> = nit.tubes().iter().map(|t| t.clone().with_density(6450.0)).collect();
+    vec![
+        (
+            "paper pair, tip force".into(),
+            paper_pair(12.0),
+            paper_configuration(0.1, 1.0),
+            Loads { tip_force: Vector3::new(0.3, -0.2, 0.1), ..Loads::default() },
+        ),
+        (
+            "staggered actuator, distributed and point forces".into(),
+            staggered.clone(),
+            Configuration::with_actuator_rotation(vec![0.16, 0.11, 0.04], vec![0.3, 2.0, -1.0]),
+            Loads {
+                tip_force: Vector3::new(-0.2, 0.1, 0.05),
+                distributed_force: Vector3::new(0.5, 0.0, -0.3),
+                point_forces: vec![PointForce { s: 0.07, force: Vector3::new(0.0, 0.4, 0.0) }],
+                ..Loads::default()
+            },
+        ),
+        (
+            "staggered base rotation, tip moment".into(),
+            staggered,
+            Configuration::with_base_rotation(vec![0.16, 0.11, 0.04], vec![0.3, 2.0, -1.0]),
+            Loads {
+                tip_force: Vector3::new(0.1, 0.2, 0.0),
+                tip_moment: Vector3::new(0.01, -0.02, 0.015),
+                ..Loads::default()
+            },
+        ),
+        (
+            "nitinol three-tube under gravity".into(),
+            Robot::new(dense).unwrap(),
+            nit_config,
+            Loads { gravity: Vector3::new(0.0, -9.81, 0.0), ..Loads::default() },
+        ),
+    ]
+}
+
+#[test]
+fn compliance_matches_central_differences_and_is_symmetric_without_tip_moment() {
+    for (name, robot, config, loads) in loaded_cases() {
+        let sol = loaded(&robot, &config, loads.clone());
+        let c = sensitivity(&sol).unwrap().tip_compliance;
+        let fd = compliance_by_differences(&robot, &config, &loads);
+        let scale = c.abs().max();
+        let err = (c - fd).abs().max();
+        assert!(err < 1e-6 * scale, "{name}: compliance vs differences {err:e} (scale {scale:e})");
+        let asym = (c - c.transpose()).abs().max();
+        if loads.tip_moment == Vector3::zeros() {
+            assert!(asym < 1e-9 * scale, "{name}: asymmetry {asym:e}");
+        }
+    }
+}
+
+#[test]
+fn actuation_jacobian_matches_central_differences() {
+    for (name, robot, config, loads) in loaded_cases() {
+        let sol = loaded(&robot, &config, loads.clone());
+        let jac = sensitivity(&sol).unwrap().actuation_jacobian;
+        let r0 = sol.tip_rotation();
+        let n = robot.len();
+        let h = 1e-6;
+        for k in 0..2 * n {
+            let shifted = |delta: f64| {
+                let mut c = config.clone();
+                if k < n {
+                    c.extension[k] += delta;
+                } else {
+                    let mut v = c.rotation.values().to_vec();
+                    v[k - n] += delta;
+                    c.rotation = match c.rotation {
+                        cannula::Rotation::Base(_) => cannula::Rotation::Base(v),
+                        cannula::Rotation::Actuator(_) => cannula::Rotation::Actuator(v),
+                    };
+                }
+                tip_pose(&robot, &c, &loads)
+            };
+            // A tube level with another has a one-sided derivative (for a growing extension):
+            // second-order forward differences there, central ones elsewhere.
+            let tied = k < n && (0..n).any(|i| i != k && config.extension[i] == config.extension[k]);
+            let fd = if tied {
+                let hf = 1e-5;
+                let (a, b) = (central(shifted(hf), shifted(0.0), &r0, hf / 2.0), central(shifted(2.0 * hf), shifted(0.0), &r0, hf));
+                let mut out = [0.0; 6];
+                for i in 0..6 {
+                    out[i] = 2.0 * a[i] - b[i];
+                }
+                out
+            } else {
+                central(shifted(h), shifted(-h), &r0, h)
+            };
+            // Growing a tube level with the tip tube makes it the tip tube: the tip frame jumps
+            // to its material frame, so only positions have a derivative to compare there.
+            let rows = if tied && sol.tip_angles()[k].is_some() && k != innermost_at_tip(&config) { 3 } else { 6 };
+            for i in 0..rows {
+                let an = jac[(i, k)];
+                assert!((an - fd[i]).abs() < 1e-6 * (1.0 + an.abs()), "{name}: ∂{i}/∂{k}: {an} vs {}", fd[i]);
+            }
+        }
+    }
+}
+
+fn innermost_at_tip(config: &Configuration) -> usize {
+    let l = config.robot_length();
+    config.extension.iter().position(|&e| e == l).unwrap()
+}

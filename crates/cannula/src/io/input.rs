@@ -38,6 +38,7 @@ use crate::model::Robot;
 use crate::model::{self as tube, Tube};
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
+use crate::model::{Loads, PointForce};
 
 /// The contents of an input file, validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +49,9 @@ pub struct InputFile {
     pub configuration: Option<Configuration>,
     /// The `[deployment]` table, if given (validated against the robot).
     pub deployment: Option<Deployment>,
+    /// The `[loads]` table, if given (validated against the robot; point forces are checked
+    /// against the robot's length where it is solved).
+    pub loads: Option<Loads>,
 }
 
 /// The syntax of an input file.
@@ -343,7 +347,7 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
 // ---------------------------------------------------------------------------------------
 // Walking the tree into the model's types.
 
-const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment"];
+const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment", "loads"];
 const TUBE_KEYS: &[&str] = &[
     "name",
     "length",
@@ -357,7 +361,9 @@ const TUBE_KEYS: &[&str] = &[
     "shear_modulus",
     "outer_diameter",
     "inner_diameter",
+    "density",
 ];
+const LOADS_KEYS: &[&str] = &["tip_force", "tip_moment", "distributed_force", "gravity", "point_forces"];
 const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotation"];
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
@@ -562,10 +568,15 @@ impl Walker<'_> {
             Some(node) => Some(self.deployment(node, &robot)?),
             None => None,
         };
+        let loads = match top.get("loads") {
+            Some(node) => Some(self.loads(node, &robot)?),
+            None => None,
+        };
         Ok(InputFile {
             robot,
             configuration,
             deployment,
+            loads,
         })
     }
 
@@ -680,9 +691,50 @@ impl Walker<'_> {
             }
         };
         tube.name = name;
+        tube.density = self.opt_number(&t, "density")?;
         tube.curved_length = curved_length.unwrap_or(length);
         tube.torsion = torsion;
         Ok(tube)
+    }
+
+    /// A 3-vector key.
+    fn vector3(&self, node: &Node, key: &str) -> Result<nalgebra::Vector3<f64>, InputError> {
+        let v = self.number_array(node, key)?;
+        if v.len() != 3 {
+            return Err(self.invalid(key, format!("must have 3 components [x, y, z], got {}", v.len())));
+        }
+        Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
+    }
+
+    /// The `[loads]` table (CONVENTIONS.md "External loads").
+    fn loads(&self, node: &Node, robot: &Robot) -> Result<Loads, InputError> {
+        let t = self.table(node, "loads".into(), "a table ([loads])")?;
+        self.check_keys(&t, LOADS_KEYS)?;
+        let mut loads = Loads::default();
+        for (key, slot) in [
+            ("tip_force", &mut loads.tip_force),
+            ("tip_moment", &mut loads.tip_moment),
+            ("distributed_force", &mut loads.distributed_force),
+            ("gravity", &mut loads.gravity),
+        ] {
+            if let Some(n) = t.get(key) {
+                *slot = self.vector3(n, &t.key(key))?;
+            }
+        }
+        if let Some(n) = t.get("point_forces") {
+            let Node::Array(items) = n else {
+                return Err(self.invalid(t.key("point_forces"), format!("must be an array of tables ([[loads.point_forces]]), got {}", kind(n))));
+            };
+            for (i, item) in items.iter().enumerate() {
+                let pt = self.table(item, format!("loads.point_forces[{}]", i + 1), "a table")?;
+                self.check_keys(&pt, &["s", "force"])?;
+                let s = self.req_number(&pt, "s")?;
+                let force = self.vector3(self.required(&pt, "force")?, &pt.key("force"))?;
+                loads.point_forces.push(PointForce { s, force });
+            }
+        }
+        loads.validate(robot).map_err(|e| self.model(e))?;
+        Ok(loads)
     }
 
     /// Extension and exactly one rotation input from a configuration or waypoint table.
@@ -845,6 +897,9 @@ pub fn to_toml_string(
         }
         if let Some(id) = t.inner_diameter {
             field("inner_diameter", id);
+        }
+        if let Some(rho) = t.density {
+            field("density", rho);
         }
     }
     if let Some(c) = configuration {

@@ -148,6 +148,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
     };
     InputFile {
         robot,
+        loads: None,
         configuration: None,
         deployment: Some(Deployment {
             steps,

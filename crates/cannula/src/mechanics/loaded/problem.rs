@@ -54,6 +54,8 @@ pub(crate) struct LoadedProblem {
     pub scale_m: f64,
     /// Scale of the torsional strain unknowns and residuals: L.
     pub scale_w: f64,
+    /// Whether the rotation input is `actuator_rotation` (straight transmissions held).
+    pub actuator: bool,
     /// Uniform distributed force (N/m) at full load.
     pub distributed: Vector3<f64>,
     /// Weight per unit length ρ_j A_j g (N/m) of each compact tube at full load.
@@ -157,6 +159,7 @@ impl LoadedProblem {
             .map(|&i| loads.line_force(std::iter::once(&tubes[i])) - loads.distributed_force)
             .collect();
         LoadedProblem {
+            actuator: matches!(config.rotation, crate::model::Rotation::Actuator(_)),
             distributed: loads.distributed_force,
             weight,
             base,

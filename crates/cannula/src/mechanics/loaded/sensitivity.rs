@@ -1,1 +1,215 @@
-//! placeholder
+//! Tip compliance and actuation Jacobian of a loaded equilibrium, by the implicit-function
+//! theorem on the variational solution (CONVENTIONS.md `tip_compliance`,
+//! `actuation_jacobian`).
+//!
+//! With r(x, λ) = 0 the shooting residuals, dx/dλ = −(∂r/∂x)⁻¹ ∂r/∂λ and the tip pose
+//! changes by Y_x dx/dλ + Y_λ, Y the variational columns at the tip: position δp(L) and
+//! rotation vector δθ = vex(δB Bᵀ) + t δψ_f (δR = [δθ]× R, R = B R_z(ψ_f)). Rotation inputs
+//! are variational columns seeded at s = 0. An extension moves break points: where the
+//! right-hand side jumps from f⁻ to f⁺ at a moving s_b, the variation jumps by (f⁻ − f⁺) δs_b;
+//! at a tube's end the growing side is used (the tube present alone beyond the tubes it
+//! was level with), so the derivative is one-sided there; a moving tip adds f(L⁻) δL.
+
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
+
+use super::problem::{LoadedProblem, BF, P, PSI};
+use super::shooting::{residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Workspace};
+use super::solution::LoadedSolution;
+use crate::mechanics::SolveError;
+
+/// The tip compliance (6×6) and actuation Jacobian (6×2N) of an equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensitivity {
+    /// ∂[tip position; tip rotation vector] / ∂[tip_force; tip_moment].
+    pub tip_compliance: Matrix6<f64>,
+    /// ∂[tip position; tip rotation vector] / ∂[extension_1..N, rotation_1..N].
+    pub actuation_jacobian: DMatrix<f64>,
+}
+
+/// Both matrices of `sol` from one integration of the variational equations.
+pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
+    let p = &sol.problem;
+    let n = p.n();
+    let n_tubes = p.base.n_tubes;
+    let mut out = Sensitivity {
+        tip_compliance: Matrix6::zeros(),
+        actuation_jacobian: DMatrix::zeros(6, 2 * n_tubes),
+    };
+    if n == 0 {
+        return Ok(out);
+    }
+    let d = p.dim();
+    let unk = p.unknowns();
+    let cols = unk + 2 * n;
+    let mut extra = vec![vec![0.0; d]; 2 * n];
+    let w0: Vec<f64> = (0..n).map(|j| sol.x[5 + j] / p.scale_w).collect();
+    for j in 0..n {
+        // Rotation input: ψ_j(0) moves with it (either input).
+        extra[j][PSI + j] = 1.0;
+        // Extension: with an actuator input the held length d_j = length_j − e_j shrinks.
+        let b = &p.base;
+        if p.actuator {
+            let curved_behind = b.transition[j] < 0.0;
+            extra[n + j][PSI + j] = -w0[j] - if curved_behind { b.tau[j] } else { 0.0 };
+        }
+    }
+    let mut end_adjust = vec![0.0; n];
+    let mut ws = Workspace::default();
+    {
+        let mut hook = |si: usize, y: &mut [f64]| break_jumps(p, si, unk, y, &mut end_adjust);
+        shoot(p, &sol.x, 1.0, Grid::Fine, true, &extra, false, &mut ws, Some(&mut hook));
+    }
+    tip_jumps(p, &mut ws, unk, &mut end_adjust);
+    for j in 0..n {
+        ws.ends[j * (cols + 1) + 1 + unk + n + j] += end_adjust[j];
+    }
+    let mut r = Vec::new();
+    let mut jac = Vec::new();
+    residual(p, &ws, 1.0, &mut r, Some((&mut jac, cols)));
+    let jfull = DMatrix::from_row_slice(unk, cols, &jac);
+    let lu = jfull.columns(0, unk).into_owned().lu();
+    let pose = |c: usize, f: usize| pose_column(f, &ws.y[..d], &ws.y[d * (c + 1)..d * (c + 2)]);
+    let tc = p.tip_carrier;
+    let yx = DMatrix::from_fn(6, unk, |i, c| pose(c, tc)[i]);
+    let singular = || SolveError::Options {
+        option: "sensitivity",
+        problem: "the shooting Jacobian is singular at this equilibrium (a fold)".into(),
+    };
+    let dx = lu.solve(&(-compliance_rhs(p, &ws))).ok_or_else(singular)?;
+    out.tip_compliance = Matrix6::from_iterator((&yx * dx).iter().copied());
+    for j in 0..n {
+        let tube = p.base.active[j];
+        for (c, col_out) in [(unk + n + j, tube), (unk + j, n_tubes + tube)] {
+            let rhs = -jfull.column(c).into_owned();
+            let dxc = lu.solve(&rhs).ok_or_else(singular)?;
+            // A tube grown past the tip tube it was level with becomes the tip tube: the
+            // one-sided derivative is that of its material frame.
+            let f = if c == unk + n + j && p.base.ext[j] == p.base.length { j } else { tc };
+            let total = pose(c, f) + &yx * dxc;
+            out.actuation_jacobian.column_mut(col_out).copy_from(&total);
+        }
+    }
+    Ok(out)
+}
+
+/// ∂r/∂[F; M] (unknowns × 6): F enters n(L) = F, M the bending rows and the tip carrier's
+/// torsion row.
+fn compliance_rhs(p: &LoadedProblem, ws: &Workspace) -> DMatrix<f64> {
+    let unk = p.unknowns();
+    let b = Matrix3::from_row_slice(&ws.y[BF..BF + 9]);
+    let t = b.column(2).into_owned();
+    let mut m = DMatrix::zeros(unk, 6);
+    for i in 0..3 {
+        m[(i, i)] = -p.scale_f;
+        let e = Vector3::ith(i, 1.0);
+        let q = b.transpose() * e;
+        m[(3, 3 + i)] = -q[0] * p.scale_m;
+        m[(4, 3 + i)] = -q[1] * p.scale_m;
+        m[(5 + p.tip_carrier, 3 + i)] = -e.dot(&t) / p.base.tors[p.tip_carrier] * p.scale_w;
+    }
+    m
+}
+
+/// [δp(L); δθ(L)] of one variational column.
+fn pose_column(frame: usize, y: &[f64], v: &[f64]) -> nalgebra::DVector<f64> {
+    let b = Matrix3::from_row_slice(&y[BF..BF + 9]);
+    let db = Matrix3::from_row_slice(&v[BF..BF + 9]);
+    let w = db * b.transpose();
+    let skew = 0.5 * (w - w.transpose());
+    let t = b.column(2);
+    let dpsi = v[PSI + frame];
+    let th = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]) + t * dpsi;
+    nalgebra::DVector::from_iterator(6, v[P..P + 3].iter().copied().chain(th.iter().copied()))
+}
+
+/// The right-hand side just beyond a break point s_b that moves with e_j: the coefficients
+/// of the segment above (`next`, `None` beyond the tip) with tube j added at its end
+/// (`grown`: curved there if its curved part is) or, at its straight-to-curved transition,
+/// still straight.
+fn moved_rhs(p: &LoadedProblem, next: Option<usize>, j: usize, grown: bool, y: &[f64], dy: &mut [f64]) {
+    let n = p.n();
+    let b = &p.base;
+    let (mut k, mut tau, mut ei, mut lf) = (vec![0.0; n], vec![0.0; n], 0.0, p.distributed);
+    if let Some(si) = next {
+        let seg = &p.segs[si];
+        k.copy_from_slice(&b.seg_k[seg.tseg * n..(seg.tseg + 1) * n]);
+        tau.copy_from_slice(&b.seg_tau[seg.tseg * n..(seg.tseg + 1) * n]);
+        ei = seg.ei;
+        lf = seg.line_force;
+    }
+    let curved = grown && b.transition[j] < b.ext[j];
+    k[j] = if curved { b.bend[j] * b.kappa[j] } else { 0.0 };
+    tau[j] = if curved { b.tau[j] } else { 0.0 };
+    if grown {
+        ei += b.bend[j];
+        lf += p.weight[j];
+    }
+    let coef = Coefficients {
+        np: n,
+        k: &k,
+        tau: &tau,
+        ei,
+        line_force: lf,
+    };
+    let mut sc = vec![(0.0, 0.0); n];
+    rhs_core(p, &coef, 1.0, y, dy, &mut sc);
+}
+
+/// Jumps of the extension columns at the boundary after segment `si` (below the tip).
+fn break_jumps(p: &LoadedProblem, si: usize, unk: usize, y: &mut [f64], end_adjust: &mut [f64]) {
+    let n = p.n();
+    let d = p.dim();
+    let Some(next) = p.segs.get(si + 1) else {
+        return;
+    };
+    let s_b = p.segs[si].s1;
+    let b = &p.base;
+    let (mut f_hi, mut f_new) = (vec![0.0; d], vec![0.0; d]);
+    let mut sc = vec![(0.0, 0.0); n];
+    rhs_state(p, next, 1.0, &y[..d], &mut f_hi, &mut sc);
+    for j in 0..n {
+        let col = d * (unk + n + j + 1);
+        let jump = |f: &[f64], g: &[f64], y: &mut [f64]| {
+            for i in 0..d {
+                y[col + i] += f[i] - g[i];
+            }
+        };
+        if b.ext[j] == s_b {
+            moved_rhs(p, Some(si + 1), j, true, &y[..d], &mut f_new);
+            end_adjust[j] = f_new[PSI + n + j];
+            jump(&f_new, &f_hi, y);
+        } else if b.transition[j] == s_b && s_b > 0.0 {
+            moved_rhs(p, Some(si + 1), j, false, &y[..d], &mut f_new);
+            jump(&f_new, &f_hi, y);
+        }
+    }
+}
+
+/// Extension columns of tubes ending at the tip: the tip moves by δL with the rate of the
+/// grown backbone.
+fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, unk: usize, end_adjust: &mut [f64]) {
+    let n = p.n();
+    let d = p.dim();
+    let l = p.base.length;
+    let mut f_new = vec![0.0; d];
+    let last = p.segs.len() - 1;
+    let prefix = p.segs[last].np;
+    for j in 0..n {
+        if p.base.ext[j] != l {
+            continue;
+        }
+        // Beyond L, tube j alone is present: the tubes above are none; when it was alone at
+        // L already this is the last segment's rate.
+        let y = ws.y[..d].to_vec();
+        if prefix == 1 {
+            rhs_state(p, &p.segs[last], 1.0, &y, &mut f_new, &mut vec![(0.0, 0.0); n]);
+        } else {
+            moved_rhs(p, None, j, true, &y, &mut f_new);
+        }
+        end_adjust[j] = f_new[PSI + n + j];
+        let col = d * (unk + n + j + 1);
+        for i in 0..d {
+            ws.y[col + i] += f_new[i];
+        }
+    }
+}

@@ -62,10 +62,45 @@ pub(crate) fn rhs_state(
     sc: &mut [(f64, f64)],
 ) -> (f64, f64) {
     let n = p.n();
-    let np = seg.np;
     let base = seg.tseg * n;
-    let k = &p.base.seg_k[base..base + n];
-    let tau = &p.base.seg_tau[base..base + n];
+    let coef = Coefficients {
+        np: seg.np,
+        k: &p.base.seg_k[base..base + n],
+        tau: &p.base.seg_tau[base..base + n],
+        ei: seg.ei,
+        line_force: seg.line_force,
+    };
+    rhs_core(p, &coef, mu, y, dy, sc)
+}
+
+/// The coefficients of the right-hand side on one piece of the backbone.
+pub(crate) struct Coefficients<'a> {
+    /// Tubes `0..np` may be present; tubes with k = 0 and τ = 0 among them contribute nothing.
+    pub np: usize,
+    /// E_jI_j κ_j per compact tube.
+    pub k: &'a [f64],
+    /// τ_j per compact tube.
+    pub tau: &'a [f64],
+    /// Σ E_jI_j of the present tubes.
+    pub ei: f64,
+    /// Line force f at full load.
+    pub line_force: Vector3<f64>,
+}
+
+/// [`rhs_state`] with explicit coefficients.
+#[inline(always)]
+pub(crate) fn rhs_core(
+    p: &LoadedProblem,
+    seg: &Coefficients<'_>,
+    mu: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) -> (f64, f64) {
+    let n = p.n();
+    let np = seg.np;
+    let k = seg.k;
+    let tau = seg.tau;
     let (mut sx, mut sy) = (0.0, 0.0);
     for j in 0..np {
         let (s, c) = y[PSI + j].sin_cos();
