@@ -5,6 +5,7 @@ pub mod ftl;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
+mod solve_loads;
 pub mod sweep;
 
 use std::path::Path;

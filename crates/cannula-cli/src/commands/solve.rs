@@ -26,6 +26,12 @@ pub struct SolveArgs {
     /// Also write the sampled backbone (s, position, frame) to this CSV file
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
+    /// Add `tip_compliance` (6×6) to the JSON (and the summary)
+    #[arg(long)]
+    pub compliance: bool,
+    /// Add `actuation_jacobian` (6×2N) to the JSON (and the summary)
+    #[arg(long)]
+    pub jacobian: bool,
     #[command(flatten)]
     pub solver: super::SolverArgs,
 }
@@ -51,6 +57,9 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
         ))
     })?;
 
+    if let Some(text) = super::solve_loads::run(args, &file, config, &options, &label)? {
+        return Ok(text);
+    }
     let start = Instant::now();
     let solution =
         solve(&file.robot, config, &options).map_err(|e| CliError::new(format!("{label}: {e}")))?;
@@ -92,13 +101,13 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
     Ok(text)
 }
 
-fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
+pub(super) fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
     (0..3)
         .map(|i| (0..3).map(|j| m[(i, j)]).collect())
         .collect()
 }
 
-fn finite_or_null(x: Option<f64>) -> Value {
+pub(super) fn finite_or_null(x: Option<f64>) -> Value {
     match x {
         Some(v) if v.is_finite() => json!(v),
         _ => Value::Null,
@@ -193,7 +202,7 @@ fn summary(
     out
 }
 
-fn csv(backbone: &Backbone, frames: &[Matrix3<f64>]) -> String {
+pub(super) fn csv(backbone: &Backbone, frames: &[Matrix3<f64>]) -> String {
     let mut out = String::with_capacity(256 * backbone.s.len());
     out.push_str(CSV_HEADER);
     out.push('\n');
