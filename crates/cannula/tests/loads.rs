@@ -56,7 +56,9 @@ fn test_robots() -> Vec<(String, Robot, Configuration)> {
     // Tubes ending at different arc lengths, straight parts, a helix, actuator rotation.
     let tubes = vec![
         Tube::new(0.35, 14.0, 0.8, 0.6).with_curved_length(0.08),
-        Tube::new(0.3, 8.0, 1.5, 1.1).with_torsion(3.0).with_curved_length(0.12),
+        Tube::new(0.3, 8.0, 1.5, 1.1)
+            .with_torsion(3.0)
+            .with_curved_length(0.12),
         Tube::new(0.2, 4.0, 2.5, 2.0).with_curved_length(0.05),
     ];
     let robot = Robot::new(tubes).unwrap();
@@ -108,8 +110,16 @@ fn check_elastica(robot: &Robot, config: &Configuration, ei: f64, l: f64) {
     let tip = sol.tip_position();
     let t = sol.tip_rotation().column(2).into_owned();
     let angle = t[1].atan2(t[2]);
-    assert!((tip[1] / l - 0.3017208).abs() < 1e-7, "y/L = {}", tip[1] / l);
-    assert!((tip[2] / l - 0.9435668).abs() < 1e-7, "x/L = {}", tip[2] / l);
+    assert!(
+        (tip[1] / l - 0.3017208).abs() < 1e-7,
+        "y/L = {}",
+        tip[1] / l
+    );
+    assert!(
+        (tip[2] / l - 0.9435668).abs() < 1e-7,
+        "x/L = {}",
+        tip[2] / l
+    );
     assert!((angle - 0.4613520).abs() < 1e-7, "tip angle {angle}");
     assert!(tip[0].abs() < 1e-14);
     // The base carries the whole force and its moment about the base.
@@ -129,7 +139,12 @@ fn elastica_one_straight_tube() {
 #[test]
 fn elastica_several_straight_tubes_with_their_stiffness_summed() {
     let l = 0.1;
-    let robot = Robot::new(vec![straight(0.3, 0.5), straight(0.25, 1.2), straight(0.2, 2.0)]).unwrap();
+    let robot = Robot::new(vec![
+        straight(0.3, 0.5),
+        straight(0.25, 1.2),
+        straight(0.2, 2.0),
+    ])
+    .unwrap();
     let config = Configuration::with_base_rotation(vec![l, l, l], vec![0.0, 1.0, 2.0]);
     check_elastica(&robot, &config, 3.7, l);
 }
@@ -151,7 +166,14 @@ fn pure_tip_moment_bends_an_arc_by_m_over_ei() {
     let config = Configuration::with_base_rotation(vec![l], vec![theta]);
     for m in [-3.0, 1.5, 6.0] {
         let axis = Vector3::new(theta.cos(), theta.sin(), 0.0);
-        let sol = loaded(&robot, &config, Loads { tip_moment: axis * m, ..Loads::default() });
+        let sol = loaded(
+            &robot,
+            &config,
+            Loads {
+                tip_moment: axis * m,
+                ..Loads::default()
+            },
+        );
         let dev = arc_deviation(&sol, kappa + m / ei, theta);
         assert!(dev < 1e-12, "M = {m}: off the arc by {dev:e} m");
     }
@@ -160,14 +182,28 @@ fn pure_tip_moment_bends_an_arc_by_m_over_ei() {
 #[test]
 fn pure_tip_moment_on_coplanar_tubes() {
     let (ei1, ei2, k1, k2, l) = (0.6, 1.4, 14.0, 5.0, 0.1);
-    let robot = Robot::new(vec![Tube::new(0.3, k1, ei1, 0.5), Tube::new(0.25, k2, ei2, 1.1)]).unwrap();
+    let robot = Robot::new(vec![
+        Tube::new(0.3, k1, ei1, 0.5),
+        Tube::new(0.25, k2, ei2, 1.1),
+    ])
+    .unwrap();
     let m = 0.9;
     for (second, sign) in [(0.0, 1.0), (PI, -1.0)] {
         let config = Configuration::with_base_rotation(vec![l, l], vec![0.0, second]);
-        let sol = loaded(&robot, &config, Loads { tip_moment: Vector3::new(m, 0.0, 0.0), ..Loads::default() });
+        let sol = loaded(
+            &robot,
+            &config,
+            Loads {
+                tip_moment: Vector3::new(m, 0.0, 0.0),
+                ..Loads::default()
+            },
+        );
         let kappa = (ei1 * k1 + sign * ei2 * k2 + m) / (ei1 + ei2);
         let dev = arc_deviation(&sol, kappa, 0.0);
-        assert!(dev < 1e-12, "second tube at {second}: off the arc by {dev:e} m");
+        assert!(
+            dev < 1e-12,
+            "second tube at {second}: off the arc by {dev:e} m"
+        );
     }
 }
 
@@ -176,18 +212,31 @@ fn point_force_at_the_tip_equals_a_tip_force() {
     let robot = paper_pair(12.0);
     let config = paper_configuration(0.1, 1.0);
     let f = Vector3::new(0.3, -0.2, 0.1);
-    let a = loaded(&robot, &config, Loads { tip_force: f, ..Loads::default() });
+    let a = loaded(
+        &robot,
+        &config,
+        Loads {
+            tip_force: f,
+            ..Loads::default()
+        },
+    );
     let b = loaded(
         &robot,
         &config,
-        Loads { point_forces: vec![PointForce { s: 0.1, force: f }], ..Loads::default() },
+        Loads {
+            point_forces: vec![PointForce { s: 0.1, force: f }],
+            ..Loads::default()
+        },
     );
     assert!((a.tip_position() - b.tip_position()).norm() < 1e-14);
     // Halfway, the force is carried on the proximal half only: n jumps by −F there.
     let c = loaded(
         &robot,
         &config,
-        Loads { point_forces: vec![PointForce { s: 0.05, force: f }], ..Loads::default() },
+        Loads {
+            point_forces: vec![PointForce { s: 0.05, force: f }],
+            ..Loads::default()
+        },
     );
     assert!((c.internal_force(0.02) - f).norm() < 1e-9);
     assert!(c.internal_force(0.08).norm() < 1e-9);
@@ -200,15 +249,34 @@ fn uniform_load_on_a_straight_cantilever_matches_small_deflection_theory() {
     let robot = Robot::new(vec![straight(0.3, ei)]).unwrap();
     let config = Configuration::with_base_rotation(vec![l], vec![0.0]);
     let w = 1e-3;
-    let sol = loaded(&robot, &config, Loads { distributed_force: Vector3::new(w, 0.0, 0.0), ..Loads::default() });
+    let sol = loaded(
+        &robot,
+        &config,
+        Loads {
+            distributed_force: Vector3::new(w, 0.0, 0.0),
+            ..Loads::default()
+        },
+    );
     let expected = w * l.powi(4) / (8.0 * ei);
     let got = sol.tip_position()[0];
-    assert!((got - expected).abs() < 1e-6 * expected, "{got} vs {expected}");
-    let tube = straight(0.3, ei).with_diameters(2e-3, 1e-3).with_density(6450.0);
+    assert!(
+        (got - expected).abs() < 1e-6 * expected,
+        "{got} vs {expected}"
+    );
+    let tube = straight(0.3, ei)
+        .with_diameters(2e-3, 1e-3)
+        .with_density(6450.0);
     let area = tube.area().unwrap();
     let robot = Robot::new(vec![tube]).unwrap();
     let g = w / (6450.0 * area);
-    let sol_g = loaded(&robot, &config, Loads { gravity: Vector3::new(g, 0.0, 0.0), ..Loads::default() });
+    let sol_g = loaded(
+        &robot,
+        &config,
+        Loads {
+            gravity: Vector3::new(g, 0.0, 0.0),
+            ..Loads::default()
+        },
+    );
     assert!((sol_g.tip_position() - sol.tip_position()).norm() < 1e-15);
 }
 
@@ -222,10 +290,22 @@ fn tip_pose(robot: &Robot, config: &Configuration, loads: &Loads) -> (Vector3<f6
 }
 
 /// Central difference of [tip position; rotation vector] (δR = [δθ]× R).
-fn central(plus: (Vector3<f64>, Matrix3<f64>), minus: (Vector3<f64>, Matrix3<f64>), r0: &Matrix3<f64>, h: f64) -> [f64; 6] {
+fn central(
+    plus: (Vector3<f64>, Matrix3<f64>),
+    minus: (Vector3<f64>, Matrix3<f64>),
+    r0: &Matrix3<f64>,
+    h: f64,
+) -> [f64; 6] {
     let dp = (plus.0 - minus.0) / (2.0 * h);
     let w = (plus.1 - minus.1) * r0.transpose() / (2.0 * h);
-    [dp[0], dp[1], dp[2], 0.5 * (w[(2, 1)] - w[(1, 2)]), 0.5 * (w[(0, 2)] - w[(2, 0)]), 0.5 * (w[(1, 0)] - w[(0, 1)])]
+    [
+        dp[0],
+        dp[1],
+        dp[2],
+        0.5 * (w[(2, 1)] - w[(1, 2)]),
+        0.5 * (w[(0, 2)] - w[(2, 0)]),
+        0.5 * (w[(1, 0)] - w[(0, 1)]),
+    ]
 }
 
 /// Steps of 2e-5 of the load scales EI/L² and EI/L: round-off and truncation both ≲1e-8.
@@ -251,7 +331,12 @@ fn compliance_by_differences(robot: &Robot, config: &Configuration, loads: &Load
             lp.tip_moment[k - 3] += h;
             lm.tip_moment[k - 3] -= h;
         }
-        let col = central(tip_pose(robot, config, &lp), tip_pose(robot, config, &lm), &r0, h);
+        let col = central(
+            tip_pose(robot, config, &lp),
+            tip_pose(robot, config, &lm),
+            &r0,
+            h,
+        );
         for i in 0..6 {
             c[(i, k)] = col[i];
         }
@@ -278,13 +363,18 @@ fn small_load_compliance_of_a_straight_tube() {
     expected[(4, 4)] = e;
     expected[(5, 5)] = t;
     let err = (c - expected).abs().max();
-    assert!(err < 1e-10 * expected.abs().max(), "compliance off by {err:e}:\n{c}");
+    assert!(
+        err < 1e-10 * expected.abs().max(),
+        "compliance off by {err:e}:\n{c}"
+    );
 }
 
 fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
     let tubes = vec![
         Tube::new(0.35, 14.0, 0.8, 0.6).with_curved_length(0.08),
-        Tube::new(0.3, 8.0, 1.5, 1.1).with_torsion(3.0).with_curved_length(0.12),
+        Tube::new(0.3, 8.0, 1.5, 1.1)
+            .with_torsion(3.0)
+            .with_curved_length(0.12),
         Tube::new(0.2, 4.0, 2.5, 2.0).with_curved_length(0.05),
     ];
     let staggered = Robot::new(tubes).unwrap();
@@ -292,13 +382,20 @@ fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
     // Outer tube at 0.055 m: no break points coincide (at 0.05 m its end would meet the inner
     // tube's transition, where the derivative in extension is one-sided).
     nit_config.extension[2] = 0.055;
-    let dense: Vec<Tube> = nit.tubes().iter().map(|t| t.clone().with_density(6450.0)).collect();
+    let dense: Vec<Tube> = nit
+        .tubes()
+        .iter()
+        .map(|t| t.clone().with_density(6450.0))
+        .collect();
     vec![
         (
             "paper pair, tip force".into(),
             paper_pair(12.0),
             paper_configuration(0.1, 1.0),
-            Loads { tip_force: Vector3::new(0.3, -0.2, 0.1), ..Loads::default() },
+            Loads {
+                tip_force: Vector3::new(0.3, -0.2, 0.1),
+                ..Loads::default()
+            },
         ),
         (
             "staggered actuator, distributed and point forces".into(),
@@ -307,7 +404,10 @@ fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
             Loads {
                 tip_force: Vector3::new(-0.2, 0.1, 0.05),
                 distributed_force: Vector3::new(0.5, 0.0, -0.3),
-                point_forces: vec![PointForce { s: 0.07, force: Vector3::new(0.0, 0.4, 0.0) }],
+                point_forces: vec![PointForce {
+                    s: 0.07,
+                    force: Vector3::new(0.0, 0.4, 0.0),
+                }],
                 ..Loads::default()
             },
         ),
@@ -325,7 +425,10 @@ fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
             "nitinol three-tube under gravity".into(),
             Robot::new(dense).unwrap(),
             nit_config,
-            Loads { gravity: Vector3::new(0.0, -9.81, 0.0), ..Loads::default() },
+            Loads {
+                gravity: Vector3::new(0.0, -9.81, 0.0),
+                ..Loads::default()
+            },
         ),
     ]
 }
@@ -338,7 +441,10 @@ fn compliance_matches_central_differences_and_is_symmetric_without_tip_moment() 
         let fd = compliance_by_differences(&robot, &config, &loads);
         let scale = c.abs().max();
         let err = (c - fd).abs().max();
-        assert!(err < 1e-6 * scale, "{name}: compliance vs differences {err:e} (scale {scale:e})");
+        assert!(
+            err < 1e-6 * scale,
+            "{name}: compliance vs differences {err:e} (scale {scale:e})"
+        );
         let asym = (c - c.transpose()).abs().max();
         if loads.tip_moment == Vector3::zeros() {
             assert!(asym < 1e-9 * scale, "{name}: asymmetry {asym:e}");
@@ -371,10 +477,14 @@ fn actuation_jacobian_matches_central_differences() {
             };
             // A tube level with another has a one-sided derivative (for a growing extension):
             // second-order forward differences there, central ones elsewhere.
-            let tied = k < n && (0..n).any(|i| i != k && config.extension[i] == config.extension[k]);
+            let tied =
+                k < n && (0..n).any(|i| i != k && config.extension[i] == config.extension[k]);
             let fd = if tied {
                 let hf = 1e-5;
-                let (a, b) = (central(shifted(hf), shifted(0.0), &r0, hf / 2.0), central(shifted(2.0 * hf), shifted(0.0), &r0, hf));
+                let (a, b) = (
+                    central(shifted(hf), shifted(0.0), &r0, hf / 2.0),
+                    central(shifted(2.0 * hf), shifted(0.0), &r0, hf),
+                );
                 let mut out = [0.0; 6];
                 for i in 0..6 {
                     out[i] = 2.0 * a[i] - b[i];
@@ -385,10 +495,18 @@ fn actuation_jacobian_matches_central_differences() {
             };
             // Growing a tube level with the tip tube makes it the tip tube: the tip frame jumps
             // to its material frame, so only positions have a derivative to compare there.
-            let rows = if tied && sol.tip_angles()[k].is_some() && k != innermost_at_tip(&config) { 3 } else { 6 };
+            let rows = if tied && sol.tip_angles()[k].is_some() && k != innermost_at_tip(&config) {
+                3
+            } else {
+                6
+            };
             for i in 0..rows {
                 let an = jac[(i, k)];
-                assert!((an - fd[i]).abs() < 1e-6 * (1.0 + an.abs()), "{name}: ∂{i}/∂{k}: {an} vs {}", fd[i]);
+                assert!(
+                    (an - fd[i]).abs() < 1e-6 * (1.0 + an.abs()),
+                    "{name}: ∂{i}/∂{k}: {an} vs {}",
+                    fd[i]
+                );
             }
         }
     }

@@ -47,11 +47,20 @@ pub fn run(
     let what = format!("{label}: the solution");
     let (tip, rot) = (sol.tip_position(), sol.tip_rotation());
     let (nb, mb) = (sol.base_force(), sol.base_moment());
-    ensure_finite(&what, tip.iter().chain(rot.iter()).chain(nb.iter()).chain(mb.iter()))?;
+    ensure_finite(
+        &what,
+        tip.iter()
+            .chain(rot.iter())
+            .chain(nb.iter())
+            .chain(mb.iter()),
+    )?;
     ensure_finite(&what, backbone.position.iter().flat_map(|p| p.iter()))?;
     ensure_finite(&what, frames.iter().flat_map(|r| r.iter()))?;
     if let Some(s) = &sens {
-        ensure_finite(&what, s.tip_compliance.iter().chain(s.actuation_jacobian.iter()))?;
+        ensure_finite(
+            &what,
+            s.tip_compliance.iter().chain(s.actuation_jacobian.iter()),
+        )?;
     }
     let text = if args.json {
         let report = json_report(&sol, &backbone, &loads, sens.as_ref(), args);
@@ -132,20 +141,47 @@ fn json_report(
     report
 }
 
-fn summary(label: &str, sol: &LoadedSolution, loads: &Loads, shift: Vector3<f64>, secs: f64) -> String {
+fn summary(
+    label: &str,
+    sol: &LoadedSolution,
+    loads: &Loads,
+    shift: Vector3<f64>,
+    secs: f64,
+) -> String {
     let mm = |x: f64| fixed(x * 1e3, 6);
     let v = |x: &Vector3<f64>| format!("[{}, {}, {}]", fixed(x.x, 6), fixed(x.y, 6), fixed(x.z, 6));
     let mut out = String::new();
-    let _ = writeln!(out, "{label}: {} tubes, robot length {} mm, loaded model", sol.tube_count(), mm(sol.length()));
-    let _ = writeln!(out, "loads (base frame): tip force {} N, tip moment {} N·m", v(&loads.tip_force), v(&loads.tip_moment));
+    let _ = writeln!(
+        out,
+        "{label}: {} tubes, robot length {} mm, loaded model",
+        sol.tube_count(),
+        mm(sol.length())
+    );
+    let _ = writeln!(
+        out,
+        "loads (base frame): tip force {} N, tip moment {} N·m",
+        v(&loads.tip_force),
+        v(&loads.tip_moment)
+    );
     if loads.distributed_force != Vector3::zeros() || loads.gravity != Vector3::zeros() {
-        let _ = writeln!(out, "  distributed force {} N/m, gravity {} m/s²", v(&loads.distributed_force), v(&loads.gravity));
+        let _ = writeln!(
+            out,
+            "  distributed force {} N/m, gravity {} m/s²",
+            v(&loads.distributed_force),
+            v(&loads.gravity)
+        );
     }
     for p in &loads.point_forces {
         let _ = writeln!(out, "  point force {} N at s = {} mm", v(&p.force), mm(p.s));
     }
     let tip = sol.tip_position();
-    let _ = writeln!(out, "tip position (mm):  x = {}, y = {}, z = {}", mm(tip.x), mm(tip.y), mm(tip.z));
+    let _ = writeln!(
+        out,
+        "tip position (mm):  x = {}, y = {}, z = {}",
+        mm(tip.x),
+        mm(tip.y),
+        mm(tip.z)
+    );
     let _ = writeln!(
         out,
         "tip deflection vs unloaded (mm): [{}, {}, {}], |d| = {}",
@@ -154,7 +190,12 @@ fn summary(label: &str, sol: &LoadedSolution, loads: &Loads, shift: Vector3<f64>
         mm(shift.z),
         mm(shift.norm())
     );
-    let _ = writeln!(out, "base force {} N, base moment {} N·m", v(&sol.base_force()), v(&sol.base_moment()));
+    let _ = writeln!(
+        out,
+        "base force {} N, base moment {} N·m",
+        v(&sol.base_force()),
+        v(&sol.base_moment())
+    );
     let st = sol.stats();
     let _ = writeln!(
         out,
@@ -181,6 +222,9 @@ fn sensitivity_summary(out: &mut String, s: &Sensitivity, args: &SolveArgs) {
         block("tip compliance [x y z θx θy θz] / [F; M]", &c);
     }
     if args.jacobian {
-        block("actuation Jacobian [x y z θx θy θz] / [extensions, rotations]", &s.actuation_jacobian);
+        block(
+            "actuation Jacobian [x y z θx θy θz] / [extensions, rotations]",
+            &s.actuation_jacobian,
+        );
     }
 }

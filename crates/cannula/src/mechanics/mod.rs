@@ -7,8 +7,8 @@
 //! the solver or the analyses. Today's model is [`torsion`]: no external load, eq. 7–9.
 
 mod error;
-mod stats;
 pub mod loaded;
+mod stats;
 pub mod torsion;
 
 use nalgebra::Matrix3;

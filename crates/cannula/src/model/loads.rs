@@ -45,7 +45,10 @@ impl Loads {
             && self.tip_moment == Vector3::zeros()
             && self.distributed_force == Vector3::zeros()
             && self.gravity == Vector3::zeros()
-            && self.point_forces.iter().all(|p| p.force == Vector3::zeros())
+            && self
+                .point_forces
+                .iter()
+                .all(|p| p.force == Vector3::zeros())
     }
 
     /// Checks finiteness, point-force arc lengths (s > 0) and, when gravity is non-zero, that
@@ -110,7 +113,10 @@ impl Loads {
 
     /// Force per unit length on the backbone where the tubes `present` are (N/m):
     /// the distributed force plus Σ ρ_i A_i g over them.
-    pub fn line_force<'a>(&self, present: impl Iterator<Item = &'a crate::model::Tube>) -> Vector3<f64> {
+    pub fn line_force<'a>(
+        &self,
+        present: impl Iterator<Item = &'a crate::model::Tube>,
+    ) -> Vector3<f64> {
         let mut f = self.distributed_force;
         if self.gravity != Vector3::zeros() {
             for t in present {

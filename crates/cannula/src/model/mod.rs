@@ -15,4 +15,4 @@ pub use error::ModelError;
 pub use loads::{Loads, PointForce};
 pub use robot::{bifurcation_parameter, Robot};
 pub(crate) use tube::shear_modulus;
-pub use tube::Tube;
+pub use tube::{Tube, TubeField};

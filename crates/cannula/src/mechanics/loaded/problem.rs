@@ -109,9 +109,8 @@ impl LoadedProblem {
             })
             .fold(0.0, f64::max);
         let point_sum: f64 = cuts.iter().map(|c| c.1.norm()).sum();
-        let m_bound = loads.tip_moment.norm()
-            + l * (tip_force.norm() + point_sum)
-            + 0.5 * l * l * f_line_max;
+        let m_bound =
+            loads.tip_moment.norm() + l * (tip_force.norm() + point_sum) + 0.5 * l * l * f_line_max;
         let mut segs = Vec::with_capacity(base.segments.len() + cuts.len());
         for (ti, ts) in base.segments.iter().enumerate() {
             let line_force = loads.line_force(base.active[..ts.np].iter().map(|&i| &tubes[i]));

@@ -57,7 +57,17 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     let mut ws = Workspace::default();
     {
         let mut hook = |si: usize, y: &mut [f64]| break_jumps(p, si, unk, y, &mut end_adjust);
-        shoot(p, &sol.x, 1.0, Grid::Fine, true, &extra, false, &mut ws, Some(&mut hook));
+        shoot(
+            p,
+            &sol.x,
+            1.0,
+            Grid::Fine,
+            true,
+            &extra,
+            false,
+            &mut ws,
+            Some(&mut hook),
+        );
     }
     tip_jumps(p, &mut ws, unk, &mut end_adjust);
     for j in 0..n {
@@ -84,7 +94,11 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
             let dxc = lu.solve(&rhs).ok_or_else(singular)?;
             // A tube grown past the tip tube it was level with becomes the tip tube: the
             // one-sided derivative is that of its material frame.
-            let f = if c == unk + n + j && p.base.ext[j] == p.base.length { j } else { tc };
+            let f = if c == unk + n + j && p.base.ext[j] == p.base.length {
+                j
+            } else {
+                tc
+            };
             let total = pose(c, f) + &yx * dxc;
             out.actuation_jacobian.column_mut(col_out).copy_from(&total);
         }
@@ -126,7 +140,14 @@ fn pose_column(frame: usize, y: &[f64], v: &[f64]) -> nalgebra::DVector<f64> {
 /// of the segment above (`next`, `None` beyond the tip) with tube j added at its end
 /// (`grown`: curved there if its curved part is) or, at its straight-to-curved transition,
 /// still straight.
-fn moved_rhs(p: &LoadedProblem, next: Option<usize>, j: usize, grown: bool, y: &[f64], dy: &mut [f64]) {
+fn moved_rhs(
+    p: &LoadedProblem,
+    next: Option<usize>,
+    j: usize,
+    grown: bool,
+    y: &[f64],
+    dy: &mut [f64],
+) {
     let n = p.n();
     let b = &p.base;
     let (mut k, mut tau, mut ei, mut lf) = (vec![0.0; n], vec![0.0; n], 0.0, p.distributed);
@@ -202,7 +223,14 @@ fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, unk: usize, end_adjust: &mut
         // L already this is the last segment's rate.
         let y = ws.y[..d].to_vec();
         if prefix == 1 {
-            rhs_state(p, &p.segs[last], 1.0, &y, &mut f_new, &mut vec![(0.0, 0.0); n]);
+            rhs_state(
+                p,
+                &p.segs[last],
+                1.0,
+                &y,
+                &mut f_new,
+                &mut vec![(0.0, 0.0); n],
+            );
         } else {
             moved_rhs(p, None, j, true, &y, &mut f_new);
         }

@@ -175,8 +175,10 @@ fn rhs(
         }
         let db = &yv[BF..BF + 9];
         let dm = &yv[MM..MM + 3];
-        let dbx = db[0] * m[0] + db[3] * m[1] + db[6] * m[2] + b[0] * dm[0] + b[3] * dm[1] + b[6] * dm[2];
-        let dby = db[1] * m[0] + db[4] * m[1] + db[7] * m[2] + b[1] * dm[0] + b[4] * dm[1] + b[7] * dm[2];
+        let dbx =
+            db[0] * m[0] + db[3] * m[1] + db[6] * m[2] + b[0] * dm[0] + b[3] * dm[1] + b[6] * dm[2];
+        let dby =
+            db[1] * m[0] + db[4] * m[1] + db[7] * m[2] + b[1] * dm[0] + b[4] * dm[1] + b[7] * dm[2];
         let dux = (dbx + dsx) / seg.ei;
         let duy = (dby + dsy) / seg.ei;
         let dt = [db[2], db[5], db[8]];
@@ -199,8 +201,8 @@ fn rhs(
             let (s, c) = sc[j];
             let dpsi = yv[PSI + j];
             dv[PSI + j] = yv[w0 + j];
-            dv[w0 + j] = k[j] / p.base.tors[j]
-                * (c * dpsi * ux + s * dux + s * dpsi * uy - c * duy);
+            dv[w0 + j] =
+                k[j] / p.base.tors[j] * (c * dpsi * ux + s * dux + s * dpsi * uy - c * duy);
         }
         for j in np..n {
             dv[PSI + j] = 0.0;

@@ -213,14 +213,16 @@ impl LoadedSolution {
 
     /// Internal force n(s) (N, base frame).
     pub fn internal_force(&self, s: f64) -> Vector3<f64> {
-        self.state(s)
-            .map_or(Vector3::zeros(), |(y, _)| Vector3::from_row_slice(&y[NF..NF + 3]))
+        self.state(s).map_or(Vector3::zeros(), |(y, _)| {
+            Vector3::from_row_slice(&y[NF..NF + 3])
+        })
     }
 
     /// Internal moment m(s) (N·m, base frame).
     pub fn internal_moment(&self, s: f64) -> Vector3<f64> {
-        self.state(s)
-            .map_or(Vector3::zeros(), |(y, _)| Vector3::from_row_slice(&y[MM..MM + 3]))
+        self.state(s).map_or(Vector3::zeros(), |(y, _)| {
+            Vector3::from_row_slice(&y[MM..MM + 3])
+        })
     }
 
     /// `base_force`: n(0), what the robot transmits to its base (base frame).
@@ -285,7 +287,9 @@ impl LoadedSolution {
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
         let mut out = vec![None; self.tube_count()];
         for (j, &tube) in self.problem.base.active.iter().enumerate() {
-            out[tube] = self.state(self.problem.base.ext[j]).map(|(y, _)| y[PSI + j]);
+            out[tube] = self
+                .state(self.problem.base.ext[j])
+                .map(|(y, _)| y[PSI + j]);
         }
         out
     }
