@@ -7,9 +7,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cannula::ftl::{analyze, ExactCase, FtlReport};
+use cannula::ftl::{analyze, analyze_loaded, ExactCase, FtlReport};
+use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::io::InputFile;
-use cannula::Deployment;
+use cannula::model::Loads;
+use cannula::{Backbone, Deployment, Equilibrium};
 use serde_json::{json, Value};
 
 use super::load_input;
@@ -51,28 +53,58 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     })?;
 
     let start = Instant::now();
-    let report =
-        analyze(&file.robot, deployment, &options).map_err(|source| CliError::Deployment {
-            file: label.clone(),
-            source,
-        })?;
-    let elapsed = start.elapsed();
+    let fail = |source| CliError::Deployment {
+        file: label.clone(),
+        source,
+    };
+    match file.loads.as_ref().filter(|l| !l.is_zero()) {
+        Some(loads) => {
+            let report = analyze_loaded(&file.robot, deployment, &options, loads).map_err(fail)?;
+            let elapsed = start.elapsed();
+            finish(
+                args,
+                &label,
+                &file,
+                deployment,
+                &report,
+                Some(loads),
+                elapsed,
+            )
+        }
+        None => {
+            let report = analyze(&file.robot, deployment, &options).map_err(fail)?;
+            let elapsed = start.elapsed();
+            finish(args, &label, &file, deployment, &report, None, elapsed)
+        }
+    }
+}
 
+/// Output of `cannula ftl` for an analysis with the shapes of either model.
+fn finish<S: Equilibrium>(
+    args: &FtlArgs,
+    label: &str,
+    file: &InputFile,
+    deployment: &Deployment,
+    report: &FtlReport<S>,
+    loads: Option<&Loads>,
+    elapsed: Duration,
+) -> Result<String, CliError> {
     let what = format!("{label}: the follow-the-leader error");
     ensure_finite(
         &what,
         std::iter::once(&report.error.value)
             .chain(&report.error.profile)
-            .chain(&report.run.times),
+            .chain(&report.run.times)
+            .chain(report.unloaded_error.iter().map(|u| &u.value)),
     )?;
 
     // Everything is computed before anything is written.
     let files = match &args.csv {
-        Some(dir) => csv_files(dir, &report, deployment.samples, &label)?,
+        Some(dir) => csv_files(dir, report, deployment.samples, label)?,
         None => Vec::new(),
     };
     let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(&report, deployment))
+        let mut s = serde_json::to_string_pretty(&json_report(report, deployment))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
@@ -81,7 +113,7 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
             .iter()
             .map(|(p, text)| (p.as_path(), text.lines().count().saturating_sub(1)))
             .collect();
-        summary(&label, &file, deployment, &report, elapsed, &written)
+        summary(label, file, deployment, report, loads, elapsed, &written)
     };
     if let Some(dir) = &args.csv {
         std::fs::create_dir_all(dir).map_err(|e| {
@@ -98,9 +130,9 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
 }
 
 /// Contents of `profile.csv` and, when there is a worst pair, `worst_shapes.csv`.
-fn csv_files(
+fn csv_files<S: Equilibrium>(
     dir: &Path,
-    report: &FtlReport,
+    report: &FtlReport<S>,
     samples: usize,
     label: &str,
 ) -> Result<Vec<(PathBuf, String)>, CliError> {
@@ -116,7 +148,7 @@ fn csv_files(
         shapes.push_str(SHAPES_HEADER);
         shapes.push('\n');
         for (shape, k, t) in [(1, w.k1, w.t1), (2, w.k2, w.t2)] {
-            let b = report.run.solutions[k].sample(samples);
+            let b = sample(&report.run.solutions[k], samples);
             ensure_finite(
                 &format!("{label}: the shape at t = {t}"),
                 b.s.iter().chain(b.position.iter().flat_map(|p| p.iter())),
@@ -138,6 +170,15 @@ fn csv_files(
     Ok(files)
 }
 
+/// `count` evenly spaced samples of a shape of either model, ends included.
+pub fn sample<C: DenseCurve>(curve: &C, count: usize) -> Backbone {
+    let l = curve.length();
+    let s: Vec<f64> = (0..count).map(|m| sample_arc_length(l, m, count)).collect();
+    let mut position = Vec::with_capacity(count);
+    curve.sample_positions(count, &mut position);
+    Backbone { s, position }
+}
+
 fn finite_or_null(x: Option<f64>) -> Value {
     match x {
         Some(v) if v.is_finite() => json!(v),
@@ -157,9 +198,9 @@ pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
 }
 
 /// The `--json` report: the stable keys of CONVENTIONS.md and a few more.
-fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
+fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment) -> Value {
     let ex = &report.exact;
-    json!({
+    let mut v = json!({
         "ftl_error": report.error.value,
         "worst": report.error.worst,
         "exact": {
@@ -177,7 +218,11 @@ fn json_report(report: &FtlReport, deployment: &Deployment) -> Value {
         },
         "steps": deployment.steps,
         "samples": deployment.samples,
-    })
+    });
+    if let Some(u) = &report.unloaded_error {
+        v["unloaded_ftl_error"] = json!(u.value);
+    }
+    v
 }
 
 /// A number for reading: three significant digits, with an exponent when very small or
@@ -222,7 +267,7 @@ pub fn lambda_line(lambda: Option<f64>, margin: Option<f64>) -> String {
 }
 
 /// The lines about snaps: never hidden.
-pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
+pub fn snap_lines<S>(out: &mut String, report: &FtlReport<S>, steps: usize) {
     let snaps = &report.run.snaps;
     if snaps.is_empty() {
         let _ = writeln!(
@@ -254,11 +299,12 @@ pub fn snap_lines(out: &mut String, report: &FtlReport, steps: usize) {
     }
 }
 
-fn summary(
+fn summary<S: Equilibrium>(
     label: &str,
     file: &InputFile,
     deployment: &Deployment,
-    report: &FtlReport,
+    report: &FtlReport<S>,
+    loads: Option<&Loads>,
     elapsed: Duration,
     written: &[(&Path, usize)],
 ) -> String {
@@ -304,6 +350,9 @@ fn summary(
             let _ = writeln!(out, "  no two shapes of non-zero length to compare");
         }
     }
+    if let Some(loads) = loads {
+        loaded_lines(&mut out, report, loads);
+    }
     let ex = &report.exact;
     verdict_lines(&mut out, ex);
     let _ = writeln!(
@@ -328,6 +377,59 @@ fn summary(
         elapsed.as_secs_f64()
     );
     out
+}
+
+/// What the loads are and what they do to E.
+pub fn loaded_lines<S>(out: &mut String, report: &FtlReport<S>, loads: &Loads) {
+    let _ = writeln!(
+        out,
+        "under loads ({}), acting at every step (the tip force and moment follow the tip)",
+        loads_summary(loads)
+    );
+    if let Some(u) = &report.unloaded_error {
+        let _ = writeln!(
+            out,
+            "  without them E = {}; the loads add {}",
+            reading_length(u.value),
+            reading_length(report.error.value - u.value)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  the exact-FTL verdict below is that of the unloaded model"
+    );
+}
+
+/// The non-zero loads in one line.
+pub fn loads_summary(loads: &Loads) -> String {
+    let v = |x: &nalgebra::Vector3<f64>| {
+        format!(
+            "[{}, {}, {}]",
+            reading_number(x.x),
+            reading_number(x.y),
+            reading_number(x.z)
+        )
+    };
+    let zero = nalgebra::Vector3::zeros();
+    let mut parts = Vec::new();
+    for (name, x, unit) in [
+        ("tip force", &loads.tip_force, "N"),
+        ("tip moment", &loads.tip_moment, "N·m"),
+        ("distributed force", &loads.distributed_force, "N/m"),
+        ("gravity", &loads.gravity, "m/s²"),
+    ] {
+        if *x != zero {
+            parts.push(format!("{name} {} {unit}", v(x)));
+        }
+    }
+    for p in &loads.point_forces {
+        parts.push(format!(
+            "point force {} N at s = {}",
+            v(&p.force),
+            reading_length(p.s)
+        ));
+    }
+    parts.join(", ")
 }
 
 /// The exact-FTL verdict as two lines of the human summary.

@@ -6,9 +6,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{to_toml_string, InputFile};
+use cannula::io::{loads_to_toml_string, to_toml_string, InputFile};
+use cannula::study::plan::plan_loaded;
 use cannula::study::{plan, Plan, Strategy};
-use cannula::Configuration;
+use cannula::{Configuration, Equilibrium};
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
@@ -85,12 +86,32 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     }
 
     let start = Instant::now();
-    let planned = plan(&file.robot, target, steps, samples, &options).map_err(|source| {
-        CliError::Deployment {
-            file: label.clone(),
-            source,
+    let fail = |source| CliError::Deployment {
+        file: label.clone(),
+        source,
+    };
+    match file.loads.as_ref().filter(|l| !l.is_zero()) {
+        Some(loads) => {
+            let planned =
+                plan_loaded(&file.robot, target, steps, samples, &options, loads).map_err(fail)?;
+            finish(args, &label, &file, target, &planned, start)
         }
-    })?;
+        None => {
+            let planned = plan(&file.robot, target, steps, samples, &options).map_err(fail)?;
+            finish(args, &label, &file, target, &planned, start)
+        }
+    }
+}
+
+/// Output of `cannula plan` for a plan with the shapes of either model.
+fn finish<S: Equilibrium>(
+    args: &PlanArgs,
+    label: &str,
+    file: &InputFile,
+    target: &Configuration,
+    planned: &Plan<S>,
+    start: Instant,
+) -> Result<String, CliError> {
     let elapsed = start.elapsed();
     let what = format!("{label}: the planned deployment");
     ensure_finite(
@@ -105,14 +126,14 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         ),
     )?;
 
-    let toml = planned_file(&label, &file, target, &planned);
+    let toml = planned_file(label, file, target, planned);
     let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(&planned, args, &toml))
+        let mut s = serde_json::to_string_pretty(&json_report(planned, args, &toml))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
     } else {
-        let sum = summary(&label, target, &planned, elapsed, args);
+        let sum = summary(label, target, planned, elapsed, args, file);
         match &args.output {
             Some(_) => sum,
             None => {
@@ -129,7 +150,12 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
 
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
-fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
+fn planned_file<S>(
+    label: &str,
+    file: &InputFile,
+    target: &Configuration,
+    planned: &Plan<S>,
+) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
@@ -150,10 +176,13 @@ fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: 
         Some(target),
         Some(&planned.deployment),
     ));
+    if let Some(loads) = &file.loads {
+        out.push_str(&loads_to_toml_string(loads));
+    }
     out
 }
 
-fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
+fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
     let ex = &planned.report.exact;
     let candidates: Vec<Value> = planned
         .candidates
@@ -180,18 +209,22 @@ fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
         "samples": planned.deployment.samples,
         "snaps": planned.report.run.snaps.len(),
     });
+    if let Some(u) = &planned.report.unloaded_error {
+        v["unloaded_ftl_error"] = json!(u.value);
+    }
     if args.output.is_none() {
         v["toml"] = json!(toml);
     }
     v
 }
 
-fn summary(
+fn summary<S>(
     label: &str,
     target: &Configuration,
-    planned: &Plan,
+    planned: &Plan<S>,
     elapsed: Duration,
     args: &PlanArgs,
+    file: &InputFile,
 ) -> String {
     let mut out = String::new();
     let ext: Vec<String> = target
@@ -209,6 +242,13 @@ fn summary(
         planned.deployment.waypoints.len()
     );
     let _ = writeln!(out, "strategy: {}", planned.strategy.name());
+    if let Some(loads) = file.loads.as_ref().filter(|l| !l.is_zero()) {
+        super::ftl::loaded_lines(&mut out, &planned.report, loads);
+        let _ = writeln!(
+            out,
+            "  (under loads the strategy with the smaller loaded E is chosen)"
+        );
+    }
     super::ftl::verdict_lines(&mut out, &planned.report.exact);
     let _ = writeln!(
         out,

@@ -2,19 +2,39 @@
 //! (CONVENTIONS.md "External loads"). Without them `solve` keeps the torsion model.
 
 use std::fmt::Write as _;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use cannula::io::InputFile;
 use cannula::mechanics::loaded::sensitivity::{sensitivity, Sensitivity};
 use cannula::mechanics::loaded::{LoadedSolution, LoadedSolver};
 use cannula::model::Loads;
-use cannula::{Configuration, SolverOptions};
+use cannula::{Backbone, Configuration, SolveError, SolverOptions, Stats};
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use serde_json::{json, Value};
+use serde::Serialize;
 
-use super::solve::{csv, finite_or_null, rows, SolveArgs};
+use super::solve::{csv, SolveArgs};
 use crate::error::CliError;
 use crate::output::{ensure_finite, fixed, write_file};
+
+/// The `--json` report of a loaded solve: the keys of the torsion report, `base_force` and
+/// `base_moment` when loads are given, `tip_compliance` / `actuation_jacobian` when asked for.
+#[derive(Serialize)]
+struct LoadedReport<'a> {
+    tip_position: [f64; 3],
+    tip_rotation: [[f64; 3]; 3],
+    base_twist: Vec<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    base_force: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    base_moment: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tip_compliance: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actuation_jacobian: Option<Vec<Vec<f64>>>,
+    backbone: &'a Backbone,
+    length: f64,
+    stats: &'a Stats,
+}
 
 /// The loaded solve when the file has a non-zero `[loads]` or a sensitivity is asked for;
 /// `None` leaves `solve` on the torsion model.
@@ -29,12 +49,15 @@ pub fn run(
     if loads.is_zero() && !args.compliance && !args.jacobian {
         return Ok(None);
     }
-    let fail = |e: &dyn std::fmt::Display| CliError::new(format!("{label}: {e}"));
+    let fail = |source: SolveError| CliError::Solve {
+        file: label.to_owned(),
+        source,
+    };
     let start = Instant::now();
-    let mut solver = LoadedSolver::new(options.clone(), loads.clone()).map_err(|e| fail(&e))?;
-    let sol = solver.solve(&file.robot, config).map_err(|e| fail(&e))?;
+    let mut solver = LoadedSolver::new(options.clone(), loads.clone()).map_err(fail)?;
+    let sol = solver.solve(&file.robot, config).map_err(fail)?;
     let sens = if args.compliance || args.jacobian {
-        Some(sensitivity(&sol).map_err(|e| fail(&e))?)
+        Some(sensitivity(&sol).map_err(fail)?)
     } else {
         None
     };
@@ -47,32 +70,59 @@ pub fn run(
     let what = format!("{label}: the solution");
     let (tip, rot) = (sol.tip_position(), sol.tip_rotation());
     let (nb, mb) = (sol.base_force(), sol.base_moment());
+    let twist = sol.base_twist();
     ensure_finite(
         &what,
         tip.iter()
             .chain(rot.iter())
             .chain(nb.iter())
-            .chain(mb.iter()),
+            .chain(mb.iter())
+            .chain(twist.iter().flatten()),
     )?;
     ensure_finite(&what, backbone.position.iter().flat_map(|p| p.iter()))?;
     ensure_finite(&what, frames.iter().flat_map(|r| r.iter()))?;
     if let Some(s) = &sens {
+        let what = format!("{label}: the tip compliance or actuation Jacobian");
         ensure_finite(
             &what,
             s.tip_compliance.iter().chain(s.actuation_jacobian.iter()),
         )?;
     }
     let text = if args.json {
-        let report = json_report(&sol, &backbone, &loads, sens.as_ref(), args);
+        let report = LoadedReport {
+            tip_position: tip.into(),
+            tip_rotation: rows3(&rot),
+            base_twist: twist,
+            base_force: (!loads.is_zero()).then(|| nb.into()),
+            base_moment: (!loads.is_zero()).then(|| mb.into()),
+            tip_compliance: sens.as_ref().filter(|_| args.compliance).map(|s| {
+                matrix_rows(&DMatrix::from_iterator(
+                    6,
+                    6,
+                    s.tip_compliance.iter().copied(),
+                ))
+            }),
+            actuation_jacobian: sens
+                .as_ref()
+                .filter(|_| args.jacobian)
+                .map(|s| matrix_rows(&s.actuation_jacobian)),
+            backbone: &backbone,
+            length: sol.length(),
+            stats: sol.stats(),
+        };
         let mut s = serde_json::to_string_pretty(&report).expect("JSON of finite numbers");
         s.push('\n');
         s
     } else {
-        let unloaded = cannula::solve(&file.robot, config, options).map_err(|e| fail(&e))?;
-        let shift = tip - unloaded.tip_position();
-        let mut s = summary(label, &sol, &loads, shift, elapsed.as_secs_f64());
+        let mut s = String::new();
+        header(&mut s, label, file, &sol);
+        if !loads.is_zero() {
+            let unloaded = cannula::solve(&file.robot, config, options).map_err(fail)?;
+            load_lines(&mut s, &loads, &sol, &unloaded);
+        }
+        solver_line(&mut s, sol.stats(), elapsed);
         if let Some(sens) = &sens {
-            sensitivity_summary(&mut s, sens, args);
+            sensitivity_lines(&mut s, sens, args);
         }
         s
     };
@@ -82,134 +132,111 @@ pub fn run(
     Ok(Some(text))
 }
 
+fn rows3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[(i, j)]))
+}
+
 fn matrix_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect()
 }
 
-fn vec3(v: &Vector3<f64>) -> Value {
-    json!([v.x, v.y, v.z])
+fn vector(x: &Vector3<f64>, decimals: usize) -> String {
+    format!(
+        "[{}, {}, {}]",
+        fixed(x.x, decimals),
+        fixed(x.y, decimals),
+        fixed(x.z, decimals)
+    )
 }
 
-/// The `--json` report of a loaded solve: the keys of the torsion report, `base_force`,
-/// `base_moment`, and `tip_compliance` / `actuation_jacobian` when asked for.
-fn json_report(
-    sol: &LoadedSolution,
-    backbone: &cannula::Backbone,
-    loads: &Loads,
-    sens: Option<&Sensitivity>,
-    args: &SolveArgs,
-) -> Value {
-    let st = sol.stats();
-    let mut report = json!({
-        "tip_position": vec3(&sol.tip_position()),
-        "tip_rotation": rows(&sol.tip_rotation()),
-        "base_twist": sol.base_twist().into_iter().map(finite_or_null).collect::<Vec<_>>(),
-        "backbone": {
-            "s": backbone.s,
-            "position": backbone.position.iter().map(|p| vec![p.x, p.y, p.z]).collect::<Vec<_>>(),
-        },
-        "length": sol.length(),
-        "stats": {
-            "iterations": st.iterations,
-            "integrations": st.integrations,
-            "rk_steps": st.steps,
-            "residual": finite_or_null(Some(st.residual)),
-            "continuation_stages": st.continuation_stages,
-            "load_steps": st.load_steps,
-            "jacobian_determinant": Value::Null,
-        },
-    });
-    let map = report.as_object_mut().expect("an object");
-    if !loads.is_zero() {
-        map.insert("base_force".into(), vec3(&sol.base_force()));
-        map.insert("base_moment".into(), vec3(&sol.base_moment()));
-    }
-    if let Some(s) = sens {
-        if args.compliance {
-            let c = DMatrix::from_iterator(6, 6, s.tip_compliance.iter().copied());
-            map.insert("tip_compliance".into(), json!(matrix_rows(&c)));
-        }
-        if args.jacobian {
-            map.insert(
-                "actuation_jacobian".into(),
-                json!(matrix_rows(&s.actuation_jacobian)),
-            );
-        }
-    }
-    report
-}
-
-fn summary(
-    label: &str,
-    sol: &LoadedSolution,
-    loads: &Loads,
-    shift: Vector3<f64>,
-    secs: f64,
-) -> String {
-    let mm = |x: f64| fixed(x * 1e3, 6);
-    let v = |x: &Vector3<f64>| format!("[{}, {}, {}]", fixed(x.x, 6), fixed(x.y, 6), fixed(x.z, 6));
-    let mut out = String::new();
+fn header(out: &mut String, label: &str, file: &InputFile, sol: &LoadedSolution) {
+    let n = file.robot.len();
+    let tubes = if n == 1 {
+        "1 tube".to_owned()
+    } else {
+        format!("{n} tubes")
+    };
     let _ = writeln!(
         out,
-        "{label}: {} tubes, robot length {} mm, loaded model",
-        sol.tube_count(),
-        mm(sol.length())
+        "{label}: {tubes}, robot length {} mm, loaded model (Cosserat rods)",
+        fixed(sol.length() * 1e3, 6)
     );
-    let _ = writeln!(
-        out,
-        "loads (base frame): tip force {} N, tip moment {} N·m",
-        v(&loads.tip_force),
-        v(&loads.tip_moment)
-    );
-    if loads.distributed_force != Vector3::zeros() || loads.gravity != Vector3::zeros() {
-        let _ = writeln!(
-            out,
-            "  distributed force {} N/m, gravity {} m/s²",
-            v(&loads.distributed_force),
-            v(&loads.gravity)
-        );
-    }
-    for p in &loads.point_forces {
-        let _ = writeln!(out, "  point force {} N at s = {} mm", v(&p.force), mm(p.s));
-    }
-    let tip = sol.tip_position();
+    let tip = sol.tip_position() * 1e3;
     let _ = writeln!(
         out,
         "tip position (mm):  x = {}, y = {}, z = {}",
-        mm(tip.x),
-        mm(tip.y),
-        mm(tip.z)
+        fixed(tip.x, 6),
+        fixed(tip.y, 6),
+        fixed(tip.z, 6)
     );
-    let _ = writeln!(
-        out,
-        "tip deflection vs unloaded (mm): [{}, {}, {}], |d| = {}",
-        mm(shift.x),
-        mm(shift.y),
-        mm(shift.z),
-        mm(shift.norm())
-    );
-    let _ = writeln!(
-        out,
-        "base force {} N, base moment {} N·m",
-        v(&sol.base_force()),
-        v(&sol.base_moment())
-    );
-    let st = sol.stats();
-    let _ = writeln!(
-        out,
-        "solver: {} Newton iterations, scaled residual {:.2e}, {} RK steps, {} load steps, {:.3} ms",
-        st.iterations,
-        st.residual,
-        st.steps,
-        st.load_steps,
-        secs * 1e3
-    );
-    out
+    let d = sol.tip_rotation().column(2).into_owned();
+    let _ = writeln!(out, "tip direction:      {}", vector(&d, 9));
 }
 
-fn sensitivity_summary(out: &mut String, s: &Sensitivity, args: &SolveArgs) {
+/// The loads, the tip deflection they cause against the unloaded shape, and the base
+/// reaction.
+fn load_lines(out: &mut String, loads: &Loads, sol: &LoadedSolution, unloaded: &cannula::Solution) {
+    let _ = writeln!(out, "loads (base frame):");
+    let zero = Vector3::zeros();
+    for (name, v, unit) in [
+        ("tip force", loads.tip_force, "N"),
+        ("tip moment", loads.tip_moment, "N·m"),
+        ("distributed force", loads.distributed_force, "N/m"),
+        ("gravity", loads.gravity, "m/s²"),
+    ] {
+        if v != zero {
+            let _ = writeln!(out, "  {name:<18} {} {unit}", vector(&v, 6));
+        }
+    }
+    for p in &loads.point_forces {
+        let _ = writeln!(
+            out,
+            "  point force        {} N at s = {} mm",
+            vector(&p.force, 6),
+            fixed(p.s * 1e3, 3)
+        );
+    }
+    let shift = (sol.tip_position() - unloaded.tip_position()) * 1e3;
+    let _ = writeln!(
+        out,
+        "tip deflection against the unloaded shape (mm): {}, |Δp| = {}",
+        vector(&shift, 6),
+        fixed(shift.norm(), 6)
+    );
+    let (r, r0) = (sol.tip_rotation(), unloaded.tip_rotation());
+    let cos = ((r0.transpose() * r).trace() - 1.0) / 2.0;
+    let _ = writeln!(
+        out,
+        "tip rotation against the unloaded shape: {}°",
+        fixed(cos.clamp(-1.0, 1.0).acos().to_degrees(), 6)
+    );
+    let _ = writeln!(
+        out,
+        "base force n(0) = {} N, base moment m(0) = {} N·m",
+        vector(&sol.base_force(), 6),
+        vector(&sol.base_moment(), 6)
+    );
+}
+
+fn solver_line(out: &mut String, st: &Stats, elapsed: Duration) {
+    let mut line = format!(
+        "solver: {} Newton iteration{}, scaled residual {:.2e}, {} RK steps, {} integration{}",
+        st.iterations,
+        if st.iterations == 1 { "" } else { "s" },
+        st.residual,
+        st.steps,
+        st.integrations,
+        if st.integrations == 1 { "" } else { "s" },
+    );
+    if st.load_steps > 0 {
+        let _ = write!(line, ", {} load-continuation stages", st.load_steps);
+    }
+    let _ = writeln!(out, "{line}, {:.3} ms", elapsed.as_secs_f64() * 1e3);
+}
+
+fn sensitivity_lines(out: &mut String, s: &Sensitivity, args: &SolveArgs) {
     let mut block = |name: &str, m: &DMatrix<f64>| {
         let _ = writeln!(out, "{name}:");
         for row in matrix_rows(m) {
@@ -219,11 +246,14 @@ fn sensitivity_summary(out: &mut String, s: &Sensitivity, args: &SolveArgs) {
     };
     if args.compliance {
         let c = DMatrix::from_iterator(6, 6, s.tip_compliance.iter().copied());
-        block("tip compliance [x y z θx θy θz] / [F; M]", &c);
+        block(
+            "tip compliance (rows [x y z θx θy θz] in m and rad, columns [Fx Fy Fz Mx My Mz] in N and N·m)",
+            &c,
+        );
     }
     if args.jacobian {
         block(
-            "actuation Jacobian [x y z θx θy θz] / [extensions, rotations]",
+            "actuation Jacobian (rows [x y z θx θy θz], columns [extension_1..N in m, rotation_1..N in rad])",
             &s.actuation_jacobian,
         );
     }

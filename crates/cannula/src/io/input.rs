@@ -920,6 +920,42 @@ pub fn to_toml_string(
     out
 }
 
+/// The `[loads]` table of `loads` in the file format (numbers written to read back exactly),
+/// to append to [`to_toml_string`]'s text; empty when every load is zero.
+pub fn loads_to_toml_string(loads: &Loads) -> String {
+    if loads.is_zero() {
+        return String::new();
+    }
+    let vector = |v: &nalgebra::Vector3<f64>| {
+        format!(
+            "[{}, {}, {}]",
+            toml_float(v.x),
+            toml_float(v.y),
+            toml_float(v.z)
+        )
+    };
+    let mut out = String::from("\n[loads]\n");
+    let zero = nalgebra::Vector3::zeros();
+    for (key, v) in [
+        ("tip_force", &loads.tip_force),
+        ("tip_moment", &loads.tip_moment),
+        ("distributed_force", &loads.distributed_force),
+        ("gravity", &loads.gravity),
+    ] {
+        if *v != zero {
+            out.push_str(&format!("{key} = {}\n", vector(v)));
+        }
+    }
+    for p in &loads.point_forces {
+        out.push_str(&format!(
+            "\n[[loads.point_forces]]\ns = {}\nforce = {}\n",
+            toml_float(p.s),
+            vector(&p.force)
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,4 +2,6 @@
 
 mod input;
 
-pub use input::{load, parse_str, to_toml_string, Format, InputError, InputFile};
+pub use input::{
+    load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile,
+};

@@ -30,6 +30,13 @@ pub enum SolveError {
         /// Stages of the continuation in the load tried.
         stages: usize,
     },
+    /// The equilibrium's shooting Jacobian is singular (a fold of the equilibria), so the
+    /// implicit-function theorem gives no derivative there.
+    #[error("the shooting Jacobian is singular at this equilibrium (a fold): no {what} there")]
+    Singular {
+        /// What could not be computed ("tip compliance", "actuation Jacobian").
+        what: &'static str,
+    },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]
     Options {

@@ -1,11 +1,12 @@
 //! Follow-the-leader plans: a deployment that reaches a target configuration.
 
-use crate::analysis::ftl::analysis::{analyze, FtlReport};
+use crate::analysis::ftl::analysis::{analyze, analyze_loaded, FtlReport};
 use crate::analysis::ftl::run::DeploymentError;
-use crate::mechanics::torsion::SolverOptions;
-use crate::model::Robot;
+use crate::mechanics::loaded::LoadedSolution;
+use crate::mechanics::torsion::{Solution, SolverOptions};
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
+use crate::model::{Loads, Robot};
 
 /// How a plan moves the tubes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,15 +29,16 @@ impl Strategy {
     }
 }
 
-/// A planned deployment with its analysis.
+/// A planned deployment with its analysis (shapes of the torsion model, or of the loaded
+/// model for [`plan_loaded`]).
 #[derive(Debug, Clone)]
-pub struct Plan {
+pub struct Plan<S = Solution> {
     /// The chosen strategy.
     pub strategy: Strategy,
     /// The chosen deployment.
     pub deployment: Deployment,
     /// Its analysis (E, exact-FTL verdict).
-    pub report: FtlReport,
+    pub report: FtlReport<S>,
     /// E of every strategy tried (m), in the order tried.
     pub candidates: Vec<(Strategy, f64)>,
 }
@@ -55,14 +57,45 @@ pub fn plan(
     samples: usize,
     options: &SolverOptions,
 ) -> Result<Plan, DeploymentError> {
+    choose(robot, target, steps, samples, true, |d| {
+        analyze(robot, d, options)
+    })
+}
+
+/// [`plan`] under `loads` (acting at every step, [`analyze_loaded`]). The exact-FTL
+/// conditions are those of the unloaded model and no deployment is exact under load, so the
+/// strategy with the smaller loaded E is chosen.
+pub fn plan_loaded(
+    robot: &Robot,
+    target: &Configuration,
+    steps: usize,
+    samples: usize,
+    options: &SolverOptions,
+    loads: &Loads,
+) -> Result<Plan<LoadedSolution>, DeploymentError> {
+    choose(robot, target, steps, samples, false, |d| {
+        analyze_loaded(robot, d, options, loads)
+    })
+}
+
+/// Tries the strategies in order with `analyze`, keeping the smaller E; with `prefer_exact`
+/// an exact Sec. V.E sequence is chosen at once.
+fn choose<S>(
+    robot: &Robot,
+    target: &Configuration,
+    steps: usize,
+    samples: usize,
+    prefer_exact: bool,
+    mut analyze: impl FnMut(&Deployment) -> Result<FtlReport<S>, DeploymentError>,
+) -> Result<Plan<S>, DeploymentError> {
     target.validate(robot, "configuration.")?;
     let mut candidates = Vec::new();
-    let mut best: Option<(Strategy, Deployment, FtlReport)> = None;
+    let mut best: Option<(Strategy, Deployment, FtlReport<S>)> = None;
     for strategy in [Strategy::Sequential, Strategy::Together] {
         let deployment = build(robot, target, strategy, steps, samples);
-        let report = analyze(robot, &deployment, options)?;
+        let report = analyze(&deployment)?;
         candidates.push((strategy, report.error.value));
-        let exact = strategy == Strategy::Sequential && report.exact.possible;
+        let exact = prefer_exact && strategy == Strategy::Sequential && report.exact.possible;
         let better = match &best {
             None => true,
             Some((_, _, b)) => report.error.value < b.error.value,

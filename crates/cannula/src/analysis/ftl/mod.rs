@@ -6,7 +6,7 @@ pub mod exact;
 pub mod metric;
 pub mod run;
 
-pub use analysis::{analyze, FtlReport};
+pub use analysis::{analyze, analyze_loaded, FtlReport};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
 pub use run::{run_deployment, run_deployment_with, DeploymentError, DeploymentRun, Snap};

@@ -81,17 +81,16 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     let pose = |c: usize, f: usize| pose_column(f, &ws.y[..d], &ws.y[d * (c + 1)..d * (c + 2)]);
     let tc = p.tip_carrier;
     let yx = DMatrix::from_fn(6, unk, |i, c| pose(c, tc)[i]);
-    let singular = || SolveError::Options {
-        option: "sensitivity",
-        problem: "the shooting Jacobian is singular at this equilibrium (a fold)".into(),
-    };
-    let dx = lu.solve(&(-compliance_rhs(p, &ws))).ok_or_else(singular)?;
+    let singular = |what| move || SolveError::Singular { what };
+    let dx = lu
+        .solve(&(-compliance_rhs(p, &ws)))
+        .ok_or_else(singular("tip compliance"))?;
     out.tip_compliance = Matrix6::from_iterator((&yx * dx).iter().copied());
     for j in 0..n {
         let tube = p.base.active[j];
         for (c, col_out) in [(unk + n + j, tube), (unk + j, n_tubes + tube)] {
             let rhs = -jfull.column(c).into_owned();
-            let dxc = lu.solve(&rhs).ok_or_else(singular)?;
+            let dxc = lu.solve(&rhs).ok_or_else(singular("actuation Jacobian"))?;
             // A tube grown past the tip tube it was level with becomes the tip tube: the
             // one-sided derivative is that of its material frame.
             let f = if c == unk + n + j && p.base.ext[j] == p.base.length {
