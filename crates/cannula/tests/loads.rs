@@ -516,3 +516,104 @@ fn innermost_at_tip(config: &Configuration) -> usize {
     let l = config.robot_length();
     config.extension.iter().position(|&e| e == l).unwrap()
 }
+
+/// A straight tube extended under a small constant transverse tip force: at every step of the
+/// deployment the tip deflects by F L(t)³/3EI for the current length L(t) (the force follows
+/// the tip), and the last step equals a cold loaded solve of the last configuration.
+#[test]
+fn in_a_deployment_the_tip_force_follows_the_tip() {
+    use cannula::ftl::{analyze_loaded, run_deployment_with};
+    use cannula::{Deployment, Waypoint};
+    let (ei, gj) = (2.0, 1.5);
+    let robot = Robot::new(vec![Tube::new(0.3, 0.0, ei, gj)]).unwrap();
+    let f = 2e-3;
+    let loads = Loads {
+        tip_force: Vector3::new(0.0, f, 0.0),
+        ..Loads::default()
+    };
+    let deployment = Deployment {
+        steps: 10,
+        samples: 50,
+        waypoints: vec![
+            Waypoint {
+                t: 0.0,
+                configuration: Configuration::with_base_rotation(vec![0.0], vec![0.0]),
+            },
+            Waypoint {
+                t: 1.0,
+                configuration: Configuration::with_base_rotation(vec![0.12], vec![0.0]),
+            },
+        ],
+    };
+    let mut solver = LoadedSolver::new(SolverOptions::default(), loads.clone())
+        .unwrap()
+        .for_deployment();
+    let run = run_deployment_with(&mut solver, &robot, &deployment).unwrap();
+    for (sol, config) in run.solutions.iter().zip(&run.configurations) {
+        let l = config.robot_length();
+        let expected = f * l.powi(3) / (3.0 * ei);
+        let got = sol.tip_position()[1];
+        // The elastica's first correction is of relative size (F L²/EI)² ~ 1e-10.
+        assert!(
+            (got - expected).abs() < 1e-7 * expected,
+            "L = {l}: tip deflection {got:e}, F L³/3EI = {expected:e}"
+        );
+    }
+    let last = run.configurations.last().unwrap();
+    let cold = loaded(&robot, last, loads.clone());
+    let dp = (cold.tip_position() - run.solutions.last().unwrap().tip_position()).norm();
+    assert!(dp < 1e-12, "warm and cold differ by {dp:e} m");
+    // A straight tube follows the leader exactly without load. Under the force, shape b at
+    // the end s = L_a of a shorter shape a is y_b(L_a) = F L_a²(3L_b − L_a)/6EI, shape a
+    // F L_a³/3EI: they differ by F L_a²(L_b − L_a)/2EI, and E (eq. 14) is the largest of these.
+    let report = analyze_loaded(&robot, &deployment, &SolverOptions::default(), &loads).unwrap();
+    let unloaded = report.unloaded_error.as_ref().unwrap().value;
+    assert!(unloaded < 1e-12, "unloaded E = {unloaded:e}");
+    assert!(report.exact.possible);
+    let lengths: Vec<f64> = run
+        .configurations
+        .iter()
+        .map(|c| c.robot_length())
+        .collect();
+    let mut expected: f64 = 0.0;
+    for (a, la) in lengths.iter().enumerate() {
+        for lb in &lengths[a + 1..] {
+            expected = expected.max(f * la * la * (lb - la) / (2.0 * ei));
+        }
+    }
+    let e = report.error.value;
+    assert!(
+        (e - expected).abs() < 1e-5 * expected,
+        "loaded E = {e:e}, small-deflection value {expected:e}"
+    );
+}
+
+#[test]
+fn sweep_paths_reach_load_components() {
+    use cannula::study::sweep::{apply, ParamPath};
+    let text = r#"
+[[tubes]]
+length = 0.3
+curvature = 0.0
+bending_stiffness = 2.0
+torsional_stiffness = 1.5
+
+[configuration]
+extension = [0.1]
+rotation = [0.0]
+"#;
+    let file = cannula::io::parse_str(text, cannula::io::Format::Toml, "t.toml").unwrap();
+    let path: ParamPath = "loads.tip_force[2]".parse().unwrap();
+    assert_eq!(path.to_string(), "loads.tip_force[2]");
+    assert_eq!(path.unit(), "N");
+    let varied = apply(&file, &path, 0.5).unwrap();
+    assert_eq!(varied.loads.unwrap().tip_force, Vector3::new(0.0, 0.5, 0.0));
+    let err = "loads.tip_force[4]".parse::<ParamPath>().unwrap_err();
+    assert!(err.to_string().contains("components 1 to 3"), "{err}");
+    assert!("loads.weight[1]".parse::<ParamPath>().is_err());
+    // Gravity needs densities and diameters: the variant is invalid, naming the key.
+    let err = apply(&file, &"loads.gravity[2]".parse().unwrap(), -9.81).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.starts_with("loads.gravity[2] = -9.81: "), "{msg}");
+    assert!(msg.contains("density"), "{msg}");
+}

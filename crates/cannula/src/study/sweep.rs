@@ -10,6 +10,11 @@
 //! | `configuration.KEY[J]` | joint J of the `[configuration]`: `extension`, `rotation`, `actuator_rotation` |
 //! | `deployment.waypoints[W].KEY[J]` | joint J of waypoint W of the `[deployment]` (same keys) |
 //! | `deployment.waypoints[W].t` | the time of waypoint W |
+//! | `loads.KEY[J]` | component J (x, y, z = 1, 2, 3) of a `[loads]` vector: `tip_force`, `tip_moment`, `distributed_force`, `gravity` |
+//!
+//! A file with non-zero `[loads]` is evaluated with the loaded model (the tip under load, or E
+//! of the deployment under load); a load path on a file without `[loads]` starts from zero
+//! loads.
 //!
 //! Leaving an index out sets every one: `tubes.curvature` is the curvature of every tube,
 //! `deployment.waypoints.rotation[2]` the rotation of tube 2 in every waypoint (a rotation held
@@ -54,10 +59,11 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::analysis::ftl::{ftl_error, run_deployment, FtlMetric};
+use crate::analysis::ftl::{ftl_error, run_deployment, run_deployment_with, FtlMetric};
 use crate::io::InputFile;
+use crate::mechanics::loaded::LoadedSolver;
 use crate::mechanics::torsion::{solve, SolverOptions};
-use crate::model::{Configuration, Rotation};
+use crate::model::{Configuration, Loads, Rotation};
 use crate::model::{Robot, TubeField};
 
 /// A joint-value array of a configuration or waypoint.
@@ -99,6 +105,63 @@ impl JointKey {
     }
 }
 
+/// A vector of the `[loads]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LoadKey {
+    /// `tip_force` (N).
+    TipForce,
+    /// `tip_moment` (N·m).
+    TipMoment,
+    /// `distributed_force` (N/m).
+    DistributedForce,
+    /// `gravity` (m/s²).
+    Gravity,
+}
+
+impl LoadKey {
+    /// Every key, in the file format's order.
+    pub const ALL: [LoadKey; 4] = [
+        LoadKey::TipForce,
+        LoadKey::TipMoment,
+        LoadKey::DistributedForce,
+        LoadKey::Gravity,
+    ];
+
+    /// The key in files.
+    pub fn key(self) -> &'static str {
+        match self {
+            LoadKey::TipForce => "tip_force",
+            LoadKey::TipMoment => "tip_moment",
+            LoadKey::DistributedForce => "distributed_force",
+            LoadKey::Gravity => "gravity",
+        }
+    }
+
+    /// The unit, for labels.
+    pub fn unit(self) -> &'static str {
+        match self {
+            LoadKey::TipForce => "N",
+            LoadKey::TipMoment => "N·m",
+            LoadKey::DistributedForce => "N/m",
+            LoadKey::Gravity => "m/s²",
+        }
+    }
+
+    /// The vector in `loads`.
+    pub fn vector(self, loads: &mut Loads) -> &mut Vector3<f64> {
+        match self {
+            LoadKey::TipForce => &mut loads.tip_force,
+            LoadKey::TipMoment => &mut loads.tip_moment,
+            LoadKey::DistributedForce => &mut loads.distributed_force,
+            LoadKey::Gravity => &mut loads.gravity,
+        }
+    }
+
+    fn parse(s: &str) -> Option<LoadKey> {
+        LoadKey::ALL.into_iter().find(|k| k.key() == s)
+    }
+}
+
 /// A parameter of an input file. Indices are 0-based here (`None`: every tube or waypoint) and
 /// 1-based in the text form ([`FromStr`], [`fmt::Display`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -131,13 +194,21 @@ pub enum ParamPath {
         /// 0-based waypoint index.
         waypoint: usize,
     },
+    /// `loads.KEY[J]` or `loads.KEY`.
+    Load {
+        /// The load vector.
+        key: LoadKey,
+        /// 0-based component (x, y, z); `None` for every component.
+        component: Option<usize>,
+    },
 }
 
 /// The accepted forms of a path, for messages.
 pub const VALID_FORMS: &str = "tubes[I].FIELD (FIELD: length, curved_length, curvature, \
 torsion, bending_stiffness, torsional_stiffness), configuration.KEY[J] and \
 deployment.waypoints[W].KEY[J] (KEY: extension, rotation, actuator_rotation), \
-deployment.waypoints[W].t; indices count from 1, and leaving one out sets every tube or \
+deployment.waypoints[W].t, loads.KEY[J] (KEY: tip_force, tip_moment, distributed_force, \
+gravity; J = 1, 2, 3 for x, y, z); indices count from 1, and leaving one out sets every tube or \
 waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
 /// Why a sweep could not be set up or run. Every message starts with the path.
@@ -242,6 +313,18 @@ impl FromStr for ParamPath {
                     tube: zero(*tube),
                 })
             }
+            [("loads", None), (key, component)] => {
+                let key = LoadKey::parse(key).ok_or_else(unknown)?;
+                match component {
+                    Some(c) if *c > 3 => Err(err(format!(
+                        "a load vector has components 1 to 3 (x, y, z), not {c}"
+                    ))),
+                    _ => Ok(ParamPath::Load {
+                        key,
+                        component: zero(*component),
+                    }),
+                }
+            }
             _ => Err(unknown()),
         }
     }
@@ -272,6 +355,9 @@ impl fmt::Display for ParamPath {
             ParamPath::WaypointTime { waypoint } => {
                 write!(f, "deployment.waypoints[{}].t", waypoint + 1)
             }
+            ParamPath::Load { key, component } => {
+                write!(f, "loads.{}{}", key.key(), index(component))
+            }
         }
     }
 }
@@ -283,6 +369,7 @@ impl ParamPath {
             ParamPath::Tube { field, .. } => field.unit(),
             ParamPath::Configuration { key, .. } | ParamPath::Waypoint { key, .. } => key.unit(),
             ParamPath::WaypointTime { .. } => "",
+            ParamPath::Load { key, .. } => key.unit(),
         }
     }
 
@@ -296,6 +383,14 @@ impl ParamPath {
                 .iter()
                 .filter_map(|t| field.get(t))
                 .collect());
+        }
+        if let ParamPath::Load { key, component } = *self {
+            let mut loads = file.loads.clone().unwrap_or_default();
+            let v = *key.vector(&mut loads);
+            return Ok(match component {
+                Some(c) => vec![v[c]],
+                None => v.iter().copied().collect(),
+            });
         }
         let mut out = Vec::new();
         self.visit_joints(&mut file.clone(), &mut |x| out.push(*x))?;
@@ -341,7 +436,7 @@ impl ParamPath {
             ))
         };
         match *self {
-            ParamPath::Tube { .. } => Ok(()),
+            ParamPath::Tube { .. } | ParamPath::Load { .. } => Ok(()),
             ParamPath::Configuration { key, tube } => {
                 let c = file
                     .configuration
@@ -439,6 +534,13 @@ pub fn apply(file: &InputFile, path: &ParamPath, value: f64) -> Result<InputFile
             field.set(t, value);
         }
         out.robot = Robot::new(tubes).map_err(|e| invalid(e.to_string()))?;
+    } else if let ParamPath::Load { key, component } = *path {
+        let loads = out.loads.get_or_insert_with(Loads::default);
+        let v = key.vector(loads);
+        match component {
+            Some(c) => v[c] = value,
+            None => v.fill(value),
+        }
     } else {
         path.visit_joints(&mut out, &mut |x| *x = value)?;
     }
@@ -449,6 +551,16 @@ pub fn apply(file: &InputFile, path: &ParamPath, value: f64) -> Result<InputFile
     if let Some(d) = &out.deployment {
         d.validate(&out.robot, "deployment.")
             .map_err(|e| invalid(e.to_string()))?;
+    }
+    if let Some(loads) = &out.loads {
+        loads
+            .validate(&out.robot)
+            .map_err(|e| invalid(e.to_string()))?;
+        if let (Some(c), None) = (&out.configuration, &out.deployment) {
+            loads
+                .check_length(c.robot_length().max(0.0))
+                .map_err(|e| invalid(e.to_string()))?;
+        }
     }
     Ok(out)
 }
@@ -504,7 +616,10 @@ impl Measure {
                     Err(err("the file has no [configuration] table"))
                 }
             }
-            ParamPath::Tube { .. } => match (&file.deployment, &file.configuration) {
+            ParamPath::Tube { .. } | ParamPath::Load { .. } => match (
+                &file.deployment,
+                &file.configuration,
+            ) {
                 (Some(_), _) => Ok(Measure::FtlError),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(
@@ -576,16 +691,31 @@ pub fn evaluate(
                 .deployment
                 .as_ref()
                 .ok_or("the file has no [deployment] table")?;
-            let run = run_deployment(&file.robot, d, options).map_err(|e| e.to_string())?;
-            let solved = start.elapsed().as_secs_f64();
-            let error = ftl_error(&run.solutions, &run.times, d.samples);
+            let (solved, error, snaps) = match loaded(file) {
+                Some(loads) => {
+                    let mut solver = LoadedSolver::new(options.clone(), loads.clone())
+                        .map_err(|e| e.to_string())?
+                        .for_deployment();
+                    let run = run_deployment_with(&mut solver, &file.robot, d)
+                        .map_err(|e| e.to_string())?;
+                    let solved = start.elapsed().as_secs_f64();
+                    let error = ftl_error(&run.solutions, &run.times, d.samples);
+                    (solved, error, run.snaps.len())
+                }
+                None => {
+                    let run = run_deployment(&file.robot, d, options).map_err(|e| e.to_string())?;
+                    let solved = start.elapsed().as_secs_f64();
+                    let error = ftl_error(&run.solutions, &run.times, d.samples);
+                    (solved, error, run.snaps.len())
+                }
+            };
             let metric = start.elapsed().as_secs_f64() - solved;
             Ok(SweepPoint {
                 value,
                 outcome: Outcome::Ftl(error),
                 solve_seconds: solved,
                 metric_seconds: metric,
-                snaps: run.snaps.len(),
+                snaps,
             })
         }
         Measure::TipPosition => {
@@ -593,8 +723,15 @@ pub fn evaluate(
                 .configuration
                 .as_ref()
                 .ok_or("the file has no [configuration] table")?;
-            let sol = solve(&file.robot, c, options).map_err(|e| e.to_string())?;
-            let tip = sol.tip_position();
+            let tip = match loaded(file) {
+                Some(loads) => LoadedSolver::new(options.clone(), loads.clone())
+                    .and_then(|mut s| s.solve(&file.robot, c))
+                    .map_err(|e| e.to_string())?
+                    .tip_position(),
+                None => solve(&file.robot, c, options)
+                    .map_err(|e| e.to_string())?
+                    .tip_position(),
+            };
             Ok(SweepPoint {
                 value,
                 outcome: Outcome::Tip(tip),
@@ -604,6 +741,11 @@ pub fn evaluate(
             })
         }
     }
+}
+
+/// The file's loads when they are not all zero (then the loaded model is used).
+fn loaded(file: &InputFile) -> Option<&Loads> {
+    file.loads.as_ref().filter(|l| !l.is_zero())
 }
 
 /// A sweep: a base file, a parameter and its values. Every variant is built and validated by
