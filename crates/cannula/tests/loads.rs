@@ -40,7 +40,12 @@ fn difference(a: &LoadedSolution, b: &Solution) -> (f64, f64, f64) {
 fn test_robots() -> Vec<(String, Robot, Configuration)> {
     let mut out = Vec::new();
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
-    for name in ["paper-pair", "helical-pair", "nitinol-three-tube"] {
+    for name in [
+        "paper-pair",
+        "helical-pair",
+        "nitinol-three-tube",
+        "loaded-pair",
+    ] {
         let file = cannula::io::load(std::path::Path::new(&format!("{root}/{name}.toml"))).unwrap();
         out.push((name.to_string(), file.robot, file.configuration.unwrap()));
     }
