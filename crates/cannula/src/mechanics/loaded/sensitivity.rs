@@ -70,8 +70,8 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
         );
     }
     tip_jumps(p, &mut ws, unk, &mut end_adjust);
-    for j in 0..n {
-        ws.ends[j * (cols + 1) + 1 + unk + n + j] += end_adjust[j];
+    for (j, adjust) in end_adjust.iter().enumerate() {
+        ws.ends[j * (cols + 1) + 1 + unk + n + j] += adjust;
     }
     let mut r = Vec::new();
     let mut jac = Vec::new();
@@ -235,8 +235,8 @@ fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, unk: usize, end_adjust: &mut
         }
         end_adjust[j] = f_new[PSI + n + j];
         let col = d * (unk + n + j + 1);
-        for i in 0..d {
-            ws.y[col + i] += f_new[i];
+        for (yi, fi) in ws.y[col..col + d].iter_mut().zip(&f_new) {
+            *yi += fi;
         }
     }
 }

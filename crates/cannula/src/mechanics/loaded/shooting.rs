@@ -437,26 +437,23 @@ pub(crate) fn residual(
     }
     if let Some((jac, cols)) = jac {
         jac.clear();
-        let mut rows = vec![vec![0.0; cols]; 5 + n];
+        jac.resize((5 + n) * cols, 0.0);
         for c in 0..cols {
             let v = &ws.y[d * (c + 1)..d * (c + 2)];
             let (db, dn, dm) = tip_parts(v);
             let dq = db.transpose() * (m - mt) + b.transpose() * dm;
-            for i in 0..3 {
-                rows[i][c] = dn[i] * p.scale_f;
+            for (i, dni) in dn.iter().enumerate() {
+                jac[i * cols + c] = dni * p.scale_f;
             }
-            rows[3][c] = dq[0] * p.scale_m;
-            rows[4][c] = dq[1] * p.scale_m;
+            jac[3 * cols + c] = dq[0] * p.scale_m;
+            jac[4 * cols + c] = dq[1] * p.scale_m;
             for j in 0..n {
                 let mut dw = ws.ends[j * (cols_all + 1) + c + 1];
                 if j == tc {
                     dw -= mt.dot(&db.column(2).into_owned()) / p.base.tors[j];
                 }
-                rows[5 + j][c] = dw * p.scale_w;
+                jac[(5 + j) * cols + c] = dw * p.scale_w;
             }
-        }
-        for row in rows {
-            jac.extend(row);
         }
     }
 }
