@@ -4,7 +4,7 @@
 //!
 //! With r(x, λ) = 0 the shooting residuals, dx/dλ = −(∂r/∂x)⁻¹ ∂r/∂λ and the tip pose
 //! changes by Y_x dx/dλ + Y_λ, Y the variational columns at the tip: position δp(L) and
-//! rotation vector δθ = vex(δB Bᵀ) + t δψ_f (δR = [δθ]× R, R = B R_z(ψ_f)). Rotation inputs
+//! rotation vector δθ = vex(δB Bᵀ) + t δψ_f (δR = \[δθ\]× R, R = B R_z(ψ_f)). Rotation inputs
 //! are variational columns seeded at s = 0. An extension moves break points: where the
 //! right-hand side jumps from f⁻ to f⁺ at a moving s_b, the variation jumps by (f⁻ − f⁺) δs_b;
 //! at a tube's end the growing side is used (the tube present alone beyond the tubes it
