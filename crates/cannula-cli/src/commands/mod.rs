@@ -8,6 +8,7 @@ pub mod plan;
 pub mod reproduce;
 pub mod solve;
 pub mod stability;
+mod solve_loads;
 pub mod sweep;
 
 use std::path::Path;

@@ -215,7 +215,7 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
                     "  {:>w$} {:>14}{}",
                     p.value,
                     fixed(e * 1e3, 6),
-                    if p.stable { "" } else { "  UNSTABLE steps" }
+                    stability_note(p.stable, "  UNSTABLE steps")
                 );
             }
         }
@@ -234,7 +234,7 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
                     fixed(t.x * 1e3, 6),
                     fixed(t.y * 1e3, 6),
                     fixed(t.z * 1e3, 6),
-                    if p.stable { "" } else { "  UNSTABLE" }
+                    stability_note(p.stable, "  UNSTABLE")
                 );
             }
         }
@@ -276,4 +276,14 @@ fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_
         }
     }
     v
+}
+
+/// The note after a sweep row: nothing when stable, `unstable` when not, and a note when the
+/// model has no stability test (the loaded model).
+fn stability_note(stable: Option<bool>, unstable: &'static str) -> &'static str {
+    match stable {
+        Some(true) => "",
+        Some(false) => unstable,
+        None => "  (stability not tested: loaded model)",
+    }
 }

@@ -38,6 +38,7 @@ use crate::model::Robot;
 use crate::model::{self as tube, Tube, TubeField};
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
+use crate::model::{Loads, PointForce};
 
 /// The contents of an input file, validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +49,9 @@ pub struct InputFile {
     pub configuration: Option<Configuration>,
     /// The `[deployment]` table, if given (validated against the robot).
     pub deployment: Option<Deployment>,
+    /// The `[loads]` table, if given (validated against the robot; point forces are checked
+    /// against the robot's length where it is solved).
+    pub loads: Option<Loads>,
 }
 
 /// The syntax of an input file.
@@ -349,7 +353,14 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
 // ---------------------------------------------------------------------------------------
 // Walking the tree into the model's types.
 
-const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment"];
+const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment", "loads"];
+const LOADS_KEYS: &[&str] = &[
+    "tip_force",
+    "tip_moment",
+    "distributed_force",
+    "gravity",
+    "point_forces",
+];
 const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotation"];
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
@@ -554,10 +565,15 @@ impl Walker<'_> {
             Some(node) => Some(self.deployment(node, &robot)?),
             None => None,
         };
+        let loads = match top.get("loads") {
+            Some(node) => Some(self.loads(node, &robot)?),
+            None => None,
+        };
         Ok(InputFile {
             robot,
             configuration,
             deployment,
+            loads,
         })
     }
 
@@ -634,9 +650,59 @@ impl Walker<'_> {
             (true, false) => self.material_tube(&t, length, curvature, material[0])?,
         };
         tube.name = name;
+        tube.density = self.opt_number(&t, "density")?;
         tube.curved_length = curved_length.unwrap_or(length);
         tube.torsion = torsion;
         Ok(tube)
+    }
+
+    /// A 3-vector key.
+    fn vector3(&self, node: &Node, key: &str) -> Result<nalgebra::Vector3<f64>, InputError> {
+        let v = self.number_array(node, key)?;
+        if v.len() != 3 {
+            return Err(self.invalid(
+                key,
+                format!("must have 3 components [x, y, z], got {}", v.len()),
+            ));
+        }
+        Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
+    }
+
+    /// The `[loads]` table (CONVENTIONS.md "External loads").
+    fn loads(&self, node: &Node, robot: &Robot) -> Result<Loads, InputError> {
+        let t = self.table(node, "loads".into(), "a table ([loads])")?;
+        self.check_keys(&t, LOADS_KEYS)?;
+        let mut loads = Loads::default();
+        for (key, slot) in [
+            ("tip_force", &mut loads.tip_force),
+            ("tip_moment", &mut loads.tip_moment),
+            ("distributed_force", &mut loads.distributed_force),
+            ("gravity", &mut loads.gravity),
+        ] {
+            if let Some(n) = t.get(key) {
+                *slot = self.vector3(n, &t.key(key))?;
+            }
+        }
+        if let Some(n) = t.get("point_forces") {
+            let Node::Array(items) = n else {
+                return Err(self.invalid(
+                    t.key("point_forces"),
+                    format!(
+                        "must be an array of tables ([[loads.point_forces]]), got {}",
+                        kind(n)
+                    ),
+                ));
+            };
+            for (i, item) in items.iter().enumerate() {
+                let pt = self.table(item, format!("loads.point_forces[{}]", i + 1), "a table")?;
+                self.check_keys(&pt, &["s", "force"])?;
+                let s = self.req_number(&pt, "s")?;
+                let force = self.vector3(self.required(&pt, "force")?, &pt.key("force"))?;
+                loads.point_forces.push(PointForce { s, force });
+            }
+        }
+        loads.validate(robot).map_err(|e| self.model(e))?;
+        Ok(loads)
     }
 
     /// A tube whose stiffness comes from its material and cross-section (`first` is the
@@ -871,6 +937,42 @@ pub fn to_toml_string(
             ));
             write_joints(&mut out, &w.configuration);
         }
+    }
+    out
+}
+
+/// The `[loads]` table of `loads` in the file format (numbers written to read back exactly),
+/// to append to [`to_toml_string`]'s text; empty when every load is zero.
+pub fn loads_to_toml_string(loads: &Loads) -> String {
+    if loads.is_zero() {
+        return String::new();
+    }
+    let vector = |v: &nalgebra::Vector3<f64>| {
+        format!(
+            "[{}, {}, {}]",
+            toml_float(v.x),
+            toml_float(v.y),
+            toml_float(v.z)
+        )
+    };
+    let mut out = String::from("\n[loads]\n");
+    let zero = nalgebra::Vector3::zeros();
+    for (key, v) in [
+        ("tip_force", &loads.tip_force),
+        ("tip_moment", &loads.tip_moment),
+        ("distributed_force", &loads.distributed_force),
+        ("gravity", &loads.gravity),
+    ] {
+        if *v != zero {
+            out.push_str(&format!("{key} = {}\n", vector(v)));
+        }
+    }
+    for p in &loads.point_forces {
+        out.push_str(&format!(
+            "\n[[loads.point_forces]]\ns = {}\nforce = {}\n",
+            toml_float(p.s),
+            vector(&p.force)
+        ));
     }
     out
 }

@@ -3,5 +3,7 @@
 mod input;
 mod task;
 
-pub use input::{load, parse_str, to_toml_string, Format, InputError, InputFile};
+pub use input::{
+    load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile,
+};
 pub use task::{load_task, parse_task_str};

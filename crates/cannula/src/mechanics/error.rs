@@ -38,6 +38,23 @@ pub enum SolveError {
         /// The robot's length L (m).
         length: f64,
     },
+    /// The loaded model's Newton's method (with continuation in the load) did not converge.
+    #[error("the loaded boundary value problem did not converge: {iterations} Newton iterations, scaled residual {residual:.3e}, {stages} load-continuation stages")]
+    LoadNotConverged {
+        /// Newton iterations taken, over all stages.
+        iterations: usize,
+        /// Largest scaled residual at the end (forces × L²/EI, moments × L/EI, strains × L).
+        residual: f64,
+        /// Stages of the continuation in the load tried.
+        stages: usize,
+    },
+    /// The equilibrium's shooting Jacobian is singular (a fold of the equilibria), so the
+    /// implicit-function theorem gives no derivative there.
+    #[error("the shooting Jacobian is singular at this equilibrium (a fold): no {what} there")]
+    Singular {
+        /// What could not be computed ("tip compliance", "actuation Jacobian").
+        what: &'static str,
+    },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]
     Options {

@@ -8,6 +8,7 @@
 
 mod error;
 mod stability;
+pub mod loaded;
 mod stats;
 pub mod torsion;
 

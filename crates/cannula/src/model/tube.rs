@@ -31,6 +31,9 @@ pub struct Tube {
     /// Inner diameter (m), when known; used to check that the tubes nest.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub inner_diameter: Option<f64>,
+    /// Density ρ (kg/m³), when known; gravity loads ρ A g per unit length (`[loads].gravity`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
 }
 
 impl Tube {
@@ -51,6 +54,7 @@ impl Tube {
             torsional_stiffness,
             outer_diameter: None,
             inner_diameter: None,
+            density: None,
         }
     }
 
@@ -101,6 +105,18 @@ impl Tube {
         self
     }
 
+    /// Sets the density ρ (kg/m³), used by gravity loads.
+    pub fn with_density(mut self, density: f64) -> Self {
+        self.density = Some(density);
+        self
+    }
+
+    /// Cross-section area π(OD² − ID²)/4 (m²), when both diameters are known.
+    pub fn area(&self) -> Option<f64> {
+        let (od, id) = (self.outer_diameter?, self.inner_diameter?);
+        Some(std::f64::consts::PI * (od * od - id * id) / 4.0)
+    }
+
     /// Length of the straight proximal part (m).
     pub fn straight_length(&self) -> f64 {
         self.length - self.curved_length
@@ -149,6 +165,11 @@ impl Tube {
                 ),
             ));
         }
+        if let Some(rho) = self.density {
+            if rho <= 0.0 {
+                return Err(bad("density", format!("must be positive, got {rho}")));
+            }
+        }
         if let Some(od) = self.outer_diameter {
             if od <= 0.0 {
                 return Err(bad("outer_diameter", format!("must be positive, got {od}")));
@@ -192,11 +213,13 @@ pub enum TubeField {
     OuterDiameter,
     /// `inner_diameter` (m), optional.
     InnerDiameter,
+    /// `density` ρ (kg/m³), optional; needed with `[loads].gravity`.
+    Density,
 }
 
 impl TubeField {
     /// Every field, in the order of the file format.
-    pub const ALL: [TubeField; 8] = [
+    pub const ALL: [TubeField; 9] = [
         TubeField::Length,
         TubeField::CurvedLength,
         TubeField::Curvature,
@@ -205,6 +228,7 @@ impl TubeField {
         TubeField::TorsionalStiffness,
         TubeField::OuterDiameter,
         TubeField::InnerDiameter,
+        TubeField::Density,
     ];
 
     /// The fields every tube has (the diameters are optional); these a sweep can set.
@@ -233,6 +257,7 @@ impl TubeField {
             TubeField::TorsionalStiffness => "torsional_stiffness",
             TubeField::OuterDiameter => "outer_diameter",
             TubeField::InnerDiameter => "inner_diameter",
+            TubeField::Density => "density",
         }
     }
 
@@ -245,10 +270,11 @@ impl TubeField {
             | TubeField::InnerDiameter => "m",
             TubeField::Curvature | TubeField::Torsion => "1/m",
             TubeField::BendingStiffness | TubeField::TorsionalStiffness => "N·m²",
+            TubeField::Density => "kg/m³",
         }
     }
 
-    /// The value in `t` (`None` for a diameter that is not known).
+    /// The value in `t` (`None` for a diameter or density that is not known).
     pub fn get(self, t: &Tube) -> Option<f64> {
         match self {
             TubeField::Length => Some(t.length),
@@ -259,6 +285,7 @@ impl TubeField {
             TubeField::TorsionalStiffness => Some(t.torsional_stiffness),
             TubeField::OuterDiameter => t.outer_diameter,
             TubeField::InnerDiameter => t.inner_diameter,
+            TubeField::Density => t.density,
         }
     }
 
@@ -273,6 +300,7 @@ impl TubeField {
             TubeField::TorsionalStiffness => t.torsional_stiffness = value,
             TubeField::OuterDiameter => t.outer_diameter = Some(value),
             TubeField::InnerDiameter => t.inner_diameter = Some(value),
+            TubeField::Density => t.density = Some(value),
         }
     }
 
@@ -285,6 +313,7 @@ impl TubeField {
         keys.extend([
             TubeField::OuterDiameter.key(),
             TubeField::InnerDiameter.key(),
+            TubeField::Density.key(),
         ]);
         keys
     }

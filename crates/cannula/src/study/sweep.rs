@@ -10,6 +10,11 @@
 //! | `configuration.KEY[J]` | joint J of the `[configuration]`: `extension`, `rotation`, `actuator_rotation` |
 //! | `deployment.waypoints[W].KEY[J]` | joint J of waypoint W of the `[deployment]` (same keys) |
 //! | `deployment.waypoints[W].t` | the time of waypoint W |
+//! | `loads.KEY[J]` | component J (x, y, z = 1, 2, 3) of a `[loads]` vector: `tip_force`, `tip_moment`, `distributed_force`, `gravity` |
+//!
+//! A file with non-zero `[loads]` is evaluated with the loaded model (the tip under load, or E
+//! of the deployment under load); a load path on a file without `[loads]` starts from zero
+//! loads.
 //!
 //! Leaving an index out sets every one: `tubes.curvature` is the curvature of every tube,
 //! `deployment.waypoints.rotation[2]` the rotation of tube 2 in every waypoint (a rotation held
@@ -53,11 +58,14 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::analysis::ftl::{ftl_error, run_deployment, DeploymentError, FtlMetric};
+use crate::analysis::ftl::{
+    ftl_error, run_deployment, run_deployment_with, DeploymentError, FtlMetric,
+};
 use crate::io::InputFile;
+use crate::mechanics::loaded::LoadedSolver;
 use crate::mechanics::torsion::{solve, SolverOptions};
-use crate::mechanics::SolveError;
-use crate::model::{Configuration, Rotation};
+use crate::mechanics::{Equilibrium, SolveError};
+use crate::model::{Configuration, Loads, Rotation};
 use crate::model::{Robot, TubeField};
 
 /// A joint-value array of a configuration or waypoint.
@@ -99,6 +107,63 @@ impl JointKey {
     }
 }
 
+/// A vector of the `[loads]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LoadKey {
+    /// `tip_force` (N).
+    TipForce,
+    /// `tip_moment` (N·m).
+    TipMoment,
+    /// `distributed_force` (N/m).
+    DistributedForce,
+    /// `gravity` (m/s²).
+    Gravity,
+}
+
+impl LoadKey {
+    /// Every key, in the file format's order.
+    pub const ALL: [LoadKey; 4] = [
+        LoadKey::TipForce,
+        LoadKey::TipMoment,
+        LoadKey::DistributedForce,
+        LoadKey::Gravity,
+    ];
+
+    /// The key in files.
+    pub fn key(self) -> &'static str {
+        match self {
+            LoadKey::TipForce => "tip_force",
+            LoadKey::TipMoment => "tip_moment",
+            LoadKey::DistributedForce => "distributed_force",
+            LoadKey::Gravity => "gravity",
+        }
+    }
+
+    /// The unit, for labels.
+    pub fn unit(self) -> &'static str {
+        match self {
+            LoadKey::TipForce => "N",
+            LoadKey::TipMoment => "N·m",
+            LoadKey::DistributedForce => "N/m",
+            LoadKey::Gravity => "m/s²",
+        }
+    }
+
+    /// The vector in `loads`.
+    pub fn vector(self, loads: &mut Loads) -> &mut Vector3<f64> {
+        match self {
+            LoadKey::TipForce => &mut loads.tip_force,
+            LoadKey::TipMoment => &mut loads.tip_moment,
+            LoadKey::DistributedForce => &mut loads.distributed_force,
+            LoadKey::Gravity => &mut loads.gravity,
+        }
+    }
+
+    fn parse(s: &str) -> Option<LoadKey> {
+        LoadKey::ALL.into_iter().find(|k| k.key() == s)
+    }
+}
+
 /// A parameter of an input file. Indices are 0-based here (`None`: every tube or waypoint) and
 /// 1-based in the text form ([`FromStr`], [`fmt::Display`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -131,13 +196,21 @@ pub enum ParamPath {
         /// 0-based waypoint index.
         waypoint: usize,
     },
+    /// `loads.KEY[J]` or `loads.KEY`.
+    Load {
+        /// The load vector.
+        key: LoadKey,
+        /// 0-based component (x, y, z); `None` for every component.
+        component: Option<usize>,
+    },
 }
 
 /// The accepted forms of a path, for messages.
 pub const VALID_FORMS: &str = "tubes[I].FIELD (FIELD: length, curved_length, curvature, \
 torsion, bending_stiffness, torsional_stiffness), configuration.KEY[J] and \
 deployment.waypoints[W].KEY[J] (KEY: extension, rotation, actuator_rotation), \
-deployment.waypoints[W].t; indices count from 1, and leaving one out sets every tube or \
+deployment.waypoints[W].t, loads.KEY[J] (KEY: tip_force, tip_moment, distributed_force, \
+gravity; J = 1, 2, 3 for x, y, z); indices count from 1, and leaving one out sets every tube or \
 waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
 /// Why a sweep could not be set up or run. Every message starts with the path.
@@ -259,6 +332,18 @@ impl FromStr for ParamPath {
                     tube: zero(*tube),
                 })
             }
+            [("loads", None), (key, component)] => {
+                let key = LoadKey::parse(key).ok_or_else(unknown)?;
+                match component {
+                    Some(c) if *c > 3 => Err(err(format!(
+                        "a load vector has components 1 to 3 (x, y, z), not {c}"
+                    ))),
+                    _ => Ok(ParamPath::Load {
+                        key,
+                        component: zero(*component),
+                    }),
+                }
+            }
             _ => Err(unknown()),
         }
     }
@@ -289,6 +374,9 @@ impl fmt::Display for ParamPath {
             ParamPath::WaypointTime { waypoint } => {
                 write!(f, "deployment.waypoints[{}].t", waypoint + 1)
             }
+            ParamPath::Load { key, component } => {
+                write!(f, "loads.{}{}", key.key(), index(component))
+            }
         }
     }
 }
@@ -300,6 +388,7 @@ impl ParamPath {
             ParamPath::Tube { field, .. } => field.unit(),
             ParamPath::Configuration { key, .. } | ParamPath::Waypoint { key, .. } => key.unit(),
             ParamPath::WaypointTime { .. } => "",
+            ParamPath::Load { key, .. } => key.unit(),
         }
     }
 
@@ -313,6 +402,14 @@ impl ParamPath {
                 .iter()
                 .filter_map(|t| field.get(t))
                 .collect());
+        }
+        if let ParamPath::Load { key, component } = *self {
+            let mut loads = file.loads.clone().unwrap_or_default();
+            let v = *key.vector(&mut loads);
+            return Ok(match component {
+                Some(c) => vec![v[c]],
+                None => v.iter().copied().collect(),
+            });
         }
         let mut out = Vec::new();
         self.visit_joints(&mut file.clone(), &mut |x| out.push(*x))?;
@@ -358,7 +455,7 @@ impl ParamPath {
             ))
         };
         match *self {
-            ParamPath::Tube { .. } => Ok(()),
+            ParamPath::Tube { .. } | ParamPath::Load { .. } => Ok(()),
             ParamPath::Configuration { key, tube } => {
                 let c = file
                     .configuration
@@ -456,6 +553,13 @@ pub fn apply(file: &InputFile, path: &ParamPath, value: f64) -> Result<InputFile
             field.set(t, value);
         }
         out.robot = Robot::new(tubes).map_err(|e| invalid(e.to_string()))?;
+    } else if let ParamPath::Load { key, component } = *path {
+        let loads = out.loads.get_or_insert_with(Loads::default);
+        let v = key.vector(loads);
+        match component {
+            Some(c) => v[c] = value,
+            None => v.fill(value),
+        }
     } else {
         path.visit_joints(&mut out, &mut |x| *x = value)?;
     }
@@ -466,6 +570,16 @@ pub fn apply(file: &InputFile, path: &ParamPath, value: f64) -> Result<InputFile
     if let Some(d) = &out.deployment {
         d.validate(&out.robot, "deployment.")
             .map_err(|e| invalid(e.to_string()))?;
+    }
+    if let Some(loads) = &out.loads {
+        loads
+            .validate(&out.robot)
+            .map_err(|e| invalid(e.to_string()))?;
+        if let (Some(c), None) = (&out.configuration, &out.deployment) {
+            loads
+                .check_length(c.robot_length().max(0.0))
+                .map_err(|e| invalid(e.to_string()))?;
+        }
     }
     Ok(out)
 }
@@ -521,7 +635,10 @@ impl Measure {
                     Err(err("the file has no [configuration] table"))
                 }
             }
-            ParamPath::Tube { .. } => match (&file.deployment, &file.configuration) {
+            ParamPath::Tube { .. } | ParamPath::Load { .. } => match (
+                &file.deployment,
+                &file.configuration,
+            ) {
                 (Some(_), _) => Ok(Measure::FtlError),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(
@@ -570,8 +687,8 @@ pub struct SweepPoint {
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
     /// Whether the shape (every step's shape, for a deployment) is stable by the Jacobi test
-    /// (docs/stability.md).
-    pub stable: bool,
+    /// (docs/stability.md); `None` for a model without the test (the loaded model).
+    pub stable: Option<bool>,
 }
 
 /// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
@@ -589,21 +706,39 @@ pub fn evaluate(
                 .deployment
                 .as_ref()
                 .ok_or(EvaluateError::MissingTable("deployment"))?;
-            let run = run_deployment(&file.robot, d, options)?;
-            let error = ftl_error(&run.solutions, &run.times, d.samples);
-            let stable = run
-                .stability
-                .as_ref()
-                .map_or(true, |st| st.unstable_steps.is_empty());
-            (Outcome::Ftl(error), run.snaps.len(), stable)
+            let run = match loaded(file) {
+                Some(loads) => {
+                    let mut solver =
+                        LoadedSolver::new(options.clone(), loads.clone())?.for_deployment();
+                    let run = run_deployment_with(&mut solver, &file.robot, d)?;
+                    (ftl_error(&run.solutions, &run.times, d.samples), run.snaps.len(), run.stability.clone())
+                }
+                None => {
+                    let run = run_deployment(&file.robot, d, options)?;
+                    (ftl_error(&run.solutions, &run.times, d.samples), run.snaps.len(), run.stability.clone())
+                }
+            };
+            let (error, snaps, stability) = run;
+            let stable = stability.map(|st| st.unstable_steps.is_empty());
+            (Outcome::Ftl(error), snaps, stable)
         }
         Measure::TipPosition => {
             let c = file
                 .configuration
                 .as_ref()
                 .ok_or(EvaluateError::MissingTable("configuration"))?;
-            let sol = solve(&file.robot, c, options)?;
-            (Outcome::Tip(sol.tip_position()), 0, sol.stability().stable)
+            match loaded(file) {
+                Some(loads) => {
+                    let sol = LoadedSolver::new(options.clone(), loads.clone())
+                        .and_then(|mut s| s.solve(&file.robot, c))?;
+                    let stable = sol.stability().map(|st| st.stable);
+                    (Outcome::Tip(sol.tip_position()), 0, stable)
+                }
+                None => {
+                    let sol = solve(&file.robot, c, options)?;
+                    (Outcome::Tip(sol.tip_position()), 0, Some(sol.stability().stable))
+                }
+            }
         }
     };
     Ok(SweepPoint {
@@ -612,6 +747,11 @@ pub fn evaluate(
         snaps,
         stable,
     })
+}
+
+/// The file's loads when they are not all zero (then the loaded model is used).
+fn loaded(file: &InputFile) -> Option<&Loads> {
+    file.loads.as_ref().filter(|l| !l.is_zero())
 }
 
 /// A sweep: a base file, a parameter and its values. Every variant is built and validated by

@@ -7,7 +7,7 @@ pub mod metric;
 pub mod run;
 pub mod violation;
 
-pub use analysis::{analyze, FtlReport};
+pub use analysis::{analyze, analyze_loaded, FtlReport};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
 pub use run::{

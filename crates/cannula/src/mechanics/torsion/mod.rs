@@ -2,7 +2,7 @@
 //! eq. 7–8 solved by shooting, the bending curvature of eq. 9 and the kinematics of eq. 1.
 
 mod jacobi;
-mod problem;
+pub(crate) mod problem;
 mod shooting;
 mod solution;
 mod solver;

@@ -224,6 +224,7 @@ fn make_stats(
         warm_started,
         jacobian_determinant: det,
         restarts: 0,
+        load_steps: 0,
     }
 }
 

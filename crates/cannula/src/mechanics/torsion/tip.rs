@@ -22,7 +22,7 @@ pub fn equilibrium_at_tip_angles(
 ) -> Result<Solution, SolveError> {
     options.validate()?;
     config.validate(robot, "")?;
-    let mut p = Problem::new(robot, config, options.max_step, options.max_step_angle);
+    let mut p = Problem::new(robot, config, options.max_step, options.max_step_angle)?;
     let x = relative_tip_angles(&p, tip_angles);
     let mut ws = Workspace::default();
     let mut shot = Shot::default();
