@@ -173,6 +173,10 @@ fn header(out: &mut String, label: &str, file: &InputFile, sol: &LoadedSolution)
     );
     let d = sol.tip_rotation().column(2).into_owned();
     let _ = writeln!(out, "tip direction:      {}", vector(&d, 9));
+    let _ = writeln!(
+        out,
+        "stability:          not tested (the loaded model has no stability test yet; docs/stability.md)"
+    );
 }
 
 /// The loads, the tip deflection they cause against the unloaded shape, and the base
