@@ -34,6 +34,8 @@ enum Command {
     Ftl(commands::ftl::FtlArgs),
     /// Plan a deployment that reaches the file's [configuration] following the leader
     Plan(commands::plan::PlanArgs),
+    /// Find the deployment to the file's [configuration] with the least follow-the-leader error
+    Optimize(commands::optimize::OptimizeArgs),
     /// Regenerate the paper's study (Fig. 3–5) as plots, data and a report
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Vary one input of a file and write E or the tip position against it
@@ -46,6 +48,7 @@ impl Command {
             Command::Solve(args) => commands::solve::run(args),
             Command::Ftl(args) => commands::ftl::run(args),
             Command::Plan(args) => commands::plan::run(args),
+            Command::Optimize(args) => commands::optimize::run(args),
             Command::Reproduce(args) => commands::reproduce::run(args),
             Command::Sweep(args) => commands::sweep::run(args),
         }

@@ -3,6 +3,7 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use cannula::ftl::metric::refinement_tolerance;
 use cannula::ftl::{ftl_error, ftl_error_brute_force, FtlMetric};
 use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::{Configuration, Robot, Solution, Solver, SolverOptions, Tube};
@@ -80,14 +81,30 @@ fn distance_at<C: DenseCurve>(shapes: &[C], k1: usize, k2: usize, s: f64) -> f64
     (shapes[k1].position(s) - shapes[k2].position(s)).norm()
 }
 
-/// Fast and brute force agree: same E and profile bit for bit (the curves sample through
-/// `position`), the same number of pairs, and the fast path's worst pair really reaches E.
+/// `fast` is below `exact` by at most the refinement tolerance max(1e-12 m, 1e-9·E) of
+/// `ftl_error` (it stops refining a pair whose bound is within that of the best value found;
+/// every value it returns is an exact candidate, so never above), plus `round_off`.
+fn within_tolerance(fast: f64, exact: f64, round_off: f64) -> bool {
+    fast <= exact + round_off && exact - fast <= refinement_tolerance(exact) + round_off
+}
+
+/// Fast and brute force agree: E and every d(t_k) to the refinement tolerance of
+/// `ftl_error` (bit for bit before it had one; the curves sample through `position`), the
+/// same number of pairs, and the fast path's worst pair really reaches E.
 fn check_same<C: DenseCurve>(shapes: &[C], samples: usize) -> (FtlMetric, FtlMetric) {
     let t = times(shapes.len());
     let fast = ftl_error(shapes, &t, samples);
     let brute = ftl_error_brute_force(shapes, &t, samples);
-    assert_eq!(fast.value, brute.value, "E");
-    assert_eq!(fast.profile, brute.profile, "profile");
+    assert!(
+        within_tolerance(fast.value, brute.value, 0.0),
+        "E: {} vs {}",
+        fast.value,
+        brute.value
+    );
+    assert_eq!(fast.profile.len(), brute.profile.len());
+    for (f, b) in fast.profile.iter().zip(&brute.profile) {
+        assert!(within_tolerance(*f, *b, 0.0), "profile: {f} vs {b}");
+    }
     assert_eq!(fast.pairs_total, brute.pairs_total);
     assert_eq!(brute.pairs_evaluated, brute.pairs_total);
     assert!(fast.pairs_evaluated <= fast.pairs_total);
@@ -348,19 +365,20 @@ fn deployment(steps: usize, angle: f64) -> Vec<Solution> {
 }
 
 /// Fast against brute force on solver output: `Solution`'s sampler rounds its arc lengths
-/// differently from `position`'s callers (by an ulp), so agreement is to round-off.
+/// differently from `position`'s callers (by an ulp), so agreement is to round-off (1e-15 m)
+/// on top of the refinement tolerance.
 fn check_close(shapes: &[Solution], samples: usize) -> FtlMetric {
     let t = times(shapes.len());
     let fast = ftl_error(shapes, &t, samples);
     let brute = ftl_error_brute_force(shapes, &t, samples);
     assert!(
-        (fast.value - brute.value).abs() <= 1e-15,
+        within_tolerance(fast.value, brute.value, 1e-15),
         "{} vs {}",
         fast.value,
         brute.value
     );
     for (f, b) in fast.profile.iter().zip(&brute.profile) {
-        assert!((f - b).abs() <= 1e-15, "{f} vs {b}");
+        assert!(within_tolerance(*f, *b, 1e-15), "{f} vs {b}");
     }
     assert_eq!(fast.pairs_total, brute.pairs_total);
     fast
@@ -410,7 +428,7 @@ fn fast_path_needs_few_dense_evaluations() {
     let brute = ftl_error_brute_force(&counted, &t, samples);
     let brute_dense = dense.load(Ordering::Relaxed);
     assert_eq!(brute_dense, 60 * 59 / 2 * samples);
-    assert!((fast.value - brute.value).abs() <= 1e-15);
+    assert!(within_tolerance(fast.value, brute.value, 1e-15));
     // Only the first few, nearly straight steps (d ~ 1e-10 m, within the bounds' slack) need
     // many; every later step a handful.
     assert!(

@@ -2,6 +2,7 @@
 //! output; `main` prints it only if the command succeeded.
 
 pub mod ftl;
+pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;

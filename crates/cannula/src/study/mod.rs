@@ -1,7 +1,9 @@
 //! Studies over parameters of the model: plans, sweeps and the paper's study.
 
+pub mod optimize;
 pub mod paper;
 pub mod plan;
 pub mod sweep;
 
+pub use optimize::{optimize, OptimizeSettings, Optimized};
 pub use plan::{plan, Plan, Strategy};

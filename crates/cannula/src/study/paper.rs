@@ -154,6 +154,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
             samples,
             waypoints: vec![at(0.0, 0.0), at(1.0, INSERTION)],
         }),
+        optimize: None,
     }
 }
 

@@ -19,8 +19,14 @@
 //! each — K(K−1)/2·M evaluations (2·10⁷ for K = 200, M = 1000).
 //!
 //! [`ftl_error`] computes the same candidate values with the same floating-point expression
-//! and skips only candidates it has *proved* cannot beat the best value found, so it returns
-//! the same E, profile and (unless candidates tie) worst pair. It is a branch and bound over
+//! and skips only candidates it has *proved* cannot beat the best value found by more than
+//! the **refinement tolerance** max(10⁻¹² m, 10⁻⁹·best) ([`refinement_tolerance`]), so it
+//! returns E and every d(t_k) to within that tolerance below the brute force's (every value
+//! it returns is an exact candidate value, never above), and the same worst pair unless
+//! candidates tie to within it. The tolerance stops the search from refining pairs whose
+//! bounds sit just above the best (ties, and the many nearly equal candidates of deployments
+//! that nearly follow the leader), where proving the last ulp cost brute force. It is a
+//! branch and bound over
 //! (pair, arc-length range), with rigorous bounds built from the samples alone:
 //!
 //! 1. **Samples once.** Every shape is sampled once through its own sampler (a sweep for
@@ -79,10 +85,12 @@
 //! evaluations of the nearly straight first steps grow as O(K²M) but with a small factor
 //! (≈ 2·10⁻³ here).
 //!
-//! The worst case is a deployment that follows the leader (nearly) exactly, E ≈ 0: every
-//! bound exceeds E by its slack, nothing can be dismissed, and the search turns into the
-//! brute force (the same O(K²M) dense evaluations, in parallel; ~1.2 times its time on one
-//! thread). Correct, just not faster.
+//! The worst case is a deployment that follows the leader exactly to within the bounds'
+//! interpolation slack, E below ρ ≈ κh²/7 (~10⁻⁷ m at 1000 samples over 10 cm): every bound
+//! exceeds E by its slack, more than the refinement tolerance, nothing can be dismissed, and
+//! the search turns into the brute force (the same O(K²M) dense evaluations, in parallel).
+//! Correct, just not faster: the tolerance removes the cost of ties above that slack, not
+//! this one, which only sharper (higher-order) bounds between samples would.
 //!
 //! With a sampler that agrees bit for bit with [`DenseCurve::position`] (the default one)
 //! fast path and brute force agree bit for bit; [`Solution`]'s sampler rounds its arc lengths
@@ -99,6 +107,25 @@ use crate::geometry::DenseCurve;
 
 /// Smallest relative Lipschitz slack η assumed for the curves.
 const LIPSCHITZ_SLACK: f64 = 1.0e-6;
+
+/// Absolute part of the refinement tolerance (m): see [`refinement_tolerance`].
+pub const ABSOLUTE_TOLERANCE: f64 = 1.0e-12;
+/// Relative part of the refinement tolerance: see [`refinement_tolerance`].
+pub const RELATIVE_TOLERANCE: f64 = 1.0e-9;
+
+/// The refinement tolerance max(10⁻¹² m, 10⁻⁹·best) of [`ftl_error`]: a pair (or part of one)
+/// whose upper bound does not exceed the best value found by more than this is not refined,
+/// so the value returned is below the exact maximum by at most this much (of the result).
+#[inline]
+pub fn refinement_tolerance(best: f64) -> f64 {
+    ABSOLUTE_TOLERANCE.max(RELATIVE_TOLERANCE * best)
+}
+
+/// Whether an upper bound can still beat `best` by more than the tolerance.
+#[inline]
+fn worth(bound: f64, best: f64) -> bool {
+    bound > best + refinement_tolerance(best)
+}
 
 pub use crate::geometry::sample_arc_length;
 
@@ -236,8 +263,8 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 }
 
 /// The FTL error E of eq. 14, its location and the per-step profile: the values of
-/// [`ftl_error_brute_force`] (the same floating-point maximum and profile, the same worst pair
-/// unless candidates tie), by a parallel (rayon) branch and bound that evaluates densely only
+/// [`ftl_error_brute_force`] to within the [`refinement_tolerance`] max(10⁻¹² m, 10⁻⁹·E)
+/// below (the same worst pair unless candidates tie to within it), by a parallel (rayon) branch and bound that evaluates densely only
 /// the candidates it cannot rule out — for K = 200 shapes of M = 1000 samples of a two-tube
 /// deployment, ~16 ms on one thread against ~0.35 s. See the [module documentation](self)
 /// for the algorithm, its cost and the bit-for-bit caveat of [`Solution`]'s sampler.
@@ -662,7 +689,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         let leaf_of = |m: usize| (((m as f64 * step * sb.scale) as usize).min(n - 1)) >> LEAF_SHIFT;
         let slack = sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin;
         let beats = |e2: f64, best: f64| {
-            let thr = best - slack;
+            let thr = best + refinement_tolerance(best) - slack;
             thr < 0.0 || e2 > thr * thr
         };
         // Exact value of candidate m, updating `best`; where s is one of b's sample arc
@@ -759,7 +786,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             [(c0, b0), (c1, b1)]
         };
         for (c, bound) in order {
-            if bound > best.0 {
+            if worth(bound, best.0) {
                 self.depth_first(trees, a, b, level - 1, c, best, queue, touched);
             }
         }
@@ -785,7 +812,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         let mut touched = vec![false; k];
         let mut queue = Vec::with_capacity((1 << LEAF_SHIFT) + 1);
         while let Some(item) = heap.pop() {
-            if item.bound <= best.0 {
+            if !worth(item.bound, best.0) {
                 break;
             }
             let i = item.partner as usize;
@@ -814,7 +841,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             for c in [2 * q, 2 * q + 1] {
                 if c < below {
                     let bound = self.bound(trees, a, b, level - 1, c);
-                    if bound > best.0 {
+                    if worth(bound, best.0) {
                         heap.push(Item {
                             bound,
                             partner: i as u32,
@@ -991,14 +1018,13 @@ mod tests {
         assert_eq!((w.k1, w.k2), at);
         assert!((w.s - shapes[at.0].len).abs() < 1e-15);
         assert_eq!((w.t1, w.t2), (times[at.0], times[at.1]));
+        // Within the refinement tolerance of the brute force (bit for bit before it had one).
         let brute = ftl_error_brute_force(&shapes, &times, 200);
-        assert_eq!(
-            fast,
-            FtlMetric {
-                pairs_evaluated: fast.pairs_evaluated,
-                ..brute
-            }
-        );
+        assert!(fast.value <= brute.value);
+        assert!(brute.value - fast.value <= refinement_tolerance(brute.value));
+        for (f, b) in fast.profile.iter().zip(&brute.profile) {
+            assert!(*f <= *b && b - f <= refinement_tolerance(*b));
+        }
     }
 
     #[test]

@@ -1,0 +1,256 @@
+//! `cannula optimize FILE`: the deployment to the file's `[configuration]` (the target) with
+//! the least follow-the-leader error E (eq. 14) the search finds, against the two baselines
+//! (all tubes together at the target's angles, the paper's Fig. 4 deployment, and the
+//! `cannula plan` deployment); `-o` writes it as an input file for `cannula ftl`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use cannula::io::{to_toml_string, InputFile};
+use cannula::study::optimize::{optimize_with, Optimized, Origin, OptimizeSettings};
+use cannula::{Configuration, Deployment};
+use serde_json::{json, Value};
+
+use super::ftl::snap_lines;
+use super::load_input;
+use crate::error::CliError;
+use crate::output::{ensure_finite, reading_length, write_file};
+use crate::progress::Progress;
+
+/// Arguments of `cannula optimize`.
+#[derive(Debug, clap::Args)]
+pub struct OptimizeArgs {
+    /// Input file (.toml or .json) with the tubes, the target [configuration] and optional
+    /// [optimize] settings (and [deployment], whose first waypoint is then the start)
+    pub file: PathBuf,
+    /// Write the optimised input file (tubes, target, [deployment]) here
+    #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
+    pub output: Option<PathBuf>,
+    /// Print the result as JSON instead of the summary
+    #[arg(long)]
+    pub json: bool,
+    /// Interior waypoints K [default: the file's [optimize], else 7]
+    #[arg(long, value_name = "K")]
+    pub knots: Option<usize>,
+    /// E evaluations the search may spend [default: the file's [optimize], else 3000]
+    #[arg(long, value_name = "N")]
+    pub budget: Option<usize>,
+    /// Seed of the search [default: the file's [optimize], else 0]
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Shapes of the optimised deployment [default: the file's [optimize], else 200]
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Samples per shape [default: the file's [optimize], else 1000]
+    #[arg(long, value_name = "M")]
+    pub samples: Option<usize>,
+    /// No progress bar
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub solver: super::SolverArgs,
+}
+
+/// A stable identifier of where the deployment comes from.
+fn origin_id(o: Origin) -> &'static str {
+    match o {
+        Origin::Search => "search",
+        Origin::Together => "together",
+        Origin::Plan => "plan",
+    }
+}
+
+/// The settings: defaults, then the file's `[optimize]`, then the flags; an error names a
+/// bad flag.
+fn settings(args: &OptimizeArgs, file: &InputFile) -> Result<OptimizeSettings, CliError> {
+    let mut s = file.optimize.clone().unwrap_or_default();
+    s.knots = args.knots.unwrap_or(s.knots);
+    s.budget = args.budget.unwrap_or(s.budget);
+    s.seed = args.seed.unwrap_or(s.seed);
+    s.steps = args.steps.unwrap_or(s.steps);
+    s.samples = args.samples.unwrap_or(s.samples);
+    s.validate(&file.robot).map_err(|e| {
+        let flag = e.key.replace('_', "-");
+        CliError::new(format!("--{flag}: {}", e.problem))
+    })?;
+    Ok(s)
+}
+
+/// Runs `cannula optimize`; returns the text for standard output.
+pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
+    let options = args.solver.options()?;
+    let label = args.file.display().to_string();
+    let file = load_input(&args.file)?;
+    let target = file.configuration.as_ref().ok_or_else(|| {
+        CliError::new(format!(
+            "{label}: configuration: missing table `[configuration]` (the target: `extension` \
+             and `rotation` or `actuator_rotation`), which `cannula optimize` needs"
+        ))
+    })?;
+    let settings = settings(args, &file)?;
+    let start = file
+        .deployment
+        .as_ref()
+        .map(|d| d.waypoints[0].configuration.clone());
+
+    let bar = Progress::new("E evaluations", args.quiet);
+    let clock = Instant::now();
+    let result = optimize_with(
+        &file.robot,
+        target,
+        start.as_ref(),
+        &settings,
+        &options,
+        &|p| bar.update(p.evaluations.min(p.budget), p.budget),
+    );
+    bar.finish();
+    let seconds = clock.elapsed().as_secs_f64();
+    let result = result.map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let d = &result.deployment;
+    ensure_finite(
+        &format!("{label}: the optimised deployment"),
+        std::iter::once(&result.ftl_error).chain(d.waypoints.iter().flat_map(|w| {
+            w.configuration
+                .extension
+                .iter()
+                .chain(w.configuration.rotation.values())
+        })),
+    )?;
+
+    let toml = optimised_file(&label, &file, target, &result);
+    let text = if args.json {
+        let mut s = serde_json::to_string_pretty(&json_report(&result, args, seconds, &settings))
+            .expect("JSON of finite numbers");
+        s.push('\n');
+        s
+    } else {
+        summary(&label, target, &result, seconds, args, &settings)
+    };
+    if let Some(path) = &args.output {
+        write_file(path, toml.as_bytes())?;
+    }
+    Ok(text)
+}
+
+/// The optimised input file: a comment saying where it comes from, then the tubes, the
+/// target as `[configuration]` and the optimised `[deployment]`.
+fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Optimized) -> String {
+    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
+    let mut out = String::new();
+    let _ = writeln!(out, "# Optimised by `cannula optimize` from {}", clean(label));
+    let _ = writeln!(
+        out,
+        "# E = {} (from the {}); all together: {}; plan: {}",
+        reading_length(r.ftl_error),
+        match r.origin {
+            Origin::Search => "search",
+            Origin::Together => "all-together baseline",
+            Origin::Plan => "plan baseline",
+        },
+        optional_length(r.baseline.together),
+        optional_length(r.baseline.plan)
+    );
+    out.push_str(&to_toml_string(&file.robot, Some(target), Some(&r.deployment)));
+    out
+}
+
+fn optional_length(x: Option<f64>) -> String {
+    x.map_or_else(|| "failed".to_owned(), reading_length)
+}
+
+/// The waypoints as in the input format.
+fn waypoints_json(d: &Deployment) -> Value {
+    let w: Vec<Value> = d
+        .waypoints
+        .iter()
+        .map(|w| {
+            let c = &w.configuration;
+            let mut v = json!({ "t": w.t, "extension": c.extension });
+            v[c.rotation.key()] = json!(c.rotation.values());
+            v
+        })
+        .collect();
+    json!({ "steps": d.steps, "samples": d.samples, "waypoints": w })
+}
+
+fn json_report(r: &Optimized, args: &OptimizeArgs, seconds: f64, s: &OptimizeSettings) -> Value {
+    json!({
+        "ftl_error": r.ftl_error,
+        "baseline": { "together": r.baseline.together, "plan": r.baseline.plan },
+        "evaluations": r.evaluations,
+        "seconds": seconds,
+        "deployment": waypoints_json(&r.deployment),
+        "origin": origin_id(r.origin),
+        "coarse_evaluations": r.coarse_evaluations,
+        "infeasible": r.infeasible,
+        "knots": s.knots,
+        "seed": s.seed,
+        "output": args.output.as_ref().map(|p| p.display().to_string()),
+    })
+}
+
+fn summary(
+    label: &str,
+    target: &Configuration,
+    r: &Optimized,
+    seconds: f64,
+    args: &OptimizeArgs,
+    s: &OptimizeSettings,
+) -> String {
+    let mut out = String::new();
+    let ext: Vec<String> = target.extension.iter().map(|&e| reading_length(e)).collect();
+    let _ = writeln!(
+        out,
+        "{label}: optimised the deployment to the target extension [{}], {} steps × {} \
+         samples, K = {} interior waypoints",
+        ext.join(", "),
+        s.steps,
+        s.samples,
+        s.knots
+    );
+    let from = match r.origin {
+        Origin::Search => "found by the search".to_owned(),
+        o => format!("the search found nothing better than the {} baseline", origin_id(o)),
+    };
+    let _ = writeln!(
+        out,
+        "follow-the-leader error E = {} (eq. 14), {from}",
+        reading_length(r.ftl_error)
+    );
+    for (name, b) in [
+        ("all together at the target's angles (Fig. 4)", r.baseline.together),
+        ("`cannula plan`", r.baseline.plan),
+    ] {
+        let ratio = match b {
+            Some(b) if b > 0.0 => format!("  (E / baseline = {:.3})", r.ftl_error / b),
+            _ => String::new(),
+        };
+        let _ = writeln!(out, "  baseline {name}: E = {}{ratio}", optional_length(b));
+    }
+    let _ = writeln!(
+        out,
+        "{} E evaluations ({} at {} × {}, {} at full resolution), {} infeasible trials, \
+         seed {}, {:.1} s",
+        r.evaluations,
+        r.coarse_evaluations,
+        s.coarse_steps,
+        s.coarse_samples,
+        r.evaluations - r.coarse_evaluations,
+        r.infeasible,
+        s.seed,
+        seconds
+    );
+    let _ = writeln!(out, "waypoints (t: extension (mm); {} (rad)):", target.rotation.key());
+    for w in &r.deployment.waypoints {
+        let c = &w.configuration;
+        let e: Vec<String> = c.extension.iter().map(|x| format!("{:.3}", x * 1e3)).collect();
+        let a: Vec<String> = c.rotation.values().iter().map(|x| format!("{x:.4}")).collect();
+        let _ = writeln!(out, "  t = {:.4}: [{}]; [{}]", w.t, e.join(", "), a.join(", "));
+    }
+    snap_lines(&mut out, &r.report, r.deployment.steps);
+    if let Some(p) = &args.output {
+        let _ = writeln!(out, "wrote {}", p.display());
+    }
+    out
+}

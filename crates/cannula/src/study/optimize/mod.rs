@@ -1,0 +1,359 @@
+//! The best-case follow-the-leader actuation of a tube set: the deployment that reaches a
+//! target configuration with the least E of eq. 14 — the open problem at the end of the
+//! paper's Sec. VI ("minimizing this error over the set of possible actuator trajectories").
+//!
+//! - **Variables** ([`Parametrisation`]): every tube's extension and rotation input at K
+//!   interior waypoints at fixed times t_j = j/(K + 1) (and the start's rotations, which do not
+//!   change the empty robot at t = 0), with the constraints built in: extensions within their
+//!   bounds and, by default, never decreasing; rotations within `max_rotation_excursion` of
+//!   the straight line from start to target; fixed rotations; the target reached exactly at
+//!   t = 1.
+//! - **Objective** E (eq. 14), by the same code as `cannula ftl`. A trial that does not
+//!   converge or snaps is infeasible: it gets a large finite value and is never returned.
+//! - **Method**: E is a maximum over pairs of shapes and arc lengths, so it is continuous but
+//!   not smooth (its minimiser sits where several pairs tie). CMA-ES (the `cmaes` crate) uses
+//!   only the ranking of its trial points, so kinks cost it nothing, and it learns the scaling
+//!   and correlations of the variables (extensions and rotations, in different units, strongly
+//!   coupled). A global phase at coarse resolution (`coarse_steps` × `coarse_samples`) starts
+//!   from the all-together deployment (x = 0) with IPOP restarts; a local phase at full
+//!   resolution restarts CMA-ES from the best coarse point with a tenth of the step. Every
+//!   reported E is then recomputed by [`analyze`], the code path of `cannula ftl`.
+//! - **Result** ([`Optimized`]): the best deployment found, never worse than the two
+//!   baselines — all tubes together at the target's angles (the paper's Fig. 4 deployment) and
+//!   the [`plan`] deployment: when one of them is better, it is returned, and
+//!   [`Optimized::origin`] says so.
+//!
+//! Deterministic for a given seed and thread count (the trial points of one generation are
+//! evaluated in parallel, and collected in order).
+
+mod method;
+mod objective;
+mod parametrisation;
+mod settings;
+
+pub use objective::INFEASIBLE;
+pub use parametrisation::Parametrisation;
+pub use settings::{OptimizeSettings, SettingError};
+
+use crate::analysis::ftl::analysis::{analyze, FtlReport};
+use crate::analysis::ftl::run::DeploymentError;
+use crate::mechanics::torsion::SolverOptions;
+use crate::model::{Configuration, Deployment, ModelError, Robot};
+use crate::study::plan::{build, plan, Strategy};
+
+use std::sync::atomic::Ordering;
+
+use method::{cmaes_phase, Best};
+use objective::Objective;
+
+/// Why no optimised deployment could be produced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptimizeError {
+    /// A setting is out of range.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// The target or the start is invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// Neither the search nor the baselines gave a deployment without a failed step or a snap.
+    #[error("no feasible deployment: every trial failed to converge or snapped ({trials} trials; the all-together deployment: {together})")]
+    Infeasible {
+        /// Trials evaluated.
+        trials: usize,
+        /// What happened to the all-together deployment.
+        together: String,
+    },
+}
+
+/// Where the returned deployment comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// The search.
+    Search,
+    /// The all-together baseline was better than anything the search found.
+    Together,
+    /// The `plan` baseline was better than anything the search found.
+    Plan,
+}
+
+/// The phase of the search, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Global phase, coarse resolution.
+    Global,
+    /// Local refinement, full resolution.
+    Refine,
+}
+
+/// A progress report, after each generation of the search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// The phase.
+    pub phase: Phase,
+    /// Evaluations of E spent so far (both phases).
+    pub evaluations: usize,
+    /// The budget.
+    pub budget: usize,
+    /// The best E of the phase so far (m), at the phase's resolution.
+    pub best: f64,
+}
+
+/// E of the two baselines at full resolution (m); `None` where the baseline could not be
+/// solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Baselines {
+    /// All tubes together at the target's angles (the paper's Fig. 4 deployment).
+    pub together: Option<f64>,
+    /// The [`plan`] deployment.
+    pub plan: Option<f64>,
+}
+
+/// The optimised deployment, its analysis and the search's counters.
+#[derive(Debug, Clone)]
+pub struct Optimized {
+    /// The deployment (from the start to the target, `steps` × `samples`).
+    pub deployment: Deployment,
+    /// Its analysis by [`analyze`], as `cannula ftl` gives it.
+    pub report: FtlReport,
+    /// E of eq. 14 of [`deployment`](Self::deployment) (m): `report.error.value`.
+    pub ftl_error: f64,
+    /// Where the deployment comes from.
+    pub origin: Origin,
+    /// E of the baselines.
+    pub baseline: Baselines,
+    /// E evaluations of the search (coarse and full resolution; within the budget).
+    pub evaluations: usize,
+    /// Of which at coarse resolution.
+    pub coarse_evaluations: usize,
+    /// Trials found infeasible (failed steps, snaps).
+    pub infeasible: usize,
+    /// The best E of the global phase, at coarse resolution (m).
+    pub coarse_error: f64,
+}
+
+/// The deployment from fully retracted (extension 0, or the target's where it is negative)
+/// to `target` with the least E (eq. 14) that the search finds, with `settings`' defaults for
+/// everything else: see [`optimize_with`].
+pub fn optimize(
+    robot: &Robot,
+    target: &Configuration,
+    settings: &OptimizeSettings,
+    options: &SolverOptions,
+) -> Result<Optimized, OptimizeError> {
+    optimize_with(robot, target, None, settings, options, &|_| {})
+}
+
+/// Checks the start against the target: same rotation input and, insertion only, no
+/// extension above the target's.
+fn check_start(
+    robot: &Robot,
+    start: &Configuration,
+    target: &Configuration,
+    insertion_only: bool,
+) -> Result<(), ModelError> {
+    start.validate(robot, "deployment.waypoints[1].")?;
+    if start.rotation.key() != target.rotation.key() {
+        return Err(ModelError::Deployment {
+            key: format!("deployment.waypoints[1].{}", start.rotation.key()),
+            problem: format!(
+                "the start must give the same rotation input as the target's `{}`",
+                target.rotation.key()
+            ),
+        });
+    }
+    for (i, (a, b)) in start.extension.iter().zip(&target.extension).enumerate() {
+        if insertion_only && a > b {
+            return Err(ModelError::JointValue {
+                key: "deployment.waypoints[1].extension".into(),
+                index: i,
+                problem: format!(
+                    "{a} is beyond the target's {b}; insertion only (`optimize.insertion_only`) cannot retract"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Analyses a deployment; `None` (with the reason) if it fails or snaps.
+fn feasible(
+    robot: &Robot,
+    d: &Deployment,
+    options: &SolverOptions,
+) -> Result<FtlReport, String> {
+    match analyze(robot, d, options) {
+        Ok(r) if r.run.snaps.is_empty() => Ok(r),
+        Ok(r) => Err(format!("snaps at t = {:.4}", r.run.snaps[0].t)),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// K of the levels of the global phase: 1, 3, 7, … (each knot grid within the next) below
+/// `knots`, then `knots`.
+fn levels(knots: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut k = 1;
+    while k < knots {
+        out.push(k);
+        k = 2 * k + 1;
+    }
+    out.push(knots);
+    out
+}
+
+/// The global phase at coarse resolution: CMA-ES on K = 1, 3, 7, … knots up to K, each level
+/// starting from the previous level's best (the same deployment on the finer knot grid) and
+/// the first from the all-together deployment (x = 0), the budget shared in proportion to the
+/// levels' dimensions. Returns the best point for K knots, the evaluations and the infeasible
+/// trials.
+fn global_phase(
+    robot: &Robot,
+    param: &Parametrisation,
+    budget: usize,
+    settings: &OptimizeSettings,
+    options: &SolverOptions,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> (Best, usize, usize) {
+    let ks = levels(settings.knots);
+    let params: Vec<Parametrisation> = ks.iter().map(|&k| param.with_knots(k)).collect();
+    let total: usize = params.iter().map(|p| p.dimension().max(1)).sum();
+    let (mut used, mut infeasible) = (0, 0);
+    let mut best = Best {
+        x: vec![0.0; params[0].dimension()],
+        value: INFEASIBLE,
+    };
+    for (l, p) in params.iter().enumerate() {
+        let share = budget * p.dimension().max(1) / total;
+        let share = if l + 1 == params.len() { budget - used } else { share };
+        let x0 = if l == 0 { best.x.clone() } else { p.lift(&params[l - 1], &best.x) };
+        if share == 0 {
+            best = Best { x: x0, value: INFEASIBLE };
+            continue;
+        }
+        let mut coarse = Objective::new(robot, p, options, settings.coarse_steps, settings.coarse_samples);
+        coarse.soft = true;
+        let v0 = coarse.penalised(&x0);
+        let before = used;
+        let report = |_: usize, value: f64| {
+            progress(&Progress {
+                phase: Phase::Global,
+                evaluations: before + coarse.count(),
+                budget: settings.budget,
+                best: value,
+            })
+        };
+        let seed = settings.seed.wrapping_add(1000 * (l as u64 + 1));
+        // Rotations first (extensions held), then everything from there.
+        let head = p.extension_variables();
+        let rotations = if head < p.dimension() { (share - 1) * 3 / 5 } else { 0 };
+        best = cmaes_phase(&coarse, &x0, v0, settings.step_size, rotations, seed, head, &report);
+        let rest = (share - 1).saturating_sub(coarse.count() - 1);
+        let x1 = best.x.clone();
+        best = cmaes_phase(&coarse, &x1, best.value, settings.step_size, rest, seed + 1, 0, &report);
+        used += coarse.count();
+        infeasible += coarse.infeasible.load(Ordering::Relaxed);
+    }
+    (best, used, infeasible)
+}
+
+/// The least-E deployment from `start` (default: fully retracted, extension
+/// min(0, target), at the target's rotations) to `target`; when the robot is empty at the
+/// start (every extension ≤ 0), the start's rotations are variables too, by the method of the
+/// [module documentation](self), reporting after each generation to `progress`.
+///
+/// The returned E is never above either baseline's (when that baseline is feasible).
+pub fn optimize_with(
+    robot: &Robot,
+    target: &Configuration,
+    start: Option<&Configuration>,
+    settings: &OptimizeSettings,
+    options: &SolverOptions,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<Optimized, OptimizeError> {
+    settings.validate(robot)?;
+    target.validate(robot, "configuration.")?;
+    let start = match start {
+        Some(s) => s.clone(),
+        None => Configuration {
+            extension: target.extension.iter().map(|e| e.min(0.0)).collect(),
+            rotation: target.rotation.clone(),
+        },
+    };
+    check_start(robot, &start, target, settings.insertion_only)?;
+    // The start's rotation does not change an empty robot: a variable then.
+    let free_start = start.robot_length() <= 0.0;
+    let param = Parametrisation::new(robot, &start, target, free_start, settings);
+    let budget = settings.budget;
+    let fine_budget = ((budget as f64 * settings.refine_share).round() as usize).min(budget);
+    let (best, coarse_evaluations, coarse_infeasible) =
+        global_phase(robot, &param, budget - fine_budget, settings, options, progress);
+    let fine = Objective::new(robot, &param, options, settings.steps, settings.samples);
+    let v = fine.penalised(&best.x);
+    let report = |used: usize, value: f64| {
+        progress(&Progress {
+            phase: Phase::Refine,
+            evaluations: coarse_evaluations + used + 1,
+            budget,
+            best: value,
+        })
+    };
+    let refined = cmaes_phase(
+        &fine,
+        &best.x,
+        v,
+        settings.step_size / 10.0,
+        fine_budget.saturating_sub(1),
+        settings.seed.wrapping_add(1),
+        0,
+        &report,
+    );
+    let evaluations = coarse_evaluations + fine.count();
+    let infeasible = coarse_infeasible + fine.infeasible.load(Ordering::Relaxed);
+    let (steps, samples) = (settings.steps, settings.samples);
+
+    // The candidates at full resolution, through the code path of `cannula ftl`.
+    let together_d = build(robot, target, Strategy::Together, steps, samples);
+    let together = feasible(robot, &together_d, options);
+    let planned = plan(robot, target, steps, samples, options).map_err(|e: DeploymentError| e.to_string());
+    let plan_value = planned.as_ref().ok().map(|p| p.report.error.value);
+    let baseline = Baselines {
+        together: together.as_ref().ok().map(|r| r.error.value),
+        plan: plan_value,
+    };
+    let mut candidates: Vec<(Origin, Deployment, FtlReport)> = Vec::new();
+    if refined.value < objective::INFEASIBLE {
+        let d = param.deployment(&refined.x, steps, samples);
+        if let Ok(r) = feasible(robot, &d, options) {
+            candidates.push((Origin::Search, d, r));
+        }
+    }
+    if let Ok(r) = &together {
+        candidates.push((Origin::Together, together_d.clone(), r.clone()));
+    }
+    if let Ok(p) = planned {
+        if p.report.run.snaps.is_empty() {
+            candidates.push((Origin::Plan, p.deployment, p.report));
+        }
+    }
+    // The first of equal ones: the search's, then the baselines in order.
+    let pick = candidates
+        .into_iter()
+        .reduce(|a, b| if b.2.error.value < a.2.error.value { b } else { a });
+    let Some((origin, deployment, report)) = pick else {
+        return Err(OptimizeError::Infeasible {
+            trials: evaluations,
+            together: together.err().unwrap_or_default(),
+        });
+    };
+    Ok(Optimized {
+        ftl_error: report.error.value,
+        deployment,
+        report,
+        origin,
+        baseline,
+        evaluations,
+        coarse_evaluations,
+        infeasible,
+        coarse_error: best.value,
+    })
+}

@@ -1,0 +1,84 @@
+//! The objective: E of eq. 14 of the deployment of a point, at a given resolution.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::analysis::ftl::metric::ftl_error;
+use crate::analysis::ftl::run::run_deployment;
+use crate::mechanics::torsion::SolverOptions;
+use crate::model::Robot;
+
+use super::parametrisation::Parametrisation;
+
+/// The value given to an infeasible trial (m): far above any E, finite, so that the search
+/// ranks it last (a NaN would end it).
+pub const INFEASIBLE: f64 = 1.0e3;
+
+/// E of the deployment of x at `steps` × `samples`, by the same code as `cannula ftl`
+/// ([`run_deployment`], then [`ftl_error`]); counts evaluations and infeasible trials.
+pub(crate) struct Objective<'a> {
+    pub robot: &'a Robot,
+    pub param: &'a Parametrisation,
+    pub options: &'a SolverOptions,
+    pub steps: usize,
+    pub samples: usize,
+    pub evaluations: AtomicUsize,
+    pub infeasible: AtomicUsize,
+    pub soft: bool,
+}
+
+impl<'a> Objective<'a> {
+    pub fn new(
+        robot: &'a Robot,
+        param: &'a Parametrisation,
+        options: &'a SolverOptions,
+        steps: usize,
+        samples: usize,
+    ) -> Self {
+        Objective {
+            robot,
+            param,
+            options,
+            steps,
+            samples,
+            evaluations: AtomicUsize::new(0),
+            infeasible: AtomicUsize::new(0),
+            soft: false,
+        }
+    }
+
+    /// E (m), or `None` when the trial is infeasible: a step does not converge, the tubes
+    /// snap (a jump of the twist, or a sign change of the shooting Jacobian's determinant:
+    /// an equilibrium crossing a stability limit), or E is not finite.
+    pub fn value(&self, x: &[f64]) -> Option<f64> {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
+        let d = self.param.deployment(x, self.steps, self.samples);
+        let e = match run_deployment(self.robot, &d, self.options) {
+            Ok(run) if run.snaps.is_empty() => {
+                let m = ftl_error(&run.solutions, &run.times, self.samples);
+                let p: f64 = std::env::var("SOFT_P").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
+                if p > 0.0 && self.soft {
+                    let n = m.profile.len().max(1) as f64;
+                    Some((m.profile.iter().map(|d| (d / m.value.max(1e-300)).powf(p)).sum::<f64>() / n).powf(1.0 / p) * m.value)
+                } else {
+                    Some(m.value)
+                }
+            }
+            _ => None,
+        }
+        .filter(|e| e.is_finite());
+        if e.is_none() {
+            self.infeasible.fetch_add(1, Ordering::Relaxed);
+        }
+        e
+    }
+
+    /// [`value`](Self::value), with [`INFEASIBLE`] for an infeasible trial.
+    pub fn penalised(&self, x: &[f64]) -> f64 {
+        self.value(x).unwrap_or(INFEASIBLE)
+    }
+
+    /// Evaluations so far.
+    pub fn count(&self) -> usize {
+        self.evaluations.load(Ordering::Relaxed)
+    }
+}
