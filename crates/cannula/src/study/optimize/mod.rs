@@ -214,7 +214,7 @@ fn global_phase(
     options: &SolverOptions,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> (Best, usize, usize) {
-    let ks = levels(settings.knots);
+    let ks = if std::env::var("NO_LEVELS").is_ok() { vec![settings.knots] } else { levels(settings.knots) };
     let params: Vec<Parametrisation> = ks.iter().map(|&k| param.with_knots(k)).collect();
     let total: usize = params.iter().map(|p| p.dimension().max(1)).sum();
     let (mut used, mut infeasible) = (0, 0);
@@ -245,7 +245,8 @@ fn global_phase(
         let seed = settings.seed.wrapping_add(1000 * (l as u64 + 1));
         // Rotations first (extensions held), then everything from there.
         let head = p.extension_variables();
-        let rotations = if head < p.dimension() { (share - 1) * 3 / 5 } else { 0 };
+        let rs: f64 = std::env::var("ROT_SHARE").ok().and_then(|v| v.parse().ok()).unwrap_or(0.6);
+        let rotations = if head < p.dimension() { ((share - 1) as f64 * rs) as usize } else { 0 };
         best = cmaes_phase(&coarse, &x0, v0, settings.step_size, rotations, seed, head, &report);
         let rest = (share - 1).saturating_sub(coarse.count() - 1);
         let x1 = best.x.clone();
