@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::problem::Problem;
 use super::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
-use crate::mechanics::torsion::Stats;
+use crate::mechanics::Stats;
 use crate::numerics::tableau::STAGES;
 
 /// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
@@ -38,12 +38,14 @@ pub struct Solution {
     stats: Stats,
 }
 
-/// Backbone samples: arc lengths and positions.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// Backbone samples: arc lengths and positions. Serialises as `s` and `position` (a list of
+/// [x, y, z]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Backbone {
     /// Arc lengths (m), evenly spaced from 0 to L, ends included.
     pub s: Vec<f64>,
     /// Positions (m).
+    #[serde(serialize_with = "crate::geometry::serialize_points")]
     pub position: Vec<Vector3<f64>>,
 }
 
@@ -442,5 +444,27 @@ impl crate::geometry::DenseCurve for Solution {
 
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         self.sample_positions_into(count, out);
+    }
+}
+
+impl crate::mechanics::Equilibrium for Solution {
+    fn tube_count(&self) -> usize {
+        Solution::tube_count(self)
+    }
+
+    fn frame(&self, s: f64) -> Matrix3<f64> {
+        Solution::frame(self, s)
+    }
+
+    fn psi(&self, tube: usize, s: f64) -> Option<f64> {
+        Solution::psi(self, tube, s)
+    }
+
+    fn tip_angles(&self) -> Vec<Option<f64>> {
+        Solution::tip_angles(self)
+    }
+
+    fn stats(&self) -> &crate::mechanics::Stats {
+        Solution::stats(self)
     }
 }
