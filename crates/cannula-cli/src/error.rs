@@ -4,6 +4,7 @@
 
 use cannula::ftl::DeploymentError;
 use cannula::io::InputError;
+use cannula::study::optimize::OptimizeError;
 use cannula::study::paper::StudyError;
 use cannula::study::sweep::SweepError;
 use cannula::SolveError;
@@ -41,6 +42,16 @@ pub enum CliError {
         /// The sweep's error.
         #[source]
         source: SweepError,
+    },
+    /// The optimisation of a deployment failed (bad settings, target or start; nothing
+    /// feasible).
+    #[error("{file}: {source}")]
+    Optimize {
+        /// The input file, as given.
+        file: String,
+        /// The optimiser's error.
+        #[source]
+        source: OptimizeError,
     },
     /// The paper's study failed.
     #[error("reproduce: {0}")]

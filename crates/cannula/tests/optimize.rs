@@ -42,7 +42,11 @@ fn paper_pair_beats_both_baselines() {
     assert!(r.ftl_error <= together && r.ftl_error <= plan);
     // Not just the baseline handed back: the search itself does far better.
     assert_eq!(r.origin, Origin::Search);
-    assert!(r.ftl_error < 0.4 * together, "E = {} vs {together}", r.ftl_error);
+    assert!(
+        r.ftl_error < 0.4 * together,
+        "E = {} vs {together}",
+        r.ftl_error
+    );
     assert!(r.evaluations <= 400, "{} evaluations", r.evaluations);
     assert!(r.coarse_evaluations < r.evaluations);
     check_reported(&robot, &r);
@@ -88,13 +92,22 @@ fn three_tube_robot_never_above_the_baselines() {
     assert_eq!(w.last().unwrap().configuration, target);
     for pair in w.windows(2) {
         for i in 0..3 {
-            let (a, b) = (pair[0].configuration.extension[i], pair[1].configuration.extension[i]);
+            let (a, b) = (
+                pair[0].configuration.extension[i],
+                pair[1].configuration.extension[i],
+            );
             assert!(a <= b && b <= target.extension[i] && a >= 0.0);
         }
     }
     if r.origin == Origin::Search {
         for p in w {
-            for (x, y) in p.configuration.rotation.values().iter().zip(target.rotation.values()) {
+            for (x, y) in p
+                .configuration
+                .rotation
+                .values()
+                .iter()
+                .zip(target.rotation.values())
+            {
                 assert!((x - y).abs() < 0.5);
             }
         }
@@ -119,7 +132,14 @@ fn coplanar_circular_pair_is_found_exact() {
     };
     let r = optimize(&robot, &target, &s, &SolverOptions::default()).unwrap();
     assert!(r.baseline.together.unwrap() > 1e-4);
-    assert!(r.ftl_error <= 1e-6, "E = {} {:?} {:?} {}", r.ftl_error, r.baseline, r.origin, r.infeasible);
+    assert!(
+        r.ftl_error <= 1e-6,
+        "E = {} {:?} {:?} {}",
+        r.ftl_error,
+        r.baseline,
+        r.origin,
+        r.infeasible
+    );
     check_reported(&robot, &r);
 }
 
@@ -143,7 +163,14 @@ fn equal_torsion_helices_are_found_exact() {
     };
     let r = optimize(&robot, &target, &s, &SolverOptions::default()).unwrap();
     assert!(r.baseline.together.unwrap() > 1e-4, "{:?}", r.baseline);
-    assert!(r.ftl_error <= 1e-6, "E = {} {:?} {:?} {}", r.ftl_error, r.baseline, r.origin, r.infeasible);
+    assert!(
+        r.ftl_error <= 1e-6,
+        "E = {} {:?} {:?} {}",
+        r.ftl_error,
+        r.baseline,
+        r.origin,
+        r.infeasible
+    );
     check_reported(&robot, &r);
 }
 
@@ -156,8 +183,15 @@ fn fixed_rotations_and_a_given_start_are_kept() {
         fixed_rotation: vec![1],
         ..small(3, 60)
     };
-    let r = optimize_with(&robot, &target, Some(&start), &s, &SolverOptions::default(), &|_| {})
-        .unwrap();
+    let r = optimize_with(
+        &robot,
+        &target,
+        Some(&start),
+        &s,
+        &SolverOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
     let w = &r.deployment.waypoints;
     assert_eq!(w[0].configuration, start);
     for p in w {
@@ -173,22 +207,60 @@ fn bad_settings_are_rejected_with_the_key() {
     let target = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, 2.5]);
     let o = SolverOptions::default();
     for (s, key) in [
-        (OptimizeSettings { knots: 0, ..Default::default() }, "optimize.knots"),
-        (OptimizeSettings { budget: 0, ..Default::default() }, "optimize.budget"),
-        (OptimizeSettings { samples: 1, ..Default::default() }, "optimize.samples"),
-        (OptimizeSettings { refine_share: 1.0, ..Default::default() }, "optimize.refine_share"),
         (
-            OptimizeSettings { max_rotation_excursion: Some(-1.0), ..Default::default() },
+            OptimizeSettings {
+                knots: 0,
+                ..Default::default()
+            },
+            "optimize.knots",
+        ),
+        (
+            OptimizeSettings {
+                budget: 0,
+                ..Default::default()
+            },
+            "optimize.budget",
+        ),
+        (
+            OptimizeSettings {
+                samples: 1,
+                ..Default::default()
+            },
+            "optimize.samples",
+        ),
+        (
+            OptimizeSettings {
+                refine_share: 1.0,
+                ..Default::default()
+            },
+            "optimize.refine_share",
+        ),
+        (
+            OptimizeSettings {
+                max_rotation_excursion: Some(-1.0),
+                ..Default::default()
+            },
             "optimize.max_rotation_excursion",
         ),
-        (OptimizeSettings { fixed_rotation: vec![3], ..Default::default() }, "optimize.fixed_rotation[1]"),
+        (
+            OptimizeSettings {
+                fixed_rotation: vec![3],
+                ..Default::default()
+            },
+            "optimize.fixed_rotation[1]",
+        ),
     ] {
         let e = optimize(&robot, &target, &s, &o).unwrap_err().to_string();
         assert!(e.starts_with(&format!("{key}: ")), "{e}");
     }
     let beyond = Configuration::with_base_rotation(vec![0.31, 0.1], vec![0.0, 2.5]);
-    let e = optimize(&robot, &beyond, &small(1, 10), &o).unwrap_err().to_string();
-    assert!(e.contains("configuration.extension[1]") && e.contains("length"), "{e}");
+    let e = optimize(&robot, &beyond, &small(1, 10), &o)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("configuration.extension[1]") && e.contains("length"),
+        "{e}"
+    );
 }
 
 const PAIR: &str = "[[tubes]]\nlength = 0.3\ncurvature = 12\nbending_stiffness = 1\n\
@@ -217,23 +289,52 @@ fn optimize_table_is_read_and_checked() {
             ..OptimizeSettings::default()
         }
     );
-    assert_eq!(parse_str(PAIR, Format::Toml, "f.toml").unwrap().optimize, None);
+    assert_eq!(
+        parse_str(PAIR, Format::Toml, "f.toml").unwrap().optimize,
+        None
+    );
     for (table, message) in [
         ("knots = 0", "f.toml: optimize.knots: must be at least 1"),
-        ("budget = -5", "f.toml: optimize.budget: must be a non-negative integer, got -5"),
-        ("budget = 1.5", "f.toml: optimize.budget: must be a non-negative integer, got 1.5"),
+        (
+            "budget = -5",
+            "f.toml: optimize.budget: must be a non-negative integer, got -5",
+        ),
+        (
+            "budget = 1.5",
+            "f.toml: optimize.budget: must be a non-negative integer, got 1.5",
+        ),
         ("knot = 3", "f.toml: optimize: unknown key `knot`"),
-        ("fixed_rotation = [0]", "f.toml: optimize.fixed_rotation[1]: tube 0 does not exist"),
-        ("insertion_only = 1", "f.toml: optimize.insertion_only: must be a boolean"),
-        ("max_rotation_excursion = 0", "f.toml: optimize.max_rotation_excursion: must be a positive number"),
+        (
+            "fixed_rotation = [0]",
+            "f.toml: optimize.fixed_rotation[1]: tube 0 does not exist",
+        ),
+        (
+            "insertion_only = 1",
+            "f.toml: optimize.insertion_only: must be a boolean",
+        ),
+        (
+            "max_rotation_excursion = 0",
+            "f.toml: optimize.max_rotation_excursion: must be a positive number",
+        ),
     ] {
-        let e = parse_str(&format!("{PAIR}\n[optimize]\n{table}\n"), Format::Toml, "f.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.starts_with(message), "{table}: {e}");
-    }
-    let e = parse_str(&PAIR.replace("[0.1, 0.1]", "[0.1, 0.35]"), Format::Toml, "f.toml")
+        let e = parse_str(
+            &format!("{PAIR}\n[optimize]\n{table}\n"),
+            Format::Toml,
+            "f.toml",
+        )
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("f.toml: configuration.extension[2]: 0.35 is more than"), "{e}");
+        assert!(e.starts_with(message), "{table}: {e}");
+    }
+    let e = parse_str(
+        &PAIR.replace("[0.1, 0.1]", "[0.1, 0.35]"),
+        Format::Toml,
+        "f.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("f.toml: configuration.extension[2]: 0.35 is more than"),
+        "{e}"
+    );
 }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cannula::io::{to_toml_string, InputFile};
-use cannula::study::optimize::{optimize_with, Optimized, Origin, OptimizeSettings};
+use cannula::study::optimize::{optimize_with, OptimizeSettings, Optimized, Origin};
 use cannula::{Configuration, Deployment};
 use serde_json::{json, Value};
 
@@ -30,7 +30,7 @@ pub struct OptimizeArgs {
     /// Print the result as JSON instead of the summary
     #[arg(long)]
     pub json: bool,
-    /// Interior waypoints K [default: the file's [optimize], else 7]
+    /// Interior waypoints K [default: the file's [optimize], else 3]
     #[arg(long, value_name = "K")]
     pub knots: Option<usize>,
     /// E evaluations the search may spend [default: the file's [optimize], else 3000]
@@ -70,10 +70,9 @@ fn settings(args: &OptimizeArgs, file: &InputFile) -> Result<OptimizeSettings, C
     s.seed = args.seed.unwrap_or(s.seed);
     s.steps = args.steps.unwrap_or(s.steps);
     s.samples = args.samples.unwrap_or(s.samples);
-    s.validate(&file.robot).map_err(|e| {
-        let flag = e.key.replace('_', "-");
-        CliError::new(format!("--{flag}: {}", e.problem))
-    })?;
+    // The file's [optimize] was checked when it was read: what fails now comes from a flag.
+    s.validate(&file.robot)
+        .map_err(|e| CliError::flag(e.key.replace('_', "-"), e.problem))?;
     Ok(s)
 }
 
@@ -106,7 +105,10 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
     );
     bar.finish();
     let seconds = clock.elapsed().as_secs_f64();
-    let result = result.map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let result = result.map_err(|source| CliError::Optimize {
+        file: label.clone(),
+        source,
+    })?;
     let d = &result.deployment;
     ensure_finite(
         &format!("{label}: the optimised deployment"),
@@ -138,7 +140,11 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
 fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Optimized) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
-    let _ = writeln!(out, "# Optimised by `cannula optimize` from {}", clean(label));
+    let _ = writeln!(
+        out,
+        "# Optimised by `cannula optimize` from {}",
+        clean(label)
+    );
     let _ = writeln!(
         out,
         "# E = {} (from the {}); all together: {}; plan: {}",
@@ -151,7 +157,11 @@ fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Opt
         optional_length(r.baseline.together),
         optional_length(r.baseline.plan)
     );
-    out.push_str(&to_toml_string(&file.robot, Some(target), Some(&r.deployment)));
+    out.push_str(&to_toml_string(
+        &file.robot,
+        Some(target),
+        Some(&r.deployment),
+    ));
     out
 }
 
@@ -199,7 +209,11 @@ fn summary(
     s: &OptimizeSettings,
 ) -> String {
     let mut out = String::new();
-    let ext: Vec<String> = target.extension.iter().map(|&e| reading_length(e)).collect();
+    let ext: Vec<String> = target
+        .extension
+        .iter()
+        .map(|&e| reading_length(e))
+        .collect();
     let _ = writeln!(
         out,
         "{label}: optimised the deployment to the target extension [{}], {} steps × {} \
@@ -211,7 +225,10 @@ fn summary(
     );
     let from = match r.origin {
         Origin::Search => "found by the search".to_owned(),
-        o => format!("the search found nothing better than the {} baseline", origin_id(o)),
+        o => format!(
+            "the search found nothing better than the {} baseline",
+            origin_id(o)
+        ),
     };
     let _ = writeln!(
         out,
@@ -219,7 +236,10 @@ fn summary(
         reading_length(r.ftl_error)
     );
     for (name, b) in [
-        ("all together at the target's angles (Fig. 4)", r.baseline.together),
+        (
+            "all together at the target's angles (Fig. 4)",
+            r.baseline.together,
+        ),
         ("`cannula plan`", r.baseline.plan),
     ] {
         let ratio = match b {
@@ -241,12 +261,31 @@ fn summary(
         s.seed,
         seconds
     );
-    let _ = writeln!(out, "waypoints (t: extension (mm); {} (rad)):", target.rotation.key());
+    let _ = writeln!(
+        out,
+        "waypoints (t: extension (mm); {} (rad)):",
+        target.rotation.key()
+    );
     for w in &r.deployment.waypoints {
         let c = &w.configuration;
-        let e: Vec<String> = c.extension.iter().map(|x| format!("{:.3}", x * 1e3)).collect();
-        let a: Vec<String> = c.rotation.values().iter().map(|x| format!("{x:.4}")).collect();
-        let _ = writeln!(out, "  t = {:.4}: [{}]; [{}]", w.t, e.join(", "), a.join(", "));
+        let e: Vec<String> = c
+            .extension
+            .iter()
+            .map(|x| format!("{:.3}", x * 1e3))
+            .collect();
+        let a: Vec<String> = c
+            .rotation
+            .values()
+            .iter()
+            .map(|x| format!("{x:.4}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "  t = {:.4}: [{}]; [{}]",
+            w.t,
+            e.join(", "),
+            a.join(", ")
+        );
     }
     snap_lines(&mut out, &r.report, r.deployment.steps);
     if let Some(p) = &args.output {

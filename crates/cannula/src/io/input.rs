@@ -806,16 +806,18 @@ impl Walker<'_> {
     /// A non-negative integer.
     fn count(&self, node: &Node, key: &str) -> Result<u64, InputError> {
         match node {
-            Node::Int(i) => u64::try_from(*i).map_err(|_| {
-                self.invalid(key, format!("must be a non-negative integer, got {i}"))
-            }),
+            Node::Int(i) => u64::try_from(*i)
+                .map_err(|_| self.invalid(key, format!("must be a non-negative integer, got {i}"))),
             Node::Float(x) if x.fract() == 0.0 && (0.0..9.007e15).contains(x) => Ok(*x as u64),
             other => Err(self.invalid(
                 key,
-                format!("must be a non-negative integer, got {}", match other {
-                    Node::Float(x) => show(*x),
-                    o => kind(o).to_owned(),
-                }),
+                format!(
+                    "must be a non-negative integer, got {}",
+                    match other {
+                        Node::Float(x) => show(*x),
+                        o => kind(o).to_owned(),
+                    }
+                ),
             )),
         }
     }
@@ -843,7 +845,10 @@ impl Walker<'_> {
         if let Some(v) = int("seed")? {
             o.seed = v;
         }
-        for (key, field) in [("refine_share", &mut o.refine_share), ("step_size", &mut o.step_size)] {
+        for (key, field) in [
+            ("refine_share", &mut o.refine_share),
+            ("step_size", &mut o.step_size),
+        ] {
             if let Some(v) = self.opt_number(&t, key)? {
                 *field = v;
             }
@@ -862,7 +867,10 @@ impl Walker<'_> {
         if let Some(node) = t.get("fixed_rotation") {
             let key = t.key("fixed_rotation");
             let Node::Array(items) = node else {
-                return Err(self.invalid(key, format!("must be an array of tube numbers, got {}", kind(node))));
+                return Err(self.invalid(
+                    key,
+                    format!("must be an array of tube numbers, got {}", kind(node)),
+                ));
             };
             o.fixed_rotation = items
                 .iter()

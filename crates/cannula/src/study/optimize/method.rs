@@ -70,8 +70,7 @@ pub(crate) fn cmaes_phase(
                 }
             }
             report(used(), best.value);
-            if let Some(d) = &done {
-                if std::env::var("CMA_DEBUG").is_ok() { eprintln!("n {n} lambda {lambda} gens {} reasons {:?} best {:.4e} used {}", cmaes.generation(), d.reasons, best.value, used()); }
+            if done.is_some() {
                 break;
             }
         }

@@ -176,17 +176,19 @@ fn check_start(
 }
 
 /// Analyses a deployment; `None` (with the reason) if it fails or snaps.
-fn feasible(
-    robot: &Robot,
-    d: &Deployment,
-    options: &SolverOptions,
-) -> Result<FtlReport, String> {
+fn feasible(robot: &Robot, d: &Deployment, options: &SolverOptions) -> Result<FtlReport, String> {
     match analyze(robot, d, options) {
         Ok(r) if r.run.snaps.is_empty() => Ok(r),
         Ok(r) => Err(format!("snaps at t = {:.4}", r.run.snaps[0].t)),
         Err(e) => Err(e.to_string()),
     }
 }
+
+/// Share of a level's budget spent on the rotations alone (extensions held at the level's
+/// start) before all variables move together: the rotations carry most of the gain (the
+/// base angles are what lets the tubes keep their shape), and a search over fewer variables
+/// converges in fewer evaluations.
+const ROTATION_SHARE: f64 = 0.6;
 
 /// K of the levels of the global phase: 1, 3, 7, … (each knot grid within the next) below
 /// `knots`, then `knots`.
@@ -214,7 +216,7 @@ fn global_phase(
     options: &SolverOptions,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> (Best, usize, usize) {
-    let ks = if std::env::var("NO_LEVELS").is_ok() { vec![settings.knots] } else { levels(settings.knots) };
+    let ks = levels(settings.knots);
     let params: Vec<Parametrisation> = ks.iter().map(|&k| param.with_knots(k)).collect();
     let total: usize = params.iter().map(|p| p.dimension().max(1)).sum();
     let (mut used, mut infeasible) = (0, 0);
@@ -224,14 +226,30 @@ fn global_phase(
     };
     for (l, p) in params.iter().enumerate() {
         let share = budget * p.dimension().max(1) / total;
-        let share = if l + 1 == params.len() { budget - used } else { share };
-        let x0 = if l == 0 { best.x.clone() } else { p.lift(&params[l - 1], &best.x) };
+        let share = if l + 1 == params.len() {
+            budget - used
+        } else {
+            share
+        };
+        let x0 = if l == 0 {
+            best.x.clone()
+        } else {
+            p.lift(&params[l - 1], &best.x)
+        };
         if share == 0 {
-            best = Best { x: x0, value: INFEASIBLE };
+            best = Best {
+                x: x0,
+                value: INFEASIBLE,
+            };
             continue;
         }
-        let mut coarse = Objective::new(robot, p, options, settings.coarse_steps, settings.coarse_samples);
-        coarse.soft = true;
+        let mut coarse = Objective::new(
+            robot,
+            p,
+            options,
+            settings.coarse_steps,
+            settings.coarse_samples,
+        );
         let v0 = coarse.penalised(&x0);
         let before = used;
         let report = |_: usize, value: f64| {
@@ -245,12 +263,33 @@ fn global_phase(
         let seed = settings.seed.wrapping_add(1000 * (l as u64 + 1));
         // Rotations first (extensions held), then everything from there.
         let head = p.extension_variables();
-        let rs: f64 = std::env::var("ROT_SHARE").ok().and_then(|v| v.parse().ok()).unwrap_or(0.6);
-        let rotations = if head < p.dimension() { ((share - 1) as f64 * rs) as usize } else { 0 };
-        best = cmaes_phase(&coarse, &x0, v0, settings.step_size, rotations, seed, head, &report);
+        let rotations = if head < p.dimension() {
+            ((share - 1) as f64 * ROTATION_SHARE) as usize
+        } else {
+            0
+        };
+        best = cmaes_phase(
+            &coarse,
+            &x0,
+            v0,
+            settings.step_size,
+            rotations,
+            seed,
+            head,
+            &report,
+        );
         let rest = (share - 1).saturating_sub(coarse.count() - 1);
         let x1 = best.x.clone();
-        best = cmaes_phase(&coarse, &x1, best.value, settings.step_size, rest, seed + 1, 0, &report);
+        best = cmaes_phase(
+            &coarse,
+            &x1,
+            best.value,
+            settings.step_size,
+            rest,
+            seed + 1,
+            0,
+            &report,
+        );
         used += coarse.count();
         infeasible += coarse.infeasible.load(Ordering::Relaxed);
     }
@@ -281,13 +320,25 @@ pub fn optimize_with(
         },
     };
     check_start(robot, &start, target, settings.insertion_only)?;
+    // The coarse phase is never finer than the result.
+    let settings = &OptimizeSettings {
+        coarse_steps: settings.coarse_steps.min(settings.steps),
+        coarse_samples: settings.coarse_samples.min(settings.samples),
+        ..settings.clone()
+    };
     // The start's rotation does not change an empty robot: a variable then.
     let free_start = start.robot_length() <= 0.0;
     let param = Parametrisation::new(robot, &start, target, free_start, settings);
     let budget = settings.budget;
     let fine_budget = ((budget as f64 * settings.refine_share).round() as usize).min(budget);
-    let (best, coarse_evaluations, coarse_infeasible) =
-        global_phase(robot, &param, budget - fine_budget, settings, options, progress);
+    let (best, coarse_evaluations, coarse_infeasible) = global_phase(
+        robot,
+        &param,
+        budget - fine_budget,
+        settings,
+        options,
+        progress,
+    );
     let fine = Objective::new(robot, &param, options, settings.steps, settings.samples);
     let v = fine.penalised(&best.x);
     let report = |used: usize, value: f64| {
@@ -315,7 +366,8 @@ pub fn optimize_with(
     // The candidates at full resolution, through the code path of `cannula ftl`.
     let together_d = build(robot, target, Strategy::Together, steps, samples);
     let together = feasible(robot, &together_d, options);
-    let planned = plan(robot, target, steps, samples, options).map_err(|e: DeploymentError| e.to_string());
+    let planned =
+        plan(robot, target, steps, samples, options).map_err(|e: DeploymentError| e.to_string());
     let plan_value = planned.as_ref().ok().map(|p| p.report.error.value);
     let baseline = Baselines {
         together: together.as_ref().ok().map(|r| r.error.value),
@@ -337,9 +389,13 @@ pub fn optimize_with(
         }
     }
     // The first of equal ones: the search's, then the baselines in order.
-    let pick = candidates
-        .into_iter()
-        .reduce(|a, b| if b.2.error.value < a.2.error.value { b } else { a });
+    let pick = candidates.into_iter().reduce(|a, b| {
+        if b.2.error.value < a.2.error.value {
+            b
+        } else {
+            a
+        }
+    });
     let Some((origin, deployment, report)) = pick else {
         return Err(OptimizeError::Infeasible {
             trials: evaluations,

@@ -23,7 +23,6 @@ pub(crate) struct Objective<'a> {
     pub samples: usize,
     pub evaluations: AtomicUsize,
     pub infeasible: AtomicUsize,
-    pub soft: bool,
 }
 
 impl<'a> Objective<'a> {
@@ -42,7 +41,6 @@ impl<'a> Objective<'a> {
             samples,
             evaluations: AtomicUsize::new(0),
             infeasible: AtomicUsize::new(0),
-            soft: false,
         }
     }
 
@@ -54,14 +52,7 @@ impl<'a> Objective<'a> {
         let d = self.param.deployment(x, self.steps, self.samples);
         let e = match run_deployment(self.robot, &d, self.options) {
             Ok(run) if run.snaps.is_empty() => {
-                let m = ftl_error(&run.solutions, &run.times, self.samples);
-                let p: f64 = std::env::var("SOFT_P").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
-                if p > 0.0 && self.soft {
-                    let n = m.profile.len().max(1) as f64;
-                    Some((m.profile.iter().map(|d| (d / m.value.max(1e-300)).powf(p)).sum::<f64>() / n).powf(1.0 / p) * m.value)
-                } else {
-                    Some(m.value)
-                }
+                Some(ftl_error(&run.solutions, &run.times, self.samples).value)
             }
             _ => None,
         }

@@ -1,9 +1,9 @@
 //! The deployment as a point of R^n: K interior knots at fixed times, every tube's extension
 //! and rotation input at each, with the constraints built in.
 
+use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
-use crate::model::Robot;
 
 use super::settings::OptimizeSettings;
 
@@ -114,17 +114,17 @@ impl Parametrisation {
     /// Extensions at every knot, [j][i], from the extension variables.
     fn extensions(&self, x: &[f64], times: &[f64]) -> Vec<Vec<f64>> {
         let (a, b) = (&self.start.extension, &self.target.extension);
-        let mut ext: Vec<Vec<f64>> = times
-            .iter()
-            .map(|_| a.clone())
-            .collect();
+        let mut ext: Vec<Vec<f64>> = times.iter().map(|_| a.clone()).collect();
         let last = times.len() - 1;
         ext[last].clone_from(b);
         let per = self.per_extension();
         for (v, &i) in self.moving.iter().enumerate() {
             let xs = &x[v * per..(v + 1) * per];
             if self.insertion_only {
-                let w: Vec<f64> = xs.iter().map(|z| (1.0 + EXTENSION_SCALE * z).max(0.0)).collect();
+                let w: Vec<f64> = xs
+                    .iter()
+                    .map(|z| (1.0 + EXTENSION_SCALE * z).max(0.0))
+                    .collect();
                 let total: f64 = w.iter().sum();
                 let mut acc = 0.0;
                 for j in 1..last {
@@ -331,7 +331,9 @@ mod tests {
         for _ in 0..200 {
             let x: Vec<f64> = (0..p.dimension())
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 20.0
                 })
                 .collect();

@@ -19,10 +19,10 @@ pub struct OptimizeSettings {
     pub steps: usize,
     /// Samples per shape (its `samples`). Default 1000, as in the paper.
     pub samples: usize,
-    /// Shapes per deployment during the coarse global phase. Default 50 (a divisor of the
-    /// default `steps`, so the coarse shapes are among the final ones).
+    /// Shapes per deployment during the coarse global phase (at most `steps`). Default 50 (a
+    /// divisor of the default `steps`, so the coarse shapes are among the final ones).
     pub coarse_steps: usize,
-    /// Samples per shape during the coarse global phase. Default 250.
+    /// Samples per shape during the coarse global phase (at most `samples`). Default 250.
     pub coarse_samples: usize,
     /// Share of `budget` spent on the local refinement at full resolution, in [0, 1).
     /// Default 0.1.
@@ -98,7 +98,10 @@ impl OptimizeSettings {
             })
         };
         if self.knots == 0 {
-            return bad("knots", "must be at least 1 (interior waypoints), got 0".into());
+            return bad(
+                "knots",
+                "must be at least 1 (interior waypoints), got 0".into(),
+            );
         }
         if self.budget == 0 {
             return bad("budget", "must be at least 1 (E evaluations), got 0".into());
