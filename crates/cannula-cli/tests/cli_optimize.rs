@@ -92,8 +92,8 @@ fn written_file_reproduces_e_with_ftl_and_beats_together() {
     assert_eq!(numbers(&w[2]["rotation"]), [0.0, 2.792526803190927]);
     assert_eq!(w[2]["t"].as_f64(), Some(1.0));
     for pair in ext.windows(2) {
-        for i in 0..2 {
-            assert!(pair[0][i] <= pair[1][i] && pair[1][i] <= 0.1);
+        for (a, b) in pair[0].iter().zip(&pair[1]) {
+            assert!(a <= b && *b <= 0.1);
         }
     }
     let text = std::fs::read_to_string(&out).unwrap();

@@ -20,29 +20,24 @@ fn population(n: usize) -> usize {
     4 + (3.0 * (n.max(1) as f64).ln()).floor() as usize
 }
 
-/// Minimises the objective over the variables after `head` (held fixed) from `x0` (the
-/// full point, head included) with CMA-ES, initial step `sigma`, within `budget`
+/// Minimises the objective over the variables after `head` (held fixed) from `start` (the
+/// full point, head included, and its known value) with CMA-ES, initial step `sigma`, within `budget`
 /// evaluations; when a run stops early (its own tolerances) it restarts from the best point
 /// with twice the population (IPOP) and the next seed. Candidates of one generation are
-/// evaluated in parallel (rayon); the outcome depends only on the seed. `start` is the value
-/// of `x0`, already known.
+/// evaluated in parallel (rayon); the outcome depends only on the seed.
 pub(crate) fn cmaes_phase(
     objective: &Objective,
-    x0: &[f64],
-    start: f64,
+    start: &Best,
     sigma: f64,
     budget: usize,
     seed: u64,
     head: usize,
     report: Report,
 ) -> Best {
-    let mut best = Best {
-        x: x0.to_vec(),
-        value: start,
-    };
-    let fixed = x0[..head].to_vec();
+    let mut best = start.clone();
+    let fixed = start.x[..head].to_vec();
     let full = |y: &[f64]| -> Vec<f64> { fixed.iter().chain(y).copied().collect() };
-    let n = x0.len() - head;
+    let n = start.x.len() - head;
     let before = objective.count();
     let used = || objective.count() - before;
     let mut lambda = population(n);

@@ -243,7 +243,7 @@ fn global_phase(
             };
             continue;
         }
-        let mut coarse = Objective::new(
+        let coarse = Objective::new(
             robot,
             p,
             options,
@@ -270,8 +270,7 @@ fn global_phase(
         };
         best = cmaes_phase(
             &coarse,
-            &x0,
-            v0,
+            &Best { x: x0, value: v0 },
             settings.step_size,
             rotations,
             seed,
@@ -279,11 +278,9 @@ fn global_phase(
             &report,
         );
         let rest = (share - 1).saturating_sub(coarse.count() - 1);
-        let x1 = best.x.clone();
         best = cmaes_phase(
             &coarse,
-            &x1,
-            best.value,
+            &best,
             settings.step_size,
             rest,
             seed + 1,
@@ -351,8 +348,10 @@ pub fn optimize_with(
     };
     let refined = cmaes_phase(
         &fine,
-        &best.x,
-        v,
+        &Best {
+            x: best.x.clone(),
+            value: v,
+        },
         settings.step_size / 10.0,
         fine_budget.saturating_sub(1),
         settings.seed.wrapping_add(1),
