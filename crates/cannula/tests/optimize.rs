@@ -143,13 +143,14 @@ fn coplanar_circular_pair_is_found_exact() {
     check_reported(&robot, &r);
 }
 
-/// Two helices of equal torsion, the inner one twice as far out: exact when they move
+/// Two helices of equal torsion and different curvatures (10 and 5 1/m), the inner one
+/// twice as far out: exact when they move
 /// together to the outer's target, then the inner alone; inserted together linearly, they do
 /// not follow the leader.
 #[test]
 fn equal_torsion_helices_are_found_exact() {
     let mut inner = Tube::new(0.3, 10.0, 1.0, 1.0 / 1.3);
-    let mut outer = Tube::new(0.3, 10.0, 1.0, 1.0 / 1.3);
+    let mut outer = Tube::new(0.3, 5.0, 1.0, 1.0 / 1.3);
     inner.torsion = 8.0;
     outer.torsion = 8.0;
     let robot = Robot::new(vec![inner, outer]).unwrap();
