@@ -33,7 +33,7 @@ pub struct OptimizeArgs {
     /// Interior waypoints K [default: the file's [optimize], else 3]
     #[arg(long, value_name = "K")]
     pub knots: Option<usize>,
-    /// E evaluations the search may spend [default: the file's [optimize], else 3000]
+    /// E evaluations the search may spend [default: the file's [optimize], else 8000]
     #[arg(long, value_name = "N")]
     pub budget: Option<usize>,
     /// Seed of the search [default: the file's [optimize], else 0]

@@ -3,14 +3,15 @@
 use crate::model::Robot;
 
 /// Settings of [`optimize`](super::optimize) (the `[optimize]` table of an input file). The
-/// defaults are chosen so that the paper's pair (κ = 12 1/m, 160°, 10 cm) is optimised in well
-/// under 30 s on two cores; see `docs/optimize.md`.
+/// defaults are chosen so that the paper's pair (κ = 12 1/m, 160°, 10 cm) is optimised in a few
+/// minutes on two cores; see `docs/optimize.md`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimizeSettings {
     /// K, the number of interior waypoints (at t_j = j/(K + 1)). Default 3.
     pub knots: usize,
     /// Number of E evaluations (eq. 14) the search may spend, coarse and full resolution
-    /// together (the baselines and the final report come on top). Default 3000.
+    /// together (the baselines and the final report come on top). Default 8000 (the paper
+    /// pair's search levels off there; docs/optimize.md).
     pub budget: usize,
     /// Seed of the search's random numbers. Default 0.
     pub seed: u64,
@@ -45,7 +46,7 @@ impl Default for OptimizeSettings {
     fn default() -> Self {
         OptimizeSettings {
             knots: 3,
-            budget: 3000,
+            budget: 8000,
             seed: 0,
             steps: 200,
             samples: 1000,
