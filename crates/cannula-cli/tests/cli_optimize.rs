@@ -165,7 +165,7 @@ fn bad_input_fails_cleanly() {
         "--budget: ",
         &["at least 1"],
     );
-    let r = cannula(["optimize", f.to_str().unwrap(), "--budget", "-3"]);
+    let r = cannula(["optimize", f.to_str().unwrap(), "--budget=-3"]);
     assert!(!r.ok && r.stderr.contains("--budget"), "{}", r.stderr);
 
     let unknown = write(
