@@ -5,6 +5,7 @@
 use cannula::ftl::DeploymentError;
 use cannula::io::InputError;
 use cannula::study::design::NoDesign;
+use cannula::study::optimize::OptimizeError;
 use cannula::study::paper::StudyError;
 use cannula::study::sweep::SweepError;
 use cannula::SolveError;
@@ -51,6 +52,16 @@ pub enum CliError {
         /// Why, with the nearest miss.
         #[source]
         source: Box<NoDesign>,
+    },
+    /// The optimisation of a deployment failed (bad settings, target or start; nothing
+    /// feasible).
+    #[error("{file}: {source}")]
+    Optimize {
+        /// The input file, as given.
+        file: String,
+        /// The optimiser's error.
+        #[source]
+        source: OptimizeError,
     },
     /// The paper's study failed.
     #[error("reproduce: {0}")]

@@ -4,6 +4,7 @@
 pub mod design;
 pub mod branches;
 pub mod ftl;
+pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
