@@ -12,6 +12,7 @@ mod output;
 mod plot;
 mod progress;
 mod report;
+mod view;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -38,6 +39,8 @@ enum Command {
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Vary one input of a file and write E or the tip position against it
     Sweep(commands::sweep::SweepArgs),
+    /// Write an interactive 3-D page (self-contained HTML) of the file's deployment or shape
+    View(commands::view::ViewArgs),
 }
 
 impl Command {
@@ -48,6 +51,7 @@ impl Command {
             Command::Plan(args) => commands::plan::run(args),
             Command::Reproduce(args) => commands::reproduce::run(args),
             Command::Sweep(args) => commands::sweep::run(args),
+            Command::View(args) => commands::view::run(args),
         }
     }
 }

@@ -6,6 +6,7 @@ pub mod plan;
 pub mod reproduce;
 pub mod solve;
 pub mod sweep;
+pub mod view;
 
 use std::path::Path;
 
