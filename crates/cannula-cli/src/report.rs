@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use cannula::paper::{self, Series, Study};
 
+use crate::commands::reproduce::fig3_page;
 use crate::output::{exact, fixed};
 
 /// Header of `fig4.csv`.
@@ -226,6 +227,16 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
         );
     }
     out.push('\n');
+    let pages: Vec<String> = study
+        .fig3
+        .iter()
+        .map(|r| format!("[{}]({})", r.case.title, fig3_page(r.case.key)))
+        .collect();
+    let _ = writeln!(
+        out,
+        "The deployments in 3-D (interactive pages of `cannula view`): {}.\n",
+        pages.join(", ")
+    );
 
     out.push_str("## λ of each curve (eq. 13, 10 cm overlap)\n\n| κ (1/m) | λ | λ / (π²/4) |\n|---:|---:|---:|\n");
     for s in &study.fig4 {
@@ -244,6 +255,9 @@ pub fn markdown(study: &Study, quick: bool, files: &[&str]) -> String {
     );
     table_by_x(&mut out, &study.fig4, "Δ (°)", |x| format!("{x}"));
     out.push('\n');
+    out.push_str(
+        "The κ = 12 1/m, Δ = 160° deployment to 10 cm in 3-D: [pair.html](pair.html).\n\n",
+    );
     out.push_str("## Fig. 5: E (mm) against insertion length, Δ = 160°\n\n![Fig. 5](fig5.png)\n\n");
     table_by_x(&mut out, &study.fig5, "ℓ (cm)", |x| {
         format!("{}", (x * 1e5).round() / 1e3)

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use common::*;
 
-const FILES: [&str; 11] = [
+const FILES: [&str; 16] = [
     "report.md",
     "fig3.svg",
     "fig3.png",
@@ -22,6 +22,11 @@ const FILES: [&str; 11] = [
     "fig5.png",
     "fig5.csv",
     "pair.toml",
+    "pair.html",
+    "fig3-circular-aligned.html",
+    "fig3-circular-opposed.html",
+    "fig3-helical-aligned.html",
+    "fig3-helical-opposed.html",
 ];
 
 fn names(dir: &Path) -> Vec<String> {

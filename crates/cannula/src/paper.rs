@@ -27,7 +27,7 @@ use rayon::prelude::*;
 use crate::configuration::Configuration;
 use crate::deployment::{Deployment, Waypoint};
 use crate::ftl::plan::{build, Strategy};
-use crate::ftl::{analyze, ExactVerdict, WorstPair};
+use crate::ftl::{analyze, ExactVerdict, FtlReport, WorstPair};
 use crate::input::InputFile;
 use crate::robot::Robot;
 use crate::solver::SolverOptions;
@@ -276,6 +276,8 @@ pub struct Fig3Result {
     pub overlap: f64,
     /// Wall time of the case (s).
     pub seconds: f64,
+    /// The whole analysis of its deployment (every step's solution), for drawing it.
+    pub report: FtlReport,
 }
 
 /// One point of a Fig. 4 or Fig. 5 curve.
@@ -392,12 +394,13 @@ pub fn run_fig3_case(
         case: case.clone(),
         ftl_error: report.error.value,
         worst: report.error.worst,
-        exact: report.exact,
+        exact: report.exact.clone(),
         s: backbone.s,
         position: backbone.position,
         tips,
         overlap: case.target.extension[1],
         seconds: start.elapsed().as_secs_f64(),
+        report,
     })
 }
 

@@ -12,10 +12,12 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use cannula::input::to_toml_string;
+use cannula::ftl::analyze;
+use cannula::input::{to_toml_string, InputFile};
 use cannula::paper::{self, Settings, Study};
 use plotters::prelude::SeriesLabelPosition;
 
+use super::view::deployment_html;
 use crate::error::CliError;
 use crate::outdir::publish;
 use crate::output::ensure_finite;
@@ -38,7 +40,7 @@ pub struct ReproduceArgs {
 }
 
 /// Every file `reproduce` writes into its folder.
-pub const FILES: [&str; 11] = [
+pub const FILES: [&str; 16] = [
     "report.md",
     "fig3.svg",
     "fig3.png",
@@ -50,7 +52,17 @@ pub const FILES: [&str; 11] = [
     "fig5.png",
     "fig5.csv",
     "pair.toml",
+    "pair.html",
+    "fig3-circular-aligned.html",
+    "fig3-circular-opposed.html",
+    "fig3-helical-aligned.html",
+    "fig3-helical-opposed.html",
 ];
+
+/// The interactive 3-D page (`cannula view`) of the Fig. 3 case `key`.
+pub fn fig3_page(key: &str) -> String {
+    format!("fig3-{key}.html")
+}
 
 /// Runs `cannula reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
@@ -87,11 +99,33 @@ pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
     );
     toml.push_str(&to_toml_string(&pair.robot, None, pair.deployment.as_ref()));
     files.push(("pair.toml".into(), toml.into_bytes()));
+    files.extend(pages(&study, pair)?);
     let md = report::markdown(&study, args.quick, &FILES);
     files.insert(0, ("report.md".into(), md.into_bytes()));
     publish(&args.out, &FILES, &files)?;
 
     Ok(report::summary(&study, &args.out.display().to_string()))
+}
+
+/// The interactive 3-D pages of `cannula view`: the κ = 12, 160° deployment (`pair.html`) and
+/// each Fig. 3 case, from the study's analyses of the Fig. 3 deployments; the pair's is
+/// analysed again here ([`analyze`], the computation of `cannula ftl`), since the sweeps keep
+/// only E.
+fn pages(study: &Study, pair: &InputFile) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let err = |e: cannula::ftl::DeploymentError| CliError::new(format!("reproduce: {e}"));
+    let solver = &study.settings.solver;
+    let mut out = Vec::new();
+    if let Some(dep) = &pair.deployment {
+        let report = analyze(&pair.robot, dep, solver).map_err(err)?;
+        let html = deployment_html("pair.toml (κ = 12 1/m, Δ = 160°)", dep, &report)?;
+        out.push(("pair.html".to_owned(), html.into_bytes()));
+    }
+    for r in &study.fig3 {
+        let c = &r.case;
+        let html = deployment_html(&format!("Fig. 3, {}", c.title), &c.deployment, &r.report)?;
+        out.push((fig3_page(c.key), html.into_bytes()));
+    }
+    Ok(out)
 }
 
 fn check_finite(study: &Study) -> Result<(), CliError> {

@@ -15,6 +15,8 @@ pub mod configuration;
 pub mod deployment;
 mod scene;
 
+use std::sync::OnceLock;
+
 use plotly::Plot;
 use serde_json::Value;
 
@@ -37,9 +39,12 @@ pub struct Page {
 /// JSON text safe inside a `<script>` element: `<` is written as its escape `\u003c` (it can
 /// only occur inside strings), so no `</script>` or `<!--` can end the element early.
 fn script_json(value: &Value) -> String {
-    serde_json::to_string(value)
-        .expect("JSON of finite numbers")
-        .replace('<', "\\u003c")
+    script_text(&serde_json::to_string(value).expect("JSON of finite numbers"))
+}
+
+/// [`script_json`] of JSON text.
+fn script_text(json: &str) -> String {
+    json.replace('<', "\\u003c")
 }
 
 /// HTML text with `&`, `<`, `>` and `"` escaped (for the page's own elements).
@@ -58,13 +63,16 @@ pub fn escape_plotly(text: &str) -> String {
 /// The `<script>` element holding plotly.js, as the `plotly` crate embeds it. The crate
 /// embeds MathJax after it, which the pages do not use (no LaTeX in their text): only the
 /// first element is kept when it is plotly.js, else everything the crate gives.
-fn plotly_js() -> String {
-    let all = Plot::offline_js_sources();
-    const END: &str = "</script>";
-    match all.find(END) {
-        Some(i) if all[..i].contains(PLOTLY_BANNER) => all[..i + END.len()].to_owned(),
-        _ => all,
-    }
+fn plotly_js() -> &'static str {
+    static JS: OnceLock<String> = OnceLock::new();
+    JS.get_or_init(|| {
+        let all = Plot::offline_js_sources();
+        const END: &str = "</script>";
+        match all.find(END) {
+            Some(i) if all[..i].contains(PLOTLY_BANNER) => all[..i + END.len()].to_owned(),
+            _ => all,
+        }
+    })
 }
 
 /// The script that draws the figure once the page has loaded.
@@ -75,7 +83,6 @@ Plotly.newPlot("plot", figure).catch(function (e) { console.error("cannula view:
 
 /// The whole HTML document.
 pub fn html(page: &Page) -> String {
-    let figure: Value = serde_json::from_str(&page.plot.to_json()).expect("plotly JSON");
     let mut out = String::with_capacity(5 << 20);
     out.push_str("<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     out.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
@@ -84,7 +91,7 @@ pub fn html(page: &Page) -> String {
         "<style>html, body { margin: 0; height: 100%; font-family: sans-serif; } \
          #plot { width: 100vw; height: 100vh; }</style>\n",
     );
-    out.push_str(&plotly_js());
+    out.push_str(plotly_js());
     out.push_str("\n</head>\n<body>\n<div id=\"plot\"></div>\n");
     out.push_str(&format!(
         "<script type=\"application/json\" id=\"{DATA_ID}\">{}</script>\n",
@@ -92,7 +99,7 @@ pub fn html(page: &Page) -> String {
     ));
     out.push_str(&format!(
         "<script type=\"application/json\" id=\"cannula-figure\">{}</script>\n",
-        script_json(&figure)
+        script_text(&page.plot.to_json())
     ));
     out.push_str(&format!("<script>{DRAW}</script>\n</body>\n</html>\n"));
     out
