@@ -377,15 +377,15 @@ pub fn page(label: &str, deployment: &Deployment, report: &FtlReport) -> Result<
     for trace in frame_traces(last).iter() {
         plot.add_trace(trace.clone());
     }
-    let frames: Vec<Frame> = (0..times.len())
-        .map(|k| {
+    // One at a time: `Plot::add_frames` of plotly 0.14.1 adds the first batch twice.
+    for k in 0..times.len() {
+        plot.add_frame(
             Frame::new()
                 .name(k.to_string())
                 .traces(vec![first_animated, first_animated + 1])
-                .data(frame_traces(k))
-        })
-        .collect();
-    plot.add_frames(&frames);
+                .data(frame_traces(k)),
+        );
+    }
     let mut bounds = Bounds::new();
     for b in &d.shapes {
         bounds.extend(&b.position);

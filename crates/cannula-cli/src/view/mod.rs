@@ -75,10 +75,21 @@ fn plotly_js() -> &'static str {
     })
 }
 
-/// The script that draws the figure once the page has loaded.
+/// The script that draws the figure once the page has loaded. It records the outcome on
+/// `<body>` for scripts and tests: `data-cannula="drawn"` and the number of animation frames
+/// plotly.js registered (`data-cannula-frames`), or `data-cannula-error`.
 const DRAW: &str = r#"
+function cannulaError(message) {
+  document.body.setAttribute("data-cannula-error", String(message));
+  console.error("cannula view: " + message);
+}
+window.addEventListener("error", function (e) { cannulaError(e.message); });
 const figure = JSON.parse(document.getElementById("cannula-figure").textContent);
-Plotly.newPlot("plot", figure).catch(function (e) { console.error("cannula view: " + e); });
+Plotly.newPlot("plot", figure).then(function (gd) {
+  const frames = (gd._transitionData && gd._transitionData._frames) || [];
+  document.body.setAttribute("data-cannula-frames", String(frames.length));
+  document.body.setAttribute("data-cannula", "drawn");
+}).catch(cannulaError);
 "#;
 
 /// The whole HTML document.

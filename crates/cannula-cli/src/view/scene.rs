@@ -23,12 +23,25 @@ pub fn drawn_points(samples: usize) -> usize {
 /// A coordinate for drawing: metres to millimetres, rounded to 0.1 µm (the page's hover
 /// read-outs show 1 µm).
 pub fn draw_mm(x: f64) -> f64 {
-    (x * 1e4).round() / 10.0
+    (x * 1e7).round() / 1e4
 }
 
 /// A small value (m) for the colour scale and read-outs: in mm, four significant digits.
 pub fn draw_small_mm(x: f64) -> f64 {
     format!("{:.3e}", x * 1e3).parse().unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drawing_units_are_millimetres_to_a_tenth_of_a_micrometre() {
+        assert_eq!(draw_mm(0.0123456789), 12.3457);
+        assert_eq!(draw_mm(-4.38e-6), -0.0044);
+        assert_eq!(draw_small_mm(2.5234567e-3), 2.523);
+        assert_eq!(draw_small_mm(1.23456e-10), 1.235e-7);
+    }
 }
 
 /// The drawing coordinates of `points` as three columns (mm).

@@ -1,0 +1,721 @@
+//! `cannula view`: the page is self-contained, its numbers are those of `cannula ftl --json`
+//! and `cannula solve --json`, it has one animation frame per deployment step, bad input gets
+//! the other commands' messages, the output is written atomically, `cannula reproduce` writes
+//! and links its pages, and — where Debian's `chromium` is installed — headless Chromium draws
+//! the page without an error and the screenshot shows the robot.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use serde_json::Value;
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+/// Runs `cannula view FILE -o OUT [extra]`, which must succeed; returns the page.
+fn view(file: &Path, out: &Path, extra: &[&str]) -> String {
+    let mut args: Vec<std::ffi::OsString> =
+        vec!["view".into(), file.into(), "-o".into(), out.into()];
+    args.extend(extra.iter().map(|s| s.into()));
+    let r = cannula(&args);
+    assert!(r.ok, "cannula view failed: {}", r.stderr);
+    assert!(r.stderr.is_empty(), "stderr: {}", r.stderr);
+    assert!(
+        r.stdout.contains(&out.display().to_string()),
+        "{}",
+        r.stdout
+    );
+    std::fs::read_to_string(out).unwrap()
+}
+
+/// The text of `<script type="application/json" id="ID">`.
+fn script<'a>(html: &'a str, id: &str) -> &'a str {
+    let open = format!("<script type=\"application/json\" id=\"{id}\">");
+    let start = html.find(&open).unwrap_or_else(|| panic!("no {id}")) + open.len();
+    let len = html[start..].find("</script>").expect("closed");
+    &html[start..start + len]
+}
+
+fn data(html: &str) -> Value {
+    serde_json::from_str(script(html, "cannula-data")).expect("data JSON")
+}
+
+fn figure(html: &str) -> Value {
+    serde_json::from_str(script(html, "cannula-figure")).expect("figure JSON")
+}
+
+fn run_json(args: &[&str]) -> Value {
+    let r = cannula(args);
+    assert!(r.ok, "{args:?}: {}", r.stderr);
+    serde_json::from_str(&r.stdout).unwrap()
+}
+
+fn points(v: &Value) -> Vec<[f64; 3]> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let n = numbers(p);
+            [n[0], n[1], n[2]]
+        })
+        .collect()
+}
+
+/// The tags of the page outside the bodies of its `<script>` and `<style>` elements.
+fn tags(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = html;
+    while let Some(i) = rest.find('<') {
+        let end = rest[i..].find('>').expect("tag closed") + i;
+        let tag = rest[i..=end].to_owned();
+        rest = &rest[end + 1..];
+        for raw in ["script", "style"] {
+            if tag.starts_with(&format!("<{raw}")) {
+                let close = format!("</{raw}>");
+                let j = rest.find(&close).expect("element closed");
+                rest = &rest[j + close.len()..];
+            }
+        }
+        out.push(tag);
+    }
+    out
+}
+
+/// No element loads anything: no `src`, no stylesheet link, no `url(` or `@import` in a style.
+fn assert_self_contained(html: &str) {
+    let tags = tags(html);
+    assert!(tags.iter().any(|t| t.starts_with("<script")), "no script");
+    for t in &tags {
+        let lower = t.to_lowercase();
+        assert!(!lower.contains("src="), "loads something: {t}");
+        assert!(!lower.starts_with("<link"), "links something: {t}");
+        assert!(
+            !lower.starts_with("<iframe") && !lower.starts_with("<img"),
+            "{t}"
+        );
+    }
+    let style_start = html.find("<style>").expect("a style") + 7;
+    let style = &html[style_start..style_start + html[style_start..].find("</style>").unwrap()];
+    assert!(
+        !style.contains("url(") && !style.contains("@import"),
+        "{style}"
+    );
+    // plotly.js itself is in the page.
+    assert!(html.contains("plotly.js v"), "plotly.js not embedded");
+}
+
+/// A deployment of the paper's pair (κ = 12, 160°) small enough to be drawn undecimated.
+fn small_pair(dir: &Path) -> PathBuf {
+    let text = format!(
+        "{PAIR}\n[deployment]\nsteps = 24\nsamples = 50\n\
+         [[deployment.waypoints]]\nt = 0.0\nextension = [0.0, 0.0]\nrotation = [0.0, 2.792526803190927]\n\
+         [[deployment.waypoints]]\nt = 1.0\nextension = [0.10, 0.10]\nrotation = [0.0, 2.792526803190927]\n"
+    );
+    write(dir, "pair.toml", &text)
+}
+
+/// E, the worst pair, the verdict, λ and the profile of the page equal `cannula ftl --json`.
+fn assert_ftl_numbers(page: &Value, file: &Path) {
+    let ftl = run_json(&["ftl", file.to_str().unwrap(), "--json"]);
+    assert_eq!(page["kind"], "deployment");
+    assert_eq!(page["ftl_error"], ftl["ftl_error"]);
+    for key in ["t1", "t2", "s", "step1", "step2"] {
+        assert_eq!(page["worst"][key], ftl["worst"][key], "worst.{key}");
+    }
+    assert_eq!(page["exact"]["possible"], ftl["exact"]["possible"]);
+    assert_eq!(page["exact"]["reason"], ftl["exact"]["reason"]);
+    assert_eq!(page["bifurcation_parameter"], ftl["bifurcation_parameter"]);
+    assert_eq!(page["profile"]["t"], ftl["profile"]["t"]);
+    assert_eq!(page["profile"]["d"], ftl["profile"]["d"]);
+    assert_eq!(page["steps"], ftl["steps"]);
+}
+
+/// One animation frame per step, a slider step per frame, play and pause, frames updating
+/// the current shape and its tip with `drawn` points each.
+fn assert_frames(fig: &Value, steps: usize, drawn: usize) {
+    let frames = fig["frames"].as_array().expect("frames");
+    assert_eq!(frames.len(), steps, "one frame per step");
+    let slider = &fig["layout"]["sliders"][0];
+    assert_eq!(slider["steps"].as_array().unwrap().len(), steps);
+    assert_eq!(slider["active"], steps - 1, "opens on the last step");
+    let labels: Vec<&str> = fig["layout"]["updatemenus"][0]["buttons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["label"].as_str().unwrap())
+        .collect();
+    assert!(labels.iter().any(|l| l.contains("play")), "{labels:?}");
+    for (k, f) in frames.iter().enumerate() {
+        assert_eq!(f["name"], k.to_string());
+        assert_eq!(f["data"][0]["x"].as_array().unwrap().len(), drawn);
+    }
+}
+
+fn mm_close(drawn: &Value, metres: f64) {
+    let d = drawn.as_f64().unwrap();
+    assert!(
+        (d - metres * 1e3).abs() <= 5.1e-5,
+        "{d} mm drawn for {metres} m"
+    );
+}
+
+#[test]
+fn a_deployment_page_states_the_numbers_of_ftl_and_solve() {
+    let dir = tmp();
+    let file = small_pair(dir.path());
+    let out = dir.path().join("pair.html");
+    let html = view(&file, &out, &[]);
+    assert_self_contained(&html);
+    let page = data(&html);
+    assert_ftl_numbers(&page, &file);
+    // 50 samples: drawn at every sample, so the last frame is the t2 = 1 shape of the worst
+    // pair that `cannula ftl --csv` writes, to the last bit.
+    assert_eq!(page["drawn_points"], 50);
+    assert_eq!(page["worst"]["t2"], 1.0);
+    let csv_dir = dir.path().join("csv");
+    let r = cannula([
+        "ftl",
+        file.to_str().unwrap(),
+        "--csv",
+        csv_dir.to_str().unwrap(),
+    ]);
+    assert!(r.ok, "{}", r.stderr);
+    let csv = std::fs::read_to_string(csv_dir.join("worst_shapes.csv")).unwrap();
+    // Both files print the shortest text that reads back exactly; serde_json reads that text
+    // to within an ulp (without its `float_roundtrip` feature), so the CSV's text goes
+    // through the same reader as the page's.
+    let shape2: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| serde_json::from_str::<f64>(x).unwrap())
+                .collect()
+        })
+        .filter(|row: &Vec<f64>| row[0] == 2.0)
+        .collect();
+    let last = &page["last_frame"];
+    let s = numbers(&last["s"]);
+    let pos = points(&last["position"]);
+    assert_eq!(s.len(), shape2.len());
+    for ((si, p), row) in s.iter().zip(&pos).zip(&shape2) {
+        assert_eq!([*si, p[0], p[1], p[2]], [row[2], row[3], row[4], row[5]]);
+    }
+    // And `cannula solve` of the final waypoint (its [configuration]; a cold solve, not
+    // warm-started along the deployment) agrees to the solver's accuracy.
+    let solved = solve_json(&file, &["--points", "50"]);
+    assert_eq!(numbers(&solved["backbone"]["s"]), s);
+    for (a, b) in points(&solved["backbone"]["position"]).iter().zip(&pos) {
+        for i in 0..3 {
+            assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
+        }
+    }
+    let fig = figure(&html);
+    assert_frames(&fig, 24, 50);
+    // The last frame draws those positions (mm, rounded to 0.1 µm), coloured by the deviation.
+    let drawn = &fig["frames"][23]["data"][0];
+    for (m, p) in pos.iter().enumerate() {
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            mm_close(&drawn[axis][m], p[i]);
+        }
+        let d = numbers(&last["deviation"])[m] * 1e3;
+        let c = drawn["marker"]["color"][m].as_f64().unwrap();
+        assert!(
+            (c - d).abs() <= 1e-3 * d.abs() + 1e-300,
+            "colour {c} for d = {d} mm"
+        );
+    }
+    // The deviation is largest somewhere, and the colour scale covers it.
+    let top = fig["frames"][23]["data"][0]["marker"]["cmax"]
+        .as_f64()
+        .unwrap();
+    let dmax = numbers(&last["deviation"]).into_iter().fold(0.0, f64::max);
+    assert!(dmax > 1e-3 && top >= dmax * 1e3 * 0.999, "{top} {dmax}");
+    // The title states E and the verdict.
+    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    assert!(
+        title.contains("E = 2.") && title.contains("exact follow-the-leader"),
+        "{title}"
+    );
+    assert!(title.contains(": no"), "{title}");
+}
+
+#[test]
+fn example_pages_match_ftl_and_solve() {
+    let dir = tmp();
+    for (name, steps) in [
+        ("paper-pair.toml", 200),
+        ("helical-pair.toml", 0),
+        ("nitinol-three-tube.toml", 0),
+    ] {
+        let file = example(name);
+        let out = dir.path().join(format!("{name}.html"));
+        let html = view(&file, &out, &[]);
+        assert_self_contained(&html);
+        let page = data(&html);
+        assert_ftl_numbers(&page, &file);
+        let steps = if steps == 0 {
+            page["steps"].as_u64().unwrap() as usize
+        } else {
+            steps
+        };
+        // Decimated for drawing: at most 151 points per frame (200 × 1000 → 200 × 151).
+        let drawn = page["drawn_points"].as_u64().unwrap() as usize;
+        assert!(drawn <= 151 && drawn >= 2, "{drawn}");
+        assert_frames(&figure(&html), steps, drawn);
+        // Each example's [configuration] is its last waypoint: the last frame is its shape.
+        let solved = solve_json(&file, &["--points", &drawn.to_string()]);
+        let pos = points(&page["last_frame"]["position"]);
+        for (a, b) in points(&solved["backbone"]["position"]).iter().zip(&pos) {
+            for i in 0..3 {
+                assert!((a[i] - b[i]).abs() <= 1e-9, "{name}: {a:?} vs {b:?}");
+            }
+        }
+
+        // --configuration: the solved shape, exactly `cannula solve --json`'s.
+        let out = dir.path().join(format!("{name}.shape.html"));
+        let html = view(&file, &out, &["--configuration"]);
+        assert_self_contained(&html);
+        let page = data(&html);
+        assert_eq!(page["kind"], "configuration");
+        let n = numbers(&page["backbone"]["s"]).len();
+        let solved = solve_json(&file, &["--points", &n.to_string()]);
+        assert_eq!(page["backbone"]["s"], solved["backbone"]["s"], "{name}");
+        assert_eq!(page["backbone"]["position"], solved["backbone"]["position"]);
+        assert_eq!(page["tip_position"], solved["tip_position"]);
+        assert!(figure(&html).get("frames").map_or(true, Value::is_null));
+    }
+}
+
+#[test]
+fn a_configuration_page_draws_each_tube_and_its_ends() {
+    let dir = tmp();
+    // Three nitinol tubes with diameters, telescoping: 15, 10 and 5 cm.
+    let text = std::fs::read_to_string(example("nitinol-three-tube.toml")).unwrap();
+    let cut = text.find("\n[deployment]").unwrap();
+    let file = write(dir.path(), "three.toml", &text[..cut]);
+    let out = dir.path().join("three.html");
+    let html = view(&file, &out, &[]);
+    assert_self_contained(&html);
+    let page = data(&html);
+    assert_eq!(page["kind"], "configuration");
+    let parts: Vec<(u64, f64, f64)> = page["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["tube"].as_u64().unwrap(),
+                p["from"].as_f64().unwrap(),
+                p["to"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        parts,
+        vec![(3, 0.0, 0.05), (2, 0.05, 0.10), (1, 0.10, 0.15)]
+    );
+    let solved = solve_json(&file, &["--points", "201"]);
+    assert_eq!(page["backbone"]["position"], solved["backbone"]["position"]);
+    // Tube ends: tube 1's end is the tip.
+    assert_eq!(page["tubes"][0]["end"], solved["tip_position"]);
+    let fig = figure(&html);
+    let traces = fig["data"].as_array().unwrap();
+    // One centreline and one surface of the real outer diameter per part, and the ends.
+    let meshes: Vec<&Value> = traces.iter().filter(|t| t["type"] == "mesh3d").collect();
+    assert_eq!(meshes.len(), 3);
+    let lines = traces
+        .iter()
+        .filter(|t| t["type"] == "scatter3d" && t["mode"] == "lines")
+        .count();
+    assert_eq!(lines, 3);
+    let colours: std::collections::BTreeSet<String> =
+        meshes.iter().map(|m| m["color"].to_string()).collect();
+    assert_eq!(colours.len(), 3, "each tube its own colour");
+    // The outer tube's surface is 1 mm from its centreline: 2.000 mm outer diameter.
+    let outer = meshes[0];
+    let (x, y, z) = (
+        numbers(&outer["x"]),
+        numbers(&outer["y"]),
+        numbers(&outer["z"]),
+    );
+    // Its first ring is around the base, p(0) = 0.
+    for a in 0..16 {
+        let r = (x[a].powi(2) + y[a].powi(2) + z[a].powi(2)).sqrt();
+        assert!((r - 1.0).abs() < 1e-3, "radius {r} mm at the base");
+    }
+    let ends = traces.last().unwrap();
+    assert_eq!(numbers(&ends["x"]).len(), 4, "base and three tube ends");
+    // Equal scales: the aspect ratio is proportional to the axis ranges.
+    let scene = &fig["layout"]["scene"];
+    let scale: Vec<f64> = ["x", "y", "z"]
+        .iter()
+        .map(|a| {
+            let r = numbers(&scene[format!("{a}axis")]["range"]);
+            scene["aspectratio"][a].as_f64().unwrap() / (r[1] - r[0])
+        })
+        .collect();
+    for s in &scale {
+        assert!(
+            (s / scale[0] - 1.0).abs() < 1e-9,
+            "unequal scales {scale:?}"
+        );
+    }
+    assert!(scene["xaxis"]["title"]["text"]
+        .as_str()
+        .unwrap()
+        .contains("(mm)"));
+    assert!(fig["layout"]["legend"].is_object());
+}
+
+/// Runs `cannula view ARGS`, which must fail cleanly: status 1, nothing on stdout, one line
+/// `error: ...` on stderr; returns that line.
+fn view_fails(args: &[&str]) -> String {
+    let mut all = vec!["view"];
+    all.extend(args);
+    let r = cannula(&all);
+    assert_eq!(r.code, Some(1), "{all:?}: {}", r.stderr);
+    assert_eq!(r.stdout, "");
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(r.stderr.starts_with("error: "), "{}", r.stderr);
+    r.stderr
+}
+
+fn stderr_of(args: &[&str]) -> String {
+    let r = cannula(args);
+    assert!(!r.ok);
+    r.stderr
+}
+
+#[test]
+fn bad_input_gets_the_messages_of_the_other_commands() {
+    let dir = tmp();
+    let out = dir.path().join("out.html");
+    let o = out.to_str().unwrap();
+    // Broken files: the message of `cannula ftl` (deployments) or `cannula solve`.
+    let cases = [
+        ("typo.toml", PAIR.replace("curvature", "curvatur"), "solve"),
+        (
+            "badstep.toml",
+            format!("{TUBES}\n[deployment]\nsteps = 0\nsamples = 50\n[[deployment.waypoints]]\nt = 0.0\nextension = [0.0, 0.0]\nrotation = [0.0, 0.0]\n[[deployment.waypoints]]\nt = 1.0\nextension = [0.1, 0.1]\nrotation = [0.0, 0.0]\n"),
+            "ftl",
+        ),
+        (
+            "neg.toml",
+            PAIR.replace("extension = [0.10, 0.10]", "extension = [0.10, 0.50]"),
+            "solve",
+        ),
+        ("garbage.toml", "[[tubes]\nname = ".to_owned(), "solve"),
+    ];
+    for (name, text, other) in &cases {
+        let f = write(dir.path(), name, text);
+        let f = f.to_str().unwrap();
+        let ours = view_fails(&[f, "-o", o]);
+        assert_eq!(ours, stderr_of(&[other, f]), "{name}");
+        assert!(ours.contains(f), "names the file: {ours}");
+        assert!(!out.exists());
+    }
+    let missing = dir.path().join("missing.toml");
+    let m = missing.to_str().unwrap();
+    assert_eq!(view_fails(&[m, "-o", o]), stderr_of(&["solve", m]));
+    // Neither a deployment nor a configuration.
+    let f = write(dir.path(), "tubes.toml", TUBES);
+    let msg = view_fails(&[f.to_str().unwrap(), "-o", o]);
+    assert!(
+        msg.contains("tubes.toml: deployment: missing table `[deployment]`"),
+        "{msg}"
+    );
+    assert!(msg.contains("[configuration]"), "{msg}");
+    let msg = view_fails(&[f.to_str().unwrap(), "-o", o, "--configuration"]);
+    assert!(
+        msg.contains("configuration: missing table `[configuration]`"),
+        "{msg}"
+    );
+    // A bad solver flag: the message of the other commands.
+    let p = write(dir.path(), "pair.toml", PAIR);
+    let p = p.to_str().unwrap();
+    assert_eq!(
+        view_fails(&[p, "-o", o, "--tolerance", "-1"]),
+        stderr_of(&["solve", p, "--tolerance", "-1"])
+    );
+    assert!(!out.exists());
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn the_page_is_written_atomically() {
+    let dir = tmp();
+    let good = write(dir.path(), "pair.toml", PAIR);
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        &PAIR.replace("curvature", "curvatur"),
+    );
+    let out = dir.path().join("page.html");
+    std::fs::write(&out, "old page").unwrap();
+    // A failed run leaves the old page and no temporary file.
+    view_fails(&[bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old page");
+    assert_eq!(names(dir.path()), ["bad.toml", "page.html", "pair.toml"]);
+    // A good one replaces it whole, and leaves no temporary file either.
+    let html = view(&good, &out, &[]);
+    assert!(html.starts_with("<!doctype html>") && html.ends_with("</html>\n"));
+    assert_eq!(names(dir.path()), ["bad.toml", "page.html", "pair.toml"]);
+    // An output that is a folder, or in a missing folder: an error naming it.
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let msg = view_fails(&[good.to_str().unwrap(), "-o", sub.to_str().unwrap()]);
+    assert!(msg.contains("sub: cannot write the file"), "{msg}");
+    assert_eq!(names(&sub), Vec::<String>::new());
+    let msg = view_fails(&[
+        good.to_str().unwrap(),
+        "-o",
+        dir.path().join("nope/page.html").to_str().unwrap(),
+    ]);
+    assert!(msg.contains("cannot write the file"), "{msg}");
+    assert_eq!(
+        names(dir.path()),
+        ["bad.toml", "page.html", "pair.toml", "sub"]
+    );
+}
+
+#[test]
+fn the_default_output_is_the_input_name_in_the_current_folder() {
+    let dir = tmp();
+    let input = tmp();
+    let f = write(input.path(), "robot.toml", PAIR);
+    let out = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["view", f.to_str().unwrap()])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(names(dir.path()), ["robot.html"]);
+    assert_eq!(names(input.path()), ["robot.toml"]);
+}
+
+#[test]
+fn reproduce_writes_and_links_its_pages() {
+    let root = tmp();
+    let out = root.path().join("r");
+    let r = cannula([
+        "reproduce",
+        "--quick",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.ok, "{}", r.stderr);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let fig4 = std::fs::read_to_string(out.join("fig4.csv")).unwrap();
+    let e160: f64 = fig4
+        .lines()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|c| c[0] == "12" && c[1] == "160")
+        .map(|c| c[2].parse().unwrap())
+        .expect("κ = 12, 160° row");
+    let mut pages = vec![("pair.html".to_owned(), 40)];
+    for key in [
+        "circular-aligned",
+        "circular-opposed",
+        "helical-aligned",
+        "helical-opposed",
+    ] {
+        pages.push((format!("fig3-{key}.html"), 24));
+    }
+    for (name, steps) in &pages {
+        assert!(
+            md.contains(&format!("]({name})")),
+            "report.md does not link {name}"
+        );
+        let html = std::fs::read_to_string(out.join(name)).unwrap();
+        assert_self_contained(&html);
+        let page = data(&html);
+        assert_eq!(page["steps"], *steps, "{name}");
+        assert_frames(
+            &figure(&html),
+            *steps,
+            page["drawn_points"].as_u64().unwrap() as usize,
+        );
+        if name.starts_with("fig3") {
+            // The exact follow-the-leader cases.
+            assert_eq!(page["exact"]["possible"], true, "{name}");
+            assert!(page["ftl_error"].as_f64().unwrap() <= 1e-9, "{name}");
+        } else {
+            // The same deployment as Fig. 4's κ = 12, 160° point, the same E.
+            assert_eq!(page["ftl_error"].as_f64().unwrap(), e160);
+            let pair = out.join("pair.toml");
+            assert_ftl_numbers(&page, &pair);
+        }
+    }
+}
+
+/// Runs Chromium headless on `page` with `args`, no network (a dead proxy for every host),
+/// a fresh profile, for at most two minutes; returns (stdout, stderr).
+fn chromium(page: &Path, args: &[&str]) -> (String, String) {
+    let profile = tmp();
+    let mut child = Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--use-angle=swiftshader",
+            "--window-size=1400,900",
+            "--virtual-time-budget=20000",
+            "--proxy-server=127.0.0.1:9",
+            "--proxy-bypass-list=<-loopback>",
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(args)
+        .arg(format!("file://{}", page.display()))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start chromium");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    // Read both pipes on threads so that a full pipe cannot stall the browser.
+    let mut so = child.stdout.take().unwrap();
+    let mut se = child.stderr.take().unwrap();
+    let t1 = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut so, &mut s).ok();
+        s
+    });
+    let t2 = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut se, &mut s).ok();
+        s
+    });
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if Instant::now() > deadline {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("chromium did not finish within two minutes");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    (t1.join().unwrap(), t2.join().unwrap())
+}
+
+/// Console messages that are errors: uncaught exceptions, failed loads (the page asked the
+/// network for something), and the page's own error report.
+fn console_errors(stderr: &str) -> Vec<String> {
+    stderr
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .filter(|l| {
+            let l = l.to_lowercase();
+            ["error", "uncaught", "failed", "cannula view"]
+                .iter()
+                .any(|w| l.contains(w))
+        })
+        .map(str::to_owned)
+        .collect()
+}
+
+/// Saturated pixels (the robot's colours, not the grey grid or black text) in the middle of
+/// the screenshot, away from the title, the legend, the colour bar and the slider.
+fn coloured_pixels_in_the_scene(png: &Path) -> (usize, f64) {
+    let img = image::open(png).expect("decode the screenshot").to_rgb8();
+    let (w, h) = img.dimensions();
+    let mut coloured = 0;
+    let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
+    for (x, y, p) in img.enumerate_pixels() {
+        let v = (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0;
+        sum += v;
+        sum2 += v * v;
+        n += 1.0;
+        let inside = x > w * 30 / 100 && x < w * 84 / 100 && y > h * 14 / 100 && y < h * 78 / 100;
+        let spread = p.0.iter().max().unwrap() - p.0.iter().min().unwrap();
+        if inside && spread > 60 {
+            coloured += 1;
+        }
+    }
+    let mean = sum / n;
+    (coloured, sum2 / n - mean * mean)
+}
+
+#[test]
+fn headless_chromium_draws_the_pages() {
+    if Command::new("chromium")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_err()
+    {
+        println!(
+            "SKIPPED headless_chromium_draws_the_pages: `chromium` is not on PATH (Debian: \
+             apt-get install -y chromium; .ci/run installs it)"
+        );
+        return;
+    }
+    let dir = tmp();
+    let deployment = dir.path().join("deployment.html");
+    view(&small_pair(dir.path()), &deployment, &[]);
+    let shape = dir.path().join("shape.html");
+    view(
+        &example("nitinol-three-tube.toml"),
+        &shape,
+        &["--configuration"],
+    );
+    for (page, frames) in [(&deployment, Some(24)), (&shape, None)] {
+        let (dom, log) = chromium(page, &["--dump-dom"]);
+        let errors = console_errors(&log);
+        assert!(
+            errors.is_empty(),
+            "{}: console errors:\n{}",
+            page.display(),
+            errors.join("\n")
+        );
+        let body = &dom[dom.find("<body").expect("a body")..];
+        let body = &body[..body.find('>').unwrap()];
+        assert!(body.contains("data-cannula=\"drawn\""), "not drawn: {body}");
+        assert!(!body.contains("data-cannula-error"), "{body}");
+        if let Some(n) = frames {
+            assert!(
+                body.contains(&format!("data-cannula-frames=\"{n}\"")),
+                "{body}"
+            );
+        }
+        // plotly drew a WebGL scene.
+        assert!(dom.contains("gl-container"), "no 3-D scene in the DOM");
+
+        let png = dir.path().join("shot.png");
+        let (_, log) = chromium(page, &[&format!("--screenshot={}", png.display())]);
+        assert!(console_errors(&log).is_empty(), "{log}");
+        let (coloured, variance) = coloured_pixels_in_the_scene(&png);
+        assert!(variance > 100.0, "{}: blank screenshot", page.display());
+        assert!(
+            coloured > 200,
+            "{}: no robot drawn ({coloured} coloured pixels)",
+            page.display()
+        );
+        std::fs::remove_file(&png).unwrap();
+    }
+}
