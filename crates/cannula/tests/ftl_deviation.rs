@@ -2,8 +2,9 @@
 //! forms for a circular tube turned at its base, zero for a tube that follows the leader, and
 //! its agreement with the FTL error's profile and worst pair.
 
-use cannula::ftl::metric::{ftl_error, sample_arc_length, DenseCurve};
+use cannula::ftl::ftl_error;
 use cannula::ftl::{analyze, deviation_along, deviation_at, run_deployment};
+use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::{Configuration, Deployment, Robot, SolverOptions, Tube, Waypoint};
 use nalgebra::Vector3;
 

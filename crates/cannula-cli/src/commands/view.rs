@@ -60,8 +60,12 @@ pub fn run(args: &ViewArgs) -> Result<String, CliError> {
     let deployment = file.deployment.as_ref().filter(|_| !args.configuration);
     let (html, what) = match (deployment, &file.configuration) {
         (Some(deployment), _) => {
-            let report = analyze(&file.robot, deployment, &options)
-                .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+            let report = analyze(&file.robot, deployment, &options).map_err(|source| {
+                CliError::Deployment {
+                    file: label.clone(),
+                    source,
+                }
+            })?;
             let html = deployment_html(&label, deployment, &report)?;
             let what = format!(
                 "the deployment, {} frames; E = {} (eq. 14), exact follow-the-leader: {}",
@@ -72,8 +76,11 @@ pub fn run(args: &ViewArgs) -> Result<String, CliError> {
             (html, what)
         }
         (None, Some(config)) => {
-            let solution = solve(&file.robot, config, &options)
-                .map_err(|e| CliError::new(format!("{label}: {e}")))?;
+            let solution =
+                solve(&file.robot, config, &options).map_err(|source| CliError::Solve {
+                    file: label.clone(),
+                    source,
+                })?;
             let html = view::html(&view::configuration::page(&label, &file, &solution)?);
             let what = format!(
                 "the solved [configuration], robot length {}",

@@ -2,7 +2,7 @@
 //! the outermost tube there (as a tube of its real outer diameter when the file gives
 //! diameters, else as a line, thicker for outer tubes), and the tube ends marked.
 
-use cannula::input::InputFile;
+use cannula::io::InputFile;
 use cannula::{Backbone, Solution};
 use nalgebra::Vector3;
 use plotly::common::{HoverInfo, Line, Marker, MarkerSymbol, Mode};

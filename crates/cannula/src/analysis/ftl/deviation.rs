@@ -2,9 +2,8 @@
 //! the distance that the follow-the-leader error of eq. 14 maximises, before the maximum over
 //! arc length is taken.
 
-use rayon::prelude::*;
-
-use crate::ftl::metric::{sample_arc_length, DenseCurve};
+use crate::geometry::{sample_arc_length, DenseCurve};
+use crate::numerics::parallel;
 
 /// Per-point deviation of every shape from the shapes before it (eq. 14 along s).
 ///
@@ -22,18 +21,15 @@ use crate::ftl::metric::{sample_arc_length, DenseCurve};
 /// its maximum over the shorter shapes' sample arc lengths.
 ///
 /// Returns one vector of `points` values (m) per shape; a shape of zero length gets zeros.
-/// Cost: Σ_k k·`points` dense evaluations, the steps in parallel (rayon).
+/// Cost: Σ_k k·`points` dense evaluations, the steps in parallel (rayon, behind the `parallel` feature).
 pub fn deviation_along<C: DenseCurve>(shapes: &[C], points: usize) -> Vec<Vec<f64>> {
-    (0..shapes.len())
-        .into_par_iter()
-        .map(|k| {
-            let lk = shapes[k].length();
-            let s: Vec<f64> = (0..points)
-                .map(|m| sample_arc_length(lk, m, points))
-                .collect();
-            deviation_at(shapes, k, &s)
-        })
-        .collect()
+    parallel::map_range(0..shapes.len(), |k| {
+        let lk = shapes[k].length();
+        let s: Vec<f64> = (0..points)
+            .map(|m| sample_arc_length(lk, m, points))
+            .collect();
+        deviation_at(shapes, k, &s)
+    })
 }
 
 /// d_k(s) of [`deviation_along`] at the given arc lengths `s` of shape `k` (m): the largest
