@@ -1,8 +1,9 @@
 //! `cannula view`: the page is self-contained, its numbers are those of `cannula ftl --json`
 //! and `cannula solve --json`, it has one animation frame per deployment step, bad input gets
 //! the other commands' messages, the output is written atomically, `cannula reproduce` writes
-//! and links its pages, and — where Debian's `chromium` is installed — headless Chromium draws
-//! the page without an error and the screenshot shows the robot.
+//! and links its pages, and headless Chromium (Debian's `chromium`; `ci-view.sh` installs it)
+//! draws the page without an error and the screenshot shows the robot. Without the browser
+//! that test fails, unless `CANNULA_SKIP_BROWSER_TESTS=1` (see docs/view.md).
 
 mod common;
 
@@ -573,11 +574,16 @@ fn reproduce_writes_and_links_its_pages() {
 /// a fresh profile, for at most two minutes; returns (stdout, stderr).
 fn chromium(page: &Path, args: &[&str]) -> (String, String) {
     let profile = tmp();
-    let mut child = Command::new("chromium")
+    let mut child = Command::new(browser())
         .args([
             "--headless",
             "--no-sandbox",
             "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
             "--enable-unsafe-swiftshader",
             "--use-angle=swiftshader",
             "--window-size=1400,900",
@@ -660,19 +666,41 @@ fn coloured_pixels_in_the_scene(png: &Path) -> (usize, f64) {
     (coloured, sum2 / n - mean * mean)
 }
 
-#[test]
-fn headless_chromium_draws_the_pages() {
-    if Command::new("chromium")
+/// The browser the tests drive: `CANNULA_CHROMIUM`, or `chromium` (Debian's package).
+fn browser() -> String {
+    std::env::var("CANNULA_CHROMIUM").unwrap_or_else(|_| "chromium".to_owned())
+}
+
+/// Whether the browser tests should run: yes when the browser starts; when it does not, a
+/// skip only if `CANNULA_SKIP_BROWSER_TESTS=1` asks for it (printed), else a failure that
+/// says how to install it. A silent skip would let CI pass without ever opening a page.
+fn browser_available(test: &str) -> bool {
+    let started = Command::new(browser())
         .arg("--version")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .status()
-        .is_err()
-    {
-        println!(
-            "SKIPPED headless_chromium_draws_the_pages: `chromium` is not on PATH (Debian: \
-             apt-get install -y chromium; .ci/run installs it)"
-        );
+        .status();
+    if matches!(started, Ok(s) if s.success()) {
+        return true;
+    }
+    let why = format!(
+        "`{} --version` does not run ({}): install Debian's chromium (as root:          `bash crates/cannula-cli/ci-view.sh`, or apt-get install -y chromium), or set          CANNULA_CHROMIUM to a Chromium binary",
+        browser(),
+        match started {
+            Ok(s) => format!("it exited with {s}"),
+            Err(e) => e.to_string(),
+        }
+    );
+    if std::env::var("CANNULA_SKIP_BROWSER_TESTS").as_deref() == Ok("1") {
+        println!("SKIPPED {test} (CANNULA_SKIP_BROWSER_TESTS=1): {why}");
+        return false;
+    }
+    panic!("{test}: {why}; or set CANNULA_SKIP_BROWSER_TESTS=1 to skip the browser tests");
+}
+
+#[test]
+fn headless_chromium_draws_the_pages() {
+    if !browser_available("headless_chromium_draws_the_pages") {
         return;
     }
     let dir = tmp();
