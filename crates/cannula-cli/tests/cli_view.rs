@@ -684,7 +684,9 @@ fn browser_available(test: &str) -> bool {
         return true;
     }
     let why = format!(
-        "`{} --version` does not run ({}): install Debian's chromium (as root:          `bash crates/cannula-cli/ci-view.sh`, or apt-get install -y chromium), or set          CANNULA_CHROMIUM to a Chromium binary",
+        "`{} --version` does not run ({}): install Debian's chromium (as root: \
+         `bash crates/cannula-cli/ci-view.sh`, or apt-get install -y chromium), or set \
+         CANNULA_CHROMIUM to a Chromium binary",
         browser(),
         match started {
             Ok(s) => format!("it exited with {s}"),
