@@ -269,7 +269,7 @@ fn example_pages_match_ftl_and_solve() {
         };
         // Decimated for drawing: at most 151 points per frame (200 × 1000 → 200 × 151).
         let drawn = page["drawn_points"].as_u64().unwrap() as usize;
-        assert!(drawn <= 151 && drawn >= 2, "{drawn}");
+        assert!((2..=151).contains(&drawn), "{drawn}");
         assert_frames(&figure(&html), steps, drawn);
         // Each example's [configuration] is its last waypoint: the last frame is its shape.
         let solved = solve_json(&file, &["--points", &drawn.to_string()]);
