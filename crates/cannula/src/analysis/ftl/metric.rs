@@ -24,7 +24,7 @@
 //! (pair, arc-length range), with rigorous bounds built from the samples alone:
 //!
 //! 1. **Samples once.** Every shape is sampled once through its own sampler (a sweep for
-//!    [`Solution`], several times cheaper than dense evaluations).
+//!    [`Solution`](crate::Solution), several times cheaper than dense evaluations).
 //! 2. **Between its samples a curve is pinned down.** A curve with |p′| ≤ 1 through
 //!    A = p(s_j) and C = p(s_{j+1}) (chord c, spacing h) lies, at each s in between, in the
 //!    lens B(A, s − s_j) ∩ B(C, s_{j+1} − s), which is within ρ = √(h² − c²)/2 of the linear
@@ -58,7 +58,7 @@
 //! The bounds allow a relative Lipschitz slack, |p(s) − p(s′)| ≤ (1 + η)|s − s′| with
 //! η = 10⁻⁶ (or four times the largest chord excess over the spacing seen in the samples, if
 //! larger): a numerical solution's dense interpolant is arc-length parametrised only to its
-//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`] with default options). An absolute
+//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`](crate::Solution) with default options). An absolute
 //! margin of 256 ulps of the coordinates' scale covers round-off.
 //!
 //! # Cost
@@ -85,7 +85,7 @@
 //! thread). Correct, just not faster.
 //!
 //! With a sampler that agrees bit for bit with [`DenseCurve::position`] (the default one)
-//! fast path and brute force agree bit for bit; [`Solution`]'s sampler rounds its arc lengths
+//! fast path and brute force agree bit for bit; [`Solution`](crate::Solution)'s sampler rounds its arc lengths
 //! as (L/(M−1))·m, an ulp away from L·m/(M−1) at times, so there they agree to that round-off
 //! (~10⁻¹⁹ m).
 
@@ -248,7 +248,7 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 /// unless candidates tie), by a parallel (rayon) branch and bound that evaluates densely only
 /// the candidates it cannot rule out — for K = 200 shapes of M = 1000 samples of a two-tube
 /// deployment, ~16 ms on one thread against ~0.35 s. See the [module documentation](self)
-/// for the algorithm, its cost and the bit-for-bit caveat of [`Solution`]'s sampler.
+/// for the algorithm, its cost and the bit-for-bit caveat of [`Solution`](crate::Solution)'s sampler.
 ///
 /// `times[k]` is the time of `shapes[k]`; shapes of zero length are skipped. With fewer than
 /// two samples per shape the brute force is used.
