@@ -15,6 +15,7 @@ mod plot3d;
 mod progress;
 mod report;
 mod scurve;
+mod view;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -49,6 +50,8 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Can the tubes snap at the file's extensions, however they are turned?
     Stability(commands::stability::StabilityArgs),
+    /// Write an interactive 3-D page (self-contained HTML) of the file's deployment or shape
+    View(commands::view::ViewArgs),
 }
 
 impl Command {
@@ -63,6 +66,7 @@ impl Command {
             Command::Design(args) => commands::design::run(args),
             Command::Branches(args) => commands::branches::run(args),
             Command::Stability(args) => commands::stability::run(args),
+            Command::View(args) => commands::view::run(args),
         }
     }
 }

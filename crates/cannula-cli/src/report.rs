@@ -8,6 +8,7 @@ use cannula::study::paper::{self, Series, Settings, Study, QUARTER_PI_SQUARED};
 
 use crate::findings::{claim_text, evidence_text, short_claim, verdict_mark, verdict_word};
 use crate::output::{centimetres, degrees, exact, fixed, length_mm, MmStyle};
+use crate::commands::reproduce::fig3_page;
 
 /// Header of `fig4.csv`.
 pub const FIG4_HEADER: &str = "curvature,angle_deg,ftl_error,lambda";
@@ -248,6 +249,16 @@ fn fig3_table(out: &mut String, study: &Study) {
         );
     }
     out.push('\n');
+    let pages: Vec<String> = study
+        .fig3
+        .iter()
+        .map(|r| format!("[{}]({})", r.case.title, fig3_page(r.case.key)))
+        .collect();
+    let _ = writeln!(
+        out,
+        "The deployments in 3-D (interactive pages of `cannula view`): {}.\n",
+        pages.join(", ")
+    );
 }
 
 fn lambda_table(out: &mut String, study: &Study) {
@@ -273,6 +284,9 @@ fn curve_tables(out: &mut String, study: &Study) {
     );
     table_by_x(out, &study.fig4, "Δ (°)", |x| format!("{x}"));
     out.push('\n');
+    out.push_str(
+        "The κ = 12 1/m, Δ = 160° deployment to 10 cm in 3-D: [pair.html](pair.html).\n\n",
+    );
     out.push_str("## Fig. 5: E (mm) against insertion length, Δ = 160°\n\n![Fig. 5](fig5.png)\n\n");
     table_by_x(out, &study.fig5, "ℓ (cm)", centimetres);
     out.push('\n');

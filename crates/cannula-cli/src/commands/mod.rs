@@ -11,6 +11,7 @@ pub mod solve;
 pub mod stability;
 mod solve_loads;
 pub mod sweep;
+pub mod view;
 
 use std::path::Path;
 

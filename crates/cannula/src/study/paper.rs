@@ -23,7 +23,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::numerics::parallel;
 use nalgebra::Vector3;
 
-use crate::analysis::ftl::{analyze, DeploymentError, ExactVerdict, WorstPair};
+use crate::analysis::ftl::{analyze, DeploymentError, ExactVerdict, FtlReport, WorstPair};
 use crate::io::InputFile;
 use crate::mechanics::torsion::SolverOptions;
 use crate::model::Configuration;
@@ -283,6 +283,8 @@ pub struct Fig3Result {
     pub tips: Vec<Vector3<f64>>,
     /// The overlapped length (m): s ≤ this is the two-tube part.
     pub overlap: f64,
+    /// The whole analysis of its deployment (every step's solution), for drawing it.
+    pub report: FtlReport,
 }
 
 /// One point of a Fig. 4 or Fig. 5 curve.
@@ -400,11 +402,12 @@ pub fn run_fig3_case(
         case: case.clone(),
         ftl_error: report.error.value,
         worst: report.error.worst,
-        exact: report.exact,
+        exact: report.exact.clone(),
         s: backbone.s,
         position: backbone.position,
         tips,
         overlap: case.target.extension[1],
+        report,
     })
 }
 

@@ -2,12 +2,14 @@
 //! conditions of Sec. IV–V.
 
 pub mod analysis;
+pub mod deviation;
 pub mod exact;
 pub mod metric;
 pub mod run;
 pub mod violation;
 
 pub use analysis::{analyze, analyze_loaded, FtlReport};
+pub use deviation::{deviation_along, deviation_at};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
 pub use run::{
