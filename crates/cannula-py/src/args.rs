@@ -1,0 +1,159 @@
+//! Reading Python arguments: arrays of numbers (lists, tuples, numpy arrays) with their shape
+//! checked, solver options, and numpy results that own their memory.
+
+use cannula::SolverOptions;
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use crate::errors::Failure;
+
+/// The shape of an array for messages: `(2, 3)`, `(4,)`, `()`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        s => format!(
+            "({})",
+            s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// Any array-like as a float64 numpy array (`numpy.asarray(obj, dtype=float)`).
+fn as_float_array<'py>(obj: &Bound<'py, PyAny>, key: &str) -> Result<Bound<'py, PyArrayDyn<f64>>, Failure> {
+    let py = obj.py();
+    let not_numbers = || {
+        Failure::input(
+            key,
+            format!(
+                "must be an array of numbers, got {}",
+                obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ),
+        )
+    };
+    let np = py.import("numpy").map_err(|_| Failure::input(key, "numpy is not importable"))?;
+    let kwargs = PyDict::new(py);
+    kwargs
+        .set_item("dtype", "float64")
+        .map_err(|_| not_numbers())?;
+    let arr = np
+        .call_method("asarray", (obj,), Some(&kwargs))
+        .map_err(|_| not_numbers())?;
+    arr.cast_into::<PyArrayDyn<f64>>().map_err(|_| not_numbers())
+}
+
+/// A 1-D array of numbers from a list, a tuple or anything numpy reads as one.
+pub fn vector(obj: &Bound<'_, PyAny>, key: &str) -> Result<Vec<f64>, Failure> {
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        return Ok(a.readonly().as_array().to_vec());
+    }
+    // Lists and tuples of numbers directly; anything else (nested lists included) through
+    // numpy, which gives the shape for the message.
+    let direct = |items: Vec<Bound<'_, PyAny>>| -> Option<Vec<f64>> {
+        items.iter().map(|x| x.extract::<f64>().ok()).collect()
+    };
+    if let Ok(list) = obj.cast::<PyList>() {
+        if let Some(v) = direct(list.iter().collect()) {
+            return Ok(v);
+        }
+    } else if let Ok(tuple) = obj.cast::<PyTuple>() {
+        if let Some(v) = direct(tuple.iter().collect()) {
+            return Ok(v);
+        }
+    }
+    let arr = as_float_array(obj, key)?;
+    if arr.ndim() != 1 {
+        return Err(Failure::input(
+            key,
+            format!("must be a 1-D array, got shape {}", shape_text(arr.shape())),
+        ));
+    }
+    Ok(arr.readonly().as_array().iter().copied().collect())
+}
+
+/// A 2-D array of `cols` columns, row by row; returns the values and the number of rows.
+pub fn matrix(obj: &Bound<'_, PyAny>, key: &str, cols: usize) -> Result<(Vec<f64>, usize), Failure> {
+    let arr = as_float_array(obj, key)?;
+    let shape = arr.shape().to_vec();
+    if shape.len() != 2 || shape[1] != cols {
+        return Err(Failure::input(
+            key,
+            format!(
+                "must be an array of shape (M, {cols}) (one row per configuration, one column per tube), got shape {}",
+                shape_text(&shape)
+            ),
+        ));
+    }
+    Ok((arr.readonly().as_array().iter().copied().collect(), shape[0]))
+}
+
+/// Values that must all be finite; the first that is not is named as `key[i]`, counted from
+/// 1 as in the input files' keys.
+pub fn finite(values: &[f64], key: &str) -> Result<(), Failure> {
+    match values.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(Failure::input(
+            format!("{key}[{}]", i + 1),
+            format!("must be a finite number, got {}", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Solver options from keyword arguments: `tolerance`, `max_iterations`, `max_step`,
+/// `max_step_angle`, `continuation`, `prefer_stable` (see docs/solver.md); unknown keys and
+/// bad values are errors naming the option.
+pub fn options(kwargs: Option<&Bound<'_, PyDict>>) -> Result<SolverOptions, Failure> {
+    let mut o = SolverOptions::default();
+    let Some(kwargs) = kwargs else {
+        return Ok(o);
+    };
+    for (k, v) in kwargs.iter() {
+        let key: String = k.extract().unwrap_or_default();
+        let number = || {
+            v.extract::<f64>()
+                .map_err(|_| Failure::input(key.as_str(), "must be a number"))
+        };
+        let flag = || {
+            v.extract::<bool>()
+                .map_err(|_| Failure::input(key.as_str(), "must be True or False"))
+        };
+        match key.as_str() {
+            "tolerance" => o.tolerance = number()?,
+            "max_step" => o.max_step = number()?,
+            "max_step_angle" => o.max_step_angle = number()?,
+            "max_iterations" => {
+                o.max_iterations = v
+                    .extract::<usize>()
+                    .map_err(|_| Failure::input("max_iterations", "must be a non-negative integer"))?
+            }
+            "continuation" => o.continuation = flag()?,
+            "prefer_stable" => o.prefer_stable = flag()?,
+            _ => {
+                return Err(Failure::input(
+                    key.as_str(),
+                    "unknown solver option; the options are tolerance, max_iterations, max_step, \
+                     max_step_angle, continuation and prefer_stable",
+                ))
+            }
+        }
+    }
+    o.validate().map_err(|e| Failure::from(&e))?;
+    Ok(o)
+}
+
+/// A new 1-D float64 array holding a copy of `data` (numpy owns its memory).
+pub fn array1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, data)
+}
+
+/// A new C-ordered float64 array of `shape` holding a copy of `data` (numpy owns its memory).
+pub fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+    let arr = PyArrayDyn::<f64>::zeros(py, shape, false);
+    // SAFETY: the array was just created here, is C-contiguous, and nothing else refers to it.
+    if let Ok(out) = unsafe { arr.as_slice_mut() } {
+        if out.len() == data.len() {
+            out.copy_from_slice(data);
+        }
+    }
+    arr
+}

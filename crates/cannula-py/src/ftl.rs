@@ -1,0 +1,444 @@
+//! Follow-the-leader analysis: `cannula.Deployment`, `robot.ftl(deployment)` and
+//! `cannula.ftl(loaded)` → `FtlResult` (E of eq. 14, where it happens, the exact-FTL verdict
+//! of Sec. IV–V, λ of eq. 13, the profile d(t_k)). The numbers are those of
+//! `cannula ftl --json`, bit for bit: the same library call with the same options.
+
+use cannula::ftl::{analyze, ExactCase, FtlReport};
+use cannula::{Configuration, Deployment, Robot, Rotation, SolverOptions, Tube, Waypoint};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
+
+use crate::args::{array1, vector};
+use crate::errors::{guard, Failure};
+use crate::io::PyInput;
+use crate::model::{PyConfiguration, PyRobot};
+
+/// A deployment (CONVENTIONS.md): joint values move linearly between ``waypoints`` at times
+/// t from 0 to 1, each a mapping with ``t``, ``extension`` and one of ``rotation`` and
+/// ``actuator_rotation`` (the same one in every waypoint); the shapes are taken at
+/// t_k = k/``steps``, each sampled at ``samples`` arc lengths. Checked here (InputError naming
+/// ``waypoints[i].key``, waypoints numbered from 1 as in the files) and against the robot
+/// when it is analysed.
+#[pyclass(module = "cannula", name = "Deployment", frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyDeployment {
+    pub inner: Deployment,
+}
+
+const WAYPOINT_KEYS: [&str; 4] = ["t", "extension", "rotation", "actuator_rotation"];
+
+/// One waypoint from a mapping; `key` is `waypoints[i]`.
+fn waypoint(item: &Bound<'_, PyAny>, key: &str) -> Result<Waypoint, Failure> {
+    let map = item.cast::<PyMapping>().map_err(|_| {
+        Failure::input(
+            key,
+            "must be a mapping with `t`, `extension` and `rotation` or `actuator_rotation`",
+        )
+    })?;
+    let get = |k: &str| -> Result<Option<Bound<'_, PyAny>>, Failure> {
+        match map.contains(k) {
+            Ok(true) => map
+                .get_item(k)
+                .map(Some)
+                .map_err(|_| Failure::input(format!("{key}.{k}"), "cannot be read")),
+            _ => Ok(None),
+        }
+    };
+    if let Ok(keys) = map.keys() {
+        for k in keys.iter() {
+            let name: String = k.str().map(|s| s.to_string()).unwrap_or_default();
+            if !WAYPOINT_KEYS.contains(&name.as_str()) {
+                return Err(Failure::input(key, format!("unknown key `{name}`")));
+            }
+        }
+    }
+    let t = get("t")?.ok_or_else(|| Failure::input(key, "missing key `t`"))?;
+    let t: f64 = t
+        .extract()
+        .map_err(|_| Failure::input(format!("{key}.t"), "must be a number"))?;
+    let ext = get("extension")?.ok_or_else(|| Failure::input(key, "missing key `extension`"))?;
+    let extension = vector(&ext, &format!("{key}.extension"))?;
+    let rotation = match (get("rotation")?, get("actuator_rotation")?) {
+        (Some(r), None) => Rotation::Base(vector(&r, &format!("{key}.rotation"))?),
+        (None, Some(a)) => Rotation::Actuator(vector(&a, &format!("{key}.actuator_rotation"))?),
+        (Some(_), Some(_)) => {
+            return Err(Failure::input(
+                key,
+                "give exactly one of `rotation` and `actuator_rotation`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(Failure::input(
+                key,
+                "give exactly one of `rotation` and `actuator_rotation`; neither is given",
+            ))
+        }
+    };
+    Ok(Waypoint {
+        t,
+        configuration: Configuration {
+            extension,
+            rotation,
+        },
+    })
+}
+
+/// Checks what can be checked without a robot: the library's own checks against a robot of
+/// as many tubes as the first waypoint has extensions, each long enough for any extension.
+fn check_structure(d: &Deployment) -> Result<(), Failure> {
+    let n = d.waypoints.first().map_or(1, |w| w.configuration.extension.len());
+    if n == 0 {
+        return Err(Failure::input(
+            "waypoints[1].extension",
+            "must have one value per tube, got none",
+        ));
+    }
+    for (i, w) in d.waypoints.iter().enumerate().skip(1) {
+        let got = w.configuration.extension.len();
+        if got != n {
+            return Err(Failure::input(
+                format!("waypoints[{}].extension", i + 1),
+                format!("has {got} values but waypoints[1] has {n}"),
+            ));
+        }
+    }
+    let tubes = vec![Tube::new(f64::MAX, 0.0, 1.0, 1.0); n];
+    let any = Robot::new(tubes).map_err(|e| Failure::from(&e))?;
+    d.validate(&any, "").map_err(|e| Failure::from(&e))
+}
+
+/// A count that must be at least `min`.
+fn count(key: &str, x: i64, min: i64) -> Result<usize, Failure> {
+    if x < min {
+        Err(Failure::input(key, format!("must be at least {min}, got {x}")))
+    } else {
+        Ok(x as usize)
+    }
+}
+
+#[pymethods]
+impl PyDeployment {
+    #[new]
+    #[pyo3(signature = (waypoints, steps=200, samples=1000))]
+    fn new(waypoints: &Bound<'_, PyAny>, steps: i64, samples: i64) -> PyResult<Self> {
+        let steps = count("steps", steps, 1)?;
+        let samples = count("samples", samples, 2)?;
+        let mut list = Vec::new();
+        for (i, item) in waypoints.try_iter()?.enumerate() {
+            list.push(waypoint(&item?, &format!("waypoints[{}]", i + 1))?);
+        }
+        let d = Deployment {
+            steps,
+            samples,
+            waypoints: list,
+        };
+        check_structure(&d)?;
+        Ok(PyDeployment { inner: d })
+    }
+
+    /// Number of shapes taken, at t_k = k/steps, k = 1..steps.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.steps
+    }
+    /// Samples per shape, ends included.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.inner.samples
+    }
+    /// The waypoints, a new list of dicts with ``t``, ``extension`` and ``rotation`` or
+    /// ``actuator_rotation`` (lists of floats).
+    #[getter]
+    fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for w in &self.inner.waypoints {
+            let d = PyDict::new(py);
+            d.set_item("t", w.t)?;
+            d.set_item("extension", w.configuration.extension.clone())?;
+            d.set_item(
+                w.configuration.rotation.key(),
+                w.configuration.rotation.values().to_vec(),
+            )?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+    /// The joint values at time ``t`` (linear between waypoints, t clamped to [0, 1]).
+    fn configuration_at(&self, t: f64) -> PyResult<PyConfiguration> {
+        if !t.is_finite() {
+            return Err(Failure::input("t", format!("must be a finite number, got {t}")).into());
+        }
+        Ok(PyConfiguration {
+            inner: self.inner.configuration_at(t),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Deployment(waypoints=<{} waypoints>, steps={}, samples={})",
+            self.inner.waypoints.len(),
+            self.inner.steps,
+            self.inner.samples
+        )
+    }
+
+    /// Pickles through the constructor (exact).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.get();
+        let args = (me.waypoints(py)?, me.inner.steps, me.inner.samples).into_pyobject(py)?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+}
+
+/// A snap found along a deployment: (step, t, jump in rad, determinant sign change).
+type Snap = (usize, f64, f64, bool);
+
+/// The follow-the-leader analysis of a deployment: the keys of ``cannula ftl --json``.
+/// Plain data (no solver state); pickles exactly.
+#[pyclass(module = "cannula", name = "FtlResult", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyFtlResult {
+    /// E of eq. 14 (m).
+    #[pyo3(get)]
+    ftl_error: f64,
+    /// ``(t1, t2, s)``: the two shapes and the arc length where E is reached, or None.
+    #[pyo3(get)]
+    worst: Option<(f64, f64, f64)>,
+    /// ``(k1, k2)``: the 1-based steps of the worst pair, or None.
+    #[pyo3(get)]
+    worst_steps: Option<(usize, usize)>,
+    /// Whether this deployment meets the exact follow-the-leader conditions of Sec. IV–V
+    /// (judged from the conditions, not from E).
+    #[pyo3(get)]
+    exact_possible: bool,
+    /// Why, in words.
+    #[pyo3(get)]
+    exact_reason: String,
+    /// The Sec. V.D case of the tube set (``"coplanar_circular_opposed"``, …), or None.
+    #[pyo3(get)]
+    exact_case: Option<String>,
+    /// The eq. 10 residual (1/m per unit of t; 0 for exact follow-the-leader).
+    #[pyo3(get)]
+    eq10_residual: Option<f64>,
+    /// λ of eq. 13 (two tubes), or None.
+    #[pyo3(get)]
+    bifurcation_parameter: Option<f64>,
+    /// π²/4 − λ, or None.
+    #[pyo3(get)]
+    bifurcation_margin: Option<f64>,
+    profile: Vec<f64>,
+    times: Vec<f64>,
+    /// Snaps: a list of ``(step, t, jump, determinant_sign_change)``.
+    #[pyo3(get)]
+    snaps: Vec<Snap>,
+    /// Shapes taken.
+    #[pyo3(get)]
+    steps: usize,
+    /// Samples per shape.
+    #[pyo3(get)]
+    samples: usize,
+}
+
+fn finite(x: Option<f64>) -> Option<f64> {
+    x.filter(|v| v.is_finite())
+}
+
+/// The stable name of a Sec. V.D case (as in the CLI's JSON).
+fn case_name(case: Option<ExactCase>) -> Option<String> {
+    let name = match case? {
+        ExactCase::OneCurved => "one_curved",
+        ExactCase::CoplanarCircular { opposed: false } => "coplanar_circular_aligned",
+        ExactCase::CoplanarCircular { opposed: true } => "coplanar_circular_opposed",
+        ExactCase::EqualTorsionHelices { opposed: false } => "equal_torsion_helices_aligned",
+        ExactCase::EqualTorsionHelices { opposed: true } => "equal_torsion_helices_opposed",
+    };
+    Some(name.to_owned())
+}
+
+impl PyFtlResult {
+    fn of(r: &FtlReport, d: &Deployment) -> Self {
+        let ex = &r.exact;
+        PyFtlResult {
+            ftl_error: r.error.value,
+            worst: r.error.worst.map(|w| (w.t1, w.t2, w.s)),
+            worst_steps: r.error.worst.map(|w| (w.k1 + 1, w.k2 + 1)),
+            exact_possible: ex.possible,
+            exact_reason: ex.reason.clone(),
+            exact_case: case_name(ex.case),
+            eq10_residual: finite(Some(ex.eq10_residual)),
+            bifurcation_parameter: finite(ex.bifurcation_parameter),
+            bifurcation_margin: finite(ex.bifurcation_margin),
+            profile: r.error.profile.clone(),
+            times: r.run.times.clone(),
+            snaps: r
+                .run
+                .snaps
+                .iter()
+                .map(|s| (s.step, s.t, s.jump, s.determinant_sign_change))
+                .collect(),
+            steps: d.steps,
+            samples: d.samples,
+        }
+    }
+}
+
+/// The pickled values, in two tuples (PyO3 converts tuples of up to 12 items).
+type State = (
+    (
+        f64,
+        Option<(f64, f64, f64)>,
+        Option<(usize, usize)>,
+        bool,
+        String,
+        Option<String>,
+        Option<f64>,
+    ),
+    (Option<f64>, Option<f64>, Vec<f64>, Vec<f64>, Vec<Snap>, usize, usize),
+);
+
+#[pymethods]
+impl PyFtlResult {
+    /// d(t_k): the largest deviation of shape k from any earlier shape (m), shape (steps,).
+    #[getter]
+    fn profile<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.profile)
+    }
+    /// t_k = k/steps, shape (steps,).
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.times)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "FtlResult(ftl_error={}, exact_possible={}, bifurcation_parameter={})",
+            self.ftl_error,
+            if self.exact_possible { "True" } else { "False" },
+            self.bifurcation_parameter
+                .map_or("None".to_owned(), |l| l.to_string())
+        )
+    }
+
+    /// Pickles as its values (exact).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let r = slf.get().clone();
+        let state: State = (
+            (
+                r.ftl_error,
+                r.worst,
+                r.worst_steps,
+                r.exact_possible,
+                r.exact_reason,
+                r.exact_case,
+                r.eq10_residual,
+            ),
+            (
+                r.bifurcation_parameter,
+                r.bifurcation_margin,
+                r.profile,
+                r.times,
+                r.snaps,
+                r.steps,
+                r.samples,
+            ),
+        );
+        let restore = py.import("cannula._cannula")?.getattr("_ftl_result_from_state")?;
+        let args = PyTuple::new(py, [state.into_pyobject(py)?.into_any()])?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+}
+
+/// Unpickles an FtlResult.
+#[pyfunction]
+fn _ftl_result_from_state(state: State) -> PyFtlResult {
+    let (
+        (ftl_error, worst, worst_steps, exact_possible, exact_reason, exact_case, eq10_residual),
+        (bifurcation_parameter, bifurcation_margin, profile, times, snaps, steps, samples),
+    ) = state;
+    PyFtlResult {
+        ftl_error,
+        worst,
+        worst_steps,
+        exact_possible,
+        exact_reason,
+        exact_case,
+        eq10_residual,
+        bifurcation_parameter,
+        bifurcation_margin,
+        profile,
+        times,
+        snaps,
+        steps,
+        samples,
+    }
+}
+
+/// Analyses `deployment` of `robot` (checked first) without the GIL.
+fn analyse(
+    py: Python<'_>,
+    robot: &Robot,
+    deployment: &Deployment,
+    options: &SolverOptions,
+) -> PyResult<PyFtlResult> {
+    deployment
+        .validate(robot, "")
+        .map_err(|e| Failure::from(&e))?;
+    let report = py.detach(|| {
+        guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e)))
+    })?;
+    Ok(PyFtlResult::of(&report, deployment))
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Solves every step of ``deployment`` (each warm-started from the previous one) and
+    /// returns its follow-the-leader analysis (FtlResult): E of eq. 14 and where it happens,
+    /// the exact-FTL verdict, λ, the profile. Solver options as keywords (see
+    /// ``Robot.solve``). Raises InputError for a deployment that does not fit the robot,
+    /// SolveError (with ``step``, ``t`` and ``residual``) when a step does not converge.
+    /// Releases the GIL.
+    #[pyo3(signature = (deployment, **options))]
+    fn ftl(
+        &self,
+        py: Python<'_>,
+        deployment: &PyDeployment,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyFtlResult> {
+        let o = crate::args::options(options)?;
+        analyse(py, &self.inner, &deployment.inner, &o)
+    }
+}
+
+/// The follow-the-leader analysis of the ``[deployment]`` of a loaded input file (see
+/// ``Robot.ftl``); InputError, with the CLI's message, if the file has none.
+#[pyfunction(name = "ftl")]
+#[pyo3(signature = (loaded, **options))]
+fn ftl_file(
+    py: Python<'_>,
+    loaded: &PyInput,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyFtlResult> {
+    let o = crate::args::options(options)?;
+    let d = loaded.file.deployment.as_ref().ok_or_else(|| Failure::Input {
+        message: format!(
+            "{}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
+             `[[deployment.waypoints]]`), which `cannula ftl` needs",
+            loaded.label
+        ),
+        key: "deployment".into(),
+        file: Some(loaded.label.clone()),
+    })?;
+    analyse(py, &loaded.robot, d, &o).map_err(|e| crate::solve::labelled(py, e, &loaded.label))
+}
+
+/// Registers the classes and functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDeployment>()?;
+    m.add_class::<PyFtlResult>()?;
+    m.add_function(wrap_pyfunction!(ftl_file, m)?)?;
+    m.add_function(wrap_pyfunction!(_ftl_result_from_state, m)?)?;
+    Ok(())
+}

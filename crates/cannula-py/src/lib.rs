@@ -1,0 +1,38 @@
+//! `import cannula`: the Python package of the cannula library (PyO3, abi3 for CPython ≥ 3.9).
+//!
+//! One file per capability, each with a `register` function called below:
+//! - [`errors`]: `InputError`, `SolveError` and the conversion of library errors;
+//! - [`args`]: reading arrays and solver options, making numpy results;
+//! - [`model`]: `Tube`, `Robot`, `Configuration`;
+//! - [`io`]: `load`, `loads`, `Input`;
+//! - [`solve`]: `Robot.solve`, `Robot.solve_many`, `Solution`, `cannula.solve`;
+//! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult`;
+//! - [`bench`]: the hidden timing helper of `bench/bench.py`.
+//!
+//! A new capability (optimize, design, loads, stability) is one more file: its classes, its
+//! `#[pymethods] impl PyRobot` block (the `multiple-pymethods` feature) and its `register`.
+
+mod args;
+mod bench;
+mod errors;
+mod ftl;
+mod io;
+mod model;
+mod solve;
+
+use pyo3::prelude::*;
+
+/// The compiled core of the ``cannula`` package; import ``cannula`` instead.
+#[pymodule]
+fn _cannula(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<model::PyTube>()?;
+    m.add_class::<model::PyRobot>()?;
+    m.add_class::<model::PyConfiguration>()?;
+    io::register(m)?;
+    solve::register(m)?;
+    ftl::register(m)?;
+    bench::register(m)?;
+    Ok(())
+}

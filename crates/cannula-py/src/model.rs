@@ -1,0 +1,467 @@
+//! `cannula.Tube`, `cannula.Robot` and `cannula.Configuration`: the model's inputs, validated
+//! when they are made, with the keys of the input files (CONVENTIONS.md) in every message.
+//! Each pickles through its own constructor, with the stored numbers, so a copy is exact.
+
+use std::sync::Arc;
+
+use cannula::tube::shear_modulus;
+use cannula::{Configuration, Robot, Rotation, Tube};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
+
+use crate::args::{array1, vector};
+use crate::errors::Failure;
+
+/// A precurved tube (SI units). Stiffness is given either directly (``bending_stiffness`` EI,
+/// ``torsional_stiffness`` GJ, N·m²) or from the material and the annular cross-section
+/// (``youngs_modulus`` E, ``poisson_ratio`` ν or ``shear_modulus`` G, ``outer_diameter``,
+/// ``inner_diameter``; I = π(OD⁴−ID⁴)/64, J = 2I, G = E/(2(1+ν))). The distal
+/// ``curved_length`` (default: the whole tube) has precurvature ``curvature`` κ and precurved
+/// torsion ``torsion`` τ (u* = [κ, 0, τ]); the rest is straight.
+///
+/// Raises InputError naming the keyword when a value is missing, not finite or out of range.
+#[pyclass(module = "cannula", name = "Tube", frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyTube {
+    pub inner: Tube,
+}
+
+/// A number that must be positive (NaN is not).
+fn positive(key: &str, x: f64) -> Result<f64, Failure> {
+    if x > 0.0 && x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Failure::input(key, format!("must be positive, got {x}")))
+    }
+}
+
+/// The stiffness keywords of a tube, as given.
+struct Stiffness {
+    bending: Option<f64>,
+    torsional: Option<f64>,
+    youngs: Option<f64>,
+    poisson: Option<f64>,
+    shear: Option<f64>,
+    outer: Option<f64>,
+    inner: Option<f64>,
+}
+
+impl Stiffness {
+    /// A tube of `length` and `curvature` with this stiffness, following the input-file rules.
+    fn tube(&self, length: f64, curvature: f64) -> Result<Tube, Failure> {
+        let direct: Vec<&str> = [
+            ("bending_stiffness", self.bending),
+            ("torsional_stiffness", self.torsional),
+        ]
+        .iter()
+        .filter(|(_, v)| v.is_some())
+        .map(|(k, _)| *k)
+        .collect();
+        let material: Vec<&str> = [
+            ("youngs_modulus", self.youngs),
+            ("poisson_ratio", self.poisson),
+            ("shear_modulus", self.shear),
+        ]
+        .iter()
+        .filter(|(_, v)| v.is_some())
+        .map(|(k, _)| *k)
+        .collect();
+        match (direct.first(), material.first()) {
+            (Some(d), Some(m)) => Err(Failure::input(
+                "",
+                format!(
+                    "give the stiffness either directly (`bending_stiffness`, `torsional_stiffness`) or from \
+                     the material (`youngs_modulus`, `poisson_ratio` or `shear_modulus`, `outer_diameter`, \
+                     `inner_diameter`), not both; found `{d}` and `{m}`"
+                ),
+            )),
+            (None, None) => Err(Failure::input(
+                "",
+                "missing stiffness: give `bending_stiffness` and `torsional_stiffness`, or `youngs_modulus`, \
+                 `poisson_ratio` (or `shear_modulus`), `outer_diameter` and `inner_diameter`",
+            )),
+            (Some(d), None) => {
+                let needed = |key: &str, v: Option<f64>| {
+                    v.ok_or_else(|| Failure::input(key, format!("missing (needed with `{d}`)")))
+                };
+                let ei = needed("bending_stiffness", self.bending)?;
+                let gj = needed("torsional_stiffness", self.torsional)?;
+                let mut t = Tube::new(length, curvature, ei, gj);
+                t.outer_diameter = self.outer;
+                t.inner_diameter = self.inner;
+                Ok(t)
+            }
+            (None, Some(m)) => self.from_material(length, curvature, m),
+        }
+    }
+
+    fn from_material(&self, length: f64, curvature: f64, first: &str) -> Result<Tube, Failure> {
+        let needed = |key: &str, v: Option<f64>| {
+            v.ok_or_else(|| Failure::input(key, format!("missing (needed with `{first}`)")))
+        };
+        let e = positive("youngs_modulus", needed("youngs_modulus", self.youngs)?)?;
+        let g = match (self.poisson, self.shear) {
+            (Some(_), Some(_)) => {
+                return Err(Failure::input(
+                    "",
+                    "give `poisson_ratio` or `shear_modulus`, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(Failure::input(
+                    "poisson_ratio",
+                    "missing (or `shear_modulus`), needed with `youngs_modulus`",
+                ))
+            }
+            (Some(nu), None) => {
+                if !(nu > -1.0 && nu <= 0.5) {
+                    return Err(Failure::input(
+                        "poisson_ratio",
+                        format!("must be in (-1, 0.5], got {nu}"),
+                    ));
+                }
+                shear_modulus(e, nu)
+            }
+            (None, Some(g)) => positive("shear_modulus", g)?,
+        };
+        let od = positive("outer_diameter", needed("outer_diameter", self.outer)?)?;
+        let id = needed("inner_diameter", self.inner)?;
+        if !(id >= 0.0) {
+            return Err(Failure::input(
+                "inner_diameter",
+                format!("must not be negative, got {id}"),
+            ));
+        }
+        if id >= od {
+            return Err(Failure::input(
+                "inner_diameter",
+                format!("{id} is not below the outer diameter {od}"),
+            ));
+        }
+        Ok(Tube::from_material(length, curvature, e, g, od, id))
+    }
+}
+
+#[pymethods]
+impl PyTube {
+    #[new]
+    #[pyo3(signature = (
+        length, curvature, bending_stiffness=None, torsional_stiffness=None, curved_length=None,
+        torsion=0.0, name=None, youngs_modulus=None, poisson_ratio=None, shear_modulus=None,
+        outer_diameter=None, inner_diameter=None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        length: f64,
+        curvature: f64,
+        bending_stiffness: Option<f64>,
+        torsional_stiffness: Option<f64>,
+        curved_length: Option<f64>,
+        torsion: f64,
+        name: Option<String>,
+        youngs_modulus: Option<f64>,
+        poisson_ratio: Option<f64>,
+        shear_modulus: Option<f64>,
+        outer_diameter: Option<f64>,
+        inner_diameter: Option<f64>,
+    ) -> PyResult<Self> {
+        let stiffness = Stiffness {
+            bending: bending_stiffness,
+            torsional: torsional_stiffness,
+            youngs: youngs_modulus,
+            poisson: poisson_ratio,
+            shear: shear_modulus,
+            outer: outer_diameter,
+            inner: inner_diameter,
+        };
+        let mut tube = stiffness.tube(length, curvature)?;
+        tube.name = name;
+        tube.curved_length = curved_length.unwrap_or(length);
+        tube.torsion = torsion;
+        tube.validate(0).map_err(|e| match e {
+            cannula::ModelError::Tube { key, problem, .. } => Failure::input(key, problem),
+            other => Failure::from(&other),
+        })?;
+        Ok(PyTube { inner: tube })
+    }
+
+    /// Label used in messages, or None.
+    #[getter]
+    fn name(&self) -> Option<String> {
+        self.inner.name.clone()
+    }
+    /// Physical length (m).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length
+    }
+    /// Length of the distal precurved part (m).
+    #[getter]
+    fn curved_length(&self) -> f64 {
+        self.inner.curved_length
+    }
+    /// Precurvature κ of the curved part (1/m).
+    #[getter]
+    fn curvature(&self) -> f64 {
+        self.inner.curvature
+    }
+    /// Precurved torsion τ of the curved part (1/m).
+    #[getter]
+    fn torsion(&self) -> f64 {
+        self.inner.torsion
+    }
+    /// Bending stiffness EI (N·m²), given or computed from the material.
+    #[getter]
+    fn bending_stiffness(&self) -> f64 {
+        self.inner.bending_stiffness
+    }
+    /// Torsional stiffness GJ (N·m²), given or computed from the material.
+    #[getter]
+    fn torsional_stiffness(&self) -> f64 {
+        self.inner.torsional_stiffness
+    }
+    /// Outer diameter (m), or None.
+    #[getter]
+    fn outer_diameter(&self) -> Option<f64> {
+        self.inner.outer_diameter
+    }
+    /// Inner diameter (m), or None.
+    #[getter]
+    fn inner_diameter(&self) -> Option<f64> {
+        self.inner.inner_diameter
+    }
+
+    fn __repr__(&self) -> String {
+        let t = &self.inner;
+        let name = t.name.as_ref().map(|n| format!("name={n:?}, ")).unwrap_or_default();
+        format!(
+            "Tube({name}length={}, curvature={}, torsion={}, curved_length={}, bending_stiffness={}, torsional_stiffness={})",
+            t.length, t.curvature, t.torsion, t.curved_length, t.bending_stiffness, t.torsional_stiffness
+        )
+    }
+
+    /// Pickles through the constructor with the stored stiffness (exact).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let t = &slf.get().inner;
+        let none = py.None();
+        let args = (
+            t.length,
+            t.curvature,
+            t.bending_stiffness,
+            t.torsional_stiffness,
+            t.curved_length,
+            t.torsion,
+            t.name.clone(),
+            none.clone_ref(py),
+            none.clone_ref(py),
+            none,
+            t.outer_diameter,
+            t.inner_diameter,
+        )
+            .into_pyobject(py)?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+}
+
+/// A set of nested tubes, innermost first: ``Robot([inner, …, outer])``. Checks each tube and,
+/// where diameters are given, that the tubes nest (InputError naming ``tubes[i].key``, tubes
+/// numbered from 1 as in the input files).
+#[pyclass(module = "cannula", name = "Robot", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyRobot {
+    pub inner: Arc<Robot>,
+}
+
+impl PyRobot {
+    /// A Python robot of a library robot.
+    pub fn of(robot: Robot) -> Self {
+        PyRobot {
+            inner: Arc::new(robot),
+        }
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    #[new]
+    fn new(tubes: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut list = Vec::new();
+        for (i, item) in tubes.try_iter()?.enumerate() {
+            let item = item?;
+            let tube = item.cast::<PyTube>().map_err(|_| {
+                Failure::input(
+                    format!("tubes[{}]", i + 1),
+                    format!(
+                        "must be a cannula.Tube, got {}",
+                        item.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                    ),
+                )
+            })?;
+            list.push(tube.get().inner.clone());
+        }
+        let robot = Robot::new(list).map_err(|e| Failure::from(&e))?;
+        Ok(PyRobot::of(robot))
+    }
+
+    /// The tubes, innermost first (a new list of Tube).
+    #[getter]
+    fn tubes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let tubes: Vec<PyTube> = self
+            .inner
+            .tubes()
+            .iter()
+            .map(|t| PyTube { inner: t.clone() })
+            .collect();
+        PyList::new(py, tubes)
+    }
+
+    /// The bifurcation parameter λ of eq. 13 for the two tubes overlapped over ``length`` (m);
+    /// None unless the robot has exactly two tubes. No bifurcation occurs for λ < π²/4.
+    fn bifurcation_parameter(&self, length: f64) -> Option<f64> {
+        self.inner.bifurcation_parameter(length)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<PyRobot>() {
+            Ok(o) => *o.get().inner == *self.inner,
+            Err(_) => false,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let tubes: Vec<String> = self
+            .inner
+            .tubes()
+            .iter()
+            .map(|t| PyTube { inner: t.clone() }.__repr__())
+            .collect();
+        format!("Robot([{}])", tubes.join(", "))
+    }
+
+    /// Pickles through the constructor with the list of tubes (exact).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let tubes = slf.get().tubes(py)?;
+        let args = PyTuple::new(py, [tubes])?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+}
+
+/// Joint values: ``extension`` e_i (m) and exactly one of ``rotation`` ψ_i(0) and
+/// ``actuator_rotation`` α_i (rad), one value per tube, innermost first. Checked for
+/// finiteness here and against a robot when it is solved.
+#[pyclass(module = "cannula", name = "Configuration", frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyConfiguration {
+    pub inner: Configuration,
+}
+
+/// A configuration from the three arguments of `solve`, before it is checked against a robot.
+pub fn configuration(
+    extension: &Bound<'_, PyAny>,
+    rotation: Option<&Bound<'_, PyAny>>,
+    actuator_rotation: Option<&Bound<'_, PyAny>>,
+) -> Result<Configuration, Failure> {
+    let ext = vector(extension, "extension")?;
+    let rotation = match (rotation, actuator_rotation) {
+        (Some(r), None) => Rotation::Base(vector(r, "rotation")?),
+        (None, Some(a)) => Rotation::Actuator(vector(a, "actuator_rotation")?),
+        (Some(_), Some(_)) => {
+            return Err(Failure::input(
+                "",
+                "give exactly one of `rotation` and `actuator_rotation`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(Failure::input(
+                "",
+                "give exactly one of `rotation` and `actuator_rotation`; neither is given",
+            ))
+        }
+    };
+    Ok(Configuration {
+        extension: ext,
+        rotation,
+    })
+}
+
+#[pymethods]
+impl PyConfiguration {
+    #[new]
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None))]
+    fn new(
+        extension: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+        actuator_rotation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let c = configuration(extension, rotation, actuator_rotation)?;
+        crate::args::finite(&c.extension, "extension")?;
+        crate::args::finite(c.rotation.values(), c.rotation.key())?;
+        if c.rotation.values().len() != c.extension.len() {
+            return Err(Failure::input(
+                c.rotation.key(),
+                format!(
+                    "has {} values but `extension` has {}",
+                    c.rotation.values().len(),
+                    c.extension.len()
+                ),
+            )
+            .into());
+        }
+        Ok(PyConfiguration { inner: c })
+    }
+
+    /// Extensions e_i (m), a new array.
+    #[getter]
+    fn extension<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.extension)
+    }
+    /// Base angles ψ_i(0) (rad), or None when the configuration gives actuator angles.
+    #[getter]
+    fn rotation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        match &self.inner.rotation {
+            Rotation::Base(v) => Some(array1(py, v)),
+            Rotation::Actuator(_) => None,
+        }
+    }
+    /// Actuator angles α_i (rad), or None when the configuration gives base angles.
+    #[getter]
+    fn actuator_rotation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        match &self.inner.rotation {
+            Rotation::Actuator(v) => Some(array1(py, v)),
+            Rotation::Base(_) => None,
+        }
+    }
+    /// The robot's length L = max(0, max e_i) (m).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.robot_length()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Configuration(extension={:?}, {}={:?})",
+            self.inner.extension,
+            self.inner.rotation.key(),
+            self.inner.rotation.values()
+        )
+    }
+
+    /// Pickles through the constructor (exact).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let c = &slf.get().inner;
+        let (rot, act) = match &c.rotation {
+            Rotation::Base(v) => (Some(v.clone()), None),
+            Rotation::Actuator(v) => (None, Some(v.clone())),
+        };
+        let args = (c.extension.clone(), rot, act).into_pyobject(py)?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+}

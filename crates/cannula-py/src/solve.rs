@@ -1,0 +1,463 @@
+//! Solving configurations: `robot.solve(...)` → `Solution`, `robot.solve_many(...)` (many
+//! configurations in parallel, without the GIL) and `cannula.solve(loaded)`.
+//!
+//! `robot.solve` is the library's `cannula::solve` with the same options as the CLI, so its
+//! numbers are those of `cannula solve --json`, bit for bit.
+
+use std::sync::Arc;
+
+use cannula::{solve, Configuration, Robot, Rotation, Solution, Solver, SolverOptions};
+use numpy::{PyArray1, PyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use rayon::prelude::*;
+
+use crate::args::{array, array1, matrix, vector};
+use crate::errors::{guard, Failure};
+use crate::io::PyInput;
+use crate::model::{configuration, PyConfiguration, PyRobot};
+
+/// Rows of `solve_many` solved one after the other by one task, each warm-started from the
+/// previous row. Fixed, so the result does not depend on the number of threads.
+pub const CHUNK: usize = 256;
+
+/// The equilibrium of one configuration (eq. 7–9 and eq. 1), with its dense solution:
+/// positions at any arc length are evaluated on the integrator's own interpolant, not
+/// interpolated between samples. Every array returned is new and owns its memory.
+///
+/// Pickles as its robot, configuration and solver options; unpickling solves again, which
+/// gives the same numbers (the solver is deterministic).
+#[pyclass(module = "cannula", name = "Solution", frozen)]
+pub struct PySolution {
+    sol: Solution,
+    robot: Arc<Robot>,
+    config: Configuration,
+    options: SolverOptions,
+}
+
+/// The solver options as keyword arguments.
+fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tolerance", o.tolerance)?;
+    d.set_item("max_iterations", o.max_iterations)?;
+    d.set_item("max_step", o.max_step)?;
+    d.set_item("max_step_angle", o.max_step_angle)?;
+    d.set_item("continuation", o.continuation)?;
+    d.set_item("prefer_stable", o.prefer_stable)?;
+    Ok(d)
+}
+
+/// Solves `config` (checked against `robot` first) without the GIL.
+fn solve_one(
+    py: Python<'_>,
+    robot: &Arc<Robot>,
+    config: Configuration,
+    options: SolverOptions,
+) -> PyResult<PySolution> {
+    config
+        .validate(robot, "")
+        .map_err(|e| Failure::from(&e))?;
+    let sol = py.detach(|| {
+        guard(|| solve(robot, &config, &options).map_err(|e| Failure::from(&e)))
+    })?;
+    Ok(PySolution {
+        sol,
+        robot: Arc::clone(robot),
+        config,
+        options,
+    })
+}
+
+/// Arc lengths for `positions`/`frames`: a number or a 1-D array, each finite and in [0, L].
+fn arc_lengths(s: &Bound<'_, PyAny>, length: f64) -> Result<(Vec<f64>, bool), Failure> {
+    let (values, scalar) = match s.extract::<f64>() {
+        Ok(x) => (vec![x], true),
+        Err(_) => (vector(s, "s")?, false),
+    };
+    for (i, &x) in values.iter().enumerate() {
+        if !(0.0..=length).contains(&x) {
+            let key = if scalar {
+                "s".to_owned()
+            } else {
+                format!("s[{}]", i + 1)
+            };
+            return Err(Failure::input(
+                key,
+                format!("must be an arc length in [0, {length}] (the robot's length), got {x}"),
+            ));
+        }
+    }
+    Ok((values, scalar))
+}
+
+#[pymethods]
+impl PySolution {
+    /// Tip position p(L) (m), shape (3,).
+    #[getter]
+    fn tip_position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let p = self.sol.tip_position();
+        array1(py, &[p.x, p.y, p.z])
+    }
+
+    /// Tip frame R(L), shape (3, 3): rows as in the CLI's JSON; the third column is the tip
+    /// direction.
+    #[getter]
+    fn tip_rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let r = self.sol.tip_rotation();
+        let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+        array(py, &rows, &[3, 3])
+    }
+
+    /// Base twist u_iz(0) per tube (rad/m), shape (N,); NaN for a tube absent at s = 0
+    /// (extension ≤ 0).
+    #[getter]
+    fn base_twist<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self
+            .sol
+            .base_twist()
+            .into_iter()
+            .map(|u| u.unwrap_or(f64::NAN))
+            .collect();
+        array1(py, &v)
+    }
+
+    /// ψ_i at each tube's own tip (rad), shape (N,); NaN for a tube that is not present.
+    #[getter]
+    fn tip_angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self
+            .sol
+            .tip_angles()
+            .into_iter()
+            .map(|u| u.unwrap_or(f64::NAN))
+            .collect();
+        array1(py, &v)
+    }
+
+    /// The robot's length L = max e_i (m).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.sol.length()
+    }
+
+    /// The configuration that was solved.
+    #[getter]
+    fn configuration(&self) -> PyConfiguration {
+        PyConfiguration {
+            inner: self.config.clone(),
+        }
+    }
+
+    /// The robot that was solved.
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot {
+            inner: Arc::clone(&self.robot),
+        }
+    }
+
+    /// Solver statistics: ``iterations``, ``integrations``, ``rk_steps``, ``residual`` (rad),
+    /// ``continuation_stages``, ``jacobian_determinant`` (or None).
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let st = self.sol.stats();
+        let d = PyDict::new(py);
+        d.set_item("iterations", st.iterations)?;
+        d.set_item("integrations", st.integrations)?;
+        d.set_item("rk_steps", st.steps)?;
+        d.set_item("residual", st.residual)?;
+        d.set_item("continuation_stages", st.continuation_stages)?;
+        d.set_item("jacobian_determinant", st.jacobian_determinant)?;
+        Ok(d)
+    }
+
+    /// ``points`` evenly spaced samples from 0 to L, ends included: ``(s, positions)`` with
+    /// shapes (points,) and (points, 3); the same numbers as ``backbone`` in
+    /// ``cannula solve --json --points N``.
+    #[pyo3(signature = (points=100))]
+    fn backbone<'py>(
+        &self,
+        py: Python<'py>,
+        points: i64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        if points < 2 {
+            return Err(Failure::input("points", format!("must be at least 2, got {points}")).into());
+        }
+        let b = self.sol.sample(points as usize);
+        let flat: Vec<f64> = b.position.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        Ok((array1(py, &b.s), array(py, &flat, &[b.s.len(), 3])))
+    }
+
+    /// Backbone positions p(s) (m) at arc lengths ``s`` (a number, shape (3,), or a 1-D array,
+    /// shape (n, 3)), each in [0, L], evaluated on the dense solution.
+    fn positions<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (s, scalar) = arc_lengths(s, self.sol.length())?;
+        let flat: Vec<f64> = s
+            .iter()
+            .flat_map(|&x| {
+                let p = self.sol.position(x);
+                [p.x, p.y, p.z]
+            })
+            .collect();
+        let shape: &[usize] = if scalar { &[3] } else { &[s.len(), 3] };
+        Ok(array(py, &flat, shape))
+    }
+
+    /// Backbone frames R(s) (the material frame of the innermost tube present at s) at arc
+    /// lengths ``s``: shape (3, 3) for a number, (n, 3, 3) for a 1-D array.
+    fn frames<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (s, scalar) = arc_lengths(s, self.sol.length())?;
+        let flat: Vec<f64> = s
+            .iter()
+            .flat_map(|&x| {
+                let r = self.sol.frame(x);
+                (0..3).flat_map(move |i| (0..3).map(move |j| r[(i, j)]))
+            })
+            .collect();
+        let shape: &[usize] = if scalar { &[3, 3] } else { &[s.len(), 3, 3] };
+        Ok(array(py, &flat, shape))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.sol.tip_position();
+        format!(
+            "Solution(length={}, tip_position=[{}, {}, {}])",
+            self.sol.length(),
+            p.x,
+            p.y,
+            p.z
+        )
+    }
+
+    /// Pickles as (robot, configuration, options); unpickling solves again.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.get();
+        let restore = py
+            .import("cannula._cannula")?
+            .getattr("_solution_from_state")?;
+        let args = (me.robot(), me.configuration(), options_dict(py, &me.options)?).into_pyobject(py)?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+}
+
+/// Unpickles a Solution: solves `configuration` of `robot` with `options` again.
+#[pyfunction]
+fn _solution_from_state(
+    py: Python<'_>,
+    robot: &PyRobot,
+    configuration: &PyConfiguration,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<PySolution> {
+    let o = crate::args::options(Some(options))?;
+    solve_one(py, &robot.inner, configuration.inner.clone(), o)
+}
+
+/// Solves `configs` (already checked) in chunks of [`CHUNK`] rows in parallel; within a
+/// chunk each row is warm-started from the previous one when `warm`. Returns the tip
+/// positions row by row, or the first row (in order) that failed.
+pub fn tips(
+    robot: &Robot,
+    configs: &[Configuration],
+    options: &SolverOptions,
+    warm: bool,
+) -> Result<Vec<f64>, Failure> {
+    let chunks: Vec<Result<Vec<f64>, Failure>> = configs
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let mut solver = Solver::new(options.clone()).map_err(|e| Failure::from(&e))?;
+            let mut out = Vec::with_capacity(3 * chunk.len());
+            let mut prev: Option<Solution> = None;
+            for (i, config) in chunk.iter().enumerate() {
+                let row = c * CHUNK + i;
+                let result = match (&prev, warm) {
+                    (Some(p), true) => solver.solve_warm(robot, config, p),
+                    _ => solver.solve(robot, config),
+                };
+                let sol = result.map_err(|e| {
+                    Failure::from(&e).within(
+                        &format!("row {row} (from 0): "),
+                        Some(("row", row as f64)),
+                    )
+                })?;
+                let p = sol.tip_position();
+                out.extend([p.x, p.y, p.z]);
+                prev = Some(sol);
+            }
+            Ok(out)
+        })
+        .collect();
+    let mut all = Vec::with_capacity(3 * configs.len());
+    for chunk in chunks {
+        all.extend(chunk?);
+    }
+    Ok(all)
+}
+
+/// The configurations of `solve_many`'s arrays, each checked against `robot`.
+fn batch(
+    robot: &Robot,
+    extension: &Bound<'_, PyAny>,
+    rotation: Option<&Bound<'_, PyAny>>,
+    actuator_rotation: Option<&Bound<'_, PyAny>>,
+) -> Result<Vec<Configuration>, Failure> {
+    let n = robot.len();
+    let (ext, m) = matrix(extension, "extension", n)?;
+    let (key, rot) = match (rotation, actuator_rotation) {
+        (Some(r), None) => ("rotation", r),
+        (None, Some(a)) => ("actuator_rotation", a),
+        (Some(_), Some(_)) => {
+            return Err(Failure::input(
+                "",
+                "give exactly one of `rotation` and `actuator_rotation`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(Failure::input(
+                "",
+                "give exactly one of `rotation` and `actuator_rotation`; neither is given",
+            ))
+        }
+    };
+    let (rot, m2) = matrix(rot, key, n)?;
+    if m2 != m {
+        return Err(Failure::input(
+            key,
+            format!("has {m2} rows but `extension` has {m}"),
+        ));
+    }
+    (0..m)
+        .map(|i| {
+            let e = ext[i * n..(i + 1) * n].to_vec();
+            let r = rot[i * n..(i + 1) * n].to_vec();
+            let c = Configuration {
+                extension: e,
+                rotation: if key == "rotation" {
+                    Rotation::Base(r)
+                } else {
+                    Rotation::Actuator(r)
+                },
+            };
+            c.validate(robot, "")
+                .map_err(|e| Failure::from(&e).within(&format!("row {i} (from 0): "), None))?;
+            Ok(c)
+        })
+        .collect()
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Solves one configuration: ``extension`` e_i (m) and exactly one of ``rotation``
+    /// ψ_i(0) and ``actuator_rotation`` α_i (rad), one value per tube (lists or arrays), or a
+    /// Configuration as the first argument. Keyword options: ``tolerance`` (rad, default
+    /// 1e-11), ``max_iterations`` (30), ``max_step`` (m, 0.02), ``max_step_angle`` (rad, 0.3),
+    /// ``continuation`` (True), ``prefer_stable`` (True); see docs/solver.md.
+    ///
+    /// Raises InputError (a bad shape, NaN, an extension beyond a tube's length, a bad
+    /// option; checked before the solver runs) or SolveError (no convergence, with
+    /// ``residual``). Releases the GIL while it solves.
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, **options))]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        extension: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+        actuator_rotation: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PySolution> {
+        let o = crate::args::options(options)?;
+        let config = match extension.cast::<PyConfiguration>() {
+            Ok(c) if rotation.is_none() && actuator_rotation.is_none() => c.get().inner.clone(),
+            _ => configuration(extension, rotation, actuator_rotation)?,
+        };
+        solve_one(py, &self.inner, config, o)
+    }
+
+    /// Solves M configurations given as arrays of shape (M, N) (``extension`` and one of
+    /// ``rotation`` and ``actuator_rotation``) and returns the tip positions, shape (M, 3).
+    ///
+    /// Runs without the GIL on ``threads`` threads (default: rayon's pool, one per core), in
+    /// chunks of 256 consecutive rows, each row warm-started from the previous one of its
+    /// chunk (``warm_start=True``: order the rows along a path to profit). The chunks are fixed,
+    /// so the result does not depend on ``threads``; with ``warm_start=False`` every row is
+    /// ``robot.solve(row).tip_position`` exactly. Every row is checked before any is solved;
+    /// the first row that does not converge raises SolveError with ``row``.
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, **options))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_many<'py>(
+        &self,
+        py: Python<'py>,
+        extension: &Bound<'py, PyAny>,
+        rotation: Option<&Bound<'py, PyAny>>,
+        actuator_rotation: Option<&Bound<'py, PyAny>>,
+        threads: Option<i64>,
+        warm_start: bool,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let o = crate::args::options(options)?;
+        let pool = match threads {
+            None => None,
+            Some(t) if t >= 1 => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t as usize)
+                    .build()
+                    .map_err(|e| Failure::Internal(format!("cannot start {t} threads: {e}")))?,
+            ),
+            Some(t) => return Err(Failure::input("threads", format!("must be at least 1, got {t}")).into()),
+        };
+        let configs = batch(&self.inner, extension, rotation, actuator_rotation)?;
+        let robot = &self.inner;
+        let flat = py.detach(|| {
+            guard(|| match &pool {
+                Some(pool) => pool.install(|| tips(robot, &configs, &o, warm_start)),
+                None => tips(robot, &configs, &o, warm_start),
+            })
+        })?;
+        Ok(array(py, &flat, &[configs.len(), 3]))
+    }
+}
+
+/// Solves the ``[configuration]`` of a loaded input file, with the solver options as
+/// keywords (see ``Robot.solve``). InputError if the file has no configuration.
+#[pyfunction(name = "solve")]
+#[pyo3(signature = (loaded, **options))]
+fn solve_file(
+    py: Python<'_>,
+    loaded: &PyInput,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PySolution> {
+    let o = crate::args::options(options)?;
+    let config = loaded.file.configuration.clone().ok_or_else(|| Failure::Input {
+        message: format!(
+            "{}: configuration: missing table `[configuration]` (with `extension` and \
+             `rotation` or `actuator_rotation`), which `cannula solve` needs",
+            loaded.label
+        ),
+        key: "configuration".into(),
+        file: Some(loaded.label.clone()),
+    })?;
+    solve_one(py, &loaded.robot, config, o).map_err(|e| labelled(py, e, &loaded.label))
+}
+
+/// `e` with the file's label before its message, as the CLI prints it.
+pub fn labelled(py: Python<'_>, e: PyErr, label: &str) -> PyErr {
+    let v = e.value(py);
+    let message = v.str().map(|s| s.to_string()).unwrap_or_default();
+    if message.starts_with(&format!("{label}: ")) {
+        return e;
+    }
+    let args = PyTuple::new(py, [format!("{label}: {message}")]);
+    if let Ok(args) = args {
+        let _ = v.setattr("args", args);
+    }
+    let _ = v.setattr("file", label);
+    e
+}
+
+/// Registers the Solution class and the functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySolution>()?;
+    m.add_function(wrap_pyfunction!(_solution_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_file, m)?)?;
+    Ok(())
+}
