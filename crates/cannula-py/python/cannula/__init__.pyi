@@ -1,0 +1,201 @@
+"""Type stubs of the cannula package (the API of CONVENTIONS.md, "Python")."""
+
+import os
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+ArrayLike = Union[Sequence[float], npt.NDArray[Any]]
+FloatArray = npt.NDArray[np.float64]
+
+class InputError(ValueError):
+    """Bad input; the message names the key (and the file) and the problem."""
+
+    key: str
+    file: Optional[str]
+
+class SolveError(RuntimeError):
+    """The solver did not converge; the message gives the residual."""
+
+    residual: float
+    iterations: int
+    bifurcation_parameter: Optional[float]
+    step: int  # deployments only
+    t: float  # deployments only
+    row: int  # solve_many only
+
+class Tube:
+    """A precurved tube (SI units), stiffness given directly or from the material."""
+
+    def __init__(
+        self,
+        length: float,
+        curvature: float,
+        bending_stiffness: Optional[float] = None,
+        torsional_stiffness: Optional[float] = None,
+        curved_length: Optional[float] = None,
+        torsion: float = 0.0,
+        name: Optional[str] = None,
+        youngs_modulus: Optional[float] = None,
+        poisson_ratio: Optional[float] = None,
+        shear_modulus: Optional[float] = None,
+        outer_diameter: Optional[float] = None,
+        inner_diameter: Optional[float] = None,
+    ) -> None: ...
+    @property
+    def name(self) -> Optional[str]: ...
+    @property
+    def length(self) -> float: ...
+    @property
+    def curved_length(self) -> float: ...
+    @property
+    def curvature(self) -> float: ...
+    @property
+    def torsion(self) -> float: ...
+    @property
+    def bending_stiffness(self) -> float: ...
+    @property
+    def torsional_stiffness(self) -> float: ...
+    @property
+    def outer_diameter(self) -> Optional[float]: ...
+    @property
+    def inner_diameter(self) -> Optional[float]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Configuration:
+    """Joint values: extension and exactly one of rotation and actuator_rotation."""
+
+    def __init__(
+        self,
+        extension: ArrayLike,
+        rotation: Optional[ArrayLike] = None,
+        actuator_rotation: Optional[ArrayLike] = None,
+    ) -> None: ...
+    @property
+    def extension(self) -> FloatArray: ...
+    @property
+    def rotation(self) -> Optional[FloatArray]: ...
+    @property
+    def actuator_rotation(self) -> Optional[FloatArray]: ...
+    @property
+    def length(self) -> float: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Solution:
+    """The equilibrium of one configuration, with its dense solution."""
+
+    @property
+    def tip_position(self) -> FloatArray: ...  # (3,)
+    @property
+    def tip_rotation(self) -> FloatArray: ...  # (3, 3)
+    @property
+    def base_twist(self) -> FloatArray: ...  # (N,), NaN for a tube absent at s = 0
+    @property
+    def tip_angles(self) -> FloatArray: ...  # (N,)
+    @property
+    def length(self) -> float: ...
+    @property
+    def configuration(self) -> Configuration: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def stats(self) -> dict: ...
+    def backbone(self, points: int = 100) -> Tuple[FloatArray, FloatArray]: ...
+    @overload
+    def positions(self, s: float) -> FloatArray: ...  # (3,)
+    @overload
+    def positions(self, s: ArrayLike) -> FloatArray: ...  # (n, 3)
+    @overload
+    def frames(self, s: float) -> FloatArray: ...  # (3, 3)
+    @overload
+    def frames(self, s: ArrayLike) -> FloatArray: ...  # (n, 3, 3)
+
+class Deployment:
+    """A piecewise-linear path in joint space through waypoints at t in [0, 1]."""
+
+    def __init__(
+        self,
+        waypoints: Sequence[Mapping[str, Any]],
+        steps: int = 200,
+        samples: int = 1000,
+    ) -> None: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def waypoints(self) -> List[dict]: ...
+    def configuration_at(self, t: float) -> Configuration: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class FtlResult:
+    """The follow-the-leader analysis of a deployment (the keys of `cannula ftl --json`)."""
+
+    ftl_error: float
+    worst: Optional[Tuple[float, float, float]]  # (t1, t2, s)
+    worst_steps: Optional[Tuple[int, int]]
+    exact_possible: bool
+    exact_reason: str
+    exact_case: Optional[str]
+    eq10_residual: Optional[float]
+    bifurcation_parameter: Optional[float]
+    bifurcation_margin: Optional[float]
+    snaps: List[Tuple[int, float, float, bool]]
+    steps: int
+    samples: int
+    @property
+    def profile(self) -> FloatArray: ...  # (steps,)
+    @property
+    def times(self) -> FloatArray: ...  # (steps,)
+
+class Robot:
+    """A set of nested tubes, innermost first."""
+
+    def __init__(self, tubes: Sequence[Tube]) -> None: ...
+    @property
+    def tubes(self) -> List[Tube]: ...
+    def __len__(self) -> int: ...
+    def __eq__(self, other: object) -> bool: ...
+    def bifurcation_parameter(self, length: float) -> Optional[float]: ...
+    @overload
+    def solve(self, extension: Configuration, **options: Any) -> Solution: ...
+    @overload
+    def solve(
+        self,
+        extension: ArrayLike,
+        rotation: Optional[ArrayLike] = None,
+        actuator_rotation: Optional[ArrayLike] = None,
+        **options: Any,
+    ) -> Solution: ...
+    def solve_many(
+        self,
+        extension: ArrayLike,
+        rotation: Optional[ArrayLike] = None,
+        actuator_rotation: Optional[ArrayLike] = None,
+        *,
+        threads: Optional[int] = None,
+        warm_start: bool = True,
+        **options: Any,
+    ) -> FloatArray: ...  # (M, 3)
+    def ftl(self, deployment: Deployment, **options: Any) -> FtlResult: ...
+
+class Input:
+    """The contents of an input file."""
+
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def configuration(self) -> Optional[Configuration]: ...
+    @property
+    def deployment(self) -> Optional[Deployment]: ...
+    @property
+    def label(self) -> str: ...
+    def to_toml(self) -> str: ...
+
+def load(path: Union[str, "os.PathLike[str]"]) -> Input: ...
+def loads(text: str, format: Optional[str] = None, label: str = "<string>") -> Input: ...
+def solve(loaded: Input, **options: Any) -> Solution: ...
+def ftl(loaded: Input, **options: Any) -> FtlResult: ...
