@@ -14,24 +14,35 @@ fn shape_text(shape: &[usize]) -> String {
         [n] => format!("({n},)"),
         s => format!(
             "({})",
-            s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+            s.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
 
 /// Any array-like as a float64 numpy array (`numpy.asarray(obj, dtype=float)`).
-fn as_float_array<'py>(obj: &Bound<'py, PyAny>, key: &str) -> Result<Bound<'py, PyArrayDyn<f64>>, Failure> {
+fn as_float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    key: &str,
+) -> Result<Bound<'py, PyArrayDyn<f64>>, Failure> {
     let py = obj.py();
     let not_numbers = || {
         Failure::input(
             key,
             format!(
                 "must be an array of numbers, got {}",
-                obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                obj.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
             ),
         )
     };
-    let np = py.import("numpy").map_err(|_| Failure::input(key, "numpy is not importable"))?;
+    let np = py
+        .import("numpy")
+        .map_err(|_| Failure::input(key, "numpy is not importable"))?;
     let kwargs = PyDict::new(py);
     kwargs
         .set_item("dtype", "float64")
@@ -39,7 +50,8 @@ fn as_float_array<'py>(obj: &Bound<'py, PyAny>, key: &str) -> Result<Bound<'py, 
     let arr = np
         .call_method("asarray", (obj,), Some(&kwargs))
         .map_err(|_| not_numbers())?;
-    arr.cast_into::<PyArrayDyn<f64>>().map_err(|_| not_numbers())
+    arr.cast_into::<PyArrayDyn<f64>>()
+        .map_err(|_| not_numbers())
 }
 
 /// A 1-D array of numbers from a list, a tuple or anything numpy reads as one.
@@ -72,7 +84,11 @@ pub fn vector(obj: &Bound<'_, PyAny>, key: &str) -> Result<Vec<f64>, Failure> {
 }
 
 /// A 2-D array of `cols` columns, row by row; returns the values and the number of rows.
-pub fn matrix(obj: &Bound<'_, PyAny>, key: &str, cols: usize) -> Result<(Vec<f64>, usize), Failure> {
+pub fn matrix(
+    obj: &Bound<'_, PyAny>,
+    key: &str,
+    cols: usize,
+) -> Result<(Vec<f64>, usize), Failure> {
     let arr = as_float_array(obj, key)?;
     let shape = arr.shape().to_vec();
     if shape.len() != 2 || shape[1] != cols {
@@ -84,7 +100,10 @@ pub fn matrix(obj: &Bound<'_, PyAny>, key: &str, cols: usize) -> Result<(Vec<f64
             ),
         ));
     }
-    Ok((arr.readonly().as_array().iter().copied().collect(), shape[0]))
+    Ok((
+        arr.readonly().as_array().iter().copied().collect(),
+        shape[0],
+    ))
 }
 
 /// Values that must all be finite; the first that is not is named as `key[i]`, counted from
@@ -122,9 +141,9 @@ pub fn options(kwargs: Option<&Bound<'_, PyDict>>) -> Result<SolverOptions, Fail
             "max_step" => o.max_step = number()?,
             "max_step_angle" => o.max_step_angle = number()?,
             "max_iterations" => {
-                o.max_iterations = v
-                    .extract::<usize>()
-                    .map_err(|_| Failure::input("max_iterations", "must be a non-negative integer"))?
+                o.max_iterations = v.extract::<usize>().map_err(|_| {
+                    Failure::input("max_iterations", "must be a non-negative integer")
+                })?
             }
             "continuation" => o.continuation = flag()?,
             "prefer_stable" => o.prefer_stable = flag()?,

@@ -87,7 +87,10 @@ fn waypoint(item: &Bound<'_, PyAny>, key: &str) -> Result<Waypoint, Failure> {
 /// Checks what can be checked without a robot: the library's own checks against a robot of
 /// as many tubes as the first waypoint has extensions, each long enough for any extension.
 fn check_structure(d: &Deployment) -> Result<(), Failure> {
-    let n = d.waypoints.first().map_or(1, |w| w.configuration.extension.len());
+    let n = d
+        .waypoints
+        .first()
+        .map_or(1, |w| w.configuration.extension.len());
     if n == 0 {
         return Err(Failure::input(
             "waypoints[1].extension",
@@ -111,7 +114,10 @@ fn check_structure(d: &Deployment) -> Result<(), Failure> {
 /// A count that must be at least `min`.
 fn count(key: &str, x: i64, min: i64) -> Result<usize, Failure> {
     if x < min {
-        Err(Failure::input(key, format!("must be at least {min}, got {x}")))
+        Err(Failure::input(
+            key,
+            format!("must be at least {min}, got {x}"),
+        ))
     } else {
         Ok(x as usize)
     }
@@ -295,7 +301,15 @@ type State = (
         Option<String>,
         Option<f64>,
     ),
-    (Option<f64>, Option<f64>, Vec<f64>, Vec<f64>, Vec<Snap>, usize, usize),
+    (
+        Option<f64>,
+        Option<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<Snap>,
+        usize,
+        usize,
+    ),
 );
 
 #[pymethods]
@@ -345,7 +359,9 @@ impl PyFtlResult {
                 r.samples,
             ),
         );
-        let restore = py.import("cannula._cannula")?.getattr("_ftl_result_from_state")?;
+        let restore = py
+            .import("cannula._cannula")?
+            .getattr("_ftl_result_from_state")?;
         let args = PyTuple::new(py, [state.into_pyobject(py)?.into_any()])?;
         PyTuple::new(py, [restore, args.into_any()])
     }
@@ -386,9 +402,8 @@ fn analyse(
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
-    let report = py.detach(|| {
-        guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e)))
-    })?;
+    let report =
+        py.detach(|| guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e))))?;
     Ok(PyFtlResult::of(&report, deployment))
 }
 
@@ -422,15 +437,19 @@ fn ftl_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFtlResult> {
     let o = crate::args::options(options)?;
-    let d = loaded.file.deployment.as_ref().ok_or_else(|| Failure::Input {
-        message: format!(
-            "{}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
+    let d = loaded
+        .file
+        .deployment
+        .as_ref()
+        .ok_or_else(|| Failure::Input {
+            message: format!(
+                "{}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
              `[[deployment.waypoints]]`), which `cannula ftl` needs",
-            loaded.label
-        ),
-        key: "deployment".into(),
-        file: Some(loaded.label.clone()),
-    })?;
+                loaded.label
+            ),
+            key: "deployment".into(),
+            file: Some(loaded.label.clone()),
+        })?;
     analyse(py, &loaded.robot, d, &o).map_err(|e| crate::solve::labelled(py, e, &loaded.label))
 }
 

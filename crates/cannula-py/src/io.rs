@@ -55,7 +55,10 @@ impl PyInput {
     /// The ``[deployment]`` table, or None.
     #[getter]
     fn deployment(&self) -> Option<PyDeployment> {
-        self.file.deployment.clone().map(|inner| PyDeployment { inner })
+        self.file
+            .deployment
+            .clone()
+            .map(|inner| PyDeployment { inner })
     }
     /// The file's label (its path as given).
     #[getter]
@@ -77,8 +80,16 @@ impl PyInput {
             "Input(label={:?}, tubes={}, configuration={}, deployment={})",
             self.label,
             self.file.robot.len(),
-            if self.file.configuration.is_some() { "yes" } else { "None" },
-            if self.file.deployment.is_some() { "yes" } else { "None" },
+            if self.file.configuration.is_some() {
+                "yes"
+            } else {
+                "None"
+            },
+            if self.file.deployment.is_some() {
+                "yes"
+            } else {
+                "None"
+            },
         )
     }
 

@@ -92,11 +92,11 @@ impl Stiffness {
                 t.inner_diameter = self.inner;
                 Ok(t)
             }
-            (None, Some(m)) => self.from_material(length, curvature, m),
+            (None, Some(m)) => self.material_tube(length, curvature, m),
         }
     }
 
-    fn from_material(&self, length: f64, curvature: f64, first: &str) -> Result<Tube, Failure> {
+    fn material_tube(&self, length: f64, curvature: f64, first: &str) -> Result<Tube, Failure> {
         let needed = |key: &str, v: Option<f64>| {
             v.ok_or_else(|| Failure::input(key, format!("missing (needed with `{first}`)")))
         };
@@ -127,7 +127,7 @@ impl Stiffness {
         };
         let od = positive("outer_diameter", needed("outer_diameter", self.outer)?)?;
         let id = needed("inner_diameter", self.inner)?;
-        if !(id >= 0.0) {
+        if id.is_nan() || id < 0.0 {
             return Err(Failure::input(
                 "inner_diameter",
                 format!("must not be negative, got {id}"),
@@ -234,7 +234,11 @@ impl PyTube {
 
     fn __repr__(&self) -> String {
         let t = &self.inner;
-        let name = t.name.as_ref().map(|n| format!("name={n:?}, ")).unwrap_or_default();
+        let name = t
+            .name
+            .as_ref()
+            .map(|n| format!("name={n:?}, "))
+            .unwrap_or_default();
         format!(
             "Tube({name}length={}, curvature={}, torsion={}, curved_length={}, bending_stiffness={}, torsional_stiffness={})",
             t.length, t.curvature, t.torsion, t.curved_length, t.bending_stiffness, t.torsional_stiffness
@@ -295,7 +299,10 @@ impl PyRobot {
                     format!("tubes[{}]", i + 1),
                     format!(
                         "must be a cannula.Tube, got {}",
-                        item.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                        item.get_type()
+                            .name()
+                            .map(|n| n.to_string())
+                            .unwrap_or_default()
                     ),
                 )
             })?;

@@ -35,6 +35,9 @@ pub struct PySolution {
     options: SolverOptions,
 }
 
+/// Arc lengths (n,) and positions (n, 3) of a sampled backbone.
+type Sampled<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArrayDyn<f64>>);
+
 /// The solver options as keyword arguments.
 fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -54,12 +57,9 @@ fn solve_one(
     config: Configuration,
     options: SolverOptions,
 ) -> PyResult<PySolution> {
-    config
-        .validate(robot, "")
-        .map_err(|e| Failure::from(&e))?;
-    let sol = py.detach(|| {
-        guard(|| solve(robot, &config, &options).map_err(|e| Failure::from(&e)))
-    })?;
+    config.validate(robot, "").map_err(|e| Failure::from(&e))?;
+    let sol =
+        py.detach(|| guard(|| solve(robot, &config, &options).map_err(|e| Failure::from(&e))))?;
     Ok(PySolution {
         sol,
         robot: Arc::clone(robot),
@@ -104,7 +104,9 @@ impl PySolution {
     #[getter]
     fn tip_rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let r = self.sol.tip_rotation();
-        let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+        let rows: Vec<f64> = (0..3)
+            .flat_map(|i| (0..3).map(move |j| r[(i, j)]))
+            .collect();
         array(py, &rows, &[3, 3])
     }
 
@@ -174,13 +176,11 @@ impl PySolution {
     /// shapes (points,) and (points, 3); the same numbers as ``backbone`` in
     /// ``cannula solve --json --points N``.
     #[pyo3(signature = (points=100))]
-    fn backbone<'py>(
-        &self,
-        py: Python<'py>,
-        points: i64,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    fn backbone<'py>(&self, py: Python<'py>, points: i64) -> PyResult<Sampled<'py>> {
         if points < 2 {
-            return Err(Failure::input("points", format!("must be at least 2, got {points}")).into());
+            return Err(
+                Failure::input("points", format!("must be at least 2, got {points}")).into(),
+            );
         }
         let b = self.sol.sample(points as usize);
         let flat: Vec<f64> = b.position.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
@@ -189,7 +189,11 @@ impl PySolution {
 
     /// Backbone positions p(s) (m) at arc lengths ``s`` (a number, shape (3,), or a 1-D array,
     /// shape (n, 3)), each in [0, L], evaluated on the dense solution.
-    fn positions<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn positions<'py>(
+        &self,
+        py: Python<'py>,
+        s: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (s, scalar) = arc_lengths(s, self.sol.length())?;
         let flat: Vec<f64> = s
             .iter()
@@ -204,7 +208,11 @@ impl PySolution {
 
     /// Backbone frames R(s) (the material frame of the innermost tube present at s) at arc
     /// lengths ``s``: shape (3, 3) for a number, (n, 3, 3) for a 1-D array.
-    fn frames<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn frames<'py>(
+        &self,
+        py: Python<'py>,
+        s: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (s, scalar) = arc_lengths(s, self.sol.length())?;
         let flat: Vec<f64> = s
             .iter()
@@ -235,7 +243,12 @@ impl PySolution {
         let restore = py
             .import("cannula._cannula")?
             .getattr("_solution_from_state")?;
-        let args = (me.robot(), me.configuration(), options_dict(py, &me.options)?).into_pyobject(py)?;
+        let args = (
+            me.robot(),
+            me.configuration(),
+            options_dict(py, &me.options)?,
+        )
+            .into_pyobject(py)?;
         PyTuple::new(py, [restore, args.into_any()])
     }
 }
@@ -275,10 +288,8 @@ pub fn tips(
                     _ => solver.solve(robot, config),
                 };
                 let sol = result.map_err(|e| {
-                    Failure::from(&e).within(
-                        &format!("row {row} (from 0): "),
-                        Some(("row", row as f64)),
-                    )
+                    Failure::from(&e)
+                        .within(&format!("row {row} (from 0): "), Some(("row", row as f64)))
                 })?;
                 let p = sol.tip_position();
                 out.extend([p.x, p.y, p.z]);
@@ -403,7 +414,11 @@ impl PyRobot {
                     .build()
                     .map_err(|e| Failure::Internal(format!("cannot start {t} threads: {e}")))?,
             ),
-            Some(t) => return Err(Failure::input("threads", format!("must be at least 1, got {t}")).into()),
+            Some(t) => {
+                return Err(
+                    Failure::input("threads", format!("must be at least 1, got {t}")).into(),
+                )
+            }
         };
         let configs = batch(&self.inner, extension, rotation, actuator_rotation)?;
         let robot = &self.inner;
@@ -427,15 +442,19 @@ fn solve_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySolution> {
     let o = crate::args::options(options)?;
-    let config = loaded.file.configuration.clone().ok_or_else(|| Failure::Input {
-        message: format!(
-            "{}: configuration: missing table `[configuration]` (with `extension` and \
+    let config = loaded
+        .file
+        .configuration
+        .clone()
+        .ok_or_else(|| Failure::Input {
+            message: format!(
+                "{}: configuration: missing table `[configuration]` (with `extension` and \
              `rotation` or `actuator_rotation`), which `cannula solve` needs",
-            loaded.label
-        ),
-        key: "configuration".into(),
-        file: Some(loaded.label.clone()),
-    })?;
+                loaded.label
+            ),
+            key: "configuration".into(),
+            file: Some(loaded.label.clone()),
+        })?;
     solve_one(py, &loaded.robot, config, o).map_err(|e| labelled(py, e, &loaded.label))
 }
 
