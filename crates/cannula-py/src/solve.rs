@@ -305,13 +305,22 @@ pub fn tips(
     Ok(all)
 }
 
-/// The configurations of `solve_many`'s arrays, each checked against `robot`.
-fn batch(
+/// `solve_many`'s arrays, read with the GIL: extensions and rotations row by row, the
+/// rotation input's key, the number of rows.
+struct Batch {
+    ext: Vec<f64>,
+    rot: Vec<f64>,
+    key: &'static str,
+    rows: usize,
+}
+
+/// Reads `solve_many`'s arrays, checking their shapes against `robot`.
+fn arrays(
     robot: &Robot,
     extension: &Bound<'_, PyAny>,
     rotation: Option<&Bound<'_, PyAny>>,
     actuator_rotation: Option<&Bound<'_, PyAny>>,
-) -> Result<Vec<Configuration>, Failure> {
+) -> Result<Batch, Failure> {
     let n = robot.len();
     let (ext, m) = matrix(extension, "extension", n)?;
     let (key, rot) = match (rotation, actuator_rotation) {
@@ -337,7 +346,20 @@ fn batch(
             format!("has {m2} rows but `extension` has {m}"),
         ));
     }
-    (0..m)
+    Ok(Batch {
+        ext,
+        rot,
+        key,
+        rows: m,
+    })
+}
+
+/// The configurations of a batch, each checked against `robot`.
+fn configurations(robot: &Robot, b: &Batch) -> Result<Vec<Configuration>, Failure> {
+    let (n, ext, rot, key, m) = (robot.len(), &b.ext, &b.rot, b.key, b.rows);
+    // Built and checked in parallel; the first bad row (in order) is reported.
+    let rows: Vec<Result<Configuration, Failure>> = (0..m)
+        .into_par_iter()
         .map(|i| {
             let e = ext[i * n..(i + 1) * n].to_vec();
             let r = rot[i * n..(i + 1) * n].to_vec();
@@ -353,7 +375,8 @@ fn batch(
                 .map_err(|e| Failure::from(&e).within(&format!("row {i} (from 0): "), None))?;
             Ok(c)
         })
-        .collect()
+        .collect();
+    rows.into_iter().collect()
 }
 
 #[pymethods]
@@ -420,15 +443,16 @@ impl PyRobot {
                 )
             }
         };
-        let configs = batch(&self.inner, extension, rotation, actuator_rotation)?;
+        let b = arrays(&self.inner, extension, rotation, actuator_rotation)?;
         let robot = &self.inner;
+        let run = || tips(robot, &configurations(robot, &b)?, &o, warm_start);
         let flat = py.detach(|| {
             guard(|| match &pool {
-                Some(pool) => pool.install(|| tips(robot, &configs, &o, warm_start)),
-                None => tips(robot, &configs, &o, warm_start),
+                Some(pool) => pool.install(run),
+                None => run(),
             })
         })?;
-        Ok(array(py, &flat, &[configs.len(), 3]))
+        Ok(array(py, &flat, &[b.rows, 3]))
     }
 }
 
