@@ -402,6 +402,19 @@ fn analyse(
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
+    for (k, t) in deployment.times().into_iter().enumerate() {
+        let config = deployment.configuration_at(t);
+        crate::solve::check_cost(robot, &config, options).map_err(|e| {
+            e.within(
+                &format!(
+                    "deployment step {} of {} (t = {t:.4}): ",
+                    k + 1,
+                    deployment.steps
+                ),
+                None,
+            )
+        })?;
+    }
     let report =
         py.detach(|| guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e))))?;
     Ok(PyFtlResult::of(&report, deployment))

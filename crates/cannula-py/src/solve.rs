@@ -6,6 +6,7 @@
 
 use std::sync::Arc;
 
+use cannula::solver::integration_steps;
 use cannula::{solve, Configuration, Robot, Rotation, Solution, Solver, SolverOptions};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
@@ -50,6 +51,37 @@ fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
+/// Most Runge–Kutta steps one integration may take (about 0.5 kB of dense output each). A
+/// physical robot needs hundreds (κ·L / 0.3 rad per step); a configuration that needs more
+/// than this is refused before the solver starts, instead of running for hours or
+/// exhausting memory.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// Refuses `config` (valid for `robot`) if one integration needs more than [`MAX_STEPS`].
+pub fn check_cost(
+    robot: &Robot,
+    config: &Configuration,
+    options: &SolverOptions,
+) -> Result<(), Failure> {
+    let steps = integration_steps(robot, config, options);
+    if steps > MAX_STEPS {
+        return Err(Failure::input(
+            "",
+            format!(
+                "this configuration needs {} Runge–Kutta steps per integration, more than \
+                 {MAX_STEPS}: its curvatures, torsions or stiffness ratios are too large for its \
+                 length (or `max_step` too small) to be solved in practice",
+                if steps == usize::MAX {
+                    "unboundedly many".to_owned()
+                } else {
+                    steps.to_string()
+                }
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Solves `config` (checked against `robot` first) without the GIL.
 fn solve_one(
     py: Python<'_>,
@@ -58,6 +90,7 @@ fn solve_one(
     options: SolverOptions,
 ) -> PyResult<PySolution> {
     config.validate(robot, "").map_err(|e| Failure::from(&e))?;
+    check_cost(robot, &config, &options)?;
     let sol =
         py.detach(|| guard(|| solve(robot, &config, &options).map_err(|e| Failure::from(&e))))?;
     Ok(PySolution {
@@ -355,7 +388,11 @@ fn arrays(
 }
 
 /// The configurations of a batch, each checked against `robot`.
-fn configurations(robot: &Robot, b: &Batch) -> Result<Vec<Configuration>, Failure> {
+fn configurations(
+    robot: &Robot,
+    b: &Batch,
+    options: &SolverOptions,
+) -> Result<Vec<Configuration>, Failure> {
     let (n, ext, rot, key, m) = (robot.len(), &b.ext, &b.rot, b.key, b.rows);
     // Built and checked in parallel; the first bad row (in order) is reported.
     let rows: Vec<Result<Configuration, Failure>> = (0..m)
@@ -372,7 +409,9 @@ fn configurations(robot: &Robot, b: &Batch) -> Result<Vec<Configuration>, Failur
                 },
             };
             c.validate(robot, "")
-                .map_err(|e| Failure::from(&e).within(&format!("row {i} (from 0): "), None))?;
+                .map_err(|e| Failure::from(&e))
+                .and_then(|()| check_cost(robot, &c, options))
+                .map_err(|e| e.within(&format!("row {i} (from 0): "), None))?;
             Ok(c)
         })
         .collect();
@@ -445,7 +484,7 @@ impl PyRobot {
         };
         let b = arrays(&self.inner, extension, rotation, actuator_rotation)?;
         let robot = &self.inner;
-        let run = || tips(robot, &configurations(robot, &b)?, &o, warm_start);
+        let run = || tips(robot, &configurations(robot, &b, &o)?, &o, warm_start);
         let flat = py.detach(|| {
             guard(|| match &pool {
                 Some(pool) => pool.install(run),

@@ -439,6 +439,17 @@ pub fn solve(
     Solver::new(options.clone())?.solve(robot, config)
 }
 
+/// Runge–Kutta steps of one integration of `config` (validated against `robot`) over
+/// [0, L] with these options (saturating): the cost of one shooting pass, known before
+/// solving, so that a caller can refuse a configuration whose curvature, torsion or stiffness
+/// ratios (or a tiny `max_step`) would need an impractical number of steps.
+pub fn integration_steps(robot: &Robot, config: &Configuration, options: &SolverOptions) -> usize {
+    let p = Problem::new(robot, config, options.max_step, options.max_step_angle);
+    p.segments
+        .iter()
+        .fold(0usize, |total, s| total.saturating_add(s.steps))
+}
+
 /// Default start: every tube untwisted (u_z = u_z*), relative to compact tube 0.
 fn default_start(p: &Problem) -> Vec<f64> {
     let n = p.n();
