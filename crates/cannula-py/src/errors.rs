@@ -14,7 +14,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use cannula::ftl::DeploymentError;
-use cannula::input::InputError as FileError;
+use cannula::io::InputError as FileError;
 use cannula::{ModelError, SolveError as LibSolveError};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use cannula::input::{self, to_toml_string, Format, InputFile};
+use cannula::io::{self as input, to_toml_string, Format, InputFile};
 use cannula::Robot;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use cannula::tube::shear_modulus;
+use cannula::model::shear_modulus;
 use cannula::{Configuration, Robot, Rotation, Tube};
 use numpy::PyArray1;
 use pyo3::prelude::*;

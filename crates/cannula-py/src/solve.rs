@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 
-use cannula::solver::integration_steps;
+use cannula::mechanics::torsion::integration_steps;
 use cannula::{solve, Configuration, Robot, Rotation, Solution, Solver, SolverOptions};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;

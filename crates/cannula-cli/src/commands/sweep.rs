@@ -13,7 +13,9 @@ use clap::Args;
 use plotters::prelude::SeriesLabelPosition;
 use serde_json::json;
 
-use cannula::sweep::{linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepPoint};
+use cannula::study::sweep::{
+    linspace, run_sweep, Measure, Outcome, ParamPath, Sweep, SweepError, SweepPoint,
+};
 use cannula::SolverOptions;
 
 use super::load_input;
@@ -63,28 +65,32 @@ pub const TIP_HEADER: &str = "value,tip_x,tip_y,tip_z";
 /// Runs `cannula sweep`.
 pub fn run(args: &SweepArgs) -> Result<String, CliError> {
     if args.count == 0 {
-        return Err(CliError::new("--count: must be at least 1, got 0"));
+        return Err(CliError::flag("count", "must be at least 1, got 0"));
     }
-    for (name, v) in [("--from", args.from), ("--to", args.to)] {
+    for (name, v) in [("from", args.from), ("to", args.to)] {
         if !v.is_finite() {
-            return Err(CliError::new(format!(
-                "{name}: must be a finite number, got {v}"
-            )));
+            return Err(CliError::flag(
+                name,
+                format!("must be a finite number, got {v}"),
+            ));
         }
     }
     let path: ParamPath = args
         .param
         .parse()
-        .map_err(|e| CliError::new(format!("--param: {e}")))?;
+        .map_err(|e: SweepError| CliError::flag("param", e.to_string()))?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let values = linspace(args.from, args.to, args.count);
-    let sweep =
-        Sweep::new(file, path, values).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let sweep_error = |source| CliError::Sweep {
+        file: label.clone(),
+        source,
+    };
+    let sweep = Sweep::new(file, path, values).map_err(sweep_error)?;
     let bar = Progress::new("variants", args.quiet);
     let points = run_sweep(&sweep, &SolverOptions::default(), &|d, t| bar.update(d, t));
     bar.finish();
-    let points = points.map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let points = points.map_err(sweep_error)?;
     ensure_finite(
         &format!("{label}: a result"),
         points.iter().flat_map(numbers).collect::<Vec<_>>().iter(),

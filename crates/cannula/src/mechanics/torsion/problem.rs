@@ -5,8 +5,8 @@
 //! extension, longest first, ties innermost first. The tubes present on a segment are then a
 //! prefix `0..np` of that order, and compact tube 0 (the longest) is present on all of [0, L].
 
-use crate::configuration::{Configuration, Rotation};
-use crate::robot::Robot;
+use crate::model::Robot;
+use crate::model::{Configuration, Rotation};
 
 /// Steps of the coarse grid, used for the first Newton iterations, turn the frame or the
 /// tube angles by about this much (rad): enough for Newton on the coarse grid to land in the
@@ -209,9 +209,11 @@ impl Problem {
         self.target[j] + self.held_twist[j] + self.tau[j] * exposed_curved.max(0.0)
     }
 
-    /// Total Runge–Kutta steps of one integration over [0, L].
+    /// Total Runge–Kutta steps of one integration over [0, L] (saturating at `usize::MAX`).
     pub fn total_steps(&self) -> usize {
-        self.segments.iter().map(|s| s.steps).sum()
+        self.segments
+            .iter()
+            .fold(0usize, |total, s| total.saturating_add(s.steps))
     }
 
     /// Whether the coarse grid has fewer steps than the fine one.

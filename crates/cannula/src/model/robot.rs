@@ -1,10 +1,12 @@
 //! A validated set of nested tubes.
 
-use crate::error::ModelError;
-use crate::tube::Tube;
+use crate::model::ModelError;
+use crate::model::Tube;
 
 /// A set of N ≥ 1 nested tubes, innermost first (tube 1 has the smallest diameter).
-#[derive(Debug, Clone, PartialEq)]
+/// Serialises as the list of its tubes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(transparent)]
 pub struct Robot {
     tubes: Vec<Tube>,
 }

@@ -23,7 +23,7 @@
 //! `[deployment]`, else the tip position.
 //!
 //! ```
-//! use cannula::sweep::{apply, linspace, ParamPath};
+//! use cannula::study::sweep::{apply, linspace, ParamPath};
 //! let text = r#"
 //! [[tubes]]
 //! length = 0.3
@@ -35,7 +35,7 @@
 //! extension = [0.1]
 //! rotation = [0.0]
 //! "#;
-//! let file = cannula::input::parse_str(text, cannula::input::Format::Toml, "robot.toml").unwrap();
+//! let file = cannula::io::parse_str(text, cannula::io::Format::Toml, "robot.toml").unwrap();
 //! let path: ParamPath = "configuration.rotation[1]".parse().unwrap();
 //! let turned = apply(&file, &path, 1.5).unwrap();
 //! assert_eq!(turned.configuration.unwrap().rotation.values(), &[1.5]);
@@ -50,88 +50,15 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::numerics::parallel;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::configuration::{Configuration, Rotation};
-use crate::ftl::{ftl_error, run_deployment, FtlError};
-use crate::input::InputFile;
-use crate::robot::Robot;
-use crate::solver::{solve, SolverOptions};
-
-/// A number of a tube that a sweep can set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TubeField {
-    /// `length` (m).
-    Length,
-    /// `curved_length` (m).
-    CurvedLength,
-    /// `curvature` κ (1/m).
-    Curvature,
-    /// `torsion` τ (1/m).
-    Torsion,
-    /// `bending_stiffness` EI (N·m²).
-    BendingStiffness,
-    /// `torsional_stiffness` GJ (N·m²).
-    TorsionalStiffness,
-}
-
-impl TubeField {
-    /// Every field, in the order of the file format.
-    pub const ALL: [TubeField; 6] = [
-        TubeField::Length,
-        TubeField::CurvedLength,
-        TubeField::Curvature,
-        TubeField::Torsion,
-        TubeField::BendingStiffness,
-        TubeField::TorsionalStiffness,
-    ];
-
-    /// The key in files.
-    pub fn key(self) -> &'static str {
-        match self {
-            TubeField::Length => "length",
-            TubeField::CurvedLength => "curved_length",
-            TubeField::Curvature => "curvature",
-            TubeField::Torsion => "torsion",
-            TubeField::BendingStiffness => "bending_stiffness",
-            TubeField::TorsionalStiffness => "torsional_stiffness",
-        }
-    }
-
-    /// The unit, for labels.
-    pub fn unit(self) -> &'static str {
-        match self {
-            TubeField::Length | TubeField::CurvedLength => "m",
-            TubeField::Curvature | TubeField::Torsion => "1/m",
-            TubeField::BendingStiffness | TubeField::TorsionalStiffness => "N·m²",
-        }
-    }
-
-    fn get(self, t: &crate::tube::Tube) -> f64 {
-        match self {
-            TubeField::Length => t.length,
-            TubeField::CurvedLength => t.curved_length,
-            TubeField::Curvature => t.curvature,
-            TubeField::Torsion => t.torsion,
-            TubeField::BendingStiffness => t.bending_stiffness,
-            TubeField::TorsionalStiffness => t.torsional_stiffness,
-        }
-    }
-
-    fn set(self, t: &mut crate::tube::Tube, value: f64) {
-        let slot = match self {
-            TubeField::Length => &mut t.length,
-            TubeField::CurvedLength => &mut t.curved_length,
-            TubeField::Curvature => &mut t.curvature,
-            TubeField::Torsion => &mut t.torsion,
-            TubeField::BendingStiffness => &mut t.bending_stiffness,
-            TubeField::TorsionalStiffness => &mut t.torsional_stiffness,
-        };
-        *slot = value;
-    }
-}
+use crate::analysis::ftl::{ftl_error, run_deployment, FtlMetric};
+use crate::io::InputFile;
+use crate::mechanics::torsion::{solve, SolverOptions};
+use crate::model::{Configuration, Rotation};
+use crate::model::{Robot, TubeField};
 
 /// A joint-value array of a configuration or waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -288,7 +215,7 @@ impl FromStr for ParamPath {
         let zero = |i: Option<usize>| i.map(|i| i - 1);
         match segs.as_slice() {
             [("tubes", tube), (field, None)] => {
-                let field = TubeField::ALL
+                let field = TubeField::SWEEPABLE
                     .into_iter()
                     .find(|f| f.key() == *field)
                     .ok_or_else(unknown)?;
@@ -367,7 +294,7 @@ impl ParamPath {
             let range = tube_range(file.robot.len(), self, tube)?;
             return Ok(file.robot.tubes()[range]
                 .iter()
-                .map(|t| field.get(t))
+                .filter_map(|t| field.get(t))
                 .collect());
         }
         let mut out = Vec::new();
@@ -593,7 +520,7 @@ impl Measure {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// E of the deployment, with where it is reached and the profile d(t_k).
-    Ftl(FtlError),
+    Ftl(FtlMetric),
     /// The tip position p(L) (m).
     Tip(Vector3<f64>),
 }
@@ -762,15 +689,12 @@ pub fn run_sweeps(
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     progress(0, total);
-    let results: Vec<Result<SweepPoint, String>> = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|&(file, measure, value)| {
+    let results: Vec<Result<SweepPoint, String>> =
+        parallel::map_each(&jobs, |&(file, measure, value)| {
             let r = evaluate(file, measure, value, options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             r
-        })
-        .collect();
+        });
     sweeps
         .iter()
         .zip(&job_of)
@@ -847,7 +771,7 @@ mod tests {
                  extension = [0.1, 0.1]\nrotation = [0, 2.0]\n",
             );
         }
-        crate::input::parse_str(&text, crate::input::Format::Toml, "f.toml").unwrap()
+        crate::io::parse_str(&text, crate::io::Format::Toml, "f.toml").unwrap()
     }
 
     #[test]
