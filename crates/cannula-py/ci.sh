@@ -9,6 +9,8 @@
 #
 #   CANNULA_VENV  where to make the venv (default: a new temporary folder, removed at exit)
 #   PYTHON        the interpreter that makes it (default: python3)
+#   CANNULA_EXTRAS  extra packages for optional tests, e.g. "ray" (default: none; the Ray
+#                 test is skipped, saying so, without it)
 set -euo pipefail
 
 root="$(cd -P -- "$(dirname -- "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -32,6 +34,10 @@ step "$python" -m venv "$venv"
 py="$venv/bin/python"
 step "$py" -m pip install --quiet --upgrade pip
 step "$py" -m pip install --quiet maturin numpy pytest
+if [[ -n "${CANNULA_EXTRAS:-}" ]]; then
+    # shellcheck disable=SC2086  # a list of package names
+    step "$py" -m pip install --quiet ${CANNULA_EXTRAS}
+fi
 step "$py" -m pip install ./crates/cannula-py
 step cargo build --release -p cannula-cli
 

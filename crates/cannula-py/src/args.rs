@@ -176,3 +176,26 @@ pub fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> Bound<'py, 
     }
     arr
 }
+
+/// Checks that `count` values of `bytes_each` bytes can be allocated, before anything is:
+/// the product must fit in `isize` and the allocator must grant it (probed with
+/// `try_reserve_exact` and released at once). Rust aborts the process when an allocation
+/// fails, so a request no machine could hold (`backbone(points=10**12)`) must become a
+/// Python `MemoryError` here instead.
+pub fn ensure_memory(key: &str, count: usize, bytes_each: usize) -> Result<(), Failure> {
+    let too_big = || {
+        Failure::Memory(format!(
+            "{key}: {count} values of {bytes_each} bytes do not fit in this machine's memory"
+        ))
+    };
+    let bytes = count
+        .checked_mul(bytes_each)
+        .filter(|&b| b <= isize::MAX as usize)
+        .ok_or_else(too_big)?;
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| too_big())
+}
+
+/// Most threads `solve_many` starts for one call (`threads=`): far more than any machine's
+/// cores, few enough that a typo (`threads=10**6`) cannot exhaust the system's threads.
+pub const MAX_THREADS: i64 = 1024;

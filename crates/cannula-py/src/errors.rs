@@ -16,7 +16,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use cannula::ftl::DeploymentError;
 use cannula::io::InputError as FileError;
 use cannula::{ModelError, SolveError as LibSolveError};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
@@ -60,6 +60,8 @@ pub enum Failure {
         /// Extra attributes (`step`, `t`, `row`).
         extra: Vec<(&'static str, f64)>,
     },
+    /// A result too large for this machine's memory (raised as `MemoryError`).
+    Memory(String),
     /// A panic caught by [`guard`] (a bug).
     Internal(String),
 }
@@ -104,6 +106,7 @@ impl Failure {
                     extra,
                 }
             }
+            Failure::Memory(m) => Failure::Memory(format!("{prefix}{m}")),
             Failure::Internal(m) => Failure::Internal(format!("{prefix}{m}")),
         }
     }
@@ -139,6 +142,7 @@ impl Failure {
                 }
                 err
             }
+            Failure::Memory(m) => PyMemoryError::new_err(m),
             Failure::Internal(m) => PyRuntimeError::new_err(format!(
                 "internal error in cannula (a bug, please report it): {m}"
             )),

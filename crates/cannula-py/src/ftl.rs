@@ -4,6 +4,11 @@
 //! `cannula ftl --json`, bit for bit: the same library call with the same options.
 
 use cannula::ftl::{analyze, ExactCase, FtlReport};
+use cannula::mechanics::torsion::integration_steps;
+
+/// Bytes a solution keeps per Runge–Kutta step of its dense output (an upper estimate: the
+/// DOP853 stages and interpolation coefficients of the state).
+const BYTES_PER_RK_STEP: usize = 1024;
 use cannula::{Configuration, Deployment, Robot, Rotation, SolverOptions, Tube, Waypoint};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -402,8 +407,12 @@ fn analyse(
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
+    // The run keeps every step's dense solution (BYTES_PER_RK_STEP per Runge–Kutta step)
+    // and `samples` positions of each shape for the metric.
+    let mut rk_steps = 0usize;
     for (k, t) in deployment.times().into_iter().enumerate() {
         let config = deployment.configuration_at(t);
+        rk_steps = rk_steps.saturating_add(integration_steps(robot, &config, options));
         crate::solve::check_cost(robot, &config, options).map_err(|e| {
             e.within(
                 &format!(
@@ -415,6 +424,12 @@ fn analyse(
             )
         })?;
     }
+    crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)?;
+    crate::args::ensure_memory(
+        "samples",
+        deployment.steps.saturating_mul(deployment.samples),
+        3 * 8,
+    )?;
     let report =
         py.detach(|| guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e))))?;
     Ok(PyFtlResult::of(&report, deployment))

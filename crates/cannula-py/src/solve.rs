@@ -215,6 +215,8 @@ impl PySolution {
                 Failure::input("points", format!("must be at least 2, got {points}")).into(),
             );
         }
+        // s, x, y, z per point, plus the library's Vector3 samples.
+        crate::args::ensure_memory("points", points as usize, 7 * 8)?;
         let b = self.sol.sample(points as usize);
         let flat: Vec<f64> = b.position.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
         Ok((array1(py, &b.s), array(py, &flat, &[b.s.len(), 3])))
@@ -470,6 +472,13 @@ impl PyRobot {
         let o = crate::args::options(options)?;
         let pool = match threads {
             None => None,
+            Some(t) if t > crate::args::MAX_THREADS => {
+                return Err(Failure::input(
+                    "threads",
+                    format!("must be at most {}, got {t}", crate::args::MAX_THREADS),
+                )
+                .into())
+            }
             Some(t) if t >= 1 => Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(t as usize)
