@@ -9,6 +9,10 @@ use cannula::mechanics::torsion::integration_steps;
 /// Bytes a solution keeps per Runge–Kutta step of its dense output (an upper estimate: the
 /// DOP853 stages and interpolation coefficients of the state).
 const BYTES_PER_RK_STEP: usize = 1024;
+
+/// Bytes every step of a deployment run keeps at least (its time, configuration and a
+/// solution of one interval): a lower estimate.
+const BYTES_PER_STEP: usize = 512;
 use cannula::{Configuration, Deployment, Robot, Rotation, SolverOptions, Tube, Waypoint};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -407,8 +411,16 @@ fn analyse(
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
-    // The run keeps every step's dense solution (BYTES_PER_RK_STEP per Runge–Kutta step)
-    // and `samples` positions of each shape for the metric.
+    // The run keeps every step's configuration and dense solution (at least
+    // BYTES_PER_STEP, and BYTES_PER_RK_STEP per Runge–Kutta step) and `samples` positions of
+    // each shape for the metric. Checked from the cheapest bound up, so that an impossible
+    // `steps` is refused before the steps are even listed.
+    crate::args::ensure_memory("steps", deployment.steps, BYTES_PER_STEP)?;
+    crate::args::ensure_memory(
+        "samples",
+        deployment.steps.saturating_mul(deployment.samples),
+        3 * 8,
+    )?;
     let mut rk_steps = 0usize;
     for (k, t) in deployment.times().into_iter().enumerate() {
         let config = deployment.configuration_at(t);
@@ -425,11 +437,6 @@ fn analyse(
         })?;
     }
     crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)?;
-    crate::args::ensure_memory(
-        "samples",
-        deployment.steps.saturating_mul(deployment.samples),
-        3 * 8,
-    )?;
     let report =
         py.detach(|| guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e))))?;
     Ok(PyFtlResult::of(&report, deployment))

@@ -1,7 +1,7 @@
 """Every entry point fed values of the wrong type, shape or size: each call returns, or raises
 InputError, SolveError, or Python's own TypeError / OverflowError (an argument of a type that
 cannot be a number at all, an integer beyond 64 bits) or MemoryError (a result no machine
-holds) — never a panic (pyo3's PanicException, a BaseException that this test would not
+holds), or the exception an argument's own ``__float__`` raises, unchanged — never a panic (pyo3's PanicException, a BaseException that this test would not
 catch), another exception, or a crash of the interpreter."""
 
 import math
@@ -12,17 +12,21 @@ import pytest
 
 import cannula
 
-ALLOWED = (cannula.InputError, cannula.SolveError, TypeError, OverflowError, MemoryError)
+class Refused(Exception):
+    """What the odd arguments below raise when asked for their value."""
+
+
+ALLOWED = (cannula.InputError, cannula.SolveError, TypeError, OverflowError, MemoryError, Refused)
 
 
 class FloatRaises:
     def __float__(self):
-        raise ZeroDivisionError("no float for you")
+        raise Refused("no float for you")
 
 
 class ArrayRaises:
     def __array__(self, dtype=None, copy=None):
-        raise KeyError("no array for you")
+        raise Refused("no array for you")
 
 
 class LyingSequence:
@@ -92,7 +96,7 @@ def test_robot_and_configuration():
 
 
 def test_solve_arguments(paper_pair):
-    three = cannula.Configuration([0.1, 0.1, 0.1])
+    three = cannula.Configuration([0.1, 0.1, 0.1], rotation=[0.0, 0.0, 0.0])
     assert outcome(lambda: paper_pair.solve(three)) == "InputError"
     for w in WEIRD:
         outcome(lambda: paper_pair.solve(w))
@@ -136,10 +140,14 @@ def test_results_too_large_for_memory_are_memory_errors(paper_pair):
     sol = paper_pair.solve([0.1, 0.1], [0.0, 2.79])
     with pytest.raises(MemoryError, match=r"^points: 1000000000000000 values of 56 bytes"):
         sol.backbone(10**15)
-    with pytest.raises(MemoryError, match=r"^samples: "):
-        paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**9, samples=10**9))
-    with pytest.raises(MemoryError, match=r"^deployment: "):
-        paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**10, samples=2))
+    with pytest.raises(MemoryError, match=r"^steps: 10000000000000 values of 512 bytes"):
+        paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**13, samples=2))
+    with pytest.raises(MemoryError, match=r"^samples: 1000000000000000 values of 24 bytes"):
+        paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=1000, samples=10**12))
+    # 10⁵ steps of 10⁵ Runge–Kutta steps each (max_step = 1 µm over 10 cm): ~10 TB.
+    with pytest.raises(MemoryError, match=r"^deployment: \d+ values of 1024 bytes"):
+        paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**5, samples=2),
+                       max_step=1e-6)
 
 
 def test_deployment_arguments(paper_pair):
