@@ -4,7 +4,6 @@
 //! `cannula ftl --json`, bit for bit: the same library call with the same options.
 
 use cannula::ftl::{analyze, ExactCase, FtlReport};
-use cannula::mechanics::torsion::integration_steps;
 
 /// Bytes a solution keeps per Runge–Kutta step of its dense output (an upper estimate: the
 /// DOP853 stages and interpolation coefficients of the state).
@@ -424,8 +423,7 @@ fn analyse(
     let mut rk_steps = 0usize;
     for (k, t) in deployment.times().into_iter().enumerate() {
         let config = deployment.configuration_at(t);
-        rk_steps = rk_steps.saturating_add(integration_steps(robot, &config, options));
-        crate::solve::check_cost(robot, &config, options).map_err(|e| {
+        let steps = crate::solve::check_cost(robot, &config, options).map_err(|e| {
             e.within(
                 &format!(
                     "deployment step {} of {} (t = {t:.4}): ",
@@ -435,6 +433,7 @@ fn analyse(
                 None,
             )
         })?;
+        rk_steps = rk_steps.saturating_add(steps);
     }
     crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)?;
     let report =
@@ -448,8 +447,9 @@ impl PyRobot {
     /// returns its follow-the-leader analysis (FtlResult): E of eq. 14 and where it happens,
     /// the exact-FTL verdict, λ, the profile. Solver options as keywords (see
     /// ``Robot.solve``). Raises InputError for a deployment that does not fit the robot,
-    /// SolveError (with ``step``, ``t`` and ``residual``) when a step does not converge.
-    /// Releases the GIL.
+    /// SolveError (with ``step``, ``t`` and ``residual``) when a step does not converge,
+    /// MemoryError when the run (every step's shape, ``samples`` points each) cannot fit in
+    /// memory. Releases the GIL.
     #[pyo3(signature = (deployment, **options))]
     fn ftl(
         &self,

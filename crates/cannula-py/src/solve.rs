@@ -57,12 +57,13 @@ fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, 
 /// exhausting memory.
 pub const MAX_STEPS: usize = 1_000_000;
 
-/// Refuses `config` (valid for `robot`) if one integration needs more than [`MAX_STEPS`].
+/// Refuses `config` (valid for `robot`) if one integration needs more than [`MAX_STEPS`];
+/// otherwise returns the number of steps it needs.
 pub fn check_cost(
     robot: &Robot,
     config: &Configuration,
     options: &SolverOptions,
-) -> Result<(), Failure> {
+) -> Result<usize, Failure> {
     let steps = integration_steps(robot, config, options);
     if steps > MAX_STEPS {
         return Err(Failure::input(
@@ -79,7 +80,7 @@ pub fn check_cost(
             ),
         ));
     }
-    Ok(())
+    Ok(steps)
 }
 
 /// Solves `config` (checked against `robot` first) without the GIL.
@@ -207,7 +208,8 @@ impl PySolution {
 
     /// ``points`` evenly spaced samples from 0 to L, ends included: ``(s, positions)`` with
     /// shapes (points,) and (points, 3); the same numbers as ``backbone`` in
-    /// ``cannula solve --json --points N``.
+    /// ``cannula solve --json --points N``. InputError if ``points`` < 2, MemoryError if the
+    /// arrays cannot be allocated.
     #[pyo3(signature = (points=100))]
     fn backbone<'py>(&self, py: Python<'py>, points: i64) -> PyResult<Sampled<'py>> {
         if points < 2 {
@@ -412,7 +414,7 @@ fn configurations(
             };
             c.validate(robot, "")
                 .map_err(|e| Failure::from(&e))
-                .and_then(|()| check_cost(robot, &c, options))
+                .and_then(|()| check_cost(robot, &c, options).map(|_| ()))
                 .map_err(|e| e.within(&format!("row {i} (from 0): "), None))?;
             Ok(c)
         })
