@@ -6,9 +6,9 @@ use std::fmt::Write as _;
 
 use cannula::study::paper::{self, Series, Settings, Study, QUARTER_PI_SQUARED};
 
+use crate::commands::reproduce::fig3_page;
 use crate::findings::{claim_text, evidence_text, short_claim, verdict_mark, verdict_word};
 use crate::output::{centimetres, degrees, exact, fixed, length_mm, MmStyle};
-use crate::commands::reproduce::fig3_page;
 
 /// Header of `fig4.csv`.
 pub const FIG4_HEADER: &str = "curvature,angle_deg,ftl_error,lambda";

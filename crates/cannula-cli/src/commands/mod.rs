@@ -1,15 +1,15 @@
 //! The subcommands, one module each. A command's `run` returns the whole text for standard
 //! output; `main` prints it only if the command succeeded.
 
-pub mod design;
 pub mod branches;
+pub mod design;
 pub mod ftl;
 pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
-pub mod stability;
 mod solve_loads;
+pub mod stability;
 pub mod sweep;
 pub mod view;
 

@@ -7,8 +7,8 @@
 //! the solver or the analyses. Today's model is [`torsion`]: no external load, eq. 7–9.
 
 mod error;
-mod stability;
 pub mod loaded;
+mod stability;
 mod stats;
 pub mod torsion;
 

@@ -711,11 +711,19 @@ pub fn evaluate(
                     let mut solver =
                         LoadedSolver::new(options.clone(), loads.clone())?.for_deployment();
                     let run = run_deployment_with(&mut solver, &file.robot, d)?;
-                    (ftl_error(&run.solutions, &run.times, d.samples), run.snaps.len(), run.stability.clone())
+                    (
+                        ftl_error(&run.solutions, &run.times, d.samples),
+                        run.snaps.len(),
+                        run.stability.clone(),
+                    )
                 }
                 None => {
                     let run = run_deployment(&file.robot, d, options)?;
-                    (ftl_error(&run.solutions, &run.times, d.samples), run.snaps.len(), run.stability.clone())
+                    (
+                        ftl_error(&run.solutions, &run.times, d.samples),
+                        run.snaps.len(),
+                        run.stability.clone(),
+                    )
                 }
             };
             let (error, snaps, stability) = run;
@@ -736,7 +744,11 @@ pub fn evaluate(
                 }
                 None => {
                     let sol = solve(&file.robot, c, options)?;
-                    (Outcome::Tip(sol.tip_position()), 0, Some(sol.stability().stable))
+                    (
+                        Outcome::Tip(sol.tip_position()),
+                        0,
+                        Some(sol.stability().stable),
+                    )
                 }
             }
         }

@@ -9,5 +9,5 @@ mod solver;
 mod tip;
 
 pub use solution::{Backbone, Solution};
-pub use solver::{solve, Solver, SolverOptions};
+pub use solver::{integration_steps, solve, Solver, SolverOptions};
 pub use tip::{equilibrium_at_tip_angles, stability_at_tip_angles};

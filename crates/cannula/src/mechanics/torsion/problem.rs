@@ -298,9 +298,11 @@ impl Problem {
         self.target[j] + self.held_twist[j] + self.tau[j] * exposed_curved.max(0.0)
     }
 
-    /// Total Runge–Kutta steps of one integration over [0, L].
+    /// Total Runge–Kutta steps of one integration over [0, L] (saturating at `usize::MAX`).
     pub fn total_steps(&self) -> usize {
-        self.segments.iter().map(|s| s.steps).sum()
+        self.segments
+            .iter()
+            .fold(0usize, |total, s| total.saturating_add(s.steps))
     }
 
     /// Whether the coarse grid has fewer steps than the fine one.

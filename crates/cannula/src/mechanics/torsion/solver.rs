@@ -430,6 +430,18 @@ pub fn solve(
     Solver::new(options.clone())?.solve(robot, config)
 }
 
+/// Runge–Kutta steps of one integration of `config` (validated against `robot`) over
+/// [0, L] with these options, saturating at `usize::MAX`: the cost of one shooting pass,
+/// Σ_segments ⌈(s₁ − s₀)/h⌉ with h = min(`max_step`, `max_step_angle` / rate), known before
+/// solving, so that a caller can refuse a configuration whose curvatures, torsions or stiffness
+/// ratios (or a tiny `max_step`) would need an impractical number of steps. `usize::MAX` when
+/// the problem is refused outright (more than the library's own bound,
+/// [`SolveError::TooMuchWork`]).
+pub fn integration_steps(robot: &Robot, config: &Configuration, options: &SolverOptions) -> usize {
+    Problem::new(robot, config, options.max_step, options.max_step_angle)
+        .map_or(usize::MAX, |p| p.total_steps())
+}
+
 /// Default start: every tube untwisted (u_z = u_z*), relative to compact tube 0.
 fn default_start(p: &Problem) -> Vec<f64> {
     let n = p.n();
