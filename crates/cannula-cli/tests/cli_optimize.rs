@@ -1,6 +1,6 @@
 //! `cannula optimize`: the written file is valid input to `cannula ftl`, which gives the E
 //! that optimize reported; that E beats the all-together baseline; the JSON keys of
-//! CONVENTIONS.md; the written deployment keeps the constraints; the same seed gives the same
+//! docs/json-output.md; the written deployment keeps the constraints; the same seed gives the same
 //! file; bad flags, settings and targets fail cleanly (the file and the key named, nothing
 //! written). Small budgets and resolutions (CI time).
 

@@ -22,7 +22,7 @@ use crate::errors::{guard, Failure};
 use crate::io::PyInput;
 use crate::model::{PyConfiguration, PyRobot};
 
-/// A deployment (CONVENTIONS.md): joint values move linearly between ``waypoints`` at times
+/// A deployment (docs/python.md): joint values move linearly between ``waypoints`` at times
 /// t from 0 to 1, each a mapping with ``t``, ``extension`` and one of ``rotation`` and
 /// ``actuator_rotation`` (the same one in every waypoint); the shapes are taken at
 /// t_k = k/``steps``, each sampled at ``samples`` arc lengths. Checked here (InputError naming

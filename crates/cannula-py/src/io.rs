@@ -15,7 +15,7 @@ use crate::errors::Failure;
 use crate::ftl::PyDeployment;
 use crate::model::{PyConfiguration, PyRobot};
 
-/// The contents of an input file (CONVENTIONS.md, "Input files"): ``robot``,
+/// The contents of an input file (docs/python.md, "Input files"): ``robot``,
 /// ``configuration`` (or None) and ``deployment`` (or None); ``label`` is the file's name as
 /// given, which starts every error message about it.
 #[pyclass(module = "cannula", name = "Input", frozen)]

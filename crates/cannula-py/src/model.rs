@@ -1,5 +1,5 @@
 //! `cannula.Tube`, `cannula.Robot` and `cannula.Configuration`: the model's inputs, validated
-//! when they are made, with the keys of the input files (CONVENTIONS.md) in every message.
+//! when they are made, with the keys of the input files (docs/python.md) in every message.
 //! Each pickles through its own constructor, with the stored numbers, so a copy is exact.
 
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-"""Closed forms through the Python API (CONVENTIONS.md, "The model"): one circular tube and
+"""Closed forms through the Python API (docs/python.md, "The model"): one circular tube and
 coplanar pairs, whose shapes are circular arcs joined end to end."""
 
 import math

@@ -9,7 +9,7 @@ use cannula::{Configuration, Deployment, Robot, SolverOptions, Tube, Waypoint};
 use nalgebra::Vector3;
 
 /// A circular arc of curvature κ and length L leaving the origin along z, bent towards the
-/// direction of angle θ − π/2 in the xy-plane: the one-tube sign check of CONVENTIONS.md,
+/// direction of angle θ − π/2 in the xy-plane: the one-tube sign check of docs/json-output.md,
 /// p(s) = (r sin θ, −r cos θ, sin(κs)/κ) with r = (1 − cos κs)/κ.
 struct Arc {
     kappa: f64,

@@ -27,7 +27,7 @@ pub struct BranchesArgs {
     /// Points along the curve (one period of tube K's relative tip angle)
     #[arg(long, value_name = "N", default_value_t = 360)]
     pub points: usize,
-    /// Print the result as JSON (keys of CONVENTIONS.md) instead of a summary
+    /// Print the result as JSON (keys of docs/branches.md) instead of a summary
     #[arg(long)]
     pub json: bool,
     /// Also draw the S-curve (branches.svg, branches.png) into this folder, created if needed
@@ -129,7 +129,7 @@ fn check_finite(label: &str, c: &Branches) -> Result<(), CliError> {
     ensure_finite(&what, all.iter())
 }
 
-/// The `--json` report (CONVENTIONS.md, "Branches", and a few more keys).
+/// The `--json` report (docs/branches.md, "Branches", and a few more keys).
 fn json_report(c: &Branches, key: &str) -> Value {
     json!({
         "tube": c.tube + 1,

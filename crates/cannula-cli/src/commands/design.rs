@@ -31,7 +31,7 @@ pub struct DesignArgs {
     /// Write the best design as an input file ([[tubes]], [configuration], [deployment])
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
-    /// Print the designs as JSON (keys of CONVENTIONS.md) instead of the table
+    /// Print the designs as JSON (keys of docs/design.md) instead of the table
     #[arg(long)]
     pub json: bool,
     /// Number of designs to return, each checked by the mechanics [default: 5]

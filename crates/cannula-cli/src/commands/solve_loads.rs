@@ -1,5 +1,5 @@
 //! `cannula solve` with `[loads]`, `--compliance` or `--jacobian`: the loaded model
-//! (CONVENTIONS.md "External loads"). Without them `solve` keeps the torsion model.
+//! (docs/loads.md "External loads"). Without them `solve` keeps the torsion model.
 
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};

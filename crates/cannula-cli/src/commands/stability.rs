@@ -20,7 +20,7 @@ pub struct StabilityArgs {
     /// Input file (.toml or .json) with the tubes and a [configuration] (its extensions and
     /// the kind of rotation input are used; the rotations themselves are not)
     pub file: PathBuf,
-    /// Print the result as JSON (keys of CONVENTIONS.md) instead of a summary
+    /// Print the result as JSON (keys of docs/stability-command.md) instead of a summary
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -74,7 +74,7 @@ fn nan_to_null(v: &[f64]) -> Vec<Value> {
         .collect()
 }
 
-/// The `--json` report (CONVENTIONS.md, "Snap-free test", and a few more keys).
+/// The `--json` report (docs/stability-command.md, "Snap-free test", and a few more keys).
 fn json_report(v: &SnapFree, key: &str) -> Value {
     json!({
         "snap_free": v.snap_free,

@@ -2,7 +2,7 @@
 
 The Rust library behind the ``cannula`` command, for Python: load an input file or build
 tubes and robots, solve configurations (one, or many in parallel), and analyse deployments.
-SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See CONVENTIONS.md and
+SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See docs/python.md and
 docs/python.md.
 
 >>> import cannula

@@ -1,4 +1,4 @@
-"""Type stubs of the cannula package (the API of CONVENTIONS.md, "Python")."""
+"""Type stubs of the cannula package (the API of docs/python.md, "Python")."""
 
 import os
 from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union, overload

@@ -138,7 +138,7 @@ mod tests {
         let w = u.norm();
         let (p, r) = constant_curvature(&u, 2.0 * std::f64::consts::PI / w);
         let n = u / w;
-        let expected = n * (2.0 * std::f64::consts::PI * t / (w * w)) * (n.dot(&Vector3::z()));
+        let expected = n * (2.0 * std::f64::consts::PI * t / (w * w));
         assert!((p - expected).norm() < 1e-14, "{p} vs {expected}");
         assert!((r - Matrix3::identity()).norm() < 1e-13);
     }

@@ -677,7 +677,7 @@ impl Walker<'_> {
         Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
     }
 
-    /// The `[loads]` table (CONVENTIONS.md "External loads").
+    /// The `[loads]` table (docs/loads.md "External loads").
     fn loads(&self, node: &Node, robot: &Robot) -> Result<Loads, InputError> {
         let t = self.table(node, "loads".into(), "a table ([loads])")?;
         self.check_keys(&t, LOADS_KEYS)?;

@@ -1,4 +1,4 @@
-//! Design task files (TOML or JSON, CONVENTIONS.md "Design tasks"): `[[catalog]]`,
+//! Design task files (TOML or JSON, docs/design.md "Design tasks"): `[[catalog]]`,
 //! `[target]`, `[[obstacles]]`, `[lumen]`, `[design]`. Unknown keys are errors; every error
 //! names the file and the key, as for input files, and catalog tubes are read by the same
 //! code as `[[tubes]]`.

@@ -2,7 +2,7 @@
 //! (docs/stability.md).
 
 /// Whether an equilibrium is a strict local minimum of the elastic energy, and how far it is
-/// from losing that (CONVENTIONS.md, "Stability").
+/// from losing that (docs/stability.md, "Stability").
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Stability {
     /// No conjugate point on the robot (nor in the straight transmissions under

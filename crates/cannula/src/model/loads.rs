@@ -1,4 +1,4 @@
-//! External loads on the robot (`[loads]`, CONVENTIONS.md "External loads"): validated data.
+//! External loads on the robot (`[loads]`, docs/loads.md "External loads"): validated data.
 //!
 //! Every vector is in the base frame (p(0) = 0, the robot leaving along +z).
 
@@ -15,7 +15,7 @@ pub struct PointForce {
     pub force: Vector3<f64>,
 }
 
-/// The external loads of CONVENTIONS.md: a tip force and moment, a uniform distributed force,
+/// The external loads of docs/loads.md: a tip force and moment, a uniform distributed force,
 /// gravity (ρ_i A_i g per unit length for each tube present) and point forces.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Loads {

@@ -43,7 +43,7 @@ pub fn analyze(
     })
 }
 
-/// [`analyze`] under `loads`, acting at every step (CONVENTIONS.md: the tip force and moment
+/// [`analyze`] under `loads`, acting at every step (docs/loads.md: the tip force and moment
 /// follow the tip, the distributed force covers [0, L(t)], a point force acts at the steps
 /// where its s ≤ L(t)): the deployment solved with the loaded model ([`LoadedSolver`], each
 /// step warm-started from the previous one), E of its shapes, and the unloaded analysis's

@@ -1,4 +1,4 @@
-//! The equilibrium curve of one tube's rotation input (CONVENTIONS.md, "Branches").
+//! The equilibrium curve of one tube's rotation input (docs/stability.md, "Branches").
 
 use std::f64::consts::TAU;
 

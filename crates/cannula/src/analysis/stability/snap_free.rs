@@ -1,4 +1,4 @@
-//! Whether any rotation of the tubes can make the robot snap (CONVENTIONS.md, "Snap-free
+//! Whether any rotation of the tubes can make the robot snap (docs/stability.md, "Snap-free
 //! test").
 
 use std::f64::consts::TAU;

@@ -1,5 +1,5 @@
 //! The loaded model: the Cosserat-rod model of concentric tubes under external loads
-//! (Rucker, Jones & Webster 2010; Dupont et al. 2010), CONVENTIONS.md "External loads".
+//! (Rucker, Jones & Webster 2010; Dupont et al. 2010), docs/loads.md "External loads".
 //!
 //! A shared centreline bends under the total internal moment and the tubes' precurvatures;
 //! each tube twists as in eq. 7; force and moment balance n' = −f, m' = −p' × n. The state

@@ -1,5 +1,5 @@
 //! Tip compliance and actuation Jacobian of a loaded equilibrium, by the implicit-function
-//! theorem on the variational solution (CONVENTIONS.md `tip_compliance`,
+//! theorem on the variational solution (docs/loads.md `tip_compliance`,
 //! `actuation_jacobian`).
 //!
 //! With r(x, λ) = 0 the shooting residuals, dx/dλ = −(∂r/∂x)⁻¹ ∂r/∂λ and the tip pose

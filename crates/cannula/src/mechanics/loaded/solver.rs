@@ -42,7 +42,7 @@ impl LoadedSolver {
     }
 
     /// For deployments: a point force beyond the current tip is left out instead of being an
-    /// error (CONVENTIONS.md: it acts at the steps where s ≤ L(t)).
+    /// error (docs/loads.md: it acts at the steps where s ≤ L(t)).
     pub fn for_deployment(mut self) -> Self {
         self.deployment = true;
         self

@@ -218,7 +218,7 @@ impl Solution {
 
     /// Each tube's rotation input of the kind the configuration uses: ψ_i(0) for `rotation`,
     /// α_i = ψ_i(0) − d_i m_i(0) − ∫τ_i over the held part for `actuator_rotation`
-    /// (CONVENTIONS.md); `None` for a retracted tube.
+    /// (docs/json-output.md); `None` for a retracted tube.
     pub fn input_rotations(&self) -> Vec<Option<f64>> {
         let p = &self.problem;
         let n = p.n();

@@ -15,14 +15,11 @@ pub const CHECK_STEP: f64 = 5e-6;
 /// A checked design must have E of eq. 14 at most this (m).
 pub const EXACT_LIMIT: f64 = 1e-9;
 
-/// The stability test of a solved equilibrium, used for designs of three tubes, in one
-/// place so that a better test can replace it: today the sign of the shooting Jacobian's
-/// determinant (`Stats::jacobian_determinant > 0`).
+/// The stability test of a solved equilibrium, used for designs of three tubes: the Jacobi
+/// (conjugate point) test of docs/stability.md, which, unlike the sign of the shooting
+/// Jacobian's determinant, does not call an equilibrium with two conjugate points stable.
 pub fn is_stable(solution: &Solution) -> bool {
-    solution
-        .stats()
-        .jacobian_determinant
-        .is_some_and(|d| d > 0.0)
+    solution.stability().stable
 }
 
 impl Design {

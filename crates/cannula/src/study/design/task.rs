@@ -1,4 +1,4 @@
-//! A design task (CONVENTIONS.md, "Design tasks"): a catalog of pre-made tubes, a target, and
+//! A design task (docs/design.md, "Design tasks"): a catalog of pre-made tubes, a target, and
 //! what the shaft must keep clear of.
 
 use nalgebra::Vector3;
