@@ -1,5 +1,5 @@
-//! Every example file under `examples/` loads and, when it has a configuration, solves
-//! through the CLI.
+//! Every example file under `examples/` loads (design tasks, `*-task.toml`, as tasks) and,
+//! when it has a configuration, solves through the CLI.
 
 mod common;
 
@@ -27,6 +27,13 @@ fn every_example_loads_and_solves() {
         eprintln!("no example files under examples/");
     }
     for f in files {
+        if f.file_name()
+            .is_some_and(|n| n.to_string_lossy().ends_with("-task.toml"))
+        {
+            // A design task (docs/design.md), not a robot: it must load as one.
+            cannula::io::load_task(&f).unwrap_or_else(|e| panic!("{e}"));
+            continue;
+        }
         let input = cannula::io::load(&f).unwrap_or_else(|e| panic!("{e}"));
         if input.configuration.is_none() {
             continue;

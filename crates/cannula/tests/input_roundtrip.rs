@@ -114,25 +114,37 @@ fn finite() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn positive() -> impl Strategy<Value = f64> {
+/// m·2^e with a random mantissa m ∈ [1, 2): every bit of the value is random, within the
+/// binade range [2^lo, 2^hi).
+fn binades(lo: i32, hi: i32) -> impl Strategy<Value = f64> {
+    (1.0..2.0f64, lo..hi).prop_map(|(m, e)| m * 2f64.powi(e))
+}
+
+/// A curvature or torsion (1/m): any sign, from subnormal to 32 1/m.
+fn rate() -> impl Strategy<Value = f64> {
     prop_oneof![
-        1e-9..1e3f64,
-        any::<f64>().prop_filter("positive", |x| x.is_finite() && *x > 0.0)
+        -20.0..20.0f64,
+        (any::<bool>(), binades(-1074, 5)).prop_map(|(neg, x)| if neg { -x } else { x }),
+        Just(0.0),
+        Just(-0.0),
     ]
 }
 
+/// Random tubes that the model accepts (docs/limits.md: at most 100 turns of curvature,
+/// torsion or twist rate over a tube, stiffness within [1e-30, 1e30]), every bit of their
+/// values random: lengths up to 4 m, rates up to 32 1/m, GJ within a factor 2 of EI.
 fn tube() -> impl Strategy<Value = Tube> {
     (
-        positive(),
+        binades(-10, 2),
         0.0..=1.0f64,
-        finite(),
-        finite(),
-        positive(),
-        positive(),
+        rate(),
+        rate(),
+        binades(-20, 10),
+        0.5..2.0f64,
         proptest::option::of("[ -~]{0,12}"),
     )
-        .prop_map(|(length, frac, curvature, torsion, ei, gj, name)| {
-            let mut t = Tube::new(length, curvature, ei, gj)
+        .prop_map(|(length, frac, curvature, torsion, ei, ratio, name)| {
+            let mut t = Tube::new(length, curvature, ei, ei * ratio)
                 .with_torsion(torsion)
                 .with_curved_length(length * frac);
             t.name = name;
