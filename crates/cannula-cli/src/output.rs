@@ -175,7 +175,7 @@ mod tests {
         assert_eq!(degrees(160.0), "160°");
         assert_eq!(centimetres(0.075), "7.5");
         assert_eq!(centimetres(0.1), "10");
-        assert_eq!(centimetres(0.07000000000000001), "7");
+        assert_eq!(centimetres(0.1 * 0.7), "7"); // 0.06999999999999999
     }
 
     #[test]

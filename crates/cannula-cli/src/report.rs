@@ -336,7 +336,7 @@ fn timing(out: &mut String, study: &Study, seconds: f64) {
             costly.push((p.pairs_evaluated, p.pairs_total, what));
         }
     }
-    costly.sort_by(|a, b| b.0.cmp(&a.0));
+    costly.sort_by_key(|c| std::cmp::Reverse(c.0));
     out.push_str("Deployments whose metric examined the most pairs sample by sample:\n\n");
     for (evaluated, total, what) in costly.iter().take(5) {
         let _ = writeln!(out, "- {what}: {evaluated} of {total} pairs");

@@ -341,7 +341,8 @@ pub struct Work {
     pub pairs_evaluated: usize,
     /// Pairs of shapes of non-zero length over those deployments ([`FtlMetric::pairs_total`](crate::analysis::ftl::FtlMetric::pairs_total)).
     pub pairs_total: usize,
-    /// Threads of the pool the study ran on ([`parallel::threads`]).
+    /// Threads of the pool the study ran on (rayon's current pool; 1 without the `parallel`
+    /// feature).
     pub threads: usize,
 }
 

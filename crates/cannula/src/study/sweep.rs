@@ -242,9 +242,9 @@ pub enum SweepError {
         path: String,
         /// The value.
         value: f64,
-        /// The solver's or the deployment's error.
+        /// The solver's or the deployment's error (boxed: it is large, and rare).
         #[source]
-        source: EvaluateError,
+        source: Box<EvaluateError>,
     },
 }
 
@@ -870,7 +870,7 @@ pub fn run_sweeps(
                     Err(source) => Err(SweepError::Evaluate {
                         path: s.path.to_string(),
                         value,
-                        source: source.clone(),
+                        source: Box::new(source.clone()),
                     }),
                 })
                 .collect()
