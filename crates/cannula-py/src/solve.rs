@@ -66,17 +66,18 @@ pub fn check_cost(
 ) -> Result<usize, Failure> {
     let steps = integration_steps(robot, config, options);
     if steps > MAX_STEPS {
+        let needs = if steps == usize::MAX {
+            // The library refuses it itself (SolveError::TooMuchWork).
+            "more Runge–Kutta steps per integration than the library's bound (docs/limits.md)"
+                .to_owned()
+        } else {
+            format!("{steps} Runge–Kutta steps per integration, more than {MAX_STEPS}")
+        };
         return Err(Failure::input(
             "",
             format!(
-                "this configuration needs {} Runge–Kutta steps per integration, more than \
-                 {MAX_STEPS}: its curvatures, torsions or stiffness ratios are too large for its \
-                 length (or `max_step` too small) to be solved in practice",
-                if steps == usize::MAX {
-                    "unboundedly many".to_owned()
-                } else {
-                    steps.to_string()
-                }
+                "this configuration needs {needs}: its curvatures, torsions or stiffness ratios \
+                 are too large for its length (or `max_step` too small) to be solved in practice"
             ),
         ));
     }

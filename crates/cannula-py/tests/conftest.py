@@ -13,7 +13,14 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[3]
-EXAMPLES = sorted((REPO / "examples").glob("*.toml"))
+# The robot examples the Python API models in full: not the design tasks (`*-task.toml`,
+# `cannula design`'s input) nor the files with external loads (`[loads]`, the loaded model,
+# which the Python package does not expose yet).
+EXAMPLES = sorted(
+    p
+    for p in (REPO / "examples").glob("*.toml")
+    if not p.name.endswith("-task.toml") and "\n[loads]" not in "\n" + p.read_text()
+)
 
 
 def cli_path():

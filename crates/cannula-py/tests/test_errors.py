@@ -303,18 +303,16 @@ def test_loads_errors():
         cannula.loads("[[tubes]]\nlength = 0.3\n", label="robot.toml")
 
 
-def test_impractical_configurations_are_refused_before_solving(paper_pair):
-    """A configuration needing more than MAX_STEPS = 10⁶ Runge–Kutta steps per integration
-    (κ·L / 0.3 rad per step) is an InputError at once, not hours of solving."""
-    huge = cannula.Robot([tube(curvature=1e9), tube()])
-    with pytest.raises(cannula.InputError, match=r"needs \d{9} Runge–Kutta steps per integration, more than 1000000"):
-        huge.solve([0.1, 0.1], [0.0, 1.0])
-    with pytest.raises(cannula.InputError, match=r"^row 1 \(from 0\): this configuration needs"):
-        huge.solve_many([[0.0, 0.0], [0.1, 0.0]], np.zeros((2, 2)))
+def test_impractical_tubes_and_configurations_are_refused_before_solving(paper_pair):
+    """A tube no tube can be (more than 100 turns of curvature over its curved part,
+    docs/limits.md) is an InputError naming its key when it is made, and a configuration
+    whose integration would need more Runge–Kutta steps than the library's bound is an
+    InputError before solving, not hours of work."""
+    with pytest.raises(cannula.InputError, match=r"^curvature: .*more than the 100 turns"):
+        tube(curvature=1e9)
     with pytest.raises(cannula.InputError, match="Runge–Kutta steps"):
         paper_pair.solve([0.1, 0.1], [0.0, 1.0], max_step=1e-12)
-    d = cannula.Deployment(waypoints=WP, steps=10, samples=10)
-    with pytest.raises(cannula.InputError, match=r"^deployment step 1 of 10 \(t = 0.1000\): this configuration needs"):
-        huge.ftl(d)
-    # The limit is far from physical robots: 1000 1/m over 10 cm is ~333 steps.
+    with pytest.raises(cannula.InputError, match="Runge–Kutta steps"):
+        paper_pair.solve_many([[0.1, 0.1]], [[0.0, 1.0]], max_step=1e-12)
+    # The limits are far from physical robots: 1000 1/m over 10 cm is ~333 steps.
     assert cannula.Robot([tube(curvature=1000.0)]).solve([0.1], [0.0]).stats["rk_steps"] < 1000

@@ -25,10 +25,15 @@ def outcome(call):
 def test_odd_tubes_and_configurations():
     rng = np.random.default_rng(11)
     seen = set()
-    for _ in range(300):
-        kw = dict(length=rng.choice(VALUES), curvature=rng.choice(VALUES),
-                  bending_stiffness=rng.choice(VALUES), torsional_stiffness=rng.choice(VALUES),
-                  torsion=rng.choice(VALUES))
+    ordinary = dict(length=0.3, curvature=5.0, bending_stiffness=1.0, torsional_stiffness=0.8,
+                    torsion=0.0)
+    for k in range(300):
+        # The first tube is an ordinary one, so that the solving path is always exercised
+        # (random extreme values are mostly tubes no tube can be: docs/limits.md).
+        kw = ordinary if k == 0 else dict(
+            length=rng.choice(VALUES), curvature=rng.choice(VALUES),
+            bending_stiffness=rng.choice(VALUES), torsional_stiffness=rng.choice(VALUES),
+            torsion=rng.choice(VALUES))
         try:
             tube = cannula.Tube(**kw)
         except cannula.InputError:
@@ -44,11 +49,19 @@ def test_odd_tubes_and_configurations():
 
 
 def test_huge_and_tiny_but_valid_numbers():
-    for kappa, ei, gj, e, psi in [(1e4, 1.0, 1.0, 0.1, 1.0), (1e-9, 1e-9, 1e9, 0.3, 3.0),
+    # κ = 2000 1/m over 0.3 m is 95 turns, just inside the bound of docs/limits.md; the twist
+    # rate κ√(EI/GJ) of the third case is far beyond it: refused when made, naming the file's
+    # limits.
+    for kappa, ei, gj, e, psi in [(2e3, 1.0, 1.0, 0.1, 1.0), (1e-9, 1e-9, 1e9, 0.3, 3.0),
                                    (50.0, 1e9, 1e-9, 0.2, 1e6), (12.0, 1.0, 0.77, 1e-12, 1e300)]:
-        a = cannula.Tube(length=0.3, curvature=kappa, bending_stiffness=ei, torsional_stiffness=gj)
-        b = cannula.Tube(length=0.3, curvature=-kappa, bending_stiffness=1.0, torsional_stiffness=1.0,
-                         torsion=kappa / 3)
+        try:
+            a = cannula.Tube(length=0.3, curvature=kappa, bending_stiffness=ei,
+                             torsional_stiffness=gj)
+            b = cannula.Tube(length=0.3, curvature=-kappa, bending_stiffness=1.0,
+                             torsional_stiffness=1.0, torsion=kappa / 3)
+        except cannula.InputError as err:
+            assert "docs/limits.md" in str(err), err
+            continue
         robot = cannula.Robot([a, b])
         for options in [{}, {"max_iterations": 3, "continuation": False}]:
             result = outcome(lambda: robot.solve([e, e / 2], [0.0, psi], **options))

@@ -140,12 +140,15 @@ def test_results_too_large_for_memory_are_memory_errors(paper_pair):
     sol = paper_pair.solve([0.1, 0.1], [0.0, 2.79])
     with pytest.raises(MemoryError, match=r"^points: 1000000000000000 values of 56 bytes"):
         sol.backbone(10**15)
-    with pytest.raises(MemoryError, match=r"^steps: 10000000000000 values of 512 bytes"):
+    # Deployment sizes beyond the library's documented maxima are refused up front, naming
+    # the key and the memory they would need (docs/limits.md).
+    with pytest.raises(cannula.InputError, match=r"^steps: 10000000000000 is more than the maximum"):
         paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**13, samples=2))
-    with pytest.raises(MemoryError, match=r"^samples: 1000000000000000 values of 24 bytes"):
+    with pytest.raises(cannula.InputError, match=r"^samples: 1000000000000 is more than the maximum"):
         paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=1000, samples=10**12))
-    # 10⁵ steps of 10⁵ Runge–Kutta steps each (max_step = 1 µm over 10 cm): ~10 TB.
-    with pytest.raises(MemoryError, match=r"^deployment: \d+ values of 1024 bytes"):
+    # 10⁵ steps of up to 10⁵ Runge–Kutta steps each (max_step = 1 µm over 10 cm): the steps
+    # past the library's bound on the work of one integration are refused (docs/limits.md).
+    with pytest.raises(cannula.InputError, match=r"Runge–Kutta steps per integration than the"):
         paper_pair.ftl(cannula.Deployment(waypoints=WAYPOINTS, steps=10**5, samples=2),
                        max_step=1e-6)
 
