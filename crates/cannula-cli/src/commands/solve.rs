@@ -187,20 +187,39 @@ fn summary(
         stability_text(solution.stability())
     );
     let st = solution.stats();
+    let residual = format!("residual {:.2e} rad", st.residual);
+    solver_line(
+        &mut out,
+        st,
+        &residual,
+        (st.continuation_stages, "continuation stages"),
+        elapsed,
+    );
+    out
+}
+
+/// The summary's `solver:` line of either model: iterations, `residual` (as worded by the
+/// model), RK steps and integrations, the `stages` of its continuation when there were any,
+/// and the wall time.
+pub(super) fn solver_line(
+    out: &mut String,
+    st: &cannula::mechanics::Stats,
+    residual: &str,
+    stages: (usize, &str),
+    elapsed: std::time::Duration,
+) {
     let mut line = format!(
-        "solver: {} Newton iteration{}, residual {:.2e} rad, {} RK steps, {} integration{}",
+        "solver: {} Newton iteration{}, {residual}, {} RK steps, {} integration{}",
         st.iterations,
         if st.iterations == 1 { "" } else { "s" },
-        st.residual,
         st.steps,
         st.integrations,
         if st.integrations == 1 { "" } else { "s" },
     );
-    if st.continuation_stages > 0 {
-        let _ = write!(line, ", {} continuation stages", st.continuation_stages);
+    if stages.0 > 0 {
+        let _ = write!(line, ", {} {}", stages.0, stages.1);
     }
     let _ = writeln!(out, "{line}, {:.3} ms", elapsed.as_secs_f64() * 1e3);
-    out
 }
 
 /// Where the conjugate points are, for reading: `s = 12.3 mm` on the robot, `12.3 mm behind

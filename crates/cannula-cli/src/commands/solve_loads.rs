@@ -225,19 +225,14 @@ fn load_lines(out: &mut String, loads: &Loads, sol: &LoadedSolution, unloaded: &
 }
 
 fn solver_line(out: &mut String, st: &Stats, elapsed: Duration) {
-    let mut line = format!(
-        "solver: {} Newton iteration{}, scaled residual {:.2e}, {} RK steps, {} integration{}",
-        st.iterations,
-        if st.iterations == 1 { "" } else { "s" },
-        st.residual,
-        st.steps,
-        st.integrations,
-        if st.integrations == 1 { "" } else { "s" },
+    let residual = format!("scaled residual {:.2e}", st.residual);
+    super::solve::solver_line(
+        out,
+        st,
+        &residual,
+        (st.load_steps, "load-continuation stages"),
+        elapsed,
     );
-    if st.load_steps > 0 {
-        let _ = write!(line, ", {} load-continuation stages", st.load_steps);
-    }
-    let _ = writeln!(out, "{line}, {:.3} ms", elapsed.as_secs_f64() * 1e3);
 }
 
 fn sensitivity_lines(out: &mut String, s: &Sensitivity, args: &SolveArgs) {
