@@ -1,13 +1,22 @@
-//! Solves a robot many times, for profiling:
-//! `cargo run --release --example profile_solve -- [COUNT] [pair|three]`.
+//! Solves a robot many times, for profiling (valgrind's callgrind counts instructions,
+//! which do not depend on the machine's load):
+//! `cargo run --release --example profile_solve -- [COUNT] [CASE]`, CASE one of
+//! `pair` (the paper pair, torsion model), `three` (the nitinol three-tube robot),
+//! `pair-tip` (the pair under the tip force of `benches/loads.rs`), `three-gravity` (the
+//! nitinol robot under its weight), and `pair-tip-sens`, `three-gravity-sens` (the same
+//! with the tip compliance and actuation Jacobian).
+use cannula::mechanics::loaded::sensitivity::sensitivity;
+use cannula::mechanics::loaded::LoadedSolver;
+use cannula::model::Loads;
 use cannula::test_problems::{nitinol_three, paper_configuration, paper_pair};
-use cannula::{Solver, SolverOptions};
+use cannula::{Configuration, Robot, Solver, SolverOptions};
+use nalgebra::Vector3;
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(20_000);
     let case = args.next().unwrap_or_else(|| "pair".into());
-    let (robot, config) = if case == "three" {
+    let (robot, config) = if case.starts_with("three") {
         nitinol_three()
     } else {
         (
@@ -15,19 +24,67 @@ fn main() {
             paper_configuration(0.1, 160f64.to_radians()),
         )
     };
+    let start = std::time::Instant::now();
+    let stats = match case.as_str() {
+        "pair" | "three" => torsion(n, &robot, &config),
+        "pair-tip" | "pair-tip-sens" => {
+            let loads = Loads {
+                tip_force: Vector3::new(0.0, 0.2, -0.1),
+                ..Loads::default()
+            };
+            loaded(n, &robot, &config, loads, case.ends_with("sens"))
+        }
+        "three-gravity" | "three-gravity-sens" => {
+            let heavy = Robot::new(
+                robot
+                    .tubes()
+                    .iter()
+                    .map(|t| t.clone().with_density(6450.0))
+                    .collect(),
+            )
+            .unwrap();
+            let loads = Loads {
+                gravity: Vector3::new(0.0, -9.81, 0.0),
+                ..Loads::default()
+            };
+            loaded(n, &heavy, &config, loads, case.ends_with("sens"))
+        }
+        other => {
+            eprintln!("unknown case {other}");
+            std::process::exit(2);
+        }
+    };
+    let per = start.elapsed().as_secs_f64() / n as f64;
+    println!("{case}: {:.2} µs per solve; {stats:?}", per * 1e6);
+}
+
+fn torsion(n: usize, robot: &Robot, config: &Configuration) -> cannula::Stats {
     let mut solver = Solver::new(SolverOptions::default()).unwrap();
     let mut out = Vec::new();
-    let start = std::time::Instant::now();
     let mut stats = None;
     for _ in 0..n {
-        let sol = solver.solve(&robot, &config).unwrap();
+        let sol = solver.solve(robot, config).unwrap();
         sol.sample_positions_into(1000, &mut out);
         stats = Some(sol.stats().clone());
     }
-    let per = start.elapsed().as_secs_f64() / n as f64;
-    println!(
-        "{case}: {:.2} µs per solve + 1000 samples; {:?}",
-        per * 1e6,
-        stats.unwrap()
-    );
+    stats.unwrap()
+}
+
+fn loaded(
+    n: usize,
+    robot: &Robot,
+    config: &Configuration,
+    loads: Loads,
+    sens: bool,
+) -> cannula::Stats {
+    let mut solver = LoadedSolver::new(SolverOptions::default(), loads).unwrap();
+    let mut stats = None;
+    for _ in 0..n {
+        let sol = solver.solve(robot, config).unwrap();
+        if sens {
+            std::hint::black_box(sensitivity(&sol).unwrap());
+        }
+        stats = Some(sol.stats().clone());
+    }
+    stats.unwrap()
 }

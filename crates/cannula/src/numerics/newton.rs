@@ -39,8 +39,17 @@ pub(crate) trait NewtonSystem {
     /// The residual of the last evaluation.
     fn residual(&self) -> &[f64];
 
-    /// The Jacobian (row-major) of the last evaluation with [`Output::Jacobian`].
+    /// The Jacobian (row-major) of the last evaluation with [`Output::Jacobian`]; it must
+    /// stay as it was through later evaluations without one.
     fn jacobian(&self) -> &[f64];
+
+    /// Whether a Jacobian is worth reusing at later iterates (the chord, or modified Newton,
+    /// step): when a residual costs much less than a Jacobian, as for the loaded model's
+    /// many variational columns. A reused Jacobian is kept only while each step shrinks the
+    /// residual by [`CHORD_CONTRACTION`]; otherwise it is recomputed at the current iterate.
+    fn reuse_jacobian(&self) -> bool {
+        false
+    }
 }
 
 /// Iterations and the residual reached, accumulated over every attempt of one solve.
@@ -68,6 +77,9 @@ pub(crate) struct Newton {
 const COARSE_SWITCH: f64 = 1e-6;
 /// A fine step from a residual below this is expected to be the last.
 const PREDICT_FINAL: f64 = 1e-5;
+/// A chord step (an earlier iterate's Jacobian) is accepted when it shrinks the residual
+/// at least by this factor.
+pub(crate) const CHORD_CONTRACTION: f64 = 0.25;
 /// Newton iterations over all attempts are capped at this many times `max_iterations`.
 pub(crate) const MAX_ATTEMPTS: usize = 8;
 /// Steps halve at most this many times in the line search.
@@ -140,6 +152,9 @@ impl Newton {
         };
         let mut res = sys.evaluate(x, mu, resolution, first);
         let (mut has_jac, mut has_solution) = (true, false);
+        let reuse = sys.reuse_jacobian();
+        // Whether the Jacobian at hand is from an earlier iterate (the coarse one, here).
+        let mut stale = chord;
         progress.residual = res;
         for _ in 0..=self.max_iterations {
             if res <= tol {
@@ -152,6 +167,21 @@ impl Newton {
             if progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
                 break;
             }
+            if reuse && has_jac && stale {
+                progress.iterations += 1;
+                match chord_step(sys, x, res, mu, resolution, fine, tol) {
+                    Some((r, solution)) => {
+                        res = r;
+                        has_solution = solution;
+                        progress.residual = res;
+                        continue;
+                    }
+                    None => {
+                        res = sys.evaluate(x, mu, resolution, Output::Jacobian);
+                        has_jac = true;
+                    }
+                }
+            }
             if !has_jac {
                 res = sys.evaluate(x, mu, resolution, Output::Jacobian);
             }
@@ -161,6 +191,8 @@ impl Newton {
             };
             let output = if fine && res <= PREDICT_FINAL {
                 Output::Solution
+            } else if reuse {
+                Output::Residual
             } else {
                 Output::Jacobian
             };
@@ -171,7 +203,9 @@ impl Newton {
                     return false;
                 }
             }
-            has_jac = output == Output::Jacobian;
+            // A reusing system keeps the Jacobian it had, now from an earlier iterate.
+            has_jac = reuse || output == Output::Jacobian;
+            stale = output != Output::Jacobian;
             has_solution = output == Output::Solution;
             progress.residual = res;
         }
@@ -215,6 +249,34 @@ impl Newton {
             }
         }
         true
+    }
+}
+
+/// One chord step from `x` (residual `res`) with the system's earlier Jacobian, taken in
+/// full: `Some((residual, whether the solution was recorded))` when it shrinks the residual
+/// by [`CHORD_CONTRACTION`] or meets `tol`; otherwise `x` is left as it was and `None`.
+fn chord_step<S: NewtonSystem>(
+    sys: &mut S,
+    x: &mut [f64],
+    res: f64,
+    mu: f64,
+    resolution: Resolution,
+    fine: bool,
+    tol: f64,
+) -> Option<(f64, bool)> {
+    let dx = newton_step(sys)?;
+    let output = if fine && res <= PREDICT_FINAL {
+        Output::Solution
+    } else {
+        Output::Residual
+    };
+    let trial: Vec<f64> = x.iter().zip(dx.iter()).map(|(a, b)| a + b).collect();
+    let r = sys.evaluate(&trial, mu, resolution, output);
+    if r <= CHORD_CONTRACTION * res || r <= tol {
+        x.copy_from_slice(&trial);
+        Some((r, output == Output::Solution))
+    } else {
+        None
     }
 }
 

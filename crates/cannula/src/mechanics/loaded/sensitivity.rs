@@ -13,7 +13,9 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use super::problem::{LoadedProblem, BF, P, PSI};
-use super::shooting::{residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Workspace};
+use super::shooting::{
+    residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace,
+};
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
 
@@ -57,17 +59,13 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     let mut ws = Workspace::default();
     {
         let mut hook = |si: usize, y: &mut [f64]| break_jumps(p, si, unk, y, &mut end_adjust);
-        shoot(
-            p,
-            &sol.x,
-            1.0,
-            Grid::Fine,
-            true,
-            &extra,
-            false,
-            &mut ws,
-            Some(&mut hook),
-        );
+        let pass = Pass {
+            grid: Grid::Fine,
+            jacobian: true,
+            extra: &extra,
+            record: false,
+        };
+        shoot(p, &sol.x, 1.0, pass, &mut ws, Some(&mut hook));
     }
     tip_jumps(p, &mut ws, unk, &mut end_adjust);
     for (j, adjust) in end_adjust.iter().enumerate() {

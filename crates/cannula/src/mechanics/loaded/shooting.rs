@@ -1,8 +1,7 @@
 //! Shooting from the base to the tip through the Cosserat equations of concentric tubes.
 //!
 //! State y = [p, B, n, m, ψ_j, w_j]: position, the backbone's rotation-minimising (Bishop)
-//! frame B (row-major; u_z = 0), the internal force n and moment m (base frame), every
-//! present tube's angle ψ_j about the backbone's z axis and torsional strain
+//! frame B (row-major; u_z = 0), the internal force n and moment m (base frame), every present tube's angle ψ_j about the backbone's z axis and torsional strain
 //! w_j = u_jz − u_jz*. On a segment of constant coefficients
 //!
 //! ```text
@@ -18,6 +17,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
+use crate::geometry::trig::sin_cos;
 use crate::numerics::tableau::{A, B as WEIGHTS, STAGES};
 
 /// Which grid to integrate on.
@@ -103,7 +103,7 @@ pub(crate) fn rhs_core(
     let tau = seg.tau;
     let (mut sx, mut sy) = (0.0, 0.0);
     for j in 0..np {
-        let (s, c) = y[PSI + j].sin_cos();
+        let (s, c) = sin_cos(y[PSI + j]);
         sc[j] = (s, c);
         sx += k[j] * c;
         sy += k[j] * s;
@@ -211,7 +211,9 @@ fn rhs(
     }
 }
 
-/// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the first `len` values.
+/// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
+/// variational columns. (Skipping the parts of a column a step does not change, its constant
+/// force and the unread δp, was measured slower: one long loop beats many short ones.)
 #[allow(clippy::too_many_arguments)]
 fn rk_step(
     p: &LoadedProblem,
@@ -305,21 +307,34 @@ pub(crate) fn seed(p: &LoadedProblem, c: usize, v: &mut [f64]) {
 /// point-force jump), with the state and variational columns; used for moving break points.
 pub(crate) type Boundary<'a> = &'a mut dyn FnMut(usize, &mut [f64]);
 
-/// Integrates from s = 0 to L. `extra` seeds columns beyond the unknowns' (each `dim`
-/// values); with `jacobian`, the unknowns' columns are integrated too. Records the nodes
-/// when `record`.
-#[allow(clippy::too_many_arguments)]
+/// What one shooting pass integrates besides the state.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pass<'a> {
+    /// The grid.
+    pub grid: Grid,
+    /// Integrate the unknowns' variational columns.
+    pub jacobian: bool,
+    /// Further columns, seeded with these values (each `dim` values).
+    pub extra: &'a [Vec<f64>],
+    /// Record the nodes of the solution.
+    pub record: bool,
+}
+
+/// Integrates from s = 0 to L as `pass` says.
 pub(crate) fn shoot(
     p: &LoadedProblem,
     x: &[f64],
     mu: f64,
-    grid: Grid,
-    jacobian: bool,
-    extra: &[Vec<f64>],
-    record: bool,
+    pass: Pass<'_>,
     ws: &mut Workspace,
     mut boundary: Option<Boundary<'_>>,
 ) {
+    let Pass {
+        grid,
+        jacobian,
+        extra,
+        record,
+    } = pass;
     let d = p.dim();
     let n = p.n();
     let unk = if jacobian { p.unknowns() } else { 0 };

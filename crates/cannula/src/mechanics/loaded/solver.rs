@@ -2,7 +2,7 @@
 //! model) equilibrium, with continuation in the load.
 
 use super::problem::LoadedProblem;
-use super::shooting::{residual, shoot, Grid, Workspace};
+use super::shooting::{residual, shoot, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
 use crate::mechanics::torsion::{Solver, SolverOptions};
 use crate::mechanics::{SolveError, Stats};
@@ -193,6 +193,11 @@ impl NewtonSystem for System<'_> {
         self.p.has_coarse_grid()
     }
 
+    /// A residual integrates the state alone; a Jacobian 5 + N variational columns more.
+    fn reuse_jacobian(&self) -> bool {
+        true
+    }
+
     fn evaluate(&mut self, x: &[f64], mu: f64, resolution: Resolution, output: Output) -> f64 {
         let grid = match resolution {
             Resolution::Fine => Grid::Fine,
@@ -200,7 +205,13 @@ impl NewtonSystem for System<'_> {
         };
         let jacobian = output == Output::Jacobian;
         let record = output == Output::Solution;
-        shoot(self.p, x, mu, grid, jacobian, &[], record, self.ws, None);
+        let pass = Pass {
+            grid,
+            jacobian,
+            extra: &[],
+            record,
+        };
+        shoot(self.p, x, mu, pass, self.ws, None);
         self.integrations += 1;
         let cols = self.p.unknowns();
         let jac = jacobian.then_some((&mut *self.jac, cols));
