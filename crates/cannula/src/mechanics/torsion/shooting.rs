@@ -496,8 +496,20 @@ fn jacobi_det(ws: &mut Workspace, lay: Layout, np: usize, derivative: Option<usi
 }
 
 /// Determinant of the row-major `k` × `k` matrix `a` by Gaussian elimination with partial
-/// pivoting (overwrites `a`): for the small matrices of the Jacobi test, without allocating.
+/// pivoting (overwrites `a`; sizes up to 3 by cofactors, `a` left as it was): for the small
+/// matrices of the Jacobi test, without allocating.
 pub(crate) fn lu_det(a: &mut [f64], k: usize) -> f64 {
+    // The sizes of two- and three-tube sets by the rule of Sarrus (no pivoting needed).
+    match k {
+        0 => return 1.0,
+        1 => return a[0],
+        2 => return a[0] * a[3] - a[1] * a[2],
+        3 => {
+            return a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6])
+                + a[2] * (a[3] * a[7] - a[4] * a[6])
+        }
+        _ => {}
+    }
     let mut det = 1.0;
     for col in 0..k {
         let piv = (col..k)
@@ -552,6 +564,18 @@ mod tests {
     use super::*;
     use crate::{Configuration, Robot, Tube};
     use proptest::prelude::*;
+
+    proptest! {
+        /// The Jacobi test's determinants equal nalgebra's LU determinant, at every size.
+        #[test]
+        fn lu_det_matches_nalgebra(k in 1usize..=5, values in prop::collection::vec(-2.0f64..2.0, 25)) {
+            let m = nalgebra::DMatrix::from_row_slice(k, k, &values[..k * k]);
+            let mut a = values[..k * k].to_vec();
+            let ours = lu_det(&mut a, k);
+            let theirs = m.determinant();
+            prop_assert!((ours - theirs).abs() <= 1e-12 * (1.0 + theirs.abs()), "{ours} vs {theirs}");
+        }
+    }
 
     fn robot_strategy() -> impl Strategy<Value = (Robot, Configuration, Vec<f64>)> {
         (2usize..=4).prop_flat_map(|n| {
