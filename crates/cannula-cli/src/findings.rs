@@ -4,8 +4,8 @@
 //! [`Study::findings`]: cannula::study::paper::Study::findings
 
 use cannula::study::paper::{
-    Claim, CurveValue, Evidence, LengthCurve, Peak, Verdict, NEAR_180_DEG, QUARTER_PI_SQUARED,
-    ZERO_ERROR,
+    Claim, CurveValue, Evidence, LengthCurve, Peak, SCurveSummary, Verdict, NEAR_180_DEG,
+    QUARTER_PI_SQUARED, ZERO_ERROR,
 };
 
 use crate::output::{degrees, length_mm, MmStyle};
@@ -44,6 +44,10 @@ pub fn claim_text(claim: Claim) -> &'static str {
         }
         Claim::NoBifurcation => {
             "In all of the situations tested no bifurcation is present (Sec. VII)"
+        }
+        Claim::BifurcationAtQuarterPiSquared => {
+            "For two constant-curvature tubes, bifurcations are avoided when λ < π²/4 (Sec. V.C, \
+             eq. 13)"
         }
         Claim::GrowsWithLength => {
             "The error grows monotonically with insertion length, and is zero at zero length \
@@ -121,6 +125,7 @@ pub fn evidence_text(evidence: &Evidence) -> String {
             "λ < π²/4 for {below} of {curves} curvatures (largest {largest_lambda:.3}); {snaps} \
              snaps found in the {deployments} deployments"
         ),
+        Evidence::BifurcationAtQuarterPiSquared { curves } => scurves_text(curves),
         Evidence::GrowsWithLength { angle_deg, curves } => length_text(*angle_deg, curves),
         Evidence::FewMillimetres {
             largest,
@@ -283,4 +288,34 @@ mod tests {
         assert_eq!(verdict_word(Verdict::Partly), "partly contradicted");
         assert_eq!(verdict_mark(Verdict::Contradicted), "❌");
     }
+}
+
+/// The S-curves' numbers: per curve λ, the overlap, the folds and the unstable points.
+fn scurves_text(curves: &[SCurveSummary]) -> String {
+    let parts: Vec<String> = curves
+        .iter()
+        .map(|c| {
+            let shape = if c.folds == 0 {
+                "monotone, no fold".to_owned()
+            } else {
+                format!(
+                    "{} folds, a snap moves the tip up to {}",
+                    c.folds,
+                    mm(c.largest_tip_jump)
+                )
+            };
+            format!(
+                "λ = {:.3} ({:.0} cm overlap, {:.2} × π²/4): {} of {} equilibria unstable, {shape}",
+                c.lambda,
+                c.overlap * 100.0,
+                c.lambda / QUARTER_PI_SQUARED,
+                c.unstable,
+                c.points,
+            )
+        })
+        .collect();
+    format!(
+        "the outer tube's base angle run over a full turn (`cannula branches`): {}",
+        parts.join("; ")
+    )
 }

@@ -138,6 +138,7 @@ pub fn markdown(study: &Study, run: Run, files: &[&str]) -> String {
     fig3_table(&mut out, study);
     lambda_table(&mut out, study);
     curve_tables(&mut out, study);
+    scurves(&mut out, study);
     timing(&mut out, study, run.seconds);
     out.push_str("## Files\n\n");
     for f in files {
@@ -290,6 +291,50 @@ fn curve_tables(out: &mut String, study: &Study) {
     out.push_str("## Fig. 5: E (mm) against insertion length, Δ = 160°\n\n![Fig. 5](fig5.png)\n\n");
     table_by_x(out, &study.fig5, "ℓ (cm)", centimetres);
     out.push('\n');
+}
+
+/// The S-curve plots of `cannula reproduce`, in the order of the study's S-curves (below, then
+/// above π²/4), without extension.
+pub const SCURVE_FILES: [&str; 2] = ["scurve-below", "scurve-above"];
+
+/// The S-curves (Sec. V.C): the outer tube's base angle against its tip angle relative to
+/// the inner tube's, below and above λ = π²/4.
+fn scurves(out: &mut String, study: &Study) {
+    if study.scurves.is_empty() {
+        return;
+    }
+    out.push_str(
+        "## S-curves: why the paper asks for λ < π²/4 (Sec. V.C)\n\n\
+         The κ = 12 1/m pair with the inner tube's base angle held at 0 and the outer tube's \
+         run over a full turn (`cannula branches FILE --tube 2`), at two overlaps. Unstable \
+         equilibria (a conjugate point, docs/stability.md) are dashed, folds marked.\n\n\
+         | overlap (cm) | λ | λ / (π²/4) | equilibria | unstable | folds | largest snap of the tip (mm) |\n\
+         |---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for c in &study.scurves {
+        let b = &c.branches;
+        let jump = b.snaps.iter().fold(0.0f64, |m, s| m.max(s.tip_jump));
+        let _ = writeln!(
+            out,
+            "| {:.0} | {:.3} | {:.3} | {} | {} | {} | {:.3} |",
+            c.overlap * 100.0,
+            c.lambda,
+            c.lambda / QUARTER_PI_SQUARED,
+            b.points.len(),
+            b.points.iter().filter(|p| !p.stable).count(),
+            b.folds.len(),
+            jump * 1e3
+        );
+    }
+    out.push('\n');
+    for (c, name) in study.scurves.iter().zip(SCURVE_FILES) {
+        let _ = writeln!(
+            out,
+            "![S-curve at {:.0} cm overlap, λ = {:.3}]({name}.png)\n",
+            c.overlap * 100.0,
+            c.lambda
+        );
+    }
 }
 
 /// The work done and the wall time, and the deployments whose metric cost most: the pairs of

@@ -41,6 +41,12 @@ fn near(x: f64, near: f64) -> f64 {
 }
 
 impl SCurve {
+    /// The same figure under another title.
+    pub fn with_title(mut self, title: String) -> Self {
+        self.title = title;
+        self
+    }
+
     /// The figure of `curve`; `tube` names tube K, `key` the input kind.
     pub fn new(curve: &Branches, tube: &str, key: &str) -> Self {
         let k = curve.tube;

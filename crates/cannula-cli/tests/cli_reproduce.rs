@@ -10,7 +10,7 @@ use std::path::Path;
 
 use common::*;
 
-const FILES: [&str; 16] = [
+const FILES: [&str; 20] = [
     "report.md",
     "fig3.svg",
     "fig3.png",
@@ -21,6 +21,10 @@ const FILES: [&str; 16] = [
     "fig5.svg",
     "fig5.png",
     "fig5.csv",
+    "scurve-below.svg",
+    "scurve-below.png",
+    "scurve-above.svg",
+    "scurve-above.png",
     "pair.toml",
     "pair.html",
     "fig3-circular-aligned.html",
@@ -126,7 +130,7 @@ fn quick_reproduce_writes_valid_files_and_reuses_its_folder() {
         f.sort();
         f
     });
-    for name in ["fig3", "fig4", "fig5"] {
+    for name in ["fig3", "fig4", "fig5", "scurve-below", "scurve-above"] {
         check_svg(&out.join(format!("{name}.svg")));
         check_png(&out.join(format!("{name}.png")));
     }

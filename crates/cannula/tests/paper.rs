@@ -4,7 +4,9 @@
 
 use std::sync::OnceLock;
 
-use cannula::study::paper::{self, Claim, Evidence, Finding, Settings, Study, Verdict, ZERO_ERROR};
+use cannula::study::paper::{
+    self, Claim, Evidence, Finding, Settings, Study, Verdict, QUARTER_PI_SQUARED, ZERO_ERROR,
+};
 
 fn study() -> &'static Study {
     static STUDY: OnceLock<Study> = OnceLock::new();
@@ -122,7 +124,7 @@ fn finding(claim: Claim) -> Finding {
 #[test]
 fn findings_read_the_data() {
     let s = study();
-    assert_eq!(s.findings().len(), 8);
+    assert_eq!(s.findings().len(), 9);
     for claim in [
         Claim::Fig3Exact,
         Claim::ZeroAtMultiplesOfPi,
@@ -130,6 +132,7 @@ fn findings_read_the_data() {
         Claim::GrowsWithLength,
         Claim::LambdaOfPaper,
         Claim::NoBifurcation,
+        Claim::BifurcationAtQuarterPiSquared,
         Claim::FewMillimetres,
     ] {
         assert_eq!(finding(claim).verdict, Verdict::Holds, "{claim:?}");
@@ -150,6 +153,26 @@ fn findings_read_the_data() {
     }
     assert_eq!(peaks[0].angle_deg, 90.0);
     assert!(!peaks[0].close_to_180() && peaks[2].close_to_180());
+}
+
+/// The S-curves' finding carries the numbers of the traced curves.
+#[test]
+fn scurve_finding_reads_the_curves() {
+    let s = study();
+    let Evidence::BifurcationAtQuarterPiSquared { curves } =
+        finding(Claim::BifurcationAtQuarterPiSquared).evidence
+    else {
+        panic!()
+    };
+    assert_eq!(curves.len(), s.scurves.len());
+    for (c, r) in curves.iter().zip(&s.scurves) {
+        assert_eq!((c.lambda, c.folds), (r.lambda, r.branches.folds.len()));
+        let unstable = r.branches.points.iter().filter(|p| !p.stable).count();
+        assert_eq!((c.points, c.unstable), (r.branches.points.len(), unstable));
+    }
+    assert!(curves[0].lambda < QUARTER_PI_SQUARED && curves[0].folds == 0);
+    assert!(curves[1].lambda > QUARTER_PI_SQUARED && curves[1].folds == 2);
+    assert!(curves[1].largest_tip_jump > 0.0);
 }
 
 #[test]

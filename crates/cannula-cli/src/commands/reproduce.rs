@@ -25,6 +25,7 @@ use crate::output::ensure_finite;
 use crate::plot::{render, Line, LineChart, ShapeFigure, ShapePanel, PALETTE};
 use crate::progress::Progress;
 use crate::report;
+use crate::scurve::SCurve;
 
 /// Arguments of `cannula reproduce`.
 #[derive(Debug, Args)]
@@ -41,7 +42,7 @@ pub struct ReproduceArgs {
 }
 
 /// Every file `reproduce` writes into its folder.
-pub const FILES: [&str; 16] = [
+pub const FILES: [&str; 20] = [
     "report.md",
     "fig3.svg",
     "fig3.png",
@@ -52,6 +53,10 @@ pub const FILES: [&str; 16] = [
     "fig5.svg",
     "fig5.png",
     "fig5.csv",
+    "scurve-below.svg",
+    "scurve-below.png",
+    "scurve-above.svg",
+    "scurve-above.png",
     "pair.toml",
     "pair.html",
     "fig3-circular-aligned.html",
@@ -89,6 +94,17 @@ pub fn run(args: &ReproduceArgs) -> Result<String, CliError> {
     add_plot("fig3", render(&fig3_figure(&study)).map_err(plot_err)?);
     add_plot("fig4", render(&fig4_chart(&study)).map_err(plot_err)?);
     add_plot("fig5", render(&fig5_chart(&study)).map_err(plot_err)?);
+    for (c, name) in study.scurves.iter().zip(report::SCURVE_FILES) {
+        let title = format!(
+            "κ = {} 1/m pair, {:.0} cm overlap, λ = {:.3} ({:.2} × π²/4)",
+            paper::SCURVE_CURVATURE,
+            c.overlap * 100.0,
+            c.lambda,
+            c.lambda / paper::QUARTER_PI_SQUARED
+        );
+        let fig = SCurve::new(&c.branches, "outer tube", "rotation").with_title(title);
+        add_plot(name, render(&fig).map_err(plot_err)?);
+    }
     files.push(("fig3.csv".into(), report::fig3_csv(&study).into_bytes()));
     files.push(("fig4.csv".into(), report::fig4_csv(&study).into_bytes()));
     files.push(("fig5.csv".into(), report::fig5_csv(&study).into_bytes()));
@@ -144,6 +160,10 @@ fn check_finite(study: &Study) -> Result<(), CliError> {
     for s in study.fig4.iter().chain(&study.fig5) {
         ensure_finite(what, s.points.iter().map(|p| &p.ftl_error))?;
         ensure_finite(what, [&s.lambda])?;
+    }
+    for c in &study.scurves {
+        let p = &c.branches.points;
+        ensure_finite(what, p.iter().flat_map(|p| [&p.rotation, &p.energy]))?;
     }
     for r in &study.fig3 {
         ensure_finite(what, [&r.ftl_error])?;

@@ -36,10 +36,12 @@ use crate::study::sweep::{
 };
 
 mod findings;
+mod scurves;
 pub use findings::{
-    Claim, CurveValue, Evidence, Finding, LengthCurve, Peak, Verdict, FEW_MM, LAMBDA_TOLERANCE,
-    NEAR_180_DEG, PAPER_LAMBDA, QUARTER_PI_SQUARED,
+    Claim, CurveValue, Evidence, Finding, LengthCurve, Peak, SCurveSummary, Verdict, FEW_MM,
+    LAMBDA_TOLERANCE, NEAR_180_DEG, PAPER_LAMBDA, QUARTER_PI_SQUARED,
 };
+pub use scurves::{run_scurves, SCurveError, SCurveResult, SCURVE_CURVATURE, SCURVE_OVERLAPS};
 
 /// Bending stiffness EI of every tube of the study (N·m²).
 pub const BENDING_STIFFNESS: f64 = 1.0;
@@ -98,6 +100,8 @@ pub struct Settings {
     pub fig3_samples: usize,
     /// Points of each Fig. 3 shape kept for drawing.
     pub fig3_points: usize,
+    /// Points along each S-curve of [`run_scurves`].
+    pub scurve_points: usize,
     /// The solver's options.
     pub solver: SolverOptions,
 }
@@ -120,6 +124,7 @@ impl Settings {
             fig3_steps: 120,
             fig3_samples: 241,
             fig3_points: 241,
+            scurve_points: 1000,
             solver: SolverOptions::default(),
         }
     }
@@ -135,6 +140,7 @@ impl Settings {
             fig3_steps: 24,
             fig3_samples: 61,
             fig3_points: 121,
+            scurve_points: 200,
             ..Settings::paper()
         }
     }
@@ -357,6 +363,8 @@ pub struct Study {
     pub fig4: Vec<Series>,
     /// Fig. 5: one series per curvature, x = insertion length in m.
     pub fig5: Vec<Series>,
+    /// The S-curves below and above λ = π²/4 ([`run_scurves`]).
+    pub scurves: Vec<SCurveResult>,
     /// How much was computed.
     pub work: Work,
 }
@@ -377,6 +385,9 @@ pub enum StudyError {
         #[source]
         source: DeploymentError,
     },
+    /// An S-curve could not be traced.
+    #[error(transparent)]
+    SCurve(#[from] SCurveError),
 }
 
 /// Runs one Fig. 3 case: [`analyze`] its deployment, and keeps the final shape and the tip
@@ -534,11 +545,13 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
     let points = points?;
     let (fig4, fig5) = fig4_and_fig5(settings, &points);
     let work = work(&sweeps, &points, &fig3);
+    let scurves = run_scurves(settings.scurve_points, &settings.solver)?;
     Ok(Study {
         settings: settings.clone(),
         fig3,
         fig4,
         fig5,
+        scurves,
         work,
     })
 }

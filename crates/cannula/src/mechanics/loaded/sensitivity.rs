@@ -13,9 +13,7 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use super::problem::{LoadedProblem, BF, P, PSI};
-use super::shooting::{
-    residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace,
-};
+use super::shooting::{residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
 

@@ -70,6 +70,9 @@ pub enum Claim {
     LambdaOfPaper,
     /// Sec. VII: no bifurcation in any of the situations tested.
     NoBifurcation,
+    /// Sec. V.C, eq. 13: two circular tubes avoid bifurcations when λ < π²/4 (and, beyond,
+    /// have rotations with no stable equilibrium nearby: folds, where the robot snaps).
+    BifurcationAtQuarterPiSquared,
     /// Sec. VII, Fig. 5: E grows monotonically with insertion length and is 0 at length 0.
     GrowsWithLength,
     /// Sec. VII: deviations of the order of a few mm over a 10-cm insertion.
@@ -83,6 +86,23 @@ pub struct CurveValue {
     pub curvature: f64,
     /// E (m).
     pub ftl_error: f64,
+}
+
+/// One S-curve of the study in numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SCurveSummary {
+    /// Both tubes' extension (m).
+    pub overlap: f64,
+    /// λ of eq. 13.
+    pub lambda: f64,
+    /// Points traced.
+    pub points: usize,
+    /// Of those, unstable (a conjugate point).
+    pub unstable: usize,
+    /// Folds over the period.
+    pub folds: usize,
+    /// The largest tip jump of a snap past a fold (m; 0 without).
+    pub largest_tip_jump: f64,
 }
 
 /// The maximum of one Fig. 4 curve.
@@ -176,6 +196,11 @@ pub enum Evidence {
         /// Points of Fig. 4 and 5 (a point both share counted in each).
         deployments: usize,
     },
+    /// For [`Claim::BifurcationAtQuarterPiSquared`]: the S-curves of the study.
+    BifurcationAtQuarterPiSquared {
+        /// One per S-curve, in increasing λ.
+        curves: Vec<SCurveSummary>,
+    },
     /// For [`Claim::GrowsWithLength`].
     GrowsWithLength {
         /// Δ of Fig. 5 (degrees).
@@ -204,6 +229,7 @@ impl Evidence {
             Evidence::GrowsWithCurvature { .. } => Claim::GrowsWithCurvature,
             Evidence::LambdaOfPaper { .. } => Claim::LambdaOfPaper,
             Evidence::NoBifurcation { .. } => Claim::NoBifurcation,
+            Evidence::BifurcationAtQuarterPiSquared { .. } => Claim::BifurcationAtQuarterPiSquared,
             Evidence::GrowsWithLength { .. } => Claim::GrowsWithLength,
             Evidence::FewMillimetres { .. } => Claim::FewMillimetres,
         }
@@ -249,6 +275,7 @@ impl Study {
             Some(self.grows_with_curvature()),
             self.lambda_of_paper(),
             Some(self.no_bifurcation()),
+            self.bifurcation_at_quarter_pi_squared(),
             Some(self.grows_with_length()),
             self.few_millimetres(),
         ]
@@ -389,6 +416,43 @@ impl Study {
                 deployments,
             },
         }
+    }
+
+    /// Holds when every S-curve below π²/4 is monotone and stable throughout and every one
+    /// above has folds; `None` without S-curves.
+    fn bifurcation_at_quarter_pi_squared(&self) -> Option<Finding> {
+        if self.scurves.is_empty() {
+            return None;
+        }
+        let mut curves: Vec<SCurveSummary> = self
+            .scurves
+            .iter()
+            .map(|c| SCurveSummary {
+                overlap: c.overlap,
+                lambda: c.lambda,
+                points: c.branches.points.len(),
+                unstable: c.branches.points.iter().filter(|p| !p.stable).count(),
+                folds: c.branches.folds.len(),
+                largest_tip_jump: c
+                    .branches
+                    .snaps
+                    .iter()
+                    .fold(0.0f64, |m, s| m.max(s.tip_jump)),
+            })
+            .collect();
+        curves.sort_by(|a, b| a.lambda.total_cmp(&b.lambda));
+        let agree = |c: &SCurveSummary| {
+            if c.lambda < QUARTER_PI_SQUARED {
+                c.folds == 0 && c.unstable == 0
+            } else {
+                c.folds > 0
+            }
+        };
+        let good = curves.iter().filter(|c| agree(c)).count();
+        Some(Finding {
+            verdict: Verdict::of(curves.len(), good),
+            evidence: Evidence::BifurcationAtQuarterPiSquared { curves },
+        })
     }
 
     fn grows_with_length(&self) -> Finding {
