@@ -98,6 +98,15 @@ pub fn length_mm(x: f64, style: MmStyle) -> String {
     }
 }
 
+/// "1 tube", "3 tubes".
+pub fn tube_count(n: usize) -> String {
+    if n == 1 {
+        "1 tube".to_owned()
+    } else {
+        format!("{n} tubes")
+    }
+}
+
 /// An angle in degrees as written, shortest form: `160°`, `179.5°`.
 pub fn degrees(a: f64) -> String {
     format!("{a}°")

@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 
 use super::{load_input, tube_label};
 use crate::error::CliError;
-use crate::output::{ensure_finite, exact, fixed, write_file};
+use crate::output::{ensure_finite, exact, fixed, tube_count, write_file};
 
 /// Arguments of `cannula solve`.
 #[derive(Debug, clap::Args)]
@@ -143,11 +143,7 @@ fn summary(
     let mm = |x: f64| fixed(x * 1e3, 6);
     let n = file.robot.len();
     let mut out = String::new();
-    let tubes = if n == 1 {
-        "1 tube".to_owned()
-    } else {
-        format!("{n} tubes")
-    };
+    let tubes = tube_count(n);
     let _ = writeln!(
         out,
         "{label}: {tubes}, robot length {} mm",

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use super::solve::{csv, SolveArgs};
 use crate::error::CliError;
-use crate::output::{ensure_finite, fixed, write_file};
+use crate::output::{ensure_finite, fixed, tube_count, write_file};
 
 /// The `--json` report of a loaded solve: the keys of the torsion report, `base_force` and
 /// `base_moment` when loads are given, `tip_compliance` / `actuation_jacobian` when asked for.
@@ -153,11 +153,7 @@ fn vector(x: &Vector3<f64>, decimals: usize) -> String {
 
 fn header(out: &mut String, label: &str, file: &InputFile, sol: &LoadedSolution) {
     let n = file.robot.len();
-    let tubes = if n == 1 {
-        "1 tube".to_owned()
-    } else {
-        format!("{n} tubes")
-    };
+    let tubes = tube_count(n);
     let _ = writeln!(
         out,
         "{label}: {tubes}, robot length {} mm, loaded model (Cosserat rods)",

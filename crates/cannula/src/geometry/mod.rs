@@ -3,6 +3,7 @@
 mod angle;
 mod curve;
 pub mod helix;
+pub(crate) mod hermite;
 pub(crate) mod trig;
 
 pub use angle::wrap;

@@ -40,23 +40,10 @@ use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
 use crate::model::{Loads, PointForce};
 use crate::study::optimize::OptimizeSettings;
+pub use crate::study::Scenario;
 
-/// The contents of an input file, validated.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InputFile {
-    /// The tubes.
-    pub robot: Robot,
-    /// The `[configuration]` table, if given (validated against the robot).
-    pub configuration: Option<Configuration>,
-    /// The `[deployment]` table, if given (validated against the robot).
-    pub deployment: Option<Deployment>,
-    /// The `[loads]` table, if given (validated against the robot; point forces are checked
-    /// against the robot's length where it is solved).
-    pub loads: Option<Loads>,
-    /// The `[optimize]` table, if given (validated against the robot), its absent keys at
-    /// their defaults.
-    pub optimize: Option<OptimizeSettings>,
-}
+/// The contents of an input file, validated: a [`Scenario`], the studies' view of it.
+pub type InputFile = Scenario;
 
 /// The syntax of an input file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -179,16 +166,23 @@ impl InputError {
     }
 }
 
-/// Reads and validates an input file. The format follows the extension (`.toml`, `.json`);
-/// for any other extension it is guessed from the content (JSON if it starts with `{`).
-/// Errors are labelled with `path` as given.
-pub fn load(path: &Path) -> Result<InputFile, InputError> {
+/// The text of the file at `path`, its format (from the extension, else the content) and
+/// its label for messages (the path as given).
+pub(crate) fn read_text(path: &Path) -> Result<(String, Format, String), InputError> {
     let label = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
         file: label.clone(),
         source,
     })?;
     let format = Format::from_path(path).unwrap_or_else(|| Format::guess(&text));
+    Ok((text, format, label))
+}
+
+/// Reads and validates an input file. The format follows the extension (`.toml`, `.json`);
+/// for any other extension it is guessed from the content (JSON if it starts with `{`).
+/// Errors are labelled with `path` as given.
+pub fn load(path: &Path) -> Result<InputFile, InputError> {
+    let (text, format, label) = read_text(path)?;
     parse_str(&text, format, &label)
 }
 

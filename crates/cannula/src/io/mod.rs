@@ -4,6 +4,6 @@ mod input;
 mod task;
 
 pub use input::{
-    load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile,
+    load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile, Scenario,
 };
 pub use task::{load_task, parse_task_str};

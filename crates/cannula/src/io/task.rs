@@ -48,12 +48,7 @@ const DESIGN_KEYS: &[&str] = &[
 /// Reads and validates a design task file; the format follows the extension, else the
 /// content. Errors are labelled with `path` as given.
 pub fn load_task(path: &Path) -> Result<DesignTask, InputError> {
-    let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
-        file: label.clone(),
-        source,
-    })?;
-    let format = Format::from_path(path).unwrap_or_else(|| Format::guess(&text));
+    let (text, format, label) = super::input::read_text(path)?;
     parse_task_str(&text, format, &label)
 }
 

@@ -4,7 +4,10 @@ pub mod design;
 pub mod optimize;
 pub mod paper;
 pub mod plan;
+mod scenario;
 pub mod sweep;
+
+pub use scenario::Scenario;
 
 pub use optimize::{optimize, OptimizeSettings, Optimized};
 pub use plan::{plan, Plan, Strategy};

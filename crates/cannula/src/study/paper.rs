@@ -24,7 +24,6 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 
 use crate::analysis::ftl::{analyze, DeploymentError, ExactVerdict, FtlReport, WorstPair};
-use crate::io::InputFile;
 use crate::mechanics::torsion::SolverOptions;
 use crate::model::Configuration;
 use crate::model::Robot;
@@ -34,6 +33,7 @@ use crate::study::plan::{build, Strategy};
 use crate::study::sweep::{
     run_sweeps, Outcome, ParamPath, Progress, Sweep, SweepError, SweepPoint,
 };
+use crate::study::Scenario;
 
 mod findings;
 mod scurves;
@@ -149,7 +149,7 @@ impl Settings {
 /// The Fig. 4/5 pair file: two tubes of curvature `curvature`, inserted together from 0 to
 /// 10 cm with base angles [0, 0] held fixed (waypoints t = 0: extension [0, 0], t = 1:
 /// [0.1, 0.1]), `steps` shapes of `samples` samples. No `[configuration]`.
-pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
+pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> Scenario {
     let robot = Robot::new(vec![
         tube(curvature).with_name("inner"),
         tube(curvature).with_name("outer"),
@@ -159,7 +159,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
         t,
         configuration: Configuration::with_base_rotation(vec![e, e], vec![0.0, 0.0]),
     };
-    InputFile {
+    Scenario {
         robot,
         loads: None,
         configuration: None,
@@ -449,7 +449,7 @@ fn series(curvature: f64, points: &[SweepPoint], x: impl Fn(f64) -> f64) -> Seri
 /// The counts of [`Work`]: distinct deployments of `sweeps` (a point two sweeps share once),
 /// with their steps and metric pairs, and the steps of the Fig. 3 cases.
 fn work(sweeps: &[Sweep], points: &[Vec<SweepPoint>], fig3: &[Fig3Result]) -> Work {
-    let mut distinct: Vec<&InputFile> = Vec::new();
+    let mut distinct: Vec<&Scenario> = Vec::new();
     let mut work = Work {
         solves: fig3.iter().map(|r| r.tips.len()).sum(),
         threads: parallel::threads(),

@@ -61,12 +61,12 @@ use thiserror::Error;
 use crate::analysis::ftl::{
     ftl_error, run_deployment, run_deployment_with, DeploymentError, FtlMetric,
 };
-use crate::io::InputFile;
 use crate::mechanics::loaded::LoadedSolver;
 use crate::mechanics::torsion::{solve, SolverOptions};
 use crate::mechanics::{Equilibrium, SolveError};
 use crate::model::{Configuration, Loads, Rotation};
 use crate::model::{Robot, TubeField};
+use crate::study::Scenario;
 
 /// A joint-value array of a configuration or waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -395,7 +395,7 @@ impl ParamPath {
     /// The current value(s) of the parameter in `file` (one per tube or waypoint it covers);
     /// an error if the path does not fit the file (no such tube, waypoint, table or rotation
     /// input).
-    pub fn values_in(&self, file: &InputFile) -> Result<Vec<f64>, SweepError> {
+    pub fn values_in(&self, file: &Scenario) -> Result<Vec<f64>, SweepError> {
         if let ParamPath::Tube { tube, field } = *self {
             let range = tube_range(file.robot.len(), self, tube)?;
             return Ok(file.robot.tubes()[range]
@@ -420,7 +420,7 @@ impl ParamPath {
     /// paths, which [`apply`] handles).
     fn visit_joints(
         &self,
-        file: &mut InputFile,
+        file: &mut Scenario,
         f: &mut dyn FnMut(&mut f64),
     ) -> Result<(), SweepError> {
         let err = |problem: String| SweepError::Path {
@@ -532,7 +532,7 @@ fn tube_range(
 ///
 /// Setting the `length` of a tube precurved over its whole length (`curved_length` equal to
 /// `length`, the file format's default) keeps it so: its `curved_length` follows.
-pub fn apply(file: &InputFile, path: &ParamPath, value: f64) -> Result<InputFile, SweepError> {
+pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, SweepError> {
     let invalid = |problem: String| SweepError::Invalid {
         path: path.to_string(),
         value,
@@ -615,7 +615,7 @@ impl Measure {
     /// The measure for `path` in `file`: E for a deployment path, the tip for a configuration
     /// path; for a tube path, E if the file has a `[deployment]`, else the tip. An error if the
     /// file lacks the table the measure needs.
-    pub fn for_path(file: &InputFile, path: &ParamPath) -> Result<Measure, SweepError> {
+    pub fn for_path(file: &Scenario, path: &ParamPath) -> Result<Measure, SweepError> {
         let err = |problem: &str| SweepError::Path {
             path: path.to_string(),
             problem: problem.to_owned(),
@@ -695,7 +695,7 @@ pub struct SweepPoint {
 /// the previous one, [`run_deployment`]) and computes E ([`ftl_error`]), or solves the
 /// configuration and takes its tip. Returns the point for `value`.
 pub fn evaluate(
-    file: &InputFile,
+    file: &Scenario,
     measure: Measure,
     value: f64,
     options: &SolverOptions,
@@ -762,7 +762,7 @@ pub fn evaluate(
 }
 
 /// The file's loads when they are not all zero (then the loaded model is used).
-fn loaded(file: &InputFile) -> Option<&Loads> {
+fn loaded(file: &Scenario) -> Option<&Loads> {
     file.loads.as_ref().filter(|l| !l.is_zero())
 }
 
@@ -771,19 +771,19 @@ fn loaded(file: &InputFile) -> Option<&Loads> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
     /// The file varied.
-    pub base: InputFile,
+    pub base: Scenario,
     /// The parameter varied.
     pub path: ParamPath,
     /// The values, in order.
     pub values: Vec<f64>,
     /// What is computed for each value.
     pub measure: Measure,
-    variants: Vec<InputFile>,
+    variants: Vec<Scenario>,
 }
 
 impl Sweep {
     /// Builds and validates every variant of `base` with `path` set to each of `values`.
-    pub fn new(base: InputFile, path: ParamPath, values: Vec<f64>) -> Result<Self, SweepError> {
+    pub fn new(base: Scenario, path: ParamPath, values: Vec<f64>) -> Result<Self, SweepError> {
         let measure = Measure::for_path(&base, &path)?;
         path.values_in(&base)?;
         let variants = values
@@ -800,7 +800,7 @@ impl Sweep {
     }
 
     /// The variants, one per value.
-    pub fn variants(&self) -> &[InputFile] {
+    pub fn variants(&self) -> &[Scenario] {
         &self.variants
     }
 }
@@ -830,7 +830,7 @@ pub fn run_sweeps(
     progress: Progress<'_>,
 ) -> Result<Vec<Vec<SweepPoint>>, SweepError> {
     // Distinct jobs, and for every (sweep, value) the job it needs.
-    let mut jobs: Vec<(&InputFile, Measure, f64)> = Vec::new();
+    let mut jobs: Vec<(&Scenario, Measure, f64)> = Vec::new();
     let mut job_of: Vec<Vec<usize>> = Vec::with_capacity(sweeps.len());
     for s in sweeps {
         let mut ids = Vec::with_capacity(s.variants.len());
@@ -917,7 +917,7 @@ mod tests {
         assert!(e.contains("tubes[I].FIELD"), "{e}");
     }
 
-    fn file(deployment: bool) -> InputFile {
+    fn file(deployment: bool) -> Scenario {
         let mut text = String::from(
             "[[tubes]]\nlength = 0.3\ncurvature = 12\nbending_stiffness = 1\n\
              torsional_stiffness = 0.77\n\n[[tubes]]\nlength = 0.3\ncurvature = 12\n\

@@ -4,6 +4,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
 use super::shooting::{rhs_state, state_step};
+use crate::geometry::hermite::{septic_coefficients, septic_eval};
 use crate::geometry::sample_arc_length;
 use crate::mechanics::torsion::Backbone;
 use crate::mechanics::Stats;
@@ -15,7 +16,7 @@ struct Interval {
     s1: f64,
     inv_h: f64,
     node: usize,
-    coef: [[f64; 3]; 8],
+    coef: [[f64; 4]; 8],
 }
 
 /// The equilibrium of one configuration under external loads.
@@ -99,30 +100,7 @@ impl LoadedSolution {
             let h = s1 - s0;
             let [p0, v0, a0, j0] = self.derivatives(i);
             let [p1, v1, a1, j1] = self.derivatives(i + 1);
-            let mut coef = [[0.0; 3]; 8];
-            for r in 0..3 {
-                let c0 = p0[r];
-                let c1 = h * v0[r];
-                let c2 = h * h * a0[r] / 2.0;
-                let c3 = h * h * h * j0[r] / 6.0;
-                let bp = p1[r] - (c0 + c1 + c2 + c3);
-                let bq = h * v1[r] - (c1 + 2.0 * c2 + 3.0 * c3);
-                let br = h * h * a1[r] - (2.0 * c2 + 6.0 * c3);
-                let bs = h * h * h * j1[r] - 6.0 * c3;
-                let c = [
-                    c0,
-                    c1,
-                    c2,
-                    c3,
-                    35.0 * bp - 15.0 * bq + 2.5 * br - bs / 6.0,
-                    -84.0 * bp + 39.0 * bq - 7.0 * br + 0.5 * bs,
-                    70.0 * bp - 34.0 * bq + 6.5 * br - 0.5 * bs,
-                    -20.0 * bp + 10.0 * bq - 2.0 * br + bs / 6.0,
-                ];
-                for (power, value) in c.into_iter().enumerate() {
-                    coef[power][r] = value;
-                }
-            }
+            let coef = septic_coefficients(h, &[p0, v0, a0, j0], &[p1, v1, a1, j1]);
             intervals.push(Interval {
                 s0,
                 s1,
@@ -165,13 +143,7 @@ impl LoadedSolution {
         match self.interval(s) {
             Some(iv) => {
                 let t = (s.clamp(0.0, self.length()) - iv.s0) * iv.inv_h;
-                let mut acc = iv.coef[7];
-                for c in iv.coef[..7].iter().rev() {
-                    for l in 0..3 {
-                        acc[l] = acc[l] * t + c[l];
-                    }
-                }
-                Vector3::new(acc[0], acc[1], acc[2])
+                septic_eval(&iv.coef, t)
             }
             None => Vector3::zeros(),
         }

@@ -1,5 +1,6 @@
 //! A solved configuration: the robot's shape and the tubes' torsion, dense in arc length.
 
+use crate::geometry::hermite::{septic_coefficients, septic_eval};
 use crate::geometry::sample_arc_length;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -160,31 +161,7 @@ impl Solution {
             let h = s1 - s0;
             let [p0, v0, a0, j0] = deriv(i);
             let [p1, v1, a1, j1] = deriv(i + 1);
-            let mut coef = [[0.0; 4]; 8];
-            for r in 0..3 {
-                // Septic Hermite: Taylor terms at t = 0, then the four end conditions at t = 1.
-                let c0 = p0[r];
-                let c1 = h * v0[r];
-                let c2 = h * h * a0[r] / 2.0;
-                let c3 = h * h * h * j0[r] / 6.0;
-                let big_p = p1[r] - (c0 + c1 + c2 + c3);
-                let big_q = h * v1[r] - (c1 + 2.0 * c2 + 3.0 * c3);
-                let big_r = h * h * a1[r] - (2.0 * c2 + 6.0 * c3);
-                let big_s = h * h * h * j1[r] - 6.0 * c3;
-                let c = [
-                    c0,
-                    c1,
-                    c2,
-                    c3,
-                    35.0 * big_p - 15.0 * big_q + 2.5 * big_r - big_s / 6.0,
-                    -84.0 * big_p + 39.0 * big_q - 7.0 * big_r + 0.5 * big_s,
-                    70.0 * big_p - 34.0 * big_q + 6.5 * big_r - 0.5 * big_s,
-                    -20.0 * big_p + 10.0 * big_q - 2.0 * big_r + big_s / 6.0,
-                ];
-                for (power, value) in c.into_iter().enumerate() {
-                    coef[power][r] = value;
-                }
-            }
+            let coef = septic_coefficients(h, &[p0, v0, a0, j0], &[p1, v1, a1, j1]);
             intervals.push(Interval {
                 s0,
                 s1,
@@ -500,14 +477,7 @@ type State = (Vec<f64>, Matrix3<f64>, Vector3<f64>, usize);
 
 #[inline(always)]
 fn eval(iv: &Interval, s: f64) -> Vector3<f64> {
-    let t = (s - iv.s0) * iv.inv_h;
-    let mut acc = iv.coef[7];
-    for c in iv.coef[..7].iter().rev() {
-        for l in 0..4 {
-            acc[l] = acc[l] * t + c[l];
-        }
-    }
-    Vector3::new(acc[0], acc[1], acc[2])
+    septic_eval(&iv.coef, (s - iv.s0) * iv.inv_h)
 }
 
 impl crate::geometry::DenseCurve for Solution {
