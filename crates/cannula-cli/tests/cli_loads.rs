@@ -289,3 +289,38 @@ fn sweep_over_a_tip_force_component() {
         );
     }
 }
+
+/// A straight tube under a dead axial compression: stable below Euler's load, flagged
+/// UNSTABLE (with a warning) above it, in the summary and in `--json`'s `stability`.
+#[test]
+fn solve_judges_buckling_under_a_tip_load() {
+    let dir = tmp();
+    // EI = 2 over 0.1 m: P_cr = π²EI/(4L²) ≈ 493.5 N.
+    for (force, stable) in [(400.0, true), (600.0, false)] {
+        let f = write(
+            dir.path(),
+            "buckle.toml",
+            &straight(&format!("[loads]\ntip_force = [0.0, 0.0, -{force}]\n")),
+        );
+        let v = solve_json(&f, &[]);
+        assert_eq!(
+            v["stability"]["stable"], stable,
+            "{force} N: {}",
+            v["stability"]
+        );
+        let r = cannula([OsStr::new("solve"), f.as_os_str()]);
+        assert!(r.ok, "{}", r.stderr);
+        let line = r
+            .stdout
+            .lines()
+            .find(|l| l.starts_with("stability:"))
+            .unwrap();
+        if stable {
+            assert!(line.contains("stable (Jacobi test"), "{line}");
+            assert!(r.stderr.is_empty(), "{}", r.stderr);
+        } else {
+            assert!(line.contains("UNSTABLE (1 conjugate point"), "{line}");
+            assert!(r.stderr.contains("warning:"), "{}", r.stderr);
+        }
+    }
+}

@@ -322,10 +322,7 @@ pub fn snap_lines<S>(out: &mut String, report: &FtlReport<S>, steps: usize) {
 /// The line about stability along the deployment (docs/stability.md).
 pub fn stability_line<S>(out: &mut String, report: &FtlReport<S>, steps: usize) {
     let Some(st) = &report.run.stability else {
-        let _ = writeln!(
-            out,
-            "stability: not tested (the loaded model has no stability test yet; docs/stability.md)"
-        );
+        let _ = writeln!(out, "stability: not tested (docs/stability.md)");
         return;
     };
     let t = st.least_measure_step as f64 / steps as f64;

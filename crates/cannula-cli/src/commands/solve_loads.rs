@@ -12,7 +12,7 @@ use cannula::{Backbone, Configuration, SolveError, SolverOptions, Stats};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::Serialize;
 
-use super::solve::{csv, SolveArgs};
+use super::solve::{csv, stability_text, SolveArgs};
 use crate::error::CliError;
 use crate::output::{ensure_finite, fixed, tube_count, write_file};
 
@@ -32,6 +32,7 @@ struct LoadedReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     actuation_jacobian: Option<Vec<Vec<f64>>>,
     backbone: &'a Backbone,
+    stability: &'a cannula::Stability,
     length: f64,
     stats: &'a Stats,
 }
@@ -81,6 +82,19 @@ pub fn run(
     )?;
     ensure_finite(&what, backbone.position.iter().flat_map(|p| p.iter()))?;
     ensure_finite(&what, frames.iter().flat_map(|r| r.iter()))?;
+    let stability = sol.stability();
+    ensure_finite(
+        &format!("{label}: the stability measure"),
+        std::iter::once(&stability.measure).chain(&stability.conjugate_points),
+    )?;
+    if !stability.stable {
+        eprintln!(
+            "warning: {label}: the loaded equilibrium is {}: a saddle of the elastic energy under \
+             these loads, which a real robot cannot hold (it snaps or buckles). See \
+             docs/stability.md.",
+            stability_text(stability)
+        );
+    }
     if let Some(s) = &sens {
         let what = format!("{label}: the tip compliance or actuation Jacobian");
         ensure_finite(
@@ -107,6 +121,7 @@ pub fn run(
                 .filter(|_| args.jacobian)
                 .map(|s| matrix_rows(&s.actuation_jacobian)),
             backbone: &backbone,
+            stability,
             length: sol.length(),
             stats: sol.stats(),
         };
@@ -171,7 +186,8 @@ fn header(out: &mut String, label: &str, file: &InputFile, sol: &LoadedSolution)
     let _ = writeln!(out, "tip direction:      {}", vector(&d, 9));
     let _ = writeln!(
         out,
-        "stability:          not tested (the loaded model has no stability test yet; docs/stability.md)"
+        "stability:          {}",
+        stability_text(sol.stability())
     );
 }
 

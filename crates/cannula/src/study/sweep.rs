@@ -63,7 +63,7 @@ use crate::analysis::ftl::{
 };
 use crate::mechanics::loaded::LoadedSolver;
 use crate::mechanics::torsion::{solve, SolverOptions};
-use crate::mechanics::{Equilibrium, SolveError};
+use crate::mechanics::SolveError;
 use crate::model::{Configuration, Loads, Rotation};
 use crate::model::{Robot, TubeField};
 use crate::study::Scenario;
@@ -739,7 +739,7 @@ pub fn evaluate(
                 Some(loads) => {
                     let sol = LoadedSolver::new(options.clone(), loads.clone())
                         .and_then(|mut s| s.solve(&file.robot, c))?;
-                    let stable = sol.stability().map(|st| st.stable);
+                    let stable = Some(sol.stability().stable);
                     (Outcome::Tip(sol.tip_position()), 0, stable)
                 }
                 None => {

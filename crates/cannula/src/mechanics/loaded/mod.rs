@@ -19,6 +19,7 @@ pub mod sensitivity;
 mod shooting;
 mod solution;
 mod solver;
+pub mod stability;
 
 pub use solution::LoadedSolution;
 pub use solver::LoadedSolver;

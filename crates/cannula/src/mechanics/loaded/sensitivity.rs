@@ -62,6 +62,7 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
             jacobian: true,
             extra: &extra,
             record: false,
+            cuts: false,
         };
         shoot(p, &sol.x, 1.0, pass, &mut ws, Some(&mut hook));
     }

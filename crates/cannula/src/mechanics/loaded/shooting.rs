@@ -27,6 +27,8 @@ pub(crate) enum Grid {
     Fine,
     /// The cheaper grid for the first Newton iterations.
     Coarse,
+    /// The fine grid with every step cut into this many (the Jacobi test's nodes).
+    Refined(usize),
 }
 
 /// Scratch space and results of one shooting pass.
@@ -49,6 +51,11 @@ pub(crate) struct Workspace {
     pub node_seg: Vec<usize>,
     /// Variational columns of the last pass.
     pub cols: usize,
+    /// With [`Pass::cuts`]: the arc length of every node, from s = 0 on.
+    pub cut_s: Vec<f64>,
+    /// With [`Pass::cuts`]: the Jacobi test's determinant at every node
+    /// ([`super::stability::cut_det`]).
+    pub cut_det: Vec<f64>,
 }
 
 /// The state derivative f(y) on `seg` at load `mu` (state part only, `dim` values).
@@ -318,6 +325,8 @@ pub(crate) struct Pass<'a> {
     pub extra: &'a [Vec<f64>],
     /// Record the nodes of the solution.
     pub record: bool,
+    /// Record the Jacobi test's determinant at every node (needs `jacobian`).
+    pub cuts: bool,
 }
 
 /// Integrates from s = 0 to L as `pass` says.
@@ -334,7 +343,9 @@ pub(crate) fn shoot(
         jacobian,
         extra,
         record,
+        cuts,
     } = pass;
+    let cuts = cuts && jacobian;
     let d = p.dim();
     let n = p.n();
     let unk = if jacobian { p.unknowns() } else { 0 };
@@ -352,6 +363,8 @@ pub(crate) fn shoot(
     ws.nodes.clear();
     ws.node_s.clear();
     ws.node_seg.clear();
+    ws.cut_s.clear();
+    ws.cut_det.clear();
     base_state(p, x, &mut ws.y);
     for c in 0..unk {
         seed(p, c, &mut ws.y[d * (c + 1)..d * (c + 2)]);
@@ -367,21 +380,28 @@ pub(crate) fn shoot(
         let steps = match grid {
             Grid::Fine => seg.steps,
             Grid::Coarse => seg.coarse_steps,
+            Grid::Refined(k) => seg.steps * k.max(1),
         };
         let h = (seg.s1 - seg.s0) / steps as f64;
         if record {
             push_node(ws, d, seg.s0, si);
         }
+        if cuts && si == 0 {
+            push_cut(p, ws, seg.np, seg.s0);
+        }
         for step in 0..steps {
             let Workspace { y, ytmp, k, sc, .. } = ws;
             rk_step(p, seg, mu, cols, h, y, ytmp, k, sc);
+            let s = if step + 1 == steps {
+                seg.s1
+            } else {
+                seg.s0 + h * (step + 1) as f64
+            };
             if record {
-                let s = if step + 1 == steps {
-                    seg.s1
-                } else {
-                    seg.s0 + h * (step + 1) as f64
-                };
                 push_node(ws, d, s, si);
+            }
+            if cuts {
+                push_cut(p, ws, seg.np, s);
             }
         }
         let np_next = p.segs.get(si + 1).map_or(0, |s| s.np);
@@ -398,6 +418,12 @@ pub(crate) fn shoot(
             hook(si, &mut ws.y);
         }
     }
+}
+
+fn push_cut(p: &LoadedProblem, ws: &mut Workspace, np: usize, s: f64) {
+    let det = super::stability::cut_det(p, ws, np);
+    ws.cut_s.push(s);
+    ws.cut_det.push(det);
 }
 
 fn push_node(ws: &mut Workspace, d: usize, s: f64, si: usize) {

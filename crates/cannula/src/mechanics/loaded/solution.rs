@@ -7,7 +7,8 @@ use super::shooting::{rhs_state, state_step};
 use crate::geometry::hermite::{septic_coefficients, septic_eval};
 use crate::geometry::sample_arc_length;
 use crate::mechanics::torsion::Backbone;
-use crate::mechanics::Stats;
+use crate::mechanics::{Stability, Stats};
+use std::sync::OnceLock;
 
 /// Septic Hermite interpolant of p on one grid interval, as monomials in t = (s − s0)/h.
 #[derive(Debug, Clone)]
@@ -34,6 +35,8 @@ pub struct LoadedSolution {
     /// Scaled unknowns at the solution.
     pub(crate) x: Vec<f64>,
     stats: Stats,
+    /// The Jacobi test, run when first asked for ([`LoadedSolution::stability`]).
+    stability: OnceLock<Stability>,
 }
 
 impl LoadedSolution {
@@ -53,6 +56,7 @@ impl LoadedSolution {
             intervals: Vec::new(),
             x,
             stats,
+            stability: OnceLock::new(),
         };
         sol.build_intervals();
         sol
@@ -136,6 +140,14 @@ impl LoadedSolution {
     /// Solver statistics (`load_steps`: stages of the load continuation).
     pub fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    /// The Jacobi test under the loads ([`super::stability`], docs/stability.md "Under
+    /// loads"): one more integration with the variational columns the first time it is
+    /// asked for, kept afterwards.
+    pub fn stability(&self) -> &Stability {
+        self.stability
+            .get_or_init(|| super::stability::stability(self))
     }
 
     /// Backbone position p(s) (m), eq. 1; `s` clamped to [0, L].
@@ -313,5 +325,9 @@ impl crate::mechanics::Equilibrium for LoadedSolution {
 
     fn stats(&self) -> &Stats {
         LoadedSolution::stats(self)
+    }
+
+    fn stability(&self) -> Option<&Stability> {
+        Some(LoadedSolution::stability(self))
     }
 }

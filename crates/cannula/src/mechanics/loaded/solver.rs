@@ -210,6 +210,7 @@ impl NewtonSystem for System<'_> {
             jacobian,
             extra: &[],
             record,
+            cuts: false,
         };
         shoot(self.p, x, mu, pass, self.ws, None);
         self.integrations += 1;
