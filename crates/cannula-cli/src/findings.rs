@@ -215,6 +215,36 @@ fn length_text(angle_deg: f64, curves: &[LengthCurve]) -> String {
     format!("at {}: {}", degrees(angle_deg), notes.join("; "))
 }
 
+/// The S-curves' numbers: per curve λ, the overlap, the folds and the unstable points.
+fn scurves_text(curves: &[SCurveSummary]) -> String {
+    let parts: Vec<String> = curves
+        .iter()
+        .map(|c| {
+            let shape = if c.folds == 0 {
+                "monotone, no fold".to_owned()
+            } else {
+                format!(
+                    "{} folds, a snap moves the tip up to {}",
+                    c.folds,
+                    mm(c.largest_tip_jump)
+                )
+            };
+            format!(
+                "λ = {:.3} ({:.0} cm overlap, {:.2} × π²/4): {} of {} equilibria unstable, {shape}",
+                c.lambda,
+                c.overlap * 100.0,
+                c.lambda / QUARTER_PI_SQUARED,
+                c.unstable,
+                c.points,
+            )
+        })
+        .collect();
+    format!(
+        "the outer tube's base angle run over a full turn (`cannula branches`): {}",
+        parts.join("; ")
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,34 +318,4 @@ mod tests {
         assert_eq!(verdict_word(Verdict::Partly), "partly contradicted");
         assert_eq!(verdict_mark(Verdict::Contradicted), "❌");
     }
-}
-
-/// The S-curves' numbers: per curve λ, the overlap, the folds and the unstable points.
-fn scurves_text(curves: &[SCurveSummary]) -> String {
-    let parts: Vec<String> = curves
-        .iter()
-        .map(|c| {
-            let shape = if c.folds == 0 {
-                "monotone, no fold".to_owned()
-            } else {
-                format!(
-                    "{} folds, a snap moves the tip up to {}",
-                    c.folds,
-                    mm(c.largest_tip_jump)
-                )
-            };
-            format!(
-                "λ = {:.3} ({:.0} cm overlap, {:.2} × π²/4): {} of {} equilibria unstable, {shape}",
-                c.lambda,
-                c.overlap * 100.0,
-                c.lambda / QUARTER_PI_SQUARED,
-                c.unstable,
-                c.points,
-            )
-        })
-        .collect();
-    format!(
-        "the outer tube's base angle run over a full turn (`cannula branches`): {}",
-        parts.join("; ")
-    )
 }
