@@ -8,11 +8,11 @@
 
 use cannula::mechanics::loaded::sensitivity::sensitivity;
 use cannula::mechanics::loaded::LoadedSolver;
-use cannula::model::Loads;
-use cannula::test_problems::{nitinol_three, paper_configuration, paper_pair};
-use cannula::{Robot, Solver, SolverOptions};
+use cannula::test_problems::{
+    heavy_nitinol_three, nitinol_three, pair_tip_load, paper_configuration, paper_pair,
+};
+use cannula::{Solver, SolverOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
 
 fn bench(c: &mut Criterion) {
     let options = SolverOptions::default();
@@ -23,11 +23,7 @@ fn bench(c: &mut Criterion) {
         paper_pair(12.0),
         paper_configuration(0.1, 160f64.to_radians()),
     );
-    let tip = Loads {
-        tip_force: Vector3::new(0.0, 0.2, -0.1),
-        ..Loads::default()
-    };
-    let mut solver = LoadedSolver::new(options.clone(), tip).unwrap();
+    let mut solver = LoadedSolver::new(options.clone(), pair_tip_load()).unwrap();
     c.bench_function("loaded: paper pair, tip force: solve", |b| {
         b.iter(|| {
             black_box(
@@ -60,18 +56,7 @@ fn bench(c: &mut Criterion) {
 
     // Nitinol (ρ = 6450 kg/m³) under its own weight, gravity across the base axis.
     let (robot, config) = nitinol_three();
-    let heavy = Robot::new(
-        robot
-            .tubes()
-            .iter()
-            .map(|t| t.clone().with_density(6450.0))
-            .collect(),
-    )
-    .unwrap();
-    let gravity = Loads {
-        gravity: Vector3::new(0.0, -9.81, 0.0),
-        ..Loads::default()
-    };
+    let (heavy, _, gravity) = heavy_nitinol_three();
     let mut solver = LoadedSolver::new(options, gravity).unwrap();
     c.bench_function("loaded: nitinol three-tube, gravity: solve", |b| {
         b.iter(|| black_box(solver.solve(black_box(&heavy), black_box(&config)).unwrap()))

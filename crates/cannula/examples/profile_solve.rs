@@ -8,9 +8,10 @@
 use cannula::mechanics::loaded::sensitivity::sensitivity;
 use cannula::mechanics::loaded::LoadedSolver;
 use cannula::model::Loads;
-use cannula::test_problems::{nitinol_three, paper_configuration, paper_pair};
+use cannula::test_problems::{
+    heavy_nitinol_three, nitinol_three, pair_tip_load, paper_configuration, paper_pair,
+};
 use cannula::{Configuration, Robot, Solver, SolverOptions};
-use nalgebra::Vector3;
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -28,25 +29,10 @@ fn main() {
     let stats = match case.as_str() {
         "pair" | "three" => torsion(n, &robot, &config),
         "pair-tip" | "pair-tip-sens" => {
-            let loads = Loads {
-                tip_force: Vector3::new(0.0, 0.2, -0.1),
-                ..Loads::default()
-            };
-            loaded(n, &robot, &config, loads, case.ends_with("sens"))
+            loaded(n, &robot, &config, pair_tip_load(), case.ends_with("sens"))
         }
         "three-gravity" | "three-gravity-sens" => {
-            let heavy = Robot::new(
-                robot
-                    .tubes()
-                    .iter()
-                    .map(|t| t.clone().with_density(6450.0))
-                    .collect(),
-            )
-            .unwrap();
-            let loads = Loads {
-                gravity: Vector3::new(0.0, -9.81, 0.0),
-                ..Loads::default()
-            };
+            let (heavy, _, loads) = heavy_nitinol_three();
             loaded(n, &heavy, &config, loads, case.ends_with("sens"))
         }
         other => {

@@ -97,3 +97,31 @@ impl<C: crate::geometry::DenseCurve> crate::geometry::DenseCurve for Counted<'_,
         self.inner.sample_positions(count, out)
     }
 }
+
+/// The loaded benchmarks' tissue-like tip load on the paper pair: 0.2 N sideways, 0.1 N
+/// against the tip (base frame).
+pub fn pair_tip_load() -> crate::model::Loads {
+    crate::model::Loads {
+        tip_force: Vector3::new(0.0, 0.2, -0.1),
+        ..crate::model::Loads::default()
+    }
+}
+
+/// [`nitinol_three`] of nitinol (ρ = 6450 kg/m³) under its own weight, gravity across the
+/// base axis: the robot, the configuration and the loads.
+pub fn heavy_nitinol_three() -> (crate::Robot, crate::Configuration, crate::model::Loads) {
+    let (robot, config) = nitinol_three();
+    let heavy = crate::Robot::new(
+        robot
+            .tubes()
+            .iter()
+            .map(|t| t.clone().with_density(6450.0))
+            .collect(),
+    )
+    .expect("the nitinol tubes with a density");
+    let gravity = crate::model::Loads {
+        gravity: Vector3::new(0.0, -9.81, 0.0),
+        ..crate::model::Loads::default()
+    };
+    (heavy, config, gravity)
+}
