@@ -117,3 +117,24 @@ fn bad_options_are_rejected() {
         ));
     }
 }
+
+/// Four random tubes (the fuzzing issue's `solve_nonconverged.toml`): the default start and
+/// the continuation end on a saddle; the search of the tip-angle torus finds the stable
+/// equilibrium, which every solve must return when one exists (docs/stability.md).
+#[test]
+fn four_tubes_the_stable_search_finds_the_stable_equilibrium() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/repro/solve_nonconverged.toml"
+    );
+    let file = cannula::io::load(std::path::Path::new(path)).unwrap();
+    let config = file.configuration.unwrap();
+    let sol = cannula::solve(&file.robot, &config, &SolverOptions::default()).unwrap();
+    assert!(sol.stability().stable, "{:?}", sol.stability());
+    assert!(sol.stats().residual <= 1e-11, "{:?}", sol.stats());
+    assert!(
+        sol.stats().restarts > 0,
+        "found by the search: {:?}",
+        sol.stats()
+    );
+}

@@ -239,13 +239,13 @@ fn scan_points(unknowns: usize) -> usize {
     match unknowns {
         1 => 64,
         2 => 24,
-        3 => 10,
-        _ => 5,
+        3 => 16,
+        _ => 6,
     }
 }
 
 /// Most Newton starts taken from the scan.
-const MAX_STARTS: usize = 24;
+const MAX_STARTS: usize = 48;
 
 /// Scans the torus of relative tip angles around `center` (one coarse integration per grid
 /// point), takes the local minima of |r|² as starts, and runs Newton from each in parallel.
