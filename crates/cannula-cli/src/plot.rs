@@ -49,6 +49,39 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+/// The legend of every line chart: a white box with a grey border at `at`.
+pub fn draw_series_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    at: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(at)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .margin(10)
+        .draw()
+        .map_err(err)
+}
+
+/// A figure's title at the top left of `area`.
+pub fn draw_title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<(), String> {
+    area.draw_text(
+        title,
+        &("sans-serif", 22).into_font().color(&BLACK),
+        (16, 10),
+    )
+    .map_err(err)
+}
+
 /// Draws `fig` as SVG and as PNG.
 pub fn render(fig: &impl Figure) -> Result<Rendered, String> {
     fonts()?;
@@ -217,16 +250,7 @@ impl LineChart {
                 )
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(self.legend_at.clone())
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .margin(10)
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        draw_series_legend(chart, self.legend_at.clone())
     }
 }
 
@@ -276,13 +300,7 @@ impl Figure for ShapeFigure {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (header, body) = root.split_vertically(HEADER);
-        header
-            .draw_text(
-                &self.title,
-                &("sans-serif", 22).into_font().color(&BLACK),
-                (16, 10),
-            )
-            .map_err(err)?;
+        draw_title(&header, &self.title)?;
         draw_legend(&header)?;
         // One scale for every panel: the largest extent of any shape in any direction.
         let mut half = 0.0f64;

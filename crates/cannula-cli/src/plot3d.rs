@@ -11,7 +11,7 @@ use cannula::study::design::{Design, DesignTask};
 use cannula::SolverOptions;
 
 use crate::error::CliError;
-use crate::plot::{Figure, PALETTE};
+use crate::plot::{draw_title, Figure, PALETTE};
 
 /// The figure of one design.
 #[derive(Debug, Clone)]
@@ -143,13 +143,7 @@ impl Figure for DesignFigure {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (header, body) = root.split_vertically(70);
-        header
-            .draw_text(
-                &self.title,
-                &("sans-serif", 22).into_font().color(&BLACK),
-                (16, 10),
-            )
-            .map_err(err)?;
+        draw_title(&header, &self.title)?;
         header
             .draw_text(
                 &self.subtitle,

@@ -7,7 +7,7 @@ use cannula::analysis::stability::Branches;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plot::{Figure, PALETTE};
+use crate::plot::{draw_series_legend, Figure, PALETTE};
 
 /// One stretch of the curve of one stability.
 struct Run {
@@ -200,15 +200,6 @@ impl Figure for SCurve {
                 .label("fold (snap)")
                 .legend(|(x, y)| Cross::new((x + 12, y), 6, BLACK.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .margin(10)
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        draw_series_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     }
 }
