@@ -84,13 +84,18 @@ fn written_file_reproduces_e_with_ftl_and_beats_together() {
 
     // Constraints in the written deployment: from retracted, insertion only, within the
     // target, the target exactly at t = 1; the JSON deployment is the written one.
+    // The knots and the schedule's evenly spaced times (docs/optimize.md).
     let w = d["waypoints"].as_array().unwrap();
-    assert_eq!(w.len(), 3);
+    assert!(w.len() >= 3, "{} waypoints", w.len());
+    let n = w.len() - 1;
     let ext: Vec<Vec<f64>> = w.iter().map(|p| numbers(&p["extension"])).collect();
     assert_eq!(ext[0], [0.0, 0.0]);
-    assert_eq!(ext[2], [0.1, 0.1]);
-    assert_eq!(numbers(&w[2]["rotation"]), [0.0, 2.792526803190927]);
-    assert_eq!(w[2]["t"].as_f64(), Some(1.0));
+    assert_eq!(ext[n], [0.1, 0.1]);
+    assert_eq!(numbers(&w[n]["rotation"]), [0.0, 2.792526803190927]);
+    assert_eq!(w[n]["t"].as_f64(), Some(1.0));
+    for pair in w.windows(2) {
+        assert!(pair[0]["t"].as_f64() < pair[1]["t"].as_f64());
+    }
     for pair in ext.windows(2) {
         for (a, b) in pair[0].iter().zip(&pair[1]) {
             assert!(a <= b && *b <= 0.1);
@@ -135,7 +140,7 @@ fn same_seed_same_file_and_the_summary() {
         "(E / baseline = ",
         " E evaluations (",
         "seed 4, ",
-        "waypoints (t: extension (mm); rotation (rad)):",
+        " (t: extension (mm); rotation (rad)):",
     ] {
         assert!(r.stdout.contains(part), "{part:?} not in\n{}", r.stdout);
     }

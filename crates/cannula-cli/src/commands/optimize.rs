@@ -33,7 +33,7 @@ pub struct OptimizeArgs {
     /// Interior waypoints K [default: the file's [optimize], else 3]
     #[arg(long, value_name = "K")]
     pub knots: Option<usize>,
-    /// E evaluations the search may spend [default: the file's [optimize], else 8000]
+    /// E evaluations the search may spend [default: the file's [optimize], else 3000]
     #[arg(long, value_name = "N")]
     pub budget: Option<usize>,
     /// Seed of the search [default: the file's [optimize], else 0]
@@ -261,12 +261,26 @@ fn summary(
         s.seed,
         seconds
     );
+    let knots = !r.knot_times.is_empty();
     let _ = writeln!(
         out,
-        "waypoints (t: extension (mm); {} (rad)):",
+        "{} (t: extension (mm); {} (rad)):",
+        if knots {
+            format!(
+                "waypoints at the knots ({} waypoints in all, the others on the rotations' cubic)",
+                r.deployment.waypoints.len()
+            )
+        } else {
+            "waypoints".to_owned()
+        },
         target.rotation.key()
     );
-    for w in &r.deployment.waypoints {
+    let shown = r
+        .deployment
+        .waypoints
+        .iter()
+        .filter(|w| !knots || r.knot_times.contains(&w.t));
+    for w in shown {
         let c = &w.configuration;
         let e: Vec<String> = c
             .extension

@@ -118,13 +118,14 @@ pub const RELATIVE_TOLERANCE: f64 = 1.0e-9;
 /// so the value returned is below the exact maximum by at most this much (of the result).
 #[inline]
 pub fn refinement_tolerance(best: f64) -> f64 {
-    ABSOLUTE_TOLERANCE.max(RELATIVE_TOLERANCE * best)
+    tolerance(best, RELATIVE_TOLERANCE)
 }
 
-/// Whether an upper bound can still beat `best` by more than the tolerance.
+/// A refinement tolerance max(10⁻¹² m, `relative`·best) with a relative part of at least
+/// [`RELATIVE_TOLERANCE`].
 #[inline]
-fn worth(bound: f64, best: f64) -> bool {
-    bound > best + refinement_tolerance(best)
+fn tolerance(best: f64, relative: f64) -> f64 {
+    ABSOLUTE_TOLERANCE.max(relative * best)
 }
 
 pub use crate::geometry::sample_arc_length;
@@ -283,7 +284,29 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 /// # Panics
 /// If `times` and `shapes` differ in length.
 pub fn ftl_error<C: DenseCurve>(shapes: &[C], times: &[f64], samples: usize) -> FtlMetric {
+    ftl_error_within(shapes, times, samples, RELATIVE_TOLERANCE)
+}
+
+/// [`ftl_error`] with a coarser refinement tolerance max(10⁻¹² m, `relative`·best) (`relative`
+/// at least [`RELATIVE_TOLERANCE`], the tolerance of [`ftl_error`]): E and every d(t_k) are
+/// exact candidate values within that tolerance below the brute force's. A search that only
+/// ranks deployments (`study::optimize`) loses nothing with `relative` = 10⁻⁴ and skips the
+/// refinement of the many nearly tied pairs of a deployment close to its optimum.
+///
+/// # Panics
+/// If `times` and `shapes` differ in length.
+pub fn ftl_error_within<C: DenseCurve>(
+    shapes: &[C],
+    times: &[f64],
+    samples: usize,
+    relative: f64,
+) -> FtlMetric {
     assert_eq!(shapes.len(), times.len(), "one time per shape");
+    let relative = if relative >= RELATIVE_TOLERANCE {
+        relative
+    } else {
+        RELATIVE_TOLERANCE
+    };
     if samples < 2 {
         return ftl_error_brute_force(shapes, times, samples);
     }
@@ -293,7 +316,7 @@ pub fn ftl_error<C: DenseCurve>(shapes: &[C], times: &[f64], samples: usize) -> 
     if act.len() < 2 {
         return assemble(shapes.len(), times, &act, Vec::new());
     }
-    let ctx = Context::new(shapes, &act, samples);
+    let ctx = Context::new(shapes, &act, samples, relative);
     let steps: Vec<(usize, StepBest)> = parallel::map_range(1..act.len(), |ka| (ka, ctx.step(ka)));
     assemble(shapes.len(), times, &act, steps)
 }
@@ -532,6 +555,8 @@ struct Context<'a, C> {
     count: usize,
     /// Absolute round-off margin added to every bound (m).
     margin: f64,
+    /// Relative part of the refinement tolerance.
+    relative: f64,
 }
 
 /// A heap entry: node `node` at `level` of the shorter shape's tree, for the pair (partner,
@@ -575,7 +600,7 @@ fn step_groups(n: usize) -> Vec<(usize, usize)> {
 }
 
 impl<'a, C: DenseCurve> Context<'a, C> {
-    fn new(curves: &'a [C], act: &[usize], count: usize) -> Self {
+    fn new(curves: &'a [C], act: &[usize], count: usize, relative: f64) -> Self {
         let sampled: Vec<(Shape<'a, C>, f64)> =
             parallel::map(act, |&k| Shape::new(&curves[k], count));
         let ratio2 = sampled.iter().fold(0.0f64, |m, x| m.max(x.1));
@@ -619,7 +644,14 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             group_of,
             count,
             margin,
+            relative,
         }
+    }
+
+    /// Whether an upper bound can still beat `best` by more than the tolerance.
+    #[inline]
+    fn worth(&self, bound: f64, best: f64) -> bool {
+        bound > best + tolerance(best, self.relative)
     }
 
     /// (shorter, longer) of the pair of active shapes (i, k), i < k; the earlier on ties.
@@ -697,7 +729,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         let leaf_of = |m: usize| (((m as f64 * step * sb.scale) as usize).min(n - 1)) >> LEAF_SHIFT;
         let slack = sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin;
         let beats = |e2: f64, best: f64| {
-            let thr = best + refinement_tolerance(best) - slack;
+            let thr = best + tolerance(best, self.relative) - slack;
             thr < 0.0 || e2 > thr * thr
         };
         // Exact value of candidate m, updating `best`; where s is one of b's sample arc
@@ -794,7 +826,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             [(c0, b0), (c1, b1)]
         };
         for (c, bound) in order {
-            if worth(bound, best.0) {
+            if self.worth(bound, best.0) {
                 self.depth_first(trees, a, b, level - 1, c, best, queue, touched);
             }
         }
@@ -820,7 +852,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         let mut touched = vec![false; k];
         let mut queue = Vec::with_capacity((1 << LEAF_SHIFT) + 1);
         while let Some(item) = heap.pop() {
-            if !worth(item.bound, best.0) {
+            if !self.worth(item.bound, best.0) {
                 break;
             }
             let i = item.partner as usize;
@@ -849,7 +881,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             for c in [2 * q, 2 * q + 1] {
                 if c < below {
                     let bound = self.bound(trees, a, b, level - 1, c);
-                    if worth(bound, best.0) {
+                    if self.worth(bound, best.0) {
                         heap.push(Item {
                             bound,
                             partner: i as u32,

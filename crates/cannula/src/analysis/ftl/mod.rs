@@ -11,7 +11,7 @@ pub mod violation;
 pub use analysis::{analyze, analyze_loaded, FtlReport};
 pub use deviation::{deviation_along, deviation_at};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
-pub use metric::{ftl_error, ftl_error_brute_force, FtlMetric, WorstPair};
+pub use metric::{ftl_error, ftl_error_brute_force, ftl_error_within, FtlMetric, WorstPair};
 pub use run::{
     run_deployment, run_deployment_with, DeploymentError, DeploymentRun, RunStability, Snap,
     REFINE_BUDGET, REFINE_DEPTH, SNAP_ANGLE,

@@ -129,6 +129,9 @@ pub struct Optimized {
     pub infeasible: usize,
     /// The best E of the global phase, at coarse resolution (m).
     pub coarse_error: f64,
+    /// The knot times of the search (the deployment's waypoints there are its knots; the
+    /// others sample the rotations' cubic); empty when a baseline is returned.
+    pub knot_times: Vec<f64>,
 }
 
 /// The deployment from fully retracted (extension 0, or the target's where it is negative)
@@ -401,7 +404,13 @@ pub fn optimize_with(
             together: together.err().unwrap_or_default(),
         });
     };
+    let knot_times = if origin == Origin::Search {
+        param.times()
+    } else {
+        Vec::new()
+    };
     Ok(Optimized {
+        knot_times,
         ftl_error: report.error.value,
         deployment,
         report,

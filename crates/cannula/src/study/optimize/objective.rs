@@ -2,7 +2,7 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::analysis::ftl::metric::ftl_error;
+use crate::analysis::ftl::metric::ftl_error_within;
 use crate::analysis::ftl::run::run_deployment;
 use crate::mechanics::torsion::SolverOptions;
 use crate::model::Robot;
@@ -13,8 +13,15 @@ use super::parametrisation::Parametrisation;
 /// ranks it last (a NaN would end it).
 pub const INFEASIBLE: f64 = 1.0e3;
 
-/// E of the deployment of x at `steps` × `samples`, by the same code as `cannula ftl`
-/// ([`run_deployment`], then [`ftl_error`]); counts evaluations and infeasible trials.
+/// Relative refinement tolerance of the search's E ([`ftl_error_within`]): the search only
+/// ranks trial points, and a deployment near its optimum has many nearly tied pairs, whose
+/// refinement to the 10⁻⁹ of `cannula ftl` would cost most of an evaluation. The reported E
+/// is recomputed by `analyze` with the standard tolerance.
+pub const SEARCH_TOLERANCE: f64 = 1.0e-4;
+
+/// E of the deployment of x at `steps` × `samples`, by the code of `cannula ftl`
+/// ([`run_deployment`], then [`ftl_error_within`] to the relative [`SEARCH_TOLERANCE`]);
+/// counts evaluations and infeasible trials.
 pub(crate) struct Objective<'a> {
     pub robot: &'a Robot,
     pub param: &'a Parametrisation,
@@ -51,9 +58,9 @@ impl<'a> Objective<'a> {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let d = self.param.deployment(x, self.steps, self.samples);
         let e = match run_deployment(self.robot, &d, self.options) {
-            Ok(run) if run.snaps.is_empty() => {
-                Some(ftl_error(&run.solutions, &run.times, self.samples).value)
-            }
+            Ok(run) if run.snaps.is_empty() => Some(
+                ftl_error_within(&run.solutions, &run.times, self.samples, SEARCH_TOLERANCE).value,
+            ),
             _ => None,
         }
         .filter(|e| e.is_finite());

@@ -3,15 +3,16 @@
 use crate::model::Robot;
 
 /// Settings of [`optimize`](super::optimize) (the `[optimize]` table of an input file). The
-/// defaults are chosen so that the paper's pair (κ = 12 1/m, 160°, 10 cm) is optimised in a few
-/// minutes on two cores; see `docs/optimize.md`.
+/// defaults are chosen so that the paper's pair (κ = 12 1/m, 160°, 10 cm) is optimised in well
+/// under a minute on two cores; see `docs/optimize.md`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimizeSettings {
-    /// K, the number of interior waypoints (at t_j = j/(K + 1)). Default 3.
+    /// K, the number of interior knots (at t_j = 1 − (1 − j/(K + 1))², denser towards the
+    /// end). Default 3.
     pub knots: usize,
     /// Number of E evaluations (eq. 14) the search may spend, coarse and full resolution
-    /// together (the baselines and the final report come on top). Default 8000 (the paper
-    /// pair's search levels off there; docs/optimize.md).
+    /// together (the baselines and the final report come on top). Default 3000 (the paper
+    /// pair's search is within a few per cent of its level there; docs/optimize.md).
     pub budget: usize,
     /// Seed of the search's random numbers. Default 0.
     pub seed: u64,
@@ -26,7 +27,8 @@ pub struct OptimizeSettings {
     /// Samples per shape during the coarse global phase (at most `samples`). Default 250.
     pub coarse_samples: usize,
     /// Share of `budget` spent on the local refinement at full resolution, in [0, 1).
-    /// Default 0.1.
+    /// Default 0.02 (each full-resolution evaluation costs ~6 coarse ones, and on the paper
+    /// pair the coarse optimum is within 1 % of the full-resolution one).
     pub refine_share: f64,
     /// Extensions never decrease (insertion only: a needle in tissue cannot back out).
     /// Default true.
@@ -46,13 +48,13 @@ impl Default for OptimizeSettings {
     fn default() -> Self {
         OptimizeSettings {
             knots: 3,
-            budget: 8000,
+            budget: 3000,
             seed: 0,
             steps: 200,
             samples: 1000,
             coarse_steps: 50,
             coarse_samples: 250,
-            refine_share: 0.1,
+            refine_share: 0.02,
             insertion_only: true,
             max_rotation_excursion: None,
             fixed_rotation: Vec::new(),
