@@ -1,11 +1,12 @@
 //! `study::optimize` on the paper's pair (κ = 12 1/m, 160°, 10 cm) with the fast setting of
 //! the tests (K = 1, 80 evaluations, 20 × 100 coarse, 40 × 200 final), and one E evaluation
 //! at the default coarse and full resolutions of the all-together deployment, the unit the
-//! optimiser spends: `cargo bench -p cannula --bench optimize -- --sample-size 10`.
+//! optimiser spends, and the metric of an optimised deployment at `cannula ftl`'s tolerance
+//! and the search's: `cargo bench -p cannula --bench optimize -- --sample-size 10`.
 //! The full default run is timed by `cannula optimize examples/paper-pair.toml` (it prints
 //! its wall time), figures in docs/optimize.md.
 
-use cannula::ftl::{ftl_error, run_deployment};
+use cannula::ftl::{ftl_error, ftl_error_within, run_deployment};
 use cannula::study::optimize::{optimize, OptimizeSettings};
 use cannula::test_problems::paper_pair;
 use cannula::{Configuration, Deployment, SolverOptions, Waypoint};
@@ -57,6 +58,21 @@ fn bench(c: &mut Criterion) {
         r.baseline.together.unwrap_or(f64::NAN),
         r.evaluations
     );
+    // The search's evaluation (E to a relative 1e-4) against `cannula ftl`'s (1e-9) at
+    // 200 × 1000 on an optimised deployment, where many pairs nearly tie.
+    let mut best = r.deployment.clone();
+    (best.steps, best.samples) = (200, 1000);
+    let run = run_deployment(&robot, &best, &options).unwrap();
+    for (name, relative) in [("cannula ftl's 1e-9", 1e-9), ("the search's 1e-4", 1e-4)] {
+        g.bench_function(
+            format!("metric of an optimised 200 × 1000 deployment, tolerance {name}"),
+            |b| {
+                b.iter(|| {
+                    black_box(ftl_error_within(&run.solutions, &run.times, 1000, relative).value)
+                })
+            },
+        );
+    }
     g.bench_function("optimize, fast setting (K = 1, 80 evaluations)", |b| {
         b.iter(|| {
             black_box(

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Prints the progress every 500 evaluations, E against the all-together baseline, and the
-//! waypoints.
+//! waypoints at the knots.
 
 use cannula::study::optimize::{optimize_with, OptimizeSettings};
 use cannula::test_problems::paper_pair;
@@ -73,7 +73,18 @@ fn main() {
         r.infeasible,
         clock.elapsed().as_secs_f64()
     );
-    for w in &r.deployment.waypoints {
+    println!(
+        "coarse E {:.4e} m; the knots ({} waypoints in all):",
+        r.coarse_error,
+        r.deployment.waypoints.len()
+    );
+    let knots = &r.knot_times;
+    for w in r
+        .deployment
+        .waypoints
+        .iter()
+        .filter(|w| knots.is_empty() || knots.contains(&w.t))
+    {
         let c = &w.configuration;
         println!(
             "  t = {:.3}: extension {:?} m, rotation {:?} rad",

@@ -4,7 +4,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use cannula::ftl::metric::refinement_tolerance;
-use cannula::ftl::{ftl_error, ftl_error_brute_force, FtlMetric};
+use cannula::ftl::{ftl_error, ftl_error_brute_force, ftl_error_within, FtlMetric};
 use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::test_problems::Counted;
 use cannula::{Configuration, Solution, Solver, SolverOptions};
@@ -177,6 +177,21 @@ proptest! {
     #[test]
     fn fast_equals_brute_force_on_smooth_deployments(shapes in smooth_deployment(), samples in 2usize..90) {
         check_same(&shapes, samples);
+    }
+
+    /// A coarser tolerance (the optimiser's search): every value within max(1e-12 m,
+    /// relative·brute) below the brute force's, never above.
+    #[test]
+    fn coarser_tolerance_stays_within_it(shapes in smooth_deployment(), samples in 2usize..90, exponent in 2i32..9) {
+        let relative = 10f64.powi(-exponent);
+        let t = times(shapes.len());
+        let coarse = ftl_error_within(&shapes, &t, samples, relative);
+        let brute = ftl_error_brute_force(&shapes, &t, samples);
+        let within = |f: f64, b: f64| f <= b && b - f <= 1e-12f64.max(relative * b);
+        prop_assert!(within(coarse.value, brute.value), "{} vs {}", coarse.value, brute.value);
+        for (f, b) in coarse.profile.iter().zip(&brute.profile) {
+            prop_assert!(within(*f, *b), "{} vs {}", f, b);
+        }
     }
 
     #[test]

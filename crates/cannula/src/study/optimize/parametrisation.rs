@@ -451,6 +451,30 @@ mod tests {
     }
 
     #[test]
+    fn the_cubic_interpolates_is_c1_and_keeps_straight_lines() {
+        let t = [0.0, 0.4375, 0.75, 0.9375, 1.0];
+        let v = [0.3, -0.2, 0.5, 0.1, 0.0];
+        for (j, &tj) in t.iter().enumerate() {
+            assert!((hermite(&t, |i| v[i], tj) - v[j]).abs() < 1e-15);
+        }
+        // Straight lines are kept; the slope is continuous across the knots.
+        for k in 0..=100 {
+            let u = k as f64 / 100.0;
+            let line = hermite(&t, |i| 2.0 * t[i] - 1.0, u);
+            assert!((line - (2.0 * u - 1.0)).abs() < 1e-14);
+        }
+        let h = 1e-6;
+        for &tj in &t[1..4] {
+            let f = |u: f64| hermite(&t, |i| v[i], u);
+            let (left, right) = ((f(tj) - f(tj - h)) / h, (f(tj + h) - f(tj)) / h);
+            assert!(
+                (left - right).abs() < 1e-4 * (1.0 + left.abs()),
+                "{left} vs {right}"
+            );
+        }
+    }
+
+    #[test]
     fn constraints_hold_for_any_point() {
         let r = pair();
         let target = Configuration::with_base_rotation(vec![0.1, 0.07], vec![0.0, 2.5]);
