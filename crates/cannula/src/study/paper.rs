@@ -24,7 +24,6 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 
 use crate::analysis::ftl::{analyze, DeploymentError, ExactVerdict, FtlReport, WorstPair};
-use crate::io::InputFile;
 use crate::mechanics::torsion::SolverOptions;
 use crate::model::Configuration;
 use crate::model::Robot;
@@ -34,12 +33,15 @@ use crate::study::plan::{build, Strategy};
 use crate::study::sweep::{
     run_sweeps, Outcome, ParamPath, Progress, Sweep, SweepError, SweepPoint,
 };
+use crate::study::Scenario;
 
 mod findings;
+mod scurves;
 pub use findings::{
-    Claim, CurveValue, Evidence, Finding, LengthCurve, Peak, Verdict, FEW_MM, LAMBDA_TOLERANCE,
-    NEAR_180_DEG, PAPER_LAMBDA, QUARTER_PI_SQUARED,
+    Claim, CurveValue, Evidence, Finding, LengthCurve, Peak, SCurveSummary, Verdict, FEW_MM,
+    LAMBDA_TOLERANCE, NEAR_180_DEG, PAPER_LAMBDA, QUARTER_PI_SQUARED,
 };
+pub use scurves::{run_scurves, SCurveError, SCurveResult, SCURVE_CURVATURE, SCURVE_OVERLAPS};
 
 /// Bending stiffness EI of every tube of the study (N·m²).
 pub const BENDING_STIFFNESS: f64 = 1.0;
@@ -98,6 +100,8 @@ pub struct Settings {
     pub fig3_samples: usize,
     /// Points of each Fig. 3 shape kept for drawing.
     pub fig3_points: usize,
+    /// Points along each S-curve of [`run_scurves`].
+    pub scurve_points: usize,
     /// The solver's options.
     pub solver: SolverOptions,
 }
@@ -120,6 +124,7 @@ impl Settings {
             fig3_steps: 120,
             fig3_samples: 241,
             fig3_points: 241,
+            scurve_points: 1000,
             solver: SolverOptions::default(),
         }
     }
@@ -135,6 +140,7 @@ impl Settings {
             fig3_steps: 24,
             fig3_samples: 61,
             fig3_points: 121,
+            scurve_points: 200,
             ..Settings::paper()
         }
     }
@@ -143,7 +149,7 @@ impl Settings {
 /// The Fig. 4/5 pair file: two tubes of curvature `curvature`, inserted together from 0 to
 /// 10 cm with base angles [0, 0] held fixed (waypoints t = 0: extension [0, 0], t = 1:
 /// [0.1, 0.1]), `steps` shapes of `samples` samples. No `[configuration]`.
-pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
+pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> Scenario {
     let robot = Robot::new(vec![
         tube(curvature).with_name("inner"),
         tube(curvature).with_name("outer"),
@@ -153,7 +159,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> InputFile {
         t,
         configuration: Configuration::with_base_rotation(vec![e, e], vec![0.0, 0.0]),
     };
-    InputFile {
+    Scenario {
         robot,
         loads: None,
         configuration: None,
@@ -357,6 +363,8 @@ pub struct Study {
     pub fig4: Vec<Series>,
     /// Fig. 5: one series per curvature, x = insertion length in m.
     pub fig5: Vec<Series>,
+    /// The S-curves below and above λ = π²/4 ([`run_scurves`]).
+    pub scurves: Vec<SCurveResult>,
     /// How much was computed.
     pub work: Work,
 }
@@ -377,6 +385,9 @@ pub enum StudyError {
         #[source]
         source: DeploymentError,
     },
+    /// An S-curve could not be traced.
+    #[error(transparent)]
+    SCurve(#[from] SCurveError),
 }
 
 /// Runs one Fig. 3 case: [`analyze`] its deployment, and keeps the final shape and the tip
@@ -438,7 +449,7 @@ fn series(curvature: f64, points: &[SweepPoint], x: impl Fn(f64) -> f64) -> Seri
 /// The counts of [`Work`]: distinct deployments of `sweeps` (a point two sweeps share once),
 /// with their steps and metric pairs, and the steps of the Fig. 3 cases.
 fn work(sweeps: &[Sweep], points: &[Vec<SweepPoint>], fig3: &[Fig3Result]) -> Work {
-    let mut distinct: Vec<&InputFile> = Vec::new();
+    let mut distinct: Vec<&Scenario> = Vec::new();
     let mut work = Work {
         solves: fig3.iter().map(|r| r.tips.len()).sum(),
         threads: parallel::threads(),
@@ -534,11 +545,13 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
     let points = points?;
     let (fig4, fig5) = fig4_and_fig5(settings, &points);
     let work = work(&sweeps, &points, &fig3);
+    let scurves = run_scurves(settings.scurve_points, &settings.solver)?;
     Ok(Study {
         settings: settings.clone(),
         fig3,
         fig4,
         fig5,
+        scurves,
         work,
     })
 }
