@@ -3,12 +3,14 @@
 //! paper's Sec. VI ("minimizing this error over the set of possible actuator trajectories").
 //!
 //! - **Variables** ([`Parametrisation`]): every tube's extension and rotation input at K
-//!   interior waypoints at fixed times t_j = j/(K + 1) (and the start's rotations, which do not
-//!   change the empty robot at t = 0), with the constraints built in: extensions within their
-//!   bounds and, by default, never decreasing; rotations within `max_rotation_excursion` of
-//!   the straight line from start to target; fixed rotations; the target reached exactly at
-//!   t = 1.
-//! - **Objective** E (eq. 14), by the same code as `cannula ftl`. A trial that does not
+//!   interior knots at fixed times t_j = 1 − (1 − j/(K + 1))², denser towards the end (and
+//!   the start's rotations, which do not change the empty robot at t = 0); extensions linear
+//!   and rotations on a cubic between knots; the constraints built in: extensions within
+//!   their bounds and, by default, never decreasing; rotations within
+//!   `max_rotation_excursion` of the straight line from start to target; fixed rotations;
+//!   the target reached exactly at t = 1.
+//! - **Objective** E (eq. 14), by the code of `cannula ftl` with the metric's refinement
+//!   tolerance relaxed to a relative 10⁻⁴ ([`SEARCH_TOLERANCE`]). A trial that does not
 //!   converge or snaps is infeasible: it gets a large finite value and is never returned.
 //! - **Method**: E is a maximum over pairs of shapes and arc lengths, so it is continuous but
 //!   not smooth (its minimiser sits where several pairs tie). CMA-ES (the `cmaes` crate) uses
@@ -31,8 +33,8 @@ mod objective;
 mod parametrisation;
 mod settings;
 
-pub use objective::INFEASIBLE;
-pub use parametrisation::Parametrisation;
+pub use objective::{INFEASIBLE, SEARCH_TOLERANCE};
+pub use parametrisation::{Parametrisation, KNOT_SPACING, SCHEDULE_POINTS};
 pub use settings::{OptimizeSettings, SettingError};
 
 use crate::analysis::ftl::analysis::{analyze, FtlReport};
