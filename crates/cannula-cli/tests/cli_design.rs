@@ -32,7 +32,7 @@ fn example_designs_and_the_written_file_is_exact_for_ftl() {
         "{text}"
     );
     assert!(
-        text.contains("steps = 200") && text.contains("samples = 1000"),
+        text.contains("steps = 200") && text.contains("samples = 500"),
         "{text}"
     );
 

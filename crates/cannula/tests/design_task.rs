@@ -24,7 +24,7 @@ fn defaults_and_json() {
     assert_eq!(t.design.max_tubes, 2);
     assert_eq!(t.design.clearance, 0.0);
     assert_eq!(t.design.stability_margin, 0.25);
-    assert_eq!((t.design.steps, t.design.samples), (200, 1000));
+    assert_eq!((t.design.steps, t.design.samples), (200, 500));
     let json = r#"{"catalog": [{"name": "a", "length": 0.3, "curvature": 10, "bending_stiffness": 1,
         "torsional_stiffness": 0.77}], "target": {"point": [0, 0, 0.1], "direction": [0, 0, 2]},
         "obstacles": [{"center": [0, 0, 0.05], "radius": 0.01}],

@@ -15,8 +15,10 @@ pub const DEFAULT_MAX_TUBES: usize = 2;
 pub const DEFAULT_STABILITY_MARGIN: f64 = 0.25;
 /// Default number of shapes of a design's deployment.
 pub const DEFAULT_STEPS: usize = 200;
-/// Default samples per shape of a design's deployment.
-pub const DEFAULT_SAMPLES: usize = 1000;
+/// Default samples per shape of a design's deployment: 500, half the paper's 1000, because
+/// the check's eq. 14 metric cannot prune an exact deployment and costs in proportion to the
+/// samples, while an exact deployment's E (about 1e-13 m) does not depend on them.
+pub const DEFAULT_SAMPLES: usize = 500;
 
 /// Where the tip must go.
 #[derive(Debug, Clone, PartialEq)]
