@@ -1,6 +1,6 @@
 // How responsive a `cannula view` page is in headless Chromium: the time from opening the
-// page to plotly.js having drawn it, then the time of every slider step (one animation frame
-// each, awaited and painted), then of a camera turn. A measurement, not a test (no timing is
+// page to plotly.js having drawn it, then the time of every slider step (one frame each,
+// awaited and painted), then of a camera turn. A measurement, not a test (no timing is
 // asserted anywhere); the figures are in docs/view.md.
 //
 //   npm install --prefix /tmp/pw playwright-core@1
@@ -14,6 +14,7 @@ const { chromium } = require("playwright-core");
 const path = require("path");
 
 function stats(ms) {
+  if (ms.length === 0) return { n: 0 };
   const s = [...ms].sort((a, b) => a - b);
   const q = (p) => s[Math.min(s.length - 1, Math.floor(p * s.length))];
   const mean = s.reduce((a, b) => a + b, 0) / s.length;
@@ -45,13 +46,22 @@ async function main() {
   const result = await page.evaluate(async () => {
     const painted = () => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
     const gd = document.getElementById("plot");
-    const frames = (gd._transitionData && gd._transitionData._frames) || [];
     const step = [];
-    for (let k = 0; k < frames.length; k++) {
+    // The page's own player (`window.cannulaShow`, Plotly.react on the animated traces);
+    // pages written before it have plotly.js animation frames instead.
+    const frames = (gd._transitionData && gd._transitionData._frames) || [];
+    const count = window.cannulaShow
+      ? Number(document.body.getAttribute("data-cannula-frames"))
+      : frames.length;
+    for (let k = 0; k < count; k++) {
       const t = performance.now();
-      await Plotly.animate(gd, [frames[k].name], {
-        mode: "immediate", frame: { duration: 0, redraw: true }, transition: { duration: 0 },
-      });
+      if (window.cannulaShow) {
+        await window.cannulaShow(k);
+      } else {
+        await Plotly.animate(gd, [frames[k].name], {
+          mode: "immediate", frame: { duration: 0, redraw: true }, transition: { duration: 0 },
+        });
+      }
       await painted();
       step.push(performance.now() - t);
     }
@@ -63,7 +73,7 @@ async function main() {
       await painted();
       turn.push(performance.now() - t);
     }
-    return { frames: frames.length, step, turn, traces: gd.data.length };
+    return { frames: count, step, turn, traces: gd.data.length };
   });
   await browser.close();
   const size = require("fs").statSync(page_file).size;

@@ -141,7 +141,8 @@ fn plot_files(
     ])
 }
 
-fn json_report(task: &DesignTask, report: &DesignReport) -> Value {
+/// The `--json` report (docs/design.md).
+pub fn json_report(task: &DesignTask, report: &DesignReport) -> Value {
     let candidates: Vec<Value> = report
         .designs
         .iter()

@@ -76,18 +76,21 @@ fn settings(args: &OptimizeArgs, file: &InputFile) -> Result<OptimizeSettings, C
     Ok(s)
 }
 
-/// Runs `cannula optimize`; returns the text for standard output.
-pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
+/// The optimisation `cannula optimize` runs for `args` on the loaded `file` (also drawn by
+/// `cannula view --optimize`): the result, its target and the time it took (s).
+pub fn search<'a>(
+    args: &OptimizeArgs,
+    file: &'a InputFile,
+    label: &str,
+) -> Result<(Optimized, &'a Configuration, f64, OptimizeSettings), CliError> {
     let options = args.solver.options()?;
-    let label = args.file.display().to_string();
-    let file = load_input(&args.file)?;
     let target = file.configuration.as_ref().ok_or_else(|| {
         CliError::new(format!(
             "{label}: configuration: missing table `[configuration]` (the target: `extension` \
              and `rotation` or `actuator_rotation`), which `cannula optimize` needs"
         ))
     })?;
-    let settings = settings(args, &file)?;
+    let settings = settings(args, file)?;
     let start = file
         .deployment
         .as_ref()
@@ -106,7 +109,7 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
     bar.finish();
     let seconds = clock.elapsed().as_secs_f64();
     let result = result.map_err(|source| CliError::Optimize {
-        file: label.clone(),
+        file: label.to_owned(),
         source,
     })?;
     let d = &result.deployment;
@@ -119,6 +122,16 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
                 .chain(w.configuration.rotation.values())
         })),
     )?;
+    Ok((result, target, seconds, settings))
+}
+
+/// Runs `cannula optimize`; returns the text for standard output.
+pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
+    // A bad solver flag is reported before the file is read.
+    args.solver.options()?;
+    let label = args.file.display().to_string();
+    let file = load_input(&args.file)?;
+    let (result, target, seconds, settings) = search(args, &file, &label)?;
 
     let toml = optimised_file(&label, &file, target, &result);
     let text = if args.json {
@@ -184,7 +197,13 @@ fn waypoints_json(d: &Deployment) -> Value {
     json!({ "steps": d.steps, "samples": d.samples, "waypoints": w })
 }
 
-fn json_report(r: &Optimized, args: &OptimizeArgs, seconds: f64, s: &OptimizeSettings) -> Value {
+/// The `--json` report (docs/json-output.md).
+pub fn json_report(
+    r: &Optimized,
+    args: &OptimizeArgs,
+    seconds: f64,
+    s: &OptimizeSettings,
+) -> Value {
     json!({
         "ftl_error": r.ftl_error,
         "baseline": { "together": r.baseline.together, "plan": r.baseline.plan },

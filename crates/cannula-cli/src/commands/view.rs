@@ -1,13 +1,20 @@
 //! `cannula view FILE [-o OUT.html]`: one self-contained interactive 3-D page of the file —
-//! its `[deployment]` animated (with the follow-the-leader analysis of `cannula ftl`), or its
-//! `[configuration]` solved (as `cannula solve` does). See `docs/view.md`.
+//! its `[deployment]` animated (with the follow-the-leader analysis of `cannula ftl`), its
+//! `[configuration]` solved (as `cannula solve` does), either under its `[loads]`; a design
+//! task's best design (as `cannula design` finds it); or, with `--optimize`, the deployment
+//! `cannula optimize` finds. See `docs/view.md`.
 
 use std::path::{Path, PathBuf};
 
-use cannula::ftl::analyze;
-use cannula::solve;
+use cannula::ftl::{analyze, analyze_loaded};
+use cannula::io::{is_task, load_task, InputFile};
+use cannula::mechanics::loaded::LoadedSolver;
+use cannula::model::Loads;
+use cannula::study::design::design;
+use cannula::{solve, SolverOptions};
 
 use super::load_input;
+use super::optimize::OptimizeArgs;
 use crate::error::CliError;
 use crate::output::{reading_length, write_file};
 use crate::view;
@@ -16,13 +23,40 @@ use crate::view;
 #[derive(Debug, clap::Args)]
 pub struct ViewArgs {
     /// Input file (.toml or .json) with the tubes and a [deployment] or a [configuration]
+    /// (and optional [loads]), or a design task ([[catalog]], [target], ...)
     pub file: PathBuf,
     /// Write the page here [default: FILE's name with .html, in the current folder]
     #[arg(short = 'o', long = "output", value_name = "OUT.html")]
     pub output: Option<PathBuf>,
     /// Draw the file's [configuration] even when it also has a [deployment]
-    #[arg(long)]
+    #[arg(long, conflicts_with = "optimize")]
     pub configuration: bool,
+    /// Run `cannula optimize` on FILE (its [configuration] is the target) and draw the
+    /// deployment it finds, with the baselines' E
+    #[arg(long)]
+    pub optimize: bool,
+    /// With --optimize: interior waypoints K (as `cannula optimize --knots`)
+    #[arg(long, value_name = "K", requires = "optimize")]
+    pub knots: Option<usize>,
+    /// With --optimize: E evaluations the search may spend
+    #[arg(long, value_name = "N", requires = "optimize")]
+    pub budget: Option<usize>,
+    /// With --optimize: seed of the search
+    #[arg(long, value_name = "S", requires = "optimize")]
+    pub seed: Option<u64>,
+    /// With --optimize: shapes of the optimised deployment
+    #[arg(long, value_name = "N", requires = "optimize")]
+    pub steps: Option<usize>,
+    /// With --optimize: samples per shape
+    #[arg(long, value_name = "M", requires = "optimize")]
+    pub samples: Option<usize>,
+    /// With --optimize: no progress bar
+    #[arg(long)]
+    pub quiet: bool,
+    /// With a design task: designs to rank (as `cannula design --top`); the page draws the
+    /// best [default: 5]
+    #[arg(long, value_name = "K")]
+    pub top: Option<usize>,
     #[command(flatten)]
     pub solver: super::SolverArgs,
 }
@@ -40,65 +74,200 @@ pub fn default_output(file: &Path) -> PathBuf {
 /// The page of a deployment as HTML (also used by `cannula reproduce`).
 pub fn deployment_html(
     label: &str,
+    robot: &cannula::Robot,
     deployment: &cannula::Deployment,
     report: &cannula::ftl::FtlReport,
 ) -> Result<String, CliError> {
     Ok(view::html(&view::deployment::page(
-        label, deployment, report,
+        label,
+        robot,
+        deployment,
+        report,
+        Default::default(),
     )?))
+}
+
+fn verdict(possible: bool) -> &'static str {
+    if possible {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+/// The loads of `file` when they are not zero (the loaded model applies).
+fn loads(file: &InputFile) -> Option<&Loads> {
+    file.loads.as_ref().filter(|l| !l.is_zero())
+}
+
+/// The page of a deployment, under the file's loads if any: (HTML, what it shows).
+fn deployment_page(
+    label: &str,
+    file: &InputFile,
+    deployment: &cannula::Deployment,
+    options: &SolverOptions,
+) -> Result<(String, String), CliError> {
+    let fail = |source| CliError::Deployment {
+        file: label.to_owned(),
+        source,
+    };
+    let (page, e, exact, frames) = match loads(file) {
+        Some(loads) => {
+            let report = analyze_loaded(&file.robot, deployment, options, loads).map_err(fail)?;
+            let unloaded = analyze(&file.robot, deployment, options).map_err(fail)?;
+            let points = view::deployment::frame_points(deployment.samples);
+            let extras = view::loads::deployment_extras(loads, &report, &unloaded, points);
+            let page = view::deployment::page(label, &file.robot, deployment, &report, extras)?;
+            (page, report.error.value, report.exact.possible, report.run.times.len())
+        }
+        None => {
+            let report = analyze(&file.robot, deployment, options).map_err(fail)?;
+            let page =
+                view::deployment::page(label, &file.robot, deployment, &report, Default::default())?;
+            (page, report.error.value, report.exact.possible, report.run.times.len())
+        }
+    };
+    let what = format!(
+        "the {}deployment, {frames} frames; E = {} (eq. 14), exact follow-the-leader: {}",
+        if loads(file).is_some() { "loaded " } else { "" },
+        reading_length(e),
+        verdict(exact)
+    );
+    Ok((view::html(&page), what))
+}
+
+/// The page of a configuration, under the file's loads if any.
+fn configuration_page(
+    label: &str,
+    file: &InputFile,
+    config: &cannula::Configuration,
+    options: &SolverOptions,
+) -> Result<(String, String), CliError> {
+    let fail = |source| CliError::Solve {
+        file: label.to_owned(),
+        source,
+    };
+    let extensions: Vec<f64> = config.extension.iter().map(|&e| e.max(0.0)).collect();
+    let (page, length) = match loads(file) {
+        Some(loads) => {
+            let mut solver = LoadedSolver::new(options.clone(), loads.clone()).map_err(fail)?;
+            let loaded = solver.solve(&file.robot, config).map_err(fail)?;
+            let unloaded = solve(&file.robot, config, options).map_err(fail)?;
+            let extras = view::loads::configuration_extras(loads, &loaded, &unloaded);
+            let page =
+                view::configuration::page(label, &file.robot, &extensions, &loaded, extras)?;
+            (page, loaded.length())
+        }
+        None => {
+            let solution = solve(&file.robot, config, options).map_err(fail)?;
+            let page = view::configuration::page(
+                label,
+                &file.robot,
+                &solution.extensions(),
+                &solution,
+                Default::default(),
+            )?;
+            (page, solution.length())
+        }
+    };
+    let what = format!(
+        "the solved [configuration]{}, robot length {}",
+        if loads(file).is_some() { " under [loads]" } else { "" },
+        reading_length(length)
+    );
+    Ok((view::html(&page), what))
+}
+
+/// The page of a design task's best design.
+fn design_page(
+    args: &ViewArgs,
+    label: &str,
+    options: &SolverOptions,
+) -> Result<(String, String), CliError> {
+    let top = args.top.unwrap_or(super::design::DEFAULT_TOP);
+    if top < 1 {
+        return Err(CliError::flag("top", "must be at least 1, got 0"));
+    }
+    let task = load_task(&args.file)?;
+    let report = design(&task, top, options).map_err(|source| CliError::Design {
+        file: label.to_owned(),
+        source: Box::new(source),
+    })?;
+    let json = super::design::json_report(&task, &report);
+    let page = view::design::page(label, &task, &report, json)?;
+    let best = &report.designs[0];
+    let what = format!(
+        "the best of {} designs ({}), its deployment in {} frames; tip error {}, E = {}",
+        report.designs.len(),
+        best.names.join(" + "),
+        report.best.run.times.len(),
+        reading_length(best.tip_error),
+        reading_length(report.best.error.value)
+    );
+    Ok((view::html(&page), what))
+}
+
+/// The page of `cannula optimize`'s result for FILE.
+fn optimize_page(args: &ViewArgs, label: &str) -> Result<(String, String), CliError> {
+    let oargs = OptimizeArgs {
+        file: args.file.clone(),
+        output: None,
+        json: true,
+        knots: args.knots,
+        budget: args.budget,
+        seed: args.seed,
+        steps: args.steps,
+        samples: args.samples,
+        quiet: args.quiet,
+        solver: args.solver.clone(),
+    };
+    let file = load_input(&args.file)?;
+    let (result, _, seconds, settings) = super::optimize::search(&oargs, &file, label)?;
+    let json = super::optimize::json_report(&result, &oargs, seconds, &settings);
+    let page = view::optimize::page(label, &file.robot, &result, json)?;
+    let what = format!(
+        "the optimised deployment, {} frames; E = {} (eq. 14; all together: {})",
+        result.report.run.times.len(),
+        reading_length(result.ftl_error),
+        result
+            .baseline
+            .together
+            .map_or_else(|| "failed".to_owned(), reading_length)
+    );
+    Ok((view::html(&page), what))
 }
 
 /// Runs `cannula view`; returns the text for standard output.
 pub fn run(args: &ViewArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
-    let file = load_input(&args.file)?;
     let out = args
         .output
         .clone()
         .unwrap_or_else(|| default_output(&args.file));
-    let deployment = file.deployment.as_ref().filter(|_| !args.configuration);
-    let (html, what) = match (deployment, &file.configuration) {
-        (Some(deployment), _) => {
-            let report = analyze(&file.robot, deployment, &options).map_err(|source| {
-                CliError::Deployment {
-                    file: label.clone(),
-                    source,
-                }
-            })?;
-            let html = deployment_html(&label, deployment, &report)?;
-            let what = format!(
-                "the deployment, {} frames; E = {} (eq. 14), exact follow-the-leader: {}",
-                report.run.times.len(),
-                reading_length(report.error.value),
-                if report.exact.possible { "yes" } else { "no" }
-            );
-            (html, what)
-        }
-        (None, Some(config)) => {
-            let solution =
-                solve(&file.robot, config, &options).map_err(|source| CliError::Solve {
-                    file: label.clone(),
-                    source,
-                })?;
-            let html = view::html(&view::configuration::page(&label, &file, &solution)?);
-            let what = format!(
-                "the solved [configuration], robot length {}",
-                reading_length(solution.length())
-            );
-            (html, what)
-        }
-        (None, None) if args.configuration => {
-            return Err(CliError::new(format!(
-                "{label}: configuration: missing table `[configuration]` (with `extension` and \
-                 `rotation` or `actuator_rotation`), which `cannula view --configuration` needs"
-            )))
-        }
-        (None, None) => {
-            return Err(CliError::new(format!(
-                "{label}: deployment: missing table `[deployment]` (or `[configuration]`), one of \
-                 which `cannula view` needs"
-            )))
+    let (html, what) = if args.optimize {
+        optimize_page(args, &label)?
+    } else if is_task(&args.file) {
+        design_page(args, &label, &options)?
+    } else {
+        let file = load_input(&args.file)?;
+        let deployment = file.deployment.as_ref().filter(|_| !args.configuration);
+        match (deployment, &file.configuration) {
+            (Some(deployment), _) => deployment_page(&label, &file, deployment, &options)?,
+            (None, Some(config)) => configuration_page(&label, &file, config, &options)?,
+            (None, None) if args.configuration => {
+                return Err(CliError::new(format!(
+                    "{label}: configuration: missing table `[configuration]` (with `extension` \
+                     and `rotation` or `actuator_rotation`), which `cannula view \
+                     --configuration` needs"
+                )))
+            }
+            (None, None) => {
+                return Err(CliError::new(format!(
+                    "{label}: deployment: missing table `[deployment]` (or `[configuration]`), \
+                     one of which `cannula view` needs"
+                )))
+            }
         }
     };
     write_file(&out, html.as_bytes())?;

@@ -1,22 +1,33 @@
 //! The page of one solved configuration: the backbone, each part of it drawn in the colour of
 //! the outermost tube there (as a tube of its real outer diameter when the file gives
-//! diameters, else as a line, thicker for outer tubes), and the tube ends marked.
+//! diameters, else as a line, thicker for outer tubes), and the tube ends marked. Under
+//! `[loads]` the shape is the loaded model's, with the loads as arrows and the unloaded shape
+//! faint ([`super::loads`]).
 
-use cannula::io::InputFile;
-use cannula::{Backbone, Solution};
+use cannula::mechanics::Equilibrium;
+use cannula::Robot;
 use nalgebra::Vector3;
-use plotly::common::{HoverInfo, Line, Marker, MarkerSymbol, Mode};
-use plotly::{Mesh3D, Plot, Scatter3D};
-use serde_json::{json, Value};
+use plotly::Plot;
+use serde_json::{json, Map, Value};
 
-use super::scene::{self, colour, columns, draw_mm, Bounds, HOVER_POINT, MAX_DRAWN_POINTS};
-use super::Page;
-use crate::commands::tube_label;
+use super::scene::{self, colour, columns, draw_mm, raw, Bounds, HOVER_POINT, MAX_DRAWN_POINTS};
+use super::{tube_name, Page};
 use crate::error::CliError;
 use crate::output::{ensure_finite, fixed};
 
-/// Vertices around each ring of a tube's surface.
-const AROUND: usize = 16;
+/// What a loaded configuration's page adds: traces, the points they reach (m), title lines
+/// and data keys.
+#[derive(Default)]
+pub struct Extras {
+    /// Traces drawn after the shape (plotly.js JSON).
+    pub traces: Vec<Value>,
+    /// Points the scene must hold (m).
+    pub points: Vec<Vector3<f64>>,
+    /// Lines added to the title.
+    pub title: Vec<String>,
+    /// Keys added to the page's data.
+    pub data: Map<String, Value>,
+}
 
 /// A part of the backbone, from `from` to `to` (m), where tube `tube` (0-based) is the
 /// outermost one present.
@@ -72,36 +83,32 @@ fn spaced(a: f64, b: f64, n: usize) -> Vec<f64> {
 
 /// The surface of a tube of outer diameter `od` around the backbone at arc lengths `s`:
 /// rings in the backbone's frame (x, y axes of R(s)), joined by triangles.
-fn tube_mesh(solution: &Solution, s: &[f64], od: f64) -> Box<Mesh3D<f64, f64, f64>> {
-    let r = od / 2.0;
-    let mut vertices = Vec::with_capacity(s.len() * AROUND);
-    for &si in s {
-        let (p, frame) = solution.pose(si);
-        let (ex, ey) = (frame.column(0).into_owned(), frame.column(1).into_owned());
-        for a in 0..AROUND {
-            let phi = std::f64::consts::TAU * a as f64 / AROUND as f64;
-            vertices.push(p + (ex * phi.cos() + ey * phi.sin()) * r);
-        }
-    }
-    let (mut i, mut j, mut k) = (Vec::new(), Vec::new(), Vec::new());
-    for ring in 0..s.len().saturating_sub(1) {
-        for a in 0..AROUND {
-            let (v0, v1) = (ring * AROUND + a, ring * AROUND + (a + 1) % AROUND);
-            let (w0, w1) = (v0 + AROUND, v1 + AROUND);
-            i.extend([v0, v1]);
-            j.extend([v1, w1]);
-            k.extend([w0, w0]);
-        }
-    }
-    let (x, y, z) = columns(&vertices);
-    Mesh3D::new(x, y, z, Some(i), Some(j), Some(k))
+pub fn tube_mesh<S: Equilibrium>(solution: &S, s: &[f64], od: f64, attributes: Value) -> Value {
+    let rings: Vec<_> = s
+        .iter()
+        .map(|&si| {
+            let frame = solution.frame(si);
+            (
+                solution.position(si),
+                frame.column(0).into_owned(),
+                frame.column(1).into_owned(),
+            )
+        })
+        .collect();
+    scene::tube_surface(&rings, od / 2.0, attributes)
 }
 
 /// The traces of one part: its centreline (hover: s and position) and, with a diameter, the
 /// tube's surface.
-fn part_traces(file: &InputFile, solution: &Solution, part: &Part, first: bool, plot: &mut Plot) {
-    let tube = &file.robot.tubes()[part.tube];
-    let label = tube_label(file, part.tube);
+fn part_traces<S: Equilibrium>(
+    robot: &Robot,
+    solution: &S,
+    part: &Part,
+    first: bool,
+    plot: &mut Plot,
+) {
+    let tube = &robot.tubes()[part.tube];
+    let label = tube_name(robot, part.tube);
     let n = ((MAX_DRAWN_POINTS as f64 * (part.to - part.from) / solution.length()).ceil() as usize)
         .max(2);
     let s = spaced(part.from, part.to, n);
@@ -117,64 +124,71 @@ fn part_traces(file: &InputFile, solution: &Solution, part: &Part, first: bool, 
         None => 5.0 + 4.0 * part.tube as f64,
     };
     let group = format!("tube{}", part.tube);
-    plot.add_trace(
-        Scatter3D::new(x, y, z)
-            .name(name.clone())
-            .legend_group(group.clone())
-            .show_legend(first)
-            .mode(Mode::Lines)
-            .line(Line::new().width(width).color(colour(part.tube)))
-            .custom_data(s.iter().map(|&v| draw_mm(v)).collect::<Vec<_>>())
-            .hover_template(format!("{label}<br>{HOVER_POINT}<extra></extra>")),
-    );
+    plot.add_trace(raw(json!({
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": name,
+        "legendgroup": group,
+        "showlegend": first,
+        "x": x, "y": y, "z": z,
+        "line": {"width": width, "color": colour(part.tube)},
+        "customdata": s.iter().map(|&v| draw_mm(v)).collect::<Vec<_>>(),
+        "hovertemplate": format!("{label}<br>{HOVER_POINT}<extra></extra>"),
+    })));
     if let Some(d) = od {
-        plot.add_trace(
-            tube_mesh(solution, &s, d)
-                .name(name)
-                .legend_group(group)
-                .show_legend(false)
-                .color(colour(part.tube))
-                .opacity(0.45)
-                .hover_info(HoverInfo::Skip),
-        );
+        plot.add_trace(raw(tube_mesh(
+            solution,
+            &s,
+            d,
+            json!({
+                "name": name,
+                "legendgroup": group,
+                "showlegend": false,
+                "color": colour(part.tube),
+                "opacity": 0.45,
+            }),
+        )));
     }
 }
 
 /// Markers at the base and at every tube's end (s = e_i, tubes present only).
-fn ends(file: &InputFile, solution: &Solution, plot: &mut Plot) {
+fn ends<S: Equilibrium>(robot: &Robot, extensions: &[f64], solution: &S, plot: &mut Plot) {
     let mut points = vec![Vector3::zeros()];
     let mut s = vec![0.0];
     let mut text = vec!["base (s = 0)".to_owned()];
-    for (i, &e) in solution.extensions().iter().enumerate() {
+    for (i, &e) in extensions.iter().enumerate() {
         if e > 0.0 {
             points.push(solution.position(e));
             s.push(draw_mm(e));
-            text.push(format!("end of {}", tube_label(file, i)));
+            text.push(format!("end of {}", tube_name(robot, i)));
         }
     }
     let (x, y, z) = columns(&points);
-    plot.add_trace(
-        Scatter3D::new(x, y, z)
-            .name("base and tube ends")
-            .mode(Mode::Markers)
-            .marker(
-                Marker::new()
-                    .size(5)
-                    .symbol(MarkerSymbol::Diamond)
-                    .color("black"),
-            )
-            .custom_data(s)
-            .hover_text_array(text)
-            .hover_template(format!("%{{hovertext}}<br>{HOVER_POINT}<extra></extra>")),
-    );
+    plot.add_trace(raw(json!({
+        "type": "scatter3d",
+        "mode": "markers",
+        "name": "base and tube ends",
+        "x": x, "y": y, "z": z,
+        "marker": {"size": 5, "symbol": "diamond", "color": "black"},
+        "customdata": s,
+        "hovertext": text,
+        "hovertemplate": format!("%{{hovertext}}<br>{HOVER_POINT}<extra></extra>"),
+    })));
 }
 
 /// The data the page states, unrounded (SI units): the keys of `cannula solve --json` (the
 /// backbone at the drawn points) and the parts.
-fn data(label: &str, file: &InputFile, solution: &Solution, b: &Backbone, parts: &[Part]) -> Value {
-    let tip = solution.tip_position();
-    let tubes: Vec<Value> = solution
-        .extensions()
+fn data<S: Equilibrium>(
+    label: &str,
+    robot: &Robot,
+    extensions: &[f64],
+    solution: &S,
+    positions: &[Vector3<f64>],
+    s: &[f64],
+    parts: &[Part],
+) -> Value {
+    let tip = solution.position(solution.length());
+    let tubes: Vec<Value> = extensions
         .iter()
         .enumerate()
         .map(|(i, &e)| {
@@ -183,10 +197,10 @@ fn data(label: &str, file: &InputFile, solution: &Solution, b: &Backbone, parts:
                 [p.x, p.y, p.z]
             });
             json!({
-                "name": file.robot.tubes()[i].name,
+                "name": robot.tubes()[i].name,
                 "extension": e,
                 "end": end,
-                "outer_diameter": file.robot.tubes()[i].outer_diameter,
+                "outer_diameter": robot.tubes()[i].outer_diameter,
             })
         })
         .collect();
@@ -196,8 +210,8 @@ fn data(label: &str, file: &InputFile, solution: &Solution, b: &Backbone, parts:
         "length": solution.length(),
         "tip_position": [tip.x, tip.y, tip.z],
         "backbone": {
-            "s": b.s,
-            "position": b.position.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+            "s": s,
+            "position": positions.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
         },
         "tubes": tubes,
         "parts": parts.iter().map(|p| json!({"tube": p.tube + 1, "from": p.from, "to": p.to}))
@@ -205,44 +219,71 @@ fn data(label: &str, file: &InputFile, solution: &Solution, b: &Backbone, parts:
     })
 }
 
-/// The page of a solved configuration of `file`. `label` names the file.
-pub fn page(label: &str, file: &InputFile, solution: &Solution) -> Result<Page, CliError> {
-    let b = solution.sample(MAX_DRAWN_POINTS);
-    let tip = solution.tip_position();
+/// The page of a solved configuration of `robot` with tube extensions `extensions` (the
+/// solution's; a tube with e ≤ 0 is not present), with `extras`. `label` names the file.
+pub fn page<S: Equilibrium>(
+    label: &str,
+    robot: &Robot,
+    extensions: &[f64],
+    solution: &S,
+    extras: Extras,
+) -> Result<Page, CliError> {
+    let count = MAX_DRAWN_POINTS;
+    let mut positions = Vec::with_capacity(count);
+    solution.sample_positions(count, &mut positions);
+    let l = solution.length();
+    let s: Vec<f64> = (0..count)
+        .map(|m| cannula::geometry::sample_arc_length(l, m, count))
+        .collect();
+    let tip = solution.position(l);
     ensure_finite(
         &format!("{label}: the solution"),
-        b.s.iter()
-            .chain(b.position.iter().flatten())
+        s.iter()
+            .chain(positions.iter().flatten())
             .chain(tip.iter()),
     )?;
-    let parts = parts(&solution.extensions(), solution.length());
+    let parts = parts(extensions, l);
     let mut plot = Plot::new();
-    let mut seen = vec![false; file.robot.len()];
+    let mut seen = vec![false; robot.len()];
     for part in &parts {
-        part_traces(file, solution, part, !seen[part.tube], &mut plot);
+        part_traces(robot, solution, part, !seen[part.tube], &mut plot);
         seen[part.tube] = true;
     }
-    ends(file, solution, &mut plot);
-    let title = format!(
+    ends(robot, extensions, solution, &mut plot);
+    for t in extras.traces {
+        plot.add_trace(raw(t));
+    }
+    let mut title = format!(
         "{} — solved shape, robot length {} mm, tip at ({}, {}, {}) mm",
         super::escape_plotly(label),
-        fixed(solution.length() * 1e3, 2),
+        fixed(l * 1e3, 2),
         fixed(tip.x * 1e3, 3),
         fixed(tip.y * 1e3, 3),
         fixed(tip.z * 1e3, 3)
     );
+    for line in &extras.title {
+        title.push_str("<br>");
+        title.push_str(line);
+    }
     let mut bounds = Bounds::new();
-    bounds.extend(&b.position);
+    bounds.extend(&positions);
+    bounds.extend(&extras.points);
     plot.set_layout(scene::layout(&title, &bounds, &tip));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
             .responsive(true),
     );
+    let mut data = data(label, robot, extensions, solution, &positions, &s, &parts);
+    for (k, v) in extras.data {
+        data[k] = v;
+    }
     Ok(Page {
         title: format!("{label}: configuration — cannula view"),
         plot,
-        data: data(label, file, solution, &b, &parts),
+        layout: Value::Null,
+        data,
+        player: None,
     })
 }
 

@@ -1,32 +1,29 @@
 //! The page of a deployment: every shape on a time slider with a play button, the tip's path,
 //! the current shape coloured by its deviation d_k(s) from the earlier shapes
-//! ([`cannula::ftl::deviation_along`], eq. 14 along s), the worst pair of eq. 14 marked, and E
-//! with the exact-FTL verdict in the title.
+//! ([`cannula::ftl::deviation_along`], eq. 14 along s), the worst pair of eq. 14 marked, E
+//! with the exact-FTL verdict in the title, and beside it each tube's extension and rotation
+//! against t ([`super::joints`]).
+//!
+//! The other deployment pages (a design, an optimised deployment, a deployment under loads)
+//! are this page with [`Extras`]: more traces, animated or not, title lines and data.
 
 use cannula::ftl::{deviation_along, FtlReport};
-use cannula::{Backbone, Deployment};
+use cannula::geometry::sample_arc_length;
+use cannula::mechanics::Equilibrium;
+use cannula::{Deployment, Robot};
 use nalgebra::Vector3;
-use plotly::common::{
-    ColorBar, ColorScale, ColorScalePalette, DashType, Line, Marker, MarkerSymbol, Mode, Title,
-};
-use plotly::layout::update_menu::{ButtonBuilder, UpdateMenu, UpdateMenuDirection, UpdateMenuType};
-use plotly::layout::{
-    Animation, AnimationMode, AnimationOptions, Frame, FrameSettings, Slider, SliderCurrentValue,
-    SliderMethod, SliderStep, TransitionSettings,
-};
-use plotly::{Plot, Scatter3D, Trace, Traces};
-use serde_json::{json, Value};
+use plotly::Plot;
+use serde_json::{json, Map, Value};
 
-use super::scene::{
-    self, columns, draw_mm, draw_small_mm, drawn_points, Bounds, Values, HOVER_POINT,
-};
-use super::Page;
+use super::scene::{self, columns, draw_mm, draw_small_mm, frame_mm, raw, Bounds, HOVER_POINT};
+use super::{joints, Page, Player};
 use crate::error::CliError;
 use crate::output::{ensure_finite, fixed, reading_length};
 
-/// Most points drawn per shape of a deployment (fewer than for one shape: every frame
-/// carries its shape).
-const FRAME_POINTS: usize = 151;
+/// Most points drawn per shape of a deployment: every frame carries its shape, so they are
+/// decimated for drawing to this many evenly spaced arc lengths (the numbers the page states
+/// are not).
+pub const FRAME_POINTS: usize = 101;
 
 /// Ghost shapes drawn in grey behind the current one (evenly spread over the steps).
 const GHOSTS: usize = 20;
@@ -35,40 +32,56 @@ const GHOSTS: usize = 20;
 /// solver's accuracy (d ~ 1e-10 m) is drawn uniformly at the bottom of the scale.
 const COLOUR_FLOOR: f64 = 1e-6;
 
-/// The shapes as drawn: samples and deviations of each step.
-struct Drawn {
-    shapes: Vec<Backbone>,
-    deviation: Vec<Vec<f64>>,
-    top: f64,
+/// What a kind of deployment page adds to the plain one.
+#[derive(Default)]
+pub struct Extras {
+    /// The page's kind, `data.kind` (default `"deployment"`).
+    pub kind: Option<&'static str>,
+    /// Lines added to the title (plotly label text, escaped).
+    pub title: Vec<String>,
+    /// Traces drawn under the animated ones (plotly.js JSON).
+    pub traces: Vec<Value>,
+    /// Animated traces: the trace and its update at every step (see [`Player`]).
+    pub animated: Vec<(Value, Vec<Value>)>,
+    /// Points the scene must hold (m).
+    pub points: Vec<Vector3<f64>>,
+    /// Keys added to the page's data.
+    pub data: Map<String, Value>,
 }
 
-fn drawn(report: &FtlReport, points: usize, label: &str) -> Result<Drawn, CliError> {
-    let sols = &report.run.solutions;
-    let shapes: Vec<Backbone> = sols.iter().map(|s| s.sample(points)).collect();
-    let deviation = deviation_along(sols, points);
-    let what = format!("{label}: a shape of the deployment");
-    for (b, d) in shapes.iter().zip(&deviation) {
-        ensure_finite(
-            &what,
-            b.s.iter().chain(b.position.iter().flatten()).chain(d),
-        )?;
+/// A shape as drawn: its arc lengths and positions at the drawn points.
+pub struct Drawn {
+    /// Arc lengths (m).
+    pub s: Vec<f64>,
+    /// Positions (m).
+    pub position: Vec<Vector3<f64>>,
+}
+
+/// Shape `shape` at `points` evenly spaced arc lengths (the samples of eq. 14's sampler).
+pub fn drawn<S: Equilibrium>(shape: &S, points: usize) -> Drawn {
+    let mut position = Vec::with_capacity(points);
+    shape.sample_positions(points, &mut position);
+    let l = shape.length();
+    Drawn {
+        s: (0..points).map(|m| sample_arc_length(l, m, points)).collect(),
+        position,
     }
-    let top = deviation
-        .iter()
-        .flatten()
-        .fold(COLOUR_FLOOR, |m, &d| m.max(d));
-    Ok(Drawn {
-        shapes,
-        deviation,
-        top,
-    })
 }
 
-fn s_mm(b: &Backbone) -> Vec<f64> {
-    b.s.iter().map(|&s| draw_mm(s)).collect()
+/// Points drawn per shape of a deployment of `samples` samples.
+pub fn frame_points(samples: usize) -> usize {
+    samples.clamp(2, FRAME_POINTS)
 }
 
-fn verdict(report: &FtlReport) -> &'static str {
+/// The frame update of a line: its coordinates (mm, to 1 µm) and its length (for the arc
+/// lengths of the hover read-out).
+pub fn line_frame(d: &Drawn) -> Value {
+    let col = |a: usize| -> Vec<f64> { d.position.iter().map(|p| frame_mm(p[a])).collect() };
+    let l = d.s.last().copied().unwrap_or(0.0);
+    json!({"x": col(0), "y": col(1), "z": col(2), "L": frame_mm(l)})
+}
+
+fn verdict<S>(report: &FtlReport<S>) -> &'static str {
     if report.exact.possible {
         "yes"
     } else {
@@ -77,7 +90,7 @@ fn verdict(report: &FtlReport) -> &'static str {
 }
 
 /// The title: E, where it is reached and the exact-FTL verdict with its reason.
-fn title(label: &str, report: &FtlReport) -> String {
+fn title<S>(label: &str, report: &FtlReport<S>, extra: &[String]) -> String {
     let e = &report.error;
     let worst = match e.worst {
         Some(w) => format!(
@@ -88,244 +101,195 @@ fn title(label: &str, report: &FtlReport) -> String {
         ),
         None => String::new(),
     };
-    format!(
+    let mut t = format!(
         "{} — follow-the-leader error E = {} (eq. 14){worst}<br>exact follow-the-leader \
-         (Sec. IV–V): {}<br><span style=\"font-size: 12px\"><i>{}</i></span>",
+         (Sec. IV–V): {}",
         super::escape_plotly(label),
         reading_length(e.value),
         verdict(report),
-        super::escape_plotly(&report.exact.reason)
-    )
-}
-
-/// The current shape k, coloured by d_k(s).
-fn current_shape(d: &Drawn, k: usize, t: f64, dk: f64) -> Box<dyn Trace> {
-    let b = &d.shapes[k];
-    let (x, y, z) = columns(&b.position);
-    let colours: Vec<f64> = d.deviation[k].iter().map(|&v| draw_small_mm(v)).collect();
-    let (top, scale) = (
-        draw_small_mm(d.top),
-        ColorScale::Palette(ColorScalePalette::Viridis),
     );
-    Scatter3D::new(x, y, z)
-        .name(format!(
-            "shape at t = {}, d(t) = {}",
-            fixed(t, 4),
-            reading_length(dk)
-        ))
-        .mode(Mode::LinesMarkers)
-        .custom_data(s_mm(b))
-        .hover_template(format!(
-            "t = {}<br>{HOVER_POINT}<br>d = %{{marker.color:.4g}} mm<extra></extra>",
-            fixed(t, 4)
-        ))
-        .line(
-            Line::new()
-                .width(8.0)
-                .color(Values(colours.clone()))
-                .color_scale(scale.clone())
-                .cmin(0.0)
-                .cmax(top),
-        )
-        .marker(
-            Marker::new()
-                .size(3)
-                .color_array(colours)
-                .color_scale(scale)
-                .cmin(0.0)
-                .cmax(top)
-                .show_scale(true)
-                .color_bar(
-                    ColorBar::new()
-                        .title(Title::with_text("d(s) from earlier shapes (mm)"))
-                        .x(1.0),
-                ),
-        )
+    for line in extra {
+        t.push_str("<br>");
+        t.push_str(line);
+    }
+    t.push_str(&format!(
+        "<br><span style=\"font-size: 12px\"><i>{}</i></span>",
+        super::escape_plotly(&report.exact.reason)
+    ));
+    t
 }
 
-fn tip_marker(tip: &Vector3<f64>, t: f64) -> Box<dyn Trace> {
-    Scatter3D::new(
-        vec![draw_mm(tip.x)],
-        vec![draw_mm(tip.y)],
-        vec![draw_mm(tip.z)],
-    )
-    .name(format!("tip at t = {}", fixed(t, 4)))
-    .mode(Mode::Markers)
-    .marker(Marker::new().size(6).color("black"))
-    .hover_template("tip<br>x = %{x:.3f} mm<br>y = %{y:.3f} mm<br>z = %{z:.3f} mm")
+/// The current shape: a line coloured by d(s), with its colour bar; its points come with
+/// the frames.
+fn current_shape(top: f64) -> Value {
+    json!({
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": "current shape",
+        "x": [], "y": [], "z": [],
+        "line": {
+            "width": 8,
+            "color": [],
+            "colorscale": "Viridis",
+            "cmin": 0.0,
+            "cmax": draw_small_mm(top),
+            "showscale": true,
+            "colorbar": {
+                "title": {"text": "d(s) from earlier shapes (mm)", "side": "right"},
+                "x": joints::SCENE_RIGHT, "len": 0.55, "y": 0.35, "thickness": 14,
+            },
+        },
+        "hovertemplate": "t = %{meta:.4f}<br>s = %{customdata[0]:.2f} mm<br>x = %{x:.3f} mm<br>\
+                          y = %{y:.3f} mm<br>z = %{z:.3f} mm<br>d = %{customdata[1]:.4g} mm\
+                          <extra></extra>",
+    })
 }
 
-fn tip_path(report: &FtlReport) -> Box<dyn Trace> {
-    let tips: Vec<Vector3<f64>> = report
-        .run
-        .solutions
-        .iter()
-        .map(|s| s.tip_position())
-        .collect();
+fn current_frame(d: &Drawn, deviation: &[f64], t: f64, dk: f64) -> Value {
+    let mut f = line_frame(d);
+    f["c"] = json!(deviation.iter().map(|&v| draw_small_mm(v)).collect::<Vec<_>>());
+    f["name"] = json!(format!(
+        "shape at t = {}, d(t) = {}",
+        fixed(t, 4),
+        reading_length(dk)
+    ));
+    f["meta"] = json!(t);
+    f
+}
+
+fn tip_marker() -> Value {
+    json!({
+        "type": "scatter3d",
+        "mode": "markers",
+        "name": "tip",
+        "x": [], "y": [], "z": [],
+        "marker": {"size": 6, "color": "black"},
+        "hovertemplate": "tip at t = %{meta:.4f}<br>x = %{x:.3f} mm<br>y = %{y:.3f} mm<br>\
+                          z = %{z:.3f} mm<extra></extra>",
+    })
+}
+
+fn tip_frame(tip: &Vector3<f64>, t: f64) -> Value {
+    json!({
+        "x": [frame_mm(tip.x)], "y": [frame_mm(tip.y)], "z": [frame_mm(tip.z)],
+        "name": format!("tip at t = {}", fixed(t, 4)),
+        "meta": t,
+    })
+}
+
+/// The path of the tips of `shapes`, dotted.
+pub fn tip_path<S: Equilibrium>(shapes: &[S], times: &[f64], name: &str, colour: &str) -> Value {
+    let tips: Vec<Vector3<f64>> = shapes.iter().map(|s| s.position(s.length())).collect();
     let (x, y, z) = columns(&tips);
-    Scatter3D::new(x, y, z)
-        .name("path of the tip")
-        .mode(Mode::Lines)
-        .line(
-            Line::new()
-                .width(4.0)
-                .color("rgb(20, 20, 20)")
-                .dash(DashType::Dot),
-        )
-        .custom_data(report.run.times.clone())
-        .hover_template(
-            "tip at t = %{customdata:.4f}<br>x = %{x:.3f} mm<br>y = %{y:.3f} mm<br>\
-             z = %{z:.3f} mm<extra></extra>",
-        )
+    json!({
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": name,
+        "x": x, "y": y, "z": z,
+        "line": {"width": 4, "color": colour, "dash": "dot"},
+        "customdata": times,
+        "hovertemplate": format!("{name}<br>t = %{{customdata:.4f}}<br>x = %{{x:.3f}} mm<br>\
+                                  y = %{{y:.3f}} mm<br>z = %{{z:.3f}} mm<extra></extra>"),
+    })
 }
 
-fn shape_line(
-    b: &Backbone,
-    name: String,
-    colour: &str,
-    width: f64,
-    t: f64,
-) -> Box<Scatter3D<f64, f64, f64>> {
-    let (x, y, z) = columns(&b.position);
-    Scatter3D::new(x, y, z)
-        .name(name)
-        .mode(Mode::Lines)
-        .line(Line::new().width(width).color(colour.to_owned()))
-        .custom_data(s_mm(b))
-        .hover_template(format!(
-            "shape at t = {}<br>{HOVER_POINT}<extra></extra>",
-            fixed(t, 4)
-        ))
-}
-
-/// Grey shapes at about [`GHOSTS`] times, the last one included.
-fn ghosts(d: &Drawn, times: &[f64], plot: &mut Plot) {
+/// Grey shapes at about [`GHOSTS`] times, the last one included, as one trace.
+fn ghosts(shapes: &[Drawn], times: &[f64]) -> Value {
     let n = times.len();
     let every = n.div_ceil(GHOSTS).max(1);
-    let picks: Vec<usize> = (0..n).rev().step_by(every).collect();
-    for (j, &k) in picks.iter().rev().enumerate() {
-        let trace = shape_line(
-            &d.shapes[k],
-            format!("shapes every {every} steps"),
-            "rgb(185, 185, 185)",
-            2.0,
-            times[k],
-        )
-        .legend_group("ghosts")
-        .show_legend(j == 0);
-        plot.add_trace(trace);
+    let mut picks: Vec<usize> = (0..n).rev().step_by(every).collect();
+    picks.reverse();
+    let lines: Vec<Vec<Vector3<f64>>> = picks.iter().map(|&k| shapes[k].position.clone()).collect();
+    let [x, y, z] = scene::gapped(&lines);
+    let mut custom: Vec<Value> = Vec::new();
+    for (i, &k) in picks.iter().enumerate() {
+        if i > 0 {
+            custom.push(Value::Null);
+        }
+        custom.extend(shapes[k].s.iter().map(|&s| json!([frame_mm(s), times[k]])));
     }
+    json!({
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": format!("shapes every {every} steps"),
+        "x": x, "y": y, "z": z,
+        "connectgaps": false,
+        "line": {"width": 2, "color": "rgb(185, 185, 185)"},
+        "customdata": custom,
+        "hovertemplate": "shape at t = %{customdata[1]:.4f}<br>s = %{customdata[0]:.2f} mm<br>\
+                          x = %{x:.3f} mm<br>y = %{y:.3f} mm<br>z = %{z:.3f} mm<extra></extra>",
+    })
+}
+
+fn shape_line(d: &Drawn, name: String, colour: &str, dash: &str, t: f64) -> Value {
+    let (x, y, z) = columns(&d.position);
+    json!({
+        "type": "scatter3d",
+        "mode": "lines",
+        "name": name,
+        "legendgroup": "worst",
+        "x": x, "y": y, "z": z,
+        "line": {"width": 3, "color": colour, "dash": dash},
+        "customdata": d.s.iter().map(|&s| draw_mm(s)).collect::<Vec<_>>(),
+        "hovertemplate": format!("shape at t = {}<br>{HOVER_POINT}<extra></extra>", fixed(t, 4)),
+    })
 }
 
 /// The worst pair: its two shapes, dashed, and the segment of length E between them.
-fn worst_pair(report: &FtlReport, d: &Drawn, plot: &mut Plot) {
-    let Some(w) = report.error.worst else { return };
+fn worst_pair<S: Equilibrium>(report: &FtlReport<S>, shapes: &[Drawn]) -> Vec<Value> {
+    let Some(w) = report.error.worst else {
+        return Vec::new();
+    };
     let sols = &report.run.solutions;
+    let mut out = Vec::new();
     for (k, t, name, colour) in [
         (w.k1, w.t1, "t1", "rgb(255, 127, 14)"),
         (w.k2, w.t2, "t2", "rgb(214, 39, 40)"),
     ] {
-        let trace = shape_line(
-            &d.shapes[k],
+        out.push(shape_line(
+            &shapes[k],
             format!("worst pair: shape at {name} = {}", fixed(t, 4)),
             colour,
-            3.0,
+            "dash",
             t,
-        )
-        .line(Line::new().width(3.0).color(colour).dash(DashType::Dash))
-        .legend_group("worst");
-        plot.add_trace(trace);
+        ));
     }
     let ends = [sols[w.k1].position(w.s), sols[w.k2].position(w.s)];
     let (x, y, z) = columns(&ends);
     let s = draw_mm(w.s);
-    plot.add_trace(
-        Scatter3D::new(x, y, z)
-            .name(format!(
-                "E = {} at s = {} mm",
-                reading_length(report.error.value),
-                fixed(w.s * 1e3, 2)
-            ))
-            .legend_group("worst")
-            .mode(Mode::LinesMarkers)
-            .line(Line::new().width(6.0).color("rgb(214, 39, 40)"))
-            .marker(
-                Marker::new()
-                    .size(5)
-                    .symbol(MarkerSymbol::Diamond)
-                    .color("rgb(214, 39, 40)"),
-            )
-            .custom_data(vec![s, s])
-            .hover_template(format!(
-                "worst pair of eq. 14: E = {}<br>{HOVER_POINT}<extra></extra>",
-                reading_length(report.error.value)
-            )),
-    );
-}
-
-/// Play and pause buttons.
-fn buttons() -> UpdateMenu {
-    let play = Animation::all_frames().options(
-        AnimationOptions::new()
-            .mode(AnimationMode::Immediate)
-            .frame(FrameSettings::new().duration(40).redraw(true))
-            .transition(TransitionSettings::new().duration(0)),
-    );
-    let button = |label: &str, animation: Animation| {
-        ButtonBuilder::new()
-            .label(label)
-            .animation(animation)
-            .build()
-            .expect("an animation button")
-    };
-    UpdateMenu::new()
-        .ty(UpdateMenuType::Buttons)
-        .direction(UpdateMenuDirection::Left)
-        .show_active(false)
-        .x(0.0)
-        .y(0.0)
-        .buttons(vec![
-            button("▶ play", play),
-            button("❚❚ pause", Animation::pause()),
-        ])
-}
-
-/// The time slider: one step per frame.
-fn slider(times: &[f64]) -> Slider {
-    let steps = times
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            SliderStep::new()
-                .label(fixed(t, 3))
-                .method(SliderMethod::Animate)
-                .args(json!([[k.to_string()], {
-                    "mode": "immediate",
-                    "frame": {"duration": 0, "redraw": true},
-                    "transition": {"duration": 0}
-                }]))
-        })
-        .collect();
-    Slider::new()
-        .active(times.len() as i32 - 1)
-        .steps(steps)
-        .x(0.12)
-        .length(0.86)
-        .y(0.0)
-        .current_value(SliderCurrentValue::new().prefix("t = "))
+    out.push(json!({
+        "type": "scatter3d",
+        "mode": "lines+markers",
+        "name": format!("E = {} at s = {} mm", reading_length(report.error.value), fixed(w.s * 1e3, 2)),
+        "legendgroup": "worst",
+        "x": x, "y": y, "z": z,
+        "line": {"width": 6, "color": "rgb(214, 39, 40)"},
+        "marker": {"size": 5, "symbol": "diamond", "color": "rgb(214, 39, 40)"},
+        "customdata": [s, s],
+        "hovertemplate": format!(
+            "worst pair of eq. 14: E = {}<br>{HOVER_POINT}<extra></extra>",
+            reading_length(report.error.value)
+        ),
+    }));
+    out
 }
 
 /// The data the page states, unrounded (SI units): the keys of `cannula ftl --json` and the
 /// last frame as drawn.
-fn data(label: &str, deployment: &Deployment, report: &FtlReport, d: &Drawn) -> Value {
+fn data<S>(
+    label: &str,
+    deployment: &Deployment,
+    report: &FtlReport<S>,
+    last: &Drawn,
+    deviation: &[f64],
+    kind: &str,
+) -> Value {
     let e = &report.error;
     let worst = e
         .worst
         .map(|w| json!({"t1": w.t1, "t2": w.t2, "s": w.s, "step1": w.k1 + 1, "step2": w.k2 + 1}));
-    let last = d.shapes.len() - 1;
-    let b = &d.shapes[last];
-    json!({
-        "kind": "deployment",
+    let mut v = json!({
+        "kind": kind,
         "file": label,
         "ftl_error": e.value,
         "worst": worst,
@@ -333,76 +297,132 @@ fn data(label: &str, deployment: &Deployment, report: &FtlReport, d: &Drawn) -> 
         "bifurcation_parameter": report.exact.bifurcation_parameter,
         "steps": deployment.steps,
         "samples": deployment.samples,
-        "frames": d.shapes.len(),
-        "drawn_points": b.s.len(),
+        "frames": report.run.times.len(),
+        "drawn_points": last.s.len(),
         "profile": {"t": report.run.times, "d": e.profile},
         "last_frame": {
-            "t": report.run.times[last],
-            "s": b.s,
-            "position": b.position.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
-            "deviation": d.deviation[last],
+            "t": report.run.times.last(),
+            "s": last.s,
+            "position": last.position.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+            "deviation": deviation,
         },
-    })
+    });
+    if let Some(u) = &report.unloaded_error {
+        v["unloaded_ftl_error"] = json!(u.value);
+    }
+    v
 }
 
-/// The page of a solved and analysed deployment. `label` names the file.
-pub fn page(label: &str, deployment: &Deployment, report: &FtlReport) -> Result<Page, CliError> {
+/// The page of a solved and analysed deployment of `robot`, with `extras`. `label` names the
+/// file.
+pub fn page<S: Equilibrium>(
+    label: &str,
+    robot: &Robot,
+    deployment: &Deployment,
+    report: &FtlReport<S>,
+    extras: Extras,
+) -> Result<Page, CliError> {
     let times = &report.run.times;
+    let sols = &report.run.solutions;
     let what = format!("{label}: the follow-the-leader error");
     ensure_finite(
         &what,
         std::iter::once(&report.error.value).chain(&report.error.profile),
     )?;
-    let d = drawn(
-        report,
-        drawn_points(deployment.samples).min(FRAME_POINTS),
-        label,
-    )?;
+    if times.is_empty() {
+        return Err(CliError::new(format!("{label}: the deployment has no step")));
+    }
+    let points = frame_points(deployment.samples);
+    let shapes: Vec<Drawn> = sols.iter().map(|s| drawn(s, points)).collect();
+    let deviation = deviation_along(sols, points);
+    let shape_what = format!("{label}: a shape of the deployment");
+    for (b, d) in shapes.iter().zip(&deviation) {
+        ensure_finite(
+            &shape_what,
+            b.s.iter().chain(b.position.iter().flatten()).chain(d),
+        )?;
+    }
+    let top = deviation
+        .iter()
+        .flatten()
+        .fold(COLOUR_FLOOR, |m, &d| m.max(d));
     let last = times.len() - 1;
-    let tip = report.run.solutions[last].tip_position();
+    let tip = sols[last].position(sols[last].length());
+
     let mut plot = Plot::new();
-    plot.add_trace(tip_path(report));
-    ghosts(&d, times, &mut plot);
-    worst_pair(report, &d, &mut plot);
-    let first_animated = plot.data().len();
-    let frame_traces = |k: usize| {
-        let mut traces = Traces::new();
-        traces.push(current_shape(&d, k, times[k], report.error.profile[k]));
-        traces.push(tip_marker(
-            &report.run.solutions[k].tip_position(),
-            times[k],
-        ));
-        traces
+    let mut count = 0;
+    let mut add = |plot: &mut Plot, t: Value| {
+        plot.add_trace(raw(t));
+        count += 1;
+        count - 1
     };
-    for trace in frame_traces(last).iter() {
-        plot.add_trace(trace.clone());
+    add(&mut plot, tip_path(sols, times, "path of the tip", "rgb(20, 20, 20)"));
+    add(&mut plot, ghosts(&shapes, times));
+    for t in worst_pair(report, &shapes) {
+        add(&mut plot, t);
     }
-    // One at a time: `Plot::add_frames` of plotly 0.14.1 adds the first batch twice.
-    for k in 0..times.len() {
-        plot.add_frame(
-            Frame::new()
-                .name(k.to_string())
-                .traces(vec![first_animated, first_animated + 1])
-                .data(frame_traces(k)),
-        );
+    for t in extras.traces {
+        add(&mut plot, t);
     }
+    let joints = joints::Joints::new(robot, &report.run.configurations, times, deployment);
+    for t in joints.traces() {
+        add(&mut plot, t);
+    }
+    let mut animated: Vec<(Value, Vec<Value>)> = vec![
+        (
+            current_shape(top),
+            (0..times.len())
+                .map(|k| current_frame(&shapes[k], &deviation[k], times[k], report.error.profile[k]))
+                .collect(),
+        ),
+        (
+            tip_marker(),
+            (0..times.len())
+                .map(|k| tip_frame(&sols[k].position(sols[k].length()), times[k]))
+                .collect(),
+        ),
+    ];
+    animated.extend(joints.animated());
+    animated.extend(extras.animated);
+    let mut player = Player {
+        times: times.clone(),
+        traces: Vec::new(),
+        frames: vec![Vec::new(); times.len()],
+    };
+    for (trace, frames) in animated {
+        player.traces.push(add(&mut plot, trace));
+        for (k, f) in frames.into_iter().enumerate() {
+            player.frames[k].push(f);
+        }
+    }
+
     let mut bounds = Bounds::new();
-    for b in &d.shapes {
+    for b in &shapes {
         bounds.extend(&b.position);
     }
-    plot.set_layout(
-        scene::layout(&title(label, report), &bounds, &tip)
-            .update_menus(vec![buttons()])
-            .sliders(vec![slider(times)]),
-    );
+    bounds.extend(&extras.points);
+    plot.set_layout(scene::layout(&title(label, report, &extras.title), &bounds, &tip));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
             .responsive(true),
     );
+    let mut layout = joints.layout();
+    layout["uirevision"] = json!("cannula");
+    // The scene is narrower beside the panels: the camera steps back to keep it whole.
+    let [ex, ey, ez] = scene::eye(&tip, 2.0);
+    layout["scene"]["camera"] = json!({"eye": {"x": ex, "y": ey, "z": ez}});
+    let kind = extras.kind.unwrap_or("deployment");
+    let mut data = data(label, deployment, report, &shapes[last], &deviation[last], kind);
+    data["joints"] = joints.data();
+    for (k, v) in extras.data {
+        data[k] = v;
+    }
     Ok(Page {
-        title: format!("{label}: deployment — cannula view"),
+        title: format!("{label}: {kind} — cannula view"),
         plot,
-        data: data(label, deployment, report, &d),
+        layout,
+        data,
+        player: Some(player),
     })
 }

@@ -6,4 +6,4 @@ mod task;
 pub use input::{
     load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile,
 };
-pub use task::{load_task, parse_task_str};
+pub use task::{is_task, load_task, parse_task_str};

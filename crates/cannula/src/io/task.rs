@@ -45,6 +45,21 @@ const DESIGN_KEYS: &[&str] = &[
     "samples",
 ];
 
+/// Whether `path` holds a design task rather than an input file: its text parses (in the
+/// format of [`load_task`]) to a table with a top-level `catalog` key, the one key of a task
+/// that no input file has. `false` when it cannot be read or parsed (the loader then says
+/// why).
+pub fn is_task(path: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return false;
+    };
+    let format = Format::from_path(path).unwrap_or_else(|| Format::guess(&text));
+    matches!(
+        parse_tree(&text, format, ""),
+        Ok(Node::Table(keys)) if keys.iter().any(|(k, _)| k == "catalog")
+    )
+}
+
 /// Reads and validates a design task file; the format follows the extension, else the
 /// content. Errors are labelled with `path` as given.
 pub fn load_task(path: &Path) -> Result<DesignTask, InputError> {

@@ -38,6 +38,7 @@ pub use evaluate::{
 pub use sets::{nests, tube_sets, TubeSet};
 pub use task::{DesignOptions, DesignTask, Lumen, Obstacle, Target};
 
+use crate::analysis::ftl::FtlReport;
 use crate::mechanics::torsion::SolverOptions;
 use crate::numerics::parallel;
 use solve::{candidates, Goal};
@@ -56,6 +57,9 @@ pub struct DesignReport {
     pub sets: usize,
     /// Candidates found on the closed form (feasible or not).
     pub candidates: usize,
+    /// The mechanics' analysis of the best design's deployment (`designs[0]`): the check's
+    /// own [`FtlReport`], its solved shapes and E (eq. 14), kept for drawing it.
+    pub best: FtlReport,
 }
 
 /// No design in the catalog is feasible.
@@ -256,14 +260,12 @@ pub fn design(
             misses.push(d.clone());
             break;
         }
-        let (checked, _) = check(task, d, options);
-        if checked.miss.is_none() {
-            designs.push(checked);
-        } else {
-            misses.push(checked);
+        match check(task, d, options) {
+            (checked, Some(report)) if checked.miss.is_none() => designs.push((checked, report)),
+            (checked, _) => misses.push(checked),
         }
     }
-    designs.sort_by(rank);
+    designs.sort_by(|a, b| rank(&a.0, &b.0));
     if designs.is_empty() {
         misses.sort_by(rank);
         return Err(NoDesign {
@@ -279,9 +281,12 @@ pub fn design(
             obstacles: task.obstacles.clone(),
         });
     }
+    let mut designs = designs.into_iter();
+    let (first, best) = designs.next().expect("a feasible design");
     Ok(DesignReport {
-        designs,
+        designs: std::iter::once(first).chain(designs.map(|(d, _)| d)).collect(),
         sets: found.sets,
         candidates: found.found,
+        best,
     })
 }
