@@ -52,6 +52,11 @@ fn figure(html: &str) -> Value {
     serde_json::from_str(script(html, "cannula-figure")).expect("figure JSON")
 }
 
+/// The page's animation: `t`, `traces` (the animated traces' indexes) and `frames`.
+fn player(html: &str) -> Value {
+    serde_json::from_str(script(html, "cannula-frames")).expect("frames JSON")
+}
+
 fn run_json(args: &[&str]) -> Value {
     let r = cannula(args);
     assert!(r.ok, "{args:?}: {}", r.stderr);
@@ -109,7 +114,7 @@ fn assert_self_contained(html: &str) {
         "{style}"
     );
     // plotly.js itself is in the page.
-    assert!(html.contains("plotly.js v"), "plotly.js not embedded");
+    assert!(html.contains("plotly.js (gl3d"), "plotly.js not embedded");
 }
 
 /// A deployment of the paper's pair (κ = 12, 160°) small enough to be drawn undecimated.
@@ -125,7 +130,12 @@ fn small_pair(dir: &Path) -> PathBuf {
 /// E, the worst pair, the verdict, λ and the profile of the page equal `cannula ftl --json`.
 fn assert_ftl_numbers(page: &Value, file: &Path) {
     let ftl = run_json(&["ftl", file.to_str().unwrap(), "--json"]);
-    assert_eq!(page["kind"], "deployment");
+    let kinds = ["deployment", "design", "optimize", "loaded deployment"];
+    assert!(
+        kinds.contains(&page["kind"].as_str().unwrap()),
+        "{}",
+        page["kind"]
+    );
     assert_eq!(page["ftl_error"], ftl["ftl_error"]);
     for key in ["t1", "t2", "s", "step1", "step2"] {
         assert_eq!(page["worst"][key], ftl["worst"][key], "worst.{key}");
@@ -138,31 +148,36 @@ fn assert_ftl_numbers(page: &Value, file: &Path) {
     assert_eq!(page["steps"], ftl["steps"]);
 }
 
-/// One animation frame per step, a slider step per frame, play and pause, frames updating
-/// the current shape and its tip with `drawn` points each.
-fn assert_frames(fig: &Value, steps: usize, drawn: usize) {
-    let frames = fig["frames"].as_array().expect("frames");
+/// One animation frame per step, the slider and the play button, frames updating the current
+/// shape (`drawn` points), its tip and the joint panels' markers.
+fn assert_frames(html: &str, steps: usize, drawn: usize) {
+    let p = player(html);
+    assert_eq!(numbers(&p["t"]).len(), steps, "one time per step");
+    let frames = p["frames"].as_array().expect("frames");
     assert_eq!(frames.len(), steps, "one frame per step");
-    let slider = &fig["layout"]["sliders"][0];
-    assert_eq!(slider["steps"].as_array().unwrap().len(), steps);
-    assert_eq!(slider["active"], steps - 1, "opens on the last step");
-    let labels: Vec<&str> = fig["layout"]["updatemenus"][0]["buttons"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| b["label"].as_str().unwrap())
-        .collect();
-    assert!(labels.iter().any(|l| l.contains("play")), "{labels:?}");
-    for (k, f) in frames.iter().enumerate() {
-        assert_eq!(f["name"], k.to_string());
-        assert_eq!(f["data"][0]["x"].as_array().unwrap().len(), drawn);
+    assert!(html.contains("id=\"cannula-slider\""), "no slider");
+    assert!(html.contains("\u{25b6} play"), "no play button");
+    let traces = numbers(&p["traces"]);
+    let fig = figure(html);
+    let n = fig["data"].as_array().unwrap().len();
+    assert!(traces.iter().all(|&i| (i as usize) < n), "{traces:?}");
+    assert_eq!(fig["data"][traces[0] as usize]["name"], "current shape");
+    for f in frames {
+        assert_eq!(f.as_array().unwrap().len(), traces.len());
+        assert_eq!(f[0]["x"].as_array().unwrap().len(), drawn);
+        assert_eq!(f[1]["x"].as_array().unwrap().len(), 1, "the tip");
     }
+    // No plotly.js animation frames: the page's player redraws the animated traces.
+    assert!(fig
+        .get("frames")
+        .map_or(true, |f| f.as_array().map_or(true, Vec::is_empty)));
 }
 
+/// A frame's coordinate (mm, rounded to 1 µm) against the number (m).
 fn mm_close(drawn: &Value, metres: f64) {
     let d = drawn.as_f64().unwrap();
     assert!(
-        (d - metres * 1e3).abs() <= 5.1e-5,
+        (d - metres * 1e3).abs() <= 5.0001e-4,
         "{d} mm drawn for {metres} m"
     );
 }
@@ -218,25 +233,25 @@ fn a_deployment_page_states_the_numbers_of_ftl_and_solve() {
             assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
         }
     }
-    let fig = figure(&html);
-    assert_frames(&fig, 24, 50);
-    // The last frame draws those positions (mm, rounded to 0.1 µm), coloured by the deviation.
-    let drawn = &fig["frames"][23]["data"][0];
+    assert_frames(&html, 24, 50);
+    // The last frame draws those positions (mm, rounded to 1 µm), coloured by the deviation.
+    let drawn = &player(&html)["frames"][23][0];
     for (m, p) in pos.iter().enumerate() {
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
             mm_close(&drawn[axis][m], p[i]);
         }
         let d = numbers(&last["deviation"])[m] * 1e3;
-        let c = drawn["marker"]["color"][m].as_f64().unwrap();
+        let c = drawn["c"][m].as_f64().unwrap();
         assert!(
             (c - d).abs() <= 1e-3 * d.abs() + 1e-300,
             "colour {c} for d = {d} mm"
         );
     }
+    mm_close(&drawn["L"], *s.last().unwrap());
     // The deviation is largest somewhere, and the colour scale covers it.
-    let top = fig["frames"][23]["data"][0]["marker"]["cmax"]
-        .as_f64()
-        .unwrap();
+    let fig = figure(&html);
+    let current = &fig["data"][numbers(&player(&html)["traces"])[0] as usize];
+    let top = current["line"]["cmax"].as_f64().unwrap();
     let dmax = numbers(&last["deviation"]).into_iter().fold(0.0, f64::max);
     assert!(dmax > 1e-3 && top >= dmax * 1e3 * 0.999, "{top} {dmax}");
     // The title states E and the verdict.
@@ -267,10 +282,10 @@ fn example_pages_match_ftl_and_solve() {
         } else {
             steps
         };
-        // Decimated for drawing: at most 151 points per frame (200 × 1000 → 200 × 151).
+        // Decimated for drawing: at most 101 points per frame (200 × 1000 → 200 × 101).
         let drawn = page["drawn_points"].as_u64().unwrap() as usize;
-        assert!((2..=151).contains(&drawn), "{drawn}");
-        assert_frames(&figure(&html), steps, drawn);
+        assert!((2..=101).contains(&drawn), "{drawn}");
+        assert_frames(&html, steps, drawn);
         // Each example's [configuration] is its last waypoint: the last frame is its shape.
         let solved = solve_json(&file, &["--points", &drawn.to_string()]);
         let pos = points(&page["last_frame"]["position"]);
@@ -292,6 +307,10 @@ fn example_pages_match_ftl_and_solve() {
         assert_eq!(page["backbone"]["position"], solved["backbone"]["position"]);
         assert_eq!(page["tip_position"], solved["tip_position"]);
         assert!(figure(&html).get("frames").map_or(true, Value::is_null));
+        assert!(
+            !html.contains("id=\"cannula-frames\""),
+            "a configuration is not animated"
+        );
     }
 }
 
@@ -553,7 +572,7 @@ fn reproduce_writes_and_links_its_pages() {
         let page = data(&html);
         assert_eq!(page["steps"], *steps, "{name}");
         assert_frames(
-            &figure(&html),
+            &html,
             *steps,
             page["drawn_points"].as_u64().unwrap() as usize,
         );
@@ -572,7 +591,7 @@ fn reproduce_writes_and_links_its_pages() {
 
 /// Runs Chromium headless on `page` with `args`, no network (a dead proxy for every host),
 /// a fresh profile, for at most two minutes; returns (stdout, stderr).
-fn chromium(page: &Path, args: &[&str]) -> (String, String) {
+fn chromium(page: &Path, fragment: &str, args: &[&str]) -> (String, String) {
     let profile = tmp();
     let mut child = Command::new(browser())
         .args([
@@ -595,7 +614,7 @@ fn chromium(page: &Path, args: &[&str]) -> (String, String) {
         ])
         .arg(format!("--user-data-dir={}", profile.path().display()))
         .args(args)
-        .arg(format!("file://{}", page.display()))
+        .arg(format!("file://{}{fragment}", page.display()))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -646,7 +665,7 @@ fn console_errors(stderr: &str) -> Vec<String> {
 
 /// Saturated pixels (the robot's colours, not the grey grid or black text) in the middle of
 /// the screenshot, away from the title, the legend, the colour bar and the slider.
-fn coloured_pixels_in_the_scene(png: &Path) -> (usize, f64) {
+fn coloured_pixels_in_the_scene(png: &Path, scene: (u32, u32)) -> (usize, f64) {
     let img = image::open(png).expect("decode the screenshot").to_rgb8();
     let (w, h) = img.dimensions();
     let mut coloured = 0;
@@ -656,7 +675,8 @@ fn coloured_pixels_in_the_scene(png: &Path) -> (usize, f64) {
         sum += v;
         sum2 += v * v;
         n += 1.0;
-        let inside = x > w * 30 / 100 && x < w * 84 / 100 && y > h * 14 / 100 && y < h * 78 / 100;
+        let inside =
+            x > w * scene.0 / 100 && x < w * scene.1 / 100 && y > h * 14 / 100 && y < h * 78 / 100;
         let spread = p.0.iter().max().unwrap() - p.0.iter().min().unwrap();
         if inside && spread > 60 {
             coloured += 1;
@@ -714,8 +734,17 @@ fn headless_chromium_draws_the_pages() {
         &shape,
         &["--configuration"],
     );
-    for (page, frames) in [(&deployment, Some(24)), (&shape, None)] {
-        let (dom, log) = chromium(page, &["--dump-dom"]);
+    // A loaded deployment (joint panels, arrows), opened on its 6th step.
+    let loaded = dir.path().join("loaded.html");
+    view(&loaded_pair(dir.path(), true), &loaded, &[]);
+    // (page, URL fragment, frames, step shown, the scene's columns in % of the width)
+    let pages = [
+        (&deployment, "", Some(24), Some(24), (18, 60)),
+        (&loaded, "#step=6", Some(24), Some(6), (18, 60)),
+        (&shape, "", None, None, (30, 84)),
+    ];
+    for (page, fragment, frames, step, scene) in pages {
+        let (dom, log) = chromium(page, fragment, &["--dump-dom"]);
         let errors = console_errors(&log);
         assert!(
             errors.is_empty(),
@@ -733,13 +762,25 @@ fn headless_chromium_draws_the_pages() {
                 "{body}"
             );
         }
+        if let Some(k) = step {
+            assert!(
+                body.contains(&format!("data-cannula-step=\"{k}\"")),
+                "{body}"
+            );
+            // The time shown beside the slider is that step's.
+            assert!(dom.contains(&format!("(step {k} of 24)")), "no time label");
+        }
         // plotly drew a WebGL scene.
         assert!(dom.contains("gl-container"), "no 3-D scene in the DOM");
 
         let png = dir.path().join("shot.png");
-        let (_, log) = chromium(page, &[&format!("--screenshot={}", png.display())]);
+        let (_, log) = chromium(
+            page,
+            fragment,
+            &[&format!("--screenshot={}", png.display())],
+        );
         assert!(console_errors(&log).is_empty(), "{log}");
-        let (coloured, variance) = coloured_pixels_in_the_scene(&png);
+        let (coloured, variance) = coloured_pixels_in_the_scene(&png, scene);
         assert!(variance > 100.0, "{}: blank screenshot", page.display());
         assert!(
             coloured > 200,
@@ -747,5 +788,445 @@ fn headless_chromium_draws_the_pages() {
             page.display()
         );
         std::fs::remove_file(&png).unwrap();
+    }
+}
+
+/// The joint panels: each tube's extension and rotation at every step, the waypoints.
+fn assert_joints(page: &Value, waypoints: &Value) {
+    let j = &page["joints"];
+    assert_eq!(j["t"], page["profile"]["t"]);
+    let steps = numbers(&j["t"]).len();
+    for key in ["extension", "rotation"] {
+        for tube in j[key].as_array().unwrap() {
+            assert_eq!(numbers(tube).len(), steps, "{key}");
+        }
+    }
+    let w = waypoints.as_array().unwrap();
+    assert_eq!(j["waypoints"].as_array().unwrap().len(), w.len());
+    for (a, b) in j["waypoints"].as_array().unwrap().iter().zip(w) {
+        assert_eq!(a["t"], b["t"]);
+        assert_eq!(a["extension"], b["extension"]);
+        let key = j["rotation_key"].as_str().unwrap();
+        assert_eq!(a["rotation"], b[key]);
+    }
+    // At t = 1 the joints are the last waypoint's.
+    let last = w.last().unwrap();
+    for (i, e) in numbers(&last["extension"]).iter().enumerate() {
+        let drawn = numbers(&j["extension"][i]);
+        assert!((drawn[steps - 1] - e).abs() <= 1e-15, "{drawn:?} vs {e}");
+    }
+}
+
+/// Deployment waypoints as `cannula optimize --json` writes them (base rotations).
+fn file_waypoints(points: &[(f64, [f64; 2], [f64; 2])]) -> Value {
+    Value::Array(
+        points
+            .iter()
+            .map(|(t, e, r)| serde_json::json!({"t": t, "extension": e, "rotation": r}))
+            .collect(),
+    )
+}
+
+#[test]
+fn a_deployment_page_has_the_joints_against_t() {
+    let dir = tmp();
+    let file = small_pair(dir.path());
+    let out = dir.path().join("pair.html");
+    let html = view(&file, &out, &[]);
+    let page = data(&html);
+    let rot = 2.792526803190927;
+    assert_joints(
+        &page,
+        &file_waypoints(&[(0.0, [0.0, 0.0], [0.0, rot]), (1.0, [0.1, 0.1], [0.0, rot])]),
+    );
+    // All tubes advance together at constant speed: e_i(t_k) = 0.1 t_k, the angles held.
+    let t = numbers(&page["joints"]["t"]);
+    for i in 0..2 {
+        for (k, e) in numbers(&page["joints"]["extension"][i]).iter().enumerate() {
+            assert!((e - 0.1 * t[k]).abs() < 1e-15, "{e} at t = {}", t[k]);
+        }
+        let r = numbers(&page["joints"]["rotation"][i]);
+        assert!(r.iter().all(|&a| a == [0.0, rot][i]));
+    }
+    // Two panels beside the scene, which is narrowed to make room for them.
+    let fig = figure(&html);
+    let layout = &fig["layout"];
+    assert!(
+        layout["xaxis"]["domain"][0].as_f64().unwrap()
+            > layout["scene"]["domain"]["x"][1].as_f64().unwrap()
+    );
+    assert!(layout["yaxis2"]["title"]["text"]
+        .as_str()
+        .unwrap()
+        .contains("rotation"));
+    let p = player(&html);
+    // The current step's markers on both panels: at the last step, the extensions in mm.
+    let last = &p["frames"][23];
+    let marks: Vec<&Value> = last
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f.get("z").is_none())
+        .collect();
+    assert_eq!(marks.len(), 2);
+    assert_eq!(numbers(&marks[0]["y"]), vec![100.0, 100.0]);
+    assert_eq!(numbers(&marks[0]["x"]), vec![1.0, 1.0]);
+}
+
+/// A design task: the example's, with a lumen around the straight line to the target wide
+/// enough to keep its designs.
+fn design_task(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(example("design-task.toml")).unwrap();
+    let text = format!(
+        "{text}\n[lumen]\ncentreline = [[0.0, 0.0, -0.01], [0.0, 0.0, 0.05], [0.03, -0.02, 0.12]]\nradius = 0.06\n"
+    );
+    write(dir, "task.toml", &text)
+}
+
+#[test]
+fn a_design_task_page_shows_the_best_design_with_the_numbers_of_design() {
+    let dir = tmp();
+    let task = design_task(dir.path());
+    let out = dir.path().join("task.html");
+    let html = view(&task, &out, &["--top", "2"]);
+    assert_self_contained(&html);
+    let page = data(&html);
+    assert_eq!(page["kind"], "design");
+    let written = dir.path().join("design.toml");
+    let design = run_json(&[
+        "design",
+        task.to_str().unwrap(),
+        "--json",
+        "--top",
+        "2",
+        "-o",
+        written.to_str().unwrap(),
+    ]);
+    // The numbers of `cannula design --json`, all of them.
+    assert_eq!(page["design"], design);
+    let best = &design["candidates"][0];
+    assert_eq!(page["ftl_error"], best["ftl_error"]);
+    assert_eq!(page["exact"]["possible"], true);
+    // The deployment drawn is the one `cannula design -o` writes: `cannula ftl` of that file
+    // states the page's E and profile.
+    assert_ftl_numbers(&page, &written);
+    assert_frames(&html, 200, 101);
+    // Its last frame ends on the target, within the tolerance.
+    let last = points(&page["last_frame"]["position"]);
+    let target = numbers(&design["target"]);
+    let tip = last.last().unwrap();
+    let miss = ((tip[0] - target[0]).powi(2)
+        + (tip[1] - target[1]).powi(2)
+        + (tip[2] - target[2]).powi(2))
+    .sqrt();
+    assert!(miss <= 0.5e-3, "tip {miss} m from the target");
+    assert!((miss - best["tip_error"].as_f64().unwrap()).abs() < 1e-12);
+    // The scene: the obstacles as spheres of their radius, the lumen's surface at its radius
+    // from the centreline, the target and its tolerance, the final tubes at their diameters.
+    let fig = figure(&html);
+    let traces = fig["data"].as_array().unwrap();
+    let named = |prefix: &str| -> Vec<&Value> {
+        traces
+            .iter()
+            .filter(|t| t["name"].as_str().is_some_and(|n| n.starts_with(prefix)))
+            .collect()
+    };
+    let obstacles = named("obstacles");
+    assert_eq!(obstacles.len(), 2, "the example's two obstacles");
+    let o = &obstacles[0];
+    assert_eq!(o["type"], "mesh3d");
+    let (x, y, z) = (numbers(&o["x"]), numbers(&o["y"]), numbers(&o["z"]));
+    // The example's first obstacle: centre (13, −9, 60) mm, radius 12 mm.
+    for m in 0..x.len() {
+        let r = ((x[m] - 13.0).powi(2) + (y[m] + 9.0).powi(2) + (z[m] - 60.0).powi(2)).sqrt();
+        assert!((r - 12.0).abs() < 1e-3, "{r} mm");
+    }
+    let lumen: Vec<&Value> = named("lumen");
+    assert_eq!(lumen.len(), 2, "centreline and surface");
+    let surface = lumen.iter().find(|t| t["type"] == "mesh3d").unwrap();
+    let (x, y, z) = (
+        numbers(&surface["x"]),
+        numbers(&surface["y"]),
+        numbers(&surface["z"]),
+    );
+    // The first segment runs along z from (0, 0, −10) mm to (0, 0, 50) mm.
+    for m in 0..16 {
+        let r = (x[m].powi(2) + y[m].powi(2)).sqrt();
+        assert!(
+            (r - 60.0).abs() < 1e-3 && (z[m] + 10.0).abs() < 1e-3,
+            "{r} {}",
+            z[m]
+        );
+    }
+    let target_traces = named("target");
+    assert_eq!(target_traces.len(), 2, "the point and its tolerance");
+    assert_eq!(numbers(&target_traces[0]["x"]), vec![30.0]);
+    let finals = named("final shape");
+    assert!(!finals.is_empty() && finals.iter().all(|t| t["type"] == "mesh3d"));
+    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    assert!(title.contains("design 1 of 2"), "{title}");
+}
+
+/// The pair of the paper with small optimisation settings (as cli_optimize.rs).
+const FAST: &[&str] = &[
+    "--knots",
+    "1",
+    "--budget",
+    "80",
+    "--steps",
+    "40",
+    "--samples",
+    "200",
+];
+
+#[test]
+fn an_optimize_page_states_the_numbers_of_optimize() {
+    let dir = tmp();
+    let text = format!("{PAIR}\n[optimize]\ncoarse_steps = 20\ncoarse_samples = 100\n");
+    let file = write(dir.path(), "pair.toml", &text);
+    let out = dir.path().join("pair.html");
+    let mut args = vec!["--optimize", "--quiet"];
+    args.extend_from_slice(FAST);
+    let html = view(&file, &out, &args);
+    assert_self_contained(&html);
+    let page = data(&html);
+    assert_eq!(page["kind"], "optimize");
+    let mut oargs = vec!["optimize", file.to_str().unwrap(), "--json", "--quiet"];
+    oargs.extend_from_slice(FAST);
+    let mut opt = run_json(&oargs);
+    let mut ours = page["optimize"].clone();
+    // Everything but the time taken is the same (the same seed).
+    for v in [&mut opt, &mut ours] {
+        v.as_object_mut().unwrap().remove("seconds");
+    }
+    assert_eq!(ours, opt);
+    assert_eq!(page["ftl_error"], opt["ftl_error"]);
+    assert_eq!(page["steps"], 40);
+    assert_frames(&html, 40, 101);
+    assert_joints(&page, &opt["deployment"]["waypoints"]);
+    let title = figure(&html)["layout"]["title"]["text"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+    assert!(
+        title.contains("baselines: all together (Fig. 4) E = "),
+        "{title}"
+    );
+    // Flags of the optimisation need --optimize; --optimize and --configuration exclude
+    // each other.
+    let r = cannula(["view", file.to_str().unwrap(), "--budget", "5"]);
+    assert!(!r.ok && r.stderr.contains("--optimize"), "{}", r.stderr);
+    let r = cannula([
+        "view",
+        file.to_str().unwrap(),
+        "--optimize",
+        "--configuration",
+    ]);
+    assert!(
+        !r.ok && r.stderr.contains("cannot be used with"),
+        "{}",
+        r.stderr
+    );
+    // Bad input: the message of `cannula optimize`.
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        &format!("{TUBES}\n[optimize]\nbudget = 5\n"),
+    );
+    let b = bad.to_str().unwrap();
+    assert_eq!(
+        view_fails(&[b, "--optimize", "-o", out.to_str().unwrap()]),
+        stderr_of(&["optimize", b])
+    );
+}
+
+/// The pair under every kind of load, deployed in 24 steps of 50 samples.
+fn loaded_pair(dir: &Path, deployment: bool) -> PathBuf {
+    let text = std::fs::read_to_string(example("loaded-pair.toml")).unwrap();
+    let cut = text.find("\n[deployment]").unwrap();
+    let mut t = text[..cut].to_owned();
+    if deployment {
+        t.push_str(
+            "\n[deployment]\nsteps = 24\nsamples = 50\n[[deployment.waypoints]]\nt = 0.0\n\
+             extension = [0.0, 0.0]\nrotation = [0.0, 2.792526803190927]\n[[deployment.waypoints]]\n\
+             t = 1.0\nextension = [0.10, 0.10]\nrotation = [0.0, 2.792526803190927]\n",
+        );
+    }
+    t.push_str(
+        "\n[loads]\ntip_force = [0.0, 0.2, -0.1]\ntip_moment = [0.0, 0.0, 0.01]\n\
+         distributed_force = [0.5, 0.0, 0.0]\ngravity = [0.0, -9.81, 0.0]\n\
+         [[loads.point_forces]]\ns = 0.05\nforce = [0.0, 0.1, 0.0]\n",
+    );
+    write(
+        dir,
+        if deployment {
+            "loaded.toml"
+        } else {
+            "loaded-shape.toml"
+        },
+        &t,
+    )
+}
+
+/// Numbers of a column with gaps (`null`, as NaN).
+fn gapped_numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// The traces of the loads' arrows, by the start of their names.
+fn arrow_trace<'a>(fig: &'a Value, start: &str) -> (usize, &'a Value) {
+    fig["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .find(|(_, t)| {
+            t["legendgroup"] == "loads" && t["name"].as_str().unwrap().starts_with(start)
+        })
+        .unwrap_or_else(|| panic!("no arrow `{start}`"))
+}
+
+#[test]
+fn a_loaded_configuration_page_states_the_numbers_of_solve() {
+    let dir = tmp();
+    let file = loaded_pair(dir.path(), false);
+    let out = dir.path().join("loaded.html");
+    let html = view(&file, &out, &[]);
+    assert_self_contained(&html);
+    let page = data(&html);
+    let solved = solve_json(&file, &["--points", "201"]);
+    // The loaded shape and the base reaction of `cannula solve --json`, bit for bit.
+    assert_eq!(page["backbone"]["s"], solved["backbone"]["s"]);
+    assert_eq!(page["backbone"]["position"], solved["backbone"]["position"]);
+    assert_eq!(page["tip_position"], solved["tip_position"]);
+    assert_eq!(page["base_force"], solved["base_force"]);
+    assert_eq!(page["base_moment"], solved["base_moment"]);
+    // The unloaded shape: `cannula solve` of the file without its [loads].
+    let text = std::fs::read_to_string(&file).unwrap();
+    let plain = write(
+        dir.path(),
+        "plain.toml",
+        &text[..text.find("\n[loads]").unwrap()],
+    );
+    let unloaded = solve_json(&plain, &["--points", "201"]);
+    assert_eq!(
+        page["unloaded"]["backbone"]["position"],
+        unloaded["backbone"]["position"]
+    );
+    assert_eq!(page["unloaded"]["tip_position"], unloaded["tip_position"]);
+    assert_ne!(
+        page["tip_position"], unloaded["tip_position"],
+        "the loads move the tip"
+    );
+    assert_eq!(
+        page["loads"]["tip_force"],
+        serde_json::json!([0.0, 0.2, -0.1])
+    );
+    // Arrows: the tip force's ends at the tip, along the force, 20 % of the robot's length.
+    let fig = figure(&html);
+    let tip = numbers(&page["tip_position"]);
+    let (_, force) = arrow_trace(&fig, "tip force");
+    let (x, y, z) = (
+        gapped_numbers(&force["x"]),
+        gapped_numbers(&force["y"]),
+        gapped_numbers(&force["z"]),
+    );
+    let end = [x[1], y[1], z[1]];
+    for i in 0..3 {
+        assert!(
+            (end[i] - tip[i] * 1e3).abs() <= 5.1e-4,
+            "{end:?} vs tip {tip:?}"
+        );
+    }
+    let shaft = [x[1] - x[0], y[1] - y[0], z[1] - z[0]];
+    let len = (shaft[0].powi(2) + shaft[1].powi(2) + shaft[2].powi(2)).sqrt();
+    assert!((len - 20.0).abs() < 2e-3, "{len} mm");
+    let f = [0.0, 0.2, -0.1];
+    let fn_ = (0.05f64).sqrt();
+    for i in 0..3 {
+        assert!((shaft[i] / len - f[i] / fn_).abs() < 1e-4, "{shaft:?}");
+    }
+    // A shaft and four barbs for a force, two heads for the moment; five arrows along the
+    // shaft for the distributed force and gravity; the point force at s = 50 mm.
+    let segments = |t: &Value| {
+        t["x"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|v| v.is_null())
+            .count()
+            + 1
+    };
+    assert_eq!(segments(force), 5);
+    assert_eq!(segments(arrow_trace(&fig, "tip moment").1), 9);
+    assert_eq!(segments(arrow_trace(&fig, "distributed force").1), 25);
+    assert_eq!(segments(arrow_trace(&fig, "gravity").1), 25);
+    assert_eq!(segments(arrow_trace(&fig, "point forces").1), 5);
+    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    assert!(title.contains("under [loads]"), "{title}");
+}
+
+#[test]
+fn a_loaded_deployment_page_states_the_numbers_of_ftl() {
+    let dir = tmp();
+    let file = loaded_pair(dir.path(), true);
+    let out = dir.path().join("loaded.html");
+    let html = view(&file, &out, &[]);
+    assert_self_contained(&html);
+    let page = data(&html);
+    assert_eq!(page["kind"], "loaded deployment");
+    // E, the worst pair, the profile of the loaded analysis, and E without the loads.
+    assert_ftl_numbers(&page, &file);
+    let ftl = run_json(&["ftl", file.to_str().unwrap(), "--json"]);
+    assert_eq!(page["unloaded_ftl_error"], ftl["unloaded_ftl_error"]);
+    assert_frames(&html, 24, 50);
+    // The last frame is the loaded shape (`cannula solve` of the final configuration under
+    // the loads, a cold solve, agrees to the solver's accuracy); the faint one the unloaded.
+    let loaded = solve_json(&file, &["--points", "50"]);
+    let last = points(&page["last_frame"]["position"]);
+    for (a, b) in points(&loaded["backbone"]["position"]).iter().zip(&last) {
+        for i in 0..3 {
+            assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
+        }
+    }
+    let text = std::fs::read_to_string(&file).unwrap();
+    let plain = write(
+        dir.path(),
+        "plain.toml",
+        &text[..text.find("\n[loads]").unwrap()],
+    );
+    let unloaded = solve_json(&plain, &["--points", "50"]);
+    for (a, b) in points(&unloaded["backbone"]["position"])
+        .iter()
+        .zip(&points(&page["unloaded_last_frame"]["position"]))
+    {
+        for i in 0..3 {
+            assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
+        }
+    }
+    // The arrows move with the shapes: the point force (s = 50 mm) acts only once the robot
+    // is that long (t ≥ 0.5), the tip force is at each step's tip.
+    let fig = figure(&html);
+    let p = player(&html);
+    let traces = numbers(&p["traces"]);
+    let slot = |start: &str| {
+        let (i, _) = arrow_trace(&fig, start);
+        traces
+            .iter()
+            .position(|&t| t as usize == i)
+            .expect("animated")
+    };
+    let (point, tip_force) = (slot("point forces"), slot("tip force"));
+    let t = numbers(&p["t"]);
+    for (k, f) in p["frames"].as_array().unwrap().iter().enumerate() {
+        let n = f[point]["x"].as_array().unwrap().len();
+        assert_eq!(n > 0, t[k] * 0.1 >= 0.05 - 1e-12, "step {k}: {n} points");
+        let tip = (&f[1]["x"][0], &f[1]["y"][0], &f[1]["z"][0]);
+        let a = &f[tip_force];
+        assert_eq!((&a["x"][1], &a["y"][1], &a["z"][1]), tip, "step {k}");
     }
 }

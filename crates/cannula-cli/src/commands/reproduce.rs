@@ -128,7 +128,12 @@ fn pages(study: &Study, pair: &InputFile) -> Result<Vec<(String, Vec<u8>)>, CliE
     let mut out = Vec::new();
     if let Some(dep) = &pair.deployment {
         let report = analyze(&pair.robot, dep, solver).map_err(err)?;
-        let html = deployment_html("pair.toml (κ = 12 1/m, Δ = 160°)", &pair.robot, dep, &report)?;
+        let html = deployment_html(
+            "pair.toml (κ = 12 1/m, Δ = 160°)",
+            &pair.robot,
+            dep,
+            &report,
+        )?;
         out.push(("pair.html".to_owned(), html.into_bytes()));
     }
     for r in &study.fig3 {

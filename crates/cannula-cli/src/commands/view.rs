@@ -118,13 +118,28 @@ fn deployment_page(
             let points = view::deployment::frame_points(deployment.samples);
             let extras = view::loads::deployment_extras(loads, &report, &unloaded, points);
             let page = view::deployment::page(label, &file.robot, deployment, &report, extras)?;
-            (page, report.error.value, report.exact.possible, report.run.times.len())
+            (
+                page,
+                report.error.value,
+                report.exact.possible,
+                report.run.times.len(),
+            )
         }
         None => {
             let report = analyze(&file.robot, deployment, options).map_err(fail)?;
-            let page =
-                view::deployment::page(label, &file.robot, deployment, &report, Default::default())?;
-            (page, report.error.value, report.exact.possible, report.run.times.len())
+            let page = view::deployment::page(
+                label,
+                &file.robot,
+                deployment,
+                &report,
+                Default::default(),
+            )?;
+            (
+                page,
+                report.error.value,
+                report.exact.possible,
+                report.run.times.len(),
+            )
         }
     };
     let what = format!(
@@ -154,8 +169,7 @@ fn configuration_page(
             let loaded = solver.solve(&file.robot, config).map_err(fail)?;
             let unloaded = solve(&file.robot, config, options).map_err(fail)?;
             let extras = view::loads::configuration_extras(loads, &loaded, &unloaded);
-            let page =
-                view::configuration::page(label, &file.robot, &extensions, &loaded, extras)?;
+            let page = view::configuration::page(label, &file.robot, &extensions, &loaded, extras)?;
             (page, loaded.length())
         }
         None => {
@@ -172,7 +186,11 @@ fn configuration_page(
     };
     let what = format!(
         "the solved [configuration]{}, robot length {}",
-        if loads(file).is_some() { " under [loads]" } else { "" },
+        if loads(file).is_some() {
+            " under [loads]"
+        } else {
+            ""
+        },
         reading_length(length)
     );
     Ok((view::html(&page), what))

@@ -238,9 +238,7 @@ pub fn page<S: Equilibrium>(
     let tip = solution.position(l);
     ensure_finite(
         &format!("{label}: the solution"),
-        s.iter()
-            .chain(positions.iter().flatten())
-            .chain(tip.iter()),
+        s.iter().chain(positions.iter().flatten()).chain(tip.iter()),
     )?;
     let parts = parts(extensions, l);
     let mut plot = Plot::new();

@@ -63,7 +63,9 @@ pub fn drawn<S: Equilibrium>(shape: &S, points: usize) -> Drawn {
     shape.sample_positions(points, &mut position);
     let l = shape.length();
     Drawn {
-        s: (0..points).map(|m| sample_arc_length(l, m, points)).collect(),
+        s: (0..points)
+            .map(|m| sample_arc_length(l, m, points))
+            .collect(),
         position,
     }
 }
@@ -147,7 +149,10 @@ fn current_shape(top: f64) -> Value {
 
 fn current_frame(d: &Drawn, deviation: &[f64], t: f64, dk: f64) -> Value {
     let mut f = line_frame(d);
-    f["c"] = json!(deviation.iter().map(|&v| draw_small_mm(v)).collect::<Vec<_>>());
+    f["c"] = json!(deviation
+        .iter()
+        .map(|&v| draw_small_mm(v))
+        .collect::<Vec<_>>());
     f["name"] = json!(format!(
         "shape at t = {}, d(t) = {}",
         fixed(t, 4),
@@ -330,7 +335,9 @@ pub fn page<S: Equilibrium>(
         std::iter::once(&report.error.value).chain(&report.error.profile),
     )?;
     if times.is_empty() {
-        return Err(CliError::new(format!("{label}: the deployment has no step")));
+        return Err(CliError::new(format!(
+            "{label}: the deployment has no step"
+        )));
     }
     let points = frame_points(deployment.samples);
     let shapes: Vec<Drawn> = sols.iter().map(|s| drawn(s, points)).collect();
@@ -356,7 +363,10 @@ pub fn page<S: Equilibrium>(
         count += 1;
         count - 1
     };
-    add(&mut plot, tip_path(sols, times, "path of the tip", "rgb(20, 20, 20)"));
+    add(
+        &mut plot,
+        tip_path(sols, times, "path of the tip", "rgb(20, 20, 20)"),
+    );
     add(&mut plot, ghosts(&shapes, times));
     for t in worst_pair(report, &shapes) {
         add(&mut plot, t);
@@ -372,7 +382,9 @@ pub fn page<S: Equilibrium>(
         (
             current_shape(top),
             (0..times.len())
-                .map(|k| current_frame(&shapes[k], &deviation[k], times[k], report.error.profile[k]))
+                .map(|k| {
+                    current_frame(&shapes[k], &deviation[k], times[k], report.error.profile[k])
+                })
                 .collect(),
         ),
         (
@@ -401,7 +413,11 @@ pub fn page<S: Equilibrium>(
         bounds.extend(&b.position);
     }
     bounds.extend(&extras.points);
-    plot.set_layout(scene::layout(&title(label, report, &extras.title), &bounds, &tip));
+    plot.set_layout(scene::layout(
+        &title(label, report, &extras.title),
+        &bounds,
+        &tip,
+    ));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
@@ -413,7 +429,14 @@ pub fn page<S: Equilibrium>(
     let [ex, ey, ez] = scene::eye(&tip, 2.0);
     layout["scene"]["camera"] = json!({"eye": {"x": ex, "y": ey, "z": ez}});
     let kind = extras.kind.unwrap_or("deployment");
-    let mut data = data(label, deployment, report, &shapes[last], &deviation[last], kind);
+    let mut data = data(
+        label,
+        deployment,
+        report,
+        &shapes[last],
+        &deviation[last],
+        kind,
+    );
     data["joints"] = joints.data();
     for (k, v) in extras.data {
         data[k] = v;

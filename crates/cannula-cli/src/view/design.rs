@@ -203,12 +203,10 @@ pub fn page(
             source,
         })?;
     let deployment = best.deployment(task.design.steps, task.design.samples);
-    let last = report
-        .best
-        .run
-        .solutions
-        .last()
-        .ok_or_else(|| CliError::new(format!("{label}: the design's deployment has no step")))?;
+    let last =
+        report.best.run.solutions.last().ok_or_else(|| {
+            CliError::new(format!("{label}: the design's deployment has no step"))
+        })?;
     let mut extras = Extras {
         kind: Some("design"),
         ..Default::default()

@@ -52,7 +52,9 @@ impl Joints {
             extension: (0..n)
                 .map(|i| column(&|c| c.extension.as_slice(), i))
                 .collect(),
-            rotation: (0..n).map(|i| column(&|c| c.rotation.values(), i)).collect(),
+            rotation: (0..n)
+                .map(|i| column(&|c| c.rotation.values(), i))
+                .collect(),
             key,
             waypoints: deployment
                 .waypoints
@@ -81,7 +83,13 @@ impl Joints {
         let mut out = Vec::new();
         for (panel, axes, values, scale, unit) in [
             (0, ("x", "y"), &self.extension, 1e3, "mm"),
-            (1, ("x2", "y2"), &self.rotation, 180.0 / std::f64::consts::PI, "°"),
+            (
+                1,
+                ("x2", "y2"),
+                &self.rotation,
+                180.0 / std::f64::consts::PI,
+                "°",
+            ),
         ] {
             let what = if panel == 0 { "extension" } else { self.key };
             for (i, v) in values.iter().enumerate() {
@@ -158,9 +166,7 @@ impl Joints {
 
     /// The layout of the panels and the 3-D scene's domain beside them.
     pub fn layout(&self) -> Value {
-        let axis = |title: &str, domain: [f64; 2], anchor: &str| {
-            json!({"title": {"text": title}, "domain": domain, "anchor": anchor, "zeroline": false})
-        };
+        let axis = |title: &str, domain: [f64; 2], anchor: &str| json!({"title": {"text": title}, "domain": domain, "anchor": anchor, "zeroline": false});
         let legend = self
             .names
             .iter()

@@ -17,9 +17,9 @@ use cannula::Solution;
 use nalgebra::Vector3;
 use serde_json::{json, Map, Value};
 
+use super::configuration;
 use super::deployment::{self, Drawn};
 use super::scene::{arrow, columns, draw_mm, gapped, MAX_DRAWN_POINTS};
-use super::configuration;
 use crate::output::{fixed, reading_length};
 
 /// Arrows drawn along the shaft for the distributed force and for gravity.
@@ -47,24 +47,64 @@ fn kinds(loads: &Loads) -> Vec<(usize, Kind)> {
         )
     };
     if loads.tip_force != Vector3::zeros() {
-        out.push((0, Kind { name: named("tip force", &loads.tip_force, "N"), colour: "rgb(214, 39, 40)" }));
+        out.push((
+            0,
+            Kind {
+                name: named("tip force", &loads.tip_force, "N"),
+                colour: "rgb(214, 39, 40)",
+            },
+        ));
     }
     if loads.tip_moment != Vector3::zeros() {
-        out.push((1, Kind { name: named("tip moment", &loads.tip_moment, "N·m"), colour: "rgb(148, 103, 189)" }));
+        out.push((
+            1,
+            Kind {
+                name: named("tip moment", &loads.tip_moment, "N·m"),
+                colour: "rgb(148, 103, 189)",
+            },
+        ));
     }
-    if loads.point_forces.iter().any(|p| p.force != Vector3::zeros()) {
+    if loads
+        .point_forces
+        .iter()
+        .any(|p| p.force != Vector3::zeros())
+    {
         let list: Vec<String> = loads
             .point_forces
             .iter()
-            .map(|p| format!("{} N at s = {} mm", vector_text(&p.force), fixed(p.s * 1e3, 2)))
+            .map(|p| {
+                format!(
+                    "{} N at s = {} mm",
+                    vector_text(&p.force),
+                    fixed(p.s * 1e3, 2)
+                )
+            })
             .collect();
-        out.push((2, Kind { name: format!("point forces {}", list.join("; ")), colour: "rgb(255, 127, 14)" }));
+        out.push((
+            2,
+            Kind {
+                name: format!("point forces {}", list.join("; ")),
+                colour: "rgb(255, 127, 14)",
+            },
+        ));
     }
     if loads.distributed_force != Vector3::zeros() {
-        out.push((3, Kind { name: named("distributed force", &loads.distributed_force, "N/m"), colour: "rgb(23, 190, 207)" }));
+        out.push((
+            3,
+            Kind {
+                name: named("distributed force", &loads.distributed_force, "N/m"),
+                colour: "rgb(23, 190, 207)",
+            },
+        ));
     }
     if loads.gravity != Vector3::zeros() {
-        out.push((4, Kind { name: named("gravity", &loads.gravity, "m/s²"), colour: "rgb(140, 86, 75)" }));
+        out.push((
+            4,
+            Kind {
+                name: named("gravity", &loads.gravity, "m/s²"),
+                colour: "rgb(140, 86, 75)",
+            },
+        ));
     }
     out
 }
@@ -93,9 +133,7 @@ fn arrows<S: DenseCurve>(
                 .point_forces
                 .iter()
                 .filter(|p| p.s <= l && p.force != Vector3::zeros())
-                .flat_map(|p| {
-                    ending_at(shape.position(p.s), p.force * (0.2 * reference / largest))
-                })
+                .flat_map(|p| ending_at(shape.position(p.s), p.force * (0.2 * reference / largest)))
                 .collect()
         }
         _ => {

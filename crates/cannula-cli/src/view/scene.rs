@@ -136,7 +136,12 @@ pub fn layout(title: &str, bounds: &Bounds, tip: &Vector3<f64>) -> Layout {
     let (ranges, ratio) = bounds.ranges();
     Layout::new()
         .title(Title::with_text(title).x(0.02))
-        .legend(Legend::new().x(0.0).y(0.9).font(plotly::common::Font::new().size(11)))
+        .legend(
+            Legend::new()
+                .x(0.0)
+                .y(0.9)
+                .font(plotly::common::Font::new().size(11)),
+        )
         .margin(Margin::new().left(0).right(0).top(110).bottom(40))
         .scene(
             LayoutScene::new()
@@ -344,7 +349,11 @@ mod geometry_tests {
         let c = Vector3::new(0.01, -0.02, 0.03);
         let t = sphere(&c, 0.004, serde_json::json!({"opacity": 0.3}));
         let col = |k: &str| -> Vec<f64> {
-            t[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+            t[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
         };
         let (x, y, z) = (col("x"), col("y"), col("z"));
         for m in 0..x.len() {
@@ -353,7 +362,11 @@ mod geometry_tests {
         }
         let n = x.len() as u64;
         for k in ["i", "j", "k"] {
-            assert!(t[k].as_array().unwrap().iter().all(|v| v.as_u64().unwrap() < n));
+            assert!(t[k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|v| v.as_u64().unwrap() < n));
         }
         assert_eq!(t["opacity"], 0.3);
     }

@@ -284,7 +284,9 @@ pub fn design(
     let mut designs = designs.into_iter();
     let (first, best) = designs.next().expect("a feasible design");
     Ok(DesignReport {
-        designs: std::iter::once(first).chain(designs.map(|(d, _)| d)).collect(),
+        designs: std::iter::once(first)
+            .chain(designs.map(|(d, _)| d))
+            .collect(),
         sets: found.sets,
         candidates: found.found,
         best,
