@@ -32,6 +32,10 @@ const GHOSTS: usize = 20;
 /// solver's accuracy (d ~ 1e-10 m) is drawn uniformly at the bottom of the scale.
 const COLOUR_FLOOR: f64 = 1e-6;
 
+/// An animated trace: the trace (plotly.js JSON) and its update at every step (see
+/// [`Player`]).
+pub type Animated = (Value, Vec<Value>);
+
 /// What a kind of deployment page adds to the plain one.
 #[derive(Default)]
 pub struct Extras {
@@ -42,7 +46,7 @@ pub struct Extras {
     /// Traces drawn under the animated ones (plotly.js JSON).
     pub traces: Vec<Value>,
     /// Animated traces: the trace and its update at every step (see [`Player`]).
-    pub animated: Vec<(Value, Vec<Value>)>,
+    pub animated: Vec<Animated>,
     /// Points the scene must hold (m).
     pub points: Vec<Vector3<f64>>,
     /// Keys added to the page's data.
@@ -378,7 +382,7 @@ pub fn page<S: Equilibrium>(
     for t in joints.traces() {
         add(&mut plot, t);
     }
-    let mut animated: Vec<(Value, Vec<Value>)> = vec![
+    let mut animated: Vec<Animated> = vec![
         (
             current_shape(top),
             (0..times.len())
@@ -426,7 +430,7 @@ pub fn page<S: Equilibrium>(
     let mut layout = joints.layout();
     layout["uirevision"] = json!("cannula");
     // The scene is narrower beside the panels: the camera steps back to keep it whole.
-    let [ex, ey, ez] = scene::eye(&tip, 2.0);
+    let [ex, ey, ez] = scene::eye(&tip, 1.7);
     layout["scene"]["camera"] = json!({"eye": {"x": ex, "y": ey, "z": ez}});
     let kind = extras.kind.unwrap_or("deployment");
     let mut data = data(

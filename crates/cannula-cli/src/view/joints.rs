@@ -132,7 +132,7 @@ impl Joints {
     }
 
     /// The current step's values: one marker per tube on each panel.
-    pub fn animated(&self) -> Vec<(Value, Vec<Value>)> {
+    pub fn animated(&self) -> Vec<super::deployment::Animated> {
         let n = self.names.len();
         let colours: Vec<String> = (0..n).map(colour).collect();
         [

@@ -191,7 +191,7 @@ pub fn animated_arrows<S: DenseCurve>(
     loads: &Loads,
     shapes: &[S],
     reference: f64,
-) -> (Vec<(Value, Vec<Value>)>, Vec<Vector3<f64>>) {
+) -> (Vec<deployment::Animated>, Vec<Vector3<f64>>) {
     let mut out = Vec::new();
     let mut points = Vec::new();
     for (k, kind) in kinds(loads) {

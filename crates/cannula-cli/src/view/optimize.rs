@@ -35,12 +35,17 @@ pub fn page(label: &str, robot: &Robot, r: &Optimized, json: Value) -> Result<Pa
     };
     let extras = Extras {
         kind: Some("optimize"),
-        title: vec![format!(
-            "optimised by cannula optimize ({from}, {} E evaluations); baselines: {}; {}",
-            r.evaluations,
-            baseline("all together (Fig. 4)", r.baseline.together, r.ftl_error),
-            baseline("cannula plan", r.baseline.plan, r.ftl_error),
-        )],
+        title: vec![
+            format!(
+                "optimised by cannula optimize ({from}, {} E evaluations)",
+                r.evaluations
+            ),
+            format!(
+                "baselines: {}; {}",
+                baseline("all together (Fig. 4)", r.baseline.together, r.ftl_error),
+                baseline("cannula plan", r.baseline.plan, r.ftl_error),
+            ),
+        ],
         data: [("optimize".to_owned(), json)].into_iter().collect(),
         ..Default::default()
     };

@@ -142,7 +142,7 @@ pub fn layout(title: &str, bounds: &Bounds, tip: &Vector3<f64>) -> Layout {
                 .y(0.9)
                 .font(plotly::common::Font::new().size(11)),
         )
-        .margin(Margin::new().left(0).right(0).top(110).bottom(40))
+        .margin(Margin::new().left(0).right(0).top(130).bottom(30))
         .scene(
             LayoutScene::new()
                 .aspect_mode(AspectMode::Manual)
