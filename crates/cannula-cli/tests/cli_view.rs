@@ -458,6 +458,16 @@ fn bad_input_gets_the_messages_of_the_other_commands() {
         msg.contains("configuration: missing table `[configuration]`"),
         "{msg}"
     );
+    // A broken design task: the message of `cannula design`.
+    let task = std::fs::read_to_string(example("design-task.toml"))
+        .unwrap()
+        .replacen("youngs_modulus = 50e9", "youngs_modulus = -50e9", 1);
+    let t = write(dir.path(), "task.toml", &task);
+    let t = t.to_str().unwrap();
+    let ours = view_fails(&[t, "-o", o]);
+    assert_eq!(ours, stderr_of(&["design", t]));
+    assert!(ours.contains("youngs_modulus"), "{ours}");
+    assert!(!out.exists());
     // A bad solver flag: the message of the other commands.
     let p = write(dir.path(), "pair.toml", PAIR);
     let p = p.to_str().unwrap();
