@@ -412,7 +412,7 @@ pub fn summary(study: &Study, run: Run, dir: &str) -> String {
     }
     let _ = writeln!(
         out,
-        "Wrote {dir}/ (report.md, fig3–5 .svg/.png/.csv) in {:.2} s.",
+        "Wrote {dir}/ (report.md, fig3–5 .svg/.png/.csv, S-curves, view pages) in {:.2} s.",
         run.seconds
     );
     out
