@@ -8,6 +8,7 @@ use super::problem::Problem;
 use super::shooting::{node_stride, rk_step, Layout, Parts, Shot, Workspace};
 use crate::mechanics::{Stability, Stats};
 use crate::numerics::tableau::STAGES;
+use std::sync::Arc;
 
 /// One interval between two grid nodes, with the septic Hermite interpolant of p(s)
 /// built from p and its first three derivatives at both nodes (eq. 1), as monomials in
@@ -31,7 +32,7 @@ struct Interval {
 /// Runge–Kutta step of the same scheme from the grid node below s.
 #[derive(Debug, Clone)]
 pub struct Solution {
-    problem: Problem,
+    problem: Arc<Problem>,
     /// Node states in increasing s: absolute ψ (n), m (n), B (9, row-major), p (3).
     nodes: Vec<f64>,
     node_s: Vec<f64>,
@@ -52,7 +53,7 @@ pub struct Backbone {
 }
 
 impl Solution {
-    pub(crate) fn new(problem: Problem, ws: &Workspace, shot: &Shot, stats: Stats) -> Self {
+    pub(crate) fn new(problem: Arc<Problem>, ws: &Workspace, shot: &Shot, stats: Stats) -> Self {
         let stability = super::jacobi::stability(&problem, ws, shot);
         let n = problem.n();
         let stride = node_stride(n);

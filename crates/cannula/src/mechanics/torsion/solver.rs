@@ -1,6 +1,8 @@
 //! Newton's method on the shooting residuals, with a line search, warm starts and
 //! continuation in the torsional coupling.
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 
 use super::problem::Problem;
@@ -133,7 +135,7 @@ impl Solver {
     ) -> Result<Solution, SolveError> {
         config.validate(robot, "")?;
         let o = &self.options;
-        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
+        let p = Arc::new(Problem::new(robot, config, o.max_step, o.max_step_angle)?);
         let newton = Newton {
             tolerance: o.tolerance,
             max_iterations: o.max_iterations,
@@ -170,7 +172,7 @@ impl Solver {
         let integrations = sys.integrations;
         let first = converged.then(|| {
             let stats = make_stats(&p, &progress, integrations, warm_started, sys.determinant());
-            Solution::new(p.clone(), sys.ws, sys.shot, stats)
+            Solution::new(Arc::clone(&p), sys.ws, sys.shot, stats)
         });
         let search_wanted = match &first {
             Some(sol) => !sol.stability().stable && prefer_stable && !warm_started,
@@ -251,7 +253,11 @@ const MAX_STARTS: usize = 48;
 /// point), takes the local minima of |r|² as starts, and runs Newton from each in parallel.
 /// Returns the converged solutions (in start order), the starts tried, and the Newton
 /// iterations and integrations spent.
-fn search(newton: &Newton, p: &Problem, center: &[f64]) -> (Vec<Solution>, usize, usize, usize) {
+fn search(
+    newton: &Newton,
+    p: &Arc<Problem>,
+    center: &[f64],
+) -> (Vec<Solution>, usize, usize, usize) {
     let c = p.unknowns();
     if c == 0 {
         return (Vec::new(), 0, 0, 0);
@@ -311,7 +317,7 @@ fn search(newton: &Newton, p: &Problem, center: &[f64]) -> (Vec<Solution>, usize
         let integrations = sys.integrations;
         let sol = ok.then(|| {
             let stats = make_stats(p, &progress, integrations, false, sys.determinant());
-            Solution::new(p.clone(), sys.ws, sys.shot, stats)
+            Solution::new(Arc::clone(p), sys.ws, sys.shot, stats)
         });
         (sol, progress.iterations, integrations)
     });

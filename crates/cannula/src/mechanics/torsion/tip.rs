@@ -43,7 +43,7 @@ pub fn equilibrium_at_tip_angles(
         steps: p.total_steps(),
         ..Stats::default()
     };
-    Ok(Solution::new(p, &ws, &shot, stats))
+    Ok(Solution::new(std::sync::Arc::new(p), &ws, &shot, stats))
 }
 
 /// The stability and the rotation inputs (NaN for retracted tubes) of the equilibrium ending
