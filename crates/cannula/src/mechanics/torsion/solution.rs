@@ -201,7 +201,7 @@ impl Solution {
         let p = &self.problem;
         let n = p.n();
         let mut out = vec![None; p.n_tubes];
-        if let Some((y, ..)) = self.state(0.0) {
+        if let Some((y, _)) = self.torsion_state(0.0) {
             for (j, &tube) in p.active.iter().enumerate() {
                 out[tube] = Some(y[j] - p.held[j] * y[n + j] - p.held_twist[j]);
             }
@@ -236,7 +236,7 @@ impl Solution {
         let p = &self.problem;
         let n = p.n();
         let density = |s: f64| -> f64 {
-            let Some((y, _, _, si)) = self.state(s) else {
+            let Some((y, si)) = self.torsion_state(s) else {
                 return 0.0;
             };
             let seg = &p.segments[si];
@@ -256,7 +256,7 @@ impl Solution {
                 total += w * h * density(iv.s0 + x * h);
             }
         }
-        if let Some((y, ..)) = self.state(0.0) {
+        if let Some((y, _)) = self.torsion_state(0.0) {
             for j in 0..n {
                 total += 0.5 * p.tors[j] * p.held[j] * y[n + j] * y[n + j];
             }
@@ -331,6 +331,28 @@ impl Solution {
 
     /// Full state at s: (absolute ψ and m per compact tube, B, p, segment index).
     fn state(&self, s: f64) -> Option<State> {
+        let (y, iv) = self.integrate_to(s, true)?;
+        let lay = Layout::new(self.problem.n());
+        let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
+        let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
+        let y = y[lay.psi()..lay.var()].to_vec();
+        Some((y, b, p, iv.seg))
+    }
+
+    /// ψ and m per compact tube at s, and the segment index: [`Solution::state`] without the
+    /// kinematics, which ψ and m do not depend on (the same values, bit for bit, at a quarter
+    /// of the cost for two tubes).
+    fn torsion_state(&self, s: f64) -> Option<(Vec<f64>, usize)> {
+        let (mut y, iv) = self.integrate_to(s, false)?;
+        let lay = Layout::new(self.problem.n());
+        y.truncate(lay.var());
+        y.drain(..lay.psi());
+        Some((y, iv.seg))
+    }
+
+    /// The state vector (kinematics, ψ, m) at s: one Runge–Kutta step from the node that
+    /// starts s's interval, with the kinematics only if `kinematics`.
+    fn integrate_to(&self, s: f64, kinematics: bool) -> Option<(Vec<f64>, &Interval)> {
         let iv = self.interval(s)?;
         let n = self.problem.n();
         let stride = node_stride(n);
@@ -348,7 +370,7 @@ impl Solution {
             let mut sc = vec![(0.0, 0.0); n];
             let parts = Parts {
                 variational: false,
-                kinematics: true,
+                kinematics,
             };
             rk_step(
                 &self.problem,
@@ -363,10 +385,7 @@ impl Solution {
                 &mut sc,
             );
         }
-        let b = Matrix3::from_row_slice(&y[lay.kin()..lay.kin() + 9]);
-        let p = Vector3::from_row_slice(&y[lay.kin() + 9..lay.kin() + 12]);
-        let y = y[p0..p0 + 2 * n].to_vec();
-        Some((y, b, p, iv.seg))
+        Some((y, iv))
     }
 
     /// Backbone frame R(s): the material frame of the innermost tube present at s, with R e₃
@@ -396,14 +415,14 @@ impl Solution {
     /// ψ_i(s) of tube `tube` (0-based, innermost first), or `None` where it is not present.
     pub fn psi(&self, tube: usize, s: f64) -> Option<f64> {
         let j = self.compact(tube, s)?;
-        self.state(s).map(|(y, ..)| y[j])
+        self.torsion_state(s).map(|(y, _)| y[j])
     }
 
     /// ψ_i(s) of every tube (`None` where a tube is not present), from one evaluation of the
     /// state: cheaper than calling [`Solution::psi`] per tube.
     pub fn psi_all(&self, s: f64) -> Vec<Option<f64>> {
         let mut out = vec![None; self.problem.n_tubes];
-        if let Some((y, ..)) = self.state(s) {
+        if let Some((y, _)) = self.torsion_state(s) {
             for (j, &tube) in self.problem.active.iter().enumerate() {
                 if s >= 0.0 && s <= self.problem.ext[j] {
                     out[tube] = Some(y[j]);
@@ -417,7 +436,7 @@ impl Solution {
     pub fn twist(&self, tube: usize, s: f64) -> Option<f64> {
         let j = self.compact(tube, s)?;
         let n = self.problem.n();
-        let (y, _, _, si) = self.state(s)?;
+        let (y, si) = self.torsion_state(s)?;
         Some(y[n + j] + self.problem.seg_tau[si * n + j])
     }
 
@@ -425,7 +444,7 @@ impl Solution {
     pub fn torsional_strain(&self, tube: usize, s: f64) -> Option<f64> {
         let j = self.compact(tube, s)?;
         let n = self.problem.n();
-        self.state(s).map(|(y, ..)| y[n + j])
+        self.torsion_state(s).map(|(y, _)| y[n + j])
     }
 
     /// Tip position p(L).
@@ -449,7 +468,7 @@ impl Solution {
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
         let mut out = vec![None; self.problem.n_tubes];
         for (j, &tube) in self.problem.active.iter().enumerate() {
-            out[tube] = self.state(self.problem.ext[j]).map(|(y, ..)| y[j]);
+            out[tube] = self.torsion_state(self.problem.ext[j]).map(|(y, _)| y[j]);
         }
         out
     }
