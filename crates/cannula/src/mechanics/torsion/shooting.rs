@@ -61,11 +61,18 @@ impl Layout {
     pub fn dim(&self) -> usize {
         self.var() + 2 * self.n * self.cols
     }
-    /// The range of the state integrated for `parts`.
-    pub fn active(&self, parts: Parts) -> std::ops::Range<usize> {
+    /// The variational columns that change on a segment where compact tubes 0..`np` are
+    /// present: column c (the unknown of compact tube c + 1) only once that tube is. Beyond
+    /// its tip the column is constant, the present tubes' entries 0, so it is not integrated.
+    pub fn live_cols(&self, np: usize) -> usize {
+        np.saturating_sub(1).min(self.cols)
+    }
+    /// The range of the state integrated for `parts` on a segment where compact tubes
+    /// 0..`np` are present.
+    pub fn active(&self, parts: Parts, np: usize) -> std::ops::Range<usize> {
         let lo = if parts.kinematics { 0 } else { self.psi() };
         let hi = if parts.variational {
-            self.dim()
+            self.var() + 2 * self.n * self.live_cols(np)
         } else {
             self.var()
         };
@@ -151,7 +158,7 @@ pub(crate) fn rhs(
     }
     if parts.variational {
         let v0 = 2 * n;
-        for col in 0..lay.cols {
+        for col in 0..lay.live_cols(np) {
             let o = v0 + col * 2 * n;
             let (mut a, mut b) = (0.0, 0.0);
             for j in 0..np {
@@ -244,7 +251,7 @@ pub(crate) fn rk_step(
 ) {
     // Only the parts in use are touched: one contiguous range. Its common lengths get
     // fixed-size code (unrolled, no bounds checks): most of a solve is spent here.
-    let r = lay.active(parts);
+    let r = lay.active(parts, p.segments[si].np);
     macro_rules! fixed {
         ($($len:literal),*) => {
             match r.len() {
@@ -253,7 +260,7 @@ pub(crate) fn rk_step(
             }
         };
     }
-    fixed!(2, 4, 6, 8, 14, 16, 18, 20, 26, 30, 32, 44)
+    fixed!(2, 4, 6, 8, 12, 14, 16, 18, 20, 24, 26, 30, 32, 44)
 }
 
 /// [`rk_step`] on the active range `lo..lo + L`.
