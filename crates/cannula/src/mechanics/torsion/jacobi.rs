@@ -152,8 +152,10 @@ fn smallest_singular_value(p: &Problem, shot: &Shot) -> f64 {
     if shot.dphi.len() != n * cols {
         return f64::NAN;
     }
-    let j = DMatrix::from_fn(cols, cols, |r, c| {
-        shot.dphi[(r + 1) * cols + c] - shot.dphi[c]
-    });
-    j.singular_values().min()
+    let entry = |r: usize, c: usize| shot.dphi[(r + 1) * cols + c] - shot.dphi[c];
+    if cols == 1 {
+        // A 1 × 1 matrix (two tubes): its singular value is its magnitude.
+        return entry(0, 0).abs();
+    }
+    DMatrix::from_fn(cols, cols, entry).singular_values().min()
 }
