@@ -12,8 +12,10 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
-use super::problem::{LoadedProblem, BF, P, PSI};
-use super::shooting::{residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace};
+use super::problem::{LoadedProblem, BF, PSI};
+use super::shooting::{
+    residual, rhs_core, rhs_state, shoot, Coefficients, Cols, Grid, Pass, Workspace, CB, CPSI,
+};
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
 
@@ -56,13 +58,15 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     let mut end_adjust = vec![0.0; n];
     let mut ws = Workspace::default();
     {
-        let mut hook = |si: usize, y: &mut [f64]| break_jumps(p, si, unk, y, &mut end_adjust);
+        let mut hook =
+            |si: usize, ws: &mut Workspace| break_jumps(p, si, unk, ws, &mut end_adjust);
         let pass = Pass {
             grid: Grid::Fine,
             jacobian: true,
             extra: &extra,
             record: false,
             cuts: false,
+            positions: true,
         };
         shoot(p, &sol.x, 1.0, pass, &mut ws, Some(&mut hook));
     }
@@ -75,7 +79,7 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     residual(p, &ws, 1.0, &mut r, Some((&mut jac, cols)));
     let jfull = DMatrix::from_row_slice(unk, cols, &jac);
     let lu = jfull.columns(0, unk).into_owned().lu();
-    let pose = |c: usize, f: usize| pose_column(f, &ws.y[..d], &ws.y[d * (c + 1)..d * (c + 2)]);
+    let pose = |c: usize, f: usize| pose_column(f, &ws.y[..d], ws.col(c), ws.lay);
     let tc = p.tip_carrier;
     let yx = DMatrix::from_fn(6, unk, |i, c| pose(c, tc)[i]);
     let singular = |what| move || SolveError::Singular { what };
@@ -120,16 +124,17 @@ fn compliance_rhs(p: &LoadedProblem, ws: &Workspace) -> DMatrix<f64> {
     m
 }
 
-/// [δp(L); δθ(L)] of one variational column.
-fn pose_column(frame: usize, y: &[f64], v: &[f64]) -> nalgebra::DVector<f64> {
+/// [δp(L); δθ(L)] of one variational column (layout `lay`, with δp).
+fn pose_column(frame: usize, y: &[f64], v: &[f64], lay: Cols) -> nalgebra::DVector<f64> {
     let b = Matrix3::from_row_slice(&y[BF..BF + 9]);
-    let db = Matrix3::from_row_slice(&v[BF..BF + 9]);
+    let db = Matrix3::from_row_slice(&v[CB..CB + 9]);
     let w = db * b.transpose();
     let skew = 0.5 * (w - w.transpose());
     let t = b.column(2);
-    let dpsi = v[PSI + frame];
+    let dpsi = v[CPSI + frame];
     let th = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]) + t * dpsi;
-    nalgebra::DVector::from_iterator(6, v[P..P + 3].iter().copied().chain(th.iter().copied()))
+    let dp = &v[lay.p()..lay.p() + 3];
+    nalgebra::DVector::from_iterator(6, dp.iter().copied().chain(th.iter().copied()))
 }
 
 /// The right-hand side just beyond a break point s_b that moves with e_j: the coefficients
@@ -173,7 +178,13 @@ fn moved_rhs(
 }
 
 /// Jumps of the extension columns at the boundary after segment `si` (below the tip).
-fn break_jumps(p: &LoadedProblem, si: usize, unk: usize, y: &mut [f64], end_adjust: &mut [f64]) {
+fn break_jumps(
+    p: &LoadedProblem,
+    si: usize,
+    unk: usize,
+    ws: &mut Workspace,
+    end_adjust: &mut [f64],
+) {
     let n = p.n();
     let d = p.dim();
     let Some(next) = p.segs.get(si + 1) else {
@@ -183,21 +194,17 @@ fn break_jumps(p: &LoadedProblem, si: usize, unk: usize, y: &mut [f64], end_adju
     let b = &p.base;
     let (mut f_hi, mut f_new) = (vec![0.0; d], vec![0.0; d]);
     let mut sc = vec![(0.0, 0.0); n];
-    rhs_state(p, next, 1.0, &y[..d], &mut f_hi, &mut sc);
+    let y = ws.y[..d].to_vec();
+    rhs_state(p, next, 1.0, &y, &mut f_hi, &mut sc);
     for j in 0..n {
-        let col = d * (unk + n + j + 1);
-        let jump = |f: &[f64], g: &[f64], y: &mut [f64]| {
-            for i in 0..d {
-                y[col + i] += f[i] - g[i];
-            }
-        };
+        let col = unk + n + j;
         if b.ext[j] == s_b {
-            moved_rhs(p, Some(si + 1), j, true, &y[..d], &mut f_new);
+            moved_rhs(p, Some(si + 1), j, true, &y, &mut f_new);
             end_adjust[j] = f_new[PSI + n + j];
-            jump(&f_new, &f_hi, y);
+            ws.col_add(col, &f_new, Some(&f_hi));
         } else if b.transition[j] == s_b && s_b > 0.0 {
-            moved_rhs(p, Some(si + 1), j, false, &y[..d], &mut f_new);
-            jump(&f_new, &f_hi, y);
+            moved_rhs(p, Some(si + 1), j, false, &y, &mut f_new);
+            ws.col_add(col, &f_new, Some(&f_hi));
         }
     }
 }
@@ -231,9 +238,6 @@ fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, unk: usize, end_adjust: &mut
             moved_rhs(p, None, j, true, &y, &mut f_new);
         }
         end_adjust[j] = f_new[PSI + n + j];
-        let col = d * (unk + n + j + 1);
-        for (yi, fi) in ws.y[col..col + d].iter_mut().zip(&f_new) {
-            *yi += fi;
-        }
+        ws.col_add(unk + n + j, &f_new, None);
     }
 }

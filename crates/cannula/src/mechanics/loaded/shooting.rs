@@ -12,7 +12,10 @@
 //!
 //! which with n = m = 0 is eq. 7 and 9 exactly. Tube j's material frame is B R_z(ψ_j).
 //! The variational equations (the exact linearisation of the right-hand side, integrated by
-//! the same Runge–Kutta steps) give the derivative of the discrete shooting map.
+//! the same Runge–Kutta steps) give the derivative of the discrete shooting map. A column
+//! carries only what varies along s and is read (see [`Cols`]): n′ = −μf does not depend on
+//! the state, so δn is constant between break points and kept apart, and δp, which nothing
+//! else depends on, is integrated only when the tip position's derivative is wanted.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -31,11 +34,65 @@ pub(crate) enum Grid {
     Refined(usize),
 }
 
+/// Layout of one variational column: [δB (row-major, 9), δm (3), δψ_j (n), δw_j (n)], then
+/// δp (3) with `positions`. δn, constant along s but for the jumps of moving break points,
+/// is kept in [`Workspace::dn`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Cols {
+    /// Number of present tubes.
+    pub n: usize,
+    /// Whether δp is integrated.
+    pub positions: bool,
+}
+
+/// Offset of δB in a column.
+pub(crate) const CB: usize = 0;
+/// Offset of δm in a column.
+pub(crate) const CM: usize = 9;
+/// Offset of δψ in a column.
+pub(crate) const CPSI: usize = 12;
+
+impl Cols {
+    /// Offset of δw.
+    pub fn w(&self) -> usize {
+        CPSI + self.n
+    }
+
+    /// Offset of δp (with `positions`).
+    pub fn p(&self) -> usize {
+        CPSI + 2 * self.n
+    }
+
+    /// Values per column.
+    pub fn dim(&self) -> usize {
+        self.p() + if self.positions { 3 } else { 0 }
+    }
+
+    /// The state index each column value varies, in column order.
+    fn state_index(&self, i: usize) -> usize {
+        let (w, pp) = (self.w(), self.p());
+        match i {
+            _ if i < CM => BF + i,
+            _ if i < CPSI => MM + i - CM,
+            _ if i < w => PSI + i - CPSI,
+            _ if i < pp => PSI + self.n + i - w,
+            _ => P + i - pp,
+        }
+    }
+}
+
 /// Scratch space and results of one shooting pass.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Workspace {
-    /// State and variational columns (`dim · (1 + cols)`), at the tip after [`shoot`].
+    /// The state (`dim` values) then the variational columns ([`Cols::dim`] each), at the
+    /// tip after [`shoot`].
     pub y: Vec<f64>,
+    /// The columns' layout of the last pass.
+    pub lay: Cols,
+    /// δn of every column (3 each), at the tip after [`shoot`].
+    pub dn: Vec<f64>,
+    /// Length of the state.
+    pub d: usize,
     ytmp: Vec<f64>,
     k: Vec<f64>,
     sc: Vec<(f64, f64)>,
@@ -56,6 +113,38 @@ pub(crate) struct Workspace {
     /// With [`Pass::cuts`]: the Jacobi test's determinant at every node
     /// ([`super::stability::cut_det`]).
     pub cut_det: Vec<f64>,
+}
+
+impl Workspace {
+    /// Variational column `c`.
+    pub fn col(&self, c: usize) -> &[f64] {
+        let dv = self.lay.dim();
+        &self.y[self.d + c * dv..self.d + (c + 1) * dv]
+    }
+
+    /// The variation of the tip frame, force and moment carried by column `c`.
+    pub fn col_parts(&self, c: usize) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let v = self.col(c);
+        (
+            Matrix3::from_row_slice(&v[CB..CB + 9]),
+            Vector3::from_row_slice(&self.dn[3 * c..3 * c + 3]),
+            Vector3::from_row_slice(&v[CM..CM + 3]),
+        )
+    }
+
+    /// Adds `f − g` (state layout, `g` zero when `None`) to column `c`.
+    pub fn col_add(&mut self, c: usize, f: &[f64], g: Option<&[f64]>) {
+        let lay = self.lay;
+        let dv = lay.dim();
+        let o = self.d + c * dv;
+        let diff = |i: usize| f[i] - g.map_or(0.0, |g| g[i]);
+        for i in 0..dv {
+            self.y[o + i] += diff(lay.state_index(i));
+        }
+        for r in 0..3 {
+            self.dn[3 * c + r] += diff(NF + r);
+        }
+    }
 }
 
 /// The state derivative f(y) on `seg` at load `mu` (state part only, `dim` values).
@@ -149,13 +238,16 @@ pub(crate) fn rhs_core(
     (ux, uy)
 }
 
-/// f(y) and its linearisation along every variational column.
+/// f(y) and its linearisation along every variational column (layout `lay`, δn in `dn`).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rhs(
     p: &LoadedProblem,
     seg: &LSeg,
     mu: f64,
     cols: usize,
+    lay: Cols,
+    dn_all: &[f64],
     y: &[f64],
     dy: &mut [f64],
     sc: &mut [(f64, f64)],
@@ -166,97 +258,188 @@ fn rhs(
     let (ux, uy) = rhs_state(p, seg, mu, &y[..d], &mut dy[..d], sc);
     let base = seg.tseg * n;
     let k = &p.base.seg_k[base..base + n];
+    let tors = &p.base.tors[..n];
     let b = &y[BF..BF + 9];
     let m = &y[MM..MM + 3];
     let nf = &y[NF..NF + 3];
     let t = [b[2], b[5], b[8]];
-    let w0 = PSI + n;
+    let inv_ei = 1.0 / seg.ei;
+    let dvn = lay.dim();
+    let cw = lay.w();
+    let cp = lay.p();
     for col in 0..cols {
-        let o = d * (col + 1);
-        let (yv, dv) = (&y[o..o + d], &mut dy[o..o + d]);
+        let o = d + dvn * col;
+        let (yv, dv) = (&y[o..o + dvn], &mut dy[o..o + dvn]);
+        let dn = &dn_all[3 * col..3 * col + 3];
         let (mut dsx, mut dsy) = (0.0, 0.0);
         for j in 0..np {
             let (s, c) = sc[j];
-            dsx -= k[j] * s * yv[PSI + j];
-            dsy += k[j] * c * yv[PSI + j];
+            dsx -= k[j] * s * yv[CPSI + j];
+            dsy += k[j] * c * yv[CPSI + j];
         }
-        let db = &yv[BF..BF + 9];
-        let dm = &yv[MM..MM + 3];
+        let db = &yv[CB..CB + 9];
+        let dm = &yv[CM..CM + 3];
         let dbx =
             db[0] * m[0] + db[3] * m[1] + db[6] * m[2] + b[0] * dm[0] + b[3] * dm[1] + b[6] * dm[2];
         let dby =
             db[1] * m[0] + db[4] * m[1] + db[7] * m[2] + b[1] * dm[0] + b[4] * dm[1] + b[7] * dm[2];
-        let dux = (dbx + dsx) / seg.ei;
-        let duy = (dby + dsy) / seg.ei;
+        let dux = (dbx + dsx) * inv_ei;
+        let duy = (dby + dsy) * inv_ei;
         let dt = [db[2], db[5], db[8]];
-        dv[P..P + 3].copy_from_slice(&dt);
         for r in 0..3 {
             let (a, bb, c) = (b[3 * r], b[3 * r + 1], b[3 * r + 2]);
             let (da, dbb, dc) = (db[3 * r], db[3 * r + 1], db[3 * r + 2]);
-            dv[BF + 3 * r] = -dc * uy - c * duy;
-            dv[BF + 3 * r + 1] = dc * ux + c * dux;
-            dv[BF + 3 * r + 2] = da * uy + a * duy - dbb * ux - bb * dux;
+            dv[CB + 3 * r] = -dc * uy - c * duy;
+            dv[CB + 3 * r + 1] = dc * ux + c * dux;
+            dv[CB + 3 * r + 2] = da * uy + a * duy - dbb * ux - bb * dux;
         }
-        let dn = &yv[NF..NF + 3];
-        dv[NF] = 0.0;
-        dv[NF + 1] = 0.0;
-        dv[NF + 2] = 0.0;
-        dv[MM] = -(dt[1] * nf[2] - dt[2] * nf[1] + t[1] * dn[2] - t[2] * dn[1]);
-        dv[MM + 1] = -(dt[2] * nf[0] - dt[0] * nf[2] + t[2] * dn[0] - t[0] * dn[2]);
-        dv[MM + 2] = -(dt[0] * nf[1] - dt[1] * nf[0] + t[0] * dn[1] - t[1] * dn[0]);
+        dv[CM] = -(dt[1] * nf[2] - dt[2] * nf[1] + t[1] * dn[2] - t[2] * dn[1]);
+        dv[CM + 1] = -(dt[2] * nf[0] - dt[0] * nf[2] + t[2] * dn[0] - t[0] * dn[2]);
+        dv[CM + 2] = -(dt[0] * nf[1] - dt[1] * nf[0] + t[0] * dn[1] - t[1] * dn[0]);
         for j in 0..np {
             let (s, c) = sc[j];
-            let dpsi = yv[PSI + j];
-            dv[PSI + j] = yv[w0 + j];
-            dv[w0 + j] =
-                k[j] / p.base.tors[j] * (c * dpsi * ux + s * dux + s * dpsi * uy - c * duy);
+            let dpsi = yv[CPSI + j];
+            dv[CPSI + j] = yv[cw + j];
+            dv[cw + j] = k[j] / tors[j] * (c * dpsi * ux + s * dux + s * dpsi * uy - c * duy);
         }
         for j in np..n {
-            dv[PSI + j] = 0.0;
-            dv[w0 + j] = 0.0;
+            dv[CPSI + j] = 0.0;
+            dv[cw + j] = 0.0;
+        }
+        if lay.positions {
+            dv[cp..cp + 3].copy_from_slice(&dt);
         }
     }
 }
 
+/// The non-zero entries of each row of A, as (column, value), and their count.
+const SPARSE_A: ([[(usize, f64); STAGES]; STAGES], [usize; STAGES]) = {
+    let mut rows = [[(0usize, 0.0f64); STAGES]; STAGES];
+    let mut len = [0usize; STAGES];
+    let mut i = 0;
+    while i < STAGES {
+        let mut j = 0;
+        while j < i {
+            if A[i][j] != 0.0 {
+                rows[i][len[i]] = (j, A[i][j]);
+                len[i] += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    (rows, len)
+};
+
+/// The non-zero weights b_i, as (stage, value).
+const SPARSE_B: ([(usize, f64); STAGES], usize) = {
+    let mut row = [(0usize, 0.0f64); STAGES];
+    let mut len = 0;
+    let mut i = 0;
+    while i < STAGES {
+        if WEIGHTS[i] != 0.0 {
+            row[len] = (i, WEIGHTS[i]);
+            len += 1;
+        }
+        i += 1;
+    }
+    (row, len)
+};
+
+/// Values combined per block in [`combine`].
+const BLOCK: usize = 8;
+
+/// out = base + Σ_t f_t k_{j_t} over the first `len` values (`base` = `out` when `None`),
+/// `T` terms, stage vectors `len` apart in `k`. Blocks of [`BLOCK`] values stay in registers
+/// across the terms; the sums are formed in the order of the terms, as one axpy after
+/// another would.
+#[inline(always)]
+fn combine<const T: usize>(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    k: &[f64],
+    len: usize,
+    terms: &[(usize, f64)],
+    h: f64,
+) {
+    let mut at = [0usize; T];
+    let mut f = [0.0; T];
+    for t in 0..T {
+        at[t] = terms[t].0 * len;
+        f[t] = h * terms[t].1;
+    }
+    let blocks = len / BLOCK;
+    for blk in 0..blocks {
+        let o = blk * BLOCK;
+        let mut acc = [0.0; BLOCK];
+        let src = base.unwrap_or(&*out);
+        acc.copy_from_slice(&src[o..o + BLOCK]);
+        for t in 0..T {
+            let kt = &k[at[t] + o..at[t] + o + BLOCK];
+            for l in 0..BLOCK {
+                acc[l] += f[t] * kt[l];
+            }
+        }
+        out[o..o + BLOCK].copy_from_slice(&acc);
+    }
+    for l in blocks * BLOCK..len {
+        let mut a = base.map_or(out[l], |b| b[l]);
+        for t in 0..T {
+            a += f[t] * k[at[t] + l];
+        }
+        out[l] = a;
+    }
+}
+
+/// [`combine`] with the number of terms known at run time (at most [`STAGES`]).
+#[inline(always)]
+fn combine_any(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    k: &[f64],
+    len: usize,
+    terms: &[(usize, f64)],
+    h: f64,
+) {
+    macro_rules! by_count {
+        ($($t:literal),*) => {
+            match terms.len() {
+                $($t => combine::<$t>(out, base, k, len, terms, h),)*
+                _ => combine::<STAGES>(out, base, k, len, terms, h),
+            }
+        };
+    }
+    by_count!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11)
+}
+
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
-/// variational columns. (Skipping the parts of a column a step does not change, its constant
-/// force and the unread δp, was measured slower: one long loop beats many short ones.)
+/// variational columns (layout `lay`, δn in `dn`): every stage's sum is one pass over the
+/// values ([`combine`]).
 #[allow(clippy::too_many_arguments)]
 fn rk_step(
     p: &LoadedProblem,
     seg: &LSeg,
     mu: f64,
     cols: usize,
+    lay: Cols,
+    dn: &[f64],
     h: f64,
     y: &mut [f64],
     ytmp: &mut [f64],
     k: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
-    let len = p.dim() * (cols + 1);
-    rhs(p, seg, mu, cols, &y[..len], &mut k[..len], sc);
+    let len = p.dim() + cols * lay.dim();
+    let (rows, lens) = &SPARSE_A;
+    rhs(p, seg, mu, cols, lay, dn, &y[..len], &mut k[..len], sc);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * len);
         let yt = &mut ytmp[..len];
-        yt.copy_from_slice(&y[..len]);
-        for (j, &a) in A[i][..i].iter().enumerate() {
-            if a != 0.0 {
-                let f = h * a;
-                for (v, kv) in yt.iter_mut().zip(&done[j * len..(j + 1) * len]) {
-                    *v += f * kv;
-                }
-            }
-        }
-        rhs(p, seg, mu, cols, yt, &mut rest[..len], sc);
+        combine_any(yt, Some(&y[..len]), done, len, &rows[i][..lens[i]], h);
+        rhs(p, seg, mu, cols, lay, dn, yt, &mut rest[..len], sc);
     }
-    for (i, &b) in WEIGHTS.iter().enumerate() {
-        if b != 0.0 {
-            let f = h * b;
-            for (v, kv) in y[..len].iter_mut().zip(&k[i * len..(i + 1) * len]) {
-                *v += f * kv;
-            }
-        }
-    }
+    let (brow, blen) = &SPARSE_B;
+    combine_any(&mut y[..len], None, k, len, &brow[..*blen], h);
 }
 
 /// One Runge–Kutta step of the state alone (dense evaluation of a solution).
@@ -265,7 +448,11 @@ pub(crate) fn state_step(p: &LoadedProblem, si: usize, h: f64, y: &mut [f64]) {
     let mut ytmp = vec![0.0; d];
     let mut k = vec![0.0; STAGES * d];
     let mut sc = vec![(0.0, 0.0); p.n()];
-    rk_step(p, &p.segs[si], 1.0, 0, h, y, &mut ytmp, &mut k, &mut sc);
+    let lay = Cols {
+        n: p.n(),
+        positions: false,
+    };
+    rk_step(p, &p.segs[si], 1.0, 0, lay, &[], h, y, &mut ytmp, &mut k, &mut sc);
 }
 
 /// The state at s = 0 from scaled unknowns `x` (see [`LoadedProblem::unknowns`]).
@@ -312,7 +499,7 @@ pub(crate) fn seed(p: &LoadedProblem, c: usize, v: &mut [f64]) {
 
 /// Hook called at every segment boundary s1 (after segment `si`, before the next one's
 /// point-force jump), with the state and variational columns; used for moving break points.
-pub(crate) type Boundary<'a> = &'a mut dyn FnMut(usize, &mut [f64]);
+pub(crate) type Boundary<'a> = &'a mut dyn FnMut(usize, &mut Workspace);
 
 /// What one shooting pass integrates besides the state.
 #[derive(Debug, Clone, Copy)]
@@ -327,6 +514,8 @@ pub(crate) struct Pass<'a> {
     pub record: bool,
     /// Record the Jacobi test's determinant at every node (needs `jacobian`).
     pub cuts: bool,
+    /// Integrate δp in the columns (the tip position's derivative).
+    pub positions: bool,
 }
 
 /// Integrates from s = 0 to L as `pass` says.
@@ -344,15 +533,22 @@ pub(crate) fn shoot(
         extra,
         record,
         cuts,
+        positions,
     } = pass;
     let cuts = cuts && jacobian;
     let d = p.dim();
     let n = p.n();
     let unk = if jacobian { p.unknowns() } else { 0 };
     let cols = unk + extra.len();
+    let lay = Cols { n, positions };
     ws.cols = cols;
-    let len = d * (cols + 1);
+    ws.lay = lay;
+    ws.d = d;
+    let len = d + cols * lay.dim();
+    ws.y.clear();
     ws.y.resize(len, 0.0);
+    ws.dn.clear();
+    ws.dn.resize(3 * cols, 0.0);
     ws.ytmp.resize(len, 0.0);
     ws.k.resize(STAGES * len, 0.0);
     ws.sc.resize(n, (0.0, 0.0));
@@ -366,13 +562,15 @@ pub(crate) fn shoot(
     ws.cut_s.clear();
     ws.cut_det.clear();
     base_state(p, x, &mut ws.y);
+    let mut dtmp = vec![0.0; d];
     for c in 0..unk {
-        seed(p, c, &mut ws.y[d * (c + 1)..d * (c + 2)]);
+        seed(p, c, &mut dtmp);
+        ws.col_add(c, &dtmp, None);
     }
     for (e, v) in extra.iter().enumerate() {
-        ws.y[d * (unk + e + 1)..d * (unk + e + 2)].copy_from_slice(v);
+        ws.col_add(unk + e, v, None);
     }
-    let mut dtmp = vec![0.0; d];
+    let cw = lay.w();
     for (si, seg) in p.segs.iter().enumerate() {
         for r in 0..3 {
             ws.y[NF + r] -= mu * seg.jump[r];
@@ -390,8 +588,10 @@ pub(crate) fn shoot(
             push_cut(p, ws, seg.np, seg.s0);
         }
         for step in 0..steps {
-            let Workspace { y, ytmp, k, sc, .. } = ws;
-            rk_step(p, seg, mu, cols, h, y, ytmp, k, sc);
+            let Workspace {
+                y, ytmp, k, sc, dn, ..
+            } = ws;
+            rk_step(p, seg, mu, cols, lay, dn, h, y, ytmp, k, sc);
             let s = if step + 1 == steps {
                 seg.s1
             } else {
@@ -409,13 +609,14 @@ pub(crate) fn shoot(
             rhs_state(p, seg, mu, &ws.y[..d], &mut dtmp, &mut ws.sc);
         }
         for j in np_next..seg.np {
-            for c in 0..=cols {
-                ws.ends[j * (cols + 1) + c] = ws.y[d * c + PSI + n + j];
+            ws.ends[j * (cols + 1)] = ws.y[PSI + n + j];
+            for c in 0..cols {
+                ws.ends[j * (cols + 1) + c + 1] = ws.col(c)[cw + j];
             }
             ws.end_rates[j] = dtmp[PSI + n + j];
         }
         if let Some(hook) = boundary.as_mut() {
-            hook(si, &mut ws.y);
+            hook(si, ws);
         }
     }
 }
@@ -480,8 +681,7 @@ pub(crate) fn residual(
         jac.clear();
         jac.resize((5 + n) * cols, 0.0);
         for c in 0..cols {
-            let v = &ws.y[d * (c + 1)..d * (c + 2)];
-            let (db, dn, dm) = tip_parts(v);
+            let (db, dn, dm) = ws.col_parts(c);
             let dq = db.transpose() * (m - mt) + b.transpose() * dm;
             for (i, dni) in dn.iter().enumerate() {
                 jac[i * cols + c] = dni * p.scale_f;

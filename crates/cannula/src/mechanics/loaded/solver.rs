@@ -211,6 +211,7 @@ impl NewtonSystem for System<'_> {
             extra: &[],
             record,
             cuts: false,
+            positions: false,
         };
         shoot(self.p, x, mu, pass, self.ws, None);
         self.integrations += 1;

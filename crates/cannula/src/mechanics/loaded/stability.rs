@@ -19,7 +19,7 @@
 
 use nalgebra::DMatrix;
 
-use super::problem::{LoadedProblem, PSI};
+use super::problem::LoadedProblem;
 use super::shooting::{residual, shoot, tip_parts, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
 use crate::mechanics::Stability;
@@ -39,6 +39,7 @@ pub(crate) fn cut_det(p: &LoadedProblem, ws: &Workspace, np: usize) -> f64 {
     let n = p.n();
     let unk = p.unknowns();
     let cols = ws.cols;
+    let cw = ws.lay.w();
     if unk == 0 || cols < unk {
         return 1.0;
     }
@@ -46,8 +47,8 @@ pub(crate) fn cut_det(p: &LoadedProblem, ws: &Workspace, np: usize) -> f64 {
     let tc = p.tip_carrier;
     let mut a = DMatrix::zeros(unk, unk);
     for c in 0..unk {
-        let v = &ws.y[d * (c + 1)..d * (c + 2)];
-        let (db, dn, dm) = tip_parts(v);
+        let v = ws.col(c);
+        let (db, dn, dm) = ws.col_parts(c);
         let dq = b.transpose() * dm;
         for i in 0..3 {
             a[(i, c)] = dn[i] * p.scale_f;
@@ -56,7 +57,7 @@ pub(crate) fn cut_det(p: &LoadedProblem, ws: &Workspace, np: usize) -> f64 {
         a[(4, c)] = dq[1] * p.scale_m;
         for j in 0..n {
             let mut dw = if j < np {
-                v[PSI + n + j]
+                v[cw + j]
             } else {
                 ws.ends[j * (cols + 1) + c + 1]
             };
@@ -84,6 +85,7 @@ pub fn stability(sol: &LoadedSolution) -> Stability {
         extra: &[],
         record: false,
         cuts: true,
+        positions: false,
     };
     shoot(p, &sol.x, 1.0, pass, &mut ws, None);
     let points = conjugate_points(&ws.cut_s, &ws.cut_det);
