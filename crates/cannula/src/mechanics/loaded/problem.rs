@@ -190,6 +190,15 @@ impl LoadedProblem {
         }
     }
 
+    /// The base force n(0) at full load, in closed form: the dead loads beyond s = 0,
+    /// n(0) = F + Σ point forces + ∫₀ᴸ f ds (n′ = −f, n(L) = F), summed as the shooting
+    /// subtracts them.
+    pub fn base_force(&self) -> Vector3<f64> {
+        self.segs.iter().fold(self.tip_force, |acc, s| {
+            acc + s.jump + s.line_force * (s.s1 - s.s0)
+        })
+    }
+
     /// Length of the state vector.
     pub fn dim(&self) -> usize {
         PSI + 2 * self.n()

@@ -67,6 +67,7 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
             record: false,
             cuts: false,
             positions: true,
+            fixed: 0,
         };
         shoot(p, &sol.x, 1.0, pass, &mut ws, Some(&mut hook));
     }

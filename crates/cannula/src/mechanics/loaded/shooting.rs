@@ -516,6 +516,9 @@ pub(crate) struct Pass<'a> {
     pub cuts: bool,
     /// Integrate δp in the columns (the tip position's derivative).
     pub positions: bool,
+    /// With `jacobian`: the leading unknowns held fixed, without a column (the base force
+    /// n(0), known in closed form under dead loads, for Newton's method).
+    pub fixed: usize,
 }
 
 /// Integrates from s = 0 to L as `pass` says.
@@ -534,11 +537,13 @@ pub(crate) fn shoot(
         record,
         cuts,
         positions,
+        fixed,
     } = pass;
     let cuts = cuts && jacobian;
     let d = p.dim();
     let n = p.n();
-    let unk = if jacobian { p.unknowns() } else { 0 };
+    let fixed = fixed.min(p.unknowns());
+    let unk = if jacobian { p.unknowns() - fixed } else { 0 };
     let cols = unk + extra.len();
     let lay = Cols { n, positions };
     ws.cols = cols;
@@ -564,7 +569,7 @@ pub(crate) fn shoot(
     base_state(p, x, &mut ws.y);
     let mut dtmp = vec![0.0; d];
     for c in 0..unk {
-        seed(p, c, &mut dtmp);
+        seed(p, fixed + c, &mut dtmp);
         ws.col_add(c, &dtmp, None);
     }
     for (e, v) in extra.iter().enumerate() {

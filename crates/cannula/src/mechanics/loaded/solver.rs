@@ -105,6 +105,9 @@ impl LoadedSolver {
             r: &mut self.r,
             jac: &mut self.jac,
             integrations: 0,
+            n0: (p.base_force() * p.scale_f).into(),
+            full: Vec::new(),
+            r_full: Vec::new(),
         };
         if let Some(xw) = previous.and_then(|prev| warm_start(&p, prev)) {
             stats.warm_started = true;
@@ -119,9 +122,9 @@ impl LoadedSolver {
             let x0: Vec<f64> = if p.unknowns() == 0 {
                 Vec::new()
             } else {
-                let mut x0 = vec![0.0; p.unknowns()];
+                let mut x0 = vec![0.0; p.unknowns() - FIXED];
                 for (j, &tube) in p.base.active.iter().enumerate() {
-                    x0[5 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
+                    x0[2 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
                 }
                 x0
             };
@@ -142,6 +145,7 @@ impl LoadedSolver {
                 stages: progress.stages,
             });
         }
+        let x = sys.full_unknowns(&x, 1.0);
         stats.iterations = progress.iterations;
         stats.integrations = sys.integrations;
         stats.steps = p.total_steps();
@@ -157,36 +161,57 @@ impl LoadedSolver {
     }
 }
 
-/// Base unknowns of a previous solution, rescaled to this problem; `None` if it lacks a tube.
+/// Newton's unknowns of a previous solution (the bending moment and torsional strains at
+/// s = 0), rescaled to this problem; `None` if it lacks a tube.
 fn warm_start(p: &LoadedProblem, prev: &LoadedSolution) -> Option<Vec<f64>> {
     if p.unknowns() == 0 {
         return None;
     }
-    let (n0, m0, w) = prev.base_unknowns();
-    let mut x = vec![0.0; p.unknowns()];
-    for r in 0..3 {
-        x[r] = n0[r] * p.scale_f;
-    }
-    x[3] = m0[0] * p.scale_m;
-    x[4] = m0[1] * p.scale_m;
+    let (_, m0, w) = prev.base_unknowns();
+    let mut x = vec![0.0; p.unknowns() - FIXED];
+    x[0] = m0[0] * p.scale_m;
+    x[1] = m0[1] * p.scale_m;
     for (j, &tube) in p.base.active.iter().enumerate() {
-        x[5 + j] = (*w.get(tube)?)? * p.scale_w;
+        x[2 + j] = (*w.get(tube)?)? * p.scale_w;
     }
     Some(x)
 }
 
-/// The loaded shooting problem as a [`NewtonSystem`]; μ scales every load.
+/// The leading unknowns Newton's method does not solve for: the base force n(0), known in
+/// closed form under dead loads ([`LoadedProblem::base_force`]); its residual n(L) = F holds
+/// by construction (up to rounding).
+const FIXED: usize = 3;
+
+/// The loaded shooting problem as a [`NewtonSystem`]; μ scales every load. Its unknowns are
+/// the bending moment and the torsional strains at s = 0 (n(0) = μ·`n0` is held), its
+/// residuals the tip and tube-end conditions but n(L) = F.
 struct System<'a> {
     p: &'a LoadedProblem,
     ws: &'a mut Workspace,
     r: &'a mut Vec<f64>,
     jac: &'a mut Vec<f64>,
     integrations: usize,
+    /// The scaled base force at full load.
+    n0: [f64; 3],
+    /// Scratch: every unknown of the shooting.
+    full: Vec<f64>,
+    /// Scratch: every residual of the shooting.
+    r_full: Vec<f64>,
+}
+
+impl System<'_> {
+    /// Every shooting unknown (see [`LoadedProblem::unknowns`]) from Newton's at load `mu`.
+    fn full_unknowns(&self, x: &[f64], mu: f64) -> Vec<f64> {
+        if self.p.unknowns() == 0 {
+            return Vec::new();
+        }
+        self.n0.iter().map(|v| mu * v).chain(x.iter().copied()).collect()
+    }
 }
 
 impl NewtonSystem for System<'_> {
     fn unknowns(&self) -> usize {
-        self.p.unknowns()
+        self.p.unknowns().saturating_sub(FIXED)
     }
 
     fn has_coarse(&self) -> bool {
@@ -212,13 +237,21 @@ impl NewtonSystem for System<'_> {
             record,
             cuts: false,
             positions: false,
+            fixed: FIXED,
         };
-        shoot(self.p, x, mu, pass, self.ws, None);
+        self.full = self.full_unknowns(x, mu);
+        shoot(self.p, &self.full, mu, pass, self.ws, None);
         self.integrations += 1;
-        let cols = self.p.unknowns();
+        let cols = self.unknowns();
         let jac = jacobian.then_some((&mut *self.jac, cols));
-        residual(self.p, self.ws, mu, self.r, jac);
-        let res = self.r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        residual(self.p, self.ws, mu, &mut self.r_full, jac);
+        let res = self.r_full.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let fixed = FIXED.min(self.r_full.len());
+        self.r.clear();
+        self.r.extend_from_slice(&self.r_full[fixed..]);
+        if jacobian {
+            self.jac.drain(..fixed * cols);
+        }
         if res.is_nan() {
             f64::INFINITY
         } else {
