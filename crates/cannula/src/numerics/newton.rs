@@ -101,6 +101,7 @@ impl Newton {
             return true;
         }
         let mut chord = false;
+        let mut approx = None;
         if sys.has_coarse() {
             let mut xc = x.clone();
             if self.iterate(
@@ -110,11 +111,15 @@ impl Newton {
                 Resolution::Coarse,
                 COARSE_SWITCH,
                 false,
+                &mut approx,
                 progress,
             ) {
                 *x = xc;
                 chord = true;
             }
+        }
+        if !chord {
+            approx = None;
         }
         self.iterate(
             sys,
@@ -123,6 +128,7 @@ impl Newton {
             Resolution::Fine,
             self.tolerance,
             chord,
+            &mut approx,
             progress,
         )
     }
@@ -132,7 +138,10 @@ impl Newton {
     /// instead of the Jacobian; if it is not the last after all, the Jacobian is recomputed.
     /// With `chord`, the first step reuses the Jacobian left by the coarse resolution (the
     /// coarse solution is within the discretisation error of the fine one, so one step with a
-    /// Jacobian accurate to that error lands at the tolerance).
+    /// Jacobian accurate to that error lands near the tolerance). A system that reuses
+    /// Jacobians ([`NewtonSystem::reuse_jacobian`]) keeps its Jacobian in `approx`, corrected
+    /// after every step by Broyden's update, J += (Δr − J Δx) Δxᵀ / (Δxᵀ Δx), which makes
+    /// the chord steps converge superlinearly instead of linearly.
     #[allow(clippy::too_many_arguments)]
     fn iterate<S: NewtonSystem>(
         &self,
@@ -142,6 +151,7 @@ impl Newton {
         resolution: Resolution,
         tol: f64,
         chord: bool,
+        approx: &mut Option<nalgebra::DMatrix<f64>>,
         progress: &mut Progress,
     ) -> bool {
         let fine = resolution == Resolution::Fine;
@@ -153,6 +163,15 @@ impl Newton {
         let mut res = sys.evaluate(x, mu, resolution, first);
         let (mut has_jac, mut has_solution) = (true, false);
         let reuse = sys.reuse_jacobian();
+        if reuse && !(chord && approx.is_some()) {
+            *approx = Some(jacobian_of(sys));
+        }
+        // The last iterate and its residual, for Broyden's update (reusing systems only).
+        let (mut r_old, mut x_old) = if reuse {
+            (sys.residual().to_vec(), x.to_vec())
+        } else {
+            (Vec::new(), Vec::new())
+        };
         // Whether the Jacobian at hand is from an earlier iterate (the coarse one, here).
         let mut stale = chord;
         progress.residual = res;
@@ -169,24 +188,32 @@ impl Newton {
             }
             if reuse && has_jac && stale {
                 progress.iterations += 1;
-                match chord_step(sys, x, res, mu, resolution, fine, tol) {
+                let jm = approx.get_or_insert_with(|| jacobian_of(sys));
+                match chord_step(sys, Some(jm), x, res, mu, resolution, fine, tol) {
                     Some((r, solution)) => {
                         res = r;
                         has_solution = solution;
                         progress.residual = res;
+                        broyden(jm, x, &x_old, sys.residual(), &r_old);
+                        x_old.copy_from_slice(x);
+                        r_old.clone_from_slice(sys.residual());
                         continue;
                     }
                     None => {
                         res = sys.evaluate(x, mu, resolution, Output::Jacobian);
                         has_jac = true;
+                        *approx = Some(jacobian_of(sys));
                     }
                 }
             }
             if !has_jac {
                 res = sys.evaluate(x, mu, resolution, Output::Jacobian);
+                if reuse {
+                    *approx = Some(jacobian_of(sys));
+                }
             }
             progress.iterations += 1;
-            let Some(dx) = newton_step(sys) else {
+            let Some(dx) = newton_step(sys, approx.as_ref()) else {
                 return false;
             };
             let output = if fine && res <= PREDICT_FINAL {
@@ -208,6 +235,15 @@ impl Newton {
             stale = output != Output::Jacobian;
             has_solution = output == Output::Solution;
             progress.residual = res;
+            if reuse {
+                if output == Output::Jacobian {
+                    *approx = Some(jacobian_of(sys));
+                } else if let Some(jm) = approx.as_mut() {
+                    broyden(jm, x, &x_old, sys.residual(), &r_old);
+                }
+                x_old.copy_from_slice(x);
+                r_old.clone_from_slice(sys.residual());
+            }
         }
         false
     }
@@ -255,8 +291,10 @@ impl Newton {
 /// One chord step from `x` (residual `res`) with the system's earlier Jacobian, taken in
 /// full: `Some((residual, whether the solution was recorded))` when it shrinks the residual
 /// by [`CHORD_CONTRACTION`] or meets `tol`; otherwise `x` is left as it was and `None`.
+#[allow(clippy::too_many_arguments)]
 fn chord_step<S: NewtonSystem>(
     sys: &mut S,
+    jm: Option<&nalgebra::DMatrix<f64>>,
     x: &mut [f64],
     res: f64,
     mu: f64,
@@ -264,7 +302,7 @@ fn chord_step<S: NewtonSystem>(
     fine: bool,
     tol: f64,
 ) -> Option<(f64, bool)> {
-    let dx = newton_step(sys)?;
+    let dx = newton_step(sys, jm)?;
     let output = if fine && res <= PREDICT_FINAL {
         Output::Solution
     } else {
@@ -280,12 +318,37 @@ fn chord_step<S: NewtonSystem>(
     }
 }
 
-/// The Newton step −J⁻¹r, shortened so that no unknown moves by more than 1 (trust region);
-/// `None` when J is singular or the step is not finite.
-fn newton_step<S: NewtonSystem>(sys: &S) -> Option<nalgebra::DVector<f64>> {
+/// The system's last Jacobian as a matrix.
+fn jacobian_of<S: NewtonSystem>(sys: &S) -> nalgebra::DMatrix<f64> {
     let c = sys.unknowns();
-    let jac = nalgebra::DMatrix::from_row_slice(c, c, sys.jacobian());
+    nalgebra::DMatrix::from_row_slice(c, c, sys.jacobian())
+}
+
+/// Broyden's ("good") update of `jm` for the step from `x_old` to `x`, where the residual
+/// went from `r_old` to `r`: J += (Δr − J Δx) Δxᵀ / (Δxᵀ Δx), so that J Δx = Δr; nothing
+/// for a zero or non-finite step.
+fn broyden(jm: &mut nalgebra::DMatrix<f64>, x: &[f64], x_old: &[f64], r: &[f64], r_old: &[f64]) {
+    let c = x.len();
+    let dx = nalgebra::DVector::from_iterator(c, x.iter().zip(x_old).map(|(a, b)| a - b));
+    let dr = nalgebra::DVector::from_iterator(c, r.iter().zip(r_old).map(|(a, b)| a - b));
+    let norm2 = dx.norm_squared();
+    if !(norm2 > 0.0 && norm2.is_finite()) || dr.iter().any(|v| !v.is_finite()) {
+        return;
+    }
+    let defect = dr - &*jm * &dx;
+    *jm += defect * dx.transpose() / norm2;
+}
+
+/// The Newton step −J⁻¹r with `jac` for J (the system's last Jacobian when `None`),
+/// shortened so that no unknown moves by more than 1 (trust region); `None` when J is
+/// singular or the step is not finite.
+fn newton_step<S: NewtonSystem>(
+    sys: &S,
+    jac: Option<&nalgebra::DMatrix<f64>>,
+) -> Option<nalgebra::DVector<f64>> {
+    let c = sys.unknowns();
     let rhs = nalgebra::DVector::from_iterator(c, sys.residual().iter().map(|v| -v));
+    let jac = jac.cloned().unwrap_or_else(|| jacobian_of(sys));
     let mut dx = jac.lu().solve(&rhs)?;
     if dx.iter().any(|v| !v.is_finite()) {
         return None;
