@@ -349,45 +349,48 @@ const SPARSE_B: ([(usize, f64); STAGES], usize) = {
 /// Values combined per block in [`combine`].
 const BLOCK: usize = 8;
 
-/// out = base + Σ_t f_t k_{j_t} over the first `len` values (`base` = `out` when `None`),
-/// `T` terms, stage vectors `len` apart in `k`. Blocks of [`BLOCK`] values stay in registers
+/// The length of the stage vectors holding `values` values: padded to whole blocks (the
+/// padding is combined with the rest and never read).
+pub(crate) fn padded(values: usize) -> usize {
+    values.div_ceil(BLOCK) * BLOCK
+}
+
+/// out = base + Σ_t f_t k_{j_t} over the first `len` values, `T` terms, stage vectors `len`
+/// apart in `k`, `len` a multiple of [`BLOCK`]. Blocks of [`BLOCK`] values stay in registers
 /// across the terms; the sums are formed in the order of the terms, as one axpy after
 /// another would.
 #[inline(always)]
 fn combine<const T: usize>(
     out: &mut [f64],
-    base: Option<&[f64]>,
+    base: &[f64],
     k: &[f64],
     len: usize,
     terms: &[(usize, f64)],
     h: f64,
 ) {
-    let mut at = [0usize; T];
     let mut f = [0.0; T];
+    let mut ks: [&[f64]; T] = [&[]; T];
     for t in 0..T {
-        at[t] = terms[t].0 * len;
+        let at = terms[t].0 * len;
+        ks[t] = &k[at..at + len];
         f[t] = h * terms[t].1;
     }
-    let blocks = len / BLOCK;
-    for blk in 0..blocks {
-        let o = blk * BLOCK;
+    let outs = out[..len].chunks_exact_mut(BLOCK);
+    let bases = base[..len].chunks_exact(BLOCK);
+    for (blk, (o, b)) in outs.zip(bases).enumerate() {
         let mut acc = [0.0; BLOCK];
-        let src = base.unwrap_or(&*out);
-        acc.copy_from_slice(&src[o..o + BLOCK]);
+        for l in 0..BLOCK {
+            acc[l] = b[l];
+        }
         for t in 0..T {
-            let kt = &k[at[t] + o..at[t] + o + BLOCK];
+            let kt = &ks[t][blk * BLOCK..(blk + 1) * BLOCK];
             for l in 0..BLOCK {
                 acc[l] += f[t] * kt[l];
             }
         }
-        out[o..o + BLOCK].copy_from_slice(&acc);
-    }
-    for l in blocks * BLOCK..len {
-        let mut a = base.map_or(out[l], |b| b[l]);
-        for t in 0..T {
-            a += f[t] * k[at[t] + l];
+        for l in 0..BLOCK {
+            o[l] = acc[l];
         }
-        out[l] = a;
     }
 }
 
@@ -395,7 +398,7 @@ fn combine<const T: usize>(
 #[inline(always)]
 fn combine_any(
     out: &mut [f64],
-    base: Option<&[f64]>,
+    base: &[f64],
     k: &[f64],
     len: usize,
     terms: &[(usize, f64)],
@@ -429,30 +432,36 @@ fn rk_step(
     k: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
-    let len = p.dim() + cols * lay.dim();
+    let used = p.dim() + cols * lay.dim();
+    let len = padded(used);
     let (rows, lens) = &SPARSE_A;
-    rhs(p, seg, mu, cols, lay, dn, &y[..len], &mut k[..len], sc);
+    rhs(p, seg, mu, cols, lay, dn, &y[..used], &mut k[..used], sc);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * len);
         let yt = &mut ytmp[..len];
-        combine_any(yt, Some(&y[..len]), done, len, &rows[i][..lens[i]], h);
-        rhs(p, seg, mu, cols, lay, dn, yt, &mut rest[..len], sc);
+        combine_any(yt, &y[..len], done, len, &rows[i][..lens[i]], h);
+        rhs(p, seg, mu, cols, lay, dn, &yt[..used], &mut rest[..used], sc);
     }
     let (brow, blen) = &SPARSE_B;
-    combine_any(&mut y[..len], None, k, len, &brow[..*blen], h);
+    ytmp[..len].copy_from_slice(&y[..len]);
+    combine_any(&mut y[..len], &ytmp[..len], k, len, &brow[..*blen], h);
 }
 
 /// One Runge–Kutta step of the state alone (dense evaluation of a solution).
 pub(crate) fn state_step(p: &LoadedProblem, si: usize, h: f64, y: &mut [f64]) {
     let d = p.dim();
-    let mut ytmp = vec![0.0; d];
-    let mut k = vec![0.0; STAGES * d];
+    let len = padded(d);
+    let mut yp = vec![0.0; len];
+    yp[..d].copy_from_slice(&y[..d]);
+    let mut ytmp = vec![0.0; len];
+    let mut k = vec![0.0; STAGES * len];
     let mut sc = vec![(0.0, 0.0); p.n()];
     let lay = Cols {
         n: p.n(),
         positions: false,
     };
-    rk_step(p, &p.segs[si], 1.0, 0, lay, &[], h, y, &mut ytmp, &mut k, &mut sc);
+    rk_step(p, &p.segs[si], 1.0, 0, lay, &[], h, &mut yp, &mut ytmp, &mut k, &mut sc);
+    y[..d].copy_from_slice(&yp[..d]);
 }
 
 /// The state at s = 0 from scaled unknowns `x` (see [`LoadedProblem::unknowns`]).
@@ -549,7 +558,7 @@ pub(crate) fn shoot(
     ws.cols = cols;
     ws.lay = lay;
     ws.d = d;
-    let len = d + cols * lay.dim();
+    let len = padded(d + cols * lay.dim());
     ws.y.clear();
     ws.y.resize(len, 0.0);
     ws.dn.clear();
