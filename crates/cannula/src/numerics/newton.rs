@@ -74,7 +74,7 @@ pub(crate) struct Newton {
 }
 
 /// Coarse Newton hands over to the fine resolution below this residual.
-const COARSE_SWITCH: f64 = 1e-6;
+pub(crate) const COARSE_SWITCH: f64 = 1e-6;
 /// A fine step from a residual below this is expected to be the last.
 const PREDICT_FINAL: f64 = 1e-5;
 /// A chord step (an earlier iterate's Jacobian) is accepted when it shrinks the residual
@@ -131,6 +131,21 @@ impl Newton {
             &mut approx,
             progress,
         )
+    }
+
+    /// Newton from `x` on one resolution down to `tol`, without handing over to another; on
+    /// the coarse resolution nothing is recorded (the caller evaluates what it needs).
+    pub fn solve_on<S: NewtonSystem>(
+        &self,
+        sys: &mut S,
+        x: &mut [f64],
+        mu: f64,
+        resolution: Resolution,
+        tol: f64,
+        progress: &mut Progress,
+    ) -> bool {
+        let mut approx = None;
+        self.iterate(sys, x, mu, resolution, tol, false, &mut approx, progress)
     }
 
     /// Damped Newton at one resolution. On the fine resolution the evaluation expected to be

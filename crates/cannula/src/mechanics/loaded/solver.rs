@@ -115,7 +115,13 @@ impl LoadedSolver {
             converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
         }
         if !converged {
-            let unloaded = self.torsion.solve(robot, config)?;
+            // Under a load the start need only be near (Newton follows); without one it is
+            // the answer, so it is the torsion model's own.
+            let unloaded = if p.load_size > 0.0 {
+                self.torsion.solve_start(robot, config)?
+            } else {
+                self.torsion.solve(robot, config)?
+            };
             let ts = unloaded.stats();
             stats.continuation_stages = ts.continuation_stages;
             stats.restarts = ts.restarts;

@@ -9,7 +9,9 @@ use crate::mechanics::torsion::Solution;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::Configuration;
 use crate::model::Robot;
-use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
+use crate::numerics::newton::{
+    Newton, NewtonSystem, Output, Progress, Resolution, COARSE_SWITCH,
+};
 use crate::numerics::parallel;
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
@@ -205,6 +207,54 @@ impl Solver {
                 lambda: robot.bifurcation_parameter(p.length),
             }),
         }
+    }
+}
+
+impl Solver {
+    /// The unloaded equilibrium as a start for the loaded model's Newton method, cheaply:
+    /// Newton from the default start on the coarse grid alone (down to
+    /// [`COARSE_SWITCH`]), the solution and its Jacobi test recorded on that grid. It is
+    /// within the coarse grid's discretisation error of [`Solver::solve`]'s; where that
+    /// Newton does not converge, or converges to an equilibrium the Jacobi test calls
+    /// unstable (which `solve` would replace by a search for a stable one), or the problem
+    /// has no coarser grid, this is [`Solver::solve`].
+    pub(crate) fn solve_start(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<Solution, SolveError> {
+        config.validate(robot, "")?;
+        let o = &self.options;
+        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
+        if p.unknowns() == 0 || !p.has_coarse_grid() {
+            return self.solve(robot, config);
+        }
+        let newton = Newton {
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
+        };
+        let prefer_stable = o.prefer_stable;
+        let mut sys = System {
+            p: &p,
+            ws: &mut self.ws,
+            shot: &mut self.shot,
+            r: &mut self.r,
+            jac: &mut self.jac,
+            integrations: 0,
+        };
+        let mut progress = Progress::default();
+        let mut x = default_start(&p);
+        let coarse = Resolution::Coarse;
+        if newton.solve_on(&mut sys, &mut x, 1.0, coarse, COARSE_SWITCH, &mut progress) {
+            progress.residual = sys.evaluate(&x, 1.0, coarse, Output::Solution);
+            let (integrations, det) = (sys.integrations, sys.determinant());
+            let stats = make_stats(&p, &progress, integrations, false, det);
+            let sol = Solution::new(p.clone(), sys.ws, sys.shot, stats);
+            if sol.stability().stable || !prefer_stable {
+                return Ok(sol);
+            }
+        }
+        self.solve(robot, config)
     }
 }
 
