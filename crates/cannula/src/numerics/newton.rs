@@ -189,6 +189,8 @@ impl Newton {
         };
         // Whether the Jacobian at hand is from an earlier iterate (the coarse one, here).
         let mut stale = chord;
+        // The last chord step's contraction of the residual.
+        let mut rate: Option<f64> = None;
         progress.residual = res;
         for _ in 0..=self.max_iterations {
             if res <= tol {
@@ -201,11 +203,32 @@ impl Newton {
             if progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
                 break;
             }
+            if reuse && !fine && has_jac {
+                // Hand over to the fine resolution without evaluating a step predicted to
+                // land within `tol` (quadratic convergence after a fresh Jacobian, the last
+                // contraction after a chord step): the fine resolution evaluates it anyway.
+                let predicted = if stale {
+                    rate.map_or(f64::INFINITY, |q| q * res)
+                } else {
+                    res * res
+                };
+                if predicted <= tol {
+                    let Some(dx) = newton_step(sys, approx.as_ref()) else {
+                        return false;
+                    };
+                    progress.iterations += 1;
+                    for (xi, d) in x.iter_mut().zip(dx.iter()) {
+                        *xi += d;
+                    }
+                    return true;
+                }
+            }
             if reuse && has_jac && stale {
                 progress.iterations += 1;
                 let jm = approx.get_or_insert_with(|| jacobian_of(sys));
                 match chord_step(sys, Some(jm), x, res, mu, resolution, fine, tol) {
                     Some((r, solution)) => {
+                        rate = (r / res < CHORD_CONTRACTION).then_some(r / res);
                         res = r;
                         has_solution = solution;
                         progress.residual = res;
