@@ -95,16 +95,17 @@ impl LoadedSolution {
     }
 
     fn build_intervals(&mut self) {
-        let mut intervals = Vec::with_capacity(self.node_s.len());
-        for i in 0..self.node_s.len().saturating_sub(1) {
+        let count = self.node_s.len();
+        let mut intervals = Vec::with_capacity(count);
+        // Each node's derivatives once (an inner node ends one interval and starts the next).
+        let derivs: Vec<[Vector3<f64>; 4]> = (0..count).map(|i| self.derivatives(i)).collect();
+        for i in 0..count.saturating_sub(1) {
             if self.node_seg[i] != self.node_seg[i + 1] {
                 continue;
             }
             let (s0, s1) = (self.node_s[i], self.node_s[i + 1]);
             let h = s1 - s0;
-            let [p0, v0, a0, j0] = self.derivatives(i);
-            let [p1, v1, a1, j1] = self.derivatives(i + 1);
-            let coef = septic_coefficients(h, &[p0, v0, a0, j0], &[p1, v1, a1, j1]);
+            let coef = septic_coefficients(h, &derivs[i], &derivs[i + 1]);
             intervals.push(Interval {
                 s0,
                 s1,
