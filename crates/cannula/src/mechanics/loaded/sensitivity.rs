@@ -58,8 +58,7 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     let mut end_adjust = vec![0.0; n];
     let mut ws = Workspace::default();
     {
-        let mut hook =
-            |si: usize, ws: &mut Workspace| break_jumps(p, si, unk, ws, &mut end_adjust);
+        let mut hook = |si: usize, ws: &mut Workspace| break_jumps(p, si, unk, ws, &mut end_adjust);
         let pass = Pass {
             grid: Grid::Fine,
             jacobian: true,

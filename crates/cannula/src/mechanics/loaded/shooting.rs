@@ -432,7 +432,17 @@ fn rk_step(
         let (done, rest) = k.split_at_mut(i * len);
         let yt = &mut ytmp[..len];
         combine_any(yt, &y[..len], done, len, &rows[i][..lens[i]], h);
-        rhs(p, seg, mu, cols, lay, dn, &yt[..used], &mut rest[..used], sc);
+        rhs(
+            p,
+            seg,
+            mu,
+            cols,
+            lay,
+            dn,
+            &yt[..used],
+            &mut rest[..used],
+            sc,
+        );
     }
     let (brow, blen) = &SPARSE_B;
     ytmp[..len].copy_from_slice(&y[..len]);
@@ -452,7 +462,19 @@ pub(crate) fn state_step(p: &LoadedProblem, si: usize, h: f64, y: &mut [f64]) {
         n: p.n(),
         positions: false,
     };
-    rk_step(p, &p.segs[si], 1.0, 0, lay, &[], h, &mut yp, &mut ytmp, &mut k, &mut sc);
+    rk_step(
+        p,
+        &p.segs[si],
+        1.0,
+        0,
+        lay,
+        &[],
+        h,
+        &mut yp,
+        &mut ytmp,
+        &mut k,
+        &mut sc,
+    );
     y[..d].copy_from_slice(&yp[..d]);
 }
 

@@ -211,7 +211,11 @@ impl System<'_> {
         if self.p.unknowns() == 0 {
             return Vec::new();
         }
-        self.n0.iter().map(|v| mu * v).chain(x.iter().copied()).collect()
+        self.n0
+            .iter()
+            .map(|v| mu * v)
+            .chain(x.iter().copied())
+            .collect()
     }
 }
 

@@ -9,9 +9,7 @@ use crate::mechanics::torsion::Solution;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::Configuration;
 use crate::model::Robot;
-use crate::numerics::newton::{
-    Newton, NewtonSystem, Output, Progress, Resolution, COARSE_SWITCH,
-};
+use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution, COARSE_SWITCH};
 use crate::numerics::parallel;
 
 /// Solver options. Every field has a documented default (`SolverOptions::default()`).
