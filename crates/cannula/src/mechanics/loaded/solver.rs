@@ -118,7 +118,7 @@ impl LoadedSolver {
             // Under a load the start need only be near (Newton follows); without one it is
             // the answer, so it is the torsion model's own.
             let unloaded = if p.load_size > 0.0 {
-                self.torsion.solve_start(robot, config)?
+                self.torsion.solve_start(robot, config, &p.base)?
             } else {
                 self.torsion.solve(robot, config)?
             };

@@ -215,15 +215,15 @@ impl Solver {
     /// within the coarse grid's discretisation error of [`Solver::solve`]'s; where that
     /// Newton does not converge, or converges to an equilibrium the Jacobi test calls
     /// unstable (which `solve` would replace by a search for a stable one), or the problem
-    /// has no coarser grid, this is [`Solver::solve`].
+    /// has no coarser grid, this is [`Solver::solve`]. `p` is the problem of `robot` at
+    /// `config` (validated) with this solver's options, built by the caller.
     pub(crate) fn solve_start(
         &mut self,
         robot: &Robot,
         config: &Configuration,
+        p: &Problem,
     ) -> Result<Solution, SolveError> {
-        config.validate(robot, "")?;
         let o = &self.options;
-        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
         if p.unknowns() == 0 || !p.has_coarse_grid() {
             return self.solve(robot, config);
         }
@@ -233,7 +233,7 @@ impl Solver {
         };
         let prefer_stable = o.prefer_stable;
         let mut sys = System {
-            p: &p,
+            p,
             ws: &mut self.ws,
             shot: &mut self.shot,
             r: &mut self.r,
@@ -241,12 +241,12 @@ impl Solver {
             integrations: 0,
         };
         let mut progress = Progress::default();
-        let mut x = default_start(&p);
+        let mut x = default_start(p);
         let coarse = Resolution::Coarse;
         if newton.solve_on(&mut sys, &mut x, 1.0, coarse, COARSE_SWITCH, &mut progress) {
             progress.residual = sys.evaluate(&x, 1.0, coarse, Output::Solution);
             let (integrations, det) = (sys.integrations, sys.determinant());
-            let stats = make_stats(&p, &progress, integrations, false, det);
+            let stats = make_stats(p, &progress, integrations, false, det);
             let sol = Solution::new(p.clone(), sys.ws, sys.shot, stats);
             if sol.stability().stable || !prefer_stable {
                 return Ok(sol);
