@@ -8,9 +8,11 @@
 //! strain w_j(0) (so m_z(0) = Σ G_jJ_j w_j(0)); the conditions are n(L) = F, the bending part
 //! of m(L) = M, zero torsional moment at every tube's end except the innermost tube at the
 //! tip, which carries M·t. Carrying m as state keeps it continuous where tubes end. Point
-//! forces are jumps of n; the problem is cut there. Newton's method on the scaled residuals
-//! uses the exact Jacobian of the variational equations and is started from the unloaded
-//! (torsion model) equilibrium, applying large loads by continuation (`Stats::load_steps`).
+//! forces are jumps of n; the problem is cut there. The loads are dead, so n(0) = F + Σ point
+//! forces + ∫f ds is known in closed form and Newton's method solves for the other 2 + N
+//! unknowns, on the scaled residuals, with the exact Jacobian of the variational equations
+//! (kept across iterates, Broyden-corrected); it is started from the unloaded (torsion
+//! model) equilibrium, applying large loads by continuation (`Stats::load_steps`).
 //! With zero load it reproduces the torsion model. [`sensitivity`] gives the tip compliance
 //! and the actuation Jacobian by the implicit-function theorem.
 
