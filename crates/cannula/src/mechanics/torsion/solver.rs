@@ -249,7 +249,7 @@ impl Solver {
             progress.residual = sys.evaluate(&x, 1.0, coarse, Output::Solution);
             let (integrations, det) = (sys.integrations, sys.determinant());
             let stats = make_stats(p, &progress, integrations, false, det);
-            let sol = Solution::new(p.clone(), sys.ws, sys.shot, stats);
+            let sol = Solution::new(Arc::new(p.clone()), sys.ws, sys.shot, stats);
             if sol.stability().stable || !prefer_stable {
                 return Ok(sol);
             }
