@@ -96,6 +96,9 @@ impl<C: crate::geometry::DenseCurve> crate::geometry::DenseCurve for Counted<'_,
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         self.inner.sample_positions(count, out)
     }
+    fn polynomial_pieces(&self, out: &mut Vec<crate::geometry::PolynomialPiece>) -> bool {
+        self.inner.polynomial_pieces(out)
+    }
 }
 
 /// The loaded benchmarks' tissue-like tip load on the paper pair: 0.2 N sideways, 0.1 N

@@ -2,6 +2,8 @@
 
 use nalgebra::Vector3;
 
+use super::polynomial::PolynomialPiece;
+
 /// The m-th of `count` evenly spaced arc lengths on [0, `length`], ends included:
 /// `(length/(count − 1))·m`, exactly `length` for the last and 0 when `count` ≤ 1. Every
 /// sampler of the crate uses it, so samples taken in different places agree bit for bit.
@@ -41,6 +43,21 @@ pub trait DenseCurve: Sync {
         let l = self.length();
         out.extend((0..count).map(|m| self.position(sample_arc_length(l, m, count))));
     }
+
+    /// The curve as consecutive polynomial pieces, if it is one: writes to `out` (cleared
+    /// first) pieces whose intervals follow each other without gap (each `s1` the next
+    /// `s0`) from at most 0 to at least L, such that [`position`](Self::position) and
+    /// [`sample_positions`](Self::sample_positions) evaluate them (to rounding) at every
+    /// s ∈ [0, L] (at a shared end, either piece's value), and returns `true`. With them the
+    /// follow-the-leader error (`analysis::ftl::ftl_error`) bounds differences of shapes
+    /// between samples exactly (no Lipschitz slack), which makes shapes that (nearly) follow
+    /// the leader cheap. The default returns `false` (the curve is bounded through its
+    /// samples and |p′| ≤ 1 alone); so may implementations whose pieces would not meet
+    /// these conditions.
+    fn polynomial_pieces(&self, out: &mut Vec<PolynomialPiece>) -> bool {
+        out.clear();
+        false
+    }
 }
 
 impl<T: DenseCurve + ?Sized> DenseCurve for &T {
@@ -54,6 +71,10 @@ impl<T: DenseCurve + ?Sized> DenseCurve for &T {
 
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         (**self).sample_positions(count, out)
+    }
+
+    fn polynomial_pieces(&self, out: &mut Vec<PolynomialPiece>) -> bool {
+        (**self).polynomial_pieces(out)
     }
 }
 

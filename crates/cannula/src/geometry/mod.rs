@@ -4,7 +4,9 @@ mod angle;
 mod curve;
 pub mod helix;
 pub(crate) mod hermite;
+pub mod polynomial;
 pub(crate) mod trig;
 
 pub use angle::wrap;
 pub use curve::{sample_arc_length, serialize_points, DenseCurve};
+pub use polynomial::PolynomialPiece;

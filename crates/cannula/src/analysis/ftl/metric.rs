@@ -103,7 +103,8 @@ use std::collections::BinaryHeap;
 use crate::numerics::parallel;
 use nalgebra::Vector3;
 
-use crate::geometry::DenseCurve;
+use crate::geometry::polynomial::{chord_deviation_bound, Difference, Lanes};
+use crate::geometry::{DenseCurve, PolynomialPiece};
 
 /// Smallest relative Lipschitz slack η assumed for the curves.
 const LIPSCHITZ_SLACK: f64 = 1.0e-6;
@@ -406,6 +407,7 @@ struct Shape<'a, C> {
 
 impl<'a, C: DenseCurve> Shape<'a, C> {
     /// Samples the curve; also returns the largest (chord / spacing)² seen.
+    #[inline(never)]
     fn new(curve: &'a C, count: usize) -> (Self, f64) {
         let len = curve.length();
         let n = count - 1;
@@ -477,6 +479,7 @@ impl Reference<'_> {
 
 /// Bounding tree of a shape relative to the reference g: levels from the leaves (of
 /// 2^[`LEAF_SHIFT`] sample intervals) up to a single root.
+#[inline(never)]
 fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<Node>> {
     let count = shape.pts.len();
     let n = count - 1;
@@ -509,6 +512,13 @@ fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<N
         node.res_b = node.res_a + rho + lens(hh * hh, min_g2);
         leaves.push(node);
     }
+    build_levels(leaves)
+}
+
+/// The levels of a bounding tree from its leaves up to a single root: each parent's chord
+/// joins its children's outer ends, its residuals bound theirs plus the distance between
+/// the chords.
+fn build_levels(leaves: Vec<Node>) -> Vec<Vec<Node>> {
     let mut levels = vec![leaves];
     while levels.last().map_or(0, Vec::len) > 1 {
         let below = levels.last().expect("non-empty");
@@ -541,6 +551,182 @@ fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<N
     levels
 }
 
+/// A shape's polynomial pieces ([`DenseCurve::polynomial_pieces`]), checked: consecutive
+/// without gap from at most 0 to at least L, finite. `None` if the curve has none or they
+/// fail the check (its trees then use the sample bounds).
+struct Pieces {
+    lanes: Vec<Lanes>,
+    /// Largest jump between consecutive pieces at their shared end (m), for the margin.
+    jump: f64,
+    /// Largest rounding weight of a piece (m), for the margin.
+    weight: f64,
+}
+
+impl Pieces {
+    fn new<C: DenseCurve>(curve: &C, buf: &mut Vec<PolynomialPiece>) -> Option<Self> {
+        if !curve.polynomial_pieces(buf) || buf.is_empty() {
+            return None;
+        }
+        let lanes: Vec<Lanes> = buf.iter().map(Lanes::new).collect::<Option<_>>()?;
+        let len = curve.length();
+        let (first, last) = (&lanes[0], &lanes[lanes.len() - 1]);
+        if first.s0 > 0.0 || last.s1 < len || lanes.windows(2).any(|w| w[0].s1 != w[1].s0) {
+            return None;
+        }
+        let jump = lanes.windows(2).fold(0.0f64, |m, w| {
+            m.max((w[0].at(w[0].s1) - w[1].at(w[1].s0)).norm())
+        });
+        let weight = lanes.iter().fold(0.0f64, |m, p| m.max(p.weight));
+        (jump.is_finite() && weight.is_finite()).then_some(Pieces {
+            lanes,
+            jump,
+            weight,
+        })
+    }
+
+    /// Index of the piece for [u, …): the first from `from` on that ends after u (the last
+    /// one if none does).
+    #[inline]
+    fn find(&self, from: usize, u: f64) -> usize {
+        let mut i = from;
+        while i + 1 < self.lanes.len() && self.lanes[i].s1 <= u {
+            i += 1;
+        }
+        i
+    }
+}
+
+/// The reference g of the exact bounds: the dense curve of the group's reference shape (its
+/// polynomial pieces) on [0, L_r], constant g(L_r) past it.
+struct PolyReference<'p> {
+    pieces: &'p Pieces,
+    len: f64,
+    end: Lanes,
+}
+
+impl<'p> PolyReference<'p> {
+    fn new(pieces: &'p Pieces, len: f64) -> Self {
+        let i = pieces.find(0, len);
+        let end = pieces.lanes[i].at(len);
+        PolyReference {
+            pieces,
+            len,
+            end: Lanes::constant(len, f64::INFINITY, end),
+        }
+    }
+
+    /// (index from which to search next, piece of g for [u, …), where that piece ends).
+    #[inline]
+    fn piece(&self, from: usize, u: f64) -> (usize, &Lanes, f64) {
+        if u >= self.len {
+            return (from, &self.end, f64::INFINITY);
+        }
+        let i = self.pieces.find(from, u);
+        let p = &self.pieces.lanes[i];
+        (i, p, p.s1.min(self.len))
+    }
+}
+
+/// Bounding tree of a shape relative to the dense reference g, with residuals bounded on
+/// the polynomial pieces of δ = p − g ([`deviation_bound`]) instead of by lens radii: no
+/// Lipschitz slack, so that shapes that follow the leader get bounds at the level of their
+/// differences. Both residuals (at the samples and on the whole interval) are this bound.
+fn build_exact_tree<C>(
+    shape: &Shape<'_, C>,
+    pieces: &Pieces,
+    g: &PolyReference<'_>,
+) -> Vec<Vec<Node>> {
+    let count = shape.pts.len();
+    let n = count - 1;
+    let len = shape.len;
+    let s_of = |j: usize| sample_arc_length(len, j, count);
+    // δ at the leaves' ends.
+    let ends: Vec<usize> = (0..n)
+        .step_by(1 << LEAF_SHIFT)
+        .chain(std::iter::once(n))
+        .collect();
+    let mut ig = 0;
+    let delta: Vec<Vector3<f64>> = ends
+        .iter()
+        .map(|&j| {
+            let s = s_of(j);
+            let (i, piece, _) = g.piece(ig, s);
+            ig = i;
+            shape.pts[j] - piece.at(s)
+        })
+        .collect();
+    // δ on chunks of at most CHUNK_LEAVES leaves inside one piece of p and one of g.
+    let chunk_len = (1 << (LEAF_SHIFT + CHUNK_SHIFT)) as f64 * (len / n as f64);
+    let mut chunks = Chunks::new(pieces, g, chunk_len);
+    let mut leaves = Vec::with_capacity(ends.len() - 1);
+    for (q, w) in ends.windows(2).enumerate() {
+        let (j0, j1) = (w[0], w[1]);
+        let (s0, s1) = (s_of(j0), s_of(j1));
+        let mut node = Node::new(j0, j1, s0, s1, delta[q], delta[q + 1]);
+        let mut res = 0.0f64;
+        let mut u = s0;
+        while u < s1 {
+            let Some(d) = chunks.at(u) else {
+                // Cannot happen for checked pieces; no bound then.
+                res = f64::INFINITY;
+                break;
+            };
+            let v = s1.min(d.piece.s1);
+            res = res.max(chord_deviation_bound(d, u, v, node.chord(u), node.chord(v)));
+            u = v;
+        }
+        node.res_a = res;
+        node.res_b = res;
+        leaves.push(node);
+    }
+    build_levels(leaves)
+}
+
+/// Leaves per chunk of the exact bounds, as a power of two: δ″ is bounded once per chunk.
+const CHUNK_SHIFT: u32 = 2;
+
+/// Walks a shape in increasing arc length in chunks that lie inside one piece of p and one
+/// of g and span at most a given length, keeping δ = p − g on the current one
+/// ([`Difference`]: one polynomial, with a bound of |δ″|).
+struct Chunks<'a, 'p> {
+    pieces: &'a Pieces,
+    g: &'a PolyReference<'p>,
+    max_len: f64,
+    ip: usize,
+    ig: usize,
+    current: Option<Difference>,
+}
+
+impl<'a, 'p> Chunks<'a, 'p> {
+    fn new(pieces: &'a Pieces, g: &'a PolyReference<'p>, max_len: f64) -> Self {
+        Chunks {
+            pieces,
+            g,
+            max_len,
+            ip: 0,
+            ig: 0,
+            current: None,
+        }
+    }
+
+    /// δ on the chunk that contains [u, …), u not before the previous call's; `None` if
+    /// the pieces end before u.
+    fn at(&mut self, u: f64) -> Option<&Difference> {
+        if self.current.as_ref().is_none_or(|d| d.piece.s1 <= u) {
+            self.ip = self.pieces.find(self.ip, u);
+            let pp = &self.pieces.lanes[self.ip];
+            let (i, gp, g_end) = self.g.piece(self.ig, u);
+            self.ig = i;
+            let v = pp.s1.min(g_end).min(u + self.max_len);
+            if v <= u {
+                return None;
+            }
+            self.current = Some(Difference::new(pp, gp, u, v));
+        }
+        self.current.as_ref()
+    }
+}
+
 /// Steps lo..=hi compared through one reference, with the bounding trees of shapes 0..=hi.
 struct Group {
     trees: Vec<Vec<Vec<Node>>>,
@@ -557,6 +743,9 @@ struct Context<'a, C> {
     margin: f64,
     /// Relative part of the refinement tolerance.
     relative: f64,
+    /// Whether the trees' bounds are exact on polynomial pieces (every shape has them), so
+    /// that bounds below the shapes' lens radii still dismiss candidates.
+    exact: bool,
 }
 
 /// A heap entry: node `node` at `level` of the shorter shape's tree, for the pair (partner,
@@ -611,7 +800,20 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         for s in &shapes {
             scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
         }
-        let margin = 256.0 * f64::EPSILON * scale;
+        let pieces: Vec<Option<Pieces>> = parallel::map(act, |&k| {
+            let mut buf = Vec::new();
+            Pieces::new(&curves[k], &mut buf)
+        });
+        let pieces: Option<Vec<Pieces>> = pieces.into_iter().collect();
+        let mut margin = 256.0 * f64::EPSILON * scale;
+        if let Some(pieces) = &pieces {
+            // The curves' own evaluation of their pieces (Horner's scheme, ≤ 16 ulps of the
+            // weight) and any jump between pieces, where either may be evaluated.
+            let (jump, weight) = pieces.iter().fold((0.0f64, 0.0f64), |m, p| {
+                (m.0.max(p.jump), m.1.max(p.weight))
+            });
+            margin = margin.max(64.0 * f64::EPSILON * weight) + 2.0 * jump;
+        }
         let spans = step_groups(shapes.len());
         let mut group_of = vec![0; shapes.len()];
         let mut jobs = Vec::new();
@@ -622,6 +824,10 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             jobs.extend((0..=hi).map(|i| (gi, r, i)));
         }
         let mut trees: Vec<Vec<Vec<Node>>> = parallel::map(&jobs, |&(_, r, i)| {
+            if let Some(pieces) = &pieces {
+                let g = PolyReference::new(&pieces[r], shapes[r].len);
+                return build_exact_tree(&shapes[i], &pieces[i], &g);
+            }
             let g = Reference {
                 len: shapes[r].len,
                 scale: shapes[r].scale,
@@ -645,7 +851,17 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             count,
             margin,
             relative,
+            exact: pieces.is_some(),
         }
+    }
+
+    /// Whether no tree bound against shape b as the longer one can be below `best`: with
+    /// the sample bounds, while `best` is below b's smallest lens radius (as in deployments
+    /// that follow the leader), so that bounds are not worth computing; never with exact
+    /// bounds.
+    #[inline]
+    fn stuck(&self, b: usize, best: f64) -> bool {
+        !self.exact && (0.0..self.shapes[b].min_rho + self.margin).contains(&best)
     }
 
     /// Whether an upper bound can still beat `best` by more than the tolerance.
@@ -803,7 +1019,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             self.leaf(a, b, &trees[a][0][q], best, queue);
             return;
         }
-        if (0.0..self.shapes[b].min_rho + self.margin).contains(&best.0) {
+        if self.stuck(b, best.0) {
             // Every bound exceeds the best value (as in deployments that follow the leader):
             // bounds cannot dismiss anything, resolve the leaves directly.
             let leaves = &trees[a][0];
@@ -833,6 +1049,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
     }
 
     /// d(t_k) for active shape k: (value, (partner, s) of the maximum, pairs touched).
+    #[inline(never)]
     fn step(&self, k: usize) -> StepBest {
         let trees = &self.groups[self.group_of[k]].trees;
         let top = trees[k].len() - 1;
@@ -858,9 +1075,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             let i = item.partner as usize;
             let (a, b) = self.roles(i, k);
             let (level, q) = (item.level as usize, item.node as usize);
-            if level <= DEPTH_FIRST_LEVEL
-                || (0.0..self.shapes[b].min_rho + self.margin).contains(&best.0)
-            {
+            if level <= DEPTH_FIRST_LEVEL || self.stuck(b, best.0) {
                 let before = best.0;
                 self.depth_first(
                     trees,

@@ -492,6 +492,23 @@ impl crate::geometry::DenseCurve for Solution {
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         self.sample_positions_into(count, out);
     }
+
+    /// The septic Hermite intervals `position` evaluates (t = (s − s0)/h, as there).
+    fn polynomial_pieces(&self, out: &mut Vec<crate::geometry::PolynomialPiece>) -> bool {
+        out.clear();
+        out.extend(
+            self.intervals
+                .iter()
+                .map(|iv| crate::geometry::PolynomialPiece {
+                    s0: iv.s0,
+                    s1: iv.s1,
+                    coef: std::array::from_fn(|k| {
+                        Vector3::new(iv.coef[k][0], iv.coef[k][1], iv.coef[k][2])
+                    }),
+                }),
+        );
+        !out.is_empty()
+    }
 }
 
 impl crate::mechanics::Equilibrium for Solution {
