@@ -406,9 +406,10 @@ struct Shape<'a, C> {
 }
 
 impl<'a, C: DenseCurve> Shape<'a, C> {
-    /// Samples the curve; also returns the largest (chord / spacing)² seen.
+    /// Samples the curve; with `chords`, also the smallest squared chord per leaf (for the
+    /// lens radii) and the largest (chord / spacing)² seen, which it returns (else 0).
     #[inline(never)]
-    fn new(curve: &'a C, count: usize) -> (Self, f64) {
+    fn new(curve: &'a C, count: usize, chords: bool) -> (Self, f64) {
         let len = curve.length();
         let n = count - 1;
         let mut pts = Vec::with_capacity(count);
@@ -420,7 +421,7 @@ impl<'a, C: DenseCurve> Shape<'a, C> {
         );
         let mut max_c2 = 0.0f64;
         let mut min_chord2 = Vec::with_capacity(n.div_ceil(1 << LEAF_SHIFT));
-        for j0 in (0..n).step_by(1 << LEAF_SHIFT) {
+        for j0 in (0..n).step_by(1 << LEAF_SHIFT).filter(|_| chords) {
             let j1 = (j0 + (1 << LEAF_SHIFT)).min(n);
             let mut min = f64::INFINITY;
             for w in pts[j0..=j1].windows(2) {
@@ -790,30 +791,35 @@ fn step_groups(n: usize) -> Vec<(usize, usize)> {
 
 impl<'a, C: DenseCurve> Context<'a, C> {
     fn new(curves: &'a [C], act: &[usize], count: usize, relative: f64) -> Self {
-        let sampled: Vec<(Shape<'a, C>, f64)> =
-            parallel::map(act, |&k| Shape::new(&curves[k], count));
-        let ratio2 = sampled.iter().fold(0.0f64, |m, x| m.max(x.1));
-        let eta = LIPSCHITZ_SLACK.max(4.0 * (ratio2.sqrt() - 1.0));
-        let mut shapes: Vec<Shape<'a, C>> = sampled.into_iter().map(|x| x.0).collect();
-        parallel::for_each_mut(&mut shapes, |s| s.set_slack(eta));
-        let mut scale = 0.0f64;
-        for s in &shapes {
-            scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
-        }
         let pieces: Vec<Option<Pieces>> = parallel::map(act, |&k| {
             let mut buf = Vec::new();
             Pieces::new(&curves[k], &mut buf)
         });
         let pieces: Option<Vec<Pieces>> = pieces.into_iter().collect();
-        let mut margin = 256.0 * f64::EPSILON * scale;
-        if let Some(pieces) = &pieces {
-            // The curves' own evaluation of their pieces (Horner's scheme, ≤ 16 ulps of the
-            // weight) and any jump between pieces, where either may be evaluated.
+        let exact = pieces.is_some();
+        // Exact bounds need no lens radii (nor the chords they come from).
+        let sampled: Vec<(Shape<'a, C>, f64)> =
+            parallel::map(act, |&k| Shape::new(&curves[k], count, !exact));
+        let ratio2 = sampled.iter().fold(0.0f64, |m, x| m.max(x.1));
+        let eta = LIPSCHITZ_SLACK.max(4.0 * (ratio2.sqrt() - 1.0));
+        let mut shapes: Vec<Shape<'a, C>> = sampled.into_iter().map(|x| x.0).collect();
+        let margin = if let Some(pieces) = &pieces {
+            // Coordinates are at most the pieces' weights Σ 2ᵏ|cₖ|; the curves' own
+            // evaluation of their pieces (Horner's scheme, ≤ 16 ulps of the weight) and any
+            // jump between pieces, where either may be evaluated.
             let (jump, weight) = pieces.iter().fold((0.0f64, 0.0f64), |m, p| {
                 (m.0.max(p.jump), m.1.max(p.weight))
             });
-            margin = margin.max(64.0 * f64::EPSILON * weight) + 2.0 * jump;
-        }
+            let scale = shapes.iter().fold(weight, |m, s| m.max(s.len));
+            256.0 * f64::EPSILON * scale + 2.0 * jump
+        } else {
+            parallel::for_each_mut(&mut shapes, |s| s.set_slack(eta));
+            let mut scale = 0.0f64;
+            for s in &shapes {
+                scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
+            }
+            256.0 * f64::EPSILON * scale
+        };
         let spans = step_groups(shapes.len());
         let mut group_of = vec![0; shapes.len()];
         let mut jobs = Vec::new();
@@ -851,7 +857,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             count,
             margin,
             relative,
-            exact: pieces.is_some(),
+            exact,
         }
     }
 
@@ -940,10 +946,15 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         }
         // Upper bounds from b's linear interpolant, |p_a − ℓ_b| + slack, with one slack for
         // the leaf (b's lens radius: a's leaf overlaps at most two of b's), compared squared.
-        // Arc lengths here are right to an ulp, which the margin covers.
+        // Arc lengths here are right to an ulp, which the margin covers. With exact bounds
+        // (no lens radii) every candidate of a leaf reached is evaluated.
         let step = sa.len / n as f64;
         let leaf_of = |m: usize| (((m as f64 * step * sb.scale) as usize).min(n - 1)) >> LEAF_SHIFT;
-        let slack = sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin;
+        let slack = if self.exact {
+            f64::INFINITY
+        } else {
+            sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin
+        };
         let beats = |e2: f64, best: f64| {
             let thr = best + tolerance(best, self.relative) - slack;
             thr < 0.0 || e2 > thr * thr
@@ -970,9 +981,9 @@ impl<'a, C: DenseCurve> Context<'a, C> {
                 }
             }
         };
-        if (0.0..slack).contains(&best.0) {
-            // Nothing can be dismissed yet (as in deployments that follow the leader): no
-            // bounds needed.
+        if self.exact || (0.0..slack).contains(&best.0) {
+            // Nothing can be dismissed yet (as in deployments that follow the leader), or
+            // there are no lens radii: no bounds needed.
             for m in j0..=last {
                 exact(m, best);
             }
@@ -998,6 +1009,20 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             }
             exact(m, best);
         }
+    }
+
+    /// The exact candidate m of the pair (a shorter, b longer): |p_a(s) − p_b(s)| at a's
+    /// sample arc length s, b's sample where the arc lengths coincide (the same expression as
+    /// [`leaf`](Self::leaf)'s and the brute force's).
+    fn candidate(&self, a: usize, b: usize, m: usize) -> f64 {
+        let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
+        let s = sample_arc_length(sa.len, m, self.count);
+        let pb = if sa.len == sb.len {
+            sb.pts[m]
+        } else {
+            sb.curve.position(s)
+        };
+        (sa.pts[m] - pb).norm_squared().sqrt()
     }
 
     /// Resolves node (level, q) of a against b depth first, the child with the higher bound
@@ -1053,21 +1078,31 @@ impl<'a, C: DenseCurve> Context<'a, C> {
     fn step(&self, k: usize) -> StepBest {
         let trees = &self.groups[self.group_of[k]].trees;
         let top = trees[k].len() - 1;
-        let mut heap = BinaryHeap::with_capacity(4 * k);
-        for i in 0..k {
-            let (a, b) = self.roles(i, k);
-            let bound = self.bound(trees, a, b, top, 0);
-            heap.push(Item {
-                bound,
-                partner: i as u32,
-                level: top as u32,
-                node: 0,
-            });
-        }
-        let mut best = (f64::NEG_INFINITY, 0.0);
-        let mut arg = None;
+        let roots: Vec<f64> = (0..k)
+            .map(|i| {
+                let (a, b) = self.roles(i, k);
+                self.bound(trees, a, b, top, 0)
+            })
+            .collect();
         let mut touched = vec![false; k];
         let mut queue = Vec::with_capacity((1 << LEAF_SHIFT) + 1);
+        // Seed the best value with one exact candidate, the tip of the shorter shape of the
+        // pair of the highest root bound, so that the roots it dismisses never enter the heap.
+        let seed = (0..k).fold(0, |m, i| if roots[i] > roots[m] { i } else { m });
+        let (a, b) = self.roles(seed, k);
+        let mut best = (self.candidate(a, b, self.count - 1), self.shapes[a].len);
+        let mut arg = Some((seed, best.1));
+        let mut heap = BinaryHeap::with_capacity(4 * k);
+        for (i, &bound) in roots.iter().enumerate() {
+            if self.worth(bound, best.0) {
+                heap.push(Item {
+                    bound,
+                    partner: i as u32,
+                    level: top as u32,
+                    node: 0,
+                });
+            }
+        }
         while let Some(item) = heap.pop() {
             if !self.worth(item.bound, best.0) {
                 break;
@@ -1184,9 +1219,9 @@ mod tests {
             phi: 0.2,
             len: 0.1,
         };
-        let (mut shape, r2) = Shape::new(&curve, count);
+        let (mut shape, r2) = Shape::new(&curve, count, true);
         assert!(r2 <= 1.0 + 1e-15);
-        let (mut refs, _) = Shape::new(&refc, count);
+        let (mut refs, _) = Shape::new(&refc, count, true);
         shape.set_slack(LIPSCHITZ_SLACK);
         refs.set_slack(LIPSCHITZ_SLACK);
         let g = Reference {
