@@ -2,7 +2,8 @@
 //! profiling the metric apart from the solves (valgrind's callgrind counts instructions,
 //! which do not depend on the machine's load; take the difference of two COUNTs):
 //! `cargo run --release --example profile_metric -- [COUNT] [CASE] [brute]`, CASE one of
-//! `together` (the paper pair extended together at 160°, `benches/optimize.rs`), `helical`
+//! `together` (the paper pair extended together at 160°, `benches/optimize.rs`; `together:A`
+//! at A degrees instead), `helical`
 //! (helices of equal torsion deployed as Fig. 3's exact plan, `examples/helical-pair.toml`),
 //! `coplanar` (coplanar circular tubes, the same plan). COUNT = 0 only runs the deployment.
 //! With `brute`, the brute force is timed once too and the dense evaluations are counted.
@@ -34,9 +35,10 @@ fn case(name: &str) -> (Robot, Deployment) {
         waypoint(0.5, [0.06, 0.06], [0.0, 0.0]),
         waypoint(1.0, [0.12, 0.06], [0.0, 0.0]),
     ];
+    let (name, angle) = name.split_once(':').unwrap_or((name, "160"));
     match name {
         "together" => {
-            let a = 160f64.to_radians();
+            let a = angle.parse::<f64>().expect("angle (degrees)").to_radians();
             let waypoints = vec![
                 waypoint(0.0, [0.0, 0.0], [0.0, a]),
                 waypoint(1.0, [0.1, 0.1], [0.0, a]),

@@ -4,10 +4,10 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use cannula::ftl::metric::refinement_tolerance;
-use cannula::ftl::{ftl_error, ftl_error_brute_force, ftl_error_within, FtlMetric};
-use cannula::geometry::{sample_arc_length, DenseCurve};
+use cannula::ftl::{ftl_error, ftl_error_brute_force, ftl_error_within, run_deployment, FtlMetric};
+use cannula::geometry::{sample_arc_length, DenseCurve, PolynomialPiece};
 use cannula::test_problems::Counted;
-use cannula::{Configuration, Solution, Solver, SolverOptions};
+use cannula::{Configuration, Deployment, Robot, Solution, Solver, SolverOptions, Tube, Waypoint};
 use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
 
@@ -166,8 +166,101 @@ fn smooth_deployment() -> impl Strategy<Value = Vec<Helix>> {
         })
 }
 
+/// A continuous piecewise polynomial curve (pieces of degree 7 in t = (s − s0)/(s1 − s0),
+/// kinks at the breakpoints) that exposes its pieces, so that `ftl_error` bounds it with the
+/// exact (polynomial) bounds; sampled through `position`, so fast and brute force agree bit
+/// for bit.
+#[derive(Debug, Clone)]
+struct Piecewise {
+    len: f64,
+    pieces: Vec<PolynomialPiece>,
+}
+
+impl DenseCurve for Piecewise {
+    fn length(&self) -> f64 {
+        self.len
+    }
+
+    fn position(&self, s: f64) -> Vector3<f64> {
+        let i = self
+            .pieces
+            .partition_point(|p| p.s1 < s)
+            .min(self.pieces.len() - 1);
+        let p = &self.pieces[i];
+        let t = (s - p.s0) / (p.s1 - p.s0);
+        p.coef
+            .iter()
+            .rev()
+            .fold(Vector3::zeros(), |acc, c| acc * t + c)
+    }
+
+    fn polynomial_pieces(&self, out: &mut Vec<PolynomialPiece>) -> bool {
+        out.clear();
+        out.extend_from_slice(&self.pieces);
+        true
+    }
+}
+
+/// Coefficients of continuous pieces on `breaks` from raw values: piece i starts where
+/// piece i − 1 ends.
+fn continuous(breaks: &[f64], raw: &[f64]) -> Vec<[Vector3<f64>; 8]> {
+    let mut out: Vec<[Vector3<f64>; 8]> = Vec::new();
+    for i in 0..breaks.len() - 1 {
+        let mut c: [Vector3<f64>; 8] =
+            std::array::from_fn(|k| Vector3::from_column_slice(&raw[24 * i + 3 * k..][..3]));
+        if let Some(prev) = out.last() {
+            c[0] = prev.iter().fold(Vector3::zeros(), |a, x| a + x);
+        } else {
+            c[0] = Vector3::zeros();
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Families of piecewise polynomial shapes p_k = base + ε·f_k·perturbation on common
+/// breakpoints over [0, 0.12]: with ε = 0 they follow the leader exactly, with small ε
+/// nearly (E from ~1e-12 m up).
+fn piecewise_family() -> impl Strategy<Value = Vec<Piecewise>> {
+    (
+        prop::collection::vec(0.0f64..1.0, 0..5),
+        prop::collection::vec(-0.03f64..0.03, 24 * 6),
+        prop::collection::vec(-1.0f64..1.0, 24 * 6),
+        prop::sample::select(vec![0.0, 1e-12, 1e-9, 1e-7, 1e-4]),
+        prop::collection::vec((0.0f64..1.0, length_strategy()), 1..14),
+    )
+        .prop_map(|(cuts, base, pert, eps, shapes)| {
+            let mut breaks: Vec<f64> = std::iter::once(0.0)
+                .chain(cuts.iter().map(|f| 0.12 * f))
+                .chain(std::iter::once(0.12))
+                .collect();
+            breaks.sort_by(f64::total_cmp);
+            breaks.dedup();
+            let (base, pert) = (continuous(&breaks, &base), continuous(&breaks, &pert));
+            shapes
+                .iter()
+                .map(|&(f, len)| Piecewise {
+                    len,
+                    pieces: (0..breaks.len() - 1)
+                        .map(|i| PolynomialPiece {
+                            s0: breaks[i],
+                            s1: breaks[i + 1],
+                            coef: std::array::from_fn(|k| base[i][k] + pert[i][k] * (eps * f)),
+                        })
+                        .collect(),
+                })
+                .collect()
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The exact bounds on polynomial pieces, on (nearly) exact and other families.
+    #[test]
+    fn fast_equals_brute_force_on_piecewise_polynomials(shapes in piecewise_family(), samples in 2usize..60) {
+        check_same(&shapes, samples);
+    }
 
     #[test]
     fn fast_equals_brute_force_on_random_shapes(shapes in random_shapes(), samples in 2usize..70) {
@@ -437,4 +530,108 @@ fn fast_path_needs_few_dense_evaluations() {
         fast.pairs_evaluated,
         fast.pairs_total
     );
+}
+
+/// A deployment of `robot` through (t, extensions) waypoints, rotations held at 0.
+fn planned(
+    robot: &Robot,
+    steps: usize,
+    samples: usize,
+    points: &[(f64, [f64; 2])],
+) -> Vec<Solution> {
+    let d = Deployment {
+        steps,
+        samples,
+        waypoints: points
+            .iter()
+            .map(|&(t, e)| Waypoint {
+                t,
+                configuration: Configuration::with_base_rotation(e.to_vec(), vec![0.0, 0.0]),
+            })
+            .collect(),
+    };
+    run_deployment(robot, &d, &SolverOptions::default())
+        .unwrap()
+        .solutions
+}
+
+/// Fast against brute force on `shapes`, counting dense evaluations: (fast, brute force,
+/// fast's dense evaluations, brute force's).
+fn counted_pair(shapes: &[Solution], samples: usize) -> (FtlMetric, FtlMetric, usize, usize) {
+    let dense = AtomicUsize::new(0);
+    let counted: Vec<Counted<Solution>> = shapes
+        .iter()
+        .map(|s| Counted {
+            inner: s,
+            dense: &dense,
+        })
+        .collect();
+    let t = times(shapes.len());
+    let fast = ftl_error(&counted, &t, samples);
+    let fast_dense = dense.swap(0, Ordering::Relaxed);
+    let brute = ftl_error_brute_force(&counted, &t, samples);
+    let brute_dense = dense.load(Ordering::Relaxed);
+    assert!(
+        within_tolerance(fast.value, brute.value, 1e-15),
+        "{} vs {}",
+        fast.value,
+        brute.value
+    );
+    for (f, b) in fast.profile.iter().zip(&brute.profile) {
+        assert!(within_tolerance(*f, *b, 1e-15), "{f} vs {b}");
+    }
+    (fast, brute, fast_dense, brute_dense)
+}
+
+#[test]
+fn exact_deployments_need_few_dense_evaluations() {
+    // Fig. 3's plan (both tubes to 6 cm, then the inner to 12 cm) for helices of equal
+    // torsion (examples/helical-pair.toml) and coplanar circular tubes: E is round-off.
+    let (steps, samples) = (60, 300);
+    for tau in [5.0, 0.0] {
+        let tube = |k: f64| Tube::new(0.3, k, 1.0, 1.0 / 1.3).with_torsion(tau);
+        let robot = Robot::new(vec![tube(10.0), tube(8.0)]).unwrap();
+        let plan = [(0.0, [0.0, 0.0]), (0.5, [0.06, 0.06]), (1.0, [0.12, 0.06])];
+        let shapes = planned(&robot, steps, samples, &plan);
+        let (fast, brute, fast_dense, brute_dense) = counted_pair(&shapes, samples);
+        assert!(brute.value < 1e-12, "τ {tau}: E = {}", brute.value);
+        assert_eq!(brute_dense, steps * (steps - 1) / 2 * samples);
+        // Before the exact bounds every candidate was evaluated (E below the lens radii).
+        assert!(
+            fast_dense * 1000 < brute_dense,
+            "τ {tau}: {fast_dense} of {brute_dense} dense evaluations"
+        );
+        assert!(
+            fast.pairs_evaluated * 20 < fast.pairs_total,
+            "τ {tau}: {} of {} pairs",
+            fast.pairs_evaluated,
+            fast.pairs_total
+        );
+    }
+}
+
+#[test]
+fn nearly_exact_deployments_need_few_dense_evaluations() {
+    // The paper's pair extended together at small relative angles: E from ~1e-9 to ~1e-6 m,
+    // around the sample bounds' interpolation slack (~1e-7 m).
+    let (steps, samples) = (60, 300);
+    for degrees in [0.1, 0.3, 1.0, 3.0] {
+        let shapes = deployment(steps, f64::to_radians(degrees));
+        let (fast, brute, fast_dense, brute_dense) = counted_pair(&shapes, samples);
+        assert!(
+            (1e-10..1e-5).contains(&brute.value),
+            "{degrees}°: E = {}",
+            brute.value
+        );
+        assert!(
+            fast_dense * 100 < brute_dense,
+            "{degrees}°: {fast_dense} of {brute_dense} dense evaluations"
+        );
+        assert!(
+            fast.pairs_evaluated * 4 < fast.pairs_total,
+            "{degrees}°: {} of {} pairs",
+            fast.pairs_evaluated,
+            fast.pairs_total
+        );
+    }
 }

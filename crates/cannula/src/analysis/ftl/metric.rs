@@ -962,17 +962,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         // Exact value of candidate m, updating `best`; where s is one of b's sample arc
         // lengths, b's sample is its position there.
         let exact = |m: usize, best: &mut (f64, f64)| {
-            let s = sample_arc_length(sa.len, m, count);
-            let x = s * sb.scale;
-            let j = ((x + 0.5) as usize).min(n);
-            let coincide = (x - j as f64).abs() <= 8.0 * f64::EPSILON * x.max(1.0)
-                && sample_arc_length(sb.len, j, count) == s;
-            let pb = if coincide {
-                sb.pts[j]
-            } else {
-                sb.curve.position(s)
-            };
-            let d2 = (sa.pts[m] - pb).norm_squared();
+            let (d2, s) = self.candidate2(a, b, m);
             // |d| = √d2 (correctly rounded) cannot exceed best below this; skips the root.
             if best.0 < 0.0 || d2 >= best.0 * best.0 * (1.0 - 4.0 * f64::EPSILON) {
                 let v = d2.sqrt();
@@ -1011,18 +1001,25 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         }
     }
 
-    /// The exact candidate m of the pair (a shorter, b longer): |p_a(s) − p_b(s)| at a's
-    /// sample arc length s, b's sample where the arc lengths coincide (the same expression as
-    /// [`leaf`](Self::leaf)'s and the brute force's).
-    fn candidate(&self, a: usize, b: usize, m: usize) -> f64 {
+    /// The squared exact candidate m of the pair (a shorter, b longer) and its arc length s:
+    /// |p_a(s) − p_b(s)|² at a's sample arc length s, with b's sample where s is one of b's
+    /// sample arc lengths bit for bit, else b evaluated densely (the brute force's
+    /// expression).
+    #[inline]
+    fn candidate2(&self, a: usize, b: usize, m: usize) -> (f64, f64) {
         let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
-        let s = sample_arc_length(sa.len, m, self.count);
-        let pb = if sa.len == sb.len {
-            sb.pts[m]
+        let (count, n) = (self.count, self.count - 1);
+        let s = sample_arc_length(sa.len, m, count);
+        let x = s * sb.scale;
+        let j = ((x + 0.5) as usize).min(n);
+        let coincide = (x - j as f64).abs() <= 8.0 * f64::EPSILON * x.max(1.0)
+            && sample_arc_length(sb.len, j, count) == s;
+        let pb = if coincide {
+            sb.pts[j]
         } else {
             sb.curve.position(s)
         };
-        (sa.pts[m] - pb).norm_squared().sqrt()
+        ((sa.pts[m] - pb).norm_squared(), s)
     }
 
     /// Resolves node (level, q) of a against b depth first, the child with the higher bound
@@ -1090,7 +1087,8 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         // pair of the highest root bound, so that the roots it dismisses never enter the heap.
         let seed = (0..k).fold(0, |m, i| if roots[i] > roots[m] { i } else { m });
         let (a, b) = self.roles(seed, k);
-        let mut best = (self.candidate(a, b, self.count - 1), self.shapes[a].len);
+        let (d2, s) = self.candidate2(a, b, self.count - 1);
+        let mut best = (d2.sqrt(), s);
         let mut arg = Some((seed, best.1));
         let mut heap = BinaryHeap::with_capacity(4 * k);
         for (i, &bound) in roots.iter().enumerate() {
