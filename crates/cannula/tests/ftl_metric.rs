@@ -635,3 +635,27 @@ fn nearly_exact_deployments_need_few_dense_evaluations() {
         );
     }
 }
+
+#[test]
+fn solution_pieces_are_its_positions() {
+    // The septic Hermite pieces `Solution` exposes cover [0, L] without gap and evaluate to
+    // `position` (to rounding) everywhere on them.
+    for shape in deployment(5, 160f64.to_radians()) {
+        let mut pieces = Vec::new();
+        assert!(shape.polynomial_pieces(&mut pieces));
+        assert_eq!(pieces[0].s0, 0.0);
+        assert!(pieces.last().unwrap().s1 >= shape.length());
+        assert!(pieces
+            .windows(2)
+            .all(|w| w[0].s1 == w[1].s0 && w[0].s0 < w[0].s1));
+        for p in &pieces {
+            for i in 0..=50 {
+                let t = i as f64 / 50.0;
+                let s = p.s0 + t * (p.s1 - p.s0);
+                let poly = p.coef.iter().rev().fold(Vector3::zeros(), |a, c| a * t + c);
+                let d = (poly - shape.position(s)).norm();
+                assert!(d < 1e-16, "s = {s}: {d}");
+            }
+        }
+    }
+}

@@ -343,9 +343,12 @@ mod tests {
         assert!(bound < 3.0 * worst + 1e-14, "{bound} vs {worst}");
         assert!(curv <= d.curvature * 1.01, "{curv} > {}", d.curvature);
         assert!(d.curvature < 3.0 * curv, "{} vs {curv}", d.curvature);
-        // Identical pieces: only the rounding allowance is left.
+        // Identical pieces: only the rounding allowance is left, a few hundred ulps of the
+        // pieces' weight (~100 m here; ~0.3 m for a 10 cm robot).
         let same = Difference::new(&p, &p, u, v);
-        assert!(chord_deviation_bound(&same, u, v, Vector3::zeros(), Vector3::zeros()) < 1e-13);
-        assert!(same.curvature < 1e-5, "{}", same.curvature);
+        let zero = chord_deviation_bound(&same, u, v, Vector3::zeros(), Vector3::zeros());
+        assert!(zero < 1024.0 * f64::EPSILON * p.weight, "{zero}");
+        let h = p.s1 - p.s0;
+        assert!(same.curvature < 1e5 * f64::EPSILON * p.weight / (h * h));
     }
 }
