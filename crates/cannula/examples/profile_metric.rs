@@ -5,7 +5,8 @@
 //! `together` (the paper pair extended together at 160°, `benches/optimize.rs`; `together:A`
 //! at A degrees instead), `helical`
 //! (helices of equal torsion deployed as Fig. 3's exact plan, `examples/helical-pair.toml`),
-//! `coplanar` (coplanar circular tubes, the same plan). COUNT = 0 only runs the deployment.
+//! `coplanar` (coplanar circular tubes, the same plan), `optimised` (the optimised deployment
+//! of `benches/optimize.rs`, found first). COUNT = 0 only runs the deployment.
 //! With `brute`, the brute force is timed once too and the dense evaluations are counted.
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -61,6 +62,26 @@ fn case(name: &str) -> (Robot, Deployment) {
                 samples,
                 waypoints: fig3,
             };
+            (robot, d)
+        }
+        "optimised" => {
+            // The optimised deployment of `benches/optimize.rs` (fast setting).
+            use cannula::study::optimize::{optimize, OptimizeSettings};
+            let a = 160f64.to_radians();
+            let target = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, a]);
+            let fast = OptimizeSettings {
+                knots: 1,
+                budget: 80,
+                steps: 40,
+                samples: 200,
+                coarse_steps: 20,
+                coarse_samples: 100,
+                ..OptimizeSettings::default()
+            };
+            let robot = paper_pair(12.0);
+            let r = optimize(&robot, &target, &fast, &SolverOptions::default()).expect("optimize");
+            let mut d = r.deployment.clone();
+            (d.steps, d.samples) = (steps, samples);
             (robot, d)
         }
         other => {
