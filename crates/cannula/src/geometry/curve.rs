@@ -21,8 +21,10 @@ pub fn sample_arc_length(length: f64, m: usize, count: usize) -> f64 {
 /// A shape with dense evaluation, as needed by the FTL error of eq. 14.
 ///
 /// The curve must be parametrised by arc length (|p′(s)| = 1, so |p(s) − p(s′)| ≤ |s − s′|)
-/// on [0, [`length`](DenseCurve::length)]; the bounds of the follow-the-leader error (`analysis::ftl::ftl_error`) rely on it (up to a
-/// relative slack of 10⁻⁶, see `analysis::ftl::metric`). Implemented for
+/// on [0, [`length`](DenseCurve::length)]; the sample bounds of the follow-the-leader error
+/// (`analysis::ftl::ftl_error`) rely on it (up to a relative slack of 10⁻⁶, see
+/// `analysis::ftl::metric`), its exact bounds for curves that expose their polynomial pieces
+/// ([`polynomial_pieces`](DenseCurve::polynomial_pieces)) do not. Implemented for
 /// the torsion model's `Solution` and for references to implementors (`&T`, `&dyn DenseCurve`).
 pub trait DenseCurve: Sync {
     /// The curve's length L (m).

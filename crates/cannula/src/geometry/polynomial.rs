@@ -99,8 +99,9 @@ impl Lanes {
         if alpha != 0.0 {
             for i in 0..DEGREE {
                 for j in (i..DEGREE).rev() {
-                    for l in 0..4 {
-                        a[j][l] += alpha * a[j + 1][l];
+                    let next = a[j + 1];
+                    for (x, y) in a[j].iter_mut().zip(next) {
+                        *x += alpha * y;
                     }
                 }
             }

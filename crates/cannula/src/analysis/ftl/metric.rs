@@ -27,7 +27,8 @@
 //! bounds sit just above the best (ties, and the many nearly equal candidates of deployments
 //! that nearly follow the leader), where proving the last ulp cost brute force. It is a
 //! branch and bound over
-//! (pair, arc-length range), with rigorous bounds built from the samples alone:
+//! (pair, arc-length range), with rigorous bounds built from the samples and, where the
+//! curves expose them, their polynomial pieces:
 //!
 //! 1. **Samples once.** Every shape is sampled once through its own sampler (a sweep for
 //!    [`Solution`](crate::Solution), several times cheaper than dense evaluations).
@@ -39,33 +40,54 @@
 //!    an interpolation, and only candidates whose upper bound beats the best exact value so
 //!    far are evaluated densely (highest bound first).
 //! 3. **Cancelling the common shape.** To bound whole runs of candidates without touching
-//!    them, shapes are written relative to a reference g (the piecewise-linear interpolant of
-//!    one shape's samples, constant past its end): δ_k = p_k − g, so p_a − p_b = δ_a − δ_b for
-//!    any g. When g is close to the shapes, δ is small and nearly straight: its curvature is
-//!    the *difference* of the shapes' curvatures. Each shape gets a binary tree over its sample
-//!    intervals (leaves of 16): per node, the chord of δ and a residual bounding |δ − chord|
-//!    there — at the samples for the shorter shape's role, on the whole interval for the longer
-//!    one's (adding the lens radii of p and of g, which is 1-Lipschitz too). The difference of
+//!    them, shapes are written relative to a reference g (constant past its end):
+//!    δ_k = p_k − g, so p_a − p_b = δ_a − δ_b for any g. When g is close to the shapes, δ is
+//!    small and nearly straight: its curvature is the *difference* of the shapes'
+//!    curvatures. Each shape gets a binary tree over its sample intervals (leaves of 16): per
+//!    node, the chord of δ and a residual bounding |δ − chord| there — at the samples for the
+//!    shorter shape's role, on the whole interval for the longer one's. The difference of
 //!    two chords is affine, so its largest norm over a range is at an end: a node bound is a
 //!    handful of flops, and exceeds the true maximum only by residuals ∝ (node length)².
 //!    The steps are split into groups of geometrically growing size (k ∈ (K/2, K], (K/4, K/2],
 //!    …), each with its own reference (its longest shape), so that δ scales with the error of
 //!    the steps it serves — the profile of a deployment typically grows by orders of magnitude
 //!    from the first steps to the last. This costs one tree per shape and group: ~2K trees.
+//!    The residuals come in two kinds:
+//!    - **Exact bounds** when every shape is a piecewise polynomial and says so
+//!      ([`DenseCurve::polynomial_pieces`]; [`Solution`](crate::Solution)'s septic Hermite
+//!      dense output, a handful of pieces per shape): g is the reference shape's dense curve
+//!      itself, δ = p − g a polynomial on each overlap of a piece of p with one of g, and
+//!      the residual of a leaf is, on each such overlap [u, v] inside it, the larger
+//!      deviation of δ from the chord at u and v plus (v − u)²/8·max|δ″|, with max|δ″| from
+//!      the convex hull of δ″'s Bernstein coefficients on chunks of at most four leaves
+//!      (`geometry::polynomial`), and an allowance for the rounding of these sums. No
+//!      Lipschitz slack: for shapes that follow the leader δ is the solver's noise
+//!      (~10⁻¹⁴ m) and whole pairs are dismissed at the root. Every candidate of a leaf that
+//!      is reached is evaluated.
+//!    - **Sample bounds** otherwise: g is the piecewise-linear interpolant of the reference's
+//!      samples, the residuals are measured at the samples for the shorter shape's role and
+//!      add the lens radii of p and of g (1-Lipschitz too) for the longer one's; bounds can
+//!      never be below the lens radius ρ (item 2), so while the best value is below it the
+//!      search evaluates everything it reaches (see Cost).
 //! 4. **Best first, then depth first.** For each step k (in parallel with rayon: steps are
-//!    independent) the pairs (i, k), i < k, enter a max-heap with their root bounds; the node
-//!    with the highest bound is split into its children (depth first below 128 intervals, to
-//!    keep the heap small); the search stops as soon as the highest bound left does not exceed
-//!    the best exact value found. That is the exact d(t_k); E and its place follow.
+//!    independent) the best value starts from one exact candidate (the tip of the shorter
+//!    shape of the pair with the highest root bound), the pairs (i, k), i < k, whose root
+//!    bounds beat it enter a max-heap; the node with the highest bound is split into its
+//!    children (depth first below 128 intervals, to keep the heap small); the search stops as
+//!    soon as the highest bound left does not exceed the best exact value found. That is the
+//!    exact d(t_k); E and its place follow.
 //! 5. **Coinciding arc lengths need no dense evaluation.** Where s_{a,m} is one of b's sample
 //!    arc lengths bit for bit (always at s = 0; at every sample when L_a = L_b), the candidate
 //!    is the distance of two samples.
 //!
-//! The bounds allow a relative Lipschitz slack, |p(s) − p(s′)| ≤ (1 + η)|s − s′| with
+//! The sample bounds allow a relative Lipschitz slack, |p(s) − p(s′)| ≤ (1 + η)|s − s′| with
 //! η = 10⁻⁶ (or four times the largest chord excess over the spacing seen in the samples, if
 //! larger): a numerical solution's dense interpolant is arc-length parametrised only to its
-//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`](crate::Solution) with default options). An absolute
-//! margin of 256 ulps of the coordinates' scale covers round-off.
+//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`](crate::Solution) with default
+//! options); the exact bounds need no arc-length parametrisation at all. An absolute margin
+//! of 256 ulps of the coordinates' scale (for exact bounds, of the pieces' weights Σ 2ᵏ|cₖ|,
+//! which bound the coordinates, plus twice the largest jump between consecutive pieces)
+//! covers the round-off of the curves' evaluation.
 //!
 //! # Cost
 //!
@@ -75,22 +97,26 @@
 //! starting from k root bounds, O(K²) in all. For a deployment that does not follow the
 //! leader the candidates near each step's maximum are few — bounds are tight where they
 //! matter — so most pairs are dismissed at the root or a few levels down and a step needs a
-//! handful of dense evaluations, except while d(t_k) is below the interpolation slack ρ (the
-//! first, nearly straight shapes, d ~ 10⁻¹⁰ m), where everything is evaluated. Measured on
-//! the benchmark's two-tube deployment (160°, one thread; see `benches/ftl_metric.rs`):
-//! K = 200, M = 1000 takes ~16 ms against ~0.35 s for brute force, with 38 000 dense
-//! evaluations (1.9·10⁻³ of brute force's) on 699 of the 19 900 pairs; doubling K multiplies
-//! the time by ~3 (K = 50…800: 2.4, 5.4, 16, 51, 158 ms), doubling M by ~1.6 (M = 250…4000:
-//! 6.7, 9.5, 16, 25, 42 ms) — the sampling and the trees, linear in M, dominate. The dense
-//! evaluations of the nearly straight first steps grow as O(K²M) but with a small factor
-//! (≈ 2·10⁻³ here).
+//! handful of dense evaluations. Measured on the benchmark's two-tube deployment (160°; see
+//! `benches/ftl_metric.rs`), K = 200, M = 1000, with exact bounds: 3 500 dense evaluations
+//! (1.8·10⁻⁴ of brute force's) on 419 of the 19 900 pairs, 83·10⁶ instructions on one
+//! thread (`examples/profile_metric.rs` under callgrind) against 147·10⁶ with the sample
+//! bounds (39 000 dense evaluations: there the first, nearly straight shapes, d ~ 10⁻¹⁰ m
+//! below ρ, were evaluated in full); 33 ms against 42 ms on one thread, 26 ms against 41 ms
+//! on two (criterion, machine load ≈ 5 on 2 cores), brute force 1.2 s. The search, the
+//! sampling and the trees share the time: ~45 %, ~10 % and ~30 %.
 //!
-//! The worst case is a deployment that follows the leader exactly to within the bounds'
-//! interpolation slack, E below ρ ≈ κh²/7 (~10⁻⁷ m at 1000 samples over 10 cm): every bound
-//! exceeds E by its slack, more than the refinement tolerance, nothing can be dismissed, and
-//! the search turns into the brute force (the same O(K²M) dense evaluations, in parallel).
-//! Correct, just not faster: the tolerance removes the cost of ties above that slack, not
-//! this one, which only sharper (higher-order) bounds between samples would.
+//! Deployments that follow the leader exactly or nearly are where the two kinds differ.
+//! With the sample bounds, E below ρ ≈ κh²/7 (~10⁻⁷ m at 1000 samples over 10 cm) means
+//! every bound exceeds E by its slack, more than the refinement tolerance, nothing can be
+//! dismissed, and the search turns into the brute force (the same O(K²M) dense
+//! evaluations, in parallel) — still the case for curves without polynomial pieces. With
+//! the exact bounds they cost no more than any other: helices of equal torsion deployed as
+//! Fig. 3's exact plan (K = 200, M = 1000, E = 6.5·10⁻¹⁴ m) need 196 dense evaluations (one
+//! seed per step where it is not a sample) and no pair examined sample by sample, 18 ms on
+//! two threads against 1.6 s before (brute force 1.0–1.3 s); the paper's pair extended
+//! together at 0.1°…3° (E = 7·10⁻¹⁰…7·10⁻⁷ m) 1 700–3 700 dense evaluations instead of
+//! 1.96·10⁷.
 //!
 //! With a sampler that agrees bit for bit with [`DenseCurve::position`] (the default one)
 //! fast path and brute force agree bit for bit; [`Solution`](crate::Solution)'s sampler rounds its arc lengths
@@ -274,10 +300,13 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 
 /// The FTL error E of eq. 14, its location and the per-step profile: the values of
 /// [`ftl_error_brute_force`] to within the [`refinement_tolerance`] max(10⁻¹² m, 10⁻⁹·E)
-/// below (the same worst pair unless candidates tie to within it), by a parallel (rayon) branch and bound that evaluates densely only
-/// the candidates it cannot rule out — for K = 200 shapes of M = 1000 samples of a two-tube
-/// deployment, ~16 ms on one thread against ~0.35 s. See the [module documentation](self)
-/// for the algorithm, its cost and the bit-for-bit caveat of [`Solution`](crate::Solution)'s sampler.
+/// below (the same worst pair unless candidates tie to within it), by a parallel (rayon)
+/// branch and bound that evaluates densely only the candidates it cannot rule out — for
+/// K = 200 shapes of M = 1000 samples of a two-tube deployment, ~1/40 of the brute force's
+/// time and 1.8·10⁻⁴ of its dense evaluations, and as little for deployments that follow
+/// the leader when the curves expose their polynomial pieces
+/// ([`DenseCurve::polynomial_pieces`]). See the [module documentation](self) for the
+/// algorithm, its cost and the bit-for-bit caveat of [`Solution`](crate::Solution)'s sampler.
 ///
 /// `times[k]` is the time of `shapes[k]`; shapes of zero length are skipped. With fewer than
 /// two samples per shape the brute force is used.
@@ -713,7 +742,11 @@ impl<'a, 'p> Chunks<'a, 'p> {
     /// δ on the chunk that contains [u, …), u not before the previous call's; `None` if
     /// the pieces end before u.
     fn at(&mut self, u: f64) -> Option<&Difference> {
-        if self.current.as_ref().is_none_or(|d| d.piece.s1 <= u) {
+        let stale = match &self.current {
+            Some(d) => d.piece.s1 <= u,
+            None => true,
+        };
+        if stale {
             self.ip = self.pieces.find(self.ip, u);
             let pp = &self.pieces.lanes[self.ip];
             let (i, gp, g_end) = self.g.piece(self.ig, u);
