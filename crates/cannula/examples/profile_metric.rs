@@ -145,7 +145,7 @@ fn main() {
         );
     }
 }
-#[allow(dead_code)]
+/// Runge–Kutta steps (septic Hermite pieces) of each solution of the run.
 fn steps_of(run: &cannula::ftl::DeploymentRun) -> Vec<usize> {
     run.solutions.iter().map(|s| s.stats().steps).collect()
 }
