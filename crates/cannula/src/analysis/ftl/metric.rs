@@ -27,7 +27,8 @@
 //! bounds sit just above the best (ties, and the many nearly equal candidates of deployments
 //! that nearly follow the leader), where proving the last ulp cost brute force. It is a
 //! branch and bound over
-//! (pair, arc-length range), with rigorous bounds built from the samples alone:
+//! (pair, arc-length range), with rigorous bounds built from the samples and, where the
+//! curves expose them, their polynomial pieces:
 //!
 //! 1. **Samples once.** Every shape is sampled once through its own sampler (a sweep for
 //!    [`Solution`](crate::Solution), several times cheaper than dense evaluations).
@@ -39,33 +40,54 @@
 //!    an interpolation, and only candidates whose upper bound beats the best exact value so
 //!    far are evaluated densely (highest bound first).
 //! 3. **Cancelling the common shape.** To bound whole runs of candidates without touching
-//!    them, shapes are written relative to a reference g (the piecewise-linear interpolant of
-//!    one shape's samples, constant past its end): δ_k = p_k − g, so p_a − p_b = δ_a − δ_b for
-//!    any g. When g is close to the shapes, δ is small and nearly straight: its curvature is
-//!    the *difference* of the shapes' curvatures. Each shape gets a binary tree over its sample
-//!    intervals (leaves of 16): per node, the chord of δ and a residual bounding |δ − chord|
-//!    there — at the samples for the shorter shape's role, on the whole interval for the longer
-//!    one's (adding the lens radii of p and of g, which is 1-Lipschitz too). The difference of
+//!    them, shapes are written relative to a reference g (constant past its end):
+//!    δ_k = p_k − g, so p_a − p_b = δ_a − δ_b for any g. When g is close to the shapes, δ is
+//!    small and nearly straight: its curvature is the *difference* of the shapes'
+//!    curvatures. Each shape gets a binary tree over its sample intervals (leaves of 16): per
+//!    node, the chord of δ and a residual bounding |δ − chord| there — at the samples for the
+//!    shorter shape's role, on the whole interval for the longer one's. The difference of
 //!    two chords is affine, so its largest norm over a range is at an end: a node bound is a
 //!    handful of flops, and exceeds the true maximum only by residuals ∝ (node length)².
 //!    The steps are split into groups of geometrically growing size (k ∈ (K/2, K], (K/4, K/2],
 //!    …), each with its own reference (its longest shape), so that δ scales with the error of
 //!    the steps it serves — the profile of a deployment typically grows by orders of magnitude
 //!    from the first steps to the last. This costs one tree per shape and group: ~2K trees.
+//!    The residuals come in two kinds:
+//!    - **Exact bounds** when every shape is a piecewise polynomial and says so
+//!      ([`DenseCurve::polynomial_pieces`]; [`Solution`](crate::Solution)'s septic Hermite
+//!      dense output, a handful of pieces per shape): g is the reference shape's dense curve
+//!      itself, δ = p − g a polynomial on each overlap of a piece of p with one of g, and
+//!      the residual of a leaf is, on each such overlap [u, v] inside it, the larger
+//!      deviation of δ from the chord at u and v plus (v − u)²/8·max|δ″|, with max|δ″| from
+//!      the convex hull of δ″'s Bernstein coefficients on chunks of at most four leaves
+//!      (`geometry::polynomial`), and an allowance for the rounding of these sums. No
+//!      Lipschitz slack: for shapes that follow the leader δ is the solver's noise
+//!      (~10⁻¹⁴ m) and whole pairs are dismissed at the root. Every candidate of a leaf that
+//!      is reached is evaluated.
+//!    - **Sample bounds** otherwise: g is the piecewise-linear interpolant of the reference's
+//!      samples, the residuals are measured at the samples for the shorter shape's role and
+//!      add the lens radii of p and of g (1-Lipschitz too) for the longer one's; bounds can
+//!      never be below the lens radius ρ (item 2), so while the best value is below it the
+//!      search evaluates everything it reaches (see Cost).
 //! 4. **Best first, then depth first.** For each step k (in parallel with rayon: steps are
-//!    independent) the pairs (i, k), i < k, enter a max-heap with their root bounds; the node
-//!    with the highest bound is split into its children (depth first below 128 intervals, to
-//!    keep the heap small); the search stops as soon as the highest bound left does not exceed
-//!    the best exact value found. That is the exact d(t_k); E and its place follow.
+//!    independent) the best value starts from one exact candidate (the tip of the shorter
+//!    shape of the pair with the highest root bound), the pairs (i, k), i < k, whose root
+//!    bounds beat it enter a max-heap; the node with the highest bound is split into its
+//!    children (depth first below 128 intervals, to keep the heap small); the search stops as
+//!    soon as the highest bound left does not exceed the best exact value found. That is the
+//!    exact d(t_k); E and its place follow.
 //! 5. **Coinciding arc lengths need no dense evaluation.** Where s_{a,m} is one of b's sample
 //!    arc lengths bit for bit (always at s = 0; at every sample when L_a = L_b), the candidate
 //!    is the distance of two samples.
 //!
-//! The bounds allow a relative Lipschitz slack, |p(s) − p(s′)| ≤ (1 + η)|s − s′| with
+//! The sample bounds allow a relative Lipschitz slack, |p(s) − p(s′)| ≤ (1 + η)|s − s′| with
 //! η = 10⁻⁶ (or four times the largest chord excess over the spacing seen in the samples, if
 //! larger): a numerical solution's dense interpolant is arc-length parametrised only to its
-//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`](crate::Solution) with default options). An absolute
-//! margin of 256 ulps of the coordinates' scale covers round-off.
+//! interpolation error (measured ~4·10⁻¹⁰ for [`Solution`](crate::Solution) with default
+//! options); the exact bounds need no arc-length parametrisation at all. An absolute margin
+//! of 256 ulps of the coordinates' scale (for exact bounds, of the pieces' weights Σ 2ᵏ|cₖ|,
+//! which bound the coordinates, plus twice the largest jump between consecutive pieces)
+//! covers the round-off of the curves' evaluation.
 //!
 //! # Cost
 //!
@@ -75,22 +97,26 @@
 //! starting from k root bounds, O(K²) in all. For a deployment that does not follow the
 //! leader the candidates near each step's maximum are few — bounds are tight where they
 //! matter — so most pairs are dismissed at the root or a few levels down and a step needs a
-//! handful of dense evaluations, except while d(t_k) is below the interpolation slack ρ (the
-//! first, nearly straight shapes, d ~ 10⁻¹⁰ m), where everything is evaluated. Measured on
-//! the benchmark's two-tube deployment (160°, one thread; see `benches/ftl_metric.rs`):
-//! K = 200, M = 1000 takes ~16 ms against ~0.35 s for brute force, with 38 000 dense
-//! evaluations (1.9·10⁻³ of brute force's) on 699 of the 19 900 pairs; doubling K multiplies
-//! the time by ~3 (K = 50…800: 2.4, 5.4, 16, 51, 158 ms), doubling M by ~1.6 (M = 250…4000:
-//! 6.7, 9.5, 16, 25, 42 ms) — the sampling and the trees, linear in M, dominate. The dense
-//! evaluations of the nearly straight first steps grow as O(K²M) but with a small factor
-//! (≈ 2·10⁻³ here).
+//! handful of dense evaluations. Measured on the benchmark's two-tube deployment (160°; see
+//! `benches/ftl_metric.rs`), K = 200, M = 1000, with exact bounds: 3 500 dense evaluations
+//! (1.8·10⁻⁴ of brute force's) on 419 of the 19 900 pairs, 83·10⁶ instructions on one
+//! thread (`examples/profile_metric.rs` under callgrind) against 147·10⁶ with the sample
+//! bounds (39 000 dense evaluations: there the first, nearly straight shapes, d ~ 10⁻¹⁰ m
+//! below ρ, were evaluated in full); 33 ms against 42 ms on one thread, 26 ms against 41 ms
+//! on two (criterion, machine load ≈ 5 on 2 cores), brute force 1.2 s. The search, the
+//! sampling and the trees share the time: ~45 %, ~10 % and ~30 %.
 //!
-//! The worst case is a deployment that follows the leader exactly to within the bounds'
-//! interpolation slack, E below ρ ≈ κh²/7 (~10⁻⁷ m at 1000 samples over 10 cm): every bound
-//! exceeds E by its slack, more than the refinement tolerance, nothing can be dismissed, and
-//! the search turns into the brute force (the same O(K²M) dense evaluations, in parallel).
-//! Correct, just not faster: the tolerance removes the cost of ties above that slack, not
-//! this one, which only sharper (higher-order) bounds between samples would.
+//! Deployments that follow the leader exactly or nearly are where the two kinds differ.
+//! With the sample bounds, E below ρ ≈ κh²/7 (~10⁻⁷ m at 1000 samples over 10 cm) means
+//! every bound exceeds E by its slack, more than the refinement tolerance, nothing can be
+//! dismissed, and the search turns into the brute force (the same O(K²M) dense
+//! evaluations, in parallel) — still the case for curves without polynomial pieces. With
+//! the exact bounds they cost no more than any other: helices of equal torsion deployed as
+//! Fig. 3's exact plan (K = 200, M = 1000, E = 6.5·10⁻¹⁴ m) need 196 dense evaluations (one
+//! seed per step where it is not a sample) and no pair examined sample by sample, 18 ms on
+//! two threads against 1.6 s before (brute force 1.0–1.3 s); the paper's pair extended
+//! together at 0.1°…3° (E = 7·10⁻¹⁰…7·10⁻⁷ m) 1 700–3 700 dense evaluations instead of
+//! 1.96·10⁷.
 //!
 //! With a sampler that agrees bit for bit with [`DenseCurve::position`] (the default one)
 //! fast path and brute force agree bit for bit; [`Solution`](crate::Solution)'s sampler rounds its arc lengths
@@ -103,7 +129,8 @@ use std::collections::BinaryHeap;
 use crate::numerics::parallel;
 use nalgebra::Vector3;
 
-use crate::geometry::DenseCurve;
+use crate::geometry::polynomial::{chord_deviation_bound, Difference, Lanes};
+use crate::geometry::{DenseCurve, PolynomialPiece};
 
 /// Smallest relative Lipschitz slack η assumed for the curves.
 const LIPSCHITZ_SLACK: f64 = 1.0e-6;
@@ -273,10 +300,13 @@ pub fn ftl_error_brute_force<C: DenseCurve>(
 
 /// The FTL error E of eq. 14, its location and the per-step profile: the values of
 /// [`ftl_error_brute_force`] to within the [`refinement_tolerance`] max(10⁻¹² m, 10⁻⁹·E)
-/// below (the same worst pair unless candidates tie to within it), by a parallel (rayon) branch and bound that evaluates densely only
-/// the candidates it cannot rule out — for K = 200 shapes of M = 1000 samples of a two-tube
-/// deployment, ~16 ms on one thread against ~0.35 s. See the [module documentation](self)
-/// for the algorithm, its cost and the bit-for-bit caveat of [`Solution`](crate::Solution)'s sampler.
+/// below (the same worst pair unless candidates tie to within it), by a parallel (rayon)
+/// branch and bound that evaluates densely only the candidates it cannot rule out — for
+/// K = 200 shapes of M = 1000 samples of a two-tube deployment, ~1/40 of the brute force's
+/// time and 1.8·10⁻⁴ of its dense evaluations, and as little for deployments that follow
+/// the leader when the curves expose their polynomial pieces
+/// ([`DenseCurve::polynomial_pieces`]). See the [module documentation](self) for the
+/// algorithm, its cost and the bit-for-bit caveat of [`Solution`](crate::Solution)'s sampler.
 ///
 /// `times[k]` is the time of `shapes[k]`; shapes of zero length are skipped. With fewer than
 /// two samples per shape the brute force is used.
@@ -405,8 +435,10 @@ struct Shape<'a, C> {
 }
 
 impl<'a, C: DenseCurve> Shape<'a, C> {
-    /// Samples the curve; also returns the largest (chord / spacing)² seen.
-    fn new(curve: &'a C, count: usize) -> (Self, f64) {
+    /// Samples the curve; with `chords`, also the smallest squared chord per leaf (for the
+    /// lens radii) and the largest (chord / spacing)² seen, which it returns (else 0).
+    #[inline(never)]
+    fn new(curve: &'a C, count: usize, chords: bool) -> (Self, f64) {
         let len = curve.length();
         let n = count - 1;
         let mut pts = Vec::with_capacity(count);
@@ -418,7 +450,7 @@ impl<'a, C: DenseCurve> Shape<'a, C> {
         );
         let mut max_c2 = 0.0f64;
         let mut min_chord2 = Vec::with_capacity(n.div_ceil(1 << LEAF_SHIFT));
-        for j0 in (0..n).step_by(1 << LEAF_SHIFT) {
+        for j0 in (0..n).step_by(1 << LEAF_SHIFT).filter(|_| chords) {
             let j1 = (j0 + (1 << LEAF_SHIFT)).min(n);
             let mut min = f64::INFINITY;
             for w in pts[j0..=j1].windows(2) {
@@ -477,6 +509,7 @@ impl Reference<'_> {
 
 /// Bounding tree of a shape relative to the reference g: levels from the leaves (of
 /// 2^[`LEAF_SHIFT`] sample intervals) up to a single root.
+#[inline(never)]
 fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<Node>> {
     let count = shape.pts.len();
     let n = count - 1;
@@ -509,6 +542,13 @@ fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<N
         node.res_b = node.res_a + rho + lens(hh * hh, min_g2);
         leaves.push(node);
     }
+    build_levels(leaves)
+}
+
+/// The levels of a bounding tree from its leaves up to a single root: each parent's chord
+/// joins its children's outer ends, its residuals bound theirs plus the distance between
+/// the chords.
+fn build_levels(leaves: Vec<Node>) -> Vec<Vec<Node>> {
     let mut levels = vec![leaves];
     while levels.last().map_or(0, Vec::len) > 1 {
         let below = levels.last().expect("non-empty");
@@ -541,6 +581,186 @@ fn build_tree<C>(shape: &Shape<'_, C>, g: &Reference<'_>, eta: f64) -> Vec<Vec<N
     levels
 }
 
+/// A shape's polynomial pieces ([`DenseCurve::polynomial_pieces`]), checked: consecutive
+/// without gap from at most 0 to at least L, finite. `None` if the curve has none or they
+/// fail the check (its trees then use the sample bounds).
+struct Pieces {
+    lanes: Vec<Lanes>,
+    /// Largest jump between consecutive pieces at their shared end (m), for the margin.
+    jump: f64,
+    /// Largest rounding weight of a piece (m), for the margin.
+    weight: f64,
+}
+
+impl Pieces {
+    fn new<C: DenseCurve>(curve: &C, buf: &mut Vec<PolynomialPiece>) -> Option<Self> {
+        if !curve.polynomial_pieces(buf) || buf.is_empty() {
+            return None;
+        }
+        let lanes: Vec<Lanes> = buf.iter().map(Lanes::new).collect::<Option<_>>()?;
+        let len = curve.length();
+        let (first, last) = (&lanes[0], &lanes[lanes.len() - 1]);
+        if first.s0 > 0.0 || last.s1 < len || lanes.windows(2).any(|w| w[0].s1 != w[1].s0) {
+            return None;
+        }
+        let jump = lanes.windows(2).fold(0.0f64, |m, w| {
+            m.max((w[0].at(w[0].s1) - w[1].at(w[1].s0)).norm())
+        });
+        let weight = lanes.iter().fold(0.0f64, |m, p| m.max(p.weight));
+        (jump.is_finite() && weight.is_finite()).then_some(Pieces {
+            lanes,
+            jump,
+            weight,
+        })
+    }
+
+    /// Index of the piece for [u, …): the first from `from` on that ends after u (the last
+    /// one if none does).
+    #[inline]
+    fn find(&self, from: usize, u: f64) -> usize {
+        let mut i = from;
+        while i + 1 < self.lanes.len() && self.lanes[i].s1 <= u {
+            i += 1;
+        }
+        i
+    }
+}
+
+/// The reference g of the exact bounds: the dense curve of the group's reference shape (its
+/// polynomial pieces) on [0, L_r], constant g(L_r) past it.
+struct PolyReference<'p> {
+    pieces: &'p Pieces,
+    len: f64,
+    end: Lanes,
+}
+
+impl<'p> PolyReference<'p> {
+    fn new(pieces: &'p Pieces, len: f64) -> Self {
+        let i = pieces.find(0, len);
+        let end = pieces.lanes[i].at(len);
+        PolyReference {
+            pieces,
+            len,
+            end: Lanes::constant(len, f64::INFINITY, end),
+        }
+    }
+
+    /// (index from which to search next, piece of g for [u, …), where that piece ends).
+    #[inline]
+    fn piece(&self, from: usize, u: f64) -> (usize, &Lanes, f64) {
+        if u >= self.len {
+            return (from, &self.end, f64::INFINITY);
+        }
+        let i = self.pieces.find(from, u);
+        let p = &self.pieces.lanes[i];
+        (i, p, p.s1.min(self.len))
+    }
+}
+
+/// Bounding tree of a shape relative to the dense reference g, with residuals bounded on
+/// the polynomial pieces of δ = p − g ([`deviation_bound`]) instead of by lens radii: no
+/// Lipschitz slack, so that shapes that follow the leader get bounds at the level of their
+/// differences. Both residuals (at the samples and on the whole interval) are this bound.
+fn build_exact_tree<C>(
+    shape: &Shape<'_, C>,
+    pieces: &Pieces,
+    g: &PolyReference<'_>,
+) -> Vec<Vec<Node>> {
+    let count = shape.pts.len();
+    let n = count - 1;
+    let len = shape.len;
+    let s_of = |j: usize| sample_arc_length(len, j, count);
+    // δ at the leaves' ends.
+    let ends: Vec<usize> = (0..n)
+        .step_by(1 << LEAF_SHIFT)
+        .chain(std::iter::once(n))
+        .collect();
+    let mut ig = 0;
+    let delta: Vec<Vector3<f64>> = ends
+        .iter()
+        .map(|&j| {
+            let s = s_of(j);
+            let (i, piece, _) = g.piece(ig, s);
+            ig = i;
+            shape.pts[j] - piece.at(s)
+        })
+        .collect();
+    // δ on chunks of at most CHUNK_LEAVES leaves inside one piece of p and one of g.
+    let chunk_len = (1 << (LEAF_SHIFT + CHUNK_SHIFT)) as f64 * (len / n as f64);
+    let mut chunks = Chunks::new(pieces, g, chunk_len);
+    let mut leaves = Vec::with_capacity(ends.len() - 1);
+    for (q, w) in ends.windows(2).enumerate() {
+        let (j0, j1) = (w[0], w[1]);
+        let (s0, s1) = (s_of(j0), s_of(j1));
+        let mut node = Node::new(j0, j1, s0, s1, delta[q], delta[q + 1]);
+        let mut res = 0.0f64;
+        let mut u = s0;
+        while u < s1 {
+            let Some(d) = chunks.at(u) else {
+                // Cannot happen for checked pieces; no bound then.
+                res = f64::INFINITY;
+                break;
+            };
+            let v = s1.min(d.piece.s1);
+            res = res.max(chord_deviation_bound(d, u, v, node.chord(u), node.chord(v)));
+            u = v;
+        }
+        node.res_a = res;
+        node.res_b = res;
+        leaves.push(node);
+    }
+    build_levels(leaves)
+}
+
+/// Leaves per chunk of the exact bounds, as a power of two: δ″ is bounded once per chunk.
+const CHUNK_SHIFT: u32 = 2;
+
+/// Walks a shape in increasing arc length in chunks that lie inside one piece of p and one
+/// of g and span at most a given length, keeping δ = p − g on the current one
+/// ([`Difference`]: one polynomial, with a bound of |δ″|).
+struct Chunks<'a, 'p> {
+    pieces: &'a Pieces,
+    g: &'a PolyReference<'p>,
+    max_len: f64,
+    ip: usize,
+    ig: usize,
+    current: Option<Difference>,
+}
+
+impl<'a, 'p> Chunks<'a, 'p> {
+    fn new(pieces: &'a Pieces, g: &'a PolyReference<'p>, max_len: f64) -> Self {
+        Chunks {
+            pieces,
+            g,
+            max_len,
+            ip: 0,
+            ig: 0,
+            current: None,
+        }
+    }
+
+    /// δ on the chunk that contains [u, …), u not before the previous call's; `None` if
+    /// the pieces end before u.
+    fn at(&mut self, u: f64) -> Option<&Difference> {
+        let stale = match &self.current {
+            Some(d) => d.piece.s1 <= u,
+            None => true,
+        };
+        if stale {
+            self.ip = self.pieces.find(self.ip, u);
+            let pp = &self.pieces.lanes[self.ip];
+            let (i, gp, g_end) = self.g.piece(self.ig, u);
+            self.ig = i;
+            let v = pp.s1.min(g_end).min(u + self.max_len);
+            if v <= u {
+                return None;
+            }
+            self.current = Some(Difference::new(pp, gp, u, v));
+        }
+        self.current.as_ref()
+    }
+}
+
 /// Steps lo..=hi compared through one reference, with the bounding trees of shapes 0..=hi.
 struct Group {
     trees: Vec<Vec<Vec<Node>>>,
@@ -557,6 +777,9 @@ struct Context<'a, C> {
     margin: f64,
     /// Relative part of the refinement tolerance.
     relative: f64,
+    /// Whether the trees' bounds are exact on polynomial pieces (every shape has them), so
+    /// that bounds below the shapes' lens radii still dismiss candidates.
+    exact: bool,
 }
 
 /// A heap entry: node `node` at `level` of the shorter shape's tree, for the pair (partner,
@@ -601,17 +824,35 @@ fn step_groups(n: usize) -> Vec<(usize, usize)> {
 
 impl<'a, C: DenseCurve> Context<'a, C> {
     fn new(curves: &'a [C], act: &[usize], count: usize, relative: f64) -> Self {
+        let pieces: Vec<Option<Pieces>> = parallel::map(act, |&k| {
+            let mut buf = Vec::new();
+            Pieces::new(&curves[k], &mut buf)
+        });
+        let pieces: Option<Vec<Pieces>> = pieces.into_iter().collect();
+        let exact = pieces.is_some();
+        // Exact bounds need no lens radii (nor the chords they come from).
         let sampled: Vec<(Shape<'a, C>, f64)> =
-            parallel::map(act, |&k| Shape::new(&curves[k], count));
+            parallel::map(act, |&k| Shape::new(&curves[k], count, !exact));
         let ratio2 = sampled.iter().fold(0.0f64, |m, x| m.max(x.1));
         let eta = LIPSCHITZ_SLACK.max(4.0 * (ratio2.sqrt() - 1.0));
         let mut shapes: Vec<Shape<'a, C>> = sampled.into_iter().map(|x| x.0).collect();
-        parallel::for_each_mut(&mut shapes, |s| s.set_slack(eta));
-        let mut scale = 0.0f64;
-        for s in &shapes {
-            scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
-        }
-        let margin = 256.0 * f64::EPSILON * scale;
+        let margin = if let Some(pieces) = &pieces {
+            // Coordinates are at most the pieces' weights Σ 2ᵏ|cₖ|; the curves' own
+            // evaluation of their pieces (Horner's scheme, ≤ 16 ulps of the weight) and any
+            // jump between pieces, where either may be evaluated.
+            let (jump, weight) = pieces.iter().fold((0.0f64, 0.0f64), |m, p| {
+                (m.0.max(p.jump), m.1.max(p.weight))
+            });
+            let scale = shapes.iter().fold(weight, |m, s| m.max(s.len));
+            256.0 * f64::EPSILON * scale + 2.0 * jump
+        } else {
+            parallel::for_each_mut(&mut shapes, |s| s.set_slack(eta));
+            let mut scale = 0.0f64;
+            for s in &shapes {
+                scale = s.pts.iter().fold(scale.max(s.len), |m, p| m.max(p.amax()));
+            }
+            256.0 * f64::EPSILON * scale
+        };
         let spans = step_groups(shapes.len());
         let mut group_of = vec![0; shapes.len()];
         let mut jobs = Vec::new();
@@ -622,6 +863,10 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             jobs.extend((0..=hi).map(|i| (gi, r, i)));
         }
         let mut trees: Vec<Vec<Vec<Node>>> = parallel::map(&jobs, |&(_, r, i)| {
+            if let Some(pieces) = &pieces {
+                let g = PolyReference::new(&pieces[r], shapes[r].len);
+                return build_exact_tree(&shapes[i], &pieces[i], &g);
+            }
             let g = Reference {
                 len: shapes[r].len,
                 scale: shapes[r].scale,
@@ -645,7 +890,17 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             count,
             margin,
             relative,
+            exact,
         }
+    }
+
+    /// Whether no tree bound against shape b as the longer one can be below `best`: with
+    /// the sample bounds, while `best` is below b's smallest lens radius (as in deployments
+    /// that follow the leader), so that bounds are not worth computing; never with exact
+    /// bounds.
+    #[inline]
+    fn stuck(&self, b: usize, best: f64) -> bool {
+        !self.exact && (0.0..self.shapes[b].min_rho + self.margin).contains(&best)
     }
 
     /// Whether an upper bound can still beat `best` by more than the tolerance.
@@ -724,10 +979,15 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         }
         // Upper bounds from b's linear interpolant, |p_a − ℓ_b| + slack, with one slack for
         // the leaf (b's lens radius: a's leaf overlaps at most two of b's), compared squared.
-        // Arc lengths here are right to an ulp, which the margin covers.
+        // Arc lengths here are right to an ulp, which the margin covers. With exact bounds
+        // (no lens radii) every candidate of a leaf reached is evaluated.
         let step = sa.len / n as f64;
         let leaf_of = |m: usize| (((m as f64 * step * sb.scale) as usize).min(n - 1)) >> LEAF_SHIFT;
-        let slack = sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin;
+        let slack = if self.exact {
+            f64::INFINITY
+        } else {
+            sb.rho[leaf_of(j0)].max(sb.rho[leaf_of(last)]) + self.margin
+        };
         let beats = |e2: f64, best: f64| {
             let thr = best + tolerance(best, self.relative) - slack;
             thr < 0.0 || e2 > thr * thr
@@ -735,17 +995,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         // Exact value of candidate m, updating `best`; where s is one of b's sample arc
         // lengths, b's sample is its position there.
         let exact = |m: usize, best: &mut (f64, f64)| {
-            let s = sample_arc_length(sa.len, m, count);
-            let x = s * sb.scale;
-            let j = ((x + 0.5) as usize).min(n);
-            let coincide = (x - j as f64).abs() <= 8.0 * f64::EPSILON * x.max(1.0)
-                && sample_arc_length(sb.len, j, count) == s;
-            let pb = if coincide {
-                sb.pts[j]
-            } else {
-                sb.curve.position(s)
-            };
-            let d2 = (sa.pts[m] - pb).norm_squared();
+            let (d2, s) = self.candidate2(a, b, m);
             // |d| = √d2 (correctly rounded) cannot exceed best below this; skips the root.
             if best.0 < 0.0 || d2 >= best.0 * best.0 * (1.0 - 4.0 * f64::EPSILON) {
                 let v = d2.sqrt();
@@ -754,9 +1004,9 @@ impl<'a, C: DenseCurve> Context<'a, C> {
                 }
             }
         };
-        if (0.0..slack).contains(&best.0) {
-            // Nothing can be dismissed yet (as in deployments that follow the leader): no
-            // bounds needed.
+        if self.exact || (0.0..slack).contains(&best.0) {
+            // Nothing can be dismissed yet (as in deployments that follow the leader), or
+            // there are no lens radii: no bounds needed.
             for m in j0..=last {
                 exact(m, best);
             }
@@ -784,6 +1034,27 @@ impl<'a, C: DenseCurve> Context<'a, C> {
         }
     }
 
+    /// The squared exact candidate m of the pair (a shorter, b longer) and its arc length s:
+    /// |p_a(s) − p_b(s)|² at a's sample arc length s, with b's sample where s is one of b's
+    /// sample arc lengths bit for bit, else b evaluated densely (the brute force's
+    /// expression).
+    #[inline]
+    fn candidate2(&self, a: usize, b: usize, m: usize) -> (f64, f64) {
+        let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
+        let (count, n) = (self.count, self.count - 1);
+        let s = sample_arc_length(sa.len, m, count);
+        let x = s * sb.scale;
+        let j = ((x + 0.5) as usize).min(n);
+        let coincide = (x - j as f64).abs() <= 8.0 * f64::EPSILON * x.max(1.0)
+            && sample_arc_length(sb.len, j, count) == s;
+        let pb = if coincide {
+            sb.pts[j]
+        } else {
+            sb.curve.position(s)
+        };
+        ((sa.pts[m] - pb).norm_squared(), s)
+    }
+
     /// Resolves node (level, q) of a against b depth first, the child with the higher bound
     /// first, skipping children whose bound does not beat `best`.
     #[allow(clippy::too_many_arguments)]
@@ -803,7 +1074,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             self.leaf(a, b, &trees[a][0][q], best, queue);
             return;
         }
-        if (0.0..self.shapes[b].min_rho + self.margin).contains(&best.0) {
+        if self.stuck(b, best.0) {
             // Every bound exceeds the best value (as in deployments that follow the leader):
             // bounds cannot dismiss anything, resolve the leaves directly.
             let leaves = &trees[a][0];
@@ -833,24 +1104,36 @@ impl<'a, C: DenseCurve> Context<'a, C> {
     }
 
     /// d(t_k) for active shape k: (value, (partner, s) of the maximum, pairs touched).
+    #[inline(never)]
     fn step(&self, k: usize) -> StepBest {
         let trees = &self.groups[self.group_of[k]].trees;
         let top = trees[k].len() - 1;
-        let mut heap = BinaryHeap::with_capacity(4 * k);
-        for i in 0..k {
-            let (a, b) = self.roles(i, k);
-            let bound = self.bound(trees, a, b, top, 0);
-            heap.push(Item {
-                bound,
-                partner: i as u32,
-                level: top as u32,
-                node: 0,
-            });
-        }
-        let mut best = (f64::NEG_INFINITY, 0.0);
-        let mut arg = None;
+        let roots: Vec<f64> = (0..k)
+            .map(|i| {
+                let (a, b) = self.roles(i, k);
+                self.bound(trees, a, b, top, 0)
+            })
+            .collect();
         let mut touched = vec![false; k];
         let mut queue = Vec::with_capacity((1 << LEAF_SHIFT) + 1);
+        // Seed the best value with one exact candidate, the tip of the shorter shape of the
+        // pair of the highest root bound, so that the roots it dismisses never enter the heap.
+        let seed = (0..k).fold(0, |m, i| if roots[i] > roots[m] { i } else { m });
+        let (a, b) = self.roles(seed, k);
+        let (d2, s) = self.candidate2(a, b, self.count - 1);
+        let mut best = (d2.sqrt(), s);
+        let mut arg = Some((seed, best.1));
+        let mut heap = BinaryHeap::with_capacity(4 * k);
+        for (i, &bound) in roots.iter().enumerate() {
+            if self.worth(bound, best.0) {
+                heap.push(Item {
+                    bound,
+                    partner: i as u32,
+                    level: top as u32,
+                    node: 0,
+                });
+            }
+        }
         while let Some(item) = heap.pop() {
             if !self.worth(item.bound, best.0) {
                 break;
@@ -858,9 +1141,7 @@ impl<'a, C: DenseCurve> Context<'a, C> {
             let i = item.partner as usize;
             let (a, b) = self.roles(i, k);
             let (level, q) = (item.level as usize, item.node as usize);
-            if level <= DEPTH_FIRST_LEVEL
-                || (0.0..self.shapes[b].min_rho + self.margin).contains(&best.0)
-            {
+            if level <= DEPTH_FIRST_LEVEL || self.stuck(b, best.0) {
                 let before = best.0;
                 self.depth_first(
                     trees,
@@ -969,9 +1250,9 @@ mod tests {
             phi: 0.2,
             len: 0.1,
         };
-        let (mut shape, r2) = Shape::new(&curve, count);
+        let (mut shape, r2) = Shape::new(&curve, count, true);
         assert!(r2 <= 1.0 + 1e-15);
-        let (mut refs, _) = Shape::new(&refc, count);
+        let (mut refs, _) = Shape::new(&refc, count, true);
         shape.set_slack(LIPSCHITZ_SLACK);
         refs.set_slack(LIPSCHITZ_SLACK);
         let g = Reference {
