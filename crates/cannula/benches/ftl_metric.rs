@@ -59,13 +59,7 @@ fn exact_deployment(steps: usize) -> (Vec<Solution>, Vec<f64>) {
 /// Dense evaluations of the fast path and the brute force, and their results.
 fn counts(shapes: &[Solution], times: &[f64], one: &rayon::ThreadPool, name: &str) {
     let dense = AtomicUsize::new(0);
-    let counted: Vec<Counted<Solution>> = shapes
-        .iter()
-        .map(|s| Counted {
-            inner: s,
-            dense: &dense,
-        })
-        .collect();
+    let counted = Counted::all(shapes, &dense);
     let fast = one.install(|| ftl_error(&counted, times, SAMPLES));
     let fast_dense = dense.swap(0, Ordering::Relaxed);
     let start = Instant::now();

@@ -7,8 +7,8 @@
 //! its wall time), figures in docs/optimize.md.
 
 use cannula::ftl::{ftl_error, ftl_error_within, run_deployment};
-use cannula::study::optimize::{optimize, OptimizeSettings};
-use cannula::test_problems::paper_pair;
+use cannula::study::optimize::optimize;
+use cannula::test_problems::{fast_optimize_settings, paper_pair};
 use cannula::{Configuration, Deployment, SolverOptions, Waypoint};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
@@ -42,15 +42,7 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    let fast = OptimizeSettings {
-        knots: 1,
-        budget: 80,
-        steps: 40,
-        samples: 200,
-        coarse_steps: 20,
-        coarse_samples: 100,
-        ..OptimizeSettings::default()
-    };
+    let fast = fast_optimize_settings();
     let r = optimize(&robot, &target, &fast, &options).unwrap();
     println!(
         "fast setting: E = {:.4e} m (together {:.4e} m), {} evaluations",

@@ -66,18 +66,10 @@ fn case(name: &str) -> (Robot, Deployment) {
         }
         "optimised" => {
             // The optimised deployment of `benches/optimize.rs` (fast setting).
-            use cannula::study::optimize::{optimize, OptimizeSettings};
+            use cannula::study::optimize::optimize;
             let a = 160f64.to_radians();
             let target = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, a]);
-            let fast = OptimizeSettings {
-                knots: 1,
-                budget: 80,
-                steps: 40,
-                samples: 200,
-                coarse_steps: 20,
-                coarse_samples: 100,
-                ..OptimizeSettings::default()
-            };
+            let fast = cannula::test_problems::fast_optimize_settings();
             let robot = paper_pair(12.0);
             let r = optimize(&robot, &target, &fast, &SolverOptions::default()).expect("optimize");
             let mut d = r.deployment.clone();

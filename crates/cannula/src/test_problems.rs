@@ -84,6 +84,16 @@ pub struct Counted<'a, C> {
     pub dense: &'a std::sync::atomic::AtomicUsize,
 }
 
+impl<'a, C> Counted<'a, C> {
+    /// Every curve of `curves`, counting into the one `dense`.
+    pub fn all(curves: &'a [C], dense: &'a std::sync::atomic::AtomicUsize) -> Vec<Self> {
+        curves
+            .iter()
+            .map(|inner| Counted { inner, dense })
+            .collect()
+    }
+}
+
 impl<C: crate::geometry::DenseCurve> crate::geometry::DenseCurve for Counted<'_, C> {
     fn length(&self) -> f64 {
         self.inner.length()
@@ -127,4 +137,18 @@ pub fn heavy_nitinol_three() -> (crate::Robot, crate::Configuration, crate::mode
         ..crate::model::Loads::default()
     };
     (heavy, config, gravity)
+}
+
+/// The optimiser's fast setting of the benchmarks and examples (docs/optimize.md, "Fast
+/// setting"): one knot, 80 evaluations, 20 × 100 coarse and 40 × 200 final resolution.
+pub fn fast_optimize_settings() -> crate::study::optimize::OptimizeSettings {
+    crate::study::optimize::OptimizeSettings {
+        knots: 1,
+        budget: 80,
+        steps: 40,
+        samples: 200,
+        coarse_steps: 20,
+        coarse_samples: 100,
+        ..Default::default()
+    }
 }

@@ -504,13 +504,7 @@ fn fast_path_needs_few_dense_evaluations() {
     let shapes = deployment(60, 160f64.to_radians());
     let samples = 400;
     let dense = AtomicUsize::new(0);
-    let counted: Vec<Counted<Solution>> = shapes
-        .iter()
-        .map(|s| Counted {
-            inner: s,
-            dense: &dense,
-        })
-        .collect();
+    let counted = Counted::all(&shapes, &dense);
     let t = times(60);
     let fast = ftl_error(&counted, &t, samples);
     let fast_dense = dense.swap(0, Ordering::Relaxed);
@@ -559,13 +553,7 @@ fn planned(
 /// fast's dense evaluations, brute force's).
 fn counted_pair(shapes: &[Solution], samples: usize) -> (FtlMetric, FtlMetric, usize, usize) {
     let dense = AtomicUsize::new(0);
-    let counted: Vec<Counted<Solution>> = shapes
-        .iter()
-        .map(|s| Counted {
-            inner: s,
-            dense: &dense,
-        })
-        .collect();
+    let counted = Counted::all(shapes, &dense);
     let t = times(shapes.len());
     let fast = ftl_error(&counted, &t, samples);
     let fast_dense = dense.swap(0, Ordering::Relaxed);
@@ -583,6 +571,28 @@ fn counted_pair(shapes: &[Solution], samples: usize) -> (FtlMetric, FtlMetric, u
     (fast, brute, fast_dense, brute_dense)
 }
 
+/// The fast path used fewer than 1/`dense_ratio` of brute force's dense evaluations
+/// (`dense` = (fast's, brute force's)) and evaluated fewer than 1/`pair_ratio` of the pairs.
+fn assert_pruned(
+    label: &str,
+    fast: &FtlMetric,
+    dense: (usize, usize),
+    dense_ratio: usize,
+    pair_ratio: usize,
+) {
+    let (fast_dense, brute_dense) = dense;
+    assert!(
+        fast_dense * dense_ratio < brute_dense,
+        "{label}: {fast_dense} of {brute_dense} dense evaluations"
+    );
+    assert!(
+        fast.pairs_evaluated * pair_ratio < fast.pairs_total,
+        "{label}: {} of {} pairs",
+        fast.pairs_evaluated,
+        fast.pairs_total
+    );
+}
+
 #[test]
 fn exact_deployments_need_few_dense_evaluations() {
     // Fig. 3's plan (both tubes to 6 cm, then the inner to 12 cm) for helices of equal
@@ -597,15 +607,12 @@ fn exact_deployments_need_few_dense_evaluations() {
         assert!(brute.value < 1e-12, "τ {tau}: E = {}", brute.value);
         assert_eq!(brute_dense, steps * (steps - 1) / 2 * samples);
         // Before the exact bounds every candidate was evaluated (E below the lens radii).
-        assert!(
-            fast_dense * 1000 < brute_dense,
-            "τ {tau}: {fast_dense} of {brute_dense} dense evaluations"
-        );
-        assert!(
-            fast.pairs_evaluated * 20 < fast.pairs_total,
-            "τ {tau}: {} of {} pairs",
-            fast.pairs_evaluated,
-            fast.pairs_total
+        assert_pruned(
+            &format!("τ {tau}"),
+            &fast,
+            (fast_dense, brute_dense),
+            1000,
+            20,
         );
     }
 }
@@ -623,15 +630,12 @@ fn nearly_exact_deployments_need_few_dense_evaluations() {
             "{degrees}°: E = {}",
             brute.value
         );
-        assert!(
-            fast_dense * 100 < brute_dense,
-            "{degrees}°: {fast_dense} of {brute_dense} dense evaluations"
-        );
-        assert!(
-            fast.pairs_evaluated * 4 < fast.pairs_total,
-            "{degrees}°: {} of {} pairs",
-            fast.pairs_evaluated,
-            fast.pairs_total
+        assert_pruned(
+            &format!("{degrees}°"),
+            &fast,
+            (fast_dense, brute_dense),
+            100,
+            4,
         );
     }
 }

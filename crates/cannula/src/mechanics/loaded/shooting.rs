@@ -21,7 +21,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
 use crate::geometry::trig::sin_cos;
-use crate::numerics::tableau::{A, B as WEIGHTS, STAGES};
+use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
 
 /// Which grid to integrate on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -311,40 +311,6 @@ fn rhs(
         }
     }
 }
-
-/// The non-zero entries of each row of A, as (column, value), and their count.
-const SPARSE_A: ([[(usize, f64); STAGES]; STAGES], [usize; STAGES]) = {
-    let mut rows = [[(0usize, 0.0f64); STAGES]; STAGES];
-    let mut len = [0usize; STAGES];
-    let mut i = 0;
-    while i < STAGES {
-        let mut j = 0;
-        while j < i {
-            if A[i][j] != 0.0 {
-                rows[i][len[i]] = (j, A[i][j]);
-                len[i] += 1;
-            }
-            j += 1;
-        }
-        i += 1;
-    }
-    (rows, len)
-};
-
-/// The non-zero weights b_i, as (stage, value).
-const SPARSE_B: ([(usize, f64); STAGES], usize) = {
-    let mut row = [(0usize, 0.0f64); STAGES];
-    let mut len = 0;
-    let mut i = 0;
-    while i < STAGES {
-        if WEIGHTS[i] != 0.0 {
-            row[len] = (i, WEIGHTS[i]);
-            len += 1;
-        }
-        i += 1;
-    }
-    (row, len)
-};
 
 /// Stage vectors are padded to a multiple of this many values, so that the vectorised loop
 /// of [`combine`] has no scalar remainder (measured: 2 % fewer instructions than none, as

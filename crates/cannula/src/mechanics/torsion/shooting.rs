@@ -26,7 +26,7 @@
 use super::problem::{Problem, Segment};
 use crate::geometry::trig::sin_cos;
 use crate::geometry::wrap;
-use crate::numerics::tableau::{A, B, STAGES};
+use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
 
 /// Offsets into the flat state vector.
 #[derive(Debug, Clone, Copy)]
@@ -191,40 +191,6 @@ pub(crate) fn rhs(
         }
     }
 }
-
-/// The non-zero entries of each row of A, as (column, value), and their count.
-const SPARSE_A: ([[(usize, f64); STAGES]; STAGES], [usize; STAGES]) = {
-    let mut rows = [[(0usize, 0.0f64); STAGES]; STAGES];
-    let mut len = [0usize; STAGES];
-    let mut i = 0;
-    while i < STAGES {
-        let mut j = 0;
-        while j < i {
-            if A[i][j] != 0.0 {
-                rows[i][len[i]] = (j, A[i][j]);
-                len[i] += 1;
-            }
-            j += 1;
-        }
-        i += 1;
-    }
-    (rows, len)
-};
-
-/// The non-zero weights b_i, as (stage, value), and their count.
-const SPARSE_B: ([(usize, f64); STAGES], usize) = {
-    let mut row = [(0usize, 0.0f64); STAGES];
-    let mut len = 0;
-    let mut i = 0;
-    while i < STAGES {
-        if B[i] != 0.0 {
-            row[len] = (i, B[i]);
-            len += 1;
-        }
-        i += 1;
-    }
-    (row, len)
-};
 
 /// y += f·x.
 #[inline(always)]

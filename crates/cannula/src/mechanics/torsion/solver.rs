@@ -127,6 +127,26 @@ impl Solver {
         self.solve_from(robot, config, Some(previous))
     }
 
+    /// Newton's method with this solver's tolerance and iteration limit.
+    fn newton(&self) -> Newton {
+        Newton {
+            tolerance: self.options.tolerance,
+            max_iterations: self.options.max_iterations,
+        }
+    }
+
+    /// The shooting system of `p` on this solver's reusable workspace.
+    fn system<'a>(&'a mut self, p: &'a Problem) -> System<'a> {
+        System {
+            p,
+            ws: &mut self.ws,
+            shot: &mut self.shot,
+            r: &mut self.r,
+            jac: &mut self.jac,
+            integrations: 0,
+        }
+    }
+
     fn solve_from(
         &mut self,
         robot: &Robot,
@@ -136,19 +156,9 @@ impl Solver {
         config.validate(robot, "")?;
         let o = &self.options;
         let p = Arc::new(Problem::new(robot, config, o.max_step, o.max_step_angle)?);
-        let newton = Newton {
-            tolerance: o.tolerance,
-            max_iterations: o.max_iterations,
-        };
+        let newton = self.newton();
         let (continuation, prefer_stable) = (o.continuation, o.prefer_stable);
-        let mut sys = System {
-            p: &p,
-            ws: &mut self.ws,
-            shot: &mut self.shot,
-            r: &mut self.r,
-            jac: &mut self.jac,
-            integrations: 0,
-        };
+        let mut sys = self.system(&p);
         let mut progress = Progress::default();
         let mut warm_started = false;
         let default_x = default_start(&p);
@@ -229,19 +239,9 @@ impl Solver {
         if p.unknowns() == 0 || !p.has_coarse_grid() {
             return self.solve(robot, config);
         }
-        let newton = Newton {
-            tolerance: o.tolerance,
-            max_iterations: o.max_iterations,
-        };
+        let newton = self.newton();
         let prefer_stable = o.prefer_stable;
-        let mut sys = System {
-            p,
-            ws: &mut self.ws,
-            shot: &mut self.shot,
-            r: &mut self.r,
-            jac: &mut self.jac,
-            integrations: 0,
-        };
+        let mut sys = self.system(p);
         let mut progress = Progress::default();
         let mut x = default_start(p);
         let coarse = Resolution::Coarse;
