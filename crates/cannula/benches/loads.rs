@@ -10,7 +10,6 @@
 //! of 25 solves and of 25 solves with both matrices, alternately, and the median of the
 //! rounds' ratios (a machine whose speed drifts during the run moves both alike).
 
-use cannula::mechanics::loaded::sensitivity::sensitivity;
 use cannula::mechanics::loaded::LoadedSolver;
 use cannula::model::Loads;
 use cannula::test_problems::{
@@ -66,7 +65,7 @@ fn print_share(
         },
         || {
             let sol = other.solve(black_box(robot), config).unwrap();
-            black_box(sensitivity(&sol).unwrap());
+            black_box(other.sensitivity(&sol).unwrap());
         },
     );
     println!(
@@ -111,7 +110,7 @@ fn bench(c: &mut Criterion) {
                 let sol = solver
                     .solve(black_box(&pair), black_box(&pair_config))
                     .unwrap();
-                black_box(sensitivity(&sol).unwrap())
+                black_box(solver.sensitivity(&sol).unwrap())
             })
         },
     );
@@ -144,7 +143,7 @@ fn bench(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 let sol = solver.solve(black_box(&heavy), black_box(&config)).unwrap();
-                black_box(sensitivity(&sol).unwrap())
+                black_box(solver.sensitivity(&sol).unwrap())
             })
         },
     );

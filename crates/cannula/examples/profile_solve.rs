@@ -5,7 +5,6 @@
 //! `pair-tip` (the pair under the tip force of `benches/loads.rs`), `three-gravity` (the
 //! nitinol robot under its weight), and `pair-tip-sens`, `three-gravity-sens` (the same
 //! with the tip compliance and actuation Jacobian).
-use cannula::mechanics::loaded::sensitivity::sensitivity;
 use cannula::mechanics::loaded::LoadedSolver;
 use cannula::model::Loads;
 use cannula::test_problems::{
@@ -68,7 +67,7 @@ fn loaded(
     for _ in 0..n {
         let sol = solver.solve(robot, config).unwrap();
         if sens {
-            std::hint::black_box(sensitivity(&sol).unwrap());
+            std::hint::black_box(solver.sensitivity(&sol).unwrap());
         }
         stats = Some(sol.stats().clone());
     }

@@ -467,6 +467,18 @@ fn loaded_cases() -> Vec<(String, Robot, Configuration, Loads)> {
             },
         ),
         (
+            // Along the base axis, gravity leaves the turn of the whole robot a symmetry:
+            // one rotation's column is found from it, not integrated.
+            "nitinol three-tube, actuator, tip force and gravity along the axis".into(),
+            Robot::new(dense.clone()).unwrap(),
+            nit_config.clone(),
+            Loads {
+                tip_force: Vector3::new(0.05, -0.1, 0.02),
+                gravity: Vector3::new(0.0, 0.0, -9.81),
+                ..Loads::default()
+            },
+        ),
+        (
             "nitinol three-tube under gravity".into(),
             Robot::new(dense).unwrap(),
             nit_config,

@@ -52,7 +52,7 @@ pub enum SolveError {
     /// implicit-function theorem gives no derivative there.
     #[error("the shooting Jacobian is singular at this equilibrium (a fold): no {what} there")]
     Singular {
-        /// What could not be computed ("tip compliance", "actuation Jacobian").
+        /// What could not be computed ("tip compliance and actuation Jacobian").
         what: &'static str,
     },
     /// The solver options are invalid.

@@ -12,9 +12,9 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
-use super::problem::{LoadedProblem, BF, PSI};
+use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
 use super::shooting::{
-    residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace, CPHI, CPSI,
+    residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace, CM, CPHI, CPSI,
 };
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
@@ -28,8 +28,28 @@ pub struct Sensitivity {
     pub actuation_jacobian: DMatrix<f64>,
 }
 
-/// Both matrices of `sol` from one integration of the variational equations.
+/// Both matrices of `sol` from one integration of the variational equations
+/// ([`crate::mechanics::loaded::LoadedSolver::sensitivity`] reuses its scratch space).
 pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
+    sensitivity_in(sol, &mut Workspace::default())
+}
+
+/// [`sensitivity`] with the scratch space `ws`.
+pub(crate) fn sensitivity_in(
+    sol: &LoadedSolution,
+    ws: &mut Workspace,
+) -> Result<Sensitivity, SolveError> {
+    sensitivity_with(sol, rotation_symmetric(&sol.problem), ws)
+}
+
+/// [`sensitivity`], with the last rotation's column from the rigid rotation
+/// ([`rotation_by_symmetry`]) when `symmetric` (which the loads must allow:
+/// [`rotation_symmetric`]) instead of integrated.
+fn sensitivity_with(
+    sol: &LoadedSolution,
+    symmetric: bool,
+    ws: &mut Workspace,
+) -> Result<Sensitivity, SolveError> {
     let p = &sol.problem;
     let n = p.n();
     let n_tubes = p.base.n_tubes;
@@ -48,12 +68,18 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
     // actuator input the held length d_j = length_j − e_j shrinks, moving ψ_j(0)), so its
     // column is that multiple of the rotation's plus the response to its break points'
     // jumps alone: that response waits, zero and not integrated, until its first jump,
-    // and is never integrated for a tube whose only break point is the tip.
-    let ext_col = extension_columns(p, unk);
+    // and is never integrated for a tube whose only break point is the tip. A rotation
+    // column found by the symmetry comes last and is never integrated.
+    let derived = usize::from(symmetric);
+    let integrated = n - derived;
+    let rot_col: Vec<usize> = (0..n)
+        .map(|j| if j < integrated { unk + j } else { cols - 1 })
+        .collect();
+    let ext_col = extension_columns(p, unk + integrated);
     let mut extra = vec![vec![0.0; d]; 2 * n];
     let w0: Vec<f64> = (0..n).map(|j| sol.x[5 + j] / p.scale_w).collect();
     let b = &p.base;
-    for (j, e) in extra.iter_mut().take(n).enumerate() {
+    for (j, e) in extra.iter_mut().take(integrated).enumerate() {
         e[PSI + j] = 1.0;
     }
     let seed_multiple: Vec<f64> = (0..n)
@@ -64,7 +90,6 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
         })
         .collect();
     let mut end_adjust = vec![0.0; n];
-    let mut ws = Workspace::default();
     {
         let mut hook =
             |si: usize, ws: &mut Workspace| break_jumps(p, si, &ext_col, ws, &mut end_adjust);
@@ -76,51 +101,119 @@ pub fn sensitivity(sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
             cuts: false,
             positions: true,
             fixed: 0,
-            waiting: n,
+            waiting: n + derived,
         };
-        shoot(p, &sol.x, 1.0, pass, &mut ws, Some(&mut hook));
+        shoot(p, &sol.x, 1.0, pass, ws, Some(&mut hook));
     }
     ws.start(cols - 1);
-    for j in 0..n {
-        ws.col_axpy(ext_col[j], seed_multiple[j], unk + j);
+    if symmetric {
+        rotation_by_symmetry(p, &sol.x, ws, &rot_col);
     }
-    tip_jumps(p, &mut ws, &ext_col, &mut end_adjust);
+    for j in 0..n {
+        ws.col_axpy(ext_col[j], seed_multiple[j], rot_col[j]);
+    }
+    tip_jumps(p, ws, &ext_col, &mut end_adjust);
     for (j, adjust) in end_adjust.iter().enumerate() {
         ws.ends[j * (cols + 1) + 1 + ext_col[j]] += adjust;
     }
     let mut r = Vec::new();
     let mut jac = Vec::new();
-    residual(p, &ws, 1.0, &mut r, Some((&mut jac, cols)));
+    residual(p, ws, 1.0, &mut r, Some((&mut jac, cols)));
     let jfull = DMatrix::from_row_slice(unk, cols, &jac);
-    let lu = jfull.columns(0, unk).into_owned().lu();
-    let pose = |c: usize, f: usize| pose_column(f, &ws, c);
+    // One solve for every right-hand side: ∂r/∂[F; M], then each tube's extension and
+    // rotation columns.
+    let mut rhs = DMatrix::zeros(unk, 6 + 2 * n);
+    rhs.columns_mut(0, 6).copy_from(&compliance_rhs(p, ws));
+    for (j, (&ext, &rot)) in ext_col.iter().zip(&rot_col).enumerate() {
+        rhs.column_mut(6 + 2 * j).copy_from(&jfull.column(ext));
+        rhs.column_mut(7 + 2 * j).copy_from(&jfull.column(rot));
+    }
+    let dx = jfull
+        .columns(0, unk)
+        .into_owned()
+        .lu()
+        .solve(&(-rhs))
+        .ok_or(SolveError::Singular {
+            what: "tip compliance and actuation Jacobian",
+        })?;
     let tc = p.tip_carrier;
     let mut yx = DMatrix::zeros(6, unk);
     for c in 0..unk {
-        yx.set_column(c, &pose(c, tc));
+        yx.set_column(c, &pose_column(tc, ws, c));
     }
-    let singular = |what| move || SolveError::Singular { what };
-    let dx = lu
-        .solve(&(-compliance_rhs(p, &ws)))
-        .ok_or_else(singular("tip compliance"))?;
-    out.tip_compliance = Matrix6::from_iterator((&yx * dx).iter().copied());
-    for (j, &ext) in ext_col.iter().enumerate() {
+    let total = &yx * dx;
+    out.tip_compliance = Matrix6::from_iterator(total.columns(0, 6).iter().copied());
+    for (j, (&ext, &rot)) in ext_col.iter().zip(&rot_col).enumerate() {
         let tube = p.base.active[j];
-        for (c, col_out) in [(ext, tube), (unk + j, n_tubes + tube)] {
-            let rhs = -jfull.column(c).into_owned();
-            let dxc = lu.solve(&rhs).ok_or_else(singular("actuation Jacobian"))?;
-            // A tube grown past the tip tube it was level with becomes the tip tube: the
-            // one-sided derivative is that of its material frame.
-            let f = if c == ext && p.base.ext[j] == p.base.length {
-                j
-            } else {
-                tc
-            };
-            let total = pose(c, f) + &yx * dxc;
-            out.actuation_jacobian.column_mut(col_out).copy_from(&total);
+        // A tube grown past the tip tube it was level with becomes the tip tube: the
+        // one-sided derivative is that of its material frame.
+        let f = if p.base.ext[j] == p.base.length {
+            j
+        } else {
+            tc
+        };
+        for (c, f, at, col_out) in [
+            (ext, f, 6 + 2 * j, tube),
+            (rot, tc, 7 + 2 * j, n_tubes + tube),
+        ] {
+            let column = pose_column(f, ws, c) + total.column(at);
+            out.actuation_jacobian
+                .column_mut(col_out)
+                .copy_from(&column);
         }
     }
     Ok(out)
+}
+
+/// Whether the shooting map commutes with a rotation of the whole robot about the base's
+/// z axis: every line force (distributed force, weight) and point force below the tip
+/// along that axis, so that the rotation leaves them as they are. Tip force and moment may
+/// be anything: that they do not rotate along is the compliance's part
+/// ([`rotation_by_symmetry`]).
+fn rotation_symmetric(p: &LoadedProblem) -> bool {
+    let axial = |f: &Vector3<f64>| f.x == 0.0 && f.y == 0.0;
+    p.segs
+        .iter()
+        .all(|s| axial(&s.line_force) && axial(&s.jump))
+}
+
+/// The column of the last rotation input, `rot_col[n − 1]`, without integrating it: turning
+/// every tube by the same δα (ψ_j(0) += δα) and the base state with it (n(0) and m(0)
+/// about e₃) turns the whole solution rigidly when the loads allow it
+/// ([`rotation_symmetric`]), so the sum of all the rotations' columns is the rigid
+/// rotation's at the tip, δp = e₃ × p, φ = Bᵀe₃ − e₃ (δB = \[e₃\]× B − B \[e₃\]×, the Bishop
+/// frame's start held), δn = e₃ × n, δm = e₃ × m, δψ_j = 1, δw_j = 0, less the unknowns'
+/// columns times the base state's turn (n(0) and m_xy(0) about e₃). Exact for the
+/// differential equations, and as close as the columns themselves for their Runge–Kutta
+/// solution (the scheme commutes with the rotation, which is linear in the state).
+fn rotation_by_symmetry(p: &LoadedProblem, x: &[f64], ws: &mut Workspace, rot_col: &[usize]) {
+    let n = p.n();
+    let dst = rot_col[n - 1];
+    let y = ws.y[..p.dim()].to_vec();
+    let mut v = vec![0.0; ws.lay.dim()];
+    v[CPHI..CPHI + 3].copy_from_slice(&[y[BF + 6], y[BF + 7], y[BF + 8] - 1.0]);
+    v[CM..CM + 3].copy_from_slice(&[-y[MM + 1], y[MM], 0.0]);
+    v[CPSI..CPSI + n].fill(1.0);
+    for (i, value) in v.iter().enumerate() {
+        let at = ws.at(dst, i);
+        ws.y[at] = *value;
+    }
+    ws.dn[3 * dst..3 * dst + 3].copy_from_slice(&[-y[NF + 1], y[NF], 0.0]);
+    if ws.lay.positions {
+        ws.dp[3 * dst..3 * dst + 3].copy_from_slice(&[-y[P + 1], y[P], 0.0]);
+    }
+    let stride = ws.cols + 1;
+    for j in 0..ws.ends.len() / stride {
+        ws.ends[j * stride + 1 + dst] = 0.0;
+    }
+    for &c in &rot_col[..n - 1] {
+        ws.col_axpy(dst, -1.0, c);
+    }
+    // The unknowns' turn: n(0) (scaled, x_0..2) and m_xy(0) (x_3, x_4) about e₃.
+    let turn = [-x[1], x[0], 0.0, -x[4], x[3]];
+    for (c, a) in turn.iter().enumerate() {
+        ws.col_axpy(dst, -a, c);
+    }
 }
 
 /// ∂r/∂[F; M] (unknowns × 6): F enters n(L) = F, M the bending rows and the tip carrier's
@@ -194,10 +287,10 @@ fn moved_rhs(
     rhs_core(p, &coef, 1.0, y, dy, &mut sc);
 }
 
-/// The column of every compact tube's extension: after the unknowns' and the rotations',
-/// in the order of their first jump below the tip (those without one last), so that the
+/// The column of every compact tube's extension: from `first` on (after the unknowns' and
+/// the integrated rotations'), in the order of their first jump below the tip (those without one last), so that the
 /// columns started are always the leading ones ([`Workspace::start`]).
-fn extension_columns(p: &LoadedProblem, unk: usize) -> Vec<usize> {
+fn extension_columns(p: &LoadedProblem, first: usize) -> Vec<usize> {
     let n = p.n();
     let b = &p.base;
     let below_tip = p.segs.len().saturating_sub(1);
@@ -213,7 +306,7 @@ fn extension_columns(p: &LoadedProblem, unk: usize) -> Vec<usize> {
     order.sort_by_key(|&j| (first_jump(j), j));
     let mut col = vec![0; n];
     for (rank, &j) in order.iter().enumerate() {
-        col[j] = unk + n + rank;
+        col[j] = first + rank;
     }
     col
 }
@@ -283,5 +376,126 @@ fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, ext_col: &[usize], end_adjus
         }
         end_adjust[j] = f_new[PSI + n + j];
         ws.col_add(ext_col[j], &f_new, None);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::{rotation_symmetric, sensitivity_with, Workspace};
+    use crate::mechanics::loaded::LoadedSolver;
+    use crate::model::{Loads, PointForce};
+    use crate::test_problems::{nitinol_three, pair_tip_load, paper_configuration, paper_pair};
+    use crate::{Configuration, Robot, SolverOptions};
+
+    fn heavy(robot: &Robot) -> Robot {
+        Robot::new(
+            robot
+                .tubes()
+                .iter()
+                .map(|t| t.clone().with_density(6450.0))
+                .collect(),
+        )
+        .unwrap()
+    }
+
+    /// Robots under loads that leave the rotation about the base axis a symmetry.
+    fn symmetric_cases() -> Vec<(&'static str, Robot, Configuration, Loads)> {
+        let (nit, nit_config) = nitinol_three();
+        let nit = heavy(&nit);
+        let axial = Loads {
+            tip_force: Vector3::new(0.2, -0.1, 0.3),
+            tip_moment: Vector3::new(0.004, 0.002, -0.003),
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            distributed_force: Vector3::new(0.0, 0.0, 0.4),
+            point_forces: vec![PointForce {
+                s: 0.07,
+                force: Vector3::new(0.0, 0.0, -0.2),
+            }],
+        };
+        // The two inner tubes level at the tip: growing one makes it the tip tube.
+        let mut level = nit_config.clone();
+        level.extension[1] = level.extension[0];
+        let one = Robot::new(vec![nit.tubes()[0].clone()]).unwrap();
+        let two = Robot::new(nit.tubes()[..2].to_vec()).unwrap();
+        let one_config = Configuration::with_base_rotation(vec![0.12], vec![0.7]);
+        vec![
+            (
+                "paper pair, tip force",
+                paper_pair(12.0),
+                paper_configuration(0.1, 160f64.to_radians()),
+                pair_tip_load(),
+            ),
+            (
+                "three tubes, actuator, axial line and point forces",
+                nit.clone(),
+                nit_config,
+                axial.clone(),
+            ),
+            (
+                "three tubes, two level at the tip",
+                nit.clone(),
+                level,
+                axial.clone(),
+            ),
+            ("one tube", one, one_config, axial.clone()),
+            (
+                // Growing the outer tube (the rotation found by symmetry) makes it the tip
+                // tube, whose frame its extension's column is read in.
+                "two tubes level at the tip, actuator",
+                two,
+                Configuration::with_actuator_rotation(vec![0.1, 0.1], vec![0.3, 2.0]),
+                axial,
+            ),
+        ]
+    }
+
+    #[test]
+    fn the_rotation_found_by_symmetry_is_the_integrated_one() {
+        for (name, robot, config, loads) in symmetric_cases() {
+            let sol = LoadedSolver::new(SolverOptions::default(), loads)
+                .unwrap()
+                .solve(&robot, &config)
+                .unwrap();
+            assert!(rotation_symmetric(&sol.problem), "{name}");
+            let mut ws = Workspace::default();
+            let by_symmetry = sensitivity_with(&sol, true, &mut ws).unwrap();
+            let integrated = sensitivity_with(&sol, false, &mut ws).unwrap();
+            let c = &integrated.tip_compliance;
+            let err = (by_symmetry.tip_compliance - c).abs().max();
+            assert!(err <= 1e-10 * c.abs().max(), "{name}: compliance {err:e}");
+            let j = &integrated.actuation_jacobian;
+            let err = (&by_symmetry.actuation_jacobian - j).abs().max();
+            assert!(err <= 1e-10 * j.abs().max(), "{name}: Jacobian {err:e}");
+        }
+    }
+
+    #[test]
+    fn lateral_line_and_point_forces_break_the_symmetry() {
+        let (robot, config) = (
+            paper_pair(12.0),
+            paper_configuration(0.1, 160f64.to_radians()),
+        );
+        let lateral = [
+            Loads {
+                distributed_force: Vector3::new(0.0, 0.1, 0.0),
+                ..pair_tip_load()
+            },
+            Loads {
+                point_forces: vec![PointForce {
+                    s: 0.05,
+                    force: Vector3::new(1e-3, 0.0, 0.0),
+                }],
+                ..pair_tip_load()
+            },
+        ];
+        for loads in lateral {
+            let sol = LoadedSolver::new(SolverOptions::default(), loads)
+                .unwrap()
+                .solve(&robot, &config)
+                .unwrap();
+            assert!(!rotation_symmetric(&sol.problem));
+        }
     }
 }

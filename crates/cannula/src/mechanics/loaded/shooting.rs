@@ -777,8 +777,9 @@ pub(crate) fn shoot(
     ws.dp.clear();
     ws.dp.resize(if positions { 3 * lanes } else { 0 }, 0.0);
     ws.active = cols - waiting.min(extra.len());
-    ws.ytmp.resize(len, 0.0);
-    ws.k.resize(STAGES * len, 0.0);
+    // Scratch, only grown (a pass never reads what an earlier one left there).
+    grow(&mut ws.ytmp, len);
+    grow(&mut ws.k, STAGES * len);
     ws.sc.resize(n, (0.0, 0.0));
     ws.ends.clear();
     ws.ends.resize(n * (cols + 1), 0.0);
@@ -857,6 +858,13 @@ pub(crate) fn shoot(
         if let Some(hook) = boundary.as_mut() {
             hook(si, ws);
         }
+    }
+}
+
+/// Lengthens `v` to at least `len` values (zeros), never shortens it.
+fn grow(v: &mut Vec<f64>, len: usize) {
+    if v.len() < len {
+        v.resize(len, 0.0);
     }
 }
 

@@ -2,6 +2,7 @@
 //! model) equilibrium, with continuation in the load.
 
 use super::problem::LoadedProblem;
+use super::sensitivity::{sensitivity_in, Sensitivity};
 use super::shooting::{residual, shoot, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
 use crate::mechanics::torsion::{Solver, SolverOptions};
@@ -76,6 +77,13 @@ impl LoadedSolver {
         previous: &LoadedSolution,
     ) -> Result<LoadedSolution, SolveError> {
         self.solve_from(robot, config, Some(previous))
+    }
+
+    /// The tip compliance and actuation Jacobian of `sol`
+    /// ([`super::sensitivity::sensitivity`]) in this solver's scratch space: what a loop
+    /// over many equilibria should call.
+    pub fn sensitivity(&mut self, sol: &LoadedSolution) -> Result<Sensitivity, SolveError> {
+        sensitivity_in(sol, &mut self.ws)
     }
 
     fn solve_from(
