@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
 use cannula::io::InputFile;
-use cannula::mechanics::loaded::sensitivity::{sensitivity, Sensitivity};
+use cannula::mechanics::loaded::sensitivity::Sensitivity;
 use cannula::mechanics::loaded::{LoadedSolution, LoadedSolver};
 use cannula::model::Loads;
 use cannula::{Backbone, Configuration, SolveError, SolverOptions, Stats};
@@ -58,7 +58,7 @@ pub fn run(
     let mut solver = LoadedSolver::new(options.clone(), loads.clone()).map_err(fail)?;
     let sol = solver.solve(&file.robot, config).map_err(fail)?;
     let sens = if args.compliance || args.jacobian {
-        Some(sensitivity(&sol).map_err(fail)?)
+        Some(solver.sensitivity(&sol).map_err(fail)?)
     } else {
         None
     };
