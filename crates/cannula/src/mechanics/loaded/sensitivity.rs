@@ -10,11 +10,12 @@
 //! at a tube's end the growing side is used (the tube present alone beyond the tubes it
 //! was level with), so the derivative is one-sided there; a moving tip adds f(L⁻) δL.
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
 use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
 use super::shooting::{
-    residual, rhs_core, rhs_state, shoot, Coefficients, Grid, Pass, Workspace, CM, CPHI, CPSI,
+    residual, rhs_core, rhs_state, shoot, triple, Coefficients, Grid, Pass, Workspace, CM, CPHI,
+    CPSI,
 };
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
@@ -137,12 +138,16 @@ fn sensitivity_with(
             what: "tip compliance and actuation Jacobian",
         })?;
     let tc = p.tip_carrier;
-    let mut yx = DMatrix::zeros(6, unk);
-    for c in 0..unk {
-        yx.set_column(c, &pose_column(tc, ws, c));
+    let yx: Vec<Vector6<f64>> = (0..unk).map(|c| pose_column(tc, ws, c)).collect();
+    // Y_x dx of right-hand side `at`.
+    let through = |at: usize| {
+        yx.iter()
+            .enumerate()
+            .fold(Vector6::zeros(), |acc, (c, y)| acc + y * dx[(c, at)])
+    };
+    for at in 0..6 {
+        out.tip_compliance.set_column(at, &through(at));
     }
-    let total = &yx * dx;
-    out.tip_compliance = Matrix6::from_iterator(total.columns(0, 6).iter().copied());
     for (j, (&ext, &rot)) in ext_col.iter().zip(&rot_col).enumerate() {
         let tube = p.base.active[j];
         // A tube grown past the tip tube it was level with becomes the tip tube: the
@@ -156,7 +161,7 @@ fn sensitivity_with(
             (ext, f, 6 + 2 * j, tube),
             (rot, tc, 7 + 2 * j, n_tubes + tube),
         ] {
-            let column = pose_column(f, ws, c) + total.column(at);
+            let column = pose_column(f, ws, c) + through(at);
             out.actuation_jacobian
                 .column_mut(col_out)
                 .copy_from(&column);
@@ -198,9 +203,14 @@ fn rotation_by_symmetry(p: &LoadedProblem, x: &[f64], ws: &mut Workspace, rot_co
         let at = ws.at(dst, i);
         ws.y[at] = *value;
     }
-    ws.dn[3 * dst..3 * dst + 3].copy_from_slice(&[-y[NF + 1], y[NF], 0.0]);
-    if ws.lay.positions {
-        ws.dp[3 * dst..3 * dst + 3].copy_from_slice(&[-y[P + 1], y[P], 0.0]);
+    for (r, (n, p)) in [(-y[NF + 1], -y[P + 1]), (y[NF], y[P]), (0.0, 0.0)]
+        .into_iter()
+        .enumerate()
+    {
+        ws.dn[triple(dst, r)] = n;
+        if ws.lay.positions {
+            ws.dp[triple(dst, r)] = p;
+        }
     }
     let stride = ws.cols + 1;
     for j in 0..ws.ends.len() / stride {
@@ -235,14 +245,14 @@ fn compliance_rhs(p: &LoadedProblem, ws: &Workspace) -> DMatrix<f64> {
 }
 
 /// [δp(L); δθ(L)] of variational column `c` at the tip.
-fn pose_column(frame: usize, ws: &Workspace, c: usize) -> nalgebra::DVector<f64> {
+fn pose_column(frame: usize, ws: &Workspace, c: usize) -> Vector6<f64> {
     let b = Matrix3::from_row_slice(&ws.y[BF..BF + 9]);
     // δB Bᵀ = B [φ]× Bᵀ = [B φ]×.
     let v = |i: usize| ws.col_value(c, i);
     let phi = Vector3::new(v(CPHI), v(CPHI + 1), v(CPHI + 2));
     let th = b * phi + b.column(2) * v(CPSI + frame);
     let dp = ws.col_p(c);
-    nalgebra::DVector::from_iterator(6, dp.iter().copied().chain(th.iter().copied()))
+    Vector6::new(dp[0], dp[1], dp[2], th[0], th[1], th[2])
 }
 
 /// The right-hand side just beyond a break point s_b that moves with e_j: the coefficients

@@ -66,6 +66,12 @@ pub(crate) struct Cols {
 /// Columns per block of the interleaved layout ([`Cols`]): a SIMD register of f64.
 pub(crate) const LANES: usize = 2;
 
+/// Index of component `r` (0..3) of column `c`'s δn in [`Workspace::dn`] or δp in
+/// [`Workspace::dp`]: interleaved by blocks of [`LANES`] as the columns' values are.
+pub(crate) fn triple(c: usize, r: usize) -> usize {
+    (c / LANES) * 3 * LANES + r * LANES + c % LANES
+}
+
 /// Offset of the frame's rotation vector φ in a column.
 pub(crate) const CPHI: usize = 0;
 /// Offset of δm in a column.
@@ -112,9 +118,9 @@ pub(crate) struct Workspace {
     pub y: Vec<f64>,
     /// The columns' layout of the last pass.
     pub lay: Cols,
-    /// δn of every column (3 each), at the tip after [`shoot`].
+    /// δn of every column (3 each, interleaved as the values: [`triple`]), at the tip after [`shoot`].
     pub dn: Vec<f64>,
-    /// With [`Cols::positions`]: δp of every column (3 each), at the tip after [`shoot`].
+    /// With [`Cols::positions`]: δp of every column (as δn), at the tip after [`shoot`].
     pub dp: Vec<f64>,
     /// The columns integrated: `0..active` (the others are zero, waiting for a jump at a
     /// break point to start them: [`Pass::waiting`]).
@@ -183,7 +189,7 @@ impl Workspace {
         for v in [&mut self.dn, &mut self.dp] {
             if !v.is_empty() {
                 for r in 0..3 {
-                    v[3 * dst + r] += a * v[3 * src + r];
+                    v[triple(dst, r)] += a * v[triple(src, r)];
                 }
             }
         }
@@ -194,8 +200,13 @@ impl Workspace {
     }
 
     /// δp of column `c` (with `positions`).
-    pub fn col_p(&self, c: usize) -> &[f64] {
-        &self.dp[3 * c..3 * c + 3]
+    pub fn col_p(&self, c: usize) -> Vector3<f64> {
+        Vector3::from_fn(|r, _| self.dp[triple(c, r)])
+    }
+
+    /// δn of column `c`.
+    pub fn col_n(&self, c: usize) -> Vector3<f64> {
+        Vector3::from_fn(|r, _| self.dn[triple(c, r)])
     }
 
     /// The variation of the frame δB = B \[φ\]×, of the force and of the moment carried by
@@ -206,7 +217,7 @@ impl Workspace {
         let phi = Vector3::new(v(CPHI), v(CPHI + 1), v(CPHI + 2));
         (
             b * phi.cross_matrix(),
-            Vector3::from_row_slice(&self.dn[3 * c..3 * c + 3]),
+            self.col_n(c),
             Vector3::new(v(CM), v(CM + 1), v(CM + 2)),
         )
     }
@@ -234,11 +245,11 @@ impl Workspace {
         }
         if lay.positions {
             for r in 0..3 {
-                self.dp[3 * c + r] += diff(P + r);
+                self.dp[triple(c, r)] += diff(P + r);
             }
         }
         for r in 0..3 {
-            self.dn[3 * c + r] += diff(NF + r);
+            self.dn[triple(c, r)] += diff(NF + r);
         }
     }
 }
@@ -466,7 +477,11 @@ fn columns<T: TubeCount>(
         };
         let c0 = blk * LANES;
         let ld = |i: usize| f64x2::new([yv[LANES * i], yv[LANES * i + 1]]);
-        let dn = [0, 1, 2].map(|r| f64x2::new([dn_all[3 * c0 + r], dn_all[3 * c0 + 3 + r]]));
+        let o3 = 3 * c0;
+        let dn = [0, 1, 2].map(|r| {
+            let at = o3 + LANES * r;
+            f64x2::new([dn_all[at], dn_all[at + 1]])
+        });
         let (mut dsx, mut dsy) = (zero, zero);
         for j in 0..n {
             if j < np {
@@ -522,9 +537,9 @@ fn columns<T: TubeCount>(
         }
         if positions {
             for (r, t) in dt.iter().enumerate() {
-                let [t0, t1] = t.to_array();
-                dp[3 * c0 + r] += weight * t0;
-                dp[3 * c0 + 3 + r] += weight * t1;
+                let at = o3 + LANES * r;
+                let sum = f64x2::new([dp[at], dp[at + 1]]) + *t * weight;
+                dp[at..at + LANES].copy_from_slice(&sum.to_array());
             }
         }
     }
@@ -591,12 +606,82 @@ fn combine_any(
     by_count!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11)
 }
 
+/// [`rk_step_body`], compiled for AVX2 where the processor has it ([`avx2`]): the stages'
+/// sums ([`combine`]) then run four values wide instead of two. The arithmetic is the same
+/// operation for operation (no fused multiply–add), so the results are the same to the bit
+/// either way (`tests::avx2_changes_no_bit`).
+#[allow(clippy::too_many_arguments)]
+fn rk_step(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    cols: usize,
+    lay: Cols,
+    dpn: (&[f64], &mut [f64]),
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: `avx2` has just checked that this processor supports AVX2.
+        unsafe { rk_step_avx2(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc) };
+        return;
+    }
+    rk_step_body(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc);
+}
+
+/// [`rk_step_body`] in AVX2 code.
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn rk_step_avx2(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    cols: usize,
+    lay: Cols,
+    dpn: (&[f64], &mut [f64]),
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
+    rk_step_body(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc);
+}
+
+#[cfg(target_arch = "x86_64")]
+thread_local! {
+    /// Whether [`rk_step`] may use AVX2 on this thread (tests compare both paths).
+    static AVX2_ALLOWED: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+}
+
+/// Whether [`rk_step`] runs its AVX2 code: the processor has AVX2 (detected once, then
+/// cached by the standard library) and this thread allows it.
+#[cfg(target_arch = "x86_64")]
+fn avx2() -> bool {
+    AVX2_ALLOWED.with(std::cell::Cell::get) && std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// Allows or forbids [`rk_step`]'s AVX2 code on this thread; returns the previous setting.
+#[cfg(all(test, target_arch = "x86_64"))]
+pub(crate) fn allow_avx2(allowed: bool) -> bool {
+    AVX2_ALLOWED.with(|a| a.replace(allowed))
+}
+
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
 /// variational columns (layout `lay`, δn in `dn`): every stage's sum is one pass over the
 /// values ([`combine`]); the columns' δp (in `dp`, with `positions`), which no stage reads,
 /// is summed from the stages' δt with the weights of the step's final sum.
 #[allow(clippy::too_many_arguments)]
-fn rk_step(
+#[inline(always)]
+fn rk_step_body(
     p: &LoadedProblem,
     seg: &LSeg,
     mu: f64,
@@ -942,6 +1027,78 @@ pub(crate) fn residual(
                 }
                 jac[(5 + j) * cols + c] = dw * p.scale_w;
             }
+        }
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::allow_avx2;
+    use crate::mechanics::loaded::LoadedSolver;
+    use crate::model::Loads;
+    use crate::test_problems::{
+        heavy_nitinol_three, pair_tip_load, paper_configuration, paper_pair,
+    };
+    use crate::{Configuration, Robot, SolverOptions, Tube};
+
+    /// Tip pose, base force and both matrices, as bits.
+    fn bits(robot: &Robot, config: &Configuration, loads: &Loads) -> Vec<u64> {
+        let mut solver = LoadedSolver::new(SolverOptions::default(), loads.clone()).unwrap();
+        let sol = solver.solve(robot, config).unwrap();
+        let sens = solver.sensitivity(&sol).unwrap();
+        let mid = sol.position(0.5 * sol.length());
+        sol.tip_position()
+            .iter()
+            .chain(sol.tip_rotation().iter())
+            .chain(sol.base_force().iter())
+            .chain(mid.iter())
+            .chain(sens.tip_compliance.iter())
+            .chain(sens.actuation_jacobian.iter())
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    #[test]
+    fn avx2_changes_no_bit() {
+        let (heavy, config, gravity) = heavy_nitinol_three();
+        // Five tubes: the columns' code for a count not known at compile time.
+        let five = Robot::new(
+            (0..5)
+                .map(|i| {
+                    let ei = [0.5, 0.8, 1.2, 1.8, 2.5][i];
+                    Tube::new(0.4 - 0.05 * i as f64, 10.0 - i as f64, ei, 0.75 * ei)
+                        .with_curved_length(0.05)
+                })
+                .collect(),
+        )
+        .unwrap();
+        let five_config = Configuration::with_actuator_rotation(
+            (0..5).map(|i| 0.2 - 0.03 * i as f64).collect(),
+            vec![0.3, 2.0, -1.0, 1.2, -0.4],
+        );
+        let lateral = Loads {
+            tip_force: Vector3::new(-0.2, 0.1, 0.05),
+            distributed_force: Vector3::new(0.3, 0.0, -0.2),
+            ..Loads::default()
+        };
+        let cases = [
+            (
+                paper_pair(12.0),
+                paper_configuration(0.1, 160f64.to_radians()),
+                pair_tip_load(),
+            ),
+            (heavy, config, gravity),
+            (five, five_config, lateral),
+        ];
+        for (robot, config, loads) in &cases {
+            let before = allow_avx2(false);
+            let plain = bits(robot, config, loads);
+            allow_avx2(true);
+            let wide = bits(robot, config, loads);
+            allow_avx2(before);
+            assert_eq!(plain, wide);
         }
     }
 }
