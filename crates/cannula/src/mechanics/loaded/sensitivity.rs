@@ -174,7 +174,8 @@ fn sensitivity_with(
 /// z axis: every line force (distributed force, weight) and point force below the tip
 /// along that axis, so that the rotation leaves them as they are. Tip force and moment may
 /// be anything: that they do not rotate along is the compliance's part
-/// ([`rotation_by_symmetry`]).
+/// ([`rotation_by_symmetry`]). Exactly along it: the least lateral part (gravity given
+/// slightly off the axis) integrates every column, which costs time, not accuracy.
 fn rotation_symmetric(p: &LoadedProblem) -> bool {
     let axial = |f: &Vector3<f64>| f.x == 0.0 && f.y == 0.0;
     p.segs

@@ -606,10 +606,9 @@ fn combine_any(
     by_count!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11)
 }
 
-/// [`rk_step_body`], compiled for AVX2 where the processor has it ([`avx2`]): the stages'
-/// sums ([`combine`]) then run four values wide instead of two. The arithmetic is the same
-/// operation for operation (no fused multiply–add), so the results are the same to the bit
-/// either way (`tests::avx2_changes_no_bit`).
+/// [`rk_step_body`], in its AVX2 copy where the processor has it
+/// ([`crate::numerics::simd`]): the stages' sums ([`combine`]) then run four values wide
+/// instead of two, with the same results to the bit (`tests::avx2_changes_no_bit`).
 #[allow(clippy::too_many_arguments)]
 fn rk_step(
     p: &LoadedProblem,
@@ -625,7 +624,7 @@ fn rk_step(
     sc: &mut [(f64, f64)],
 ) {
     #[cfg(target_arch = "x86_64")]
-    if avx2() {
+    if crate::numerics::simd::avx2() {
         // SAFETY: `avx2` has just checked that this processor supports AVX2.
         unsafe { rk_step_avx2(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc) };
         return;
@@ -654,25 +653,6 @@ unsafe fn rk_step_avx2(
     sc: &mut [(f64, f64)],
 ) {
     rk_step_body(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc);
-}
-
-#[cfg(target_arch = "x86_64")]
-thread_local! {
-    /// Whether [`rk_step`] may use AVX2 on this thread (tests compare both paths).
-    static AVX2_ALLOWED: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
-}
-
-/// Whether [`rk_step`] runs its AVX2 code: the processor has AVX2 (detected once, then
-/// cached by the standard library) and this thread allows it.
-#[cfg(target_arch = "x86_64")]
-fn avx2() -> bool {
-    AVX2_ALLOWED.with(std::cell::Cell::get) && std::arch::is_x86_feature_detected!("avx2")
-}
-
-/// Allows or forbids [`rk_step`]'s AVX2 code on this thread; returns the previous setting.
-#[cfg(all(test, target_arch = "x86_64"))]
-pub(crate) fn allow_avx2(allowed: bool) -> bool {
-    AVX2_ALLOWED.with(|a| a.replace(allowed))
 }
 
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
@@ -862,7 +842,9 @@ pub(crate) fn shoot(
     ws.dp.clear();
     ws.dp.resize(if positions { 3 * lanes } else { 0 }, 0.0);
     ws.active = cols - waiting.min(extra.len());
-    // Scratch, only grown (a pass never reads what an earlier one left there).
+    // Scratch, only grown: what an earlier pass left there is overwritten before it is read,
+    // but for the stage vectors' padding (values `used..len`), which the stage sums combine
+    // into padding only, never read (and `Workspace::start` zeroes where columns begin).
     grow(&mut ws.ytmp, len);
     grow(&mut ws.k, STAGES * len);
     ws.sc.resize(n, (0.0, 0.0));
@@ -1035,9 +1017,9 @@ pub(crate) fn residual(
 mod tests {
     use nalgebra::Vector3;
 
-    use super::allow_avx2;
     use crate::mechanics::loaded::LoadedSolver;
     use crate::model::Loads;
+    use crate::numerics::simd::allow_avx2;
     use crate::test_problems::{
         heavy_nitinol_three, pair_tip_load, paper_configuration, paper_pair,
     };
@@ -1092,6 +1074,9 @@ mod tests {
             (heavy, config, gravity),
             (five, five_config, lateral),
         ];
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this processor: only the plain code runs, nothing to compare");
+        }
         for (robot, config, loads) in &cases {
             let before = allow_avx2(false);
             let plain = bits(robot, config, loads);

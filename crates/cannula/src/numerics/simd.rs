@@ -1,0 +1,29 @@
+//! The run-time choice of AVX2 code for the integrators' Runge–Kutta steps
+//! (`mechanics::torsion::shooting`, `mechanics::loaded::shooting`): each step has a copy
+//! compiled for AVX2, taken where the processor has it. The copies do the same arithmetic
+//! operation for operation, only wider, so results are the same to the bit either way; the
+//! shooting modules' tests compare both. That rests on the copies not fusing multiplies
+//! and adds: enabling `fma` here, or writing `mul_add` in the steps, would break it.
+
+#[cfg(target_arch = "x86_64")]
+use std::cell::Cell;
+
+#[cfg(target_arch = "x86_64")]
+thread_local! {
+    /// Whether this thread may run the AVX2 copies (tests compare both paths).
+    static ALLOWED: Cell<bool> = const { Cell::new(true) };
+}
+
+/// Whether to run the AVX2 copies: the processor has AVX2 (detected once, then cached by
+/// the standard library) and this thread allows them.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn avx2() -> bool {
+    ALLOWED.with(Cell::get) && std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// Allows or forbids the AVX2 copies on this thread; returns the previous setting.
+#[cfg(all(test, target_arch = "x86_64"))]
+pub(crate) fn allow_avx2(allowed: bool) -> bool {
+    ALLOWED.with(|a| a.replace(allowed))
+}
