@@ -8,7 +8,8 @@
 //!
 //! Before criterion's runs it prints the matrices' share measured interleaved: 201 rounds
 //! of 25 solves and of 25 solves with both matrices, alternately, and the median of the
-//! rounds' ratios (a machine whose speed drifts during the run moves both alike).
+//! rounds' ratios (a machine whose speed drifts during the run moves both alike); and, the
+//! same way, what the Runge–Kutta steps' AVX2 code saves ([`cannula::allow_avx2`]).
 
 use cannula::mechanics::loaded::LoadedSolver;
 use cannula::model::Loads;
@@ -49,7 +50,8 @@ fn interleaved(mut solve: impl FnMut(), mut both: impl FnMut()) -> (f64, f64, f6
 }
 
 /// Prints the matrices' share for `robot` at `config` under `loads`, measured
-/// [`interleaved`] with a solver for each side.
+/// [`interleaved`] with a solver for each side: with the Runge–Kutta steps' AVX2 code (the
+/// default where the processor has it) and without ([`cannula::allow_avx2`]).
 fn print_share(
     name: &str,
     options: &SolverOptions,
@@ -59,20 +61,48 @@ fn print_share(
 ) {
     let new = || LoadedSolver::new(options.clone(), loads.clone()).unwrap();
     let (mut solver, mut other) = (new(), new());
-    let (solve, both, ratio) = interleaved(
-        || {
-            black_box(solver.solve(black_box(robot), config).unwrap());
-        },
-        || {
-            let sol = other.solve(black_box(robot), config).unwrap();
-            black_box(other.sensitivity(&sol).unwrap());
-        },
-    );
+    for avx2 in [true, false] {
+        let before = cannula::allow_avx2(avx2);
+        let (solve, both, ratio) = interleaved(
+            || {
+                black_box(solver.solve(black_box(robot), config).unwrap());
+            },
+            || {
+                let sol = other.solve(black_box(robot), config).unwrap();
+                black_box(other.sensitivity(&sol).unwrap());
+            },
+        );
+        cannula::allow_avx2(before);
+        println!(
+            "{name} ({}): solve {solve:.1} µs, with compliance + Jacobian {both:.1} µs \
+             (medians); the matrices add {:.0} % (median of {} interleaved rounds' ratios)",
+            if avx2 {
+                "AVX2 where available"
+            } else {
+                "without AVX2"
+            },
+            100.0 * (ratio - 1.0),
+            ROUNDS
+        );
+    }
+}
+
+/// Prints what AVX2 saves on `run` ([`cannula::allow_avx2`]), measured [`interleaved`].
+fn print_avx2(name: &str, run: impl FnMut()) {
+    let run = std::cell::RefCell::new(run);
+    let side = |allowed: bool| {
+        let run = &run;
+        move || {
+            let before = cannula::allow_avx2(allowed);
+            (run.borrow_mut())();
+            cannula::allow_avx2(before);
+        }
+    };
+    let (a, b, ratio) = interleaved(side(false), side(true));
     println!(
-        "{name}: solve {solve:.1} µs, with compliance + Jacobian {both:.1} µs (medians); \
-         the matrices add {:.0} % (median of {} interleaved rounds' ratios)",
-        100.0 * (ratio - 1.0),
-        ROUNDS
+        "{name}: {a:.1} µs without AVX2, {b:.1} µs with it (medians): {:.0} % less \
+         (median of {ROUNDS} interleaved rounds' ratios)",
+        100.0 * (1.0 - ratio)
     );
 }
 
@@ -94,6 +124,16 @@ fn bench(c: &mut Criterion) {
         &pair_config,
     );
     let mut solver = LoadedSolver::new(options.clone(), tip_load).unwrap();
+    print_avx2(
+        "paper pair, tip force, solve + compliance + Jacobian",
+        || {
+            let sol = solver.solve(black_box(&pair), &pair_config).unwrap();
+            black_box(solver.sensitivity(&sol).unwrap());
+        },
+    );
+    print_avx2("paper pair, torsion model", || {
+        black_box(torsion.solve(black_box(&pair), &pair_config).unwrap());
+    });
     c.bench_function("loaded: paper pair, tip force: solve", |b| {
         b.iter(|| {
             black_box(
@@ -135,6 +175,13 @@ fn bench(c: &mut Criterion) {
         &config,
     );
     let mut solver = LoadedSolver::new(options, gravity).unwrap();
+    print_avx2(
+        "nitinol three-tube, gravity, solve + compliance + Jacobian",
+        || {
+            let sol = solver.solve(black_box(&heavy), &config).unwrap();
+            black_box(solver.sensitivity(&sol).unwrap());
+        },
+    );
     c.bench_function("loaded: nitinol three-tube, gravity: solve", |b| {
         b.iter(|| black_box(solver.solve(black_box(&heavy), black_box(&config)).unwrap()))
     });

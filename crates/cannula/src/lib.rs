@@ -40,3 +40,4 @@ pub use analysis::ftl;
 pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions};
 pub use mechanics::{Equilibrium, Mechanics, SolveError, Stability, Stats};
 pub use model::{Configuration, Deployment, ModelError, Robot, Rotation, Tube, Waypoint};
+pub use numerics::simd::allow_avx2;

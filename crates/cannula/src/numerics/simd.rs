@@ -22,8 +22,16 @@ pub(crate) fn avx2() -> bool {
     ALLOWED.with(Cell::get) && std::arch::is_x86_feature_detected!("avx2")
 }
 
-/// Allows or forbids the AVX2 copies on this thread; returns the previous setting.
-#[cfg(all(test, target_arch = "x86_64"))]
-pub(crate) fn allow_avx2(allowed: bool) -> bool {
-    ALLOWED.with(|a| a.replace(allowed))
+/// Allows or forbids, on the calling thread, the AVX2 copies of the integrators'
+/// Runge–Kutta steps, and returns the previous setting. They are allowed by default and give
+/// the same results to the bit; this exists so that benchmarks and checks can run both
+/// paths in one process. Without x86-64 there are no copies: no effect, returns `false`.
+pub fn allow_avx2(allowed: bool) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return ALLOWED.with(|a| a.replace(allowed));
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = allowed;
+        false
+    }
 }
