@@ -472,6 +472,7 @@ fn ftl_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFtlResult> {
     let o = crate::args::options(options)?;
+    loaded.refuse_loads("ftl")?;
     let d = loaded
         .file
         .deployment

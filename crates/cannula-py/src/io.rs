@@ -33,6 +33,25 @@ impl PyInput {
             label,
         }
     }
+
+    /// Refuses a file whose `[loads]` are not all zero: the package solves the unloaded
+    /// model only, and `command` on the command line would model them (docs/python.md,
+    /// "Loads"), so solving without them would give other numbers silently.
+    pub fn refuse_loads(&self, command: &str) -> Result<(), Failure> {
+        match &self.file.loads {
+            Some(loads) if !loads.is_zero() => Err(Failure::Input {
+                message: format!(
+                    "{}: loads: the Python package models no external load yet; `cannula \
+                     {command} {}` models this file's `[loads]` (docs/loads.md), or remove \
+                     the table to solve the unloaded robot",
+                    self.label, self.label
+                ),
+                key: "loads".into(),
+                file: Some(self.label.clone()),
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 #[pymethods]
@@ -66,13 +85,18 @@ impl PyInput {
         self.label.clone()
     }
 
-    /// The TOML input file of these contents (the library's writer; reads back exactly).
+    /// The TOML input file of these contents (the library's writer; reads back exactly),
+    /// its ``[loads]`` included.
     fn to_toml(&self) -> String {
-        to_toml_string(
+        let mut text = to_toml_string(
             &self.file.robot,
             self.file.configuration.as_ref(),
             self.file.deployment.as_ref(),
-        )
+        );
+        if let Some(loads) = &self.file.loads {
+            text.push_str(&input::loads_to_toml_string(loads));
+        }
+        text
     }
 
     fn __repr__(&self) -> String {

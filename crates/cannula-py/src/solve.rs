@@ -517,6 +517,7 @@ fn solve_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySolution> {
     let o = crate::args::options(options)?;
+    loaded.refuse_loads("solve")?;
     let config = loaded
         .file
         .configuration
