@@ -123,6 +123,19 @@ fn bench(c: &mut Criterion) {
         &pair,
         &pair_config,
     );
+    // For comparison (no target): a lateral line force as well, under which every rotation
+    // column is integrated (no symmetry: docs/model.md, "Compliance and actuation Jacobian").
+    let lateral = Loads {
+        distributed_force: nalgebra::Vector3::new(0.5, 0.0, 0.0),
+        ..tip_load.clone()
+    };
+    print_share(
+        "paper pair, tip force and a lateral line force",
+        &options,
+        &lateral,
+        &pair,
+        &pair_config,
+    );
     let mut solver = LoadedSolver::new(options.clone(), tip_load).unwrap();
     print_avx2(
         "paper pair, tip force, solve + compliance + Jacobian",
