@@ -71,6 +71,23 @@ pub fn nitinol_three() -> (crate::Robot, crate::Configuration) {
     (crate::Robot::new(tubes).expect("valid tubes"), config)
 }
 
+/// Five staggered, precurved tubes with an actuator input: a tube count for which the
+/// integrators have no code specialised at compile time.
+pub fn five_tubes() -> (crate::Robot, crate::Configuration) {
+    let tubes = (0..5)
+        .map(|i| {
+            let ei = [0.5, 0.8, 1.2, 1.8, 2.5][i];
+            crate::Tube::new(0.4 - 0.05 * i as f64, 10.0 - i as f64, ei, 0.75 * ei)
+                .with_curved_length(0.05)
+        })
+        .collect();
+    let config = crate::Configuration::with_actuator_rotation(
+        (0..5).map(|i| 0.2 - 0.03 * i as f64).collect(),
+        vec![0.3, 2.0, -1.0, 1.2, -0.4],
+    );
+    (crate::Robot::new(tubes).expect("valid tubes"), config)
+}
+
 /// A curve that counts its dense evaluations ([`DenseCurve::position`]) in `dense`, so tests
 /// and benchmarks can measure how much work the FTL metric does; evenly spaced samples go
 /// through the inner curve's own sampler and are not counted.

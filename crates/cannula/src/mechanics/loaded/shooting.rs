@@ -34,6 +34,7 @@ use wide::f64x2;
 
 use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
 use crate::geometry::trig::sin_cos;
+use crate::numerics::simd::avx2_dispatch;
 use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
 
 /// Which grid to integrate on.
@@ -606,53 +607,23 @@ fn combine_any(
     by_count!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11)
 }
 
-/// [`rk_step_body`], in its AVX2 copy where the processor has it
-/// ([`crate::numerics::simd`]): the stages' sums ([`combine`]) then run four values wide
-/// instead of two, with the same results to the bit (`tests::avx2_changes_no_bit`).
-#[allow(clippy::too_many_arguments)]
-fn rk_step(
-    p: &LoadedProblem,
-    seg: &LSeg,
-    mu: f64,
-    cols: usize,
-    lay: Cols,
-    dpn: (&[f64], &mut [f64]),
-    h: f64,
-    y: &mut [f64],
-    ytmp: &mut [f64],
-    k: &mut [f64],
-    sc: &mut [(f64, f64)],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::numerics::simd::avx2() {
-        // SAFETY: `avx2` has just checked that this processor supports AVX2.
-        unsafe { rk_step_avx2(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc) };
-        return;
-    }
-    rk_step_body(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc);
-}
-
-/// [`rk_step_body`] in AVX2 code.
-///
-/// # Safety
-/// The processor must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn rk_step_avx2(
-    p: &LoadedProblem,
-    seg: &LSeg,
-    mu: f64,
-    cols: usize,
-    lay: Cols,
-    dpn: (&[f64], &mut [f64]),
-    h: f64,
-    y: &mut [f64],
-    ytmp: &mut [f64],
-    k: &mut [f64],
-    sc: &mut [(f64, f64)],
-) {
-    rk_step_body(p, seg, mu, cols, lay, dpn, h, y, ytmp, k, sc);
+avx2_dispatch! {
+    /// [`rk_step_body`], in its AVX2 copy where the processor has it
+    /// ([`crate::numerics::simd`]): the stages' sums ([`combine`]) then run four values wide
+    /// instead of two, with the same results to the bit (`tests::avx2_changes_no_bit`).
+    fn rk_step => rk_step_body(
+        p: &LoadedProblem,
+        seg: &LSeg,
+        mu: f64,
+        cols: usize,
+        lay: Cols,
+        dpn: (&[f64], &mut [f64]),
+        h: f64,
+        y: &mut [f64],
+        ytmp: &mut [f64],
+        k: &mut [f64],
+        sc: &mut [(f64, f64)],
+    )
 }
 
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
@@ -1019,11 +990,11 @@ mod tests {
 
     use crate::mechanics::loaded::LoadedSolver;
     use crate::model::Loads;
-    use crate::numerics::simd::allow_avx2;
+    use crate::numerics::simd::both_paths;
     use crate::test_problems::{
-        heavy_nitinol_three, pair_tip_load, paper_configuration, paper_pair,
+        five_tubes, heavy_nitinol_three, pair_tip_load, paper_configuration, paper_pair,
     };
-    use crate::{Configuration, Robot, SolverOptions, Tube};
+    use crate::{Configuration, Robot, SolverOptions};
 
     /// Tip pose, base force and both matrices, as bits.
     fn bits(robot: &Robot, config: &Configuration, loads: &Loads) -> Vec<u64> {
@@ -1046,20 +1017,7 @@ mod tests {
     fn avx2_changes_no_bit() {
         let (heavy, config, gravity) = heavy_nitinol_three();
         // Five tubes: the columns' code for a count not known at compile time.
-        let five = Robot::new(
-            (0..5)
-                .map(|i| {
-                    let ei = [0.5, 0.8, 1.2, 1.8, 2.5][i];
-                    Tube::new(0.4 - 0.05 * i as f64, 10.0 - i as f64, ei, 0.75 * ei)
-                        .with_curved_length(0.05)
-                })
-                .collect(),
-        )
-        .unwrap();
-        let five_config = Configuration::with_actuator_rotation(
-            (0..5).map(|i| 0.2 - 0.03 * i as f64).collect(),
-            vec![0.3, 2.0, -1.0, 1.2, -0.4],
-        );
+        let (five, five_config) = five_tubes();
         let lateral = Loads {
             tip_force: Vector3::new(-0.2, 0.1, 0.05),
             distributed_force: Vector3::new(0.3, 0.0, -0.2),
@@ -1074,15 +1032,8 @@ mod tests {
             (heavy, config, gravity),
             (five, five_config, lateral),
         ];
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this processor: only the plain code runs, nothing to compare");
-        }
         for (robot, config, loads) in &cases {
-            let before = allow_avx2(false);
-            let plain = bits(robot, config, loads);
-            allow_avx2(true);
-            let wide = bits(robot, config, loads);
-            allow_avx2(before);
+            let (plain, wide) = both_paths(|| bits(robot, config, loads));
             assert_eq!(plain, wide);
         }
     }

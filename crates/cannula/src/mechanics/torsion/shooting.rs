@@ -26,6 +26,7 @@
 use super::problem::{Problem, Segment};
 use crate::geometry::trig::sin_cos;
 use crate::geometry::wrap;
+use crate::numerics::simd::avx2_dispatch;
 use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
 
 /// Offsets into the flat state vector.
@@ -200,52 +201,23 @@ fn axpy(f: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// One explicit Runge–Kutta step of length `h` (negative when going toward the base).
-/// `k` holds the stage derivatives, `STAGES` vectors of the state's length, one after another.
-/// Runs [`rk_step_body`]'s AVX2 copy where the processor has it ([`crate::numerics::simd`]:
-/// the same results to the bit, `tests::avx2_changes_no_bit`).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn rk_step(
-    p: &Problem,
-    lay: Layout,
-    si: usize,
-    mu: f64,
-    parts: Parts,
-    h: f64,
-    y: &mut [f64],
-    ytmp: &mut [f64],
-    k: &mut [f64],
-    sc: &mut [(f64, f64)],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::numerics::simd::avx2() {
-        // SAFETY: `avx2` has just checked that this processor supports AVX2.
-        unsafe { rk_step_avx2(p, lay, si, mu, parts, h, y, ytmp, k, sc) };
-        return;
-    }
-    rk_step_body(p, lay, si, mu, parts, h, y, ytmp, k, sc);
-}
-
-/// [`rk_step_body`] in AVX2 code.
-///
-/// # Safety
-/// The processor must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn rk_step_avx2(
-    p: &Problem,
-    lay: Layout,
-    si: usize,
-    mu: f64,
-    parts: Parts,
-    h: f64,
-    y: &mut [f64],
-    ytmp: &mut [f64],
-    k: &mut [f64],
-    sc: &mut [(f64, f64)],
-) {
-    rk_step_body(p, lay, si, mu, parts, h, y, ytmp, k, sc);
+avx2_dispatch! {
+    /// One explicit Runge–Kutta step of length `h` (negative when going toward the base).
+    /// `k` holds the stage derivatives, `STAGES` vectors of the state's length, one after
+    /// another. Runs [`rk_step_body`]'s AVX2 copy where the processor has it
+    /// ([`crate::numerics::simd`]: the same results to the bit, `tests::avx2_changes_no_bit`).
+    pub(crate) fn rk_step => rk_step_body(
+        p: &Problem,
+        lay: Layout,
+        si: usize,
+        mu: f64,
+        parts: Parts,
+        h: f64,
+        y: &mut [f64],
+        ytmp: &mut [f64],
+        k: &mut [f64],
+        sc: &mut [(f64, f64)],
+    )
 }
 
 /// [`rk_step`]'s work.
@@ -608,40 +580,19 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_changes_no_bit() {
-        use crate::numerics::simd::allow_avx2;
-        use crate::test_problems::{nitinol_three, paper_configuration, paper_pair};
-        // Five tubes: an active range of a length without fixed-size code.
-        let five = Robot::new(
-            (0..5)
-                .map(|i| {
-                    let ei = [0.5, 0.8, 1.2, 1.8, 2.5][i];
-                    Tube::new(0.4 - 0.05 * i as f64, 10.0 - i as f64, ei, 0.75 * ei)
-                        .with_curved_length(0.05)
-                })
-                .collect(),
-        )
-        .unwrap();
-        let five_config = Configuration::with_actuator_rotation(
-            (0..5).map(|i| 0.2 - 0.03 * i as f64).collect(),
-            vec![0.3, 2.0, -1.0, 1.2, -0.4],
-        );
+        use crate::numerics::simd::both_paths;
+        use crate::test_problems::{five_tubes, nitinol_three, paper_configuration, paper_pair};
         let cases = [
             (
                 paper_pair(12.0),
                 paper_configuration(0.1, 160f64.to_radians()),
             ),
             nitinol_three(),
-            (five, five_config),
+            // An active range of a length without fixed-size code.
+            five_tubes(),
         ];
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this processor: only the plain code runs, nothing to compare");
-        }
         for (robot, config) in &cases {
-            let before = allow_avx2(false);
-            let plain = bits(robot, config);
-            allow_avx2(true);
-            let wide = bits(robot, config);
-            allow_avx2(before);
+            let (plain, wide) = both_paths(|| bits(robot, config));
             assert_eq!(plain, wide);
         }
     }
