@@ -117,6 +117,24 @@ fn sensitivity_with(
     for (j, adjust) in end_adjust.iter().enumerate() {
         ws.ends[j * (cols + 1) + 1 + ext_col[j]] += adjust;
     }
+    implicit_derivatives(p, ws, &ext_col, &rot_col, &mut out)?;
+    Ok(out)
+}
+
+/// The matrices by the implicit-function theorem from the columns at the tip (`ws`, after
+/// the integration and the jumps): one LU solve of ∂r/∂x for every right-hand side, then
+/// Y_x dx + Y_λ into `out`.
+fn implicit_derivatives(
+    p: &LoadedProblem,
+    ws: &Workspace,
+    ext_col: &[usize],
+    rot_col: &[usize],
+    out: &mut Sensitivity,
+) -> Result<(), SolveError> {
+    let n = p.n();
+    let n_tubes = p.base.n_tubes;
+    let unk = p.unknowns();
+    let cols = ws.cols;
     let mut r = Vec::new();
     let mut jac = Vec::new();
     residual(p, ws, 1.0, &mut r, Some((&mut jac, cols)));
@@ -125,7 +143,7 @@ fn sensitivity_with(
     // rotation columns.
     let mut rhs = DMatrix::zeros(unk, 6 + 2 * n);
     rhs.columns_mut(0, 6).copy_from(&compliance_rhs(p, ws));
-    for (j, (&ext, &rot)) in ext_col.iter().zip(&rot_col).enumerate() {
+    for (j, (&ext, &rot)) in ext_col.iter().zip(rot_col).enumerate() {
         rhs.column_mut(6 + 2 * j).copy_from(&jfull.column(ext));
         rhs.column_mut(7 + 2 * j).copy_from(&jfull.column(rot));
     }
@@ -148,7 +166,7 @@ fn sensitivity_with(
     for at in 0..6 {
         out.tip_compliance.set_column(at, &through(at));
     }
-    for (j, (&ext, &rot)) in ext_col.iter().zip(&rot_col).enumerate() {
+    for (j, (&ext, &rot)) in ext_col.iter().zip(rot_col).enumerate() {
         let tube = p.base.active[j];
         // A tube grown past the tip tube it was level with becomes the tip tube: the
         // one-sided derivative is that of its material frame.
@@ -167,7 +185,7 @@ fn sensitivity_with(
                 .copy_from(&column);
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Whether the shooting map commutes with a rotation of the whole robot about the base's
