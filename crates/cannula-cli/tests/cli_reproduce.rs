@@ -188,7 +188,8 @@ fn quick_reproduce_writes_valid_files_and_reuses_its_folder() {
 
     // The ready-made pair file loads: κ = 12, Δ = 160°, 10 cm.
     let pair = cannula::io::load(&out.join("pair.toml")).unwrap();
-    assert_eq!(pair.robot.tubes()[0].curvature, 12.0);
+    let form = pair.robot.tubes()[0].precurvature.constant_form().unwrap();
+    assert_eq!(form.curvature, 12.0);
     let d = pair.deployment.unwrap();
     let last = &d.waypoints.last().unwrap().configuration;
     assert_eq!(last.extension, vec![0.1, 0.1]);

@@ -12,7 +12,7 @@ const BYTES_PER_RK_STEP: usize = 1024;
 /// Bytes every step of a deployment run keeps at least (its time, configuration and a
 /// solution of one interval): a lower estimate.
 const BYTES_PER_STEP: usize = 512;
-use cannula::{Configuration, Deployment, Robot, Rotation, SolverOptions, Tube, Waypoint};
+use cannula::{Configuration, Deployment, Model, Robot, Rotation, SolverOptions, Tube, Waypoint};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
@@ -20,6 +20,7 @@ use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
 use crate::args::{array1, vector};
 use crate::errors::{guard, Failure};
 use crate::io::PyInput;
+use crate::loads::{model_of, PyLoads};
 use crate::model::{PyConfiguration, PyRobot};
 
 /// A deployment (docs/python.md): joint values move linearly between ``waypoints`` at times
@@ -253,7 +254,19 @@ pub struct PyFtlResult {
     /// Samples per shape.
     #[pyo3(get)]
     samples: usize,
+    /// Under loads, E of the same deployment without them (m, ``unloaded_ftl_error`` of
+    /// ``cannula ftl --json``); None for the torsion model.
+    #[pyo3(get)]
+    unloaded_ftl_error: Option<f64>,
+    /// Steps with a large change of twist that the bisection found continuous (1-based).
+    #[pyo3(get)]
+    refined_steps: Vec<usize>,
+    /// Stability along the deployment (``stability`` of ``cannula ftl --json``).
+    run_stability: Option<RunStability>,
 }
+
+/// `stability` along a run: least measure, its step, the unstable steps.
+type RunStability = (f64, usize, Vec<usize>);
 
 fn finite(x: Option<f64>) -> Option<f64> {
     x.filter(|v| v.is_finite())
@@ -294,6 +307,15 @@ impl PyFtlResult {
                 .collect(),
             steps: d.steps,
             samples: d.samples,
+            unloaded_ftl_error: r.unloaded_error().map(|u| u.value),
+            refined_steps: r.run.refined_steps.clone(),
+            run_stability: r.run.stability.as_ref().map(|st| {
+                (
+                    st.least_measure,
+                    st.least_measure_step,
+                    st.unstable_steps.clone(),
+                )
+            }),
         }
     }
 }
@@ -318,6 +340,7 @@ type State = (
         usize,
         usize,
     ),
+    (Option<f64>, Vec<usize>, Option<RunStability>),
 );
 
 #[pymethods]
@@ -331,6 +354,20 @@ impl PyFtlResult {
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array1(py, &self.times)
+    }
+    /// Stability along the deployment (docs/stability.md), as ``stability`` in
+    /// ``cannula ftl --json``: a dict with ``least_measure``, ``least_measure_step`` and
+    /// ``unstable_steps`` (1-based); None for a model without the test.
+    #[getter]
+    fn stability<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((least, step, unstable)) = &self.run_stability else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("least_measure", *least)?;
+        d.set_item("least_measure_step", *step)?;
+        d.set_item("unstable_steps", unstable.clone())?;
+        Ok(Some(d))
     }
 
     fn __repr__(&self) -> String {
@@ -366,6 +403,7 @@ impl PyFtlResult {
                 r.steps,
                 r.samples,
             ),
+            (r.unloaded_ftl_error, r.refined_steps, r.run_stability),
         );
         let restore = py
             .import("cannula._cannula")?
@@ -381,6 +419,7 @@ fn _ftl_result_from_state(state: State) -> PyFtlResult {
     let (
         (ftl_error, worst, worst_steps, exact_possible, exact_reason, exact_case, eq10_residual),
         (bifurcation_parameter, bifurcation_margin, profile, times, snaps, steps, samples),
+        (unloaded_ftl_error, refined_steps, run_stability),
     ) = state;
     PyFtlResult {
         ftl_error,
@@ -397,19 +436,24 @@ fn _ftl_result_from_state(state: State) -> PyFtlResult {
         snaps,
         steps,
         samples,
+        unloaded_ftl_error,
+        refined_steps,
+        run_stability,
     }
 }
 
-/// Analyses `deployment` of `robot` (checked first) without the GIL.
+/// Analyses `deployment` of `robot` (checked first) under `model` without the GIL.
 fn analyse(
     py: Python<'_>,
     robot: &Robot,
     deployment: &Deployment,
+    model: &Model,
     options: &SolverOptions,
 ) -> PyResult<PyFtlResult> {
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
+    model.validate(robot).map_err(|e| Failure::from(&e))?;
     // The run keeps every step's configuration and dense solution (at least
     // BYTES_PER_STEP, and BYTES_PER_RK_STEP per Runge–Kutta step) and `samples` positions of
     // each shape for the metric. Checked from the cheapest bound up, so that an impossible
@@ -436,8 +480,9 @@ fn analyse(
         rk_steps = rk_steps.saturating_add(steps);
     }
     crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)?;
-    let report =
-        py.detach(|| guard(|| analyze(robot, deployment, options).map_err(|e| Failure::from(&e))))?;
+    let report = py.detach(|| {
+        guard(|| analyze(robot, deployment, model, options).map_err(|e| Failure::from(&e)))
+    })?;
     Ok(PyFtlResult::of(&report, deployment))
 }
 
@@ -446,19 +491,21 @@ impl PyRobot {
     /// Solves every step of ``deployment`` (each warm-started from the previous one) and
     /// returns its follow-the-leader analysis (FtlResult): E of eq. 14 and where it happens,
     /// the exact-FTL verdict, λ, the profile. Solver options as keywords (see
-    /// ``Robot.solve``). Raises InputError for a deployment that does not fit the robot,
-    /// SolveError (with ``step``, ``t`` and ``residual``) when a step does not converge,
-    /// MemoryError when the run (every step's shape, ``samples`` points each) cannot fit in
-    /// memory. Releases the GIL.
-    #[pyo3(signature = (deployment, **options))]
+    /// ``Robot.solve``). ``loads`` (a Loads, or None) act at every step, as in ``cannula ftl``
+    /// for a file with ``[loads]`` (docs/loads.md); ``unloaded_ftl_error`` then gives E without
+    /// them. Raises InputError for a deployment that does not fit the robot, SolveError (with
+    /// ``step``, ``t`` and ``residual``) when a step does not converge, MemoryError when the
+    /// run (every step's shape, ``samples`` points each) cannot fit in memory. Releases the GIL.
+    #[pyo3(signature = (deployment, *, loads=None, **options))]
     fn ftl(
         &self,
         py: Python<'_>,
         deployment: &PyDeployment,
+        loads: Option<&PyLoads>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyFtlResult> {
         let o = crate::args::options(options)?;
-        analyse(py, &self.inner, &deployment.inner, &o)
+        analyse(py, &self.inner, &deployment.inner, &model_of(loads), &o)
     }
 }
 
@@ -472,7 +519,6 @@ fn ftl_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFtlResult> {
     let o = crate::args::options(options)?;
-    loaded.refuse_loads("ftl")?;
     let d = loaded
         .file
         .deployment
@@ -486,7 +532,8 @@ fn ftl_file(
             key: "deployment".into(),
             file: Some(loaded.label.clone()),
         })?;
-    analyse(py, &loaded.robot, d, &o).map_err(|e| crate::solve::labelled(py, e, &loaded.label))
+    analyse(py, &loaded.robot, d, &loaded.file.model, &o)
+        .map_err(|e| crate::solve::labelled(py, e, &loaded.label))
 }
 
 /// Registers the classes and functions.

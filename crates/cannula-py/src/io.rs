@@ -13,6 +13,7 @@ use pyo3::types::PyTuple;
 
 use crate::errors::Failure;
 use crate::ftl::PyDeployment;
+use crate::loads::{loads_of, PyLoads};
 use crate::model::{PyConfiguration, PyRobot};
 
 /// The contents of an input file (docs/python.md, "Input files"): ``robot``,
@@ -31,25 +32,6 @@ impl PyInput {
             robot: Arc::new(file.robot.clone()),
             file,
             label,
-        }
-    }
-
-    /// Refuses a file whose `[loads]` are not all zero: the package solves the unloaded
-    /// model only, and `command` on the command line would model them (docs/python.md,
-    /// "Loads"), so solving without them would give other numbers silently.
-    pub fn refuse_loads(&self, command: &str) -> Result<(), Failure> {
-        match &self.file.loads {
-            Some(loads) if !loads.is_zero() => Err(Failure::Input {
-                message: format!(
-                    "{}: loads: the Python package models no external load yet; `cannula \
-                     {command} {}` models this file's `[loads]` (docs/loads.md), or remove \
-                     the table to solve the unloaded robot",
-                    self.label, self.label
-                ),
-                key: "loads".into(),
-                file: Some(self.label.clone()),
-            }),
-            _ => Ok(()),
         }
     }
 }
@@ -79,6 +61,11 @@ impl PyInput {
             .clone()
             .map(|inner| PyDeployment { inner })
     }
+    /// The file's ``[loads]`` (a Loads), or None: the model every call on this Input uses.
+    #[getter]
+    fn loads(&self) -> Option<PyLoads> {
+        loads_of(&self.file.model)
+    }
     /// The file's label (its path as given).
     #[getter]
     fn label(&self) -> String {
@@ -93,9 +80,7 @@ impl PyInput {
             self.file.configuration.as_ref(),
             self.file.deployment.as_ref(),
         );
-        if let Some(loads) = &self.file.loads {
-            text.push_str(&input::loads_to_toml_string(loads));
-        }
+        text.push_str(&input::model_to_toml_string(&self.file.model));
         text
     }
 

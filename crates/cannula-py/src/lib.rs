@@ -4,6 +4,7 @@
 //! - [`errors`]: `InputError`, `SolveError` and the conversion of library errors;
 //! - [`args`]: reading arrays and solver options, making numpy results;
 //! - [`model`]: `Tube`, `Robot`, `Configuration`;
+//! - [`loads`]: `Loads` (the loaded model's input; `loads=` on `solve` and `ftl`);
 //! - [`io`]: `load`, `loads`, `Input`;
 //! - [`solve`]: `Robot.solve`, `Robot.solve_many`, `Solution`, `cannula.solve`;
 //! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult`;
@@ -17,6 +18,7 @@ mod bench;
 mod errors;
 mod ftl;
 mod io;
+mod loads;
 mod model;
 mod solve;
 
@@ -30,6 +32,8 @@ fn _cannula(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyTube>()?;
     m.add_class::<model::PyRobot>()?;
     m.add_class::<model::PyConfiguration>()?;
+    m.add_class::<loads::PyLoads>()?;
+    m.add_function(wrap_pyfunction!(model::_tube_from_kwargs, m)?)?;
     io::register(m)?;
     solve::register(m)?;
     ftl::register(m)?;

@@ -4,11 +4,11 @@
 
 use std::sync::Arc;
 
-use cannula::model::shear_modulus;
+use cannula::model::{ConstantCurvature, Precurvature, StiffnessKeys};
 use cannula::{Configuration, Robot, Rotation, Tube};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyList, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::args::{array1, vector};
 use crate::errors::Failure;
@@ -27,129 +27,13 @@ pub struct PyTube {
     pub inner: Tube,
 }
 
-/// A number that must be positive (NaN is not).
-fn positive(key: &str, x: f64) -> Result<f64, Failure> {
-    if x > 0.0 && x.is_finite() {
-        Ok(x)
-    } else {
-        Err(Failure::input(key, format!("must be positive, got {x}")))
-    }
-}
-
-/// The stiffness keywords of a tube, as given.
-struct Stiffness {
-    bending: Option<f64>,
-    torsional: Option<f64>,
-    youngs: Option<f64>,
-    poisson: Option<f64>,
-    shear: Option<f64>,
-    outer: Option<f64>,
-    inner: Option<f64>,
-}
-
-impl Stiffness {
-    /// A tube of `length` and `curvature` with this stiffness, following the input-file rules.
-    fn tube(&self, length: f64, curvature: f64) -> Result<Tube, Failure> {
-        let direct: Vec<&str> = [
-            ("bending_stiffness", self.bending),
-            ("torsional_stiffness", self.torsional),
-        ]
-        .iter()
-        .filter(|(_, v)| v.is_some())
-        .map(|(k, _)| *k)
-        .collect();
-        let material: Vec<&str> = [
-            ("youngs_modulus", self.youngs),
-            ("poisson_ratio", self.poisson),
-            ("shear_modulus", self.shear),
-        ]
-        .iter()
-        .filter(|(_, v)| v.is_some())
-        .map(|(k, _)| *k)
-        .collect();
-        match (direct.first(), material.first()) {
-            (Some(d), Some(m)) => Err(Failure::input(
-                "",
-                format!(
-                    "give the stiffness either directly (`bending_stiffness`, `torsional_stiffness`) or from \
-                     the material (`youngs_modulus`, `poisson_ratio` or `shear_modulus`, `outer_diameter`, \
-                     `inner_diameter`), not both; found `{d}` and `{m}`"
-                ),
-            )),
-            (None, None) => Err(Failure::input(
-                "",
-                "missing stiffness: give `bending_stiffness` and `torsional_stiffness`, or `youngs_modulus`, \
-                 `poisson_ratio` (or `shear_modulus`), `outer_diameter` and `inner_diameter`",
-            )),
-            (Some(d), None) => {
-                let needed = |key: &str, v: Option<f64>| {
-                    v.ok_or_else(|| Failure::input(key, format!("missing (needed with `{d}`)")))
-                };
-                let ei = needed("bending_stiffness", self.bending)?;
-                let gj = needed("torsional_stiffness", self.torsional)?;
-                let mut t = Tube::new(length, curvature, ei, gj);
-                t.outer_diameter = self.outer;
-                t.inner_diameter = self.inner;
-                Ok(t)
-            }
-            (None, Some(m)) => self.material_tube(length, curvature, m),
-        }
-    }
-
-    fn material_tube(&self, length: f64, curvature: f64, first: &str) -> Result<Tube, Failure> {
-        let needed = |key: &str, v: Option<f64>| {
-            v.ok_or_else(|| Failure::input(key, format!("missing (needed with `{first}`)")))
-        };
-        let e = positive("youngs_modulus", needed("youngs_modulus", self.youngs)?)?;
-        let g = match (self.poisson, self.shear) {
-            (Some(_), Some(_)) => {
-                return Err(Failure::input(
-                    "",
-                    "give `poisson_ratio` or `shear_modulus`, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(Failure::input(
-                    "poisson_ratio",
-                    "missing (or `shear_modulus`), needed with `youngs_modulus`",
-                ))
-            }
-            (Some(nu), None) => {
-                if !(nu > -1.0 && nu <= 0.5) {
-                    return Err(Failure::input(
-                        "poisson_ratio",
-                        format!("must be in (-1, 0.5], got {nu}"),
-                    ));
-                }
-                shear_modulus(e, nu)
-            }
-            (None, Some(g)) => positive("shear_modulus", g)?,
-        };
-        let od = positive("outer_diameter", needed("outer_diameter", self.outer)?)?;
-        let id = needed("inner_diameter", self.inner)?;
-        if id.is_nan() || id < 0.0 {
-            return Err(Failure::input(
-                "inner_diameter",
-                format!("must not be negative, got {id}"),
-            ));
-        }
-        if id >= od {
-            return Err(Failure::input(
-                "inner_diameter",
-                format!("{id} is not below the outer diameter {od}"),
-            ));
-        }
-        Ok(Tube::from_material(length, curvature, e, g, od, id))
-    }
-}
-
 #[pymethods]
 impl PyTube {
     #[new]
     #[pyo3(signature = (
         length, curvature, bending_stiffness=None, torsional_stiffness=None, curved_length=None,
         torsion=0.0, name=None, youngs_modulus=None, poisson_ratio=None, shear_modulus=None,
-        outer_diameter=None, inner_diameter=None
+        outer_diameter=None, inner_diameter=None, density=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -165,20 +49,26 @@ impl PyTube {
         shear_modulus: Option<f64>,
         outer_diameter: Option<f64>,
         inner_diameter: Option<f64>,
+        density: Option<f64>,
     ) -> PyResult<Self> {
-        let stiffness = Stiffness {
-            bending: bending_stiffness,
-            torsional: torsional_stiffness,
-            youngs: youngs_modulus,
-            poisson: poisson_ratio,
-            shear: shear_modulus,
-            outer: outer_diameter,
-            inner: inner_diameter,
+        let keys = StiffnessKeys {
+            bending_stiffness,
+            torsional_stiffness,
+            youngs_modulus,
+            poisson_ratio,
+            shear_modulus,
+            outer_diameter,
+            inner_diameter,
         };
-        let mut tube = stiffness.tube(length, curvature)?;
+        // The library's rules for the stiffness keys, as for a file's [[tubes]].
+        let stiffness = keys
+            .resolve()
+            .map_err(|e| Failure::input(e.key().unwrap_or(""), e.to_string()))?;
+        let precurvature =
+            Precurvature::constant(curved_length.unwrap_or(length), curvature, torsion);
+        let mut tube = Tube::with_stiffness(length, precurvature, &stiffness);
         tube.name = name;
-        tube.curved_length = curved_length.unwrap_or(length);
-        tube.torsion = torsion;
+        tube.density = density;
         tube.validate(0).map_err(|e| match e {
             cannula::ModelError::Tube { key, problem, .. } => Failure::input(key, problem),
             other => Failure::from(&other),
@@ -198,18 +88,23 @@ impl PyTube {
     }
     /// Length of the distal precurved part (m).
     #[getter]
-    fn curved_length(&self) -> f64 {
-        self.inner.curved_length
+    fn curved_length(&self) -> Option<f64> {
+        self.form().map(|c| c.curved_length)
     }
     /// Precurvature κ of the curved part (1/m).
     #[getter]
-    fn curvature(&self) -> f64 {
-        self.inner.curvature
+    fn curvature(&self) -> Option<f64> {
+        self.form().map(|c| c.curvature)
     }
     /// Precurved torsion τ of the curved part (1/m).
     #[getter]
-    fn torsion(&self) -> f64 {
-        self.inner.torsion
+    fn torsion(&self) -> Option<f64> {
+        self.form().map(|c| c.torsion)
+    }
+    /// Density ρ (kg/m³), or None.
+    #[getter]
+    fn density(&self) -> Option<f64> {
+        self.inner.density
     }
     /// Bending stiffness EI (N·m²), given or computed from the material.
     #[getter]
@@ -239,9 +134,10 @@ impl PyTube {
             .as_ref()
             .map(|n| format!("name={n:?}, "))
             .unwrap_or_default();
+        let c = self.form().unwrap_or(STRAIGHT);
         format!(
             "Tube({name}length={}, curvature={}, torsion={}, curved_length={}, bending_stiffness={}, torsional_stiffness={})",
-            t.length, t.curvature, t.torsion, t.curved_length, t.bending_stiffness, t.torsional_stiffness
+            t.length, c.curvature, c.torsion, c.curved_length, t.bending_stiffness, t.torsional_stiffness
         )
     }
 
@@ -249,24 +145,49 @@ impl PyTube {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let t = &slf.get().inner;
-        let none = py.None();
-        let args = (
-            t.length,
-            t.curvature,
-            t.bending_stiffness,
-            t.torsional_stiffness,
-            t.curved_length,
-            t.torsion,
-            t.name.clone(),
-            none.clone_ref(py),
-            none.clone_ref(py),
-            none,
-            t.outer_diameter,
-            t.inner_diameter,
-        )
-            .into_pyobject(py)?;
-        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+        let c = slf.get().form().unwrap_or(STRAIGHT);
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("length", t.length)?;
+        kwargs.set_item("curvature", c.curvature)?;
+        kwargs.set_item("bending_stiffness", t.bending_stiffness)?;
+        kwargs.set_item("torsional_stiffness", t.torsional_stiffness)?;
+        kwargs.set_item("curved_length", c.curved_length)?;
+        kwargs.set_item("torsion", c.torsion)?;
+        kwargs.set_item("name", t.name.clone())?;
+        kwargs.set_item("outer_diameter", t.outer_diameter)?;
+        kwargs.set_item("inner_diameter", t.inner_diameter)?;
+        kwargs.set_item("density", t.density)?;
+        let restore = py
+            .import("cannula._cannula")?
+            .getattr("_tube_from_kwargs")?;
+        let args = PyTuple::new(py, [kwargs])?;
+        PyTuple::new(py, [restore, args.into_any()])
     }
+}
+
+/// The straight constant form, for a tube given in another form.
+const STRAIGHT: ConstantCurvature = ConstantCurvature {
+    curved_length: 0.0,
+    curvature: 0.0,
+    torsion: 0.0,
+};
+
+impl PyTube {
+    /// The tube's constant form, when its precurvature is given in it.
+    fn form(&self) -> Option<ConstantCurvature> {
+        self.inner.precurvature.constant_form()
+    }
+}
+
+/// Unpickles a Tube: the constructor with keyword arguments.
+#[pyfunction]
+pub fn _tube_from_kwargs(py: Python<'_>, kwargs: &Bound<'_, PyDict>) -> PyResult<PyTube> {
+    let tube = py.import("cannula._cannula")?.getattr("Tube")?;
+    Ok(tube
+        .call((), Some(kwargs))?
+        .cast_into::<PyTube>()?
+        .get()
+        .clone())
 }
 
 /// A set of nested tubes, innermost first: ``Robot([inner, …, outer])``. Checks each tube and,
@@ -326,8 +247,26 @@ impl PyRobot {
 
     /// The bifurcation parameter λ of eq. 13 for the two tubes overlapped over ``length`` (m);
     /// None unless the robot has exactly two tubes. No bifurcation occurs for λ < π²/4.
-    fn bifurcation_parameter(&self, length: f64) -> Option<f64> {
-        self.inner.bifurcation_parameter(length)
+    /// InputError for a length that is not finite, negative, or longer than the shorter tube
+    /// (the tubes cannot overlap over more).
+    fn bifurcation_parameter(&self, length: f64) -> PyResult<Option<f64>> {
+        let shortest = self
+            .inner
+            .tubes()
+            .iter()
+            .map(|t| t.length)
+            .fold(f64::INFINITY, f64::min);
+        if !(length.is_finite() && (0.0..=shortest).contains(&length)) {
+            return Err(Failure::input(
+                "length",
+                format!(
+                    "must be an overlapped length in [0, {shortest}] m (the shorter tube's \
+                     length), got {length}"
+                ),
+            )
+            .into());
+        }
+        Ok(self.inner.bifurcation_parameter(length))
     }
 
     fn __len__(&self) -> usize {

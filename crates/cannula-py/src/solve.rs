@@ -1,13 +1,18 @@
 //! Solving configurations: `robot.solve(...)` → `Solution`, `robot.solve_many(...)` (many
 //! configurations in parallel, without the GIL) and `cannula.solve(loaded)`.
 //!
-//! `robot.solve` is the library's `cannula::solve` with the same options as the CLI, so its
-//! numbers are those of `cannula solve --json`, bit for bit.
+//! `robot.solve` goes through the library's model seam (`cannula::Model`, the torsion model or,
+//! with `loads=`, the loaded model) with the same options as the CLI, so its numbers are those
+//! of `cannula solve --json`, bit for bit.
 
 use std::sync::Arc;
 
+use cannula::geometry::DenseCurve;
 use cannula::mechanics::torsion::integration_steps;
-use cannula::{solve, Configuration, Robot, Rotation, Solution, Solver, SolverOptions};
+use cannula::model::limits::MAX_INTEGRATION_STEPS;
+use cannula::{
+    Configuration, Equilibrium, Mechanics, Model, ModelShape, Robot, Rotation, SolverOptions,
+};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -16,6 +21,7 @@ use rayon::prelude::*;
 use crate::args::{array, array1, matrix, vector};
 use crate::errors::{guard, Failure};
 use crate::io::PyInput;
+use crate::loads::{loads_of, model_of, PyLoads};
 use crate::model::{configuration, PyConfiguration, PyRobot};
 
 /// Rows of `solve_many` solved one after the other by one task, each warm-started from the
@@ -26,11 +32,12 @@ pub const CHUNK: usize = 256;
 /// positions at any arc length are evaluated on the integrator's own interpolant, not
 /// interpolated between samples. Every array returned is new and owns its memory.
 ///
-/// Pickles as its robot, configuration and solver options; unpickling solves again, which
-/// gives the same numbers (the solver is deterministic).
+/// Pickles as its robot, configuration, loads and solver options; unpickling solves again,
+/// which gives the same numbers (the solver is deterministic).
 #[pyclass(module = "cannula", name = "Solution", frozen)]
 pub struct PySolution {
-    sol: Solution,
+    sol: ModelShape,
+    model: Model,
     robot: Arc<Robot>,
     config: Configuration,
     options: SolverOptions,
@@ -51,11 +58,11 @@ fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-/// Most Runge–Kutta steps one integration may take (about 0.5 kB of dense output each). A
-/// physical robot needs hundreds (κ·L / 0.3 rad per step); a configuration that needs more
-/// than this is refused before the solver starts, instead of running for hours or
-/// exhausting memory.
-pub const MAX_STEPS: usize = 1_000_000;
+/// Most Runge–Kutta steps one integration may take: the library's own bound
+/// (docs/limits.md). A physical robot needs hundreds (κ·L / 0.3 rad per step); a configuration
+/// that needs more is refused before the solver starts (checked here, with the GIL, so that
+/// nothing is released that the library would refuse anyway).
+pub const MAX_STEPS: usize = MAX_INTEGRATION_STEPS;
 
 /// Refuses `config` (valid for `robot`) if one integration needs more than [`MAX_STEPS`];
 /// otherwise returns the number of steps it needs.
@@ -84,23 +91,39 @@ pub fn check_cost(
     Ok(steps)
 }
 
-/// Solves `config` (checked against `robot` first) without the GIL.
+/// Solves `config` (checked against `robot` first) under `model` without the GIL.
 fn solve_one(
     py: Python<'_>,
     robot: &Arc<Robot>,
     config: Configuration,
+    model: Model,
     options: SolverOptions,
 ) -> PyResult<PySolution> {
     config.validate(robot, "").map_err(|e| Failure::from(&e))?;
+    model.validate(robot).map_err(|e| Failure::from(&e))?;
     check_cost(robot, &config, &options)?;
-    let sol =
-        py.detach(|| guard(|| solve(robot, &config, &options).map_err(|e| Failure::from(&e))))?;
+    let sol = py.detach(|| {
+        guard(|| {
+            model
+                .solve(robot, &config, &options)
+                .map_err(|e| Failure::from(&e))
+        })
+    })?;
     Ok(PySolution {
         sol,
+        model,
         robot: Arc::clone(robot),
         config,
         options,
     })
+}
+
+/// A (6, n) matrix as a numpy array, rows first.
+fn matrix6<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
+    let rows: Vec<f64> = (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)]))
+        .collect();
+    array(py, &rows, &[m.nrows(), m.ncols()])
 }
 
 /// Arc lengths for `positions`/`frames`: a number or a 1-D array, each finite and in [0, L].
@@ -204,7 +227,59 @@ impl PySolution {
         d.set_item("residual", st.residual)?;
         d.set_item("continuation_stages", st.continuation_stages)?;
         d.set_item("jacobian_determinant", st.jacobian_determinant)?;
+        d.set_item("load_steps", st.load_steps)?;
         Ok(d)
+    }
+
+    /// The Jacobi test of the equilibrium (docs/stability.md), as ``stability`` in
+    /// ``cannula solve --json``: a dict with ``stable`` (bool), ``conjugate_points`` (m, sorted)
+    /// and ``measure``; None for a model without a test.
+    #[getter]
+    fn stability<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(st) = self.sol.stability() else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("stable", st.stable)?;
+        d.set_item("conjugate_points", array1(py, &st.conjugate_points))?;
+        d.set_item("measure", st.measure)?;
+        Ok(Some(d))
+    }
+
+    /// The internal force n(0) at the base (N, base frame), shape (3,): what the robot
+    /// transmits to its base; zero without loads.
+    #[getter]
+    fn base_force<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.sol.base_force().as_slice())
+    }
+
+    /// The internal moment m(0) at the base (N·m, base frame), shape (3,); zero without loads.
+    #[getter]
+    fn base_moment<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.sol.base_moment().as_slice())
+    }
+
+    /// The loads the configuration was solved under (a Loads), or None for the torsion model.
+    #[getter]
+    fn loads(&self) -> Option<PyLoads> {
+        loads_of(&self.model)
+    }
+
+    /// The tip compliance, shape (6, 6): rows and columns [x, y, z, θx, θy, θz], mapping a
+    /// small change of [tip_force; tip_moment] to the change of [tip position; tip rotation
+    /// vector] (``tip_compliance`` of ``cannula solve --json --compliance``). Releases the GIL.
+    fn compliance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let s = self.sensitivity(py)?;
+        let c = nalgebra::DMatrix::from_iterator(6, 6, s.tip_compliance.iter().copied());
+        Ok(matrix6(py, &c))
+    }
+
+    /// The actuation Jacobian, shape (6, 2N): columns [extension_1..N, rotation_1..N] (the
+    /// rotation input the configuration uses), rows as ``compliance`` (``actuation_jacobian``
+    /// of ``cannula solve --json --jacobian``). Releases the GIL.
+    fn actuation_jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let s = self.sensitivity(py)?;
+        Ok(matrix6(py, &s.actuation_jacobian))
     }
 
     /// ``points`` evenly spaced samples from 0 to L, ends included: ``(s, positions)`` with
@@ -274,7 +349,7 @@ impl PySolution {
         )
     }
 
-    /// Pickles as (robot, configuration, options); unpickling solves again.
+    /// Pickles as (robot, configuration, options, loads); unpickling solves again.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let me = slf.get();
@@ -285,22 +360,46 @@ impl PySolution {
             me.robot(),
             me.configuration(),
             options_dict(py, &me.options)?,
+            me.loads(),
         )
             .into_pyobject(py)?;
         PyTuple::new(py, [restore, args.into_any()])
     }
 }
 
-/// Unpickles a Solution: solves `configuration` of `robot` with `options` again.
+impl PySolution {
+    /// The compliance and actuation Jacobian of this solution, without the GIL.
+    fn sensitivity(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<cannula::mechanics::loaded::sensitivity::Sensitivity> {
+        let run = || {
+            let mut solver = self
+                .model
+                .solver(&self.options)
+                .map_err(|e| Failure::from(&e))?;
+            solver
+                .sensitivity(&self.robot, &self.config, &self.sol)
+                .map_err(|e| Failure::from(&e))
+        };
+        Ok(py.detach(|| guard(run))?)
+    }
+}
+
+/// Unpickles a Solution: solves `configuration` of `robot` with `options` (under `loads`)
+/// again.
 #[pyfunction]
+#[pyo3(signature = (robot, configuration, options, loads=None))]
 fn _solution_from_state(
     py: Python<'_>,
     robot: &PyRobot,
     configuration: &PyConfiguration,
     options: &Bound<'_, PyDict>,
+    loads: Option<&PyLoads>,
 ) -> PyResult<PySolution> {
     let o = crate::args::options(Some(options))?;
-    solve_one(py, &robot.inner, configuration.inner.clone(), o)
+    let model = model_of(loads);
+    solve_one(py, &robot.inner, configuration.inner.clone(), model, o)
 }
 
 /// Solves `configs` (already checked) in chunks of [`CHUNK`] rows in parallel; within a
@@ -309,6 +408,7 @@ fn _solution_from_state(
 pub fn tips(
     robot: &Robot,
     configs: &[Configuration],
+    model: &Model,
     options: &SolverOptions,
     warm: bool,
 ) -> Result<Vec<f64>, Failure> {
@@ -316,13 +416,13 @@ pub fn tips(
         .par_chunks(CHUNK)
         .enumerate()
         .map(|(c, chunk)| {
-            let mut solver = Solver::new(options.clone()).map_err(|e| Failure::from(&e))?;
+            let mut solver = model.solver(options).map_err(|e| Failure::from(&e))?;
             let mut out = Vec::with_capacity(3 * chunk.len());
-            let mut prev: Option<Solution> = None;
+            let mut prev: Option<ModelShape> = None;
             for (i, config) in chunk.iter().enumerate() {
                 let row = c * CHUNK + i;
                 let result = match (&prev, warm) {
-                    (Some(p), true) => solver.solve_warm(robot, config, p),
+                    (Some(p), true) => solver.solve_warm(robot, config, p, &chunk[i - 1]),
                     _ => solver.solve(robot, config),
                 };
                 let sol = result.map_err(|e| {
@@ -429,18 +529,21 @@ impl PyRobot {
     /// ψ_i(0) and ``actuator_rotation`` α_i (rad), one value per tube (lists or arrays), or a
     /// Configuration as the first argument. Keyword options: ``tolerance`` (rad, default
     /// 1e-11), ``max_iterations`` (30), ``max_step`` (m, 0.02), ``max_step_angle`` (rad, 0.3),
-    /// ``continuation`` (True), ``prefer_stable`` (True); see docs/solver.md.
+    /// ``continuation`` (True), ``prefer_stable`` (True); see docs/solver.md. ``loads`` (a
+    /// Loads, or None) solves under external loads with the loaded model (docs/loads.md), as
+    /// ``cannula solve`` does for a file with ``[loads]``.
     ///
     /// Raises InputError (a bad shape, NaN, an extension beyond a tube's length, a bad
-    /// option; checked before the solver runs) or SolveError (no convergence, with
-    /// ``residual``). Releases the GIL while it solves.
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, **options))]
+    /// option, loads the robot cannot carry; checked before the solver runs) or SolveError
+    /// (no convergence, with ``residual``). Releases the GIL while it solves.
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, loads=None, **options))]
     fn solve(
         &self,
         py: Python<'_>,
         extension: &Bound<'_, PyAny>,
         rotation: Option<&Bound<'_, PyAny>>,
         actuator_rotation: Option<&Bound<'_, PyAny>>,
+        loads: Option<&PyLoads>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySolution> {
         let o = crate::args::options(options)?;
@@ -448,7 +551,7 @@ impl PyRobot {
             Ok(c) if rotation.is_none() && actuator_rotation.is_none() => c.get().inner.clone(),
             _ => configuration(extension, rotation, actuator_rotation)?,
         };
-        solve_one(py, &self.inner, config, o)
+        solve_one(py, &self.inner, config, model_of(loads), o)
     }
 
     /// Solves M configurations given as arrays of shape (M, N) (``extension`` and one of
@@ -460,7 +563,7 @@ impl PyRobot {
     /// so the result does not depend on ``threads``; with ``warm_start=False`` every row is
     /// ``robot.solve(row).tip_position`` exactly. Every row is checked before any is solved;
     /// the first row that does not converge raises SolveError with ``row``.
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, **options))]
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, loads=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve_many<'py>(
         &self,
@@ -470,9 +573,12 @@ impl PyRobot {
         actuator_rotation: Option<&Bound<'py, PyAny>>,
         threads: Option<i64>,
         warm_start: bool,
+        loads: Option<&PyLoads>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let o = crate::args::options(options)?;
+        let model = model_of(loads);
+        model.validate(&self.inner).map_err(|e| Failure::from(&e))?;
         let pool = match threads {
             None => None,
             Some(t) if t > crate::args::MAX_THREADS => {
@@ -496,7 +602,15 @@ impl PyRobot {
         };
         let b = arrays(&self.inner, extension, rotation, actuator_rotation)?;
         let robot = &self.inner;
-        let run = || tips(robot, &configurations(robot, &b, &o)?, &o, warm_start);
+        let run = || {
+            tips(
+                robot,
+                &configurations(robot, &b, &o)?,
+                &model,
+                &o,
+                warm_start,
+            )
+        };
         let flat = py.detach(|| {
             guard(|| match &pool {
                 Some(pool) => pool.install(run),
@@ -517,7 +631,6 @@ fn solve_file(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySolution> {
     let o = crate::args::options(options)?;
-    loaded.refuse_loads("solve")?;
     let config = loaded
         .file
         .configuration
@@ -531,7 +644,8 @@ fn solve_file(
             key: "configuration".into(),
             file: Some(loaded.label.clone()),
         })?;
-    solve_one(py, &loaded.robot, config, o).map_err(|e| labelled(py, e, &loaded.label))
+    let model = loaded.file.model.clone();
+    solve_one(py, &loaded.robot, config, model, o).map_err(|e| labelled(py, e, &loaded.label))
 }
 
 /// `e` with the file's label before its message, as the CLI prints it.

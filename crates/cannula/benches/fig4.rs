@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
     let options = SolverOptions::default();
     let r = paper_pair(12.0);
     let d = deployment(160.0);
-    let one = analyze(&r, &d, &options).unwrap();
+    let one = analyze(&r, &d, &cannula::Model::Torsion, &options).unwrap();
     println!(
         "Fig. 4 point κ = 12, 160°: E = {:.6e} m, λ = {:?}",
         one.error.value, one.exact.bifurcation_parameter
@@ -40,21 +40,42 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("fig4");
     g.sample_size(10);
     g.bench_function("one point (κ = 12, 160°, 200 × 1000), all cores", |b| {
-        b.iter(|| black_box(analyze(&r, &d, &options).unwrap().error.value))
+        b.iter(|| {
+            black_box(
+                analyze(&r, &d, &cannula::Model::Torsion, &options)
+                    .unwrap()
+                    .error
+                    .value,
+            )
+        })
     });
     let single = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     g.bench_function("one point, E on one thread", |b| {
-        b.iter(|| single.install(|| black_box(analyze(&r, &d, &options).unwrap().error.value)))
+        b.iter(|| {
+            single.install(|| {
+                black_box(
+                    analyze(&r, &d, &cannula::Model::Torsion, &options)
+                        .unwrap()
+                        .error
+                        .value,
+                )
+            })
+        })
     });
     let all = angles();
     g.bench_function("one curve (κ = 12, 44 angles), all cores", |b| {
         b.iter(|| {
             let e: Vec<f64> = all
                 .par_iter()
-                .map(|&a| analyze(&r, &deployment(a), &options).unwrap().error.value)
+                .map(|&a| {
+                    analyze(&r, &deployment(a), &cannula::Model::Torsion, &options)
+                        .unwrap()
+                        .error
+                        .value
+                })
                 .collect();
             black_box(e)
         })

@@ -52,7 +52,13 @@ fn exact_deployment(steps: usize) -> (Vec<Solution>, Vec<f64>) {
             w(1.0, [0.12, 0.06]),
         ],
     };
-    let run = run_deployment(&robot, &d, &SolverOptions::default()).expect("deployment");
+    let run = run_deployment(
+        &robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .expect("deployment");
     (run.solutions, run.times)
 }
 

@@ -37,13 +37,13 @@ fn bench(c: &mut Criterion) {
         let d = together(steps, samples);
         g.bench_function(format!("one E evaluation, {steps} × {samples}"), |b| {
             b.iter(|| {
-                let run = run_deployment(&robot, &d, &options).unwrap();
+                let run = run_deployment(&robot, &d, &cannula::Model::Torsion, &options).unwrap();
                 black_box(ftl_error(&run.solutions, &run.times, samples).value)
             })
         });
     }
     let fast = fast_optimize_settings();
-    let r = optimize(&robot, &target, &fast, &options).unwrap();
+    let r = optimize(&robot, &target, &fast, &cannula::Model::Torsion, &options).unwrap();
     println!(
         "fast setting: E = {:.4e} m (together {:.4e} m), {} evaluations",
         r.ftl_error,
@@ -54,7 +54,7 @@ fn bench(c: &mut Criterion) {
     // 200 × 1000 on an optimised deployment, where many pairs nearly tie.
     let mut best = r.deployment.clone();
     (best.steps, best.samples) = (200, 1000);
-    let run = run_deployment(&robot, &best, &options).unwrap();
+    let run = run_deployment(&robot, &best, &cannula::Model::Torsion, &options).unwrap();
     for (name, relative) in [("cannula ftl's 1e-9", 1e-9), ("the search's 1e-4", 1e-4)] {
         g.bench_function(
             format!("metric of an optimised 200 × 1000 deployment, tolerance {name}"),
@@ -68,7 +68,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("optimize, fast setting (K = 1, 80 evaluations)", |b| {
         b.iter(|| {
             black_box(
-                optimize(&robot, &target, &fast, &options)
+                optimize(&robot, &target, &fast, &cannula::Model::Torsion, &options)
                     .unwrap()
                     .ftl_error,
             )

@@ -28,13 +28,19 @@ fn bench(c: &mut Criterion) {
         |b| b.iter(|| black_box(solver.solve(black_box(&pair), black_box(&hard)).unwrap())),
     );
     c.bench_function("paper pair: branches, 1000 points", |b| {
-        b.iter(|| black_box(branches(&robot, &config, 1, 1000, &options).unwrap()))
+        b.iter(|| {
+            black_box(
+                branches(&robot, &config, 1, 1000, &cannula::Model::Torsion, &options).unwrap(),
+            )
+        })
     });
     let (robot3, config3) = nitinol_three();
     c.bench_function("nitinol three-tube: snap_free", |b| {
-        b.iter(|| black_box(snap_free(&robot3, &config3, &options).unwrap()))
+        b.iter(|| {
+            black_box(snap_free(&robot3, &config3, &cannula::Model::Torsion, &options).unwrap())
+        })
     });
-    let free = snap_free(&robot3, &config3, &options).unwrap();
+    let free = snap_free(&robot3, &config3, &cannula::Model::Torsion, &options).unwrap();
     println!(
         "nitinol three-tube: snap_free = {}, worst {:?}",
         free.snap_free, free.worst

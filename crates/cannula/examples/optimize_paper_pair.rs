@@ -38,6 +38,7 @@ fn main() {
         &target,
         None,
         &settings,
+        &cannula::Model::Torsion,
         &SolverOptions::default(),
         &|p| {
             if p.evaluations >= shown.load(Ordering::Relaxed) + 500 {

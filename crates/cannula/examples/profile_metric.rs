@@ -71,7 +71,14 @@ fn case(name: &str) -> (Robot, Deployment) {
             let target = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, a]);
             let fast = cannula::test_problems::fast_optimize_settings();
             let robot = paper_pair(12.0);
-            let r = optimize(&robot, &target, &fast, &SolverOptions::default()).expect("optimize");
+            let r = optimize(
+                &robot,
+                &target,
+                &fast,
+                &cannula::Model::Torsion,
+                &SolverOptions::default(),
+            )
+            .expect("optimize");
             let mut d = r.deployment.clone();
             (d.steps, d.samples) = (steps, samples);
             (robot, d)
@@ -90,7 +97,13 @@ fn main() {
     let brute = args.next().is_some_and(|a| a == "brute");
     let (robot, d) = case(&name);
     let start = Instant::now();
-    let run = run_deployment(&robot, &d, &SolverOptions::default()).expect("deployment");
+    let run = run_deployment(
+        &robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .expect("deployment");
     let solve = start.elapsed();
     let st = steps_of(&run);
     println!(
@@ -112,7 +125,7 @@ fn main() {
     );
     if brute {
         let dense = AtomicUsize::new(0);
-        let counted: Vec<Counted<cannula::Solution>> = run
+        let counted: Vec<Counted<cannula::ModelShape>> = run
             .solutions
             .iter()
             .map(|s| Counted {

@@ -37,7 +37,11 @@ pub mod study;
 pub mod test_problems;
 
 pub use analysis::ftl;
-pub use mechanics::torsion::{solve, Backbone, Solution, Solver, SolverOptions};
-pub use mechanics::{Equilibrium, Mechanics, SolveError, Stability, Stats};
+pub use geometry::Backbone;
+pub use mechanics::torsion::{solve, Solution, Solver};
+pub use mechanics::{
+    Equilibrium, Mechanics, Model, ModelShape, ModelSolver, SolveError, SolverOptions, Stability,
+    Stats,
+};
 pub use model::{Configuration, Deployment, ModelError, Robot, Rotation, Tube, Waypoint};
 pub use numerics::simd::allow_avx2;

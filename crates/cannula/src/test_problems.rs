@@ -40,10 +40,7 @@ pub fn paper_pair(kappa: f64) -> crate::Robot {
         .robot
         .tubes()
         .iter()
-        .map(|t| crate::Tube {
-            curvature: kappa,
-            ..t.clone()
-        })
+        .map(|t| t.clone().with_curvature(kappa))
         .collect();
     crate::Robot::new(tubes).expect("valid tubes")
 }

@@ -435,7 +435,13 @@ fn a_stop_between_two_steps_is_judged_exact() {
     };
     let k = deployment.waypoints[1].t * 200.0;
     assert!((k - k.round()).abs() > 0.1, "the stop is between two steps");
-    let report = cannula::ftl::analyze(&robot, &deployment, &SolverOptions::default()).unwrap();
+    let report = cannula::ftl::analyze(
+        &robot,
+        &deployment,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(report.error.value <= 1e-9, "E = {:e}", report.error.value);
     assert!(report.exact.possible, "{}", report.exact.reason);
 }

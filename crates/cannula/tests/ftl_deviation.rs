@@ -107,7 +107,13 @@ fn a_tube_turned_at_its_base_matches_the_closed_form() {
     // turned about z, so d_k(s) = 2 r(s) sin((θ_k − θ_1)/2).
     let (steps, points) = (12, 25);
     let dep = deployment((0.1, 0.0), (0.1, 1.2), steps, 50);
-    let run = run_deployment(&one_tube(12.0), &dep, &SolverOptions::default()).unwrap();
+    let run = run_deployment(
+        &one_tube(12.0),
+        &dep,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     let thetas: Vec<f64> = run.times.iter().map(|t| 1.2 * t).collect();
     let d = deviation_along(&run.solutions, points);
     let mut largest = 0.0f64;
@@ -128,7 +134,13 @@ fn a_tube_that_follows_the_leader_does_not_deviate() {
     // One circular tube extended at a fixed angle lays itself on its own arc.
     let (steps, points) = (20, 31);
     let dep = deployment((0.0, 0.4), (0.1, 0.4), steps, 50);
-    let run = run_deployment(&one_tube(12.0), &dep, &SolverOptions::default()).unwrap();
+    let run = run_deployment(
+        &one_tube(12.0),
+        &dep,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     let d = deviation_along(&run.solutions, points);
     for (k, dk) in d.iter().enumerate() {
         let earlier = if k == 0 {
@@ -162,7 +174,13 @@ fn the_worst_pair_is_at_least_the_error() {
         samples: 100,
         waypoints: vec![wp(0.0, 0.0), wp(1.0, 0.1)],
     };
-    let report = analyze(&robot, &dep, &SolverOptions::default()).unwrap();
+    let report = analyze(
+        &robot,
+        &dep,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     let w = report.error.worst.unwrap();
     let shapes = &report.run.solutions;
     let at = deviation_at(shapes, w.k2, &[w.s])[0];

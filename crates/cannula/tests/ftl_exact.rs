@@ -41,7 +41,7 @@ fn deployment(points: &[(f64, [f64; 2], [f64; 2])], actuator: bool) -> Deploymen
 }
 
 fn analyse(robot: &Robot, d: &Deployment) -> FtlReport {
-    analyze(robot, d, &opts()).unwrap()
+    analyze(robot, d, &cannula::Model::Torsion, &opts()).unwrap()
 }
 
 /// Fig. 3's sequence: 6 cm overlapped, then the inner tube alone to 12 cm.
@@ -193,7 +193,15 @@ fn a_helix_advanced_with_its_actuator_held_still_breaks_it() {
     // curvatures must lie in one plane: ψ_i(0) = α_i + τ·(curved length behind s = 0), so
     // α₁ − α₂ = τ·(e₁ − e₂) = 0.3.
     let target = Configuration::with_actuator_rotation(vec![0.12, 0.06], vec![0.3, 0.0]);
-    let p = plan(&robot, &target, STEPS, SAMPLES, &opts()).unwrap();
+    let p = plan(
+        &robot,
+        &target,
+        STEPS,
+        SAMPLES,
+        &cannula::Model::Torsion,
+        &opts(),
+    )
+    .unwrap();
     assert_eq!(p.strategy, Strategy::Sequential);
     assert!(p.report.exact.possible, "{}", p.report.exact.reason);
     assert!(

@@ -544,9 +544,17 @@ fn planned(
             })
             .collect(),
     };
-    run_deployment(robot, &d, &SolverOptions::default())
-        .unwrap()
-        .solutions
+    run_deployment(
+        robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap()
+    .solutions
+    .iter()
+    .map(|s| s.as_torsion().unwrap().clone())
+    .collect()
 }
 
 /// Fast against brute force on `shapes`, counting dense evaluations: (fast, brute force,

@@ -383,8 +383,9 @@ fn integers_are_accepted_as_numbers() {
     );
     let f = parse_str(&text, Format::Toml, FILE).unwrap();
     let t = &f.robot.tubes()[0];
+    let c = t.precurvature.constant_form().unwrap();
     assert_eq!(
-        (t.length, t.curved_length, t.curvature, t.torsion),
+        (t.length, c.curved_length, c.curvature, c.torsion),
         (1.0, 1.0, 2.0, 0.0)
     );
     assert_eq!((t.bending_stiffness, t.torsional_stiffness), (3.0, 4.0));

@@ -116,9 +116,13 @@ fn boundary_conditions_and_the_moment_balance_hold() {
                 cannula::Rotation::Base(v) => assert!((psi0 - v[i]).abs() < 1e-10),
                 cannula::Rotation::Actuator(a) => {
                     let d = tubes[i].length - ext[i];
-                    let held_curved = (tubes[i].curved_length - ext[i]).max(0.0);
+                    let held_curved =
+                        (tubes[i].precurvature.constant_form().unwrap().curved_length - ext[i])
+                            .max(0.0);
                     let m0 = sol.torsional_strain(i, 0.0).unwrap();
-                    let alpha = psi0 - d * m0 - tubes[i].torsion * held_curved;
+                    let alpha = psi0
+                        - d * m0
+                        - tubes[i].precurvature.constant_form().unwrap().torsion * held_curved;
                     let diff = (alpha - a[i] + std::f64::consts::PI)
                         .rem_euclid(std::f64::consts::TAU)
                         - std::f64::consts::PI;

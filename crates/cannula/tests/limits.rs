@@ -30,7 +30,13 @@ fn a_precurved_tube_coming_out_behind_the_tip_is_not_exact() {
     // Tube 2 (precurved) comes out at the last step, behind the 100-mm-long straight tube.
     let f = load_repro("ftl_exact_verdict_wrong.toml");
     let d = f.deployment.unwrap();
-    let r = analyze(&f.robot, &d, &SolverOptions::default()).unwrap();
+    let r = analyze(
+        &f.robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(r.error.value > 4e-4, "E = {:e}", r.error.value);
     assert!(!r.exact.possible, "{}", r.exact.reason);
     match &r.exact.violations[0] {
@@ -59,7 +65,13 @@ fn a_stop_between_two_steps_is_exact() {
     // The Sec. V.E sequence, stopping at t = 0.5263 (between steps 105 and 106 of 200).
     let f = load_repro("ftl_stop_between_steps.toml");
     let d = f.deployment.unwrap();
-    let r = analyze(&f.robot, &d, &SolverOptions::default()).unwrap();
+    let r = analyze(
+        &f.robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(r.error.value <= 1e-9, "E = {:e}", r.error.value);
     assert!(r.exact.possible, "{}", r.exact.reason);
     assert!(r.exact.violations.is_empty());
@@ -75,7 +87,13 @@ fn a_stop_between_two_steps_is_exact() {
 fn no_two_shapes_of_non_zero_length_have_no_worst_pair() {
     let f = load_repro("ftl_worst_null_all_retracted.toml");
     let d = f.deployment.unwrap();
-    let r = analyze(&f.robot, &d, &SolverOptions::default()).unwrap();
+    let r = analyze(
+        &f.robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert_eq!(r.error.value, 0.0);
     assert!(r.error.worst.is_none());
 }

@@ -579,7 +579,7 @@ fn innermost_at_tip(config: &Configuration) -> usize {
 /// the tip), and the last step equals a cold loaded solve of the last configuration.
 #[test]
 fn in_a_deployment_the_tip_force_follows_the_tip() {
-    use cannula::ftl::{analyze_loaded, run_deployment_with};
+    use cannula::ftl::{analyze, run_deployment_with};
     use cannula::{Deployment, Waypoint};
     let (ei, gj) = (2.0, 1.5);
     let robot = Robot::new(vec![Tube::new(0.3, 0.0, ei, gj)]).unwrap();
@@ -623,8 +623,9 @@ fn in_a_deployment_the_tip_force_follows_the_tip() {
     // A straight tube follows the leader exactly without load. Under the force, shape b at
     // the end s = L_a of a shorter shape a is y_b(L_a) = F L_a²(3L_b − L_a)/6EI, shape a
     // F L_a³/3EI: they differ by F L_a²(L_b − L_a)/2EI, and E (eq. 14) is the largest of these.
-    let report = analyze_loaded(&robot, &deployment, &SolverOptions::default(), &loads).unwrap();
-    let unloaded = report.unloaded_error.as_ref().unwrap().value;
+    let model = cannula::Model::Loaded(loads.clone());
+    let report = analyze(&robot, &deployment, &model, &SolverOptions::default()).unwrap();
+    let unloaded = report.unloaded_error().unwrap().value;
     assert!(unloaded < 1e-12, "unloaded E = {unloaded:e}");
     assert!(report.exact.possible);
     let lengths: Vec<f64> = run
@@ -664,7 +665,10 @@ rotation = [0.0]
     assert_eq!(path.to_string(), "loads.tip_force[2]");
     assert_eq!(path.unit(), "N");
     let varied = apply(&file, &path, 0.5).unwrap();
-    assert_eq!(varied.loads.unwrap().tip_force, Vector3::new(0.0, 0.5, 0.0));
+    assert_eq!(
+        varied.model.loads().unwrap().tip_force,
+        Vector3::new(0.0, 0.5, 0.0)
+    );
     let err = "loads.tip_force[4]".parse::<ParamPath>().unwrap_err();
     assert!(err.to_string().contains("components 1 to 3"), "{err}");
     assert!("loads.weight[1]".parse::<ParamPath>().is_err());

@@ -26,7 +26,13 @@ fn small(knots: usize, budget: usize) -> OptimizeSettings {
 
 /// The returned E is `analyze`'s on the returned deployment, bit for bit.
 fn check_reported(robot: &Robot, r: &cannula::study::Optimized) {
-    let again = analyze(robot, &r.deployment, &SolverOptions::default()).unwrap();
+    let again = analyze(
+        robot,
+        &r.deployment,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert_eq!(again.error.value, r.ftl_error);
     assert_eq!(r.report.error.value, r.ftl_error);
     assert!(r.report.run.snaps.is_empty());
@@ -36,7 +42,14 @@ fn check_reported(robot: &Robot, r: &cannula::study::Optimized) {
 fn paper_pair_beats_both_baselines() {
     let robot = paper_pair(12.0);
     let target = Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, 160f64.to_radians()]);
-    let r = optimize(&robot, &target, &small(3, 400), &SolverOptions::default()).unwrap();
+    let r = optimize(
+        &robot,
+        &target,
+        &small(3, 400),
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     let (together, plan) = (r.baseline.together.unwrap(), r.baseline.plan.unwrap());
     assert!(together > 2e-3, "together E = {together}");
     assert!(r.ftl_error <= together && r.ftl_error <= plan);
@@ -61,12 +74,19 @@ fn same_seed_same_result_other_seed_other_path() {
     let s = small(1, 60);
     let o = SolverOptions::default();
     let (a, b) = (
-        optimize(&robot, &target, &s, &o).unwrap(),
-        optimize(&robot, &target, &s, &o).unwrap(),
+        optimize(&robot, &target, &s, &cannula::Model::Torsion, &o).unwrap(),
+        optimize(&robot, &target, &s, &cannula::Model::Torsion, &o).unwrap(),
     );
     assert_eq!(a.deployment, b.deployment);
     assert_eq!((a.ftl_error, a.evaluations), (b.ftl_error, b.evaluations));
-    let c = optimize(&robot, &target, &OptimizeSettings { seed: 7, ..s }, &o).unwrap();
+    let c = optimize(
+        &robot,
+        &target,
+        &OptimizeSettings { seed: 7, ..s },
+        &cannula::Model::Torsion,
+        &o,
+    )
+    .unwrap();
     assert_ne!(a.deployment, c.deployment);
 }
 
@@ -82,7 +102,14 @@ fn three_tube_robot_never_above_the_baselines() {
         max_rotation_excursion: Some(0.5),
         ..small(1, 120)
     };
-    let r = optimize(&file.robot, &target, &s, &SolverOptions::default()).unwrap();
+    let r = optimize(
+        &file.robot,
+        &target,
+        &s,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     for b in [r.baseline.together, r.baseline.plan].into_iter().flatten() {
         assert!(r.ftl_error <= b, "E = {} above a baseline {b}", r.ftl_error);
     }
@@ -130,7 +157,14 @@ fn coplanar_circular_pair_is_found_exact() {
         coarse_samples: 50,
         ..small(1, 1500)
     };
-    let r = optimize(&robot, &target, &s, &SolverOptions::default()).unwrap();
+    let r = optimize(
+        &robot,
+        &target,
+        &s,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(r.baseline.together.unwrap() > 1e-4);
     assert!(
         r.ftl_error <= 1e-6,
@@ -149,10 +183,8 @@ fn coplanar_circular_pair_is_found_exact() {
 /// not follow the leader.
 #[test]
 fn equal_torsion_helices_are_found_exact() {
-    let mut inner = Tube::new(0.3, 10.0, 1.0, 1.0 / 1.3);
-    let mut outer = Tube::new(0.3, 5.0, 1.0, 1.0 / 1.3);
-    inner.torsion = 8.0;
-    outer.torsion = 8.0;
+    let inner = Tube::new(0.3, 10.0, 1.0, 1.0 / 1.3).with_torsion(8.0);
+    let outer = Tube::new(0.3, 5.0, 1.0, 1.0 / 1.3).with_torsion(8.0);
     let robot = Robot::new(vec![inner, outer]).unwrap();
     let target = Configuration::with_base_rotation(vec![0.08, 0.04], vec![0.0, 0.0]);
     let s = OptimizeSettings {
@@ -162,7 +194,14 @@ fn equal_torsion_helices_are_found_exact() {
         coarse_samples: 50,
         ..small(1, 1500)
     };
-    let r = optimize(&robot, &target, &s, &SolverOptions::default()).unwrap();
+    let r = optimize(
+        &robot,
+        &target,
+        &s,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(r.baseline.together.unwrap() > 1e-4, "{:?}", r.baseline);
     assert!(
         r.ftl_error <= 1e-6,
@@ -189,6 +228,7 @@ fn fixed_rotations_and_a_given_start_are_kept() {
         &target,
         Some(&start),
         &s,
+        &cannula::Model::Torsion,
         &SolverOptions::default(),
         &|_| {},
     )
@@ -251,11 +291,13 @@ fn bad_settings_are_rejected_with_the_key() {
             "optimize.fixed_rotation[1]",
         ),
     ] {
-        let e = optimize(&robot, &target, &s, &o).unwrap_err().to_string();
+        let e = optimize(&robot, &target, &s, &cannula::Model::Torsion, &o)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with(&format!("{key}: ")), "{e}");
     }
     let beyond = Configuration::with_base_rotation(vec![0.31, 0.1], vec![0.0, 2.5]);
-    let e = optimize(&robot, &beyond, &small(1, 10), &o)
+    let e = optimize(&robot, &beyond, &small(1, 10), &cannula::Model::Torsion, &o)
         .unwrap_err()
         .to_string();
     assert!(

@@ -312,7 +312,7 @@ proptest! {
     #[test]
     fn exact_families_are_exact(case in exact_case()) {
         let d = changed(&case, Change::None, 0);
-        let r = analyze(&case.robot, &d, &opts()).unwrap();
+        let r = analyze(&case.robot, &d, &cannula::Model::Torsion, &opts()).unwrap();
         prop_assert!(r.error.value <= 1e-9, "E = {:e}: {:?}", r.error.value, case);
         prop_assert!(r.exact.possible, "{}: {:?}", r.exact.reason, case);
         prop_assert!(r.exact.violations.is_empty());
@@ -323,7 +323,7 @@ proptest! {
     #[test]
     fn possible_implies_no_error(case in exact_case(), change in change(), seed in any::<u64>()) {
         let d = changed(&case, change, seed);
-        let r = match analyze(&case.robot, &d, &opts()) {
+        let r = match analyze(&case.robot, &d, &cannula::Model::Torsion, &opts()) {
             Ok(r) => r,
             Err(cannula::ftl::DeploymentError::Step { .. }) => return Ok(()),
             Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
@@ -411,7 +411,7 @@ proptest! {
     /// and a "no" names at least one violation whose sentence is the reason.
     #[test]
     fn possible_implies_no_error_on_random_deployments((robot, d) in random_deployment()) {
-        let r = match analyze(&robot, &d, &opts()) {
+        let r = match analyze(&robot, &d, &cannula::Model::Torsion, &opts()) {
             Ok(r) => r,
             Err(cannula::ftl::DeploymentError::Step { .. }) => return Ok(()),
             Err(e) => return Err(TestCaseError::fail(format!("{e}"))),

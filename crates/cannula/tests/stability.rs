@@ -152,7 +152,7 @@ fn discrete_index(
     for (i, t) in tubes.iter().enumerate() {
         if ext[i] > 0.0 {
             cuts.push(ext[i]);
-            let c = ext[i] - t.curved_length;
+            let c = ext[i] - t.precurvature.constant_form().unwrap().curved_length;
             if c > 0.0 {
                 cuts.push(c);
             }
@@ -196,9 +196,9 @@ fn discrete_index(
             }
             let d = (psi(i, k + 1) - psi(i, k)) / h;
             e += 0.5 * t.torsional_stiffness * d * d * h;
-            let curved = mid > ext[i] - t.curved_length;
+            let curved = mid > ext[i] - t.precurvature.constant_form().unwrap().curved_length;
             let kk = if curved {
-                t.bending_stiffness * t.curvature
+                t.bending_stiffness * t.precurvature.constant_form().unwrap().curvature
             } else {
                 0.0
             };
@@ -360,6 +360,7 @@ fn a_turn_past_a_fold_snaps_at_every_step_count_where_the_branches_fold() {
         &d.configuration_at(0.0),
         1,
         360,
+        &cannula::Model::Torsion,
         &SolverOptions::default(),
     )
     .unwrap();
@@ -373,7 +374,13 @@ fn a_turn_past_a_fold_snaps_at_every_step_count_where_the_branches_fold() {
     let mut located = Vec::new();
     for steps in [5, 50] {
         let (robot, d) = turning_deployment(steps);
-        let run = cannula::ftl::run_deployment(&robot, &d, &SolverOptions::default()).unwrap();
+        let run = cannula::ftl::run_deployment(
+            &robot,
+            &d,
+            &cannula::Model::Torsion,
+            &SolverOptions::default(),
+        )
+        .unwrap();
         assert!(!run.snaps.is_empty(), "{steps} steps: no snap");
         for s in &run.snaps {
             assert!(s.resolved, "{steps} steps: {s:?}");
@@ -412,7 +419,13 @@ fn a_continuous_deployment_with_coarse_steps_has_no_snap() {
         samples: 11,
         waypoints: vec![wp(0.0, 0.0), wp(1.0, 2.0 * PI)],
     };
-    let run = cannula::ftl::run_deployment(&robot, &d, &SolverOptions::default()).unwrap();
+    let run = cannula::ftl::run_deployment(
+        &robot,
+        &d,
+        &cannula::Model::Torsion,
+        &SolverOptions::default(),
+    )
+    .unwrap();
     assert!(run.snaps.is_empty(), "{:?}", run.snaps);
     assert!(!run.refined_steps.is_empty());
     let st = run.stability.unwrap();

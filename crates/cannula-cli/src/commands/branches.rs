@@ -68,8 +68,15 @@ pub fn run(args: &BranchesArgs) -> Result<String, CliError> {
         ))
     })?;
     let start = Instant::now();
-    let curve = branches(&file.robot, config, args.tube - 1, args.points, &options)
-        .map_err(|e| stability_error(&label, e))?;
+    let curve = branches(
+        &file.robot,
+        config,
+        args.tube - 1,
+        args.points,
+        &file.model,
+        &options,
+    )
+    .map_err(|e| stability_error(&label, e))?;
     let elapsed = start.elapsed();
     check_finite(&label, &curve)?;
 

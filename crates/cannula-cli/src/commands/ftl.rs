@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cannula::ftl::{analyze, analyze_loaded, ExactCase, FtlReport};
+use cannula::ftl::{analyze, ExactCase, FtlReport};
 use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::io::InputFile;
 use cannula::model::Loads;
@@ -57,26 +57,17 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
         file: label.clone(),
         source,
     };
-    match file.loads.as_ref().filter(|l| !l.is_zero()) {
-        Some(loads) => {
-            let report = analyze_loaded(&file.robot, deployment, &options, loads).map_err(fail)?;
-            let elapsed = start.elapsed();
-            finish(
-                args,
-                &label,
-                &file,
-                deployment,
-                &report,
-                Some(loads),
-                elapsed,
-            )
-        }
-        None => {
-            let report = analyze(&file.robot, deployment, &options).map_err(fail)?;
-            let elapsed = start.elapsed();
-            finish(args, &label, &file, deployment, &report, None, elapsed)
-        }
-    }
+    let report = analyze(&file.robot, deployment, &file.model, &options).map_err(fail)?;
+    let elapsed = start.elapsed();
+    finish(
+        args,
+        &label,
+        &file,
+        deployment,
+        &report,
+        file.model.loads(),
+        elapsed,
+    )
 }
 
 /// Output of `cannula ftl` for an analysis with the shapes of either model.
@@ -95,7 +86,7 @@ fn finish<S: Equilibrium>(
         std::iter::once(&report.error.value)
             .chain(&report.error.profile)
             .chain(&report.run.times)
-            .chain(report.unloaded_error.iter().map(|u| &u.value)),
+            .chain(report.unloaded_error().map(|u| &u.value)),
     )?;
 
     // Everything is computed before anything is written.
@@ -214,7 +205,7 @@ fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment) -> Value {
         "steps": deployment.steps,
         "samples": deployment.samples,
     });
-    if let Some(u) = &report.unloaded_error {
+    if let Some(u) = report.unloaded_error() {
         v["unloaded_ftl_error"] = json!(u.value);
     }
     v
@@ -455,7 +446,7 @@ pub fn loaded_lines<S>(out: &mut String, report: &FtlReport<S>, loads: &Loads) {
         "under loads ({}), acting at every step (the tip force and moment follow the tip)",
         loads_summary(loads)
     );
-    if let Some(u) = &report.unloaded_error {
+    if let Some(u) = report.unloaded_error() {
         let _ = writeln!(
             out,
             "  without them E = {}; the loads add {}",

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{to_toml_string, InputFile};
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
 use cannula::study::optimize::{optimize_with, OptimizeSettings, Optimized, Origin};
 use cannula::{Configuration, Deployment};
 use serde_json::{json, Value};
@@ -103,6 +103,7 @@ pub fn search<'a>(
         target,
         start.as_ref(),
         &settings,
+        &file.model,
         &options,
         &|p| bar.update(p.evaluations.min(p.budget), p.budget),
     );
@@ -175,6 +176,7 @@ fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Opt
         Some(target),
         Some(&r.deployment),
     ));
+    out.push_str(&model_to_toml_string(&file.model));
     out
 }
 

@@ -6,10 +6,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{loads_to_toml_string, to_toml_string, InputFile};
-use cannula::study::plan::plan_loaded;
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
 use cannula::study::{plan, Plan, Strategy};
-use cannula::{Configuration, Equilibrium};
+use cannula::Configuration;
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
@@ -90,26 +89,17 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         file: label.clone(),
         source,
     };
-    match file.loads.as_ref().filter(|l| !l.is_zero()) {
-        Some(loads) => {
-            let planned =
-                plan_loaded(&file.robot, target, steps, samples, &options, loads).map_err(fail)?;
-            finish(args, &label, &file, target, &planned, start)
-        }
-        None => {
-            let planned = plan(&file.robot, target, steps, samples, &options).map_err(fail)?;
-            finish(args, &label, &file, target, &planned, start)
-        }
-    }
+    let planned = plan(&file.robot, target, steps, samples, &file.model, &options).map_err(fail)?;
+    finish(args, &label, &file, target, &planned, start)
 }
 
-/// Output of `cannula plan` for a plan with the shapes of either model.
-fn finish<S: Equilibrium>(
+/// Output of `cannula plan`.
+fn finish(
     args: &PlanArgs,
     label: &str,
     file: &InputFile,
     target: &Configuration,
-    planned: &Plan<S>,
+    planned: &Plan,
     start: Instant,
 ) -> Result<String, CliError> {
     let elapsed = start.elapsed();
@@ -150,12 +140,7 @@ fn finish<S: Equilibrium>(
 
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
-fn planned_file<S>(
-    label: &str,
-    file: &InputFile,
-    target: &Configuration,
-    planned: &Plan<S>,
-) -> String {
+fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
@@ -176,13 +161,11 @@ fn planned_file<S>(
         Some(target),
         Some(&planned.deployment),
     ));
-    if let Some(loads) = &file.loads {
-        out.push_str(&loads_to_toml_string(loads));
-    }
+    out.push_str(&model_to_toml_string(&file.model));
     out
 }
 
-fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
+fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
     let ex = &planned.report.exact;
     let candidates: Vec<Value> = planned
         .candidates
@@ -209,7 +192,7 @@ fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
         "samples": planned.deployment.samples,
         "snaps": planned.report.run.snaps.len(),
     });
-    if let Some(u) = &planned.report.unloaded_error {
+    if let Some(u) = planned.report.unloaded_error() {
         v["unloaded_ftl_error"] = json!(u.value);
     }
     if args.output.is_none() {
@@ -218,10 +201,10 @@ fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
     v
 }
 
-fn summary<S>(
+fn summary(
     label: &str,
     target: &Configuration,
-    planned: &Plan<S>,
+    planned: &Plan,
     elapsed: Duration,
     args: &PlanArgs,
     file: &InputFile,
@@ -242,7 +225,7 @@ fn summary<S>(
         planned.deployment.waypoints.len()
     );
     let _ = writeln!(out, "strategy: {}", planned.strategy.name());
-    if let Some(loads) = file.loads.as_ref().filter(|l| !l.is_zero()) {
+    if let Some(loads) = file.model.loads() {
         super::ftl::loaded_lines(&mut out, &planned.report, loads);
         let _ = writeln!(
             out,

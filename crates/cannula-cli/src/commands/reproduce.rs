@@ -143,7 +143,7 @@ fn pages(study: &Study, pair: &InputFile) -> Result<Vec<(String, Vec<u8>)>, CliE
     let solver = &study.settings.solver;
     let mut out = Vec::new();
     if let Some(dep) = &pair.deployment {
-        let report = analyze(&pair.robot, dep, solver).map_err(err)?;
+        let report = analyze(&pair.robot, dep, &cannula::Model::Torsion, solver).map_err(err)?;
         let html = deployment_html(
             "pair.toml (κ = 12 1/m, Δ = 160°)",
             &pair.robot,

@@ -4,8 +4,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::{solve, Backbone, Solution};
-use nalgebra::Matrix3;
+use cannula::mechanics::loaded::sensitivity::Sensitivity;
+use cannula::{Backbone, Equilibrium, Mechanics, Model, ModelShape};
+use nalgebra::{DMatrix, Matrix3};
 use serde_json::{json, Value};
 
 use super::{load_input, tube_label};
@@ -60,14 +61,21 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
         ))
     })?;
 
-    if let Some(text) = super::solve_loads::run(args, &file, config, &options, &label)? {
-        return Ok(text);
-    }
-    let start = Instant::now();
-    let solution = solve(&file.robot, config, &options).map_err(|source| CliError::Solve {
+    let fail = |source| CliError::Solve {
         file: label.clone(),
         source,
-    })?;
+    };
+    let start = Instant::now();
+    let mut solver = file.model.solver(&options).map_err(fail)?;
+    let solution = solver.solve(&file.robot, config).map_err(fail)?;
+    let sensitivity = match args.compliance || args.jacobian {
+        true => Some(
+            solver
+                .sensitivity(&file.robot, config, &solution)
+                .map_err(fail)?,
+        ),
+        false => None,
+    };
     let elapsed = start.elapsed();
 
     let backbone = solution.sample(args.points);
@@ -75,13 +83,62 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
         Some(_) => backbone.s.iter().map(|&s| solution.frame(s)).collect(),
         None => Vec::new(),
     };
-    let tip = solution.tip_position();
-    let rot = solution.tip_rotation();
-    let twist = solution.base_twist();
+    check_finite(&label, &solution, &backbone, &frames, sensitivity.as_ref())?;
+    // The torsion model has a stability test; a model without one says nothing here.
+    if let Some(stability) = solution.stability().filter(|st| !st.stable) {
+        eprintln!("{}", unstable_warning(&label, &file.model, stability));
+    }
+
+    let text = if args.json {
+        let report = json_report(
+            &file.model,
+            &solution,
+            &backbone,
+            sensitivity.as_ref(),
+            args,
+        );
+        let mut s = serde_json::to_string_pretty(&report).expect("JSON of finite numbers");
+        s.push('\n');
+        s
+    } else {
+        let mut s = summary(&label, &file, &solution, elapsed);
+        if let Some(loads) = file.model.loads() {
+            let unloaded = Model::Torsion
+                .solve(&file.robot, config, &options)
+                .map_err(fail)?;
+            super::solve_loads::load_lines(&mut s, loads, &solution, &unloaded);
+        }
+        solver_line(&mut s, &file.model, solution.stats(), elapsed);
+        if let Some(sens) = &sensitivity {
+            super::solve_loads::sensitivity_lines(&mut s, sens, args);
+        }
+        s
+    };
+    if let Some(path) = &args.csv {
+        write_file(path, csv(&backbone, &frames).as_bytes())?;
+    }
+    Ok(text)
+}
+
+/// Refuses to print a solution with a number that is not finite.
+fn check_finite(
+    label: &str,
+    solution: &ModelShape,
+    backbone: &Backbone,
+    frames: &[Matrix3<f64>],
+    sensitivity: Option<&Sensitivity>,
+) -> Result<(), CliError> {
     let what = format!("{label}: the solution");
+    let (tip, rot) = (solution.tip_position(), solution.tip_rotation());
+    let (nb, mb) = (solution.base_force(), solution.base_moment());
+    let twist = solution.base_twist();
     ensure_finite(
         &what,
-        tip.iter().chain(rot.iter()).chain(twist.iter().flatten()),
+        tip.iter()
+            .chain(rot.iter())
+            .chain(nb.iter())
+            .chain(mb.iter())
+            .chain(twist.iter().flatten()),
     )?;
     ensure_finite(
         &what,
@@ -91,27 +148,19 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
             .chain(backbone.position.iter().flat_map(|p| p.iter())),
     )?;
     ensure_finite(&what, frames.iter().flat_map(|r| r.iter()))?;
-    let stability = solution.stability();
-    ensure_finite(
-        &format!("{label}: the stability measure"),
-        std::iter::once(&stability.measure).chain(&stability.conjugate_points),
-    )?;
-    if !stability.stable {
-        eprintln!("{}", unstable_warning(&label, stability));
+    if let Some(stability) = solution.stability() {
+        ensure_finite(
+            &format!("{label}: the stability measure"),
+            std::iter::once(&stability.measure).chain(&stability.conjugate_points),
+        )?;
     }
-
-    let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(&solution, &backbone))
-            .expect("JSON of finite numbers");
-        s.push('\n');
-        s
-    } else {
-        summary(&label, &file, &solution, elapsed)
-    };
-    if let Some(path) = &args.csv {
-        write_file(path, csv(&backbone, &frames).as_bytes())?;
+    if let Some(s) = sensitivity {
+        ensure_finite(
+            &format!("{label}: the tip compliance or actuation Jacobian"),
+            s.tip_compliance.iter().chain(s.actuation_jacobian.iter()),
+        )?;
     }
-    Ok(text)
+    Ok(())
 }
 
 pub(super) fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
@@ -120,10 +169,18 @@ pub(super) fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The `--json` report: the stable keys of docs/json-output.md plus `length` and `stats`.
-fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
+/// The `--json` report: the stable keys of docs/json-output.md plus `length` and `stats`;
+/// under loads `base_force` and `base_moment`; `tip_compliance` and `actuation_jacobian` when
+/// asked for.
+fn json_report(
+    model: &Model,
+    solution: &ModelShape,
+    backbone: &Backbone,
+    sensitivity: Option<&Sensitivity>,
+    args: &SolveArgs,
+) -> Value {
     let tip = solution.tip_position();
-    json!({
+    let mut v = json!({
         "tip_position": [tip.x, tip.y, tip.z],
         "tip_rotation": rows(&solution.tip_rotation()),
         "base_twist": solution.base_twist(),
@@ -131,22 +188,41 @@ fn json_report(solution: &Solution, backbone: &Backbone) -> Value {
         "stability": solution.stability(),
         "length": solution.length(),
         "stats": solution.stats(),
-    })
+    });
+    if model.loads().is_some() {
+        let (nb, mb) = (solution.base_force(), solution.base_moment());
+        v["base_force"] = json!([nb.x, nb.y, nb.z]);
+        v["base_moment"] = json!([mb.x, mb.y, mb.z]);
+    }
+    if let Some(s) = sensitivity.filter(|_| args.compliance) {
+        let c = DMatrix::from_iterator(6, 6, s.tip_compliance.iter().copied());
+        v["tip_compliance"] = json!(super::solve_loads::matrix_rows(&c));
+    }
+    if let Some(s) = sensitivity.filter(|_| args.jacobian) {
+        v["actuation_jacobian"] = json!(super::solve_loads::matrix_rows(&s.actuation_jacobian));
+    }
+    v
 }
 
+/// The summary's first lines: the robot, the tip, the base twist and the stability.
 fn summary(
     label: &str,
     file: &cannula::io::InputFile,
-    solution: &Solution,
+    solution: &ModelShape,
     elapsed: Duration,
 ) -> String {
+    let _ = elapsed;
     let mm = |x: f64| fixed(x * 1e3, 6);
     let n = file.robot.len();
     let mut out = String::new();
     let tubes = tube_count(n);
+    let model = match file.model.loads() {
+        Some(_) => ", loaded model (Cosserat rods)",
+        None => "",
+    };
     let _ = writeln!(
         out,
-        "{label}: {tubes}, robot length {} mm",
+        "{label}: {tubes}, robot length {} mm{model}",
         mm(solution.length())
     );
     let tip = solution.tip_position();
@@ -180,30 +256,26 @@ fn summary(
     let _ = writeln!(
         out,
         "stability:          {}",
-        stability_text(solution.stability())
-    );
-    let st = solution.stats();
-    let residual = format!("residual {:.2e} rad", st.residual);
-    solver_line(
-        &mut out,
-        st,
-        &residual,
-        (st.continuation_stages, "continuation stages"),
-        elapsed,
+        solution
+            .stability()
+            .map_or_else(|| "not tested for this model".to_owned(), stability_text)
     );
     out
 }
 
-/// The summary's `solver:` line of either model: iterations, `residual` (as worded by the
-/// model), RK steps and integrations, the `stages` of its continuation when there were any,
-/// and the wall time.
-pub(super) fn solver_line(
-    out: &mut String,
-    st: &cannula::mechanics::Stats,
-    residual: &str,
-    stages: (usize, &str),
-    elapsed: std::time::Duration,
-) {
+/// The summary's `solver:` line: iterations, the residual as the model words it, RK steps
+/// and integrations, the stages of its continuation when there were any, and the wall time.
+fn solver_line(out: &mut String, model: &Model, st: &cannula::mechanics::Stats, elapsed: Duration) {
+    let (residual, stages) = match model.loads() {
+        Some(_) => (
+            format!("scaled residual {:.2e}", st.residual),
+            (st.load_steps, "load-continuation stages"),
+        ),
+        None => (
+            format!("residual {:.2e} rad", st.residual),
+            (st.continuation_stages, "continuation stages"),
+        ),
+    };
     let mut line = format!(
         "solver: {} Newton iteration{}, {residual}, {} RK steps, {} integration{}",
         st.iterations,
@@ -254,13 +326,21 @@ pub fn stability_text(st: &cannula::Stability) -> String {
 }
 
 /// The warning on standard error when the only equilibrium found is unstable.
-fn unstable_warning(label: &str, st: &cannula::Stability) -> String {
-    format!(
-        "warning: {label}: no stable equilibrium was found for this configuration; the shape \
-         returned is {}: a saddle of the elastic energy that a real robot cannot hold (it snaps \
-         to another shape). See `cannula branches` and `cannula stability`.",
-        stability_text(st)
-    )
+fn unstable_warning(label: &str, model: &Model, st: &cannula::Stability) -> String {
+    match model.loads() {
+        Some(_) => format!(
+            "warning: {label}: the loaded equilibrium is {}: a saddle of the elastic energy under \
+             these loads, which a real robot cannot hold (it snaps or buckles). See \
+             docs/stability.md.",
+            stability_text(st)
+        ),
+        None => format!(
+            "warning: {label}: no stable equilibrium was found for this configuration; the shape \
+             returned is {}: a saddle of the elastic energy that a real robot cannot hold (it \
+             snaps to another shape). See `cannula branches` and `cannula stability`.",
+            stability_text(st)
+        ),
+    }
 }
 
 pub(super) fn csv(backbone: &Backbone, frames: &[Matrix3<f64>]) -> String {
@@ -297,7 +377,7 @@ mod tests {
             "UNSTABLE (2 conjugate points at 10.00 mm behind s = 0 (transmission), \
              s = 12.30 mm; stability measure -0.2500)"
         );
-        let warning = unstable_warning("f.toml", &st);
+        let warning = unstable_warning("f.toml", &Model::Torsion, &st);
         assert!(warning.starts_with("warning: f.toml: no stable equilibrium"));
         let st = cannula::Stability::trivial();
         assert!(stability_text(&st).starts_with("stable (Jacobi test"));

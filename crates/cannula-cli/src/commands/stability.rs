@@ -39,8 +39,8 @@ pub fn run(args: &StabilityArgs) -> Result<String, CliError> {
         ))
     })?;
     let start = Instant::now();
-    let verdict =
-        snap_free(&file.robot, config, &options).map_err(|e| stability_error(&label, e))?;
+    let verdict = snap_free(&file.robot, config, &file.model, &options)
+        .map_err(|e| stability_error(&label, e))?;
     let elapsed = start.elapsed();
     let present: Vec<f64> = verdict
         .worst

@@ -6,12 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
-use cannula::ftl::{analyze, analyze_loaded};
+use cannula::ftl::analyze;
 use cannula::io::{is_task, load_task, InputFile};
-use cannula::mechanics::loaded::LoadedSolver;
-use cannula::model::Loads;
 use cannula::study::design::design;
-use cannula::{solve, SolverOptions};
+use cannula::{Model, SolverOptions};
 
 use super::load_input;
 use super::optimize::OptimizeArgs;
@@ -95,12 +93,9 @@ fn verdict(possible: bool) -> &'static str {
     }
 }
 
-/// The loads of `file` when they are not zero (the loaded model applies).
-fn loads(file: &InputFile) -> Option<&Loads> {
-    file.loads.as_ref().filter(|l| !l.is_zero())
-}
-
-/// The page of a deployment, under the file's loads if any: (HTML, what it shows).
+/// The page of a deployment under the file's model: (HTML, what it shows). Under loads the
+/// page adds the loads' arrows and the torsion model's shapes of the same deployment (the
+/// analysis's baseline), faint.
 fn deployment_page(
     label: &str,
     file: &InputFile,
@@ -111,47 +106,31 @@ fn deployment_page(
         file: label.to_owned(),
         source,
     };
-    let (page, e, exact, frames) = match loads(file) {
-        Some(loads) => {
-            let report = analyze_loaded(&file.robot, deployment, options, loads).map_err(fail)?;
-            let unloaded = analyze(&file.robot, deployment, options).map_err(fail)?;
+    let report = analyze(&file.robot, deployment, &file.model, options).map_err(fail)?;
+    let extras = match (file.model.loads(), &report.baseline) {
+        (Some(loads), Some(unloaded)) => {
             let points = view::deployment::frame_points(deployment.samples);
-            let extras = view::loads::deployment_extras(loads, &report, &unloaded, points);
-            let page = view::deployment::page(label, &file.robot, deployment, &report, extras)?;
-            (
-                page,
-                report.error.value,
-                report.exact.possible,
-                report.run.times.len(),
-            )
+            view::loads::deployment_extras(loads, &report, unloaded, points)
         }
-        None => {
-            let report = analyze(&file.robot, deployment, options).map_err(fail)?;
-            let page = view::deployment::page(
-                label,
-                &file.robot,
-                deployment,
-                &report,
-                Default::default(),
-            )?;
-            (
-                page,
-                report.error.value,
-                report.exact.possible,
-                report.run.times.len(),
-            )
-        }
+        _ => Default::default(),
     };
+    let page = view::deployment::page(label, &file.robot, deployment, &report, extras)?;
     let what = format!(
-        "the {}deployment, {frames} frames; E = {} (eq. 14), exact follow-the-leader: {}",
-        if loads(file).is_some() { "loaded " } else { "" },
-        reading_length(e),
-        verdict(exact)
+        "the {}deployment, {} frames; E = {} (eq. 14), exact follow-the-leader: {}",
+        if file.model.loads().is_some() {
+            "loaded "
+        } else {
+            ""
+        },
+        report.run.times.len(),
+        reading_length(report.error.value),
+        verdict(report.exact.possible)
     );
     Ok((view::html(&page), what))
 }
 
-/// The page of a configuration, under the file's loads if any.
+/// The page of a configuration under the file's model; under loads with the loads' arrows
+/// and the torsion model's shape, faint.
 fn configuration_page(
     label: &str,
     file: &InputFile,
@@ -163,35 +142,28 @@ fn configuration_page(
         source,
     };
     let extensions: Vec<f64> = config.extension.iter().map(|&e| e.max(0.0)).collect();
-    let (page, length) = match loads(file) {
+    let solution = file
+        .model
+        .solve(&file.robot, config, options)
+        .map_err(fail)?;
+    let extras = match file.model.loads() {
         Some(loads) => {
-            let mut solver = LoadedSolver::new(options.clone(), loads.clone()).map_err(fail)?;
-            let loaded = solver.solve(&file.robot, config).map_err(fail)?;
-            let unloaded = solve(&file.robot, config, options).map_err(fail)?;
-            let extras = view::loads::configuration_extras(loads, &loaded, &unloaded);
-            let page = view::configuration::page(label, &file.robot, &extensions, &loaded, extras)?;
-            (page, loaded.length())
+            let unloaded = Model::Torsion
+                .solve(&file.robot, config, options)
+                .map_err(fail)?;
+            view::loads::configuration_extras(loads, &solution, &unloaded)
         }
-        None => {
-            let solution = solve(&file.robot, config, options).map_err(fail)?;
-            let page = view::configuration::page(
-                label,
-                &file.robot,
-                &solution.extensions(),
-                &solution,
-                Default::default(),
-            )?;
-            (page, solution.length())
-        }
+        None => Default::default(),
     };
+    let page = view::configuration::page(label, &file.robot, &extensions, &solution, extras)?;
     let what = format!(
         "the solved [configuration]{}, robot length {}",
-        if loads(file).is_some() {
+        if file.model.loads().is_some() {
             " under [loads]"
         } else {
             ""
         },
-        reading_length(length)
+        reading_length(solution.length())
     );
     Ok((view::html(&page), what))
 }

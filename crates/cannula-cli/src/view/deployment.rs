@@ -316,7 +316,7 @@ fn data<S>(
             "deviation": deviation,
         },
     });
-    if let Some(u) = &report.unloaded_error {
+    if let Some(u) = report.unloaded_error() {
         v["unloaded_ftl_error"] = json!(u.value);
     }
     v

@@ -10,10 +10,8 @@
 
 use cannula::ftl::FtlReport;
 use cannula::geometry::DenseCurve;
-use cannula::mechanics::loaded::LoadedSolution;
 use cannula::mechanics::Equilibrium;
 use cannula::model::Loads;
-use cannula::Solution;
 use nalgebra::Vector3;
 use serde_json::{json, Map, Value};
 
@@ -273,7 +271,7 @@ pub fn deployment_extras<S: Equilibrium>(
     let (arrows, reach) = animated_arrows(loads, sols, reference);
     extras.animated.extend(arrows);
     extras.points.extend(reach);
-    let u = report.unloaded_error.as_ref().map_or(f64::NAN, |u| u.value);
+    let u = report.unloaded_error().map_or(f64::NAN, |u| u.value);
     extras.title.push(format!(
         "under [loads] (Cosserat rods, the shapes drawn); without the loads E = {} (the faint \
          dashed shapes)",
@@ -294,10 +292,10 @@ pub fn deployment_extras<S: Equilibrium>(
 /// What a configuration under loads adds to its page: the loads' arrows on the loaded shape,
 /// the unloaded shape (faint) and the base reaction; `loaded` is `cannula solve`'s loaded
 /// solution, `unloaded` the torsion model's of the same configuration.
-pub fn configuration_extras(
+pub fn configuration_extras<S: Equilibrium>(
     loads: &Loads,
-    loaded: &LoadedSolution,
-    unloaded: &Solution,
+    loaded: &S,
+    unloaded: &S,
 ) -> configuration::Extras {
     let reference = loaded.length();
     let (mut traces, mut points) = static_arrows(loads, loaded, reference);

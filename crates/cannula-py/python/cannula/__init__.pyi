@@ -44,17 +44,20 @@ class Tube:
         shear_modulus: Optional[float] = None,
         outer_diameter: Optional[float] = None,
         inner_diameter: Optional[float] = None,
+        density: Optional[float] = None,
     ) -> None: ...
     @property
     def name(self) -> Optional[str]: ...
     @property
     def length(self) -> float: ...
     @property
-    def curved_length(self) -> float: ...
+    def curved_length(self) -> Optional[float]: ...
     @property
-    def curvature(self) -> float: ...
+    def curvature(self) -> Optional[float]: ...
     @property
-    def torsion(self) -> float: ...
+    def torsion(self) -> Optional[float]: ...
+    @property
+    def density(self) -> Optional[float]: ...
     @property
     def bending_stiffness(self) -> float: ...
     @property
@@ -63,6 +66,30 @@ class Tube:
     def outer_diameter(self) -> Optional[float]: ...
     @property
     def inner_diameter(self) -> Optional[float]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Loads:
+    """External loads in the base frame, with the keys of `[loads]`."""
+
+    def __init__(
+        self,
+        tip_force: Optional[ArrayLike] = None,
+        tip_moment: Optional[ArrayLike] = None,
+        distributed_force: Optional[ArrayLike] = None,
+        gravity: Optional[ArrayLike] = None,
+        point_forces: Optional[Sequence[Tuple[float, ArrayLike]]] = None,
+    ) -> None: ...
+    @property
+    def tip_force(self) -> FloatArray: ...  # (3,)
+    @property
+    def tip_moment(self) -> FloatArray: ...  # (3,)
+    @property
+    def distributed_force(self) -> FloatArray: ...  # (3,)
+    @property
+    def gravity(self) -> FloatArray: ...  # (3,)
+    @property
+    def point_forces(self) -> List[Tuple[float, Tuple[float, float, float]]]: ...
+    def is_zero(self) -> bool: ...
     def __eq__(self, other: object) -> bool: ...
 
 class Configuration:
@@ -103,6 +130,16 @@ class Solution:
     def robot(self) -> Robot: ...
     @property
     def stats(self) -> dict: ...
+    @property
+    def stability(self) -> Optional[dict]: ...  # stable, conjugate_points, measure
+    @property
+    def base_force(self) -> FloatArray: ...  # (3,), zero without loads
+    @property
+    def base_moment(self) -> FloatArray: ...  # (3,), zero without loads
+    @property
+    def loads(self) -> Optional[Loads]: ...
+    def compliance(self) -> FloatArray: ...  # (6, 6)
+    def actuation_jacobian(self) -> FloatArray: ...  # (6, 2N)
     def backbone(self, points: int = 100) -> Tuple[FloatArray, FloatArray]: ...
     @overload
     def positions(self, s: float) -> FloatArray: ...  # (3,)
@@ -146,10 +183,14 @@ class FtlResult:
     snaps: List[Tuple[int, float, float, bool]]
     steps: int
     samples: int
+    unloaded_ftl_error: Optional[float]
+    refined_steps: List[int]
     @property
     def profile(self) -> FloatArray: ...  # (steps,)
     @property
     def times(self) -> FloatArray: ...  # (steps,)
+    @property
+    def stability(self) -> Optional[dict]: ...  # least_measure, least_measure_step, unstable_steps
 
 class Robot:
     """A set of nested tubes, innermost first."""
@@ -161,13 +202,17 @@ class Robot:
     def __eq__(self, other: object) -> bool: ...
     def bifurcation_parameter(self, length: float) -> Optional[float]: ...
     @overload
-    def solve(self, extension: Configuration, **options: Any) -> Solution: ...
+    def solve(
+        self, extension: Configuration, *, loads: Optional[Loads] = None, **options: Any
+    ) -> Solution: ...
     @overload
     def solve(
         self,
         extension: ArrayLike,
         rotation: Optional[ArrayLike] = None,
         actuator_rotation: Optional[ArrayLike] = None,
+        *,
+        loads: Optional[Loads] = None,
         **options: Any,
     ) -> Solution: ...
     def solve_many(
@@ -178,9 +223,12 @@ class Robot:
         *,
         threads: Optional[int] = None,
         warm_start: bool = True,
+        loads: Optional[Loads] = None,
         **options: Any,
     ) -> FloatArray: ...  # (M, 3)
-    def ftl(self, deployment: Deployment, **options: Any) -> FtlResult: ...
+    def ftl(
+        self, deployment: Deployment, *, loads: Optional[Loads] = None, **options: Any
+    ) -> FtlResult: ...
 
 class Input:
     """The contents of an input file."""
@@ -191,6 +239,8 @@ class Input:
     def configuration(self) -> Optional[Configuration]: ...
     @property
     def deployment(self) -> Optional[Deployment]: ...
+    @property
+    def loads(self) -> Optional[Loads]: ...
     @property
     def label(self) -> str: ...
     def to_toml(self) -> str: ...

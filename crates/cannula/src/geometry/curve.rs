@@ -80,6 +80,29 @@ impl<T: DenseCurve + ?Sized> DenseCurve for &T {
     }
 }
 
+/// Backbone samples: arc lengths and positions. Serialises as `s` and `position` (a list of
+/// [x, y, z]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Backbone {
+    /// Arc lengths (m), evenly spaced from 0 to L, ends included.
+    pub s: Vec<f64>,
+    /// Positions (m).
+    #[serde(serialize_with = "crate::geometry::serialize_points")]
+    pub position: Vec<Vector3<f64>>,
+}
+
+impl Backbone {
+    /// `count` evenly spaced samples of `curve` from 0 to L, ends included: the arc lengths
+    /// [`sample_arc_length`] and the curve's [`DenseCurve::sample_positions`] there.
+    pub fn of<C: DenseCurve + ?Sized>(curve: &C, count: usize) -> Backbone {
+        let l = curve.length();
+        let s = (0..count).map(|m| sample_arc_length(l, m, count)).collect();
+        let mut position = Vec::with_capacity(count);
+        curve.sample_positions(count, &mut position);
+        Backbone { s, position }
+    }
+}
+
 /// Serialises points as a list of [x, y, z] (for `#[serde(serialize_with)]`).
 pub fn serialize_points<S: serde::Serializer>(
     points: &[Vector3<f64>],

@@ -8,5 +8,5 @@ pub mod polynomial;
 pub(crate) mod trig;
 
 pub use angle::wrap;
-pub use curve::{sample_arc_length, serialize_points, DenseCurve};
+pub use curve::{sample_arc_length, serialize_points, Backbone, DenseCurve};
 pub use polynomial::PolynomialPiece;

@@ -1,9 +1,27 @@
-//! The file format: parsing and validating input files (TOML or JSON) and writing them; design task files.
+//! The file format: parsing and validating input files (TOML or JSON) and writing them; design
+//! task files.
+//!
+//! - `format.rs`: the syntax (TOML or JSON) and reading a file's text;
+//! - `tree.rs`: the format-neutral document tree;
+//! - `error.rs`: [`InputError`];
+//! - `walker.rs`: walking the tree with key paths and the checks every key goes through;
+//! - `scenario.rs`: an input file into a [`Scenario`] (`[configuration]`, `[deployment]`,
+//!   `[loads]` → the model); `tube.rs`: one `[[tubes]]` table; `optimize.rs`: `[optimize]`;
+//! - `write.rs`: writing input files that read back exactly;
+//! - `task.rs`: design task files.
 
-mod input;
+mod error;
+mod format;
+mod optimize;
+mod scenario;
 mod task;
+mod tree;
+mod tube;
+mod walker;
+mod write;
 
-pub use input::{
-    load, loads_to_toml_string, parse_str, to_toml_string, Format, InputError, InputFile, Scenario,
-};
+pub use error::InputError;
+pub use format::Format;
+pub use scenario::{load, parse_str, InputFile, Scenario};
 pub use task::{is_task, load_task, parse_task_str};
+pub use write::{loads_to_toml_string, model_to_toml_string, to_toml_string};

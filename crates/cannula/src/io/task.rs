@@ -26,7 +26,10 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::io::input::{kind, parse_tree, show, Format, InputError, Node, Table, Walker};
+use crate::io::error::InputError;
+use crate::io::format::{parse_tree, read_text, Format};
+use crate::io::tree::Node;
+use crate::io::walker::{kind, show, Table, Walker};
 use crate::model::{ModelError, Tube};
 use crate::study::design::task::{
     DesignOptions, DesignTask, Lumen, Obstacle, Target, DEFAULT_DIRECTION_TOLERANCE,
@@ -63,7 +66,7 @@ pub fn is_task(path: &Path) -> bool {
 /// Reads and validates a design task file; the format follows the extension, else the
 /// content. Errors are labelled with `path` as given.
 pub fn load_task(path: &Path) -> Result<DesignTask, InputError> {
-    let (text, format, label) = super::input::read_text(path)?;
+    let (text, format, label) = read_text(path)?;
     parse_task_str(&text, format, &label)
 }
 

@@ -86,26 +86,28 @@ pub(crate) fn check_tube(t: &Tube, index: usize) -> Result<(), ModelError> {
             )));
         }
     }
+    let (curvature, torsion) = (t.precurvature.max_curvature(), t.precurvature.max_torsion());
     if let Some(od) = t.outer_diameter {
-        let strain = 0.5 * od * t.curvature.abs();
+        let strain = 0.5 * od * curvature;
         if strain > MAX_STRAIN {
             return Err(bad("curvature", format!(
                 "{} 1/m bends the outer surface by a strain outer_diameter / 2 × curvature = {:.3e} % (outer_diameter {od} m), more than {} %: no tube can be bent that far (docs/limits.md)",
-                t.curvature, strain * 100.0, MAX_STRAIN * 100.0
+                curvature, strain * 100.0, MAX_STRAIN * 100.0
             )));
         }
     }
-    let wavenumber = t.curvature.abs() * (t.bending_stiffness / t.torsional_stiffness).sqrt();
+    let wavenumber = curvature * (t.bending_stiffness / t.torsional_stiffness).sqrt();
+    let curved_length = t.precurvature.curved_length(t.length);
     for (key, what, rate) in [
-        ("curvature", "curvature × curved_length", t.curvature.abs()),
-        ("torsion", "torsion × curved_length", t.torsion.abs()),
+        ("curvature", "curvature × curved_length", curvature),
+        ("torsion", "torsion × curved_length", torsion),
         (
             "torsional_stiffness",
             "curvature × √(bending_stiffness / torsional_stiffness) × curved_length",
             wavenumber,
         ),
     ] {
-        let angle = rate * t.curved_length;
+        let angle = rate * curved_length;
         if angle > 2.0 * PI * MAX_TURNS {
             return Err(bad(key, format!(
                 "{what} = {angle:.3e} rad is {:.3e} turns over the curved part, more than the {MAX_TURNS} turns any tube can make (docs/limits.md)",

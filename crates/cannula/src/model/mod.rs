@@ -7,12 +7,16 @@ mod deployment;
 mod error;
 pub mod limits;
 mod loads;
+mod precurvature;
 mod robot;
+mod stiffness;
 mod tube;
 
 pub use configuration::{Configuration, Rotation};
 pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
 pub use loads::{Loads, PointForce};
+pub use precurvature::{ConstantCurvature, Piece, Precurvature};
 pub use robot::{bifurcation_parameter, Robot};
-pub use tube::{shear_modulus, Tube, TubeField};
+pub use stiffness::{Stiffness, StiffnessError, StiffnessKeys};
+pub use tube::{annulus_second_moment, shear_modulus, Tube, TubeField};

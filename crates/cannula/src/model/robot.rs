@@ -63,10 +63,17 @@ impl Robot {
     }
 }
 
-/// Eq. 13 for tubes `a` and `b` overlapped over `length` (m); uses `|κ₁κ₂|`.
+/// Eq. 13 for tubes `a` and `b` overlapped over `length` (m); uses `|κ₁κ₂|`, the
+/// precurvatures of the tubes' constant forms (the largest |u*_x, u*_y| of a tube given in
+/// another form, the value that bounds its coupling).
 pub fn bifurcation_parameter(a: &Tube, b: &Tube, length: f64) -> f64 {
     let (ei1, ei2) = (a.bending_stiffness, b.bending_stiffness);
     let (gj1, gj2) = (a.torsional_stiffness, b.torsional_stiffness);
-    length * length * (a.curvature * b.curvature).abs() * ei1 * ei2 * (gj1 + gj2)
+    let kappa = |t: &Tube| {
+        t.precurvature
+            .constant_form()
+            .map_or(t.precurvature.max_curvature(), |c| c.curvature)
+    };
+    length * length * (kappa(a) * kappa(b)).abs() * ei1 * ei2 * (gj1 + gj2)
         / (gj1 * gj2 * (ei1 + ei2))
 }

@@ -1,39 +1,49 @@
 //! One precurved tube: geometry, precurvature and stiffness.
 
-use crate::model::ModelError;
+use crate::model::{ModelError, Precurvature};
 
 /// A tube of a concentric tube robot.
 ///
-/// The distal `curved_length` of the tube carries the constant precurvature
-/// `u* = [κ, 0, τ]` in its material frame (Frenet–Serret convention, the `u_ix*`, `u_iz*`
-/// of eq. 7); the proximal rest is straight (`u* = 0`). Serialises with the keys of the file
-/// format's `[[tubes]]` (stiffness given directly; unknown diameters and name left out).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+/// Its precurvature u*(σ) in its material frame (Frenet–Serret convention, the `u_ix*`,
+/// `u_iz*` of eq. 7) is one value, [`Precurvature`] (by default the constant form: the distal
+/// `curved_length` with `u* = [κ, 0, τ]`, the proximal rest straight). Serialises with the
+/// keys of the file format's `[[tubes]]` (stiffness given directly; unknown diameters and
+/// name left out).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Tube {
     /// Optional label, used in messages only.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// Physical length of the tube (m).
     pub length: f64,
-    /// Length of the distal precurved part (m), `0 ≤ curved_length ≤ length`.
-    pub curved_length: f64,
-    /// Precurvature κ of the curved part (1/m).
-    pub curvature: f64,
-    /// Precurved torsion τ of the curved part (1/m); 0 is a circular arc, non-zero a helix.
-    pub torsion: f64,
+    /// The precurvature u*(σ), σ from the proximal end.
+    pub precurvature: Precurvature,
     /// Bending stiffness EI (N·m²).
     pub bending_stiffness: f64,
     /// Torsional stiffness GJ (N·m²).
     pub torsional_stiffness: f64,
     /// Outer diameter (m), when known; used to check that the tubes nest.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub outer_diameter: Option<f64>,
     /// Inner diameter (m), when known; used to check that the tubes nest.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub inner_diameter: Option<f64>,
     /// Density ρ (kg/m³), when known; gravity loads ρ A g per unit length (`[loads].gravity`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
+}
+
+impl serde::Serialize for Tube {
+    /// The keys of `[[tubes]]`, in the file format's order (those the tube has).
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(None)?;
+        if let Some(name) = &self.name {
+            map.serialize_entry("name", name)?;
+        }
+        for field in TubeField::ALL {
+            if let Some(v) = field.get(self) {
+                map.serialize_entry(field.key(), &v)?;
+            }
+        }
+        map.end()
+    }
 }
 
 impl Tube {
@@ -47,13 +57,29 @@ impl Tube {
         Tube {
             name: None,
             length,
-            curved_length: length,
-            curvature,
-            torsion: 0.0,
+            precurvature: Precurvature::constant(length, curvature, 0.0),
             bending_stiffness,
             torsional_stiffness,
             outer_diameter: None,
             inner_diameter: None,
+            density: None,
+        }
+    }
+
+    /// A tube of `length` with this precurvature and stiffness (diameters included).
+    pub fn with_stiffness(
+        length: f64,
+        precurvature: Precurvature,
+        stiffness: &crate::model::Stiffness,
+    ) -> Self {
+        Tube {
+            name: None,
+            length,
+            precurvature,
+            bending_stiffness: stiffness.bending,
+            torsional_stiffness: stiffness.torsional,
+            outer_diameter: stiffness.outer_diameter,
+            inner_diameter: stiffness.inner_diameter,
             density: None,
         }
     }
@@ -86,15 +112,36 @@ impl Tube {
         self
     }
 
-    /// Sets the precurved torsion τ (1/m) of the curved part, making it a helix.
+    /// Sets the precurved torsion τ (1/m) of the curved part, making it a helix (a tube of
+    /// the constant form; other forms are left as they are).
     pub fn with_torsion(mut self, torsion: f64) -> Self {
-        self.torsion = torsion;
+        if let Some(c) = self.precurvature.constant_form_mut() {
+            c.torsion = torsion;
+        }
         self
     }
 
-    /// Sets the length of the distal precurved part; the rest is straight.
+    /// Sets the length of the distal precurved part; the rest is straight (a tube of the
+    /// constant form; other forms are left as they are).
     pub fn with_curved_length(mut self, curved_length: f64) -> Self {
-        self.curved_length = curved_length;
+        if let Some(c) = self.precurvature.constant_form_mut() {
+            c.curved_length = curved_length;
+        }
+        self
+    }
+
+    /// Sets the precurvature κ (1/m) of the curved part (a tube of the constant form; other
+    /// forms are left as they are).
+    pub fn with_curvature(mut self, curvature: f64) -> Self {
+        if let Some(c) = self.precurvature.constant_form_mut() {
+            c.curvature = curvature;
+        }
+        self
+    }
+
+    /// Sets the precurvature.
+    pub fn with_precurvature(mut self, precurvature: Precurvature) -> Self {
+        self.precurvature = precurvature;
         self
     }
 
@@ -117,9 +164,23 @@ impl Tube {
         Some(std::f64::consts::PI * (od * od - id * id) / 4.0)
     }
 
-    /// Length of the straight proximal part (m).
-    pub fn straight_length(&self) -> f64 {
-        self.length - self.curved_length
+    /// u*(σ) at arc length σ from the proximal end (1/m, material frame).
+    pub fn precurvature_at(&self, sigma: f64) -> nalgebra::Vector3<f64> {
+        self.precurvature.at(self.length, sigma)
+    }
+
+    /// u* of this tube at backbone arc length `s` when it is extended to `extension` (its
+    /// material point σ = length − (extension − s)); zero where it is not present.
+    pub fn precurvature_on_backbone(&self, extension: f64, s: f64) -> nalgebra::Vector3<f64> {
+        let d = extension - s;
+        if s < 0.0 || d < 0.0 || d > self.length {
+            return nalgebra::Vector3::zeros();
+        }
+        self.precurvature
+            .pieces(self.length)
+            .iter()
+            .find(|p| d >= p.near && d <= p.far)
+            .map_or(nalgebra::Vector3::zeros(), |p| p.u)
     }
 
     /// Checks that every number is finite and in range, and within the bounds of
@@ -150,21 +211,9 @@ impl Tube {
                 return Err(bad(key, format!("must be positive, got {v}")));
             }
         }
-        if self.curved_length < 0.0 {
-            return Err(bad(
-                "curved_length",
-                format!("must not be negative, got {}", self.curved_length),
-            ));
-        }
-        if self.curved_length > self.length {
-            return Err(bad(
-                "curved_length",
-                format!(
-                    "{} is longer than the tube's length {}",
-                    self.curved_length, self.length
-                ),
-            ));
-        }
+        self.precurvature
+            .validate(self.length)
+            .map_err(|(key, problem)| bad(key, problem))?;
         if let Some(rho) = self.density {
             if rho <= 0.0 {
                 return Err(bad("density", format!("must be positive, got {rho}")));
@@ -274,13 +323,15 @@ impl TubeField {
         }
     }
 
-    /// The value in `t` (`None` for a diameter or density that is not known).
+    /// The value in `t` (`None` for a diameter or density that is not known, and for the
+    /// constant form's keys on a tube whose precurvature is given in another form).
     pub fn get(self, t: &Tube) -> Option<f64> {
+        let constant = t.precurvature.constant_form();
         match self {
             TubeField::Length => Some(t.length),
-            TubeField::CurvedLength => Some(t.curved_length),
-            TubeField::Curvature => Some(t.curvature),
-            TubeField::Torsion => Some(t.torsion),
+            TubeField::CurvedLength => constant.map(|c| c.curved_length),
+            TubeField::Curvature => constant.map(|c| c.curvature),
+            TubeField::Torsion => constant.map(|c| c.torsion),
             TubeField::BendingStiffness => Some(t.bending_stiffness),
             TubeField::TorsionalStiffness => Some(t.torsional_stiffness),
             TubeField::OuterDiameter => t.outer_diameter,
@@ -289,19 +340,33 @@ impl TubeField {
         }
     }
 
-    /// Sets the value in `t`.
-    pub fn set(self, t: &mut Tube, value: f64) {
-        match self {
-            TubeField::Length => t.length = value,
-            TubeField::CurvedLength => t.curved_length = value,
-            TubeField::Curvature => t.curvature = value,
-            TubeField::Torsion => t.torsion = value,
-            TubeField::BendingStiffness => t.bending_stiffness = value,
-            TubeField::TorsionalStiffness => t.torsional_stiffness = value,
-            TubeField::OuterDiameter => t.outer_diameter = Some(value),
-            TubeField::InnerDiameter => t.inner_diameter = Some(value),
-            TubeField::Density => t.density = Some(value),
+    /// Sets the value in `t`; `false` (nothing set) for a constant form's key on a tube
+    /// whose precurvature is given in another form. Setting the `length` of a tube of the
+    /// constant form precurved over its whole length (the file format's default) keeps it
+    /// so: its `curved_length` follows.
+    pub fn set(self, t: &mut Tube, value: f64) -> bool {
+        let length = t.length;
+        let constant = t.precurvature.constant_form_mut();
+        match (self, constant) {
+            (TubeField::CurvedLength, Some(c)) => c.curved_length = value,
+            (TubeField::Curvature, Some(c)) => c.curvature = value,
+            (TubeField::Torsion, Some(c)) => c.torsion = value,
+            (TubeField::CurvedLength | TubeField::Curvature | TubeField::Torsion, None) => {
+                return false
+            }
+            (TubeField::Length, constant) => {
+                if let Some(c) = constant.filter(|c| c.curved_length == length) {
+                    c.curved_length = value;
+                }
+                t.length = value
+            }
+            (TubeField::BendingStiffness, _) => t.bending_stiffness = value,
+            (TubeField::TorsionalStiffness, _) => t.torsional_stiffness = value,
+            (TubeField::OuterDiameter, _) => t.outer_diameter = Some(value),
+            (TubeField::InnerDiameter, _) => t.inner_diameter = Some(value),
+            (TubeField::Density, _) => t.density = Some(value),
         }
+        true
     }
 
     /// Every key a `[[tubes]]` table may have, in the file format's order: `name`, the

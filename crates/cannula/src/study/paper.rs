@@ -24,7 +24,7 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 
 use crate::analysis::ftl::{analyze, DeploymentError, ExactVerdict, FtlReport, WorstPair};
-use crate::mechanics::torsion::SolverOptions;
+use crate::mechanics::{Model, SolverOptions};
 use crate::model::Configuration;
 use crate::model::Robot;
 use crate::model::Tube;
@@ -161,7 +161,7 @@ pub fn pair_file(curvature: f64, steps: usize, samples: usize) -> Scenario {
     };
     Scenario {
         robot,
-        loads: None,
+        model: crate::mechanics::Model::Torsion,
         configuration: None,
         deployment: Some(Deployment {
             steps,
@@ -398,9 +398,11 @@ pub fn run_fig3_case(
     options: &SolverOptions,
 ) -> Result<Fig3Result, StudyError> {
     let report =
-        analyze(&case.robot, &case.deployment, options).map_err(|source| StudyError::Fig3 {
-            case: case.key,
-            source,
+        analyze(&case.robot, &case.deployment, &Model::Torsion, options).map_err(|source| {
+            StudyError::Fig3 {
+                case: case.key,
+                source,
+            }
         })?;
     let last = report.run.solutions.last().expect("at least one step");
     let backbone = last.sample(points.max(2));

@@ -1,12 +1,11 @@
 //! Follow-the-leader plans: a deployment that reaches a target configuration.
 
-use crate::analysis::ftl::analysis::{analyze, analyze_loaded, FtlReport};
+use crate::analysis::ftl::analysis::{analyze, FtlReport};
 use crate::analysis::ftl::run::DeploymentError;
-use crate::mechanics::loaded::LoadedSolution;
-use crate::mechanics::torsion::{Solution, SolverOptions};
+use crate::mechanics::{Model, SolverOptions};
+use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
-use crate::model::{Loads, Robot};
 
 /// How a plan moves the tubes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,23 +28,25 @@ impl Strategy {
     }
 }
 
-/// A planned deployment with its analysis (shapes of the torsion model, or of the loaded
-/// model for [`plan_loaded`]).
+/// A planned deployment with its analysis.
 #[derive(Debug, Clone)]
-pub struct Plan<S = Solution> {
+pub struct Plan {
     /// The chosen strategy.
     pub strategy: Strategy,
     /// The chosen deployment.
     pub deployment: Deployment,
-    /// Its analysis (E, exact-FTL verdict).
-    pub report: FtlReport<S>,
+    /// Its analysis (E, exact-FTL verdict) under the model it was planned for.
+    pub report: FtlReport,
     /// E of every strategy tried (m), in the order tried.
     pub candidates: Vec<(Strategy, f64)>,
 }
 
 /// Plans a deployment from fully retracted (extension 0, or the target where it is negative)
-/// to `target`, with `steps` shapes of `samples` samples. When the Sec. V.E sequence meets
-/// the exact-FTL conditions it is chosen; otherwise the strategy with the smaller E.
+/// to `target`, with `steps` shapes of `samples` samples, under `model` (loads act at every
+/// step, as in [`analyze`]). Under the torsion model, when the Sec. V.E sequence meets the
+/// exact-FTL conditions it is chosen; otherwise (and always under another model, where no
+/// deployment is exact: the conditions are the torsion model's) the strategy with the smaller
+/// E.
 ///
 /// Rotations hold each precurved tube's angle at s = 0: with `rotation` they are the
 /// target's; with `actuator_rotation` the actuator adds τ_i per unit of insertion while the
@@ -55,42 +56,28 @@ pub fn plan(
     target: &Configuration,
     steps: usize,
     samples: usize,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<Plan, DeploymentError> {
-    choose(robot, target, steps, samples, true, |d| {
-        analyze(robot, d, options)
-    })
-}
-
-/// [`plan`] under `loads` (acting at every step, [`analyze_loaded`]). The exact-FTL
-/// conditions are those of the unloaded model and no deployment is exact under load, so the
-/// strategy with the smaller loaded E is chosen.
-pub fn plan_loaded(
-    robot: &Robot,
-    target: &Configuration,
-    steps: usize,
-    samples: usize,
-    options: &SolverOptions,
-    loads: &Loads,
-) -> Result<Plan<LoadedSolution>, DeploymentError> {
-    choose(robot, target, steps, samples, false, |d| {
-        analyze_loaded(robot, d, options, loads)
+    let prefer_exact = model.is_torsion();
+    choose(robot, target, steps, samples, prefer_exact, |d| {
+        analyze(robot, d, model, options)
     })
 }
 
 /// Tries the strategies in order with `analyze`, keeping the smaller E; with `prefer_exact`
 /// an exact Sec. V.E sequence is chosen at once.
-fn choose<S>(
+fn choose(
     robot: &Robot,
     target: &Configuration,
     steps: usize,
     samples: usize,
     prefer_exact: bool,
-    mut analyze: impl FnMut(&Deployment) -> Result<FtlReport<S>, DeploymentError>,
-) -> Result<Plan<S>, DeploymentError> {
+    mut analyze: impl FnMut(&Deployment) -> Result<FtlReport, DeploymentError>,
+) -> Result<Plan, DeploymentError> {
     target.validate(robot, "configuration.")?;
     let mut candidates = Vec::new();
-    let mut best: Option<(Strategy, Deployment, FtlReport<S>)> = None;
+    let mut best: Option<(Strategy, Deployment, FtlReport)> = None;
     for strategy in [Strategy::Sequential, Strategy::Together] {
         let deployment = build(robot, target, strategy, steps, samples);
         let report = analyze(&deployment)?;
@@ -160,13 +147,22 @@ pub fn build(
         }
         for (i, t) in tubes.iter().enumerate() {
             let (a, b) = (start[i], target.extension[i]);
-            let c = t.curved_length;
-            if c > a.min(b) && c < a.max(b) {
-                let tc = match strategy {
-                    Strategy::Together => (c - a) / (b - a),
-                    Strategy::Sequential => c / lmax,
-                };
-                times.push(tc);
+            // Where a break of the precurvature passes s = 0: at extension = its distance
+            // from the tube's tip.
+            for c in t
+                .precurvature
+                .pieces(t.length)
+                .iter()
+                .skip(1)
+                .map(|p| p.near)
+            {
+                if c > a.min(b) && c < a.max(b) {
+                    let tc = match strategy {
+                        Strategy::Together => (c - a) / (b - a),
+                        Strategy::Sequential => c / lmax,
+                    };
+                    times.push(tc);
+                }
             }
         }
     }
@@ -177,8 +173,7 @@ pub fn build(
         match &target.rotation {
             Rotation::Base(v) => Rotation::Base(v.clone()),
             Rotation::Actuator(alpha) => {
-                let held =
-                    |i: usize, e: f64| tubes[i].torsion * (tubes[i].curved_length - e).max(0.0);
+                let held = |i: usize, e: f64| tubes[i].precurvature.held_twist(e);
                 Rotation::Actuator(
                     (0..tubes.len())
                         .map(|i| alpha[i] + held(i, target.extension[i]) - held(i, ext[i]))

@@ -58,12 +58,8 @@ use crate::numerics::parallel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::analysis::ftl::{
-    ftl_error, run_deployment, run_deployment_with, DeploymentError, FtlMetric,
-};
-use crate::mechanics::loaded::LoadedSolver;
-use crate::mechanics::torsion::{solve, SolverOptions};
-use crate::mechanics::SolveError;
+use crate::analysis::ftl::{ftl_error, run_deployment, DeploymentError, FtlMetric};
+use crate::mechanics::{SolveError, SolverOptions};
 use crate::model::{Configuration, Loads, Rotation};
 use crate::model::{Robot, TubeField};
 use crate::study::Scenario;
@@ -404,7 +400,7 @@ impl ParamPath {
                 .collect());
         }
         if let ParamPath::Load { key, component } = *self {
-            let mut loads = file.loads.clone().unwrap_or_default();
+            let mut loads = file.model.loads().cloned().unwrap_or_default();
             let v = *key.vector(&mut loads);
             return Ok(match component {
                 Some(c) => vec![v[c]],
@@ -545,21 +541,24 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
     if let ParamPath::Tube { tube, field } = *path {
         let range = tube_range(file.robot.len(), path, tube)?;
         let mut tubes = file.robot.tubes().to_vec();
-        for t in &mut tubes[range] {
-            if field == TubeField::Length && t.curved_length == t.length {
-                // A tube precurved over its whole length (the default) stays so.
-                t.curved_length = value;
+        for (i, t) in tubes[range.clone()].iter_mut().enumerate() {
+            if !field.set(t, value) {
+                return Err(invalid(format!(
+                    "tubes[{}] gives its precurvature in another form than `curved_length`, \
+                     `curvature` and `torsion`",
+                    range.start + i + 1
+                )));
             }
-            field.set(t, value);
         }
         out.robot = Robot::new(tubes).map_err(|e| invalid(e.to_string()))?;
     } else if let ParamPath::Load { key, component } = *path {
-        let loads = out.loads.get_or_insert_with(Loads::default);
-        let v = key.vector(loads);
+        let mut loads = out.model.loads().cloned().unwrap_or_default();
+        let v = key.vector(&mut loads);
         match component {
             Some(c) => v[c] = value,
             None => v.fill(value),
         }
+        out.model = out.model.with_loads_replaced(loads);
     } else {
         path.visit_joints(&mut out, &mut |x| *x = value)?;
     }
@@ -571,10 +570,10 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
         d.validate(&out.robot, "deployment.")
             .map_err(|e| invalid(e.to_string()))?;
     }
-    if let Some(loads) = &out.loads {
-        loads
-            .validate(&out.robot)
-            .map_err(|e| invalid(e.to_string()))?;
+    out.model
+        .validate(&out.robot)
+        .map_err(|e| invalid(e.to_string()))?;
+    if let Some(loads) = out.model.loads() {
         if let (Some(c), None) = (&out.configuration, &out.deployment) {
             loads
                 .check_length(c.robot_length().max(0.0))
@@ -691,9 +690,9 @@ pub struct SweepPoint {
     pub stable: Option<bool>,
 }
 
-/// Evaluates `file` for `measure`: solves every step of the deployment (each warm-started from
-/// the previous one, [`run_deployment`]) and computes E ([`ftl_error`]), or solves the
-/// configuration and takes its tip. Returns the point for `value`.
+/// Evaluates `file` for `measure` under its model: solves every step of the deployment (each
+/// warm-started from the previous one, [`run_deployment`]) and computes E ([`ftl_error`]),
+/// or solves the configuration and takes its tip. Returns the point for `value`.
 pub fn evaluate(
     file: &Scenario,
     measure: Measure,
@@ -706,51 +705,19 @@ pub fn evaluate(
                 .deployment
                 .as_ref()
                 .ok_or(EvaluateError::MissingTable("deployment"))?;
-            let run = match loaded(file) {
-                Some(loads) => {
-                    let mut solver =
-                        LoadedSolver::new(options.clone(), loads.clone())?.for_deployment();
-                    let run = run_deployment_with(&mut solver, &file.robot, d)?;
-                    (
-                        ftl_error(&run.solutions, &run.times, d.samples),
-                        run.snaps.len(),
-                        run.stability.clone(),
-                    )
-                }
-                None => {
-                    let run = run_deployment(&file.robot, d, options)?;
-                    (
-                        ftl_error(&run.solutions, &run.times, d.samples),
-                        run.snaps.len(),
-                        run.stability.clone(),
-                    )
-                }
-            };
-            let (error, snaps, stability) = run;
-            let stable = stability.map(|st| st.unstable_steps.is_empty());
-            (Outcome::Ftl(error), snaps, stable)
+            let run = run_deployment(&file.robot, d, &file.model, options)?;
+            let error = ftl_error(&run.solutions, &run.times, d.samples);
+            let stable = run.stability.map(|st| st.unstable_steps.is_empty());
+            (Outcome::Ftl(error), run.snaps.len(), stable)
         }
         Measure::TipPosition => {
             let c = file
                 .configuration
                 .as_ref()
                 .ok_or(EvaluateError::MissingTable("configuration"))?;
-            match loaded(file) {
-                Some(loads) => {
-                    let sol = LoadedSolver::new(options.clone(), loads.clone())
-                        .and_then(|mut s| s.solve(&file.robot, c))?;
-                    let stable = Some(sol.stability().stable);
-                    (Outcome::Tip(sol.tip_position()), 0, stable)
-                }
-                None => {
-                    let sol = solve(&file.robot, c, options)?;
-                    (
-                        Outcome::Tip(sol.tip_position()),
-                        0,
-                        Some(sol.stability().stable),
-                    )
-                }
-            }
+            let sol = file.model.solve(&file.robot, c, options)?;
+            let stable = sol.stability().map(|st| st.stable);
+            (Outcome::Tip(sol.tip_position()), 0, stable)
         }
     };
     Ok(SweepPoint {
@@ -759,11 +726,6 @@ pub fn evaluate(
         snaps,
         stable,
     })
-}
-
-/// The file's loads when they are not all zero (then the loaded model is used).
-fn loaded(file: &Scenario) -> Option<&Loads> {
-    file.loads.as_ref().filter(|l| !l.is_zero())
 }
 
 /// A sweep: a base file, a parameter and its values. Every variant is built and validated by
@@ -944,12 +906,23 @@ mod tests {
 
         let p: ParamPath = "tubes.curvature".parse().unwrap();
         let g = apply(&f, &p, 5.0).unwrap();
-        assert!(g.robot.tubes().iter().all(|t| t.curvature == 5.0));
+        assert!(g
+            .robot
+            .tubes()
+            .iter()
+            .all(|t| t.precurvature.constant_form().unwrap().curvature == 5.0));
 
         // A whole-length precurved tube stays so when its length changes.
         let p: ParamPath = "tubes[1].length".parse().unwrap();
         let g = apply(&f, &p, 0.2).unwrap();
-        assert_eq!(g.robot.tubes()[0].curved_length, 0.2);
+        assert_eq!(
+            g.robot.tubes()[0]
+                .precurvature
+                .constant_form()
+                .unwrap()
+                .curved_length,
+            0.2
+        );
 
         // Too short for its extension: the problem and its key are named.
         let p: ParamPath = "tubes[2].length".parse().unwrap();

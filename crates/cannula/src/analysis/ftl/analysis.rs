@@ -1,74 +1,67 @@
-//! The whole follow-the-leader analysis of one deployment.
+//! The whole follow-the-leader analysis of one deployment, under any model.
 
 use crate::analysis::ftl::exact::{exact_conditions, ExactVerdict};
 use crate::analysis::ftl::metric::{ftl_error, FtlMetric};
-use crate::analysis::ftl::run::{
-    run_deployment, run_deployment_with, DeploymentError, DeploymentRun,
-};
-use crate::mechanics::loaded::{LoadedSolution, LoadedSolver};
-use crate::mechanics::torsion::{Solution, SolverOptions};
-use crate::model::Deployment;
-use crate::model::{Loads, Robot};
+use crate::analysis::ftl::run::{run_deployment, DeploymentError, DeploymentRun};
+use crate::mechanics::{Model, ModelShape, SolverOptions};
+use crate::model::{Deployment, Robot};
 
-/// Everything `cannula ftl` reports about a deployment, with the shapes of the model used
-/// (the torsion model's [`Solution`] by default, [`LoadedSolution`] under loads).
+/// Everything `cannula ftl` reports about a deployment, with the shapes of the model used.
 #[derive(Debug, Clone)]
-pub struct FtlReport<S = Solution> {
+pub struct FtlReport<S = ModelShape> {
     /// The solved steps.
     pub run: DeploymentRun<S>,
     /// E of eq. 14, where it happens, and the profile d(t_k).
     pub error: FtlMetric,
-    /// The exact-FTL verdict (Sec. IV–V). The conditions are those of the unloaded model:
-    /// under loads they say whether the deployment would be exact without them.
+    /// The exact-FTL verdict (Sec. IV–V). The conditions are those of the torsion model:
+    /// under another model (loads) they say whether the deployment would be exact without
+    /// its extra effects.
     pub exact: ExactVerdict,
-    /// Under loads, E of the same deployment without them (how much exactness the loads
-    /// cost is `error.value − unloaded_error.value`); `None` for an unloaded analysis.
-    pub unloaded_error: Option<FtlMetric>,
+    /// Under a model other than the torsion model, the same deployment's analysis under the
+    /// torsion model (its E is the `unloaded_ftl_error` of `cannula ftl --json`; how much
+    /// exactness the loads cost is `error.value − baseline.error.value`); `None` for the
+    /// torsion model itself.
+    pub baseline: Option<Box<FtlReport<S>>>,
 }
 
-/// Solves `deployment`, computes E (eq. 14) and checks the exact-FTL conditions.
+impl<S> FtlReport<S> {
+    /// E of the [`baseline`](FtlReport::baseline) analysis (without the model's extra
+    /// effects), when there is one.
+    pub fn unloaded_error(&self) -> Option<&FtlMetric> {
+        self.baseline.as_ref().map(|b| &b.error)
+    }
+}
+
+/// Solves `deployment` under `model` (each step warm-started from the previous one; under
+/// loads, the loads act at every step: docs/loads.md), computes E (eq. 14) and checks the
+/// exact-FTL conditions. Under a model other than the torsion model the torsion model's
+/// analysis of the same deployment comes with it, as the [`FtlReport::baseline`], and gives
+/// the exact-FTL verdict.
 pub fn analyze(
     robot: &Robot,
     deployment: &Deployment,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<FtlReport, DeploymentError> {
-    let run = run_deployment(robot, deployment, options)?;
+    let baseline = match model.is_torsion() {
+        true => None,
+        false => Some(Box::new(analyze(
+            robot,
+            deployment,
+            &Model::Torsion,
+            options,
+        )?)),
+    };
+    let run = run_deployment(robot, deployment, model, options)?;
     let error = ftl_error(&run.solutions, &run.times, deployment.samples);
-    let exact = exact_conditions(robot, deployment, &run);
+    let exact = match &baseline {
+        Some(b) => b.exact.clone(),
+        None => exact_conditions(robot, deployment, &run),
+    };
     Ok(FtlReport {
         run,
         error,
         exact,
-        unloaded_error: None,
-    })
-}
-
-/// [`analyze`] under `loads`, acting at every step (docs/loads.md: the tip force and moment
-/// follow the tip, the distributed force covers [0, L(t)], a point force acts at the steps
-/// where its s ≤ L(t)): the deployment solved with the loaded model ([`LoadedSolver`], each
-/// step warm-started from the previous one), E of its shapes, and the unloaded analysis's
-/// exact-FTL verdict and E for comparison.
-pub fn analyze_loaded(
-    robot: &Robot,
-    deployment: &Deployment,
-    options: &SolverOptions,
-    loads: &Loads,
-) -> Result<FtlReport<LoadedSolution>, DeploymentError> {
-    let unloaded = analyze(robot, deployment, options)?;
-    let mut solver = LoadedSolver::new(options.clone(), loads.clone())
-        .map_err(|source| DeploymentError::Step {
-            step: 0,
-            steps: deployment.steps,
-            t: 0.0,
-            source,
-        })?
-        .for_deployment();
-    let run = run_deployment_with(&mut solver, robot, deployment)?;
-    let error = ftl_error(&run.solutions, &run.times, deployment.samples);
-    Ok(FtlReport {
-        run,
-        error,
-        exact: unloaded.exact,
-        unloaded_error: Some(unloaded.error),
+        baseline,
     })
 }

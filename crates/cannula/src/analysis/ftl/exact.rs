@@ -34,9 +34,10 @@ use std::fmt;
 
 use crate::analysis::ftl::run::DeploymentRun;
 use crate::analysis::ftl::violation::{TubeRef, Violation};
-use crate::model::Deployment;
+use crate::mechanics::Equilibrium;
 use crate::model::Tube;
 use crate::model::{bifurcation_parameter, Robot, Rotation};
+use crate::model::{ConstantCurvature, Deployment};
 
 /// Lengths (m) closer than this are equal.
 const LENGTH_EPS: f64 = 1e-12;
@@ -106,10 +107,21 @@ fn tube_ref(robot: &Robot, i: usize) -> TubeRef {
     }
 }
 
+/// The constant form of tube `t` ([`exact_conditions`] judges only robots whose tubes all
+/// have one; a straight tube stands for any other).
+fn form(t: &Tube) -> ConstantCurvature {
+    t.precurvature.constant_form().unwrap_or(ConstantCurvature {
+        curved_length: 0.0,
+        curvature: 0.0,
+        torsion: 0.0,
+    })
+}
+
 /// Precurvature of tube `t` at extension `e`, at arc length `s` (0 where straight or absent).
 fn kappa_at(t: &Tube, e: f64, s: f64) -> f64 {
-    if s <= e && s >= e - t.curved_length {
-        t.curvature
+    let c = form(t);
+    if s <= e && s >= e - c.curved_length {
+        c.curvature
     } else {
         0.0
     }
@@ -123,7 +135,7 @@ pub fn exact_conditions(
     run: &DeploymentRun,
 ) -> ExactVerdict {
     let curved: Vec<usize> = (0..robot.len())
-        .filter(|&i| robot.tubes()[i].curvature != 0.0)
+        .filter(|&i| form(&robot.tubes()[i]).curvature != 0.0)
         .collect();
     let lambda = (robot.len() == 2).then(|| {
         let t = robot.tubes();
@@ -197,13 +209,16 @@ fn tube_set(
         return (Some(ExactCase::OneCurved), Vec::new());
     }
     let tubes = robot.tubes();
-    let tau0 = tubes[curved[0]].torsion;
-    if let Some(&j) = curved[1..].iter().find(|&&j| tubes[j].torsion != tau0) {
+    let tau0 = form(&tubes[curved[0]]).torsion;
+    if let Some(&j) = curved[1..]
+        .iter()
+        .find(|&&j| form(&tubes[j]).torsion != tau0)
+    {
         let v = Violation::UnequalTorsion {
             a: tube_ref(robot, curved[0]),
             b: tube_ref(robot, j),
             torsion_a: tau0,
-            torsion_b: tubes[j].torsion,
+            torsion_b: form(&tubes[j]).torsion,
         };
         return (None, vec![v]);
     }
@@ -261,13 +276,13 @@ fn footnote_two(robot: &Robot, deployment: &Deployment, case: Option<ExactCase>)
     let all_curved_alike = tubes.len() >= 2
         && tubes
             .iter()
-            .all(|t| t.curvature != 0.0 && t.curvature == tubes[0].curvature);
+            .all(|t| form(&t).curvature != 0.0 && form(&t).curvature == form(&tubes[0]).curvature);
     let never_straight = deployment.waypoints.iter().all(|w| {
         let e = &w.configuration.extension;
         tubes
             .iter()
             .zip(e)
-            .all(|(t, &e)| e - t.curved_length <= LENGTH_EPS)
+            .all(|(t, &e)| e - form(&t).curved_length <= LENGTH_EPS)
     });
     aligned && all_curved_alike && never_straight
 }
@@ -433,13 +448,13 @@ fn transitions(robot: &Robot, deployment: &Deployment, leg: &Leg, times: &[f64])
     let mut out = Vec::new();
     for i in moving(leg) {
         let t = &tubes[i];
-        if t.curvature == 0.0 || leg.b[i] - t.curved_length <= LENGTH_EPS {
+        if form(&t).curvature == 0.0 || leg.b[i] - form(&t).curved_length <= LENGTH_EPS {
             continue;
         }
-        let f = leg.reaches(i, t.curved_length + LENGTH_EPS);
+        let f = leg.reaches(i, form(&t).curved_length + LENGTH_EPS);
         let step = step_after(times, leg.time(f));
         let at = times[step - 1].min(leg.t1);
-        let s = deployment.configuration_at(at).extension[i] - t.curved_length;
+        let s = deployment.configuration_at(at).extension[i] - form(&t).curved_length;
         out.push(Violation::TransitionEnters {
             tube: tube_ref(robot, i),
             step,
@@ -472,7 +487,7 @@ fn base_angles(
             out.push(Violation::BaseAngleChanges {
                 tube: tube_ref(robot, i),
                 change,
-                torsion: robot.tubes()[i].torsion,
+                torsion: form(&robot.tubes()[i]).torsion,
             });
         }
     }
@@ -511,7 +526,7 @@ fn stability(run: &DeploymentRun, lambda: Option<f64>) -> Option<Violation> {
 fn largest_overlap(robot: &Robot, deployment: &Deployment, run: &DeploymentRun) -> f64 {
     let t = robot.tubes();
     let overlap = |e: &[f64]| {
-        let lo = |i: usize| (e[i] - t[i].curved_length).max(0.0);
+        let lo = |i: usize| (e[i] - form(&t[i]).curved_length).max(0.0);
         (e[0].min(e[1]) - lo(0).max(lo(1))).max(0.0)
     };
     let mut best = run
@@ -541,8 +556,8 @@ fn overlap_kinks(robot: &Robot, leg: &Leg) -> Vec<f64> {
         match k {
             0 | 1 => (leg.a[k], leg.b[k]),
             2 | 3 => (
-                leg.a[k - 2] - t[k - 2].curved_length,
-                leg.b[k - 2] - t[k - 2].curved_length,
+                leg.a[k - 2] - form(&t[k - 2]).curved_length,
+                leg.b[k - 2] - form(&t[k - 2]).curved_length,
             ),
             _ => (0.0, 0.0),
         }

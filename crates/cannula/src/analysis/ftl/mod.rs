@@ -8,7 +8,7 @@ pub mod metric;
 pub mod run;
 pub mod violation;
 
-pub use analysis::{analyze, analyze_loaded, FtlReport};
+pub use analysis::{analyze, FtlReport};
 pub use deviation::{deviation_along, deviation_at};
 pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, ftl_error_within, FtlMetric, WorstPair};

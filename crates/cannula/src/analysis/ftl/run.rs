@@ -1,8 +1,7 @@
 //! Solving a deployment: one warm-started solve per step, with snaps detected.
 
 use crate::geometry::wrap;
-use crate::mechanics::torsion::{Solution, Solver, SolverOptions};
-use crate::mechanics::{Equilibrium, Mechanics};
+use crate::mechanics::{Equilibrium, Mechanics, Model, ModelShape, SolverOptions};
 use crate::model::Configuration;
 use crate::model::Deployment;
 use crate::model::Robot;
@@ -64,10 +63,10 @@ pub struct RunStability {
     pub unstable_steps: Vec<usize>,
 }
 
-/// The solved steps of a deployment, with the shapes of any model (the torsion model's
-/// [`Solution`] by default).
+/// The solved steps of a deployment, with the shapes of any model ([`ModelShape`] by
+/// default).
 #[derive(Debug, Clone)]
-pub struct DeploymentRun<S = Solution> {
+pub struct DeploymentRun<S = ModelShape> {
     /// t_k = k/steps, k = 1..steps.
     pub times: Vec<f64>,
     /// The joint values at each t_k.
@@ -92,20 +91,23 @@ pub const REFINE_DEPTH: usize = 12;
 /// too coarse to tell.
 pub const REFINE_BUDGET: usize = 400;
 
-/// Solves every step t_k of `deployment` (validated against `robot`) with the torsion model,
-/// each warm-started from the previous one, and looks for snaps.
+/// Solves every step t_k of `deployment` (validated against `robot`) under `model`, each
+/// warm-started from the previous one, and looks for snaps.
 pub fn run_deployment(
     robot: &Robot,
     deployment: &Deployment,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<DeploymentRun, DeploymentError> {
     deployment.validate(robot, "deployment.")?;
-    let mut solver = Solver::new(options.clone()).map_err(|e| DeploymentError::Step {
-        step: 0,
-        steps: deployment.steps,
-        t: 0.0,
-        source: e,
-    })?;
+    let mut solver = model
+        .deployment_solver(options)
+        .map_err(|e| DeploymentError::Step {
+            step: 0,
+            steps: deployment.steps,
+            t: 0.0,
+            source: e,
+        })?;
     run_deployment_with(&mut solver, robot, deployment)
 }
 
@@ -124,9 +126,11 @@ pub fn run_deployment_with<M: Mechanics>(
     let mut refined_steps = Vec::new();
     for (k, &t) in times.iter().enumerate() {
         let config = deployment.configuration_at(t);
-        let result = match solutions.last() {
-            Some(prev) => mechanics.solve_warm(robot, &config, prev),
-            None => mechanics.solve(robot, &config),
+        let result = match (solutions.last(), configurations.last()) {
+            (Some(prev), Some(prev_config)) => {
+                mechanics.solve_warm(robot, &config, prev, prev_config)
+            }
+            _ => mechanics.solve(robot, &config),
         };
         let step_error = |source| DeploymentError::Step {
             step: k + 1,
@@ -231,14 +235,19 @@ struct Refine<'a, M: Mechanics> {
 }
 
 impl<M: Mechanics> Refine<'_, M> {
-    fn solve(&mut self, from: &M::Shape, t: f64) -> Option<M::Shape> {
+    /// The solution at `t` warm-started from `from`, the solution at `t_from`.
+    fn solve(&mut self, from: &M::Shape, t_from: f64, t: f64) -> Option<M::Shape> {
         if self.budget == 0 {
             self.failed = true;
             return None;
         }
         self.budget -= 1;
         let config = self.deployment.configuration_at(t);
-        match self.mechanics.solve_warm(self.robot, &config, from) {
+        let from_config = self.deployment.configuration_at(t_from);
+        match self
+            .mechanics
+            .solve_warm(self.robot, &config, from, &from_config)
+        {
             Ok(s) => Some(s),
             Err(_) => {
                 self.failed = true;
@@ -249,7 +258,7 @@ impl<M: Mechanics> Refine<'_, M> {
 
     /// The solution at `tb` reached from `a` (at `ta`) through refined sub-steps.
     fn path(&mut self, a: &M::Shape, ta: f64, tb: f64, depth: usize) -> Option<M::Shape> {
-        let b = self.solve(a, tb)?;
+        let b = self.solve(a, ta, tb)?;
         let jump = twist_change(a, &b);
         if jump <= SNAP_ANGLE {
             return Some(b);

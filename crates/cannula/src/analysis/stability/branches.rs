@@ -4,12 +4,13 @@ use std::f64::consts::TAU;
 
 use nalgebra::Vector3;
 
-use crate::mechanics::torsion::{equilibrium_at_tip_angles, Solution, SolverOptions};
-use crate::mechanics::SolveError;
+use crate::mechanics::torsion::{equilibrium_at_tip_angles, Solution};
+use crate::mechanics::{Model, SolveError, SolverOptions};
 use crate::model::{Configuration, Robot};
 
 /// Why a stability analysis could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum StabilityError {
     /// Solving the configuration (or one point of the curve) failed.
     #[error(transparent)]
@@ -17,6 +18,30 @@ pub enum StabilityError {
     /// The request does not fit the robot.
     #[error("{0}")]
     Unsupported(String),
+    /// The analysis walks the torsion model's equilibria by their tip angles, so it cannot
+    /// answer for another model (it would answer for the robot without the model's effects).
+    #[error(
+        "{analysis} is computed for the torsion model (it walks its equilibria by their tip \
+         angles) and cannot answer for {model}: it would give the answer without them. \
+         `cannula solve` gives the stability of one configuration under the loads"
+    )]
+    Model {
+        /// The analysis: `branches`, `the snap-free test`.
+        analysis: &'static str,
+        /// The model's description ([`Model::description`]).
+        model: &'static str,
+    },
+}
+
+/// Refuses a model other than the torsion model for `analysis`.
+pub(super) fn torsion_only(model: &Model, analysis: &'static str) -> Result<(), StabilityError> {
+    match model.is_torsion() {
+        true => Ok(()),
+        false => Err(StabilityError::Model {
+            analysis,
+            model: model.description(),
+        }),
+    }
 }
 
 /// One equilibrium on the curve.
@@ -132,13 +157,17 @@ impl Curve<'_> {
 /// tip angle relative to the other tube's over one period in `points` steps from the
 /// equilibrium the solver returns for `config`. Folds (zeros of ∂r/∂x, where the stability
 /// measure changes sign) are located by bisection. Two present tubes only.
+///
+/// Under a model other than the torsion model it refuses ([`StabilityError::Model`]).
 pub fn branches(
     robot: &Robot,
     config: &Configuration,
     tube: usize,
     points: usize,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<Branches, StabilityError> {
+    torsion_only(model, "branches")?;
     config.validate(robot, "").map_err(SolveError::from)?;
     let present: Vec<usize> = (0..robot.len())
         .filter(|&i| config.extension[i] > 0.0)

@@ -4,8 +4,8 @@
 use std::f64::consts::TAU;
 
 use super::branches::StabilityError;
-use crate::mechanics::torsion::{equilibrium_at_tip_angles, SolverOptions};
-use crate::mechanics::SolveError;
+use crate::mechanics::torsion::equilibrium_at_tip_angles;
+use crate::mechanics::{Model, SolveError, SolverOptions};
 use crate::model::{Configuration, Robot, Tube};
 
 /// The rotation inputs where the stability measure is smallest.
@@ -49,12 +49,15 @@ fn scan_points(unknowns: usize) -> usize {
 
 /// Scans the torus of relative tip angles (every equilibrium at these extensions is the end
 /// of one point of it), refines the smallest stability measure by coordinate bisection
-/// around the worst grid point, and for two tubes finds the critical λ.
+/// around the worst grid point, and for two tubes finds the critical λ. Under a model other
+/// than the torsion model it refuses ([`StabilityError::Model`]).
 pub fn snap_free(
     robot: &Robot,
     config: &Configuration,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<SnapFree, StabilityError> {
+    super::branches::torsion_only(model, "the snap-free test")?;
     config.validate(robot, "").map_err(SolveError::from)?;
     let present: Vec<usize> = (0..robot.len())
         .filter(|&i| config.extension[i] > 0.0)
@@ -246,7 +249,7 @@ pub fn critical_bifurcation_parameter(
             .iter()
             .map(|t| {
                 let mut t = t.clone();
-                t.curvature *= mu.sqrt();
+                t.precurvature.scale_bending(mu.sqrt());
                 t
             })
             .collect();

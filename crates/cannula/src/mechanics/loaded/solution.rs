@@ -5,8 +5,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
 use super::shooting::{rhs_state, state_step};
 use crate::geometry::hermite::{septic_coefficients, septic_eval};
-use crate::geometry::sample_arc_length;
-use crate::mechanics::torsion::Backbone;
+use crate::geometry::Backbone;
 use crate::mechanics::{Stability, Stats};
 use std::sync::OnceLock;
 
@@ -164,10 +163,7 @@ impl LoadedSolution {
 
     /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
     pub fn sample(&self, count: usize) -> Backbone {
-        let l = self.length();
-        let s: Vec<f64> = (0..count).map(|k| sample_arc_length(l, k, count)).collect();
-        let position = s.iter().map(|&si| self.position(si)).collect();
-        Backbone { s, position }
+        Backbone::of(self, count)
     }
 
     /// The full state at s (from the node below, one Runge–Kutta step) and its segment.
@@ -322,6 +318,26 @@ impl crate::mechanics::Equilibrium for LoadedSolution {
 
     fn tip_angles(&self) -> Vec<Option<f64>> {
         LoadedSolution::tip_angles(self)
+    }
+
+    fn tip_position(&self) -> Vector3<f64> {
+        LoadedSolution::tip_position(self)
+    }
+
+    fn tip_rotation(&self) -> Matrix3<f64> {
+        LoadedSolution::tip_rotation(self)
+    }
+
+    fn base_twist(&self) -> Vec<Option<f64>> {
+        LoadedSolution::base_twist(self)
+    }
+
+    fn base_force(&self) -> Vector3<f64> {
+        LoadedSolution::base_force(self)
+    }
+
+    fn base_moment(&self) -> Vector3<f64> {
+        LoadedSolution::base_moment(self)
     }
 
     fn stats(&self) -> &Stats {

@@ -5,7 +5,8 @@ use super::problem::LoadedProblem;
 use super::sensitivity::{sensitivity_in, Sensitivity};
 use super::shooting::{residual, shoot, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
-use crate::mechanics::torsion::{Solver, SolverOptions};
+use crate::mechanics::torsion::Solver;
+use crate::mechanics::SolverOptions;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::{Configuration, Loads, Robot};
 use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
@@ -303,6 +304,7 @@ impl crate::mechanics::Mechanics for LoadedSolver {
         robot: &Robot,
         config: &Configuration,
         previous: &LoadedSolution,
+        _previous_config: &Configuration,
     ) -> Result<LoadedSolution, SolveError> {
         LoadedSolver::solve_warm(self, robot, config, previous)
     }

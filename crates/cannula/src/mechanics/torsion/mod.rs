@@ -8,6 +8,6 @@ mod solution;
 mod solver;
 mod tip;
 
-pub use solution::{Backbone, Solution};
-pub use solver::{integration_steps, solve, Solver, SolverOptions};
+pub use solution::Solution;
+pub use solver::{integration_steps, solve, Solver};
 pub use tip::{equilibrium_at_tip_angles, stability_at_tip_angles};

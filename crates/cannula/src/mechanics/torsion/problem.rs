@@ -136,9 +136,16 @@ impl Problem {
         let ext = pick(&|i| config.extension[i]);
         let bend = pick(&|i| tubes[i].bending_stiffness);
         let tors = pick(&|i| tubes[i].torsional_stiffness);
-        let kappa = pick(&|i| tubes[i].curvature);
-        let tau = pick(&|i| tubes[i].torsion);
-        let transition = pick(&|i| config.extension[i] - tubes[i].curved_length);
+        // The constant form: straight, then [κ, 0, τ] over the distal curved length.
+        let form = |i: usize| {
+            tubes[i]
+                .precurvature
+                .constant_form()
+                .expect("the torsion model's problem takes tubes of the constant form")
+        };
+        let kappa = pick(&|i| form(i).curvature);
+        let tau = pick(&|i| form(i).torsion);
+        let transition = pick(&|i| config.extension[i] - form(i).curved_length);
         let actuator = matches!(config.rotation, Rotation::Actuator(_));
         let target = pick(&|i| config.rotation.values()[i]);
         let held = pick(&|i| {
@@ -150,7 +157,7 @@ impl Problem {
         });
         let held_twist = pick(&|i| {
             if actuator {
-                tubes[i].torsion * (tubes[i].curved_length - config.extension[i]).max(0.0)
+                tubes[i].precurvature.held_twist(config.extension[i])
             } else {
                 0.0
             }

@@ -1,7 +1,7 @@
 //! A solved configuration: the robot's shape and the tubes' torsion, dense in arc length.
 
 use crate::geometry::hermite::{septic_coefficients, septic_eval};
-use crate::geometry::sample_arc_length;
+use crate::geometry::{sample_arc_length, Backbone};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::problem::Problem;
@@ -39,17 +39,6 @@ pub struct Solution {
     intervals: Vec<Interval>,
     stats: Stats,
     stability: Stability,
-}
-
-/// Backbone samples: arc lengths and positions. Serialises as `s` and `position` (a list of
-/// [x, y, z]).
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
-pub struct Backbone {
-    /// Arc lengths (m), evenly spaced from 0 to L, ends included.
-    pub s: Vec<f64>,
-    /// Positions (m).
-    #[serde(serialize_with = "crate::geometry::serialize_points")]
-    pub position: Vec<Vector3<f64>>,
 }
 
 impl Solution {
@@ -322,11 +311,7 @@ impl Solution {
 
     /// `count` evenly spaced samples of the backbone from 0 to L, ends included.
     pub fn sample(&self, count: usize) -> Backbone {
-        let l = self.problem.length;
-        let s = (0..count).map(|k| sample_arc_length(l, k, count)).collect();
-        let mut position = Vec::with_capacity(count);
-        self.sample_positions_into(count, &mut position);
-        Backbone { s, position }
+        Backbone::of(self, count)
     }
 
     /// Full state at s: (absolute ψ and m per compact tube, B, p, segment index).
@@ -544,12 +529,28 @@ impl crate::mechanics::Equilibrium for Solution {
         Solution::psi(self, tube, s)
     }
 
+    fn psi_all(&self, s: f64) -> Vec<Option<f64>> {
+        Solution::psi_all(self, s)
+    }
+
     fn stability(&self) -> Option<&Stability> {
         Some(&self.stability)
     }
 
     fn tip_angles(&self) -> Vec<Option<f64>> {
         Solution::tip_angles(self)
+    }
+
+    fn tip_position(&self) -> Vector3<f64> {
+        Solution::tip_position(self)
+    }
+
+    fn tip_rotation(&self) -> Matrix3<f64> {
+        Solution::tip_rotation(self)
+    }
+
+    fn base_twist(&self) -> Vec<Option<f64>> {
+        Solution::base_twist(self)
     }
 
     fn stats(&self) -> &crate::mechanics::Stats {

@@ -5,7 +5,8 @@
 
 use super::problem::Problem;
 use super::shooting::{shoot, Grid, Parts, Shot, Workspace};
-use crate::mechanics::torsion::{Solution, SolverOptions};
+use crate::mechanics::torsion::Solution;
+use crate::mechanics::SolverOptions;
 use crate::mechanics::{SolveError, Stability, Stats};
 use crate::model::{Configuration, Robot};
 

@@ -3,7 +3,8 @@
 //! (`analysis::ftl::analyze`), and the design's numbers recomputed on the solved backbone.
 
 use crate::analysis::ftl::{analyze, FtlReport};
-use crate::mechanics::torsion::{Solution, SolverOptions};
+use crate::geometry::DenseCurve;
+use crate::mechanics::{Equilibrium, Model, SolverOptions};
 use crate::model::{Configuration, Deployment, ModelError, Robot, Waypoint};
 use crate::study::design::evaluate::{
     angle_between, judge, min_clearance, point_clearance, tangent, Design, Miss,
@@ -18,8 +19,9 @@ pub const EXACT_LIMIT: f64 = 1e-9;
 /// The stability test of a solved equilibrium, used for designs of three tubes: the Jacobi
 /// (conjugate point) test of docs/stability.md, which, unlike the sign of the shooting
 /// Jacobian's determinant, does not call an equilibrium with two conjugate points stable.
-pub fn is_stable(solution: &Solution) -> bool {
-    solution.stability().stable
+/// A model without the test gives false.
+pub fn is_stable<S: Equilibrium>(solution: &S) -> bool {
+    solution.stability().is_some_and(|st| st.stable)
 }
 
 impl Design {
@@ -95,7 +97,7 @@ impl Design {
 fn solved_clearance(
     task: &DesignTask,
     d: &Design,
-    sol: &Solution,
+    sol: &impl DenseCurve,
 ) -> Option<crate::study::design::Clearance> {
     if task.obstacles.is_empty() && task.lumen.is_none() {
         return None;
@@ -138,7 +140,7 @@ pub fn check(
         }
     };
     let deployment = d.deployment(task.design.steps, task.design.samples);
-    let report = match analyze(&robot, &deployment, options) {
+    let report = match analyze(&robot, &deployment, &Model::Torsion, options) {
         Ok(r) => r,
         Err(e) => {
             d.miss = Some(Miss::Mechanics(format!(

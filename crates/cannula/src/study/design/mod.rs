@@ -39,7 +39,7 @@ pub use sets::{nests, tube_sets, TubeSet};
 pub use task::{DesignOptions, DesignTask, Lumen, Obstacle, Target};
 
 use crate::analysis::ftl::FtlReport;
-use crate::mechanics::torsion::SolverOptions;
+use crate::mechanics::SolverOptions;
 use crate::numerics::parallel;
 use solve::{candidates, Goal};
 

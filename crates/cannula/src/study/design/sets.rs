@@ -2,7 +2,7 @@
 //! (Sec. V.D, VI), with their closed-form shape as a chain of helix segments.
 
 use crate::geometry::helix::Piece;
-use crate::model::Tube;
+use crate::model::{ConstantCurvature, Tube};
 use crate::study::design::task::DesignTask;
 
 /// At most this many tubes in a set.
@@ -45,8 +45,18 @@ pub fn nests(inner: &Tube, outer: &Tube) -> bool {
     }
 }
 
+/// The constant form of a catalog tube (the closed forms of `design` are for circular arcs
+/// and helices: the task reader refuses catalog tubes of other forms).
+fn form(t: &Tube) -> ConstantCurvature {
+    t.precurvature.constant_form().unwrap_or(ConstantCurvature {
+        curved_length: 0.0,
+        curvature: 0.0,
+        torsion: 0.0,
+    })
+}
+
 fn curved(t: &Tube) -> bool {
-    t.curvature != 0.0
+    form(t).curvature != 0.0
 }
 
 impl TubeSet {
@@ -63,7 +73,9 @@ impl TubeSet {
     pub(crate) fn new(task: &DesignTask, tubes: Vec<usize>, opposed: Vec<bool>) -> TubeSet {
         let n = tubes.len();
         let t = |i: usize| &task.catalog[tubes[i]];
-        let tau = (0..n).find(|&i| curved(t(i))).map_or(0.0, |i| t(i).torsion);
+        let tau = (0..n)
+            .find(|&i| curved(t(i)))
+            .map_or(0.0, |i| form(t(i)).torsion);
         let mut k = [0.0; MAX_SET];
         let mut caps = [0.0; MAX_SET];
         let mut radius = [0.0; MAX_SET];
@@ -72,7 +84,7 @@ impl TubeSet {
             let (mut num, mut den) = (0.0, 0.0);
             for (i, &o) in opposed.iter().enumerate().take(present) {
                 let sign = if o { -1.0 } else { 1.0 };
-                num += sign * t(i).bending_stiffness * t(i).curvature;
+                num += sign * t(i).bending_stiffness * form(t(i)).curvature;
                 den += t(i).bending_stiffness;
             }
             k[m] = num / den;
@@ -81,7 +93,7 @@ impl TubeSet {
         let mut cap = f64::INFINITY;
         for (i, c) in caps.iter_mut().enumerate().take(n) {
             let own = if curved(t(i)) {
-                t(i).curved_length
+                form(t(i)).curved_length
             } else {
                 t(i).length
             };
@@ -148,7 +160,7 @@ impl TubeSet {
             .filter(|&i| curved(&task.catalog[self.tubes[i]]))
             .map(|i| {
                 let s = if self.opposed[i] { -1.0 } else { 1.0 };
-                s * task.catalog[self.tubes[i]].curvature.signum()
+                s * form(&task.catalog[self.tubes[i]]).curvature.signum()
             })
             .collect();
         dirs.iter().any(|&d| d != dirs[0])
@@ -208,7 +220,9 @@ fn follows_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
         .map(|&i| &task.catalog[i])
         .filter(|t| curved(t))
         .collect();
-    curved.iter().all(|t| t.torsion == curved[0].torsion)
+    curved
+        .iter()
+        .all(|t| form(t).torsion == form(curved[0]).torsion)
 }
 
 fn push_flips(task: &DesignTask, tubes: &[usize], out: &mut Vec<TubeSet>) {

@@ -39,7 +39,7 @@ pub use settings::{OptimizeSettings, SettingError};
 
 use crate::analysis::ftl::analysis::{analyze, FtlReport};
 use crate::analysis::ftl::run::DeploymentError;
-use crate::mechanics::torsion::SolverOptions;
+use crate::mechanics::{Model, SolverOptions};
 use crate::model::{Configuration, Deployment, ModelError, Robot};
 use crate::study::plan::{build, plan, Strategy};
 
@@ -50,6 +50,7 @@ use objective::Objective;
 
 /// Why no optimised deployment could be produced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum OptimizeError {
     /// A setting is out of range.
     #[error(transparent)]
@@ -143,9 +144,10 @@ pub fn optimize(
     robot: &Robot,
     target: &Configuration,
     settings: &OptimizeSettings,
+    model: &Model,
     options: &SolverOptions,
 ) -> Result<Optimized, OptimizeError> {
-    optimize_with(robot, target, None, settings, options, &|_| {})
+    optimize_with(robot, target, None, settings, model, options, &|_| {})
 }
 
 /// Checks the start against the target: same rotation input and, insertion only, no
@@ -181,8 +183,13 @@ fn check_start(
 }
 
 /// Analyses a deployment; `None` (with the reason) if it fails or snaps.
-fn feasible(robot: &Robot, d: &Deployment, options: &SolverOptions) -> Result<FtlReport, String> {
-    match analyze(robot, d, options) {
+fn feasible(
+    robot: &Robot,
+    d: &Deployment,
+    model: &Model,
+    options: &SolverOptions,
+) -> Result<FtlReport, String> {
+    match analyze(robot, d, model, options) {
         Ok(r) if r.run.snaps.is_empty() => Ok(r),
         Ok(r) => Err(format!("snaps at t = {:.4}", r.run.snaps[0].t)),
         Err(e) => Err(e.to_string()),
@@ -218,6 +225,7 @@ fn global_phase(
     param: &Parametrisation,
     budget: usize,
     settings: &OptimizeSettings,
+    model: &Model,
     options: &SolverOptions,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> (Best, usize, usize) {
@@ -251,6 +259,7 @@ fn global_phase(
         let coarse = Objective::new(
             robot,
             p,
+            model,
             options,
             settings.coarse_steps,
             settings.coarse_samples,
@@ -309,6 +318,7 @@ pub fn optimize_with(
     target: &Configuration,
     start: Option<&Configuration>,
     settings: &OptimizeSettings,
+    model: &Model,
     options: &SolverOptions,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Optimized, OptimizeError> {
@@ -338,10 +348,18 @@ pub fn optimize_with(
         &param,
         budget - fine_budget,
         settings,
+        model,
         options,
         progress,
     );
-    let fine = Objective::new(robot, &param, options, settings.steps, settings.samples);
+    let fine = Objective::new(
+        robot,
+        &param,
+        model,
+        options,
+        settings.steps,
+        settings.samples,
+    );
     let v = fine.penalised(&best.x);
     let report = |used: usize, value: f64| {
         progress(&Progress {
@@ -369,9 +387,9 @@ pub fn optimize_with(
 
     // The candidates at full resolution, through the code path of `cannula ftl`.
     let together_d = build(robot, target, Strategy::Together, steps, samples);
-    let together = feasible(robot, &together_d, options);
-    let planned =
-        plan(robot, target, steps, samples, options).map_err(|e: DeploymentError| e.to_string());
+    let together = feasible(robot, &together_d, model, options);
+    let planned = plan(robot, target, steps, samples, model, options)
+        .map_err(|e: DeploymentError| e.to_string());
     let plan_value = planned.as_ref().ok().map(|p| p.report.error.value);
     let baseline = Baselines {
         together: together.as_ref().ok().map(|r| r.error.value),
@@ -380,7 +398,7 @@ pub fn optimize_with(
     let mut candidates: Vec<(Origin, Deployment, FtlReport)> = Vec::new();
     if refined.value < objective::INFEASIBLE {
         let d = param.deployment(&refined.x, steps, samples);
-        if let Ok(r) = feasible(robot, &d, options) {
+        if let Ok(r) = feasible(robot, &d, model, options) {
             candidates.push((Origin::Search, d, r));
         }
     }

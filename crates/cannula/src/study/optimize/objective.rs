@@ -4,7 +4,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::analysis::ftl::metric::ftl_error_within;
 use crate::analysis::ftl::run::run_deployment;
-use crate::mechanics::torsion::SolverOptions;
+use crate::mechanics::{Model, SolverOptions};
 use crate::model::Robot;
 
 use super::parametrisation::Parametrisation;
@@ -25,6 +25,7 @@ pub const SEARCH_TOLERANCE: f64 = 1.0e-4;
 pub(crate) struct Objective<'a> {
     pub robot: &'a Robot,
     pub param: &'a Parametrisation,
+    pub model: &'a Model,
     pub options: &'a SolverOptions,
     pub steps: usize,
     pub samples: usize,
@@ -36,6 +37,7 @@ impl<'a> Objective<'a> {
     pub fn new(
         robot: &'a Robot,
         param: &'a Parametrisation,
+        model: &'a Model,
         options: &'a SolverOptions,
         steps: usize,
         samples: usize,
@@ -43,6 +45,7 @@ impl<'a> Objective<'a> {
         Objective {
             robot,
             param,
+            model,
             options,
             steps,
             samples,
@@ -57,7 +60,7 @@ impl<'a> Objective<'a> {
     pub fn value(&self, x: &[f64]) -> Option<f64> {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let d = self.param.deployment(x, self.steps, self.samples);
-        let e = match run_deployment(self.robot, &d, self.options) {
+        let e = match run_deployment(self.robot, &d, self.model, self.options) {
             Ok(run) if run.snaps.is_empty() => Some(
                 ftl_error_within(&run.solutions, &run.times, self.samples, SEARCH_TOLERANCE).value,
             ),

@@ -5,7 +5,7 @@
 //! paper asks for λ < π²/4.
 
 use crate::analysis::stability::{branches, Branches, StabilityError};
-use crate::mechanics::torsion::SolverOptions;
+use crate::mechanics::{Model, SolverOptions};
 use crate::model::Configuration;
 
 use super::tube;
@@ -52,7 +52,7 @@ pub fn run_scurves(
         .map(|&overlap| {
             let config = Configuration::with_base_rotation(vec![overlap; 2], vec![0.0, 0.0]);
             let lambda = robot.bifurcation_parameter(overlap).unwrap_or(f64::NAN);
-            let curve = branches(&robot, &config, 1, points, options)
+            let curve = branches(&robot, &config, 1, points, &Model::Torsion, options)
                 .map_err(|source| SCurveError { overlap, source })?;
             Ok(SCurveResult {
                 overlap,
