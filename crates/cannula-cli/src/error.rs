@@ -85,6 +85,15 @@ pub enum CliError {
         #[source]
         source: std::io::Error,
     },
+    /// An output path that cannot take the output: a folder where a file is expected, a
+    /// socket, a block device, a file where a folder is expected.
+    #[error("{}: {problem}", .path.display())]
+    Output {
+        /// The path, as given.
+        path: std::path::PathBuf,
+        /// What it is, and what it should be.
+        problem: String,
+    },
     /// Anything else, as a complete message.
     #[error("{0}")]
     Message(String),

@@ -2,10 +2,14 @@
 //! deployment. Input files follow docs/file-format.md, the JSON output docs/json-output.md.
 //!
 //! Each subcommand lives in its own module under `commands/` and returns the complete text
-//! for standard output, which is printed only when the command succeeds; errors go to
-//! standard error as `error: <message>` with exit status 1.
+//! for standard output, which is printed only when the command succeeds (on standard error
+//! instead when an output file went to standard output, `-o -`); errors go to standard error
+//! as `error: <message>` with exit status 1. SIGINT, SIGTERM and SIGHUP remove the
+//! temporary files of unfinished outputs and exit with status 128 + the signal's number
+//! (docs/limits.md "Output paths").
 
 mod commands;
+mod destination;
 mod error;
 mod findings;
 mod outdir;
@@ -15,6 +19,7 @@ mod plot3d;
 mod progress;
 mod report;
 mod scurve;
+mod temporaries;
 mod view;
 
 use std::io::Write;
@@ -72,8 +77,14 @@ impl Command {
 }
 
 fn main() -> ExitCode {
+    temporaries::remove_on_signals();
     let cli = Cli::parse();
     match cli.command.run() {
+        // An output file took standard output: the command's text goes to standard error.
+        Ok(text) if destination::stdout_taken() => {
+            eprint!("{text}");
+            ExitCode::SUCCESS
+        }
         Ok(text) => {
             let mut stdout = std::io::stdout().lock();
             match stdout

@@ -1,39 +1,68 @@
-//! Output folders of `cannula reproduce` and `cannula sweep`: a set of files published into a
-//! folder so that no stale file of the command is left mixed with new ones.
+//! Output folders: the folder of `cannula reproduce` and `cannula sweep`, the plot folders of
+//! `branches --plot` and `design --plot`, published as a set so that no stale file of the
+//! command is left mixed with new ones, and the CSV folder of `ftl --csv` (docs/limits.md
+//! "Output paths").
 //!
-//! The files are first written (each with [`write_atomic`]) into a fresh temporary folder beside
-//! the output folder, `.NAME.tmp-PID-N`. Then:
-//! - if the output folder does not exist, the temporary folder is renamed to it: the whole set
-//!   appears at once;
-//! - if it exists, every file the command owns is replaced by its new version (a rename, so a
-//!   reader sees the old or the new file, never a part), owned files the run did not produce are
-//!   deleted, and the temporary folder is removed. Files the command does not own are left as
-//!   they are.
+//! A symbolic link to a folder (or a dangling one) is followed: the files go into its
+//! target, and the link stays. `-` is refused (it is standard output, one file).
 //!
-//! On any error the temporary folder is removed and the output folder is untouched.
+//! [`publish`]:
+//! - if the output folder does not exist, the files are written into a fresh temporary
+//!   folder beside it, `.NAME.tmp-PID-N`, which is then renamed to it: the whole set appears
+//!   at once;
+//! - if it exists, each file the run produces is staged beside its target and written as
+//!   [`crate::output::write_file`] writes one (a link followed, a FIFO written in place); then,
+//!   with signals held off, owned files the run did not produce are deleted and every staged
+//!   file renamed over its target. Files the command does not own are left as they are.
+//!
+//! On any error, and on SIGINT or SIGTERM, the temporaries are removed and no file of the
+//! output folder has changed (only streams — FIFOs, devices — may have been written).
 
+use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::destination::{classify, resolve_links, write_all, Output};
 use crate::error::CliError;
-use crate::output::write_atomic;
+use crate::temporaries::Batch;
 
-/// Removes the temporary folder unless it was moved into place.
-struct TempDir(Option<PathBuf>);
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
-            let _ = std::fs::remove_dir_all(p);
-        }
-    }
-}
-
-fn io(path: &Path, what: &str, source: std::io::Error) -> CliError {
+fn io_error(path: &Path, what: &str, source: io::Error) -> CliError {
     CliError::Write {
         path: path.to_path_buf(),
         what: what.into(),
         source,
+    }
+}
+
+/// What an output folder path is now.
+#[derive(Debug, PartialEq)]
+pub enum Folder {
+    /// A folder (or a link to one), used as it is.
+    Existing,
+    /// Nothing yet; the folder will be made at this path (links resolved).
+    New(PathBuf),
+}
+
+/// What the output folder `dir` is, or why it cannot be one; `what` says what would be
+/// done with it in a message ("create the folder").
+pub fn check(dir: &Path, what: &str) -> Result<Folder, CliError> {
+    if dir.as_os_str() == "-" {
+        return Err(CliError::Output {
+            path: dir.to_path_buf(),
+            problem: "standard output cannot take a folder of files (write `./-` for a \
+                      folder named `-`)"
+                .into(),
+        });
+    }
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => Ok(Folder::Existing),
+        Ok(_) => Err(CliError::Output {
+            path: dir.to_path_buf(),
+            problem: "exists and is not a folder".into(),
+        }),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => resolve_links(dir)
+            .map(Folder::New)
+            .map_err(|e| io_error(dir, what, e)),
+        Err(e) => Err(io_error(dir, what, e)),
     }
 }
 
@@ -43,54 +72,89 @@ pub fn publish(dir: &Path, owned: &[&str], files: &[(String, Vec<u8>)]) -> Resul
     for (name, _) in files {
         debug_assert!(owned.contains(&name.as_str()), "{name} is not owned");
     }
-    let name = dir
-        .file_name()
-        .ok_or_else(|| CliError::new(format!("{}: not a folder name", dir.display())))?
-        .to_string_lossy()
-        .into_owned();
-    let parent = match dir.parent() {
+    match check(dir, "create the folder")? {
+        Folder::New(real) => publish_new(dir, &real, files),
+        Folder::Existing => {
+            let stale: Vec<PathBuf> = owned
+                .iter()
+                .filter(|stale| !files.iter().any(|(n, _)| n == *stale))
+                .map(|stale| dir.join(stale))
+                .filter(|p| p.is_file())
+                .collect();
+            let named: Vec<(PathBuf, &[u8])> = files
+                .iter()
+                .map(|(name, bytes)| (dir.join(name), bytes.as_slice()))
+                .collect();
+            write_outputs(&named, &stale, Batch::new())
+        }
+    }
+}
+
+/// Writes `files` into a temporary folder beside `real` (the folder `dir` names, which does
+/// not exist), then renames it to `real`.
+fn publish_new(dir: &Path, real: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
+    let name = real.file_name().ok_or_else(|| CliError::Output {
+        path: dir.to_path_buf(),
+        problem: "is not a folder name".into(),
+    })?;
+    let parent = match real.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    if dir.exists() && !dir.is_dir() {
-        return Err(CliError::new(format!(
-            "{}: exists and is not a folder",
-            dir.display()
-        )));
-    }
-    std::fs::create_dir_all(&parent).map_err(|e| io(&parent, "create the folder", e))?;
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let tmp = loop {
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let tmp = parent.join(format!(".{name}.tmp-{}-{n}", std::process::id()));
-        match std::fs::create_dir(&tmp) {
-            Ok(()) => break tmp,
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(io(&tmp, "create a temporary folder", e)),
-        }
-    };
-    let mut guard = TempDir(Some(tmp.clone()));
+    let mut batch = Batch::new();
+    let create = |e| io_error(dir, "create the folder", e);
+    batch.create_folders(&parent).map_err(create)?;
+    let tmp = batch.folder(&parent, name).map_err(create)?;
     for (file, bytes) in files {
-        let path = tmp.join(file);
-        write_atomic(&path, bytes).map_err(|e| io(&path, "write the file", e))?;
+        write_new(&tmp.join(file), bytes)
+            .map_err(|e| io_error(&dir.join(file), "write the file", e))?;
     }
-    if !dir.exists() && std::fs::rename(&tmp, dir).is_ok() {
-        guard.0 = None;
-        return Ok(());
+    batch.settle(|| std::fs::rename(&tmp, real).map_err(create))
+}
+
+/// Writes a new file in a private temporary folder, synced.
+fn write_new(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    use std::io::Write;
+    let mut file = std::fs::File::create_new(path)?;
+    file.write_all(bytes)?;
+    file.sync_all()
+}
+
+/// Writes `files` (paths in `dir`, contents) as [`crate::output::write_file`] writes each,
+/// all renamed into place together; `dir` and the folders above it are created first if
+/// missing (and removed again on an error). The folder of `ftl --csv`.
+pub fn write_in<B: AsRef<[u8]>>(dir: &Path, files: &[(PathBuf, B)]) -> Result<(), CliError> {
+    let what = "create the directory";
+    let mut batch = Batch::new();
+    if let Folder::New(real) = check(dir, what)? {
+        batch
+            .create_folders(&real)
+            .map_err(|e| io_error(dir, what, e))?;
     }
-    for stale in owned {
-        if !files.iter().any(|(n, _)| n == stale) {
-            let p = dir.join(stale);
-            if p.is_file() {
-                std::fs::remove_file(&p).map_err(|e| io(&p, "remove the old file", e))?;
-            }
-        }
-    }
-    for (file, _) in files {
-        let to = dir.join(file);
-        std::fs::rename(tmp.join(file), &to).map_err(|e| io(&to, "replace the file", e))?;
-    }
-    Ok(())
+    let named: Vec<(PathBuf, &[u8])> = files
+        .iter()
+        .map(|(path, bytes)| (path.clone(), bytes.as_ref()))
+        .collect();
+    write_outputs(&named, &[], batch)
+}
+
+/// Classifies every path of `files`, then writes them all ([`write_all`]).
+fn write_outputs(
+    files: &[(PathBuf, &[u8])],
+    stale: &[PathBuf],
+    batch: Batch,
+) -> Result<(), CliError> {
+    let outputs = files
+        .iter()
+        .map(|(path, bytes)| {
+            Ok(Output {
+                shown: path.clone(),
+                target: classify(path)?,
+                bytes,
+            })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    write_all(&outputs, stale, batch)
 }
 
 #[cfg(test)]

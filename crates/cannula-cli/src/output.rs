@@ -1,57 +1,23 @@
-//! Output helpers shared by the subcommands: atomic file writes and number formatting.
+//! Output helpers shared by the subcommands: writing an output file and number formatting.
 
-use std::fs::OpenOptions;
-use std::io::{self, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
+use crate::destination::{classify, write_all, Output};
 use crate::error::CliError;
+use crate::temporaries::Batch;
 
-/// Writes `bytes` to `path` atomically: to a new temporary file in the same directory, synced,
-/// then renamed over `path`. Readers see the old file or the complete new one, never a part;
-/// on failure the temporary file is removed and `path` is untouched.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "not a file name"))?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let (tmp, mut file) = loop {
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let tmp: PathBuf = dir.join(format!(
-            ".{}.{}-{n}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        match OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(f) => break (tmp, f),
-            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(e),
-        }
-    };
-    let result = file
-        .write_all(bytes)
-        .and_then(|()| file.sync_all())
-        .and_then(|()| {
-            drop(file);
-            std::fs::rename(&tmp, path)
-        });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// [`write_atomic`], with the error as a CLI message naming the file.
+/// Writes the output file `path` as docs/limits.md "Output paths" says: `-` is standard
+/// output; a FIFO or character device is written in place; a regular file (or a link to one)
+/// is replaced atomically (a synced temporary beside the final target, renamed over it, so
+/// that readers see the old file or the complete new one); anything else is refused. On an
+/// error, or when SIGINT or SIGTERM lands, no temporary is left and `path` is untouched.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    write_atomic(path, bytes).map_err(|source| CliError::Write {
-        path: path.to_path_buf(),
-        what: "write the file".into(),
-        source,
-    })
+    let out = Output {
+        shown: path.to_path_buf(),
+        target: classify(path)?,
+        bytes,
+    };
+    write_all(&[out], &[], Batch::new())
 }
 
 /// `x` with `decimals` decimals, without a minus sign on a value that rounds to zero.
@@ -188,11 +154,11 @@ mod tests {
     }
 
     #[test]
-    fn write_atomic_replaces_and_cleans_up() {
+    fn write_file_replaces_and_cleans_up() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("out.txt");
-        write_atomic(&p, b"first").unwrap();
-        write_atomic(&p, b"second").unwrap();
+        write_file(&p, b"first").unwrap();
+        write_file(&p, b"second").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"second");
         let names: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
@@ -203,10 +169,10 @@ mod tests {
         // A directory in the way: an error, and no temporary file is left behind.
         let sub = dir.path().join("sub");
         std::fs::create_dir(&sub).unwrap();
-        assert!(write_atomic(&sub, b"x").is_err());
+        assert!(write_file(&sub, b"x").is_err());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
         // A missing directory: an error.
-        assert!(write_atomic(&dir.path().join("missing/out.txt"), b"x").is_err());
+        assert!(write_file(&dir.path().join("missing/out.txt"), b"x").is_err());
     }
 }
 

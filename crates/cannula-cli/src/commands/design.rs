@@ -80,6 +80,13 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
     } else {
         table(&label, &task, &report, elapsed, args)
     };
+    // Both outputs are checked before either is written.
+    if let Some(path) = &args.output {
+        crate::destination::classify(path)?;
+    }
+    if let Some(dir) = &args.plot {
+        crate::outdir::check(dir, "create the folder")?;
+    }
     if let (Some(path), Some(text)) = (&args.output, &file_text) {
         write_file(path, text.as_bytes())?;
     }
@@ -260,7 +267,7 @@ fn table(
         let _ = writeln!(out, "{}", line(r.iter().map(String::as_str).collect()));
     }
     if let Some(p) = &args.output {
-        let _ = writeln!(out, "wrote {} (design 1)", p.display());
+        let _ = writeln!(out, "wrote {} (design 1)", crate::destination::shown(p));
     }
     if let Some(p) = &args.plot {
         let _ = writeln!(

@@ -16,7 +16,7 @@ use serde_json::{json, Value};
 
 use super::load_input;
 use crate::error::CliError;
-use crate::output::{ensure_finite, exact, fixed, reading_length, write_file};
+use crate::output::{ensure_finite, exact, fixed, reading_length};
 
 /// Arguments of `cannula ftl`.
 #[derive(Debug, clap::Args)]
@@ -116,15 +116,7 @@ fn finish<S: Equilibrium>(
         summary(label, file, deployment, report, loads, elapsed, &written)
     };
     if let Some(dir) = &args.csv {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            CliError::new(format!(
-                "{}: cannot create the directory: {e}",
-                dir.display()
-            ))
-        })?;
-        for (path, contents) in &files {
-            write_file(path, contents.as_bytes())?;
-        }
+        crate::outdir::write_in(dir, &files)?;
     }
     Ok(text)
 }

@@ -322,7 +322,7 @@ fn summary(
     }
     snap_lines(&mut out, &r.report, r.deployment.steps);
     if let Some(p) = &args.output {
-        let _ = writeln!(out, "wrote {}", p.display());
+        let _ = writeln!(out, "wrote {}", crate::destination::shown(p));
     }
     out
 }

@@ -288,7 +288,7 @@ fn summary<S>(
     super::ftl::stability_line(&mut out, &planned.report, planned.deployment.steps);
     match &args.output {
         Some(p) => {
-            let _ = writeln!(out, "wrote {}", p.display());
+            let _ = writeln!(out, "wrote {}", crate::destination::shown(p));
         }
         None => {
             let _ = writeln!(out, "planned file written to standard output");

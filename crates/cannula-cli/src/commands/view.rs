@@ -292,7 +292,7 @@ pub fn run(args: &ViewArgs) -> Result<String, CliError> {
     Ok(format!(
         "{}: wrote {} ({:.1} MB): {what}\n",
         label,
-        out.display(),
+        crate::destination::shown(&out),
         html.len() as f64 / 1e6
     ))
 }
