@@ -58,6 +58,7 @@ pub fn shown(path: &Path) -> String {
 fn refuse(path: &Path, problem: &str) -> CliError {
     CliError::Output {
         path: path.to_path_buf(),
+        what: "write the file".into(),
         problem: problem.to_owned(),
     }
 }
@@ -76,7 +77,10 @@ pub fn classify(path: &Path) -> Result<Target, CliError> {
         return Ok(Target::Stdout);
     }
     if path.as_os_str().as_bytes().ends_with(b"/") || path.file_name().is_none() {
-        return Err(refuse(path, "names a folder, where a file is expected"));
+        return Err(refuse(
+            path,
+            "the path names a folder (it ends in `/`), where a file is expected",
+        ));
     }
     let resolved = |path: &Path| {
         resolve_links(path)
@@ -98,7 +102,7 @@ pub fn classify(path: &Path) -> Result<Target, CliError> {
     } else if t.is_fifo() || t.is_char_device() {
         Ok(Target::Stream(path.to_path_buf()))
     } else if t.is_dir() {
-        Err(refuse(path, "is a folder, where a file is expected"))
+        Err(refuse(path, "it is a folder, where a file is expected"))
     } else {
         let kind = if t.is_socket() {
             "a socket"
@@ -110,8 +114,8 @@ pub fn classify(path: &Path) -> Result<Target, CliError> {
         Err(refuse(
             path,
             &format!(
-                "is {kind}; an output goes only to a regular file, a FIFO, a character \
-                 device or `-` (standard output)"
+                "it is {kind}; an output goes only to a regular file, a FIFO, a \
+                 character device or `-` (standard output)"
             ),
         ))
     }
@@ -278,14 +282,20 @@ mod tests {
             Target::Stream("/dev/null".into())
         );
         let e = classify(d).unwrap_err().to_string();
-        assert!(e.contains("is a folder, where a file is expected"), "{e}");
+        assert!(
+            e.contains("cannot write the file: it is a folder, where"),
+            "{e}"
+        );
         let e = classify(&d.join("sub/")).unwrap_err().to_string();
         assert!(e.contains("names a folder"), "{e}");
         let socket = d.join("socket");
         let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
         let e = classify(&socket).unwrap_err().to_string();
         assert!(
-            e.starts_with(&format!("{}: is a socket", socket.display())),
+            e.starts_with(&format!(
+                "{}: cannot write the file: it is a socket",
+                socket.display()
+            )),
             "{e}"
         );
         fs::write(d.join("file"), "x").unwrap();

@@ -87,11 +87,13 @@ pub enum CliError {
     },
     /// An output path that cannot take the output: a folder where a file is expected, a
     /// socket, a block device, a file where a folder is expected.
-    #[error("{}: {problem}", .path.display())]
+    #[error("{}: cannot {what}: {problem}", .path.display())]
     Output {
         /// The path, as given.
         path: std::path::PathBuf,
-        /// What it is, and what it should be.
+        /// What was to be done ("write the file", "create the folder").
+        what: String,
+        /// What the path is, and what it should be.
         problem: String,
     },
     /// Anything else, as a complete message.

@@ -45,20 +45,20 @@ pub enum Folder {
 /// What the output folder `dir` is, or why it cannot be one; `what` says what would be
 /// done with it in a message ("create the folder").
 pub fn check(dir: &Path, what: &str) -> Result<Folder, CliError> {
+    let refuse = |problem: &str| CliError::Output {
+        path: dir.to_path_buf(),
+        what: what.into(),
+        problem: problem.into(),
+    };
     if dir.as_os_str() == "-" {
-        return Err(CliError::Output {
-            path: dir.to_path_buf(),
-            problem: "standard output cannot take a folder of files (write `./-` for a \
-                      folder named `-`)"
-                .into(),
-        });
+        return Err(refuse(
+            "`-` (standard output) takes one file, not a folder (write `./-` for a folder \
+             named `-`)",
+        ));
     }
     match std::fs::metadata(dir) {
         Ok(m) if m.is_dir() => Ok(Folder::Existing),
-        Ok(_) => Err(CliError::Output {
-            path: dir.to_path_buf(),
-            problem: "exists and is not a folder".into(),
-        }),
+        Ok(_) => Err(refuse("it exists and is not a folder")),
         Err(e) if e.kind() == io::ErrorKind::NotFound => resolve_links(dir)
             .map(Folder::New)
             .map_err(|e| io_error(dir, what, e)),
@@ -95,7 +95,8 @@ pub fn publish(dir: &Path, owned: &[&str], files: &[(String, Vec<u8>)]) -> Resul
 fn publish_new(dir: &Path, real: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
     let name = real.file_name().ok_or_else(|| CliError::Output {
         path: dir.to_path_buf(),
-        problem: "is not a folder name".into(),
+        what: "create the folder".into(),
+        problem: "it is not a folder name".into(),
     })?;
     let parent = match real.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
