@@ -28,7 +28,8 @@ pub const PLOT_FILES: [&str; 2] = ["design.svg", "design.png"];
 pub struct DesignArgs {
     /// Design task (.toml or .json): [[catalog]], [target], [[obstacles]], [lumen], [design]
     pub task: PathBuf,
-    /// Write the best design as an input file ([[tubes]], [configuration], [deployment])
+    /// Write the best design as an input file ([[tubes]], [configuration], [deployment]);
+    /// `-`: to standard output, the table then to standard error
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Print the designs as JSON (keys of docs/design.md) instead of the table

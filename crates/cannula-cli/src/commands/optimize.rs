@@ -24,7 +24,8 @@ pub struct OptimizeArgs {
     /// Input file (.toml or .json) with the tubes, the target [configuration] and optional
     /// [optimize] settings (and [deployment], whose first waypoint is then the start)
     pub file: PathBuf,
-    /// Write the optimised input file (tubes, target, [deployment]) here
+    /// Write the optimised input file (tubes, target, [deployment]) here (`-`: to standard
+    /// output, the summary then to standard error)
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Print the result as JSON instead of the summary

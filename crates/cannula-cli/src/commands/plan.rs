@@ -28,7 +28,8 @@ pub struct PlanArgs {
     /// Input file (.toml or .json) with the tubes and the target [configuration]
     pub file: PathBuf,
     /// Write the planned input file (tubes, target, [deployment]) here and print a summary;
-    /// without it the TOML goes to standard output and the summary to standard error
+    /// without it (or with `-`) the TOML goes to standard output and the summary to
+    /// standard error
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Number of shapes of the deployment [default: the file's [deployment], else 200]

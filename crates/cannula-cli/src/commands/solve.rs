@@ -23,7 +23,8 @@ pub struct SolveArgs {
     /// Number of evenly spaced backbone points, ends included (JSON and CSV)
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub points: usize,
-    /// Also write the sampled backbone (s, position, frame) to this CSV file
+    /// Also write the sampled backbone (s, position, frame) to this CSV file (`-`: to
+    /// standard output, the summary then to standard error)
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
     /// Add `tip_compliance` (6×6) to the JSON (and the summary)

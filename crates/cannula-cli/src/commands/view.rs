@@ -25,7 +25,8 @@ pub struct ViewArgs {
     /// Input file (.toml or .json) with the tubes and a [deployment] or a [configuration]
     /// (and optional [loads]), or a design task ([[catalog]], [target], ...)
     pub file: PathBuf,
-    /// Write the page here [default: FILE's name with .html, in the current folder]
+    /// Write the page here (`-`: standard output) [default: FILE's name with .html, in the
+    /// current folder]
     #[arg(short = 'o', long = "output", value_name = "OUT.html")]
     pub output: Option<PathBuf>,
     /// Draw the file's [configuration] even when it also has a [deployment]
