@@ -27,7 +27,8 @@ pub struct PlanArgs {
     /// Input file (.toml or .json) with the tubes and the target [configuration]
     pub file: PathBuf,
     /// Write the planned input file (tubes, target, [deployment]) here and print a summary;
-    /// without it the TOML goes to standard output and the summary to standard error
+    /// without it (or with `-`) the TOML goes to standard output and the summary to
+    /// standard error
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Number of shapes of the deployment [default: the file's [deployment], else 200]
@@ -271,7 +272,7 @@ fn summary(
     super::ftl::stability_line(&mut out, &planned.report, planned.deployment.steps);
     match &args.output {
         Some(p) => {
-            let _ = writeln!(out, "wrote {}", p.display());
+            let _ = writeln!(out, "wrote {}", crate::destination::shown(p));
         }
         None => {
             let _ = writeln!(out, "planned file written to standard output");
