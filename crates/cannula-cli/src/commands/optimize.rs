@@ -209,7 +209,12 @@ pub fn json_report(
 ) -> Value {
     json!({
         "ftl_error": r.ftl_error,
-        "baseline": { "together": r.baseline.together, "plan": r.baseline.plan },
+        "baseline": {
+            "together": r.baseline.together,
+            "plan": r.baseline.plan,
+            "together_excluded": r.baseline.together_excluded,
+            "plan_excluded": r.baseline.plan_excluded,
+        },
         "evaluations": r.evaluations,
         "seconds": seconds,
         "deployment": waypoints_json(&r.deployment),
@@ -222,67 +227,38 @@ pub fn json_report(
     })
 }
 
-fn summary(
-    label: &str,
-    target: &Configuration,
-    r: &Optimized,
-    seconds: f64,
-    args: &OptimizeArgs,
-    s: &OptimizeSettings,
-) -> String {
-    let mut out = String::new();
-    let ext: Vec<String> = target
-        .extension
-        .iter()
-        .map(|&e| reading_length(e))
-        .collect();
-    let _ = writeln!(
-        out,
-        "{label}: optimised the deployment to the target extension [{}], {} steps × {} \
-         samples, K = {} interior waypoints",
-        ext.join(", "),
-        s.steps,
-        s.samples,
-        s.knots
-    );
-    let from = match r.origin {
-        Origin::Search => "found by the search".to_owned(),
-        o => format!(
-            "the search found nothing better than the {} baseline",
-            origin_id(o)
-        ),
-    };
-    let _ = writeln!(
-        out,
-        "follow-the-leader error E = {} (eq. 14), {from}",
-        reading_length(r.ftl_error)
-    );
-    for (name, b) in [
+/// The lines of the two baselines: E, E / baseline, and why one is excluded (a deployment
+/// that snaps is no candidate, so the result may be worse than its E).
+fn baseline_lines(out: &mut String, r: &Optimized) {
+    for (name, b, excluded) in [
         (
             "all together at the target's angles (Fig. 4)",
             r.baseline.together,
+            &r.baseline.together_excluded,
         ),
-        ("`cannula plan`", r.baseline.plan),
+        (
+            "`cannula plan`",
+            r.baseline.plan,
+            &r.baseline.plan_excluded,
+        ),
     ] {
         let ratio = match b {
             Some(b) if b > 0.0 => format!("  (E / baseline = {:.3})", r.ftl_error / b),
             _ => String::new(),
         };
         let _ = writeln!(out, "  baseline {name}: E = {}{ratio}", optional_length(b));
+        if let (Some(_), Some(why)) = (b, excluded) {
+            let _ = writeln!(
+                out,
+                "    EXCLUDED: it {why} (docs/optimize.md): a deployment that snaps is no \
+                 candidate, so the result may be worse than this E"
+            );
+        }
     }
-    let _ = writeln!(
-        out,
-        "{} E evaluations ({} at {} × {}, {} at full resolution), {} infeasible trials, \
-         seed {}, {:.1} s",
-        r.evaluations,
-        r.coarse_evaluations,
-        s.coarse_steps,
-        s.coarse_samples,
-        r.evaluations - r.coarse_evaluations,
-        r.infeasible,
-        s.seed,
-        seconds
-    );
+}
+
+/// The waypoints of the result (those at the knots, when the search found it).
+fn waypoint_lines(out: &mut String, target: &Configuration, r: &Optimized) {
     let knots = !r.knot_times.is_empty();
     let _ = writeln!(
         out,
@@ -323,6 +299,58 @@ fn summary(
             a.join(", ")
         );
     }
+}
+
+fn summary(
+    label: &str,
+    target: &Configuration,
+    r: &Optimized,
+    seconds: f64,
+    args: &OptimizeArgs,
+    s: &OptimizeSettings,
+) -> String {
+    let mut out = String::new();
+    let ext: Vec<String> = target
+        .extension
+        .iter()
+        .map(|&e| reading_length(e))
+        .collect();
+    let _ = writeln!(
+        out,
+        "{label}: optimised the deployment to the target extension [{}], {} steps × {} \
+         samples, K = {} interior waypoints",
+        ext.join(", "),
+        s.steps,
+        s.samples,
+        s.knots
+    );
+    let from = match r.origin {
+        Origin::Search => "found by the search".to_owned(),
+        o => format!(
+            "the search found nothing better than the {} baseline",
+            origin_id(o)
+        ),
+    };
+    let _ = writeln!(
+        out,
+        "follow-the-leader error E = {} (eq. 14), {from}",
+        reading_length(r.ftl_error)
+    );
+    baseline_lines(&mut out, r);
+    let _ = writeln!(
+        out,
+        "{} E evaluations ({} at {} × {}, {} at full resolution), {} infeasible trials, \
+         seed {}, {:.1} s",
+        r.evaluations,
+        r.coarse_evaluations,
+        s.coarse_steps,
+        s.coarse_samples,
+        r.evaluations - r.coarse_evaluations,
+        r.infeasible,
+        s.seed,
+        seconds
+    );
+    waypoint_lines(&mut out, target, r);
     snap_lines(&mut out, &r.report, r.deployment.steps);
     if let Some(p) = &args.output {
         let _ = writeln!(out, "wrote {}", crate::destination::shown(p));

@@ -20,6 +20,17 @@ pub enum InputError {
         #[source]
         source: std::io::Error,
     },
+    /// The file is larger than [`crate::model::limits::MAX_INPUT_BYTES`]: refused before it
+    /// is read (or, when it has no size, such as a pipe, as soon as more is read).
+    #[error("{file}: the file is {}; an input file may have at most {limit} bytes ({} MiB; docs/limits.md)", size_text(*.size, *.limit), .limit >> 20)]
+    TooLarge {
+        /// The file's label.
+        file: String,
+        /// Its size in bytes, when known (`None`: more than the limit was read).
+        size: Option<u64>,
+        /// The maximum.
+        limit: u64,
+    },
     /// The text is not valid TOML or JSON.
     #[error("{file}: {}{format} syntax error: {message}", position(*.line, *.column))]
     Syntax {
@@ -56,6 +67,13 @@ pub enum InputError {
     },
 }
 
+fn size_text(size: Option<u64>, limit: u64) -> String {
+    match size {
+        Some(b) => format!("{b} bytes ({})", crate::model::limits::memory(b as f64, 1.0)),
+        None => format!("longer than {limit} bytes (it has no size: read until then)"),
+    }
+}
+
 fn position(line: Option<usize>, column: Option<usize>) -> String {
     match (line, column) {
         (Some(l), Some(c)) => format!("line {l}, column {c}: "),
@@ -77,6 +95,7 @@ impl InputError {
     pub fn file(&self) -> &str {
         match self {
             InputError::Read { file, .. }
+            | InputError::TooLarge { file, .. }
             | InputError::Syntax { file, .. }
             | InputError::Invalid { file, .. }
             | InputError::Model { file, .. } => file,

@@ -2,10 +2,15 @@
 //! [`Node`] tree with the line and column of every syntax error.
 
 use std::fmt;
+use std::fs::File;
+use std::io::Read;
 use std::path::Path;
 
+use serde::de::DeserializeSeed;
+
 use crate::io::error::InputError;
-use crate::io::tree::Node;
+use crate::io::tree::{Node, NodeSeed, Schema};
+use crate::model::limits::MAX_INPUT_BYTES;
 
 /// The syntax of an input file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,27 +56,72 @@ impl fmt::Display for Format {
 }
 
 /// The text of the file at `path`, its format (from the extension, else the content) and
-/// its label for messages (the path as given).
+/// its label for messages (the path as given). A file larger than
+/// [`MAX_INPUT_BYTES`] is refused before it is read: by its size when it has one (a regular
+/// file), else (a pipe, a device) when the bounded read finds more.
 pub(crate) fn read_text(path: &Path) -> Result<(String, Format, String), InputError> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
-        file: label.clone(),
-        source,
-    })?;
+    let text = read_bounded(path, &label)?;
     let format = Format::from_path(path).unwrap_or_else(|| Format::guess(&text));
     Ok((text, format, label))
 }
 
-/// The document tree of a TOML or JSON text (syntax errors named with `file_label`).
-pub(crate) fn parse_tree(text: &str, format: Format, file_label: &str) -> Result<Node, InputError> {
+/// The text of `path`, at most [`MAX_INPUT_BYTES`] of it ([`InputError::TooLarge`] past
+/// them); not UTF-8 is the error `std::fs::read_to_string` gives.
+fn read_bounded(path: &Path, label: &str) -> Result<String, InputError> {
+    let read_error = |source| InputError::Read {
+        file: label.to_owned(),
+        source,
+    };
+    let too_large = |size| InputError::TooLarge {
+        file: label.to_owned(),
+        size,
+        limit: MAX_INPUT_BYTES,
+    };
+    let file = File::open(path).map_err(read_error)?;
+    let meta = file.metadata().map_err(read_error)?;
+    if meta.is_file() && meta.len() > MAX_INPUT_BYTES {
+        return Err(too_large(Some(meta.len())));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read_error)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_large(None));
+    }
+    String::from_utf8(bytes).map_err(|_| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        ))
+    })
+}
+
+/// The document tree of a TOML or JSON text (syntax errors named with `file_label`), keeping
+/// of the tables `keys` knows only their known keys' values ([`Schema`]). A text longer
+/// than [`MAX_INPUT_BYTES`] is refused unread.
+pub(crate) fn parse_tree(
+    text: &str,
+    format: Format,
+    file_label: &str,
+    keys: Schema,
+) -> Result<Node, InputError> {
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(InputError::TooLarge {
+            file: file_label.to_owned(),
+            size: Some(text.len() as u64),
+            limit: MAX_INPUT_BYTES,
+        });
+    }
     match format {
-        Format::Toml => parse_toml(text, file_label),
-        Format::Json => parse_json(text, file_label),
+        Format::Toml => parse_toml(text, file_label, keys),
+        Format::Json => parse_json(text, file_label, keys),
     }
 }
 
-fn parse_toml(text: &str, file: &str) -> Result<Node, InputError> {
-    toml::from_str::<Node>(text).map_err(|e| {
+fn parse_toml(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> {
+    NodeSeed::root(keys).deserialize(toml::Deserializer::new(text)).map_err(|e| {
         let (line, column) = match e.span() {
             Some(span) => {
                 let (l, c) = line_column(text, span.start);
@@ -89,8 +139,12 @@ fn parse_toml(text: &str, file: &str) -> Result<Node, InputError> {
     })
 }
 
-fn parse_json(text: &str, file: &str) -> Result<Node, InputError> {
-    serde_json::from_str::<Node>(text).map_err(|e| {
+fn parse_json(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    NodeSeed::root(keys)
+        .deserialize(&mut de)
+        .and_then(|node| de.end().map(|()| node))
+        .map_err(|e| {
         // serde_json appends " at line L column C" to the message; keep the bare problem.
         let full = e.to_string();
         let message = match full.rfind(" at line ") {

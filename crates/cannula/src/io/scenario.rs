@@ -39,6 +39,7 @@ use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
 use crate::model::{Loads, PointForce};
+use crate::study::optimize::OptimizeSettings;
 pub use crate::study::Scenario;
 
 /// The contents of an input file, validated: a [`Scenario`], the studies' view of it.
@@ -54,8 +55,26 @@ pub fn load(path: &Path) -> Result<InputFile, InputError> {
 
 /// Parses and validates the text of an input file; `file_label` starts every error message.
 pub fn parse_str(text: &str, format: Format, file_label: &str) -> Result<InputFile, InputError> {
-    let root = parse_tree(text, format, file_label)?;
+    let root = parse_tree(text, format, file_label, input_keys)?;
     Walker { file: file_label }.input_file(&root)
+}
+
+/// The keys of an input file's tables, by key path (the [`Schema`] of its tree): the lists
+/// the walker checks. Tube tables keep every key (their keys are the model's,
+/// [`crate::model::TubeField::input_keys`], and the walker checks them).
+fn input_keys(path: &[String]) -> Option<Vec<&'static str>> {
+    let path: Vec<&str> = path.iter().map(String::as_str).collect();
+    let keys: &[&str] = match path.as_slice() {
+        [] => TOP_KEYS,
+        ["configuration"] => CONFIGURATION_KEYS,
+        ["deployment"] => DEPLOYMENT_KEYS,
+        ["deployment", "waypoints"] => WAYPOINT_KEYS,
+        ["loads"] => LOADS_KEYS,
+        ["loads", "point_forces"] => POINT_FORCE_KEYS,
+        ["optimize"] => OptimizeSettings::KEYS,
+        _ => return None,
+    };
+    Some(keys.to_vec())
 }
 
 const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment", "loads", "optimize"];
@@ -69,6 +88,7 @@ const LOADS_KEYS: &[&str] = &[
 const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotation"];
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
+const POINT_FORCE_KEYS: &[&str] = &["s", "force"];
 
 impl Walker<'_> {
     fn input_file(&self, root: &Node) -> Result<InputFile, InputError> {
@@ -251,7 +271,7 @@ impl Walker<'_> {
             };
             for (i, item) in items.iter().enumerate() {
                 let pt = self.table(item, format!("loads.point_forces[{}]", i + 1), "a table")?;
-                self.check_keys(&pt, &["s", "force"])?;
+                self.check_keys(&pt, POINT_FORCE_KEYS)?;
                 let s = self.req_number(&pt, "s")?;
                 let force = self.vector3(self.required(&pt, "force")?, &pt.key("force"))?;
                 loads.point_forces.push(PointForce { s, force });

@@ -30,7 +30,7 @@ use crate::io::error::InputError;
 use crate::io::format::{parse_tree, read_text, Format};
 use crate::io::tree::Node;
 use crate::io::walker::{kind, show, Table, Walker};
-use crate::model::{ModelError, Tube};
+use crate::model::{Deployment, ModelError, Tube};
 use crate::study::design::task::{
     DesignOptions, DesignTask, Lumen, Obstacle, Target, DEFAULT_DIRECTION_TOLERANCE,
     DEFAULT_TOLERANCE,
@@ -53,14 +53,36 @@ const DESIGN_KEYS: &[&str] = &[
 /// that no input file has. `false` when it cannot be read or parsed (the loader then says
 /// why).
 pub fn is_task(path: &Path) -> bool {
-    let Ok(text) = std::fs::read_to_string(path) else {
+    let Ok((text, format, _)) = read_text(path) else {
         return false;
     };
-    let format = Format::from_path(path).unwrap_or_else(|| Format::guess(&text));
     matches!(
-        parse_tree(&text, format, ""),
+        parse_tree(&text, format, "", top_level_only),
         Ok(Node::Table(keys)) if keys.iter().any(|(k, _)| k == "catalog")
     )
+}
+
+/// A [`Schema`] that keeps the top-level keys and none of their values.
+fn top_level_only(path: &[String]) -> Option<Vec<&'static str>> {
+    match path {
+        [] => Some(Vec::new()),
+        _ => None,
+    }
+}
+
+/// The keys of a task file's tables, by key path (the [`Schema`] of its tree): the lists the
+/// walker checks; catalog tubes keep every key (the walker checks them as `[[tubes]]`).
+fn task_keys(path: &[String]) -> Option<Vec<&'static str>> {
+    let path: Vec<&str> = path.iter().map(String::as_str).collect();
+    let keys: &[&str] = match path.as_slice() {
+        [] => TOP_KEYS,
+        ["target"] => TARGET_KEYS,
+        ["obstacles"] => OBSTACLE_KEYS,
+        ["lumen"] => LUMEN_KEYS,
+        ["design"] => DESIGN_KEYS,
+        _ => return None,
+    };
+    Some(keys.to_vec())
 }
 
 /// Reads and validates a design task file; the format follows the extension, else the
@@ -76,7 +98,7 @@ pub fn parse_task_str(
     format: Format,
     file_label: &str,
 ) -> Result<DesignTask, InputError> {
-    let root = parse_tree(text, format, file_label)?;
+    let root = parse_tree(text, format, file_label, task_keys)?;
     let w = Walker { file: file_label };
     let top = w.table(&root, String::new(), "a table of keys")?;
     w.check_keys(&top, TOP_KEYS)?;
@@ -295,5 +317,12 @@ fn design(w: &Walker, node: &Node) -> Result<DesignOptions, InputError> {
             return Err(w.invalid(t.key("samples"), "must be at least 2, got 1"));
         }
     }
+    // The designs' deployments have these steps and samples: the bounds of `[deployment]`.
+    let sizes = Deployment {
+        steps: d.steps,
+        samples: d.samples,
+        waypoints: Vec::new(),
+    };
+    sizes.check_sizes("design.").map_err(|e| w.model(e))?;
     Ok(d)
 }

@@ -1,9 +1,11 @@
 //! A format-neutral document tree of a TOML or JSON file, keeping the keys' order and
-//! refusing duplicate keys.
+//! refusing duplicate keys. The tree is built as the parser reads (serde), and the value of
+//! a key its table does not know ([`Schema`]) is skipped unread, so that a huge unknown
+//! array costs no memory here before the walker names the key.
 
 use std::fmt;
 
-use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Node {
@@ -15,18 +17,53 @@ pub(crate) enum Node {
     Bool(bool),
     Datetime,
     Null,
+    /// The value of a key its table does not know, skipped unread (the walker refuses the
+    /// key before it would look at the value).
+    Skipped,
+}
+
+/// The keys the walker knows in the table at a key path (the path's keys from the top,
+/// array indices left out; `[]` is the top level), or `None` where every key is kept: the
+/// walker's own lists, so that the tree and the walker agree on what is unknown.
+pub(crate) type Schema = fn(&[String]) -> Option<Vec<&'static str>>;
+
+/// Builds a [`Node`] at a key path, skipping the values of keys its [`Schema`] does not know.
+pub(crate) struct NodeSeed {
+    keys: Schema,
+    path: Vec<String>,
+}
+
+impl NodeSeed {
+    /// The seed of a whole document.
+    pub(crate) fn root(keys: Schema) -> Self {
+        NodeSeed {
+            keys,
+            path: Vec::new(),
+        }
+    }
+
+    fn at(&self, key: Option<&str>) -> Self {
+        let mut path = self.path.clone();
+        path.extend(key.map(str::to_owned));
+        NodeSeed {
+            keys: self.keys,
+            path,
+        }
+    }
+}
+
+impl<'de> DeserializeSeed<'de> for NodeSeed {
+    type Value = Node;
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Node, D::Error> {
+        d.deserialize_any(NodeVisitor(self))
+    }
 }
 
 /// The key under which the toml crate passes date-times through serde.
 const TOML_DATETIME_KEY: &str = "$__toml_private_datetime";
 
-impl<'de> Deserialize<'de> for Node {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_any(NodeVisitor)
-    }
-}
-
-struct NodeVisitor;
+struct NodeVisitor(NodeSeed);
 
 impl<'de> Visitor<'de> for NodeVisitor {
     type Value = Node;
@@ -62,16 +99,17 @@ impl<'de> Visitor<'de> for NodeVisitor {
         Ok(Node::Null)
     }
     fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Node, D::Error> {
-        Node::deserialize(d)
+        self.0.deserialize(d)
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Node, A::Error> {
         let mut v = Vec::new();
-        while let Some(x) = seq.next_element()? {
+        while let Some(x) = seq.next_element_seed(self.0.at(None))? {
             v.push(x);
         }
         Ok(Node::Array(v))
     }
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Node, A::Error> {
+        let known = (self.0.keys)(&self.0.path);
         let mut entries: Vec<(String, Node)> = Vec::new();
         while let Some(key) = map.next_key::<String>()? {
             if key == TOML_DATETIME_KEY {
@@ -81,7 +119,13 @@ impl<'de> Visitor<'de> for NodeVisitor {
             if entries.iter().any(|(k, _)| *k == key) {
                 return Err(de::Error::custom(format_args!("duplicate key `{key}`")));
             }
-            let value = map.next_value()?;
+            let value = match &known {
+                Some(k) if !k.contains(&key.as_str()) => {
+                    map.next_value::<IgnoredAny>()?;
+                    Node::Skipped
+                }
+                _ => map.next_value_seed(self.0.at(Some(&key)))?,
+            };
             entries.push((key, value));
         }
         Ok(Node::Table(entries))

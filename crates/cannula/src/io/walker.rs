@@ -15,6 +15,7 @@ pub(crate) fn kind(node: &Node) -> &'static str {
         Node::Bool(_) => "a boolean",
         Node::Datetime => "a date-time",
         Node::Null => "null",
+        Node::Skipped => "a value of an unknown key",
     }
 }
 

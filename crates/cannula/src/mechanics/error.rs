@@ -48,6 +48,37 @@ pub enum SolveError {
         /// Stages of the continuation in the load tried.
         stages: usize,
     },
+    /// The loaded model's grid, refined where the loads bend the robot, would need more
+    /// Runge–Kutta steps per integration than [`crate::model::limits::MAX_INTEGRATION_STEPS`]
+    /// (a large load on a soft part of the robot). Refused before anything is integrated.
+    #[error("{key}: under its loads this configuration would need {steps:.3e} Runge–Kutta steps per integration over its {length} m, more than the maximum of {limit} (docs/limits.md); the loads bend a soft part of the robot too sharply")]
+    LoadTooMuchWork {
+        /// The load with the largest bending number, e.g. `loads.tip_force`.
+        key: String,
+        /// Steps one integration would need.
+        steps: f64,
+        /// The maximum.
+        limit: usize,
+        /// The robot's length L (m).
+        length: f64,
+    },
+    /// The continuation in the load stopped before the full load: Newton converged at a
+    /// fraction `reached` of every load, and no further stage converged within the bounds
+    /// of docs/limits.md ("Loads").
+    #[error("the loaded boundary value problem did not converge: the continuation in the load reached {:.1} % of the loads (μ = {reached:.4}) in {stages} stages and {iterations} Newton iterations, scaled residual {residual:.3e} at the last stage tried; {stop}", 100.0 * .reached)]
+    LoadRampStopped {
+        /// The fraction μ ∈ [0, 1) of every load at which the last stage converged.
+        reached: f64,
+        /// Largest scaled residual of the last stage tried (forces × L²/EI, moments × L/EI,
+        /// strains × L).
+        residual: f64,
+        /// Stages of the continuation tried.
+        stages: usize,
+        /// Newton iterations taken, over all stages.
+        iterations: usize,
+        /// Why it stopped.
+        stop: LoadStop,
+    },
     /// The equilibrium's shooting Jacobian is singular (a fold of the equilibria), so the
     /// implicit-function theorem gives no derivative there.
     #[error("the shooting Jacobian is singular at this equilibrium (a fold): no {what} there")]
@@ -62,6 +93,33 @@ pub enum SolveError {
         option: &'static str,
         /// What is wrong.
         problem: String,
+    },
+}
+
+/// Why the continuation in the load stopped ([`SolveError::LoadRampStopped`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[non_exhaustive]
+pub enum LoadStop {
+    /// Every stage tried failed, down to a stage of 0.1 % of the load.
+    #[error("stages down to 0.1 % of the load failed (the equilibrium may end at a fold here, or the loads are beyond what the shooting resolves)")]
+    StageTooShort,
+    /// The continuation took the most stages it may.
+    #[error("{limit} stages are the most it may take (docs/limits.md)")]
+    Stages {
+        /// The maximum ([`crate::model::limits::MAX_LOAD_STAGES`]).
+        limit: usize,
+    },
+    /// The solve integrated the most Runge–Kutta steps it may.
+    #[error("the {limit} Runge–Kutta steps a loaded solve may integrate are spent (docs/limits.md)")]
+    Work {
+        /// The maximum ([`crate::model::limits::MAX_LOAD_WORK`]).
+        limit: usize,
+    },
+    /// The solve spent the Newton iterations it may take.
+    #[error("the {limit} Newton iterations of a solve are spent (8 × the solver option max_iterations; docs/limits.md)")]
+    Iterations {
+        /// The maximum.
+        limit: usize,
     },
 }
 

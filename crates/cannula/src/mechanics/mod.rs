@@ -18,7 +18,7 @@ pub mod torsion;
 
 use nalgebra::{Matrix3, Vector3};
 
-pub use error::SolveError;
+pub use error::{LoadStop, SolveError};
 pub use model::{Model, ModelShape, ModelSolver};
 pub use options::SolverOptions;
 pub use stability::Stability;

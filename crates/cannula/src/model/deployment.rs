@@ -99,7 +99,7 @@ impl Deployment {
 
     /// Checks `steps`, `samples`, their product and the number of waypoints against the
     /// maxima of [`crate::model::limits`], naming the key and the memory it would need.
-    fn check_sizes(&self, prefix: &str) -> Result<(), ModelError> {
+    pub(crate) fn check_sizes(&self, prefix: &str) -> Result<(), ModelError> {
         use crate::model::limits::*;
         let bad = |key: &str, problem: String| {
             Err(ModelError::Deployment {

@@ -59,6 +59,30 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// More tubes than [`crate::model::limits::MAX_TUBES`]: the work of every solve (about N³
+    /// per step) and of the search over the tip angles would be unbounded.
+    #[error("tubes: {count} tubes are more than the maximum of {limit} (the work of a solve grows as the cube of the number of tubes; docs/limits.md)")]
+    TooManyTubes {
+        /// The number of tubes given.
+        count: usize,
+        /// The maximum.
+        limit: usize,
+    },
+    /// The loads are so large for this configuration that the problem means nothing: their
+    /// bending number Θ (the turn of the tip in linear theory,
+    /// [`crate::model::Loads::bending_numbers`]) is above
+    /// [`crate::model::limits::max_load_angle`].
+    #[error("{key}: this load's bending number is Θ = {number:.3e} rad (of {total:.3e} rad for all the loads; Θ = ∫₀ᴸ m(s)/EI(s) ds, the turn of the tip in linear theory: F L²/2EI for a tip force on one tube, M L/EI for a tip moment), more than the maximum of {limit:.1} rad ({} turns), beyond which no tube can be loaded and the shooting cannot resolve the shape (docs/limits.md)", crate::model::limits::MAX_LOAD_TURNS)]
+    LoadTooLarge {
+        /// The load with the largest bending number, e.g. `loads.tip_force`.
+        key: String,
+        /// Its bending number Θ (rad).
+        number: f64,
+        /// The bending number of all the loads together (rad).
+        total: f64,
+        /// The maximum (rad).
+        limit: f64,
+    },
     /// An external load (`[loads]`) is invalid.
     #[error("{key}: {problem}")]
     Load {

@@ -4,8 +4,7 @@
 
 use std::f64::consts::PI;
 
-use crate::model::ModelError;
-use crate::model::Tube;
+use crate::model::{Configuration, Loads, ModelError, Robot, Tube};
 
 /// Most turns (2π rad) a tube's precurvature or precurved torsion may make over its curved
 /// part: |κ|·curved_length, |τ|·curved_length and the torsional wavenumber
@@ -40,6 +39,80 @@ pub const MAX_POINTS: usize = 10_000_000;
 /// Most points of a sweep (`cannula sweep --count`), each a solve or a deployment whose
 /// results are kept (about a kilobyte each, more with deployments).
 pub const MAX_SWEEP_COUNT: usize = 100_000;
+
+/// Most bytes an input or task file may have (8 MiB), checked before it is read (from its
+/// size, and by a bounded read where it has none). Parsing takes about 40 bytes of memory per
+/// byte of a file of numbers (the TOML parser's document), so a file at the limit needs
+/// about 350 MB; a real input is a few kilobytes (a measured tube profile or a long
+/// deployment, a few hundred).
+pub const MAX_INPUT_BYTES: u64 = 8 << 20;
+
+/// Most tubes a robot may have. Real concentric tube robots have two to six; each Newton
+/// iteration of a solve costs about N³ per Runge–Kutta step (N variational columns of N
+/// states, N-square Jacobians), and the search for a stable equilibrium scans the torus of
+/// N − 1 tip angles. A 300-tube robot took two minutes to solve.
+pub const MAX_TUBES: usize = 10;
+
+/// Most turns the loads may give the tip of the straight robot in linear theory: the sum of
+/// the loads' bending numbers Θ = ∫₀ᴸ m(s)/EI(s) ds ([`Loads::bending_numbers`]) is at most
+/// 2π·`MAX_LOAD_TURNS` rad ([`max_load_angle`]). A tip moment past it coils the robot 100
+/// times; a tip force past it has F L²/EI > 400π on one tube, so the shooting from the base
+/// under tension amplifies rounding by e^√(F L²/EI) > e^35 ≈ 1/ε: no double-precision
+/// solution exists, and under compression it is past the twentieth of Euler's buckling loads.
+/// As [`MAX_TURNS`] for precurvature, a real tube is loaded far less.
+pub const MAX_LOAD_TURNS: f64 = 100.0;
+
+/// Most stages of the loaded model's continuation in the load (each a Newton solve at a
+/// larger fraction of the loads); past them the solve fails with the fraction reached
+/// ([`crate::SolveError::LoadRampStopped`]).
+pub const MAX_LOAD_STAGES: usize = 1000;
+/// Most Newton iterations of one stage of the continuation in the load (per grid, coarse
+/// and fine); a stage that needs more fails and a shorter one is tried.
+pub const MAX_LOAD_STAGE_ITERATIONS: usize = 1000;
+
+/// Most Runge–Kutta steps one loaded solve may integrate, over all its integrations (each a
+/// pass over the grid, its variational columns included): a solve, failing or not, then
+/// takes at most about ten seconds. Newton takes no further iteration and the continuation
+/// no further stage once they are spent.
+pub const MAX_LOAD_WORK: usize = 4_000_000;
+
+/// The largest bending number of the loads, 2π·[`MAX_LOAD_TURNS`] rad.
+pub fn max_load_angle() -> f64 {
+    2.0 * PI * MAX_LOAD_TURNS
+}
+
+/// Rejects loads whose bending number at `config` (the sum over the loads of
+/// [`Loads::bending_numbers`]) is above [`max_load_angle`], naming the load with the largest
+/// number. Called by the loaded solver before anything is built or integrated.
+pub fn check_loads(robot: &Robot, config: &Configuration, loads: &Loads) -> Result<(), ModelError> {
+    let numbers = loads.bending_numbers(robot, &config.extension);
+    let total: f64 = numbers.iter().map(|n| n.1).sum();
+    let limit = max_load_angle();
+    if total > limit {
+        let (key, number) = numbers
+            .into_iter()
+            .reduce(|a, b| if b.1 > a.1 { b } else { a })
+            .unwrap_or_default();
+        return Err(ModelError::LoadTooLarge {
+            key,
+            number,
+            total,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+/// Checks the number of tubes against [`MAX_TUBES`] (called by [`Robot::new`]).
+pub(crate) fn check_tube_count(count: usize) -> Result<(), ModelError> {
+    if count > MAX_TUBES {
+        return Err(ModelError::TooManyTubes {
+            count,
+            limit: MAX_TUBES,
+        });
+    }
+    Ok(())
+}
 
 /// Bytes a `count` of items of `size` bytes need, for messages: "1.2 GB".
 pub fn memory(count: f64, size: f64) -> String {

@@ -111,6 +111,71 @@ impl Loads {
         Ok(())
     }
 
+    /// The bending number Θ of each non-zero load at these extensions (docs/limits.md
+    /// "Loads"), with its key: the angle (rad) by which the load alone would turn the tip of
+    /// the straight robot in linear (small-deflection) theory,
+    ///
+    /// Θ = ∫₀ᴸ m(s) / EI(s) ds,
+    ///
+    /// where EI(s) = Σ E_iI_i over the tubes present at s (e_i > s), L = max e_i, and m(s) is
+    /// the size of the load's moment about the point s of the straight robot: |M| for the tip
+    /// moment, |F|(L − s) for the tip force, |P|(s_P − s)⁺ for a point force at s_P ≤ L (one
+    /// beyond the tip is left out), |f|(L − s)²/2 for the distributed force and
+    /// |g| Σ_j ρ_jA_j (e_j − s)⁺²/2 for gravity. On one tube these are the classical
+    /// M L/EI, F L²/2EI and f L³/6EI: the dimensionless load numbers. Pieces of constant
+    /// EI are integrated in closed form. `extension` has one value per tube of `robot`.
+    pub fn bending_numbers(&self, robot: &Robot, extension: &[f64]) -> Vec<(String, f64)> {
+        let pieces = pieces(robot, extension);
+        let l = extension.iter().copied().fold(0.0, f64::max);
+        // ∫ (c − s)^p / EI(s) ds over [0, c], c ≤ L.
+        let moment_integral = |c: f64, p: i32| -> f64 {
+            pieces
+                .iter()
+                .filter(|piece| piece.0 < c)
+                .map(|&(a, b, ei)| {
+                    let b = b.min(c);
+                    ((c - a).powi(p + 1) - (c - b).powi(p + 1)) / f64::from(p + 1) / ei
+                })
+                .sum()
+        };
+        let mut out = Vec::new();
+        let mut push = |key: String, value: f64| {
+            if value > 0.0 {
+                out.push((key, value));
+            }
+        };
+        push("loads.tip_force".into(), self.tip_force.norm() * moment_integral(l, 1));
+        push("loads.tip_moment".into(), self.tip_moment.norm() * moment_integral(l, 0));
+        push(
+            "loads.distributed_force".into(),
+            0.5 * self.distributed_force.norm() * moment_integral(l, 2),
+        );
+        let g = self.gravity.norm();
+        if g > 0.0 {
+            let weight: f64 = robot
+                .tubes()
+                .iter()
+                .zip(extension)
+                .filter(|(_, &e)| e > 0.0)
+                .map(|(t, &e)| {
+                    let w = t.density.unwrap_or(0.0) * t.area().unwrap_or(0.0);
+                    w * moment_integral(e, 2)
+                })
+                .sum();
+            push("loads.gravity".into(), 0.5 * g * weight);
+        }
+        for (i, p) in self.point_forces.iter().enumerate() {
+            if p.s <= l * (1.0 + 1e-12) {
+                let at = p.s.min(l);
+                push(
+                    format!("loads.point_forces[{}].force", i + 1),
+                    p.force.norm() * moment_integral(at, 1),
+                );
+            }
+        }
+        out
+    }
+
     /// Force per unit length on the backbone where the tubes `present` are (N/m):
     /// the distributed force plus Σ ρ_i A_i g over them.
     pub fn line_force<'a>(
@@ -126,6 +191,28 @@ impl Loads {
         }
         f
     }
+}
+
+/// The pieces [a, b] of [0, L] on which the same tubes are present (e_i > s), with their
+/// Σ E_iI_i, in increasing s.
+fn pieces(robot: &Robot, extension: &[f64]) -> Vec<(f64, f64, f64)> {
+    let mut ends: Vec<f64> = extension.iter().copied().filter(|&e| e > 0.0).collect();
+    ends.sort_by(f64::total_cmp);
+    ends.dedup();
+    let mut out = Vec::with_capacity(ends.len());
+    let mut a = 0.0;
+    for &b in &ends {
+        let ei: f64 = robot
+            .tubes()
+            .iter()
+            .zip(extension)
+            .filter(|(_, &e)| e >= b)
+            .map(|(t, _)| t.bending_stiffness)
+            .sum();
+        out.push((a, b, ei));
+        a = b;
+    }
+    out
 }
 
 fn finite(key: &str, v: &Vector3<f64>) -> Result<(), ModelError> {

@@ -12,13 +12,14 @@ pub struct Robot {
 }
 
 impl Robot {
-    /// Validates the tubes (finite, positive lengths and stiffness, `curved_length ≤ length`)
-    /// and, where diameters are given, that each tube's outer diameter is below the next
-    /// tube's inner diameter.
+    /// Validates the tubes (at least one and at most [`crate::model::limits::MAX_TUBES`];
+    /// finite, positive lengths and stiffness, `curved_length ≤ length`) and, where diameters
+    /// are given, that each tube's outer diameter is below the next tube's inner diameter.
     pub fn new(tubes: Vec<Tube>) -> Result<Self, ModelError> {
         if tubes.is_empty() {
             return Err(ModelError::NoTubes);
         }
+        crate::model::limits::check_tube_count(tubes.len())?;
         for (i, t) in tubes.iter().enumerate() {
             t.validate(i)?;
         }

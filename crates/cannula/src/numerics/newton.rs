@@ -50,6 +50,12 @@ pub(crate) trait NewtonSystem {
     fn reuse_jacobian(&self) -> bool {
         false
     }
+
+    /// Whether the system's work budget is spent: Newton then takes no further iteration
+    /// (as when its iterations are spent) and a bounded continuation no further stage.
+    fn exhausted(&self) -> bool {
+        false
+    }
 }
 
 /// Iterations and the residual reached, accumulated over every attempt of one solve.
@@ -61,6 +67,34 @@ pub(crate) struct Progress {
     pub residual: f64,
     /// Continuation stages tried.
     pub stages: usize,
+    /// The parameter μ of the last converged continuation stage (0 before any).
+    pub reached: f64,
+}
+
+/// Bounds on the work of a continuation ([`Newton::continuation_within`]): the loaded
+/// model's ramp in the load, whose stages can each be costly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct RampLimits {
+    /// Most stages tried, successful or not.
+    pub stages: usize,
+    /// Most Newton iterations of one stage (both resolutions); a stage that needs more
+    /// fails, and the next is shorter.
+    pub stage_iterations: usize,
+}
+
+/// How a continuation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RampEnd {
+    /// μ = 1 was reached.
+    Reached,
+    /// The stage length fell below [`MIN_STAGE`] (every shorter stage failed too).
+    StageTooShort,
+    /// [`RampLimits::stages`] stages were tried.
+    Stages,
+    /// The solve's Newton iterations ([`Newton::total_iterations`]) are spent.
+    Iterations,
+    /// The system's work budget is spent ([`NewtonSystem::exhausted`]).
+    Work,
 }
 
 /// Settings of [`Newton`].
@@ -68,9 +102,11 @@ pub(crate) struct Progress {
 pub(crate) struct Newton {
     /// Converged when every residual is at most this.
     pub tolerance: f64,
-    /// Iterations allowed per attempt; over all attempts of a solve at most
-    /// [`MAX_ATTEMPTS`] times this.
+    /// Iterations allowed per attempt.
     pub max_iterations: usize,
+    /// Iterations allowed over all attempts of a solve ([`Newton::new`]: [`MAX_ATTEMPTS`]
+    /// times `max_iterations`).
+    pub total_iterations: usize,
 }
 
 /// Coarse Newton hands over to the fine resolution below this residual.
@@ -84,8 +120,20 @@ pub(crate) const CHORD_CONTRACTION: f64 = 0.25;
 pub(crate) const MAX_ATTEMPTS: usize = 8;
 /// Steps halve at most this many times in the line search.
 const MIN_STEP: f64 = 1.0 / 1024.0;
+/// A continuation gives up when its stages would be shorter than this (in μ).
+const MIN_STAGE: f64 = 1e-3;
 
 impl Newton {
+    /// Newton's method with this tolerance and these iterations per attempt, at most
+    /// [`MAX_ATTEMPTS`] times as many over all attempts.
+    pub fn new(tolerance: f64, max_iterations: usize) -> Self {
+        Newton {
+            tolerance,
+            max_iterations,
+            total_iterations: max_iterations * MAX_ATTEMPTS,
+        }
+    }
+
     /// Newton from `x`: first on the coarse resolution down to [`COARSE_SWITCH`], then on the
     /// fine one down to the tolerance. On success the system's last evaluation is an
     /// [`Output::Solution`] at the returned `x`.
@@ -200,7 +248,7 @@ impl Newton {
                 }
                 return true;
             }
-            if progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
+            if progress.iterations >= self.total_iterations || sys.exhausted() {
                 break;
             }
             if reuse && !fine && has_jac {
@@ -295,11 +343,42 @@ impl Newton {
         x: &mut Vec<f64>,
         progress: &mut Progress,
     ) -> bool {
+        self.continuation_within(sys, x, progress, None) == RampEnd::Reached
+    }
+
+    /// [`Newton::continuation`] within `limits`, if any: at most that many stages, each of at
+    /// most that many iterations, and no stage begun once the solve's iterations are spent.
+    /// Stages start at 0.25, grow by half after a success and halve after a failure, down to
+    /// [`MIN_STAGE`]. Whatever the end, `x` is the solution at `progress.reached`, the μ of
+    /// the last converged stage.
+    pub fn continuation_within<S: NewtonSystem>(
+        &self,
+        sys: &mut S,
+        x: &mut Vec<f64>,
+        progress: &mut Progress,
+        limits: Option<RampLimits>,
+    ) -> RampEnd {
+        let first_stage = progress.stages;
         let mut mu: f64 = 0.0;
         let mut dmu: f64 = 0.25;
         let mut prev_x = x.clone();
         let mut prev_mu = 0.0;
+        progress.reached = 0.0;
         while mu < 1.0 {
+            let mut stage = *self;
+            if let Some(l) = limits {
+                if progress.stages - first_stage >= l.stages {
+                    return RampEnd::Stages;
+                }
+                if progress.iterations >= self.total_iterations {
+                    return RampEnd::Iterations;
+                }
+                if sys.exhausted() {
+                    return RampEnd::Work;
+                }
+                stage.total_iterations =
+                    (progress.iterations + l.stage_iterations).min(self.total_iterations);
+            }
             let next = (mu + dmu).min(1.0);
             let mut trial: Vec<f64> = x.clone();
             if mu > prev_mu {
@@ -309,20 +388,26 @@ impl Newton {
                 }
             }
             progress.stages += 1;
-            if self.solve(sys, &mut trial, next, progress) {
+            let before_its = progress.iterations;
+            let ok_trace = stage.solve(sys, &mut trial, next, progress);
+            if std::env::var_os("CANNULA_TRACE").is_some() {
+                eprintln!("TRACE stage {} mu={mu:.4} next={next:.4} ok={ok_trace} its={} res={:.3e}", progress.stages, progress.iterations - before_its, progress.residual);
+            }
+            if ok_trace {
                 prev_x.clone_from(x);
                 prev_mu = mu;
                 *x = trial;
                 mu = next;
+                progress.reached = mu;
                 dmu *= 1.5;
             } else {
                 dmu *= 0.5;
-                if dmu < 1e-3 {
-                    return false;
+                if dmu < MIN_STAGE {
+                    return RampEnd::StageTooShort;
                 }
             }
         }
-        true
+        RampEnd::Reached
     }
 }
 

@@ -5,6 +5,7 @@ use crate::mechanics::{Equilibrium, Mechanics, Model, ModelShape, SolverOptions}
 use crate::model::Configuration;
 use crate::model::Deployment;
 use crate::model::Robot;
+use crate::model::{limits, Loads};
 use crate::{mechanics::SolveError, model::ModelError};
 
 /// Why a deployment could not be solved.
@@ -73,23 +74,48 @@ pub struct DeploymentRun<S = ModelShape> {
     pub configurations: Vec<Configuration>,
     /// The solution at each t_k.
     pub solutions: Vec<S>,
-    /// Snaps found between consecutive steps.
+    /// Snaps found between consecutive steps (several in one step when its bisection
+    /// locates several jumps), in the order of time.
     pub snaps: Vec<Snap>,
-    /// Steps whose twist changed by more than [`SNAP_ANGLE`] and that the refinement showed
-    /// to move continuously (no snap), 1-based.
+    /// Steps that were bisected (their twist changed by more than [`SUSPECT_ANGLE`], or by
+    /// that much more or less than the step before, a tube retracted during them, or the
+    /// shooting Jacobian's determinant changed sign) and that the refinement showed to move
+    /// continuously (no snap), 1-based.
     pub refined_steps: Vec<usize>,
+    /// Steps whose check for snaps could not be finished (their bisection ran out of its
+    /// budget, a refined solve failed, or the robot's shape at t = 0 could not be solved for
+    /// the first step) without a jump larger than [`SNAP_ANGLE`] seen: the step grid is too
+    /// coarse there to rule snaps out, 1-based. Empty when every step was checked.
+    pub unresolved_steps: Vec<usize>,
     /// The stability along the run, `None` when the model has no stability test.
     pub stability: Option<RunStability>,
+}
+
+impl<S> DeploymentRun<S> {
+    /// Whether the run rules snaps out: none was found and every step was checked to the end
+    /// (`unresolved_steps` is empty).
+    pub fn snaps_ruled_out(&self) -> bool {
+        self.snaps.is_empty() && self.unresolved_steps.is_empty()
+    }
 }
 
 /// A step whose twist changes by more than this (rad) is refined by bisection; a jump larger
 /// than this over a sub-step of width (t_k − t_{k−1}) / 2^[`REFINE_DEPTH`] is a snap.
 pub const SNAP_ANGLE: f64 = 0.25;
+/// A step (or sub-step of a bisection) is bisected when a tube's twist changes over it by
+/// more than this (rad), or by this much more or less than over the step before (half the
+/// step it is part of, within a bisection): a jump of [`SNAP_ANGLE`] then hides in an
+/// unrefined (sub-)step only behind continuous motion the other way of at least
+/// `SNAP_ANGLE − SUSPECT_ANGLE` that starts within that one step.
+pub const SUSPECT_ANGLE: f64 = SNAP_ANGLE / 4.0;
 /// Bisection depth of the refinement of a step.
 pub const REFINE_DEPTH: usize = 12;
 /// Most extra solves the refinement may spend on one step; past it the step is reported as
 /// too coarse to tell.
 pub const REFINE_BUDGET: usize = 400;
+/// Two solutions at the same joint values whose tip angles differ by at most this (rad)
+/// are the same equilibrium (to the solver's tolerance).
+const SAME_EQUILIBRIUM: f64 = 1e-6;
 
 /// Solves every step t_k of `deployment` (validated against `robot`) under `model`, each
 /// warm-started from the previous one, and looks for snaps.
@@ -100,6 +126,9 @@ pub fn run_deployment(
     options: &SolverOptions,
 ) -> Result<DeploymentRun, DeploymentError> {
     deployment.validate(robot, "deployment.")?;
+    if let Some(loads) = model.loads() {
+        check_loads_along(robot, deployment, loads)?;
+    }
     let mut solver = model
         .deployment_solver(options)
         .map_err(|e| DeploymentError::Step {
@@ -111,8 +140,28 @@ pub fn run_deployment(
     run_deployment_with(&mut solver, robot, deployment)
 }
 
+/// Refuses, before any step is solved, a deployment whose loads are too large at some step
+/// ([`limits::check_loads`], docs/limits.md "Loads"), naming the first such step.
+fn check_loads_along(
+    robot: &Robot,
+    deployment: &Deployment,
+    loads: &Loads,
+) -> Result<(), DeploymentError> {
+    let times = deployment.times();
+    for (k, &t) in times.iter().enumerate() {
+        let config = deployment.configuration_at(t);
+        limits::check_loads(robot, &config, loads).map_err(|e| DeploymentError::Step {
+            step: k + 1,
+            steps: times.len(),
+            t,
+            source: e.into(),
+        })?;
+    }
+    Ok(())
+}
+
 /// Solves every step t_k of `deployment` with the model `mechanics`, each warm-started from
-/// the previous one, and looks for snaps.
+/// the previous one, and looks for snaps (docs/stability.md, "Snaps along a deployment").
 pub fn run_deployment_with<M: Mechanics>(
     mechanics: &mut M,
     robot: &Robot,
@@ -120,70 +169,44 @@ pub fn run_deployment_with<M: Mechanics>(
 ) -> Result<DeploymentRun<M::Shape>, DeploymentError> {
     deployment.validate(robot, "deployment.")?;
     let times = deployment.times();
-    let mut configurations = Vec::with_capacity(times.len());
+    let mut walk = Walk {
+        mechanics,
+        robot,
+        deployment,
+        snaps: Vec::new(),
+        refined_steps: Vec::new(),
+        unresolved_steps: Vec::new(),
+        last_change: None,
+    };
+    let start = walk.start();
+    let mut configurations: Vec<Configuration> = Vec::with_capacity(times.len());
     let mut solutions: Vec<M::Shape> = Vec::with_capacity(times.len());
-    let mut snaps = Vec::new();
-    let mut refined_steps = Vec::new();
     for (k, &t) in times.iter().enumerate() {
         let config = deployment.configuration_at(t);
         let result = match (solutions.last(), configurations.last()) {
             (Some(prev), Some(prev_config)) => {
-                mechanics.solve_warm(robot, &config, prev, prev_config)
+                walk.mechanics.solve_warm(robot, &config, prev, prev_config)
             }
-            _ => mechanics.solve(robot, &config),
+            _ => walk.mechanics.solve(robot, &config),
         };
-        let step_error = |source| DeploymentError::Step {
+        let direct = result.map_err(|source| DeploymentError::Step {
             step: k + 1,
             steps: times.len(),
             t,
             source,
+        })?;
+        let from = match k {
+            0 => start.as_ref().map(|a| (a.as_ref(), 0.0)),
+            _ => Some((solutions.last(), times[k - 1])),
         };
-        let mut sol = result.map_err(step_error)?;
-        if let Some(prev) = solutions.last() {
-            let jump = twist_change(prev, &sol);
-            if jump > SNAP_ANGLE {
-                let t0 = if k == 0 { 0.0 } else { times[k - 1] };
-                let mut refine = Refine {
-                    mechanics: &mut *mechanics,
-                    robot,
-                    deployment,
-                    budget: REFINE_BUDGET,
-                    worst: None,
-                    failed: false,
-                };
-                let end = refine.path(prev, t0, t, 0);
-                let (worst, failed) = (refine.worst, refine.failed);
-                if let Some(end) = end {
-                    sol = end;
-                }
-                let det = |s: &M::Shape| s.stats().jacobian_determinant;
-                let sign_change = match (det(prev), det(&sol)) {
-                    (Some(a), Some(b)) => a * b < 0.0,
-                    _ => false,
-                };
-                match worst {
-                    Some((ta, tb, located)) => snaps.push(Snap {
-                        step: k + 1,
-                        t,
-                        jump: twist_change(prev, &sol),
-                        determinant_sign_change: sign_change,
-                        between: [ta, tb],
-                        located_jump: located,
-                        resolved: !failed,
-                    }),
-                    None if failed => snaps.push(Snap {
-                        step: k + 1,
-                        t,
-                        jump,
-                        determinant_sign_change: sign_change,
-                        between: [t0, t],
-                        located_jump: jump,
-                        resolved: false,
-                    }),
-                    None => refined_steps.push(k + 1),
-                }
+        let sol = match from {
+            None => direct,
+            Some((None, _)) => {
+                walk.unresolved_steps.push(k + 1);
+                direct
             }
-        }
+            Some((Some(prev), t0)) => walk.check(k + 1, prev, [t0, t], direct),
+        };
         configurations.push(config);
         solutions.push(sol);
     }
@@ -192,10 +215,83 @@ pub fn run_deployment_with<M: Mechanics>(
         times,
         configurations,
         solutions,
-        snaps,
-        refined_steps,
+        snaps: walk.snaps,
+        refined_steps: walk.refined_steps,
+        unresolved_steps: walk.unresolved_steps,
         stability,
     })
+}
+
+/// What the check for snaps keeps while a deployment is solved step by step.
+struct Walk<'a, M: Mechanics> {
+    mechanics: &'a mut M,
+    robot: &'a Robot,
+    deployment: &'a Deployment,
+    snaps: Vec<Snap>,
+    refined_steps: Vec<usize>,
+    unresolved_steps: Vec<usize>,
+    /// The change of the tubes' twist over the last step, when it moved continuously: what
+    /// the next step's change is compared with.
+    last_change: Option<Vec<Option<f64>>>,
+}
+
+impl<M: Mechanics> Walk<'_, M> {
+    /// The shape the first step is checked from: the robot at t = 0 when it has a length
+    /// there (`Some(None)` when that shape could not be solved); `None` for an empty robot.
+    fn start(&mut self) -> Option<Option<M::Shape>> {
+        let config = self.deployment.configuration_at(0.0);
+        (config.robot_length() > 0.0).then(|| self.mechanics.solve(self.robot, &config).ok())
+    }
+
+    /// Checks step `step` (1-based) over `[t0, t]` from `prev` (the solution at t0) to
+    /// `direct` (its solve at t) for snaps: a suspect step ([`suspect`]) is bisected, and the
+    /// refined path's end replaces `direct` when it is another equilibrium (the direct solve
+    /// jumped). The snaps found, or the step as refined or unresolved, are recorded.
+    fn check(&mut self, step: usize, prev: &M::Shape, [t0, t]: [f64; 2], direct: M::Shape) -> M::Shape {
+        let change = twist_changes(prev, &direct);
+        if !suspect(prev, &direct, &change, self.last_change.as_deref()) {
+            self.last_change = Some(change);
+            return direct;
+        }
+        let mut refine = Refine {
+            mechanics: &mut *self.mechanics,
+            robot: self.robot,
+            deployment: self.deployment,
+            budget: REFINE_BUDGET,
+            located: Vec::new(),
+            failed: false,
+        };
+        let end = refine.split(prev, t0, t, 0, &change);
+        let (located, failed) = (refine.located, refine.failed);
+        let sol = match end {
+            Some(end) if !same_equilibrium(&end, &direct) => end,
+            _ => direct,
+        };
+        let jump = largest(&twist_changes(prev, &sol));
+        let det = |s: &M::Shape| s.stats().jacobian_determinant;
+        let sign_change = matches!((det(prev), det(&sol)), (Some(a), Some(b)) if a * b < 0.0);
+        let snap = |between: [f64; 2], located_jump: f64, resolved: bool| Snap {
+            step,
+            t,
+            jump,
+            determinant_sign_change: sign_change,
+            between,
+            located_jump,
+            resolved,
+        };
+        if !located.is_empty() {
+            let snaps = located.iter().map(|&(a, b, j)| snap([a, b], j, !failed));
+            self.snaps.extend(snaps);
+        } else if failed && largest(&change) > SNAP_ANGLE {
+            self.snaps.push(snap([t0, t], largest(&change), false));
+        } else if failed {
+            self.unresolved_steps.push(step);
+        } else {
+            self.refined_steps.push(step);
+        }
+        self.last_change = located.is_empty().then(|| twist_changes(prev, &sol));
+        sol
+    }
 }
 
 /// The stability summary of the solved steps, when the model has a stability test.
@@ -219,17 +315,18 @@ fn run_stability<S: Equilibrium>(solutions: &[S]) -> Option<RunStability> {
     out
 }
 
-/// The bisection of one step (docs/stability.md, "Snaps along a deployment"): warm-started solves at the midpoints of
-/// every sub-step whose twist changes by more than [`SNAP_ANGLE`], down to
-/// [`REFINE_DEPTH`] levels; a jump that survives to the last level is a snap.
+/// The bisection of one step (docs/stability.md, "Snaps along a deployment"):
+/// warm-started solves at the midpoints of every suspect sub-step ([`suspect`], its change
+/// compared with half its parent's), down to [`REFINE_DEPTH`] levels; a jump larger than
+/// [`SNAP_ANGLE`] that survives to the last level is a snap.
 struct Refine<'a, M: Mechanics> {
     mechanics: &'a mut M,
     robot: &'a Robot,
     deployment: &'a Deployment,
     /// Solves left.
     budget: usize,
-    /// The largest jump that survived every level: (t_a, t_b, jump).
-    worst: Option<(f64, f64, f64)>,
+    /// Every jump that survived every level: (t_a, t_b, jump), in the order of time.
+    located: Vec<(f64, f64, f64)>,
     /// Whether a solve failed or the budget ran out.
     failed: bool,
 }
@@ -256,33 +353,100 @@ impl<M: Mechanics> Refine<'_, M> {
         }
     }
 
-    /// The solution at `tb` reached from `a` (at `ta`) through refined sub-steps.
-    fn path(&mut self, a: &M::Shape, ta: f64, tb: f64, depth: usize) -> Option<M::Shape> {
+    /// The solution at `tb` reached from `a` (at `ta`) through refined sub-steps, `expected`
+    /// the change the sub-step would have if the motion were steady (half its parent's).
+    fn path(
+        &mut self,
+        a: &M::Shape,
+        ta: f64,
+        tb: f64,
+        depth: usize,
+        expected: &[Option<f64>],
+    ) -> Option<M::Shape> {
         let b = self.solve(a, ta, tb)?;
-        let jump = twist_change(a, &b);
-        if jump <= SNAP_ANGLE {
+        let change = twist_changes(a, &b);
+        if !suspect(a, &b, &change, Some(expected)) {
             return Some(b);
         }
         if depth >= REFINE_DEPTH {
-            if self.worst.map_or(true, |w| jump > w.2) {
-                self.worst = Some((ta, tb, jump));
+            let jump = largest(&change);
+            if jump > SNAP_ANGLE {
+                self.located.push((ta, tb, jump));
             }
             return Some(b);
         }
+        self.split(a, ta, tb, depth, &change)
+    }
+
+    /// [`Refine::path`] over the two halves of [`ta`, `tb`], whose whole changes by `change`.
+    fn split(
+        &mut self,
+        a: &M::Shape,
+        ta: f64,
+        tb: f64,
+        depth: usize,
+        change: &[Option<f64>],
+    ) -> Option<M::Shape> {
+        let half: Vec<Option<f64>> = change.iter().map(|c| c.map(|v| 0.5 * v)).collect();
         let tm = 0.5 * (ta + tb);
-        let m = self.path(a, ta, tm, depth + 1)?;
-        self.path(&m, tm, tb, depth + 1)
+        let m = self.path(a, ta, tm, depth + 1, &half)?;
+        self.path(&m, tm, tb, depth + 1, &half)
     }
 }
 
-/// The largest change of a tube's twist angle between two solutions (rad), over the tubes
-/// present in both.
-fn twist_change<S: Equilibrium>(a: &S, b: &S) -> f64 {
+/// Whether the (sub-)step from `a` to `b`, over which the tubes' twist changes by `change`,
+/// must be bisected: a tube's twist changes by more than [`SUSPECT_ANGLE`], or by that much
+/// more or less than `expected` (the step before's change, half the parent's within a
+/// bisection); a tube present at `a` has retracted at `b` (its jump there cannot be
+/// measured); or the shooting Jacobian's determinant changes sign (a fold between them).
+fn suspect<S: Equilibrium>(
+    a: &S,
+    b: &S,
+    change: &[Option<f64>],
+    expected: Option<&[Option<f64>]>,
+) -> bool {
+    let unsteady = expected.is_some_and(|e| {
+        change
+            .iter()
+            .zip(e)
+            .filter_map(|(c, e)| Some((c.as_ref()? - e.as_ref()?).abs()))
+            .any(|d| d > SUSPECT_ANGLE)
+    });
+    let retracted = twist_angles(a)
+        .iter()
+        .zip(&twist_angles(b))
+        .any(|(x, y)| x.is_some() && y.is_none());
+    let det = |s: &S| s.stats().jacobian_determinant;
+    let sign_change = matches!((det(a), det(b)), (Some(x), Some(y)) if x * y < 0.0);
+    largest(change) > SUSPECT_ANGLE || unsteady || retracted || sign_change
+}
+
+/// Whether `a` and `b` (at the same joint values) are the same equilibrium: their tip
+/// angles agree to [`SAME_EQUILIBRIUM`].
+fn same_equilibrium<S: Equilibrium>(a: &S, b: &S) -> bool {
+    a.tip_angles()
+        .iter()
+        .zip(&b.tip_angles())
+        .all(|(x, y)| match (x, y) {
+            (Some(x), Some(y)) => wrap(x - y).abs() <= SAME_EQUILIBRIUM,
+            (None, None) => true,
+            _ => false,
+        })
+}
+
+/// The change of every tube's twist angle between two solutions (rad, wrapped), `None` for
+/// a tube absent from either.
+fn twist_changes<S: Equilibrium>(a: &S, b: &S) -> Vec<Option<f64>> {
     twist_angles(b)
         .iter()
         .zip(&twist_angles(a))
-        .filter_map(|(x, y)| Some(wrap(x.as_ref()? - y.as_ref()?).abs()))
-        .fold(0.0, f64::max)
+        .map(|(x, y)| Some(wrap(x.as_ref()? - y.as_ref()?)))
+        .collect()
+}
+
+/// The largest size of the changes.
+fn largest(change: &[Option<f64>]) -> f64 {
+    change.iter().flatten().fold(0.0, |m, c| m.max(c.abs()))
 }
 
 /// Twist angle of every tube, ψ_i(e_i) − ψ_i(0) (`None` where the tube is absent).

@@ -7,9 +7,11 @@ use super::shooting::{residual, shoot, Grid, Pass, Workspace};
 use super::solution::LoadedSolution;
 use crate::mechanics::torsion::Solver;
 use crate::mechanics::SolverOptions;
-use crate::mechanics::{SolveError, Stats};
-use crate::model::{Configuration, Loads, Robot};
-use crate::numerics::newton::{Newton, NewtonSystem, Output, Progress, Resolution};
+use crate::mechanics::{LoadStop, SolveError, Stats};
+use crate::model::{limits, Configuration, Loads, Robot};
+use crate::numerics::newton::{
+    Newton, NewtonSystem, Output, Progress, RampEnd, RampLimits, Resolution,
+};
 
 /// Loads whose dimensionless size ([`LoadedProblem`]'s Σ|F|L²/EI + |M|L/EI + |f|L³/EI)
 /// is at most this are applied in one Newton solve from the unloaded equilibrium; larger
@@ -87,27 +89,22 @@ impl LoadedSolver {
         sensitivity_in(sol, &mut self.ws)
     }
 
+    /// The loaded solve (docs/loads.md): the input checked, the loads' size and the grid's
+    /// work bounded (docs/limits.md "Loads"), then Newton from `previous` if given, else (or
+    /// if that fails) from the unloaded equilibrium, directly or by continuation in the load.
     fn solve_from(
         &mut self,
         robot: &Robot,
         config: &Configuration,
         previous: Option<&LoadedSolution>,
     ) -> Result<LoadedSolution, SolveError> {
-        config.validate(robot, "")?;
-        self.loads.validate(robot)?;
-        if !self.deployment {
-            self.loads.check_length(config.robot_length().max(0.0))?;
-        }
+        self.check(robot, config)?;
         let o = &self.options;
         let p = LoadedProblem::new(robot, config, &self.loads, o.max_step, o.max_step_angle)?;
-        let newton = Newton {
-            tolerance: o.tolerance,
-            max_iterations: o.max_iterations,
-        };
+        check_work(&p, &self.loads, robot, config)?;
+        let newton = Newton::new(o.tolerance, o.max_iterations);
         let mut progress = Progress::default();
         let mut stats = Stats::default();
-        let mut x = Vec::new();
-        let mut converged = false;
         let mut sys = System {
             p: &p,
             ws: &mut self.ws,
@@ -117,49 +114,23 @@ impl LoadedSolver {
             n0: (p.base_force() * p.scale_f).into(),
             full: Vec::new(),
             r_full: Vec::new(),
+            work: 0,
+            budget: work_budget(),
         };
-        if let Some(xw) = previous.and_then(|prev| warm_start(&p, prev)) {
+        let mut warm = None;
+        if let Some(mut xw) = previous.and_then(|prev| warm_start(&p, prev)) {
             stats.warm_started = true;
-            x = xw;
-            converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
-        }
-        if !converged {
-            // Under a load the start need only be near (Newton follows); without one it is
-            // the answer, so it is the torsion model's own.
-            let unloaded = if p.load_size > 0.0 {
-                self.torsion.solve_start(robot, config, &p.base)?
-            } else {
-                self.torsion.solve(robot, config)?
-            };
-            let ts = unloaded.stats();
-            stats.continuation_stages = ts.continuation_stages;
-            stats.restarts = ts.restarts;
-            let x0: Vec<f64> = if p.unknowns() == 0 {
-                Vec::new()
-            } else {
-                let mut x0 = vec![0.0; p.unknowns() - FIXED];
-                for (j, &tube) in p.base.active.iter().enumerate() {
-                    x0[2 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
-                }
-                x0
-            };
-            if p.load_size <= DIRECT_LOAD {
-                x.clone_from(&x0);
-                converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
-            }
-            if !converged {
-                x = x0;
-                converged = newton.solve(&mut sys, &mut x, 0.0, &mut progress)
-                    && newton.continuation(&mut sys, &mut x, &mut progress);
+            if newton.solve(&mut sys, &mut xw, 1.0, &mut progress) {
+                warm = Some(xw);
             }
         }
-        if !converged {
-            return Err(SolveError::LoadNotConverged {
-                iterations: progress.iterations,
-                residual: progress.residual,
-                stages: progress.stages,
-            });
-        }
+        let x = match warm {
+            Some(x) => x,
+            None => {
+                let x0 = unloaded_start(&mut self.torsion, robot, config, &p, &mut stats)?;
+                ramp(&newton, &mut sys, &p, x0, &mut progress)?
+            }
+        };
         let x = sys.full_unknowns(&x, 1.0);
         stats.iterations = progress.iterations;
         stats.integrations = sys.integrations;
@@ -174,6 +145,134 @@ impl LoadedSolver {
         );
         Ok(LoadedSolution::new(p, nodes, node_s, node_seg, x, stats))
     }
+
+    /// The checks before anything is built: the configuration, the loads (finite, point
+    /// forces on the robot unless in a deployment) and their size
+    /// ([`limits::check_loads`]).
+    fn check(&self, robot: &Robot, config: &Configuration) -> Result<(), SolveError> {
+        config.validate(robot, "")?;
+        self.loads.validate(robot)?;
+        if !self.deployment {
+            self.loads.check_length(config.robot_length().max(0.0))?;
+        }
+        limits::check_loads(robot, config, &self.loads)?;
+        Ok(())
+    }
+}
+
+/// Refuses a problem whose grid (refined where the loads bend the robot, as well as where
+/// the tubes do) needs more than [`limits::MAX_INTEGRATION_STEPS`] Runge–Kutta steps per
+/// integration, naming the load with the largest bending number.
+fn check_work(
+    p: &LoadedProblem,
+    loads: &Loads,
+    robot: &Robot,
+    config: &Configuration,
+) -> Result<(), SolveError> {
+    let steps = p.total_steps();
+    if steps <= limits::MAX_INTEGRATION_STEPS {
+        return Ok(());
+    }
+    let key = loads
+        .bending_numbers(robot, &config.extension)
+        .into_iter()
+        .reduce(|a, b| if b.1 > a.1 { b } else { a })
+        .map_or_else(|| "loads".to_owned(), |n| n.0);
+    Err(SolveError::LoadTooMuchWork {
+        key,
+        steps: steps as f64,
+        limit: limits::MAX_INTEGRATION_STEPS,
+        length: p.base.length,
+    })
+}
+
+/// Newton's start from the unloaded equilibrium: the torsion model's (cheaply, on its coarse
+/// grid, under a load, where Newton only needs to start near; exactly without one), its
+/// continuation stages and restarts recorded in `stats`.
+fn unloaded_start(
+    torsion: &mut Solver,
+    robot: &Robot,
+    config: &Configuration,
+    p: &LoadedProblem,
+    stats: &mut Stats,
+) -> Result<Vec<f64>, SolveError> {
+    let unloaded = if p.load_size > 0.0 {
+        torsion.solve_start(robot, config, &p.base)?
+    } else {
+        torsion.solve(robot, config)?
+    };
+    let ts = unloaded.stats();
+    stats.continuation_stages = ts.continuation_stages;
+    stats.restarts = ts.restarts;
+    if p.unknowns() == 0 {
+        return Ok(Vec::new());
+    }
+    let mut x0 = vec![0.0; p.unknowns() - FIXED];
+    for (j, &tube) in p.base.active.iter().enumerate() {
+        x0[2 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
+    }
+    Ok(x0)
+}
+
+/// The bounds of the continuation in the load ([`limits::MAX_LOAD_STAGES`],
+/// [`limits::MAX_LOAD_STAGE_ITERATIONS`]).
+fn ramp_limits() -> RampLimits {
+    let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    RampLimits {
+        stages: env("CANNULA_MAX_STAGES", limits::MAX_LOAD_STAGES),
+        stage_iterations: env("CANNULA_STAGE_ITS", limits::MAX_LOAD_STAGE_ITERATIONS),
+    }
+}
+
+/// The loaded solve's work budget (Runge–Kutta steps over all integrations).
+fn work_budget() -> usize {
+    std::env::var("CANNULA_WORK").ok().and_then(|v| v.parse().ok()).unwrap_or(limits::MAX_LOAD_WORK)
+}
+
+/// The loads applied from `x0` (the unloaded equilibrium's unknowns): in one Newton solve
+/// when they are small ([`DIRECT_LOAD`]), else (or when that fails) Newton at zero load and
+/// continuation in the load within [`ramp_limits`]. Fails with the load fraction reached.
+fn ramp(
+    newton: &Newton,
+    sys: &mut System,
+    p: &LoadedProblem,
+    x0: Vec<f64>,
+    progress: &mut Progress,
+) -> Result<Vec<f64>, SolveError> {
+    if p.load_size <= DIRECT_LOAD {
+        let mut x = x0.clone();
+        if newton.solve(sys, &mut x, 1.0, progress) {
+            return Ok(x);
+        }
+    }
+    let mut x = x0;
+    if !newton.solve(sys, &mut x, 0.0, progress) {
+        return Err(SolveError::LoadNotConverged {
+            iterations: progress.iterations,
+            residual: progress.residual,
+            stages: progress.stages,
+        });
+    }
+    let stop = match newton.continuation_within(sys, &mut x, progress, Some(ramp_limits())) {
+        RampEnd::Reached => return Ok(x),
+        RampEnd::StageTooShort => LoadStop::StageTooShort,
+        RampEnd::Stages => LoadStop::Stages {
+            limit: limits::MAX_LOAD_STAGES,
+        },
+        RampEnd::Iterations => LoadStop::Iterations {
+            limit: newton.total_iterations,
+        },
+        RampEnd::Work => LoadStop::Work {
+            limit: limits::MAX_LOAD_WORK,
+        },
+    };
+    Err(SolveError::LoadRampStopped {
+        reached: progress.reached,
+        residual: progress.residual,
+        stages: progress.stages,
+        iterations: progress.iterations,
+        stop,
+    })
 }
 
 /// Newton's unknowns of a previous solution (the bending moment and torsional strains at
@@ -212,6 +311,10 @@ struct System<'a> {
     full: Vec<f64>,
     /// Scratch: every residual of the shooting.
     r_full: Vec<f64>,
+    /// Runge–Kutta steps integrated so far, on either grid.
+    work: usize,
+    /// The most steps the solve may integrate ([`limits::MAX_LOAD_WORK`]).
+    budget: usize,
 }
 
 impl System<'_> {
@@ -262,6 +365,11 @@ impl NewtonSystem for System<'_> {
         self.full = self.full_unknowns(x, mu);
         shoot(self.p, &self.full, mu, pass, self.ws, None);
         self.integrations += 1;
+        self.work += match grid {
+            Grid::Fine => self.p.total_steps(),
+            Grid::Coarse => self.p.segs.iter().map(|s| s.coarse_steps).sum(),
+            Grid::Refined(k) => self.p.total_steps() * k.max(1),
+        };
         let cols = self.unknowns();
         let jac = jacobian.then_some((&mut *self.jac, cols));
         residual(self.p, self.ws, mu, &mut self.r_full, jac);
@@ -277,6 +385,11 @@ impl NewtonSystem for System<'_> {
         } else {
             res
         }
+    }
+
+    /// The loaded solve's work bound: [`limits::MAX_LOAD_WORK`] steps in all.
+    fn exhausted(&self) -> bool {
+        self.work >= self.budget
     }
 
     fn residual(&self) -> &[f64] {

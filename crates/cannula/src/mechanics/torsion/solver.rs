@@ -60,10 +60,7 @@ impl Solver {
 
     /// Newton's method with this solver's tolerance and iteration limit.
     fn newton(&self) -> Newton {
-        Newton {
-            tolerance: self.options.tolerance,
-            max_iterations: self.options.max_iterations,
-        }
+        Newton::new(self.options.tolerance, self.options.max_iterations)
     }
 
     /// The shooting system of `p` on this solver's reusable workspace.

@@ -101,14 +101,23 @@ pub struct Progress {
     pub best: f64,
 }
 
-/// E of the two baselines at full resolution (m); `None` where the baseline could not be
-/// solved.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// E of the two baselines at full resolution (m), and why a baseline is not among the
+/// deployments the result is chosen from.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Baselines {
-    /// All tubes together at the target's angles (the paper's Fig. 4 deployment).
+    /// All tubes together at the target's angles (the paper's Fig. 4 deployment); `None`
+    /// where it fails or snaps.
     pub together: Option<f64>,
-    /// The [`plan`] deployment.
+    /// The [`plan`] deployment; `None` where it could not be planned or solved. Given even
+    /// when it snaps, though it is then excluded ([`plan_excluded`](Self::plan_excluded)).
     pub plan: Option<f64>,
+    /// Why the all-together deployment is not a candidate (`snaps at t = …`, or the error of
+    /// its failed step); `None` when it is.
+    pub together_excluded: Option<String>,
+    /// Why the plan deployment is not a candidate: `snaps at t = …` (its E above is that of
+    /// shapes a real robot would jump between, so the result may be worse than it), or the
+    /// error; `None` when it is a candidate.
+    pub plan_excluded: Option<String>,
 }
 
 /// The optimised deployment, its analysis and the search's counters.
@@ -191,9 +200,15 @@ fn feasible(
 ) -> Result<FtlReport, String> {
     match analyze(robot, d, model, options) {
         Ok(r) if r.run.snaps.is_empty() => Ok(r),
-        Ok(r) => Err(format!("snaps at t = {:.4}", r.run.snaps[0].t)),
+        Ok(r) => Err(snaps_reason(&r)),
         Err(e) => Err(e.to_string()),
     }
+}
+
+/// `snaps at t = …`: why a deployment that snaps is infeasible, at its snaps' times.
+fn snaps_reason(r: &FtlReport) -> String {
+    let times: Vec<String> = r.run.snaps.iter().map(|s| format!("{:.4}", s.t)).collect();
+    format!("snaps at t = {}", times.join(", "))
 }
 
 /// Share of a level's budget spent on the rotations alone (extensions held at the level's
@@ -221,15 +236,11 @@ fn levels(knots: usize) -> Vec<usize> {
 /// levels' dimensions. Returns the best point for K knots, the evaluations and the infeasible
 /// trials.
 fn global_phase(
-    robot: &Robot,
+    search: &Search,
     param: &Parametrisation,
     budget: usize,
-    settings: &OptimizeSettings,
-    model: &Model,
-    options: &SolverOptions,
-    progress: &(dyn Fn(&Progress) + Sync),
 ) -> (Best, usize, usize) {
-    let ks = levels(settings.knots);
+    let ks = levels(search.settings.knots);
     let params: Vec<Parametrisation> = ks.iter().map(|&k| param.with_knots(k)).collect();
     let total: usize = params.iter().map(|p| p.dimension().max(1)).sum();
     let (mut used, mut infeasible) = (0, 0);
@@ -256,55 +267,170 @@ fn global_phase(
             };
             continue;
         }
-        let coarse = Objective::new(
-            robot,
-            p,
-            model,
-            options,
-            settings.coarse_steps,
-            settings.coarse_samples,
-        );
-        let v0 = coarse.penalised(&x0);
-        let before = used;
-        let report = |_: usize, value: f64| {
-            progress(&Progress {
-                phase: Phase::Global,
-                evaluations: before + coarse.count(),
-                budget: settings.budget,
-                best: value,
-            })
-        };
-        let seed = settings.seed.wrapping_add(1000 * (l as u64 + 1));
-        // Rotations first (extensions held), then everything from there.
-        let head = p.extension_variables();
-        let rotations = if head < p.dimension() {
-            ((share - 1) as f64 * ROTATION_SHARE) as usize
-        } else {
-            0
-        };
-        best = cmaes_phase(
-            &coarse,
-            &Best { x: x0, value: v0 },
-            settings.step_size,
-            rotations,
-            seed,
-            head,
-            &report,
-        );
-        let rest = (share - 1).saturating_sub(coarse.count() - 1);
-        best = cmaes_phase(
-            &coarse,
-            &best,
-            settings.step_size,
-            rest,
-            seed + 1,
-            0,
-            &report,
-        );
-        used += coarse.count();
-        infeasible += coarse.infeasible.load(Ordering::Relaxed);
+        let (level_best, count, level_infeasible) = global_level(search, p, l, x0, share, used);
+        best = level_best;
+        used += count;
+        infeasible += level_infeasible;
     }
     (best, used, infeasible)
+}
+
+/// Level `l` of the global phase on the knots of `p` from `x0`, within `share` evaluations
+/// (`before` spent by the earlier levels): CMA-ES on the rotations alone (a
+/// [`ROTATION_SHARE`] of the share, extensions held), then on everything. Returns the best
+/// point, the evaluations and the infeasible trials.
+fn global_level(
+    search: &Search,
+    p: &Parametrisation,
+    l: usize,
+    x0: Vec<f64>,
+    share: usize,
+    before: usize,
+) -> (Best, usize, usize) {
+    let settings = search.settings;
+    let coarse = Objective::new(
+        search.robot,
+        p,
+        search.model,
+        search.options,
+        settings.coarse_steps,
+        settings.coarse_samples,
+    );
+    let v0 = coarse.penalised(&x0);
+    let report = |_: usize, value: f64| {
+        (search.progress)(&Progress {
+            phase: Phase::Global,
+            evaluations: before + coarse.count(),
+            budget: settings.budget,
+            best: value,
+        })
+    };
+    let seed = settings.seed.wrapping_add(1000 * (l as u64 + 1));
+    // Rotations first (extensions held), then everything from there.
+    let head = p.extension_variables();
+    let rotations = if head < p.dimension() {
+        ((share - 1) as f64 * ROTATION_SHARE) as usize
+    } else {
+        0
+    };
+    let start = Best { x: x0, value: v0 };
+    let best = cmaes_phase(&coarse, &start, settings.step_size, rotations, seed, head, &report);
+    let rest = (share - 1).saturating_sub(coarse.count() - 1);
+    let best = cmaes_phase(&coarse, &best, settings.step_size, rest, seed + 1, 0, &report);
+    let infeasible = coarse.infeasible.load(Ordering::Relaxed);
+    (best, coarse.count(), infeasible)
+}
+
+/// What every phase of one optimisation shares: the robot, its model and options, the
+/// settings and the progress callback.
+struct Search<'a> {
+    robot: &'a Robot,
+    settings: &'a OptimizeSettings,
+    model: &'a Model,
+    options: &'a SolverOptions,
+    progress: &'a (dyn Fn(&Progress) + Sync),
+}
+
+/// The refinement at full resolution from the global phase's `best` (after
+/// `coarse_evaluations`), within `budget` evaluations, with a tenth of the step. Returns the
+/// refined point, the evaluations and the infeasible trials.
+fn refine_phase(
+    search: &Search,
+    param: &Parametrisation,
+    best: &Best,
+    budget: usize,
+    coarse_evaluations: usize,
+) -> (Best, usize, usize) {
+    let settings = search.settings;
+    let fine = Objective::new(
+        search.robot,
+        param,
+        search.model,
+        search.options,
+        settings.steps,
+        settings.samples,
+    );
+    let v = fine.penalised(&best.x);
+    let report = |used: usize, value: f64| {
+        (search.progress)(&Progress {
+            phase: Phase::Refine,
+            evaluations: coarse_evaluations + used + 1,
+            budget: settings.budget,
+            best: value,
+        })
+    };
+    let refined = cmaes_phase(
+        &fine,
+        &Best {
+            x: best.x.clone(),
+            value: v,
+        },
+        settings.step_size / 10.0,
+        budget.saturating_sub(1),
+        settings.seed.wrapping_add(1),
+        0,
+        &report,
+    );
+    let infeasible = fine.infeasible.load(Ordering::Relaxed);
+    (refined, fine.count(), infeasible)
+}
+
+/// A deployment the result may be: where it comes from, the deployment, its analysis.
+type Candidate = (Origin, Deployment, FtlReport);
+
+/// The candidate of least E; the first of equal ones (the search's, then the baselines in
+/// order).
+fn least(candidates: Vec<Candidate>) -> Option<Candidate> {
+    candidates.into_iter().reduce(|a, b| {
+        if b.2.error.value < a.2.error.value {
+            b
+        } else {
+            a
+        }
+    })
+}
+
+/// The default start: fully retracted (extension min(0, target)) at the target's rotations.
+fn retracted(target: &Configuration) -> Configuration {
+    Configuration {
+        extension: target.extension.iter().map(|e| e.min(0.0)).collect(),
+        rotation: target.rotation.clone(),
+    }
+}
+
+/// The baselines at full resolution, through the code path of `cannula ftl`, and those of
+/// them that are candidates (neither failing nor snapping), in the order together, plan.
+fn baselines(
+    search: &Search,
+    target: &Configuration,
+) -> (Baselines, Vec<Candidate>, Result<FtlReport, String>) {
+    let (robot, model, options) = (search.robot, search.model, search.options);
+    let (steps, samples) = (search.settings.steps, search.settings.samples);
+    let together_d = build(robot, target, Strategy::Together, steps, samples);
+    let together = feasible(robot, &together_d, model, options);
+    let planned = plan(robot, target, steps, samples, model, options)
+        .map_err(|e: DeploymentError| e.to_string());
+    let mut candidates = Vec::new();
+    if let Ok(r) = &together {
+        candidates.push((Origin::Together, together_d, r.clone()));
+    }
+    let plan_excluded = match planned.as_ref() {
+        Ok(p) if p.report.run.snaps.is_empty() => None,
+        Ok(p) => Some(snaps_reason(&p.report)),
+        Err(e) => Some(e.clone()),
+    };
+    let baseline = Baselines {
+        together: together.as_ref().ok().map(|r| r.error.value),
+        plan: planned.as_ref().ok().map(|p| p.report.error.value),
+        together_excluded: together.as_ref().err().cloned(),
+        plan_excluded,
+    };
+    if let Ok(p) = planned {
+        if p.report.run.snaps.is_empty() {
+            candidates.push((Origin::Plan, p.deployment, p.report));
+        }
+    }
+    (baseline, candidates, together)
 }
 
 /// The least-E deployment from `start` (default: fully retracted, extension
@@ -312,7 +438,9 @@ fn global_phase(
 /// start (every extension ≤ 0), the start's rotations are variables too, by the method of the
 /// [module documentation](self), reporting after each generation to `progress`.
 ///
-/// The returned E is never above either baseline's (when that baseline is feasible).
+/// The returned E is never above either baseline's when that baseline is a candidate: it
+/// neither fails nor snaps ([`Baselines::plan_excluded`]; a plan that snaps has an E but is
+/// not a deployment the robot follows, so the result may be worse than it).
 pub fn optimize_with(
     robot: &Robot,
     target: &Configuration,
@@ -324,13 +452,7 @@ pub fn optimize_with(
 ) -> Result<Optimized, OptimizeError> {
     settings.validate(robot)?;
     target.validate(robot, "configuration.")?;
-    let start = match start {
-        Some(s) => s.clone(),
-        None => Configuration {
-            extension: target.extension.iter().map(|e| e.min(0.0)).collect(),
-            rotation: target.rotation.clone(),
-        },
-    };
+    let start = start.cloned().unwrap_or_else(|| retracted(target));
     check_start(robot, &start, target, settings.insertion_only)?;
     // The coarse phase is never finer than the result.
     let settings = &OptimizeSettings {
@@ -338,87 +460,34 @@ pub fn optimize_with(
         coarse_samples: settings.coarse_samples.min(settings.samples),
         ..settings.clone()
     };
+    let search = Search {
+        robot,
+        settings,
+        model,
+        options,
+        progress,
+    };
     // The start's rotation does not change an empty robot: a variable then.
     let free_start = start.robot_length() <= 0.0;
     let param = Parametrisation::new(robot, &start, target, free_start, settings);
     let budget = settings.budget;
     let fine_budget = ((budget as f64 * settings.refine_share).round() as usize).min(budget);
-    let (best, coarse_evaluations, coarse_infeasible) = global_phase(
-        robot,
-        &param,
-        budget - fine_budget,
-        settings,
-        model,
-        options,
-        progress,
-    );
-    let fine = Objective::new(
-        robot,
-        &param,
-        model,
-        options,
-        settings.steps,
-        settings.samples,
-    );
-    let v = fine.penalised(&best.x);
-    let report = |used: usize, value: f64| {
-        progress(&Progress {
-            phase: Phase::Refine,
-            evaluations: coarse_evaluations + used + 1,
-            budget,
-            best: value,
-        })
-    };
-    let refined = cmaes_phase(
-        &fine,
-        &Best {
-            x: best.x.clone(),
-            value: v,
-        },
-        settings.step_size / 10.0,
-        fine_budget.saturating_sub(1),
-        settings.seed.wrapping_add(1),
-        0,
-        &report,
-    );
-    let evaluations = coarse_evaluations + fine.count();
-    let infeasible = coarse_infeasible + fine.infeasible.load(Ordering::Relaxed);
-    let (steps, samples) = (settings.steps, settings.samples);
-
-    // The candidates at full resolution, through the code path of `cannula ftl`.
-    let together_d = build(robot, target, Strategy::Together, steps, samples);
-    let together = feasible(robot, &together_d, model, options);
-    let planned = plan(robot, target, steps, samples, model, options)
-        .map_err(|e: DeploymentError| e.to_string());
-    let plan_value = planned.as_ref().ok().map(|p| p.report.error.value);
-    let baseline = Baselines {
-        together: together.as_ref().ok().map(|r| r.error.value),
-        plan: plan_value,
-    };
-    let mut candidates: Vec<(Origin, Deployment, FtlReport)> = Vec::new();
+    let (best, coarse_evaluations, coarse_infeasible) =
+        global_phase(&search, &param, budget - fine_budget);
+    let (refined, fine_evaluations, fine_infeasible) =
+        refine_phase(&search, &param, &best, fine_budget, coarse_evaluations);
+    let evaluations = coarse_evaluations + fine_evaluations;
+    let infeasible = coarse_infeasible + fine_infeasible;
+    let mut candidates: Vec<Candidate> = Vec::new();
     if refined.value < objective::INFEASIBLE {
-        let d = param.deployment(&refined.x, steps, samples);
+        let d = param.deployment(&refined.x, settings.steps, settings.samples);
         if let Ok(r) = feasible(robot, &d, model, options) {
             candidates.push((Origin::Search, d, r));
         }
     }
-    if let Ok(r) = &together {
-        candidates.push((Origin::Together, together_d.clone(), r.clone()));
-    }
-    if let Ok(p) = planned {
-        if p.report.run.snaps.is_empty() {
-            candidates.push((Origin::Plan, p.deployment, p.report));
-        }
-    }
-    // The first of equal ones: the search's, then the baselines in order.
-    let pick = candidates.into_iter().reduce(|a, b| {
-        if b.2.error.value < a.2.error.value {
-            b
-        } else {
-            a
-        }
-    });
-    let Some((origin, deployment, report)) = pick else {
+    let (baseline, others, together) = baselines(&search, target);
+    candidates.extend(others);
+    let Some((origin, deployment, report)) = least(candidates) else {
         return Err(OptimizeError::Infeasible {
             trials: evaluations,
             together: together.err().unwrap_or_default(),
