@@ -274,14 +274,7 @@ fn finite(x: Option<f64>) -> Option<f64> {
 
 /// The stable name of a Sec. V.D case (as in the CLI's JSON).
 fn case_name(case: Option<ExactCase>) -> Option<String> {
-    let name = match case? {
-        ExactCase::OneCurved => "one_curved",
-        ExactCase::CoplanarCircular { opposed: false } => "coplanar_circular_aligned",
-        ExactCase::CoplanarCircular { opposed: true } => "coplanar_circular_opposed",
-        ExactCase::EqualTorsionHelices { opposed: false } => "equal_torsion_helices_aligned",
-        ExactCase::EqualTorsionHelices { opposed: true } => "equal_torsion_helices_opposed",
-    };
-    Some(name.to_owned())
+    case.map(|c| c.name().to_owned())
 }
 
 impl PyFtlResult {

@@ -63,7 +63,7 @@ impl PyTube {
         // The library's rules for the stiffness keys, as for a file's [[tubes]].
         let stiffness = keys
             .resolve()
-            .map_err(|e| Failure::input(e.key().unwrap_or(""), e.to_string()))?;
+            .map_err(|e| Failure::input(e.keyword().unwrap_or(""), e.to_string()))?;
         let precurvature =
             Precurvature::constant(curved_length.unwrap_or(length), curvature, torsion);
         let mut tube = Tube::with_stiffness(length, precurvature, &stiffness);

@@ -13,14 +13,15 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[3]
-# The robot examples the Python API models in full: not the design tasks (`*-task.toml`,
-# `cannula design`'s input) nor the files with external loads (`[loads]`, the loaded model,
-# which the Python package does not expose yet).
-EXAMPLES = sorted(
+# The robot examples: not the design tasks (`*-task.toml`, `cannula design`'s input).
+EXAMPLES = sorted(p for p in (REPO / "examples").glob("*.toml") if not p.name.endswith("-task.toml"))
+# Those whose tubes are all of the constant form, unkeyed (what `cannula.Tube`'s constant-form
+# keywords rebuild).
+CONSTANT_EXAMPLES = [
     p
-    for p in (REPO / "examples").glob("*.toml")
-    if not p.name.endswith("-task.toml") and "\n[loads]" not in "\n" + p.read_text()
-)
+    for p in EXAMPLES
+    if not any(k in p.read_text() for k in ("[[tubes.segments]]", "[tubes.profile]", "keyed = true"))
+]
 
 
 def cli_path():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import cannula
-from conftest import EXAMPLES, REPO
+from conftest import CONSTANT_EXAMPLES, EXAMPLES, REPO
 
 
 def same(a, b):
@@ -39,9 +39,10 @@ def test_solve_equals_cli(cli_json, path, points):
     assert same(sol.positions(s), expected["backbone"]["position"])
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", CONSTANT_EXAMPLES, ids=lambda p: p.name)
 def test_solve_from_python_objects_equals_cli(cli_json, path):
-    """The same robot built in Python (not loaded) gives the same bits."""
+    """The same robot built in Python (not loaded) gives the same bits, under the file's
+    loads when it has them."""
     expected = cli_json("solve", path)
     loaded = cannula.load(path)
     tubes = [
@@ -52,12 +53,18 @@ def test_solve_from_python_objects_equals_cli(cli_json, path):
             torsional_stiffness=t.torsional_stiffness,
             curved_length=t.curved_length,
             torsion=t.torsion,
+            outer_diameter=t.outer_diameter,
+            inner_diameter=t.inner_diameter,
+            density=t.density,
         )
         for t in loaded.robot.tubes
     ]
     c = loaded.configuration
     sol = cannula.Robot(tubes).solve(
-        c.extension.tolist(), rotation=c.rotation, actuator_rotation=c.actuator_rotation
+        c.extension.tolist(),
+        rotation=c.rotation,
+        actuator_rotation=c.actuator_rotation,
+        loads=loaded.loads,
     )
     assert same(sol.tip_position, expected["tip_position"])
     assert same(sol.tip_rotation, expected["tip_rotation"])

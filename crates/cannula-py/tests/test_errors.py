@@ -134,35 +134,6 @@ def test_missing_tables_are_the_clis(cli, tmp_path):
     assert cli("ftl", path, check=False).stderr == f"error: {info.value}\n"
 
 
-def test_files_with_loads_are_refused_not_solved_without_them(cli, tmp_path):
-    # The package models no external load: a file whose [loads] are not all zero would give
-    # other numbers than `cannula solve` does, so it is refused, naming `loads`.
-    with_loads = TUBES + CONFIG + DEPLOY + "\n[loads]\ntip_force = [0.0, 0.2, -0.1]\n"
-    path = write(tmp_path, "loaded", with_loads)
-    loaded = cannula.load(path)
-    for run, command in [(cannula.solve, "solve"), (cannula.ftl, "ftl")]:
-        with pytest.raises(cannula.InputError) as info:
-            run(loaded)
-        assert info.value.key == "loads"
-        assert info.value.file == str(path)
-        assert f"`cannula {command} {path}`" in str(info.value)
-    # The command line models them; the table survives to_toml and pickling.
-    assert cli("solve", path, "--json").returncode == 0
-    again = cannula.loads(loaded.to_toml(), label=str(path))
-    unpickled = pickle.loads(pickle.dumps(loaded))
-    for copy in (again, unpickled):
-        with pytest.raises(cannula.InputError) as info:
-            cannula.solve(copy)
-        assert info.value.key == "loads"
-    # All-zero loads are no loads: solved, with the unloaded numbers.
-    zero_loads = TUBES + CONFIG + DEPLOY + "\n[loads]\ntip_force = [0.0, 0.0, 0.0]\n"
-    zero = write(tmp_path, "zero", zero_loads)
-    plain = write(tmp_path, "plain", TUBES + CONFIG + DEPLOY)
-    a, b = cannula.solve(cannula.load(zero)), cannula.solve(cannula.load(plain))
-    assert np.array_equal(a.tip_position, b.tip_position)
-    assert cannula.ftl(cannula.load(zero)).ftl_error == cannula.ftl(cannula.load(plain)).ftl_error
-
-
 def test_no_convergence_is_a_solve_error_with_the_residual(cli, tmp_path):
     path = write(tmp_path, "pair", TUBES + CONFIG + DEPLOY)
     loaded = cannula.load(path)

@@ -229,10 +229,7 @@ fn tubes_no_tube_can_be_are_refused_naming_the_key() {
     let t = Tube::new(0.001, 2000.0 * (1.0 + 1e-12), 1.0, 1.0).with_diameters(0.001, 0.0005);
     assert!(matches!(
         t.validate(0),
-        Err(ModelError::Tube {
-            key: "curvature",
-            ..
-        })
+        Err(ModelError::Tube { key, .. }) if key == "curvature"
     ));
 }
 

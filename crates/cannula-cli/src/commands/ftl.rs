@@ -164,13 +164,7 @@ pub fn sample<C: DenseCurve>(curve: &C, count: usize) -> Backbone {
 
 /// A stable name for the Sec. V.D case of the tube set.
 pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
-    Some(match case? {
-        ExactCase::OneCurved => "one_curved",
-        ExactCase::CoplanarCircular { opposed: false } => "coplanar_circular_aligned",
-        ExactCase::CoplanarCircular { opposed: true } => "coplanar_circular_opposed",
-        ExactCase::EqualTorsionHelices { opposed: false } => "equal_torsion_helices_aligned",
-        ExactCase::EqualTorsionHelices { opposed: true } => "equal_torsion_helices_opposed",
-    })
+    case.map(ExactCase::name)
 }
 
 /// The `--json` report: the stable keys of docs/json-output.md and a few more.

@@ -1,7 +1,9 @@
 //! Writing input files: TOML with numbers that read back exactly.
 
 use crate::mechanics::Model;
-use crate::model::{Configuration, Deployment, Loads, Robot, TubeField};
+use nalgebra::Vector3;
+
+use crate::model::{Configuration, Deployment, Loads, Precurvature, Robot, Tube, TubeField};
 
 fn toml_float(x: f64) -> String {
     toml::Value::Float(x).to_string()
@@ -10,6 +12,45 @@ fn toml_float(x: f64) -> String {
 fn toml_floats(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|&x| toml_float(x)).collect();
     format!("[{}]", items.join(", "))
+}
+
+fn toml_vector(v: &Vector3<f64>) -> String {
+    toml_floats(v.as_slice())
+}
+
+/// `keyed` and `key_angle` of a keyed tube.
+fn write_key(out: &mut String, t: &Tube) {
+    if let Some(angle) = t.key {
+        out.push_str(&format!(
+            "keyed = true\nkey_angle = {}\n",
+            toml_float(angle)
+        ));
+    }
+}
+
+/// The `[[tubes.segments]]` or `[tubes.profile]` of a tube not of the constant form (whose
+/// keys [`TubeField`] writes).
+fn write_precurvature(out: &mut String, p: &Precurvature) {
+    match p {
+        Precurvature::Segments(segments) => {
+            for s in segments {
+                out.push_str(&format!(
+                    "\n[[tubes.segments]]\nlength = {}\nprecurvature = {}\n",
+                    toml_float(s.length),
+                    toml_vector(&s.precurvature)
+                ));
+            }
+        }
+        Precurvature::Profile(profile) => {
+            let rows: Vec<String> = profile.precurvature.iter().map(toml_vector).collect();
+            out.push_str(&format!(
+                "\n[tubes.profile]\narc_length = {}\nprecurvature = [{}]\n",
+                toml_floats(&profile.arc_length),
+                rows.join(", ")
+            ));
+        }
+        _ => {}
+    }
 }
 
 fn write_joints(out: &mut String, c: &Configuration) {
@@ -41,6 +82,8 @@ pub fn to_toml_string(
                 out.push_str(&format!("{} = {}\n", field.key(), toml_float(x)));
             }
         }
+        write_key(&mut out, t);
+        write_precurvature(&mut out, &t.precurvature);
     }
     if let Some(c) = configuration {
         out.push_str("\n[configuration]\n");

@@ -55,6 +55,14 @@ pub enum SolveError {
         /// What could not be computed ("tip compliance and actuation Jacobian").
         what: &'static str,
     },
+    /// The model cannot take this robot yet (a tube form or keys it has no equations for).
+    #[error("{model} {problem}")]
+    Unsupported {
+        /// The model's description.
+        model: &'static str,
+        /// What it cannot take, naming the tubes.
+        problem: String,
+    },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]
     Options {

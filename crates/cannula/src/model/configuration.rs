@@ -3,6 +3,9 @@
 use crate::model::ModelError;
 use crate::model::Robot;
 
+/// Rotations of keyed tubes may differ from what their key says by this much (rad).
+pub const KEY_TOLERANCE: f64 = 1e-9;
+
 /// How the tubes' rotations are given. Serialises as the file format does: one key,
 /// `rotation` or `actuator_rotation`, with the angles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -100,6 +103,51 @@ impl Configuration {
                     key: ext_key.clone(),
                     index: i,
                     problem: format!("{e} is more than the tube's length {}", t.length),
+                });
+            }
+        }
+        self.validate_keys(robot, &rot_key)
+    }
+
+    /// Rotation inputs of keyed tubes agree with their keys: ψ_i(0) = ψ_{i+1}(0) +
+    /// key_angle within [`KEY_TOLERANCE`]; `actuator_rotation` is not defined for keyed
+    /// tubes (their transmissions would have to twist together).
+    fn validate_keys(&self, robot: &Robot, rot_key: &str) -> Result<(), ModelError> {
+        let tubes = robot.tubes();
+        let keyed: Vec<usize> = (0..tubes.len())
+            .filter(|&i| tubes[i].key.is_some())
+            .collect();
+        let Some(&first) = keyed.first() else {
+            return Ok(());
+        };
+        let rot = match &self.rotation {
+            Rotation::Base(r) => r,
+            Rotation::Actuator(_) => {
+                return Err(ModelError::Key {
+                    key: rot_key.to_owned(),
+                    problem: format!(
+                        "`actuator_rotation` is not defined for keyed tubes (tubes[{}] is \
+                         keyed): give `rotation`, the angles at s = 0",
+                        first + 1
+                    ),
+                })
+            }
+        };
+        for i in keyed {
+            let angle = tubes[i].key.unwrap_or(0.0);
+            let expected = rot[i + 1] + angle;
+            if (rot[i] - expected).abs() > KEY_TOLERANCE {
+                return Err(ModelError::Key {
+                    key: rot_key.to_owned(),
+                    problem: format!(
+                        "tubes[{}] is keyed to tubes[{}] at key_angle {angle}, so its rotation \
+                         must be {expected} (tubes[{}]'s {} + {angle}), got {}",
+                        i + 1,
+                        i + 2,
+                        i + 2,
+                        rot[i + 1],
+                        rot[i]
+                    ),
                 });
             }
         }

@@ -14,8 +14,8 @@ pub enum ModelError {
     Tube {
         /// 0-based tube index (innermost first); messages print it 1-based, as tubes are numbered.
         index: usize,
-        /// The offending key.
-        key: &'static str,
+        /// The offending key (`curvature`, `segments[2].length`).
+        key: String,
         /// What is wrong.
         problem: String,
     },
@@ -57,6 +57,15 @@ pub enum ModelError {
         /// 0-based tube index.
         index: usize,
         /// What is wrong.
+        problem: String,
+    },
+    /// Rotation inputs of keyed tubes that disagree with their key, or an input keyed tubes
+    /// cannot take.
+    #[error("{key}: {problem}")]
+    Key {
+        /// The offending key (`configuration.rotation`).
+        key: String,
+        /// What is wrong, naming the tubes.
         problem: String,
     },
     /// An external load (`[loads]`) is invalid.

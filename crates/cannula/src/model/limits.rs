@@ -73,7 +73,7 @@ pub fn check_count(count: usize, max: usize, item_bytes: f64, what: &str) -> Res
 pub(crate) fn check_tube(t: &Tube, index: usize) -> Result<(), ModelError> {
     let bad = |key: &'static str, problem: String| ModelError::Tube {
         index,
-        key,
+        key: key.into(),
         problem,
     };
     for (key, v) in [

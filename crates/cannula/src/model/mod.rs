@@ -12,11 +12,11 @@ mod robot;
 mod stiffness;
 mod tube;
 
-pub use configuration::{Configuration, Rotation};
+pub use configuration::{Configuration, Rotation, KEY_TOLERANCE};
 pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
 pub use loads::{Loads, PointForce};
-pub use precurvature::{ConstantCurvature, Piece, Precurvature};
+pub use precurvature::{ConstantCurvature, Piece, Precurvature, Profile, Segment};
 pub use robot::{bifurcation_parameter, Robot};
 pub use stiffness::{Stiffness, StiffnessError, StiffnessKeys};
 pub use tube::{annulus_second_moment, shear_modulus, Tube, TubeField};

@@ -22,6 +22,15 @@ impl Robot {
         for (i, t) in tubes.iter().enumerate() {
             t.validate(i)?;
         }
+        if tubes.last().is_some_and(|t| t.key.is_some()) {
+            return Err(ModelError::Tube {
+                index: tubes.len() - 1,
+                key: "keyed".into(),
+                problem: "the outermost tube cannot be keyed: a tube is keyed to the next tube \
+                          out, and there is none"
+                    .into(),
+            });
+        }
         for i in 0..tubes.len().saturating_sub(1) {
             if let (Some(od), Some(id)) = (tubes[i].outer_diameter, tubes[i + 1].inner_diameter) {
                 if od >= id {
@@ -40,6 +49,38 @@ impl Robot {
     /// The tubes, innermost first.
     pub fn tubes(&self) -> &[Tube] {
         &self.tubes
+    }
+
+    /// Whether any tube is keyed to the next one out.
+    pub fn is_keyed(&self) -> bool {
+        self.tubes.iter().any(|t| t.key.is_some())
+    }
+
+    /// The keyed chains (tubes that turn as one), innermost first, each innermost first:
+    /// tube i and i + 1 are in one chain when tube i is keyed. An unkeyed tube is a chain of
+    /// one.
+    pub fn chains(&self) -> Vec<Vec<usize>> {
+        let mut out: Vec<Vec<usize>> = Vec::new();
+        for i in 0..self.tubes.len() {
+            match out.last_mut() {
+                Some(chain) if self.tubes[i - 1].key.is_some() => chain.push(i),
+                _ => out.push(vec![i]),
+            }
+        }
+        out
+    }
+
+    /// ψ_i − ψ_root of tube `i` in its keyed chain (rad), the root being the chain's
+    /// outermost tube: the sum of the key angles from tube i out to the root (0 for an
+    /// unkeyed tube or a root).
+    pub fn key_offset(&self, i: usize) -> f64 {
+        let mut offset = 0.0;
+        let mut j = i;
+        while let Some(angle) = self.tubes.get(j).and_then(|t| t.key) {
+            offset += angle;
+            j += 1;
+        }
+        offset
     }
 
     /// Number of tubes N.

@@ -93,6 +93,17 @@ impl StiffnessError {
             _ => None,
         }
     }
+
+    /// The keyword a caller should change: the key of a bad value or a missing key
+    /// (`poisson_ratio` when neither it nor `shear_modulus` is given), `None` when two ways
+    /// are mixed or none is given.
+    pub fn keyword(&self) -> Option<&'static str> {
+        match self {
+            StiffnessError::Value { key, .. } | StiffnessError::Missing { key, .. } => Some(key),
+            StiffnessError::NoPoissonOrShear => Some("poisson_ratio"),
+            _ => None,
+        }
+    }
 }
 
 fn value(key: &'static str, problem: String) -> StiffnessError {

@@ -27,6 +27,9 @@ pub struct Tube {
     pub inner_diameter: Option<f64>,
     /// Density ρ (kg/m³), when known; gravity loads ρ A g per unit length (`[loads].gravity`).
     pub density: Option<f64>,
+    /// `Some(key_angle)` when the tube is keyed to the next tube out (`keyed = true`, the
+    /// paper's Sec. V): ψ_i(s) = ψ_{i+1}(s) + key_angle (rad) wherever both are present.
+    pub key: Option<f64>,
 }
 
 impl serde::Serialize for Tube {
@@ -41,6 +44,10 @@ impl serde::Serialize for Tube {
             if let Some(v) = field.get(self) {
                 map.serialize_entry(field.key(), &v)?;
             }
+        }
+        if let Some(angle) = self.key {
+            map.serialize_entry("keyed", &true)?;
+            map.serialize_entry("key_angle", &angle)?;
         }
         map.end()
     }
@@ -63,6 +70,7 @@ impl Tube {
             outer_diameter: None,
             inner_diameter: None,
             density: None,
+            key: None,
         }
     }
 
@@ -81,6 +89,7 @@ impl Tube {
             outer_diameter: stiffness.outer_diameter,
             inner_diameter: stiffness.inner_diameter,
             density: None,
+            key: None,
         }
     }
 
@@ -139,6 +148,12 @@ impl Tube {
         self
     }
 
+    /// Keys the tube to the next tube out at `key_angle` (rad): ψ_i = ψ_{i+1} + key_angle.
+    pub fn with_key(mut self, key_angle: f64) -> Self {
+        self.key = Some(key_angle);
+        self
+    }
+
     /// Sets the precurvature.
     pub fn with_precurvature(mut self, precurvature: Precurvature) -> Self {
         self.precurvature = precurvature;
@@ -180,16 +195,16 @@ impl Tube {
             .pieces(self.length)
             .iter()
             .find(|p| d >= p.near && d <= p.far)
-            .map_or(nalgebra::Vector3::zeros(), |p| p.u)
+            .map_or(nalgebra::Vector3::zeros(), |p| p.at(d))
     }
 
     /// Checks that every number is finite and in range, and within the bounds of
     /// [`crate::model::limits`] (what no tube can be). `index` is the tube's 0-based index,
     /// used in the error.
     pub fn validate(&self, index: usize) -> Result<(), ModelError> {
-        let bad = |key: &'static str, problem: String| ModelError::Tube {
+        let bad = |key: &str, problem: String| ModelError::Tube {
             index,
-            key,
+            key: key.into(),
             problem,
         };
         for field in TubeField::ALL {
@@ -213,7 +228,13 @@ impl Tube {
         }
         self.precurvature
             .validate(self.length)
-            .map_err(|(key, problem)| bad(key, problem))?;
+            .map_err(|(key, problem)| bad(&key, problem))?;
+        if let Some(angle) = self.key.filter(|a| !a.is_finite()) {
+            return Err(bad(
+                "key_angle",
+                format!("must be a finite number, got {angle}"),
+            ));
+        }
         if let Some(rho) = self.density {
             if rho <= 0.0 {
                 return Err(bad("density", format!("must be positive, got {rho}")));
@@ -380,6 +401,7 @@ impl TubeField {
             TubeField::InnerDiameter.key(),
             TubeField::Density.key(),
         ]);
+        keys.extend(["segments", "profile", "keyed", "key_angle"]);
         keys
     }
 }

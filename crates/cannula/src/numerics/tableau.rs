@@ -7,9 +7,8 @@
 /// Number of stages.
 pub const STAGES: usize = 12;
 
-/// Nodes c_i (for reference and the consistency test; the equations are autonomous on
-/// each segment, so the integrator never needs them).
-#[allow(dead_code)]
+/// Nodes c_i: stage i is taken at s + c_i h (the coefficients of a sampled precurvature
+/// profile are linear in s on a segment; elsewhere the equations are autonomous).
 pub const C: [f64; STAGES] = [
     0.0,
     0.526_001_519_587_677_318_785_587_544_488e-1,

@@ -173,7 +173,7 @@ pub fn build(
         match &target.rotation {
             Rotation::Base(v) => Rotation::Base(v.clone()),
             Rotation::Actuator(alpha) => {
-                let held = |i: usize, e: f64| tubes[i].precurvature.held_twist(e);
+                let held = |i: usize, e: f64| tubes[i].precurvature.held_twist(tubes[i].length, e);
                 Rotation::Actuator(
                     (0..tubes.len())
                         .map(|i| alpha[i] + held(i, target.extension[i]) - held(i, ext[i]))

@@ -37,7 +37,7 @@ use crate::analysis::ftl::violation::{TubeRef, Violation};
 use crate::mechanics::Equilibrium;
 use crate::model::Tube;
 use crate::model::{bifurcation_parameter, Robot, Rotation};
-use crate::model::{ConstantCurvature, Deployment};
+use crate::model::{ConstantCurvature, Deployment, Piece};
 
 /// Lengths (m) closer than this are equal.
 const LENGTH_EPS: f64 = 1e-12;
@@ -46,6 +46,7 @@ const ANGLE_EPS: f64 = 1e-9;
 
 /// The Sec. V.D case a tube set falls in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ExactCase {
     /// No tube, or one tube, is precurved (Sec. V.D case 1).
     OneCurved,
@@ -59,9 +60,25 @@ pub enum ExactCase {
         /// Whether some pair is opposed.
         opposed: bool,
     },
+    /// Every precurved tube in one chain of keyed tubes (Sec. VI, "key the tubes together"):
+    /// the chain turns as one, so no tube twists against another (ψ̇ = 0 for constant
+    /// precurvatures) at any key angles.
+    KeyedChain,
 }
 
 impl ExactCase {
+    /// A stable name, as in `cannula ftl --json`'s `exact.case`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExactCase::OneCurved => "one_curved",
+            ExactCase::CoplanarCircular { opposed: false } => "coplanar_circular_aligned",
+            ExactCase::CoplanarCircular { opposed: true } => "coplanar_circular_opposed",
+            ExactCase::EqualTorsionHelices { opposed: false } => "equal_torsion_helices_aligned",
+            ExactCase::EqualTorsionHelices { opposed: true } => "equal_torsion_helices_opposed",
+            ExactCase::KeyedChain => "keyed_chain",
+        }
+    }
+
     fn opposed(self) -> bool {
         matches!(
             self,
@@ -107,14 +124,58 @@ fn tube_ref(robot: &Robot, i: usize) -> TubeRef {
     }
 }
 
-/// The constant form of tube `t` ([`exact_conditions`] judges only robots whose tubes all
-/// have one; a straight tube stands for any other).
+/// What the conditions see of tube `t`: its distal piece of precurvature as the constant
+/// form, u* = [κ, 0, τ] turned by φ about the tube's axis (κ = |u*_xy| and φ its direction,
+/// [`phase`]; for u*_y = 0, κ = u*_x and φ = 0 exactly), with `curved_length` the length
+/// from the tip over which u*_xy keeps that value. The exposed length of a tube that follows
+/// the leader never reaches beyond it ([`transitions`]). `curvature` is 0 for a tube whose
+/// distal piece is straight.
 fn form(t: &Tube) -> ConstantCurvature {
-    t.precurvature.constant_form().unwrap_or(ConstantCurvature {
-        curved_length: 0.0,
-        curvature: 0.0,
-        torsion: 0.0,
-    })
+    if let Some(c) = t.precurvature.constant_form() {
+        return c;
+    }
+    let pieces = t.precurvature.pieces(t.length);
+    let Some(first) = pieces.first() else {
+        return ConstantCurvature {
+            curved_length: 0.0,
+            curvature: 0.0,
+            torsion: 0.0,
+        };
+    };
+    let u = first.u_near;
+    let same = |p: &Piece| p.u_near.xy() == u.xy() && p.u_far.xy() == u.xy();
+    let end = pieces
+        .iter()
+        .find(|p| !same(p))
+        .map_or(t.length, |p| p.near);
+    let kappa = if u.y == 0.0 { u.x } else { u.x.hypot(u.y) };
+    ConstantCurvature {
+        curved_length: end,
+        curvature: kappa,
+        torsion: u.z,
+    }
+}
+
+/// The direction φ of tube `t`'s distal precurvature about its axis (0 for u*_y = 0).
+fn phase(t: &Tube) -> f64 {
+    match t.precurvature.pieces(t.length).first() {
+        Some(p) if p.u_near.y != 0.0 => p.u_near.y.atan2(p.u_near.x),
+        _ => 0.0,
+    }
+}
+
+/// u*_xy of tube `t` at extension `e`, at arc length `s`, as (x, y) (0 where absent).
+fn u_xy_at(t: &Tube, e: f64, s: f64) -> (f64, f64) {
+    let u = t.precurvature_on_backbone(e, s);
+    (u.x, u.y)
+}
+
+/// Whether tube `t`'s distal piece of precurvature varies along it (a sampled profile).
+fn varies_at_tip(t: &Tube) -> bool {
+    t.precurvature
+        .pieces(t.length)
+        .first()
+        .is_some_and(|p| !p.is_constant())
 }
 
 /// Precurvature of tube `t` at extension `e`, at arc length `s` (0 where straight or absent).
@@ -185,6 +246,9 @@ fn success(
             "the helices have equal torsion and lie in one plane ({})",
             side(opposed)
         ),
+        Some(ExactCase::KeyedChain) => {
+            "every precurved tube is keyed into one chain, which turns as one".to_string()
+        }
         None => String::new(),
     };
     let stab = match (case, margin) {
@@ -208,7 +272,13 @@ fn tube_set(
     if curved.len() <= 1 {
         return (Some(ExactCase::OneCurved), Vec::new());
     }
+    if robot.is_keyed() {
+        if let Some(keyed) = keyed_set(robot, curved) {
+            return keyed;
+        }
+    }
     let tubes = robot.tubes();
+    let phases: Vec<f64> = tubes.iter().map(phase).collect();
     let tau0 = form(&tubes[curved[0]]).torsion;
     if let Some(&j) = curved[1..]
         .iter()
@@ -225,7 +295,7 @@ fn tube_set(
     let mut opposed = false;
     for (ai, &a) in curved.iter().enumerate() {
         for &b in &curved[ai + 1..] {
-            match pair_angle(run, a, b) {
+            match pair_angle(run, &phases, a, b) {
                 Some(Ok(odd)) => opposed |= odd,
                 Some(Err(angle)) => {
                     let v = Violation::NotCoplanar {
@@ -248,15 +318,45 @@ fn tube_set(
     (Some(case), Vec::new())
 }
 
+/// The case of a keyed robot's precurved tubes `curved` (two or more): one chain holds them
+/// all ([`ExactCase::KeyedChain`]), or a keyed chain with a precurved tube meets another
+/// precurved tube outside it (not one of the cases of Sec. V–VI); `None` when no chain of
+/// two or more tubes holds a precurved one (the unkeyed cases apply).
+fn keyed_set(robot: &Robot, curved: &[usize]) -> Option<(Option<ExactCase>, Vec<Violation>)> {
+    let chains = robot.chains();
+    let chain_of = |i: usize| chains.iter().position(|c| c.contains(&i)).unwrap_or(0);
+    let first = chain_of(curved[0]);
+    if curved.iter().all(|&i| chain_of(i) == first) {
+        return Some((Some(ExactCase::KeyedChain), Vec::new()));
+    }
+    let keyed = curved.iter().find(|&&i| chains[chain_of(i)].len() > 1)?;
+    let other = curved
+        .iter()
+        .find(|&&i| chain_of(i) != chain_of(*keyed))
+        .copied()
+        .unwrap_or(curved[0]);
+    let v = Violation::KeyedCoupled {
+        keyed: tube_ref(robot, *keyed),
+        other: tube_ref(robot, other),
+    };
+    Some((None, vec![v]))
+}
+
 /// ψ_b(0) − ψ_a(0) where tubes `a` and `b` are first both present: `Ok(odd)` for a
 /// multiple nπ (odd n: opposed), `Err(angle)` otherwise; `None` if they never are.
 /// That the angles then stay is checked by [`base_angles`].
-fn pair_angle(run: &DeploymentRun, a: usize, b: usize) -> Option<Result<bool, f64>> {
+fn pair_angle(
+    run: &DeploymentRun,
+    phases: &[f64],
+    a: usize,
+    b: usize,
+) -> Option<Result<bool, f64>> {
     let (pa, pb) = run
         .solutions
         .iter()
         .find_map(|s| Some((s.psi(a, 0.0)?, s.psi(b, 0.0)?)))?;
-    let delta = pb - pa;
+    let (fa, fb) = (phases[a], phases[b]);
+    let delta = (pb + fb) - (pa + fa);
     let turns = delta / PI;
     if (turns - turns.round()).abs() * PI > ANGLE_EPS {
         return Some(Err(delta));
@@ -276,13 +376,13 @@ fn footnote_two(robot: &Robot, deployment: &Deployment, case: Option<ExactCase>)
     let all_curved_alike = tubes.len() >= 2
         && tubes
             .iter()
-            .all(|t| form(&t).curvature != 0.0 && form(&t).curvature == form(&tubes[0]).curvature);
+            .all(|t| form(t).curvature != 0.0 && form(t).curvature == form(&tubes[0]).curvature);
     let never_straight = deployment.waypoints.iter().all(|w| {
         let e = &w.configuration.extension;
         tubes
             .iter()
             .zip(e)
-            .all(|(t, &e)| e - form(&t).curved_length <= LENGTH_EPS)
+            .all(|(t, &e)| e - form(t).curved_length <= LENGTH_EPS)
     });
     aligned && all_curved_alike && never_straight
 }
@@ -350,6 +450,7 @@ fn sequence(
         }
         out.extend(unequal_advance(robot, &leg, times));
         out.extend(transitions(robot, deployment, &leg, times));
+        out.extend(varying(robot, &leg, times));
     }
     out
 }
@@ -448,13 +549,16 @@ fn transitions(robot: &Robot, deployment: &Deployment, leg: &Leg, times: &[f64])
     let mut out = Vec::new();
     for i in moving(leg) {
         let t = &tubes[i];
-        if form(&t).curvature == 0.0 || leg.b[i] - form(&t).curved_length <= LENGTH_EPS {
+        let c = form(t);
+        let no_break = c.curvature == 0.0
+            && (t.precurvature.constant_form().is_some() || c.curved_length >= t.length);
+        if no_break || leg.b[i] - c.curved_length <= LENGTH_EPS {
             continue;
         }
-        let f = leg.reaches(i, form(&t).curved_length + LENGTH_EPS);
+        let f = leg.reaches(i, form(t).curved_length + LENGTH_EPS);
         let step = step_after(times, leg.time(f));
         let at = times[step - 1].min(leg.t1);
-        let s = deployment.configuration_at(at).extension[i] - form(&t).curved_length;
+        let s = deployment.configuration_at(at).extension[i] - form(t).curved_length;
         out.push(Violation::TransitionEnters {
             tube: tube_ref(robot, i),
             step,
@@ -578,6 +682,19 @@ fn overlap_kinks(robot: &Robot, leg: &Leg) -> Vec<f64> {
     out
 }
 
+/// Moving tubes present at the leg's end whose exposed precurvature varies along them (a
+/// sampled profile at the tip): what is at a given s changes as they advance.
+fn varying(robot: &Robot, leg: &Leg, times: &[f64]) -> Vec<Violation> {
+    let step = step_after(times, leg.t0);
+    moving(leg)
+        .filter(|&i| leg.b[i] > 0.0 && varies_at_tip(&robot.tubes()[i]))
+        .map(|i| Violation::PrecurvatureVaries {
+            tube: tube_ref(robot, i),
+            step,
+        })
+        .collect()
+}
+
 /// Largest |eq. 10| / EI between consecutive solved steps, by finite differences in t.
 fn eq10_residual(robot: &Robot, run: &DeploymentRun) -> f64 {
     let tubes = robot.tubes();
@@ -608,15 +725,31 @@ fn eq10_residual(robot: &Robot, run: &DeploymentRun) -> f64 {
                 let (Some(pa), Some(pb)) = (psi_a[j], psi_b[j]) else {
                     continue;
                 };
-                let ka = kappa_at(&tubes[j], ca.extension[j], s);
-                let kb = kappa_at(&tubes[j], cb.extension[j], s);
-                let (kap, dk) = (0.5 * (ka + kb), (kb - ka) / dt);
+                let t = &tubes[j];
                 let dpsi = (pb - pa) / dt;
                 let d = 0.5 * (pa + pb) - p1;
-                let w = tubes[j].bending_stiffness;
-                r1 += w * (d.cos() * kap * dpsi + d.sin() * dk);
-                r2 += w * (d.sin() * kap * dpsi - d.cos() * dk);
+                let w = t.bending_stiffness;
                 ei += w;
+                if t.precurvature.constant_form().is_some() {
+                    let ka = kappa_at(t, ca.extension[j], s);
+                    let kb = kappa_at(t, cb.extension[j], s);
+                    let (kap, dk) = (0.5 * (ka + kb), (kb - ka) / dt);
+                    r1 += w * (d.cos() * kap * dpsi + d.sin() * dk);
+                    r2 += w * (d.sin() * kap * dpsi - d.cos() * dk);
+                    continue;
+                }
+                // Eq. 10 with u*_xy = U complex: Σ w e^{iΔ}(i ψ̇ U + U̇) = 0, r1 its
+                // imaginary part, r2 minus its real part (the form above for real U).
+                let (ua, ub) = (
+                    u_xy_at(t, ca.extension[j], s),
+                    u_xy_at(t, cb.extension[j], s),
+                );
+                let (ux, uy) = (0.5 * (ua.0 + ub.0), 0.5 * (ua.1 + ub.1));
+                let (dux, duy) = ((ub.0 - ua.0) / dt, (ub.1 - ua.1) / dt);
+                let (zx, zy) = (dux - dpsi * uy, duy + dpsi * ux);
+                let (c, sn) = (d.cos(), d.sin());
+                r1 += w * (sn * zx + c * zy);
+                r2 -= w * (c * zx - sn * zy);
             }
             if ei > 0.0 {
                 worst = worst.max(r1.abs() / ei).max(r2.abs() / ei);

@@ -101,6 +101,22 @@ pub enum Violation {
         /// Arc length of the transition at that step (m).
         s: f64,
     },
+    /// A moving tube whose exposed precurvature varies along it (a sampled profile): the
+    /// curvature at a given s changes as it advances (Sec. IV, u̇* ≠ 0 in eq. 10).
+    PrecurvatureVaries {
+        /// The tube.
+        tube: TubeRef,
+        /// The step where it shows.
+        step: usize,
+    },
+    /// A keyed chain holding a precurved tube coupled to a precurved tube outside it: not one
+    /// of the cases of Sec. V–VI, so exact follow-the-leader is not established.
+    KeyedCoupled {
+        /// A precurved tube of a keyed chain.
+        keyed: TubeRef,
+        /// A precurved tube outside that chain.
+        other: TubeRef,
+    },
     /// A precurved tube's base angle ψ_i(0) changes (Sec. V.E).
     BaseAngleChanges {
         /// The tube.
@@ -168,6 +184,10 @@ impl Violation {
                 f,
                 "{NOT}: tubes {a} and {b} advance by different lengths at step {step}; tubes at the tip must advance together"
             ),
+            Violation::PrecurvatureVaries { tube, step } => write!(
+                f,
+                "{NOT}: tube {tube} advances at step {step} with a precurvature that varies along its exposed part (a sampled profile), so the curvature at each arc length changes as it moves; only constant precurvature can (Sec. IV, eq. 10)"
+            ),
             Violation::TransitionEnters { tube, step, s } => write!(
                 f,
                 "{NOT}: tube {tube} advances with the start of its precurved part inside the robot (at s = {:.1} mm at step {step}); a step change of precurvature must not enter the exposed length (Sec. V.E)",
@@ -203,6 +223,10 @@ impl fmt::Display for Violation {
                 f,
                 "{NOT} reliably: the tubes are opposed (180°) and λ = {lambda:.3} is not below π²/4 = {:.3}, so that configuration can snap (Sec. V.C)",
                 PI * PI / 4.0
+            ),
+            Violation::KeyedCoupled { keyed, other } => write!(
+                f,
+                "not established: tube {keyed} is keyed into a chain and tube {other}, precurved too, is outside it; a keyed chain turns against the other tubes as one, which no case of Sec. V–VI covers"
             ),
             Violation::LosesStability => write!(
                 f,

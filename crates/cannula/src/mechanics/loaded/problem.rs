@@ -79,6 +79,24 @@ pub(crate) const MM: usize = 15;
 /// See [`P`].
 pub(crate) const PSI: usize = 18;
 
+/// What makes a robot's problem not classic, in words: its first keyed tube or tube of
+/// another form.
+fn non_classic(robot: &Robot) -> String {
+    for (i, t) in robot.tubes().iter().enumerate() {
+        if t.key.is_some() {
+            return format!("keyed tubes (tubes[{}] is keyed)", i + 1);
+        }
+        if !t.precurvature.is_constant_form(t.length) {
+            return format!(
+                "tubes[{}] with its precurvature given as `{}`",
+                i + 1,
+                t.precurvature.key()
+            );
+        }
+    }
+    "tubes with non-planar precurvature".into()
+}
+
 impl LoadedProblem {
     /// Builds the problem; `robot`, `config` and `loads` validated together. Point forces
     /// beyond the tip are ignored (the caller checks them where they are an error). Fails
@@ -91,6 +109,16 @@ impl LoadedProblem {
         max_step_angle: f64,
     ) -> Result<Self, SolveError> {
         let base = Problem::new(robot, config, max_step, max_step_angle)?;
+        if !base.is_classic() {
+            return Err(SolveError::Unsupported {
+                model: "the loaded model (Cosserat rods)",
+                problem: format!(
+                    "takes tubes of the constant form (`curvature`, `curved_length`, `torsion`), \
+                     unkeyed, so far; this robot has {}",
+                    non_classic(robot)
+                ),
+            });
+        }
         let l = base.length;
         let tubes = robot.tubes();
         let mut tip_force = loads.tip_force;

@@ -23,11 +23,11 @@
 //! is `R = B R_z(ψ_frame)`, so the frame hand-over where a tube ends (docs/model.md, "Frames") is
 //! automatic.
 
-use super::problem::{Problem, Segment};
+use super::problem::{General, Problem, Segment};
 use crate::geometry::trig::sin_cos;
 use crate::geometry::wrap;
 use crate::numerics::simd::avx2_dispatch;
-use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
+use crate::numerics::tableau::{C, SPARSE_A, SPARSE_B, STAGES};
 
 /// Offsets into the flat state vector.
 #[derive(Debug, Clone, Copy)]
@@ -116,8 +116,9 @@ pub(crate) fn node_stride(n: usize) -> usize {
     2 * n + 12
 }
 
-/// Right-hand side on segment `seg` (index `si`), with coupling scaled by `mu`
-/// (continuation; 1 is the physical problem).
+/// Right-hand side on segment `seg` (index `si`) at arc length `s`, with coupling scaled by
+/// `mu` (continuation; 1 is the physical problem): the classic form of eq. 7 below, or
+/// [`rhs_general`] on a general segment.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rhs(
@@ -125,12 +126,17 @@ pub(crate) fn rhs(
     lay: Layout,
     seg: &Segment,
     si: usize,
+    s: f64,
     mu: f64,
     parts: Parts,
     y: &[f64],
     dy: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
+    if let Some(gi) = seg.general {
+        let t = s - seg.s0;
+        return rhs_general(lay, seg, &p.general[gi], t, mu, parts, y, dy, sc);
+    }
     let n = lay.n;
     let np = seg.np;
     let base = si * n;
@@ -180,16 +186,93 @@ pub(crate) fn rhs(
         }
     }
     if parts.kinematics {
-        let ux = sx / seg.ei;
-        let uy = sy / seg.ei;
-        for r in 0..3 {
-            let (a, b, c) = (yk[3 * r], yk[3 * r + 1], yk[3 * r + 2]);
-            // H [u]×, u = (ux, uy, 0).
-            dk[3 * r] = -c * uy;
-            dk[3 * r + 1] = c * ux;
-            dk[3 * r + 2] = a * uy - b * ux;
-            dk[9 + r] = c;
+        kinematics(sx / seg.ei, sy / seg.ei, yk, dk);
+    }
+}
+
+/// The right-hand side on a general segment (see [`super::problem`]): body j's precurvature
+/// moment K_j(t) = K_j + t·dK_j turned into the Bishop frame, (a_j, b_j) = e^{iψ_j} K_j,
+///
+/// ```text
+/// ψ_j' = r_j w_j + τ_j(t),   w_j' = μ g_j (b_j S_x − a_j S_y),   S = Σ_k (a_k, b_k),
+/// δw_j' = μ g_j ((a_j S_x + b_j S_y) δψ_j − (a_j A + b_j B)),  (A, B) = Σ_k (a_k, b_k) δψ_k,
+/// ```
+///
+/// the classic form with k_j (cos ψ_j, sin ψ_j) replaced by (a_j, b_j).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rhs_general(
+    lay: Layout,
+    seg: &Segment,
+    g: &General,
+    t: f64,
+    mu: f64,
+    parts: Parts,
+    y: &[f64],
+    dy: &mut [f64],
+    ab: &mut [(f64, f64)],
+) {
+    let n = lay.n;
+    let np = seg.np;
+    let (yk, y) = y.split_at(lay.psi());
+    let (dk, dy) = dy.split_at_mut(lay.psi());
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for j in 0..np {
+        let (s, c) = sin_cos(y[j]);
+        let kx = g.kx[j] + t * g.dkx[j];
+        let ky = g.ky[j] + t * g.dky[j];
+        let (a, b) = (c * kx - s * ky, s * kx + c * ky);
+        ab[j] = (a, b);
+        sx += a;
+        sy += b;
+    }
+    let m0 = n;
+    for j in 0..np {
+        let (a, b) = ab[j];
+        dy[j] = g.ratio[j] * y[m0 + j] + (g.tau[j] + t * g.dtau[j]);
+        dy[m0 + j] = mu * g.g[j] * (b * sx - a * sy);
+    }
+    for j in np..n {
+        dy[j] = 0.0;
+        dy[m0 + j] = 0.0;
+    }
+    if parts.variational {
+        let v0 = 2 * n;
+        for col in 0..lay.live_cols(np) {
+            let o = v0 + col * 2 * n;
+            let (mut aa, mut bb) = (0.0, 0.0);
+            for j in 0..np {
+                let (a, b) = ab[j];
+                aa += a * y[o + j];
+                bb += b * y[o + j];
+            }
+            for j in 0..np {
+                let (a, b) = ab[j];
+                let pj = a * sx + b * sy;
+                dy[o + j] = g.ratio[j] * y[o + n + j];
+                dy[o + n + j] = mu * g.g[j] * (pj * y[o + j] - (a * aa + b * bb));
+            }
+            for j in np..n {
+                dy[o + j] = 0.0;
+                dy[o + n + j] = 0.0;
+            }
         }
+    }
+    if parts.kinematics {
+        kinematics(sx / seg.ei, sy / seg.ei, yk, dk);
+    }
+}
+
+/// The kinematics of eq. 1 in the Bishop frame relative to the tip: H' = H [u]×, q' = H e₃,
+/// u = (ux, uy, 0).
+#[inline(always)]
+fn kinematics(ux: f64, uy: f64, yk: &[f64], dk: &mut [f64]) {
+    for r in 0..3 {
+        let (a, b, c) = (yk[3 * r], yk[3 * r + 1], yk[3 * r + 2]);
+        dk[3 * r] = -c * uy;
+        dk[3 * r + 1] = c * ux;
+        dk[3 * r + 2] = a * uy - b * ux;
+        dk[9 + r] = c;
     }
 }
 
@@ -210,6 +293,7 @@ avx2_dispatch! {
         p: &Problem,
         lay: Layout,
         si: usize,
+        s: f64,
         mu: f64,
         parts: Parts,
         h: f64,
@@ -227,6 +311,7 @@ fn rk_step_body(
     p: &Problem,
     lay: Layout,
     si: usize,
+    s: f64,
     mu: f64,
     parts: Parts,
     h: f64,
@@ -241,8 +326,8 @@ fn rk_step_body(
     macro_rules! fixed {
         ($($len:literal),*) => {
             match r.len() {
-                $($len => stages::<$len>(p, lay, si, mu, parts, h, y, ytmp, k, sc, r.start),)*
-                _ => stages_dyn(p, lay, si, mu, parts, h, y, ytmp, k, sc, r),
+                $($len => stages::<$len>(p, lay, si, s, mu, parts, h, y, ytmp, k, sc, r.start),)*
+                _ => stages_dyn(p, lay, si, s, mu, parts, h, y, ytmp, k, sc, r),
             }
         };
     }
@@ -256,6 +341,7 @@ fn stages<const L: usize>(
     p: &Problem,
     lay: Layout,
     si: usize,
+    s: f64,
     mu: f64,
     parts: Parts,
     h: f64,
@@ -268,7 +354,7 @@ fn stages<const L: usize>(
     let d = lay.dim();
     let seg = &p.segments[si];
     let (rows, lens) = &SPARSE_A;
-    rhs(p, lay, seg, si, mu, parts, y, &mut k[..d], sc);
+    rhs(p, lay, seg, si, s, mu, parts, y, &mut k[..d], sc);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * d);
         {
@@ -282,7 +368,18 @@ fn stages<const L: usize>(
                 }
             }
         }
-        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
+        rhs(
+            p,
+            lay,
+            seg,
+            si,
+            s + C[i] * h,
+            mu,
+            parts,
+            ytmp,
+            &mut rest[..d],
+            sc,
+        );
     }
     let (brow, blen) = &SPARSE_B;
     let yr: &mut [f64; L] = (&mut y[lo..lo + L]).try_into().unwrap();
@@ -302,6 +399,7 @@ fn stages_dyn(
     p: &Problem,
     lay: Layout,
     si: usize,
+    s: f64,
     mu: f64,
     parts: Parts,
     h: f64,
@@ -314,7 +412,7 @@ fn stages_dyn(
     let d = lay.dim();
     let seg = &p.segments[si];
     let (rows, lens) = &SPARSE_A;
-    rhs(p, lay, seg, si, mu, parts, y, &mut k[..d], sc);
+    rhs(p, lay, seg, si, s, mu, parts, y, &mut k[..d], sc);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * d);
         let yt = &mut ytmp[r.clone()];
@@ -322,7 +420,18 @@ fn stages_dyn(
         for &(j, a) in &rows[i][..lens[i]] {
             axpy(h * a, &done[j * d..(j + 1) * d][r.clone()], yt);
         }
-        rhs(p, lay, seg, si, mu, parts, ytmp, &mut rest[..d], sc);
+        rhs(
+            p,
+            lay,
+            seg,
+            si,
+            s + C[i] * h,
+            mu,
+            parts,
+            ytmp,
+            &mut rest[..d],
+            sc,
+        );
     }
     let (brow, blen) = &SPARSE_B;
     let yr = &mut y[r.clone()];
@@ -418,7 +527,8 @@ pub(crate) fn shoot(
         }
         for step in 0..steps {
             let Workspace { y, ytmp, k, sc, .. } = ws;
-            rk_step(p, lay, si, mu, parts, h, y, ytmp, k, sc);
+            let s = seg.s1 + h * step as f64;
+            rk_step(p, lay, si, s, mu, parts, h, y, ytmp, k, sc);
             if record {
                 let s = if step + 1 == steps {
                     seg.s0
@@ -649,6 +759,116 @@ mod tests {
                     (robot, config, x)
                 })
         })
+    }
+
+    /// Robots of every tube form: segments with out-of-plane u*, linear profiles, keyed
+    /// pairs (base rotations only, as keys need them).
+    fn general_strategy() -> impl Strategy<Value = (Robot, Configuration, Vec<f64>)> {
+        use crate::model::{Precurvature, Profile, Segment};
+        use nalgebra::Vector3;
+        let u = || (-15.0f64..15.0, -15.0f64..15.0, -8.0f64..8.0);
+        let tube = (
+            0.2f64..0.4,
+            0usize..3,
+            u(),
+            u(),
+            0.3f64..2.0,
+            0.3f64..2.0,
+            any::<bool>(),
+            -3.0f64..3.0,
+        );
+        (2usize..=4).prop_flat_map(move |n| {
+            (
+                proptest::collection::vec(tube.clone(), n),
+                proptest::collection::vec(0.02f64..0.2, n),
+                proptest::collection::vec(-3.0f64..3.0, n),
+                proptest::collection::vec(-1.0f64..1.0, n),
+            )
+                .prop_map(|(specs, ext, mut rot, x)| {
+                    let n = specs.len();
+                    let tubes: Vec<Tube> = specs
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &(len, form, a, b, ei, gj, keyed, key))| {
+                            let (a, b) = (Vector3::new(a.0, a.1, a.2), Vector3::new(b.0, b.1, b.2));
+                            let p = match form {
+                                0 => Precurvature::Segments(vec![
+                                    Segment {
+                                        length: 0.6 * len,
+                                        precurvature: a,
+                                    },
+                                    Segment {
+                                        length: 0.4 * len,
+                                        precurvature: b,
+                                    },
+                                ]),
+                                1 => Precurvature::Profile(Profile {
+                                    arc_length: vec![0.0, 0.5 * len, len],
+                                    precurvature: vec![a, b, a],
+                                }),
+                                _ => Precurvature::constant(len, a.x, a.z),
+                            };
+                            let t = Tube::new(len, 0.0, ei, gj).with_precurvature(p);
+                            if keyed && i + 1 < n {
+                                t.with_key(key)
+                            } else {
+                                t
+                            }
+                        })
+                        .collect();
+                    for i in (0..n - 1).rev() {
+                        if let Some(k) = tubes[i].key {
+                            rot[i] = rot[i + 1] + k;
+                        }
+                    }
+                    let ext: Vec<f64> = ext
+                        .iter()
+                        .zip(&tubes)
+                        .map(|(e, t)| e.min(t.length))
+                        .collect();
+                    let x = x[..n - 1].to_vec();
+                    (
+                        Robot::new(tubes).unwrap(),
+                        Configuration::with_base_rotation(ext, rot),
+                        x,
+                    )
+                })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// The variational Jacobian of the general equations (segments, profiles, keys)
+        /// equals central differences of the shooting map.
+        #[test]
+        fn general_jacobian_matches_central_differences((robot, config, x) in general_strategy()) {
+            let p = Problem::new(&robot, &config, 0.02, 0.3).unwrap();
+            let parts = Parts { variational: true, kinematics: false };
+            let mut ws = Workspace::default();
+            let mut shot = Shot::default();
+            let x = &x[..p.unknowns()];
+            shoot(&p, x, 1.0, parts, Grid::Fine, &mut ws, &mut shot);
+            let cols = p.unknowns();
+            let jac = shot.dphi.clone();
+            let mut phi_at = |xs: &[f64]| {
+                let mut s = Shot::default();
+                shoot(&p, xs, 1.0, Parts { variational: false, kinematics: false }, Grid::Fine, &mut ws, &mut s);
+                s.phi
+            };
+            let h = 1e-6;
+            for c in 0..cols {
+                let mut xp = x.to_vec();
+                let mut xm = x.to_vec();
+                xp[c] += h;
+                xm[c] -= h;
+                let (fp, fm) = (phi_at(&xp), phi_at(&xm));
+                for j in 0..p.n() {
+                    let fd = (fp[j] - fm[j]) / (2.0 * h);
+                    let an = jac[j * cols + c];
+                    prop_assert!((fd - an).abs() <= 1e-6 * (1.0 + an.abs()), "∂φ{j}/∂x{c}: {an} vs {fd}");
+                }
+            }
+        }
     }
 
     proptest! {

@@ -120,17 +120,7 @@ impl Solution {
             let node = &self.nodes[i * stride..(i + 1) * stride];
             let si = node_seg[i];
             let seg = &self.problem.segments[si];
-            let k = &self.problem.seg_k[si * n..(si + 1) * n];
-            let tau = &self.problem.seg_tau[si * n..(si + 1) * n];
-            let (mut sx, mut sy, mut dsx, mut dsy) = (0.0, 0.0, 0.0, 0.0);
-            for j in 0..seg.np {
-                let (s, c) = node[j].sin_cos();
-                let rate = node[n + j] + tau[j];
-                sx += k[j] * c;
-                sy += k[j] * s;
-                dsx -= k[j] * s * rate;
-                dsy += k[j] * c * rate;
-            }
+            let (sx, sy, dsx, dsy) = bending_moment(&self.problem, si, node, self.node_s[i]);
             let (ux, uy) = (sx / seg.ei, sy / seg.ei);
             let (dux, duy) = (dsx / seg.ei, dsy / seg.ei);
             let b = Matrix3::from_row_slice(&node[2 * n..2 * n + 9]);
@@ -191,8 +181,10 @@ impl Solution {
         let n = p.n();
         let mut out = vec![None; p.n_tubes];
         if let Some((y, _)) = self.torsion_state(0.0) {
-            for (j, &tube) in p.active.iter().enumerate() {
-                out[tube] = Some(y[j] - p.held[j] * y[n + j] - p.held_twist[j]);
+            for (tube, slot) in out.iter_mut().enumerate() {
+                if let Some((j, offset)) = p.tube_body[tube] {
+                    *slot = Some(y[j] + offset - p.held[j] * y[n + j] - p.held_twist[j]);
+                }
             }
         }
         out
@@ -229,6 +221,9 @@ impl Solution {
                 return 0.0;
             };
             let seg = &p.segments[si];
+            if seg.general.is_some() {
+                return general_energy(p, si, &y, s);
+            }
             let k = &p.seg_k[si * n..(si + 1) * n];
             let (mut e, mut sx, mut sy) = (0.0, 0.0, 0.0);
             for j in 0..seg.np {
@@ -349,6 +344,7 @@ impl Solution {
         y[p0..p0 + 2 * n].copy_from_slice(&node[..2 * n]);
         y[lay.kin()..lay.kin() + 12].copy_from_slice(&node[2 * n..2 * n + 12]);
         let h = s.clamp(0.0, self.problem.length) - iv.s0;
+        let s0 = iv.s0;
         if h != 0.0 {
             let mut ytmp = vec![0.0; d];
             let mut k = vec![0.0; STAGES * d];
@@ -361,6 +357,7 @@ impl Solution {
                 &self.problem,
                 lay,
                 iv.seg,
+                s0,
                 1.0,
                 parts,
                 h,
@@ -378,8 +375,9 @@ impl Solution {
     pub fn frame(&self, s: f64) -> Matrix3<f64> {
         match self.state(s) {
             Some((y, b, _, si)) => {
-                let j = self.problem.segments[si].frame;
-                b * Rotation3::from_axis_angle(&Vector3::z_axis(), y[j]).into_inner()
+                let seg = &self.problem.segments[si];
+                let angle = y[seg.frame] + seg.frame_offset;
+                b * Rotation3::from_axis_angle(&Vector3::z_axis(), angle).into_inner()
             }
             // No tube is present (every extension ≤ 0): the frame at the base is the identity.
             None => Matrix3::identity(),
@@ -391,16 +389,16 @@ impl Solution {
         (self.position(s), self.frame(s))
     }
 
-    /// Compact index of tube `tube` if it is present at s.
-    fn compact(&self, tube: usize, s: f64) -> Option<usize> {
-        let j = self.problem.active.iter().position(|&i| i == tube)?;
-        (s >= 0.0 && s <= self.problem.ext[j]).then_some(j)
+    /// Compact body of tube `tube` and the tube's offset in it, if the tube is present at s.
+    fn compact(&self, tube: usize, s: f64) -> Option<(usize, f64)> {
+        let (j, offset) = self.problem.tube_body.get(tube).copied().flatten()?;
+        (s >= 0.0 && s <= self.problem.tube_ext[tube]).then_some((j, offset))
     }
 
     /// ψ_i(s) of tube `tube` (0-based, innermost first), or `None` where it is not present.
     pub fn psi(&self, tube: usize, s: f64) -> Option<f64> {
-        let j = self.compact(tube, s)?;
-        self.torsion_state(s).map(|(y, _)| y[j])
+        let (j, offset) = self.compact(tube, s)?;
+        self.torsion_state(s).map(|(y, _)| y[j] + offset)
     }
 
     /// ψ_i(s) of every tube (`None` where a tube is not present), from one evaluation of the
@@ -408,9 +406,9 @@ impl Solution {
     pub fn psi_all(&self, s: f64) -> Vec<Option<f64>> {
         let mut out = vec![None; self.problem.n_tubes];
         if let Some((y, _)) = self.torsion_state(s) {
-            for (j, &tube) in self.problem.active.iter().enumerate() {
-                if s >= 0.0 && s <= self.problem.ext[j] {
-                    out[tube] = Some(y[j]);
+            for (tube, slot) in out.iter_mut().enumerate() {
+                if let Some((j, offset)) = self.compact(tube, s) {
+                    *slot = Some(y[j] + offset);
                 }
             }
         }
@@ -419,17 +417,22 @@ impl Solution {
 
     /// u_iz(s) = m_i + τ_i(s) of tube `tube`, or `None` where it is not present.
     pub fn twist(&self, tube: usize, s: f64) -> Option<f64> {
-        let j = self.compact(tube, s)?;
+        let (j, _) = self.compact(tube, s)?;
         let n = self.problem.n();
         let (y, si) = self.torsion_state(s)?;
-        Some(y[n + j] + self.problem.seg_tau[si * n + j])
+        Some(self.problem.body_twist(si, j, y[n + j], s))
     }
 
     /// Torsional strain u_iz − u_iz* of tube `tube` at s (the torsional moment over G_iJ_i).
     pub fn torsional_strain(&self, tube: usize, s: f64) -> Option<f64> {
-        let j = self.compact(tube, s)?;
-        let n = self.problem.n();
-        self.torsion_state(s).map(|(y, _)| y[n + j])
+        let (j, _) = self.compact(tube, s)?;
+        let p = &self.problem;
+        let n = p.n();
+        let (y, si) = self.torsion_state(s)?;
+        Some(match p.segments[si].general {
+            None => y[n + j],
+            Some(_) => p.body_twist(si, j, y[n + j], s) - p.tube_torsion(si, tube, s),
+        })
     }
 
     /// Tip position p(L).
@@ -451,21 +454,91 @@ impl Solution {
 
     /// ψ_i at each tube's own tip (absolute), `None` for tubes not present; a warm start.
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
-        let mut out = vec![None; self.problem.n_tubes];
-        for (j, &tube) in self.problem.active.iter().enumerate() {
-            out[tube] = self.torsion_state(self.problem.ext[j]).map(|(y, _)| y[j]);
-        }
-        out
+        let p = &self.problem;
+        (0..p.n_tubes)
+            .map(|tube| {
+                let (j, offset) = p.tube_body[tube]?;
+                self.torsion_state(p.tube_ext[tube])
+                    .map(|(y, _)| y[j] + offset)
+            })
+            .collect()
     }
 
-    /// The extension of each tube in this configuration.
+    /// The extension of each tube in this configuration (0 for a retracted tube).
     pub fn extensions(&self) -> Vec<f64> {
-        let mut e = vec![0.0; self.problem.n_tubes];
-        for (j, &tube) in self.problem.active.iter().enumerate() {
-            e[tube] = self.problem.ext[j];
-        }
-        e
+        let p = &self.problem;
+        (0..p.n_tubes)
+            .map(|i| match p.tube_body[i] {
+                Some(_) => p.tube_ext[i],
+                None => 0.0,
+            })
+            .collect()
     }
+}
+
+/// The Bishop-frame precurvature moment S = Σ_j e^{iψ_j} K_j and its derivative dS/ds at a
+/// node (state `node`, arc length `s`) on segment `si`: (S_x, S_y, dS_x/ds, dS_y/ds), with
+/// ψ_j' the bodies' twist rates.
+fn bending_moment(p: &Problem, si: usize, node: &[f64], s: f64) -> (f64, f64, f64, f64) {
+    let n = p.n();
+    let seg = &p.segments[si];
+    let (mut sx, mut sy, mut dsx, mut dsy) = (0.0, 0.0, 0.0, 0.0);
+    match seg.general {
+        None => {
+            let k = &p.seg_k[si * n..(si + 1) * n];
+            let tau = &p.seg_tau[si * n..(si + 1) * n];
+            for j in 0..seg.np {
+                let (s, c) = node[j].sin_cos();
+                let rate = node[n + j] + tau[j];
+                sx += k[j] * c;
+                sy += k[j] * s;
+                dsx -= k[j] * s * rate;
+                dsy += k[j] * c * rate;
+            }
+        }
+        Some(gi) => {
+            let g = &p.general[gi];
+            let t = s - seg.s0;
+            for j in 0..seg.np {
+                let (sn, c) = node[j].sin_cos();
+                let (kx, ky) = (g.kx[j] + t * g.dkx[j], g.ky[j] + t * g.dky[j]);
+                let (a, b) = (c * kx - sn * ky, sn * kx + c * ky);
+                let rate = g.ratio[j] * node[n + j] + (g.tau[j] + t * g.dtau[j]);
+                sx += a;
+                sy += b;
+                // d(e^{iψ}K)/ds = i ψ' e^{iψ}K + e^{iψ} dK.
+                dsx += -b * rate + (c * g.dkx[j] - sn * g.dky[j]);
+                dsy += a * rate + (sn * g.dkx[j] + c * g.dky[j]);
+            }
+        }
+    }
+    (sx, sy, dsx, dsy)
+}
+
+/// The elastic energy density on a general segment at `s` with torsion state `y` (ψ, w per
+/// body): Σ_m ½G_mJ_m(u_z,b − u*_mz)² + Σ_m ½E_mI_m|u*_m,xy|² − |S|²/(2EI).
+fn general_energy(p: &Problem, si: usize, y: &[f64], s: f64) -> f64 {
+    let n = p.n();
+    let seg = &p.segments[si];
+    let Some(gi) = seg.general else {
+        return 0.0;
+    };
+    let g = &p.general[gi];
+    let t = s - seg.s0;
+    let mut e = 0.0;
+    for m in &g.members {
+        let u = m.u + m.du * t;
+        let uz = p.body_twist(si, m.body, y[n + m.body], s);
+        e += 0.5 * m.gj * (uz - u.z) * (uz - u.z) + 0.5 * m.ei * (u.x * u.x + u.y * u.y);
+    }
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for j in 0..seg.np {
+        let (sn, c) = y[j].sin_cos();
+        let (kx, ky) = (g.kx[j] + t * g.dkx[j], g.ky[j] + t * g.dky[j]);
+        sx += c * kx - sn * ky;
+        sy += sn * kx + c * ky;
+    }
+    e - (sx * sx + sy * sy) / (2.0 * seg.ei)
 }
 
 /// The rotation nearest `m` in the Gram–Schmidt sense, keeping the direction of column 3.

@@ -443,10 +443,10 @@ fn warm_start(p: &Problem, prev: &Solution) -> Option<Vec<f64>> {
     if p.n() == 0 {
         return None;
     }
-    let g0 = tips.get(p.active[0]).copied().flatten()?;
+    let g0 = p.body_tip_angle(0, &tips)?;
     let mut x = Vec::with_capacity(p.unknowns());
     for j in 1..p.n() {
-        match tips.get(p.active[j]).copied().flatten() {
+        match p.body_tip_angle(j, &tips) {
             Some(t) => x.push(t - g0),
             None => x.push(p.untwisted_tip_angle(j) - p.untwisted_tip_angle(0)),
         }

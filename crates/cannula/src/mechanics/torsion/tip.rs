@@ -69,6 +69,7 @@ fn relative_tip_angles(p: &Problem, tip_angles: &[f64]) -> Vec<f64> {
     if p.n() == 0 {
         return Vec::new();
     }
-    let at = |j: usize| tip_angles.get(p.active[j]).copied().unwrap_or(0.0);
+    let tips: Vec<Option<f64>> = tip_angles.iter().copied().map(Some).collect();
+    let at = |j: usize| p.body_tip_angle(j, &tips).unwrap_or(0.0);
     (1..p.n()).map(|j| at(j) - at(0)).collect()
 }
