@@ -10,6 +10,7 @@ use std::sync::OnceLock;
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::MultiLineText;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
@@ -49,6 +50,17 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+/// Font size of the legend's text.
+const LEGEND_FONT: u32 = 15;
+/// Padding inside the legend's box (px).
+const LEGEND_MARGIN: i32 = 10;
+/// Width of the legend's sample of each line (plotters' default, px).
+const LEGEND_SAMPLE: i32 = 30;
+/// Distance of the legend's box from the plotting area's edges (plotters', px).
+const LEGEND_INSET: i32 = 5;
+/// Clearance kept between the legend's box and any line (px).
+const LEGEND_CLEARANCE: i32 = 4;
+
 /// The legend of every line chart: a white box with a grey border at `at`.
 pub fn draw_series_legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
@@ -61,13 +73,122 @@ where
     chart
         .configure_series_labels()
         .position(at)
-        .label_font(("sans-serif", 15))
+        .label_font(("sans-serif", LEGEND_FONT))
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(160, 160, 160))
-        .margin(10)
+        .margin(LEGEND_MARGIN as u32)
         .draw()
         .map_err(err)
 }
+
+/// The size (px) of the box [`draw_series_legend`] draws for `labels`, as plotters lays it
+/// out: the text's lines, the line samples and the padding.
+pub fn legend_size(labels: &[&str]) -> Result<(i32, i32), String> {
+    let font: TextStyle = ("sans-serif", LEGEND_FONT).into();
+    let mut text = MultiLineText::<_, &str>::new((0, 0), &font);
+    for l in labels {
+        text.push_line(*l);
+    }
+    let (w, h) = text.estimate_dimension().map_err(err)?;
+    Ok((w + LEGEND_SAMPLE + 2 * LEGEND_MARGIN, h + 2 * LEGEND_MARGIN))
+}
+
+/// Whether the segment `a`–`b` passes through the rectangle `[x0, x1] × [y0, y1]`
+/// (Liang–Barsky clipping of the segment's parameter to the rectangle's four slabs).
+fn segment_hits(a: (i32, i32), b: (i32, i32), r: [i32; 4]) -> bool {
+    let (ax, ay) = (f64::from(a.0), f64::from(a.1));
+    let (dx, dy) = (f64::from(b.0) - ax, f64::from(b.1) - ay);
+    let [x0, x1, y0, y1] = r.map(f64::from);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    t0 <= t1
+}
+
+/// The corners tried for a legend, `preferred` first.
+fn corners(preferred: &SeriesLabelPosition) -> [SeriesLabelPosition; 4] {
+    use SeriesLabelPosition::*;
+    match preferred {
+        UpperRight => [UpperRight, UpperLeft, LowerRight, LowerLeft],
+        LowerLeft => [LowerLeft, LowerRight, UpperLeft, UpperRight],
+        LowerRight => [LowerRight, LowerLeft, UpperRight, UpperLeft],
+        _ => [UpperLeft, UpperRight, LowerLeft, LowerRight],
+    }
+}
+
+/// The first corner of the plotting area `plot` (backend pixels), `preferred` first, where a
+/// legend box of `size` crosses none of `lines` (polylines in backend pixels, markers
+/// included as single points) with [`LEGEND_CLEARANCE`] to spare; `None` when every corner
+/// is crossed.
+pub fn free_corner(
+    plot: &(std::ops::Range<i32>, std::ops::Range<i32>),
+    size: (i32, i32),
+    lines: &[Vec<(i32, i32)>],
+    preferred: &SeriesLabelPosition,
+) -> Option<SeriesLabelPosition> {
+    use SeriesLabelPosition::*;
+    let (xs, ys) = plot;
+    let (w, h) = size;
+    corners(preferred).into_iter().find(|c| {
+        let x = match c {
+            UpperLeft | LowerLeft => xs.start + LEGEND_INSET,
+            _ => xs.end - w - LEGEND_INSET,
+        };
+        let y = match c {
+            UpperLeft | UpperRight => ys.start + LEGEND_INSET,
+            _ => ys.end - h - LEGEND_INSET,
+        };
+        let c = LEGEND_CLEARANCE;
+        let r = [x - c, x + w + c, y - c, y + h + c];
+        !lines.iter().any(|l| match l.as_slice() {
+            [p] => segment_hits(*p, *p, r),
+            l => l.windows(2).any(|s| segment_hits(s[0], s[1], r)),
+        })
+    })
+}
+
+/// The points of a polyline kept for drawing: the first, the last, and each one at least
+/// [`MIN_STEP`] pixels (by `pixel`, the chart's mapping) from the last kept. plotters fills a
+/// line wider than a pixel as one polygon around the whole polyline, and points closer than
+/// that polygon's rounding to whole pixels fold it into blotches: thinned, the line is drawn
+/// smooth. The figure's data are not changed, only which of them are joined.
+pub fn thinned<P: Copy>(points: &[P], pixel: impl Fn(&P) -> (i32, i32)) -> Vec<P> {
+    let mut out: Vec<P> = Vec::with_capacity(points.len());
+    let mut last: Option<(i32, i32)> = None;
+    for (i, p) in points.iter().enumerate() {
+        let q = pixel(p);
+        let far = last.map_or(true, |l| {
+            let (dx, dy) = (f64::from(q.0 - l.0), f64::from(q.1 - l.1));
+            dx.hypot(dy) >= MIN_STEP
+        });
+        if far {
+            out.push(*p);
+            last = Some(q);
+        } else if i + 1 == points.len() {
+            // The last point ends the line: it replaces a kept point too close to it.
+            if out.len() > 1 {
+                out.pop();
+            }
+            out.push(*p);
+        }
+    }
+    out
+}
+
+/// Smallest distance (px) between the points of a thick line as drawn ([`thinned`]).
+const MIN_STEP: f64 = 3.0;
 
 /// A figure's title at the top left of `area`.
 pub fn draw_title<DB: DrawingBackend>(
@@ -148,25 +269,77 @@ pub struct LineChart {
     pub legend_at: SeriesLabelPosition,
 }
 
-/// A range around `lo..hi` with a little room, never empty.
-fn padded(lo: f64, hi: f64, floor_zero: bool) -> (f64, f64) {
-    let (mut lo, mut hi) = if lo.is_finite() && hi.is_finite() {
+/// A range around `lo..hi` with 5 % room on each side, never empty. With `from_zero` the
+/// range starts at 0 when the data start close to it (0 ≤ lo ≤ 10 % of the span): a chart
+/// of values that start near 0 keeps its origin, one of values far from 0 is scaled to
+/// them, so that a change small against the values (4 µm on 80 mm) fills the axis.
+pub fn padded(lo: f64, hi: f64, from_zero: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = if lo.is_finite() && hi.is_finite() && lo <= hi {
         (lo, hi)
     } else {
         (0.0, 1.0)
     };
-    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+    if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
         let d = if hi == 0.0 { 1.0 } else { hi.abs() * 0.1 };
         lo -= d;
         hi += d;
     }
     let pad = 0.05 * (hi - lo);
-    let lo = if floor_zero && lo >= 0.0 {
-        0.0
-    } else {
-        lo - pad
-    };
-    (lo, hi + pad)
+    let near_zero = from_zero && lo >= 0.0 && lo <= 0.1 * (hi - lo);
+    (if near_zero { 0.0 } else { lo - pad }, hi + pad)
+}
+
+/// The smallest and largest x and y of `points`.
+fn extent_2d<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in points {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    ((x0, x1), (y0, y1))
+}
+
+/// Width (px) of the y axis' label area for the ticks plotters draws on `y0..y1`: the
+/// widest tick label, the axis' description and room between them.
+fn y_label_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (y0, y1): (f64, f64),
+    label_size: u32,
+) -> u32 {
+    let font: TextStyle = ("sans-serif", label_size).into();
+    let widest = RangedCoordf64::from(y0..y1)
+        .key_points(10)
+        .into_iter()
+        .map(|y| area.estimate_text_size(&tick(y), &font).map_or(0, |s| s.0))
+        .max()
+        .unwrap_or(0);
+    (widest + 44).max(72)
+}
+
+/// The chart area under a title and an optional subtitle.
+fn titled_area<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    subtitle: Option<&str>,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let area = root
+        .titled(title, ("sans-serif", 22).into_font().color(&BLACK))
+        .map_err(err)?;
+    Ok(match subtitle {
+        Some(sub) => {
+            let (top, rest) = area.split_vertically(22);
+            let style = ("sans-serif", 14)
+                .into_font()
+                .color(&RGBColor(90, 90, 90))
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            let w = top.dim_in_pixel().0 as i32;
+            top.draw_text(sub, &style, (w / 2, 2)).map_err(err)?;
+            rest
+        }
+        None => area,
+    })
 }
 
 impl Figure for LineChart {
@@ -175,29 +348,29 @@ impl Figure for LineChart {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let ((x0, x1), (y0, y1)) = self.ranges();
-        let area = root
-            .titled(&self.title, ("sans-serif", 22).into_font().color(&BLACK))
-            .map_err(err)?;
-        let area = match &self.subtitle {
-            Some(sub) => {
-                let (top, rest) = area.split_vertically(22);
-                let style = ("sans-serif", 14)
-                    .into_font()
-                    .color(&RGBColor(90, 90, 90))
-                    .pos(Pos::new(HPos::Center, VPos::Top));
-                let w = top.dim_in_pixel().0 as i32;
-                top.draw_text(sub, &style, (w / 2, 2)).map_err(err)?;
-                rest
+        let area = titled_area(root, &self.title, self.subtitle.as_deref())?;
+        let (xs, mut ys) = self.ranges();
+        let names: Vec<&str> = self.lines.iter().map(|l| l.name.as_str()).collect();
+        let legend = legend_size(&names)?;
+        // The legend goes in a corner no line crosses; when every corner is crossed the y
+        // axis is extended upwards, a legend's height at a time, to make room above the data.
+        let mut at = None;
+        for _ in 0..4 {
+            let chart = self.build(&area, xs, ys)?;
+            let lines: Vec<Vec<(i32, i32)>> = self
+                .lines
+                .iter()
+                .map(|l| l.points.iter().map(|p| chart.backend_coord(p)).collect())
+                .collect();
+            let plot = chart.plotting_area().get_pixel_range();
+            at = free_corner(&plot, legend, &lines, &self.legend_at);
+            if at.is_some() {
+                break;
             }
-            None => area,
-        };
-        let mut chart = ChartBuilder::on(&area)
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
+            let h = f64::from((plot.1.end - plot.1.start).max(1));
+            ys.1 += (ys.1 - ys.0) * f64::from(legend.1 + 2 * LEGEND_INSET) / h;
+        }
+        let mut chart = self.build(&area, xs, ys)?;
         let mesh = Mesh {
             x: &self.x_label,
             y: &self.y_label,
@@ -207,50 +380,135 @@ impl Figure for LineChart {
             ticks: None,
         };
         mesh.draw(&mut chart)?;
-        self.draw_lines(&mut chart)
+        for line in &self.lines {
+            draw_line(&mut chart, line, true)?;
+        }
+        draw_series_legend(&mut chart, at.unwrap_or(self.legend_at.clone()))
     }
 }
 
 impl LineChart {
-    /// The axis ranges: every point, padded; y from 0 when no value is negative.
+    /// The axis ranges: every point, padded; y from 0 when the values start near 0
+    /// ([`padded`]).
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let pts = self.lines.iter().flat_map(|l| l.points.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        (padded(x0, x1, false), padded(y0, y1, y0 >= 0.0))
+        let ((x0, x1), (y0, y1)) = extent_2d(self.lines.iter().flat_map(|l| l.points.iter()));
+        (padded(x0, x1, false), padded(y0, y1, true))
     }
 
-    /// The lines with their markers, and the legend.
-    fn draw_lines<'a, DB: DrawingBackend + 'a>(
+    /// The chart on `area` over `xs` × `ys`, its y label area as wide as its ticks need.
+    fn build<'a, DB: DrawingBackend>(
         &self,
-        chart: &mut Chart<'a, DB>,
-    ) -> Result<(), String> {
-        for line in &self.lines {
-            let color = line.color;
-            chart
-                .draw_series(LineSeries::new(
-                    line.points.iter().copied(),
-                    color.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(&line.name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-                });
-            chart
-                .draw_series(
-                    line.points
-                        .iter()
-                        .map(|&p| Circle::new(p, 3, color.filled())),
-                )
+        area: &'a DrawingArea<DB, Shift>,
+        xs: (f64, f64),
+        ys: (f64, f64),
+    ) -> Result<Chart<'a, DB>, String> {
+        ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(y_label_width(area, ys, 14))
+            .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
+            .map_err(err)
+    }
+}
+
+/// One line of a chart with its markers; labelled for the legend when `legend`.
+fn draw_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    line: &Line,
+    legend: bool,
+) -> Result<(), String> {
+    let color = line.color;
+    let pts = thinned(&line.points, |p| chart.backend_coord(p));
+    let anno = chart
+        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+        .map_err(err)?;
+    if legend {
+        anno.label(&line.name).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+        });
+    }
+    chart
+        .draw_series(
+            line.points
+                .iter()
+                .map(|&p| Circle::new(p, 3, color.filled())),
+        )
+        .map_err(err)?;
+    Ok(())
+}
+
+/// A [`LineChart`] drawn as one panel per line, stacked, sharing the x axis: each panel's y
+/// axis is scaled to its own line ([`padded`], from 0 only when its values start near 0)
+/// and labelled with the line's name and `unit`, so that lines of very different values
+/// (a tip's x, y and z) each show their own changes. No legend: the panels' labels name the
+/// lines.
+#[derive(Debug, Clone)]
+pub struct Stacked {
+    /// The chart: its title, subtitle, x label and lines (its y label and legend position are
+    /// not used).
+    pub chart: LineChart,
+    /// The unit of every line's values, for the panels' labels (`mm`).
+    pub unit: String,
+}
+
+/// Height (px) of one panel of a [`Stacked`] chart.
+const STACKED_PANEL: u32 = 230;
+
+impl Figure for Stacked {
+    fn size(&self) -> (u32, u32) {
+        let n = self.chart.lines.len().max(1) as u32;
+        (900, 80 + n * STACKED_PANEL + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let c = &self.chart;
+        let area = titled_area(root, &c.title, c.subtitle.as_deref())?;
+        let ((x0, x1), _) = extent_2d(c.lines.iter().flat_map(|l| l.points.iter()));
+        let xs = padded(x0, x1, false);
+        let n = c.lines.len().max(1);
+        let (_, h) = area.dim_in_pixel();
+        // The last panel also holds the x axis' ticks and label.
+        let bottom = 48;
+        let panel = (h.saturating_sub(bottom) / n as u32).max(1);
+        let mut rest = area;
+        let ranges: Vec<(f64, f64)> = c
+            .lines
+            .iter()
+            .map(|l| {
+                let (_, (y0, y1)) = extent_2d(l.points.iter());
+                padded(y0, y1, true)
+            })
+            .collect();
+        let label_width = ranges
+            .iter()
+            .map(|&r| y_label_width(&rest, r, 13))
+            .max()
+            .unwrap_or(72);
+        for (i, (line, ys)) in c.lines.iter().zip(&ranges).enumerate() {
+            let last = i + 1 == n;
+            let (cell, below) = rest.split_vertically(panel + if last { bottom } else { 0 });
+            rest = below;
+            let mut chart = ChartBuilder::on(&cell)
+                .margin_left(12)
+                .margin_right(12)
+                .margin_top(8)
+                .x_label_area_size(if last { bottom } else { 0 })
+                .y_label_area_size(label_width)
+                .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
                 .map_err(err)?;
+            let y = format!("{} ({})", line.name, self.unit);
+            let mesh = Mesh {
+                x: if last { &c.x_label } else { "" },
+                y: &y,
+                label_size: 13,
+                desc_size: 15,
+                light: RGBColor(235, 235, 235),
+                ticks: Some(6),
+            };
+            mesh.draw(&mut chart)?;
+            draw_line(&mut chart, line, false)?;
         }
-        draw_series_legend(chart, self.legend_at.clone())
+        Ok(())
     }
 }
 
@@ -390,18 +648,16 @@ fn draw_view<DB: DrawingBackend>(
     };
     mesh.draw(&mut chart)?;
     let proj = |q: &[f64; 3]| (q[a], q[b]);
-    chart
-        .draw_series(LineSeries::new(
-            p.overlapped.iter().map(proj),
-            PALETTE[0].stroke_width(5),
-        ))
-        .map_err(err)?;
-    chart
-        .draw_series(LineSeries::new(
-            p.single.iter().map(proj),
-            PALETTE[3].stroke_width(2),
-        ))
-        .map_err(err)?;
+    for (part, style) in [
+        (&p.overlapped, PALETTE[0].stroke_width(5)),
+        (&p.single, PALETTE[3].stroke_width(2)),
+    ] {
+        let pts: Vec<(f64, f64)> = part.iter().map(proj).collect();
+        let pts = thinned(&pts, |q| chart.backend_coord(q));
+        chart
+            .draw_series(LineSeries::new(pts, style))
+            .map_err(err)?;
+    }
     chart
         .draw_series(
             p.tips

@@ -1,5 +1,7 @@
-//! The S-curve of `cannula branches --plot`: tube K's rotation input against its tip angle
-//! relative to the other tube's, stable parts solid, unstable parts dashed, folds marked.
+//! The S-curve of `cannula branches --plot` and `cannula reproduce`: tube K's tip angle
+//! relative to the other tube's (y, degrees) against tube K's rotation input (x, degrees), as
+//! Fig. 4 of the paper draws angles. Each branch (a stretch of the curve of one stability) is
+//! one polyline: stable branches solid, unstable ones dashed; folds marked ×.
 
 use std::f64::consts::TAU;
 
@@ -7,12 +9,16 @@ use cannula::analysis::stability::Branches;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plot::{draw_series_legend, Figure, PALETTE};
+use crate::plot::{draw_series_legend, thinned, Figure, PALETTE};
 
-/// One stretch of the curve of one stability.
-struct Run {
-    stable: bool,
-    points: Vec<(f64, f64)>,
+/// One branch: a stretch of the curve of one stability, (input, relative tip angle) in
+/// degrees, in order along the curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch {
+    /// The Jacobi test's verdict on the stretch.
+    pub stable: bool,
+    /// (input, relative tip angle) in degrees.
+    pub points: Vec<(f64, f64)>,
 }
 
 /// The S-curve figure.
@@ -20,7 +26,8 @@ pub struct SCurve {
     title: String,
     x_label: String,
     y_label: String,
-    runs: Vec<Run>,
+    branches: Vec<Branch>,
+    /// The folds, (input, relative tip angle) in degrees.
     folds: Vec<(f64, f64)>,
 }
 
@@ -40,6 +47,68 @@ fn near(x: f64, near: f64) -> f64 {
     x - TAU * ((x - near) / TAU).round()
 }
 
+/// The curve's points as (input, relative tip angle) in radians, the tip angle made
+/// continuous along the curve (each moved by whole turns next to the previous one).
+fn curve_points(curve: &Branches) -> Vec<(f64, f64)> {
+    let k = curve.tube;
+    let mut last: Option<f64> = None;
+    curve
+        .points
+        .iter()
+        .map(|p| {
+            let raw = relative_tip(&p.tip_angles, k);
+            let y = last.map_or(raw, |l| near(raw, l));
+            last = Some(y);
+            (p.rotation, y)
+        })
+        .collect()
+}
+
+/// The curve cut into branches of one stability, in degrees; neighbouring branches share
+/// their end point, so that the curve has no gap.
+pub fn branches(curve: &Branches) -> Vec<Branch> {
+    let mut out: Vec<Branch> = Vec::new();
+    for (p, (x, y)) in curve.points.iter().zip(curve_points(curve)) {
+        let pt = (x.to_degrees(), y.to_degrees());
+        match out.last_mut() {
+            Some(b) if b.stable == p.stable => b.points.push(pt),
+            Some(b) => {
+                let joint = *b.points.last().unwrap_or(&pt);
+                out.push(Branch {
+                    stable: p.stable,
+                    points: vec![joint, pt],
+                });
+            }
+            None => out.push(Branch {
+                stable: p.stable,
+                points: vec![pt],
+            }),
+        }
+    }
+    out
+}
+
+/// The folds in degrees: each fold's relative tip angle moved by whole turns into the period
+/// that starts at the curve's first point, its input moved by whole turns next to the
+/// curve's input at the point nearest in tip angle.
+fn folds(curve: &Branches) -> Vec<(f64, f64)> {
+    let pts = curve_points(curve);
+    let lo = pts.first().map_or(0.0, |p| p.1);
+    curve
+        .folds
+        .iter()
+        .map(|f| {
+            let y = relative_tip(&f.tip_angles, curve.tube);
+            let y = lo + (y - lo).rem_euclid(TAU);
+            let nearest = pts
+                .iter()
+                .min_by(|a, b| (a.1 - y).abs().total_cmp(&(b.1 - y).abs()))
+                .map_or(f.rotation, |p| p.0);
+            (near(f.rotation, nearest).to_degrees(), y.to_degrees())
+        })
+        .collect()
+}
+
 impl SCurve {
     /// The same figure under another title.
     pub fn with_title(mut self, title: String) -> Self {
@@ -49,81 +118,18 @@ impl SCurve {
 
     /// The figure of `curve`; `tube` names tube K, `key` the input kind.
     pub fn new(curve: &Branches, tube: &str, key: &str) -> Self {
-        let k = curve.tube;
-        let mut runs: Vec<Run> = Vec::new();
-        let mut last_x: Option<f64> = None;
-        for p in &curve.points {
-            let raw = relative_tip(&p.tip_angles, k);
-            let x = last_x.map_or(raw, |l| near(raw, l));
-            last_x = Some(x);
-            let pt = (x, p.rotation);
-            match runs.last_mut() {
-                Some(r) if r.stable == p.stable => r.points.push(pt),
-                Some(r) => {
-                    // Join the stretches so that the curve has no gap.
-                    let joint = *r.points.last().unwrap_or(&pt);
-                    runs.push(Run {
-                        stable: p.stable,
-                        points: vec![joint, pt],
-                    });
-                }
-                None => runs.push(Run {
-                    stable: p.stable,
-                    points: vec![pt],
-                }),
-            }
-        }
-        let first_x = curve
-            .points
-            .first()
-            .map(|p| relative_tip(&p.tip_angles, k))
-            .unwrap_or(0.0);
-        let lo = first_x;
-        let folds = curve
-            .folds
-            .iter()
-            .map(|f| {
-                // Folds lie within the period that starts at the first point.
-                let x = relative_tip(&f.tip_angles, k);
-                let x = lo + (x - lo).rem_euclid(TAU);
-                let y = nearest_rotation(curve, x, f.rotation);
-                (x, y)
-            })
-            .collect();
         SCurve {
             title: format!("Equilibria as {tube} turns ({key})"),
-            x_label: format!("{tube}: tip angle relative to the other tube (rad)"),
-            y_label: format!("{tube}: {key} (rad)"),
-            runs,
-            folds,
+            x_label: format!("{tube}: {key} (°)"),
+            y_label: format!("{tube}: tip angle relative to the other tube (°)"),
+            branches: branches(curve),
+            folds: folds(curve),
         }
     }
-}
 
-/// The fold's input moved by whole turns next to the curve's input at the nearest point.
-fn nearest_rotation(curve: &Branches, x: f64, rotation: f64) -> f64 {
-    let k = curve.tube;
-    let mut best = (f64::INFINITY, rotation);
-    let mut last: Option<f64> = None;
-    for p in &curve.points {
-        let raw = relative_tip(&p.tip_angles, k);
-        let px = last.map_or(raw, |l| near(raw, l));
-        last = Some(px);
-        if (px - x).abs() < best.0 {
-            best = ((px - x).abs(), near(rotation, p.rotation));
-        }
-    }
-    best.1
-}
-
-impl Figure for SCurve {
-    fn size(&self) -> (u32, u32) {
-        (900, 600)
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        let all = self.runs.iter().flat_map(|r| r.points.iter());
+    /// The axis ranges (degrees), every point and fold inside with a little room.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let all = self.branches.iter().flat_map(|b| b.points.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for &(x, y) in all.chain(self.folds.iter()) {
             x0 = x0.min(x);
@@ -138,6 +144,18 @@ impl Figure for SCurve {
             (y0, y1) = (y0 - 1.0, y0 + 1.0);
         }
         let (px, py) = (0.04 * (x1 - x0), 0.05 * (y1 - y0));
+        ((x0 - px, x1 + px), (y0 - py, y1 + py))
+    }
+}
+
+impl Figure for SCurve {
+    fn size(&self) -> (u32, u32) {
+        (900, 600)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let ((x0, x1), (y0, y1)) = self.ranges();
         let area = root
             .titled(&self.title, ("sans-serif", 22).into_font().color(&BLACK))
             .map_err(err)?;
@@ -145,7 +163,7 @@ impl Figure for SCurve {
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(72)
-            .build_cartesian_2d(x0 - px..x1 + px, y0 - py..y1 + py)
+            .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -153,33 +171,29 @@ impl Figure for SCurve {
             .y_desc(&self.y_label)
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
         let (stable, unstable) = (PALETTE[0], PALETTE[3]);
         let mut labelled = [false, false];
-        for r in &self.runs {
-            let anno = if r.stable {
+        for b in &self.branches {
+            // One polyline per branch, its points thinned to the pixels they land on.
+            let pts = thinned(&b.points, |p| chart.backend_coord(p));
+            let anno = if b.stable {
                 chart
-                    .draw_series(LineSeries::new(
-                        r.points.iter().copied(),
-                        stable.stroke_width(3),
-                    ))
+                    .draw_series(LineSeries::new(pts, stable.stroke_width(3)))
                     .map_err(err)?
             } else {
                 chart
-                    .draw_series(DashedLineSeries::new(
-                        r.points.iter().copied(),
-                        8,
-                        6,
-                        unstable.stroke_width(3),
-                    ))
+                    .draw_series(DashedLineSeries::new(pts, 10, 7, unstable.stroke_width(3)))
                     .map_err(err)?
             };
-            let slot = usize::from(!r.stable);
+            let slot = usize::from(!b.stable);
             if !labelled[slot] {
                 labelled[slot] = true;
-                let (name, color) = if r.stable {
+                let (name, color) = if b.stable {
                     ("stable", stable)
                 } else {
                     ("UNSTABLE (dashed)", unstable)

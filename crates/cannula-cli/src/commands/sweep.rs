@@ -22,7 +22,7 @@ use super::load_input;
 use crate::error::CliError;
 use crate::outdir::publish;
 use crate::output::{ensure_finite, exact, fixed};
-use crate::plot::{render, Line, LineChart, PALETTE};
+use crate::plot::{render, Line, LineChart, Stacked, PALETTE};
 use crate::progress::Progress;
 
 /// Arguments of `cannula sweep`.
@@ -101,8 +101,15 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
 
     let csv = csv(sweep.measure, &points);
     let chart = chart(&label, &sweep, &points);
-    let plot =
-        render(&chart).map_err(|e| CliError::new(format!("sweep: cannot draw the plot: {e}")))?;
+    let plot = match sweep.measure {
+        Measure::FtlError => render(&chart),
+        // x, y and z in panels of their own, each scaled to its values.
+        Measure::TipPosition => render(&Stacked {
+            chart,
+            unit: "mm".into(),
+        }),
+    }
+    .map_err(|e| CliError::new(format!("sweep: cannot draw the plot: {e}")))?;
     publish(
         &args.out,
         &FILES,
