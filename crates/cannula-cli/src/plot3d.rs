@@ -5,19 +5,22 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use cannula::io::InputError;
 use cannula::study::design::{Design, DesignTask};
 use cannula::SolverOptions;
 
 use crate::error::CliError;
-use crate::plot::{draw_title, Figure, PALETTE};
+use crate::output::reading_length;
+use crate::plot::{draw_title, thinned, Figure, PALETTE};
 
 /// The figure of one design.
 #[derive(Debug, Clone)]
 pub struct DesignFigure {
     title: String,
-    subtitle: String,
+    /// Lines under the title: the stops and the errors, each tube's base rotation.
+    subtitle: Vec<String>,
     /// Backbone segments from the base (mm), each with the number of tubes present.
     segments: Vec<(usize, Vec<[f64; 3]>)>,
     /// Obstacles (centre mm, radius mm).
@@ -71,22 +74,34 @@ impl DesignFigure {
             let s = 0.15 * length;
             [p[0] + v.x * s, p[1] + v.y * s, p[2] + v.z * s]
         });
+        let rotations: Vec<String> = d
+            .names
+            .iter()
+            .zip(&d.rotation)
+            .map(|(n, r)| format!("{n} {:.1}°", r.to_degrees()))
+            .collect();
         Ok(DesignFigure {
             title: format!("cannula design: {}", d.names.join(" + ")),
-            subtitle: format!(
-                "stops at [{}] mm, rotation {:.1}°, tip error {:.3} mm{}",
-                d.extension
-                    .iter()
-                    .map(|e| format!("{:.2}", e * 1e3))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                d.set_rotation.to_degrees(),
-                d.tip_error * 1e3,
-                d.clearance.map_or(String::new(), |c| format!(
-                    ", clearance {:.2} mm",
-                    c.value * 1e3
-                ))
-            ),
+            subtitle: vec![
+                format!(
+                    "stops at [{}] mm (inner first); tip error {}{}",
+                    d.extension
+                        .iter()
+                        .map(|e| format!("{:.2}", e * 1e3))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    reading_length(d.tip_error),
+                    d.clearance.map_or(String::new(), |c| format!(
+                        ", clearance {:.2} mm",
+                        c.value * 1e3
+                    ))
+                ),
+                format!(
+                    "base rotations ψ(0): {} (the set turned by {:.1}°)",
+                    rotations.join(", "),
+                    d.set_rotation.to_degrees()
+                ),
+            ],
             segments,
             spheres: task
                 .obstacles
@@ -136,24 +151,31 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+/// The header's height (px): the title and the subtitle's lines.
+const HEADER: u32 = 96;
+
 impl Figure for DesignFigure {
     fn size(&self) -> (u32, u32) {
-        (900, 860)
+        (900, 900)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (header, body) = root.split_vertically(70);
+        let (header, body) = root.split_vertically(HEADER);
         draw_title(&header, &self.title)?;
-        header
-            .draw_text(
-                &self.subtitle,
-                &("sans-serif", 15).into_font().color(&BLACK),
-                (16, 42),
-            )
-            .map_err(err)?;
+        for (i, line) in self.subtitle.iter().enumerate() {
+            header
+                .draw_text(
+                    line,
+                    &("sans-serif", 15).into_font().color(&BLACK),
+                    (16, 42 + 24 * i as i32),
+                )
+                .map_err(err)?;
+        }
         let (c, h) = self.cube();
         let mut chart = ChartBuilder::on(&body)
             .margin(20)
+            .margin_left(50)
+            .margin_bottom(40)
             .build_cartesian_3d(c[0] - h..c[0] + h, c[2] - h..c[2] + h, c[1] - h..c[1] + h)
             .map_err(err)?;
         chart.with_projection(|mut pb| {
@@ -169,6 +191,35 @@ impl Figure for DesignFigure {
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(err)?;
+        self.draw_scene(&mut chart)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        let project = |p: (f64, f64, f64)| chart.as_coord_spec().translate(&p);
+        axis_labels(&body, ([c[0], c[2], c[1]], h), project)
+    }
+}
+
+/// A chart of the 3-D figure.
+type Chart3d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    plotters::coord::ranged3d::Cartesian3d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+impl DesignFigure {
+    /// The lumen, the obstacles, the backbone, the target, the wanted direction and the base,
+    /// each labelled for the legend.
+    fn draw_scene<DB: DrawingBackend>(&self, chart: &mut Chart3d<'_, DB>) -> Result<(), String> {
         if !self.lumen.is_empty() {
             chart
                 .draw_series(LineSeries::new(
@@ -200,8 +251,10 @@ impl Figure for DesignFigure {
         for (tubes, pts) in &self.segments {
             let color = PALETTE[(tubes - 1) % PALETTE.len()];
             let style = color.stroke_width(1 + 2 * *tubes as u32);
+            let pts: Vec<(f64, f64, f64)> = pts.iter().map(plot_xyz).collect();
+            let pts = thinned(&pts, |p| chart.as_coord_spec().translate(p));
             chart
-                .draw_series(LineSeries::new(pts.iter().map(plot_xyz), style))
+                .draw_series(LineSeries::new(pts, style))
                 .map_err(err)?
                 .label(if *tubes == 1 {
                     "innermost tube alone".to_string()
@@ -240,23 +293,55 @@ impl Figure for DesignFigure {
             .map_err(err)?
             .label("base (s = 0)")
             .legend(|(x, y)| Circle::new((x + 10, y), 4, PALETTE[2].filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
-        let _ = body.draw_text(
-            "axes in mm: x, z (insertion, up), y",
-            &("sans-serif", 12)
-                .into_font()
-                .color(&RGBColor(110, 110, 110)),
-            (16, 770),
-        );
         Ok(())
     }
+}
+
+/// The names of the three axes, each beside the middle of the edge of the cube
+/// (`centre`, `half`-width, plot coordinates) that plotters draws its ticks on — the lowest
+/// on screen of the four edges along x and along the robot's y, the leftmost along the
+/// vertical robot z — and outside it, past the tick labels. `project` maps plot coordinates
+/// to backend pixels.
+fn axis_labels<DB: DrawingBackend>(
+    body: &DrawingArea<DB, Shift>,
+    (centre, half): ([f64; 3], f64),
+    project: impl Fn((f64, f64, f64)) -> (i32, i32),
+) -> Result<(), String> {
+    let (bx, by) = body.get_base_pixel();
+    let mid = project((centre[0], centre[1], centre[2]));
+    let names = ["x (mm)", "z (mm), insertion", "y (mm)"];
+    for (axis, name) in names.iter().enumerate() {
+        // The midpoints of the four edges along `axis`, on screen.
+        let edges = (0..4).map(|k| {
+            let mut p = centre;
+            let others: Vec<usize> = (0..3).filter(|&a| a != axis).collect();
+            p[others[0]] += if k & 1 == 0 { -half } else { half };
+            p[others[1]] += if k & 2 == 0 { -half } else { half };
+            project((p[0], p[1], p[2]))
+        });
+        let edge = if axis == 1 {
+            edges.min_by_key(|q| q.0)
+        } else {
+            edges.max_by_key(|q| q.1)
+        };
+        let Some(q) = edge else { continue };
+        let (dx, dy) = (f64::from(q.0 - mid.0), f64::from(q.1 - mid.1));
+        let n = dx.hypot(dy).max(1.0);
+        let out = if axis == 1 { 62.0 } else { 46.0 };
+        let at = (
+            q.0 - bx + (out * dx / n) as i32,
+            q.1 - by + (out * dy / n) as i32,
+        );
+        let font = ("sans-serif", 15).into_font().color(&BLACK);
+        let style = if axis == 1 {
+            font.transform(FontTransform::Rotate270)
+                .pos(Pos::new(HPos::Center, VPos::Center))
+        } else {
+            font.pos(Pos::new(HPos::Center, VPos::Center))
+        };
+        body.draw_text(name, &style, at).map_err(err)?;
+    }
+    Ok(())
 }
 
 /// Rings of a wire sphere: 5 latitudes and 6 meridians, in plot coordinates.
