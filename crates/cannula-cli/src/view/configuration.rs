@@ -266,7 +266,7 @@ pub fn page<S: Equilibrium>(
     let mut bounds = Bounds::new();
     bounds.extend(&positions);
     bounds.extend(&extras.points);
-    plot.set_layout(scene::layout(&title, &bounds, &tip));
+    plot.set_layout(scene::layout(&bounds, &tip));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
@@ -278,8 +278,10 @@ pub fn page<S: Equilibrium>(
     }
     Ok(Page {
         title: format!("{label}: configuration — cannula view"),
+        heading: title,
         plot,
         layout: Value::Null,
+        panels: None,
         data,
         player: None,
     })

@@ -142,7 +142,7 @@ fn current_shape(top: f64) -> Value {
             "showscale": true,
             "colorbar": {
                 "title": {"text": "d(s) from earlier shapes (mm)", "side": "right"},
-                "x": joints::SCENE_RIGHT, "len": 0.55, "y": 0.35, "thickness": 14,
+                "x": 1.0, "xanchor": "left", "len": 0.6, "y": 0.5, "thickness": 14,
             },
         },
         "hovertemplate": "t = %{meta:.4f}<br>s = %{customdata[0]:.2f} mm<br>x = %{x:.3f} mm<br>\
@@ -379,9 +379,6 @@ pub fn page<S: Equilibrium>(
         add(&mut plot, t);
     }
     let joints = joints::Joints::new(robot, &report.run.configurations, times, deployment);
-    for t in joints.traces() {
-        add(&mut plot, t);
-    }
     let mut animated: Vec<Animated> = vec![
         (
             current_shape(top),
@@ -398,17 +395,24 @@ pub fn page<S: Equilibrium>(
                 .collect(),
         ),
     ];
-    animated.extend(joints.animated());
     animated.extend(extras.animated);
     let mut player = Player {
         times: times.clone(),
-        traces: Vec::new(),
         frames: vec![Vec::new(); times.len()],
+        panel_frames: vec![Vec::new(); times.len()],
+        ..Default::default()
     };
     for (trace, frames) in animated {
         player.traces.push(add(&mut plot, trace));
         for (k, f) in frames.into_iter().enumerate() {
             player.frames[k].push(f);
+        }
+    }
+    let (panels, panel_animated) = joints.panels();
+    for (at, frames) in panel_animated {
+        player.panel_traces.push(at);
+        for (k, f) in frames.into_iter().enumerate() {
+            player.panel_frames[k].push(f);
         }
     }
 
@@ -417,21 +421,13 @@ pub fn page<S: Equilibrium>(
         bounds.extend(&b.position);
     }
     bounds.extend(&extras.points);
-    plot.set_layout(scene::layout(
-        &title(label, report, &extras.title),
-        &bounds,
-        &tip,
-    ));
+    plot.set_layout(scene::layout(&bounds, &tip));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
             .responsive(true),
     );
-    let mut layout = joints.layout();
-    layout["uirevision"] = json!("cannula");
-    // The scene is narrower beside the panels: the camera steps back to keep it whole.
-    let [ex, ey, ez] = scene::eye(&tip, 1.7);
-    layout["scene"]["camera"] = json!({"eye": {"x": ex, "y": ey, "z": ez}});
+    let layout = json!({"uirevision": "cannula"});
     let kind = extras.kind.unwrap_or("deployment");
     let mut data = data(
         label,
@@ -447,8 +443,10 @@ pub fn page<S: Equilibrium>(
     }
     Ok(Page {
         title: format!("{label}: {kind} — cannula view"),
+        heading: title(label, report, &extras.title),
         plot,
         layout,
+        panels: Some(panels),
         data,
         player: Some(player),
     })

@@ -43,40 +43,66 @@ const PLOTLY_JS: &str = include_str!("../../assets/plotly-gl3d-3.3.1.min.js");
 #[cfg(test)]
 const PLOTLY_BANNER: &str = "plotly.js (gl3d - minified) v3.3.1";
 
-/// A page: its title, the figure and the data it states.
+/// A page: its title, the 3-D figure, the panels beside it and the data it states.
 pub struct Page {
     /// The page's title (the browser tab).
     pub title: String,
-    /// The figure.
+    /// The heading above the figure: plotly label text (escaped text with `<br>`, `<i>` and
+    /// `<span style>`), which is also HTML; the page wraps it to the window's width.
+    pub heading: String,
+    /// The 3-D figure (its legend and colour bar beside the scene, no title).
     pub plot: Plot,
     /// Layout keys merged into the figure's layout (those the `plotly` crate's typed layout
-    /// lacks, such as the 3-D scene's domain); `null` for none.
+    /// lacks); `null` for none.
     pub layout: Value,
+    /// The 2-D panels beside the scene (below it in a narrow window), for a deployment.
+    pub panels: Option<Panels>,
     /// The numbers the page shows, unrounded (SI units), embedded as JSON.
     pub data: Value,
     /// The animation, for a deployment.
     pub player: Option<Player>,
 }
 
+/// The 2-D panels of a page: each its own plotly figure in its own element, with one legend
+/// above them all (HTML, so that it wraps instead of being cut).
+pub struct Panels {
+    /// The legend: HTML.
+    pub legend: String,
+    /// The panels: the element's id and the figure (`data`, `layout`) as plotly.js JSON.
+    pub figures: Vec<(String, Value)>,
+}
+
 /// The animation of a deployment: for every step, what changes in each animated trace.
 ///
-/// `frames[k][j]` updates trace `traces[j]` at step k (time `times[k]`): any of `x`, `y`,
-/// `z` (mm), `c` (per-point colour values, also the second column of `customdata`), `L`
-/// (the shape's length, mm: the first column of `customdata` is then the evenly spaced arc
-/// length of each point), `name` and `meta` (read by the trace's hover template).
+/// `frames[k][j]` updates trace `traces[j]` of the 3-D figure at step k (time `times[k]`):
+/// any of `x`, `y`, `z` (mm), `c` (per-point colour values, also the second column of
+/// `customdata`), `L` (the shape's length, mm: the first column of `customdata` is then the
+/// evenly spaced arc length of each point), `name` and `meta` (read by the trace's hover
+/// template). `panel_frames[k][j]` updates trace `panel_traces[j].1` of panel
+/// `panel_traces[j].0` the same way.
 #[derive(Debug, Clone, Default)]
 pub struct Player {
     /// t_k of each frame.
     pub times: Vec<f64>,
-    /// The animated traces (indexes into the figure's data).
+    /// The animated traces of the 3-D figure (indexes into its data).
     pub traces: Vec<usize>,
-    /// Per frame, per animated trace, its update.
+    /// Per frame, per animated trace of the 3-D figure, its update.
     pub frames: Vec<Vec<Value>>,
+    /// The animated traces of the panels: (panel, trace index in that panel's data).
+    pub panel_traces: Vec<(usize, usize)>,
+    /// Per frame, per animated trace of the panels, its update.
+    pub panel_frames: Vec<Vec<Value>>,
 }
 
 impl Player {
     fn json(&self) -> Value {
-        serde_json::json!({"t": self.times, "traces": self.traces, "frames": self.frames})
+        serde_json::json!({
+            "t": self.times,
+            "traces": self.traces,
+            "frames": self.frames,
+            "panel_traces": self.panel_traces,
+            "panel_frames": self.panel_frames,
+        })
     }
 }
 
@@ -117,12 +143,14 @@ fn plotly_js() -> String {
     format!("<script>{PLOTLY_JS}</script>")
 }
 
-/// The script that draws the figure once the page has loaded, and plays a deployment.
+/// The script that draws the figures once the page has loaded, and plays a deployment.
 ///
 /// It records the outcome on `<body>` for scripts and tests: `data-cannula="drawn"`, the
 /// number of frames of the animation (`data-cannula-frames`) and the step shown
 /// (`data-cannula-step`, 1-based), or `data-cannula-error`. A page opened with `#step=K`
 /// shows step K first. `window.cannulaShow(k)` shows frame k (0-based) and returns a promise.
+/// Every figure is drawn with plotly.js' `responsive` option and no fixed size: it fills its
+/// element, which the page's style sizes to the window.
 const DRAW: &str = r#"
 function cannulaError(message) {
   document.body.setAttribute("data-cannula-error", String(message));
@@ -130,9 +158,12 @@ function cannulaError(message) {
 }
 window.addEventListener("error", function (e) { cannulaError(e.message); });
 const figure = JSON.parse(document.getElementById("cannula-figure").textContent);
+const panelsNode = document.getElementById("cannula-panel-figures");
+const panels = panelsNode ? JSON.parse(panelsNode.textContent) : [];
 const playerNode = document.getElementById("cannula-frames");
 const player = playerNode ? JSON.parse(playerNode.textContent) : null;
 const gd = document.getElementById("plot");
+const panelDivs = panels.map(function (p) { return document.getElementById(p.id); });
 function updated(trace, f) {
   const t = Object.assign({}, trace);
   if (f.x) t.x = f.x;
@@ -153,8 +184,11 @@ let current = -1, busy = false, pending = null, playing = false;
 const slider = document.getElementById("cannula-slider");
 const label = document.getElementById("cannula-t");
 const play = document.getElementById("cannula-play");
-function apply(data, k) {
+function apply(data, panelData, k) {
   player.traces.forEach(function (idx, j) { data[idx] = updated(data[idx], player.frames[k][j]); });
+  player.panel_traces.forEach(function (pt, j) {
+    panelData[pt[0]][pt[1]] = updated(panelData[pt[0]][pt[1]], player.panel_frames[k][j]);
+  });
 }
 function mark(k) {
   current = k;
@@ -164,9 +198,14 @@ function mark(k) {
 }
 function show(k) {
   const data = gd.data.slice();
-  apply(data, k);
+  const panelData = panelDivs.map(function (d) { return d.data.slice(); });
+  apply(data, panelData, k);
   mark(k);
-  return Plotly.react(gd, data, Object.assign({}, gd.layout, { datarevision: k }));
+  const drawn = [Plotly.react(gd, data, Object.assign({}, gd.layout, { datarevision: k }))];
+  panelDivs.forEach(function (d, i) {
+    drawn.push(Plotly.react(d, panelData[i], Object.assign({}, d.layout, { datarevision: k })));
+  });
+  return Promise.all(drawn);
 }
 window.cannulaShow = show;
 function request(k) {
@@ -188,7 +227,7 @@ function start() {
   let k = player ? player.t.length - 1 : 0;
   if (player && hash) k = Math.min(Math.max(parseInt(hash[1], 10) - 1, 0), player.t.length - 1);
   if (player) {
-    apply(figure.data, k);
+    apply(figure.data, panels.map(function (p) { return p.data; }), k);
     slider.max = String(player.t.length - 1);
     slider.addEventListener("input", function () { stop(); request(parseInt(slider.value, 10)); });
     play.addEventListener("click", function () {
@@ -199,7 +238,11 @@ function start() {
     });
     mark(k);
   }
-  return Plotly.newPlot(gd, figure.data, figure.layout, figure.config);
+  const drawn = [Plotly.newPlot(gd, figure.data, figure.layout, figure.config)];
+  panels.forEach(function (p, i) {
+    drawn.push(Plotly.newPlot(panelDivs[i], p.data, p.layout, p.config || figure.config));
+  });
+  return Promise.all(drawn);
 }
 start().then(function () {
   document.body.setAttribute("data-cannula-frames", String(player ? player.t.length : 0));
@@ -222,27 +265,78 @@ const CONTROLS: &str = "<div id=\"cannula-controls\"><button id=\"cannula-play\"
      type=\"button\">\u{25b6} play</button><input id=\"cannula-slider\" type=\"range\" min=\"0\" \
      max=\"0\" step=\"1\" value=\"0\" aria-label=\"time step\"><span id=\"cannula-t\"></span></div>\n";
 
+/// The page's style (`{WIDE}` stands for [`WIDE`]). The body is a column filling the window: the heading (wrapped to the
+/// width), the figures, the player. The figures are a grid: the 3-D scene alone, or with the
+/// panels — beside it, in a column of their own, from [`WIDE`] px wide; below it, side by
+/// side, in narrower windows. Rows and columns have minimum sizes, so that a small window
+/// scrolls rather than squeezing a figure.
+const STYLE: &str = "html, body { margin: 0; font-family: sans-serif; color: #222; } \
+body { display: flex; flex-direction: column; height: 100vh; } \
+#cannula-title { flex: none; margin: 0; padding: 10px 16px 6px; font-size: 16px; \
+font-weight: normal; line-height: 1.4; overflow-wrap: anywhere; } \
+#cannula-main { flex: 1 1 auto; min-height: 420px; display: grid; \
+grid-template-columns: minmax(0, 1fr); grid-template-rows: minmax(420px, 1fr); } \
+#cannula-main.with-panels { min-height: 700px; \
+grid-template-rows: minmax(420px, 3fr) minmax(280px, 2fr); } \
+#plot { min-width: 0; min-height: 0; } \
+#cannula-panels { min-width: 0; min-height: 0; display: grid; gap: 0 16px; padding: 0 12px; \
+grid-template-columns: minmax(0, 1fr) minmax(0, 1fr); grid-template-rows: auto minmax(0, 1fr); } \
+#cannula-tubes { grid-column: 1 / -1; font-size: 13px; line-height: 1.6; padding: 4px 0; \
+overflow-wrap: anywhere; } \
+#cannula-tubes .tube { white-space: nowrap; margin-right: 14px; } \
+#cannula-tubes svg { vertical-align: middle; margin-right: 4px; } \
+.cannula-panel { min-width: 0; min-height: 0; } \
+@media (min-width: {WIDE}px) { \
+#cannula-main.with-panels { min-height: 480px; \
+grid-template-columns: minmax(0, 1fr) clamp(340px, 27vw, 560px); \
+grid-template-rows: minmax(480px, 1fr); } \
+#cannula-panels { grid-template-columns: minmax(0, 1fr); \
+grid-template-rows: auto minmax(0, 1fr) minmax(0, 1fr); padding: 8px 12px 0 0; } } \
+#cannula-controls { flex: none; display: flex; align-items: center; gap: 12px; height: 44px; \
+padding: 0 12px; box-sizing: border-box; } \
+#cannula-slider { flex: 1; min-width: 0; } \
+#cannula-t { min-width: 16em; font-variant-numeric: tabular-nums; }";
+
+/// The window width (px) from which the panels are beside the scene rather than below it.
+pub const WIDE: u32 = 1200;
+
+/// The page's figures: the 3-D scene's element, and the panels' legend and elements.
+fn figures_html(page: &Page) -> String {
+    let Some(panels) = &page.panels else {
+        return "<main id=\"cannula-main\"><div id=\"plot\"></div></main>\n".to_owned();
+    };
+    let mut out = String::from(
+        "<main id=\"cannula-main\" class=\"with-panels\"><div id=\"plot\"></div>\
+         <aside id=\"cannula-panels\">",
+    );
+    out.push_str(&format!(
+        "<div id=\"cannula-tubes\">{}</div>",
+        panels.legend
+    ));
+    for (id, _) in &panels.figures {
+        out.push_str(&format!(
+            "<div id=\"{}\" class=\"cannula-panel\"></div>",
+            escape_html(id)
+        ));
+    }
+    out.push_str("</aside></main>\n");
+    out
+}
+
 /// The whole HTML document.
 pub fn html(page: &Page) -> String {
     let mut out = String::with_capacity(5 << 20);
     out.push_str("<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     out.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
     out.push_str(&format!("<title>{}</title>\n", escape_html(&page.title)));
-    let plot_height = if page.player.is_some() {
-        "calc(100vh - 44px)"
-    } else {
-        "100vh"
-    };
     out.push_str(&format!(
-        "<style>html, body {{ margin: 0; height: 100%; font-family: sans-serif; }} \
-         #plot {{ width: 100vw; height: {plot_height}; }} \
-         #cannula-controls {{ display: flex; align-items: center; gap: 12px; height: 44px; \
-         padding: 0 12px; box-sizing: border-box; }} \
-         #cannula-slider {{ flex: 1; }} #cannula-t {{ min-width: 16em; font-variant-numeric: \
-         tabular-nums; }}</style>\n"
+        "<style>{}</style>\n",
+        STYLE.replace("{WIDE}", &WIDE.to_string())
     ));
     out.push_str(&plotly_js());
-    out.push_str("\n</head>\n<body>\n<div id=\"plot\"></div>\n");
+    out.push_str("\n</head>\n<body>\n");
+    out.push_str(&format!("<h1 id=\"cannula-title\">{}</h1>\n", page.heading));
+    out.push_str(&figures_html(page));
     if page.player.is_some() {
         out.push_str(CONTROLS);
     }
@@ -254,6 +348,21 @@ pub fn html(page: &Page) -> String {
         "<script type=\"application/json\" id=\"cannula-figure\">{}</script>\n",
         script_json(&figure_json(page))
     ));
+    if let Some(panels) = &page.panels {
+        let figures: Vec<Value> = panels
+            .figures
+            .iter()
+            .map(|(id, f)| {
+                let mut f = f.clone();
+                f["id"] = Value::String(id.clone());
+                f
+            })
+            .collect();
+        out.push_str(&format!(
+            "<script type=\"application/json\" id=\"cannula-panel-figures\">{}</script>\n",
+            script_json(&Value::Array(figures))
+        ));
+    }
     if let Some(player) = &page.player {
         out.push_str(&format!(
             "<script type=\"application/json\" id=\"cannula-frames\">{}</script>\n",

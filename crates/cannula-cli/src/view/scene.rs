@@ -2,7 +2,7 @@
 //! points in drawing units and the colours.
 
 use nalgebra::Vector3;
-use plotly::common::Title;
+use plotly::common::{Anchor, Title};
 use plotly::layout::{
     AspectMode, AspectRatio, Axis, Camera, CameraCenter, Eye, Layout, LayoutScene, Legend, Margin,
     Up,
@@ -96,10 +96,16 @@ impl Bounds {
     }
 }
 
+/// The camera's horizontal distance from the scene's centre (in units of the scene's box,
+/// whose longest side is 1): far enough that the box and its axes' labels fit the height of
+/// the scene, whatever the window's width (plotly.js' perspective has a fixed vertical field
+/// of view).
+const EYE_DISTANCE: f64 = 1.75;
+
 /// A camera looking at the robot from the side across its plane of bending (so the bend is
 /// seen in profile), slightly from above, z up. `tip` is the final tip position.
 pub fn camera(tip: &Vector3<f64>) -> Camera {
-    let [x, y, z] = eye(tip, 1.3);
+    let [x, y, z] = eye(tip, EYE_DISTANCE);
     Camera::new()
         .eye(Eye::new().x(x).y(y).z(z))
         .up(Up::new().x(0.0).y(0.0).z(1.0))
@@ -108,7 +114,7 @@ pub fn camera(tip: &Vector3<f64>) -> Camera {
 
 /// The camera's eye of [`camera`] at horizontal distance `distance` (in units of the scene's
 /// box): across the bend's plane, 0.3 above.
-pub fn eye(tip: &Vector3<f64>, distance: f64) -> [f64; 3] {
+fn eye(tip: &Vector3<f64>, distance: f64) -> [f64; 3] {
     let lateral = Vector3::new(tip.x, tip.y, 0.0);
     let (ex, ey) = if lateral.norm() > 1e-9 {
         // Perpendicular to the direction of the bend in the xy-plane.
@@ -130,19 +136,23 @@ fn axis(name: &str, range: [f64; 2]) -> Axis {
         .zero_line(true)
 }
 
-/// The layout of a page: title, legend, equal scales in millimetres over `bounds`, the
-/// camera.
-pub fn layout(title: &str, bounds: &Bounds, tip: &Vector3<f64>) -> Layout {
+/// The layout of a page's 3-D figure: the legend left of the scene and the colour bar right
+/// of it (both outside the plotting area, so that plotly.js widens the margins to hold them
+/// whole instead of drawing them over the scene or cutting them), equal scales in
+/// millimetres over `bounds`, the camera. The title is the page's heading, not the figure's.
+pub fn layout(bounds: &Bounds, tip: &Vector3<f64>) -> Layout {
     let (ranges, ratio) = bounds.ranges();
     Layout::new()
-        .title(Title::with_text(title).x(0.02))
+        .auto_size(true)
         .legend(
             Legend::new()
-                .x(0.0)
-                .y(0.9)
-                .font(plotly::common::Font::new().size(11)),
+                .x(-0.01)
+                .x_anchor(Anchor::Right)
+                .y(1.0)
+                .y_anchor(Anchor::Top)
+                .font(plotly::common::Font::new().size(12)),
         )
-        .margin(Margin::new().left(0).right(0).top(130).bottom(30))
+        .margin(Margin::new().left(4).right(4).top(8).bottom(8))
         .scene(
             LayoutScene::new()
                 .aspect_mode(AspectMode::Manual)
