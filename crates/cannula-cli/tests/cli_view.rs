@@ -7,6 +7,7 @@
 
 mod common;
 
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -50,6 +51,26 @@ fn data(html: &str) -> Value {
 
 fn figure(html: &str) -> Value {
     serde_json::from_str(script(html, "cannula-figure")).expect("figure JSON")
+}
+
+/// The page's heading (above the figures, HTML that wraps to the window): the text of its
+/// `<h1 id="cannula-title">`, and the 3-D figure has no title of its own.
+fn heading(html: &str) -> &str {
+    let open = "<h1 id=\"cannula-title\">";
+    let start = html.find(open).expect("a heading") + open.len();
+    let len = html[start..].find("</h1>").expect("closed");
+    assert!(
+        figure(html)["layout"].get("title").is_none(),
+        "the figure has a title of its own"
+    );
+    &html[start..start + len]
+}
+
+/// The page's 2-D panels (a deployment's joints): each `{id, data, layout, config}`.
+fn panels(html: &str) -> Vec<Value> {
+    let v: Value =
+        serde_json::from_str(script(html, "cannula-panel-figures")).expect("panels JSON");
+    v.as_array().expect("a list of panels").clone()
 }
 
 /// The page's animation: `t`, `traces` (the animated traces' indexes) and `frames`.
@@ -167,6 +188,21 @@ fn assert_frames(html: &str, steps: usize, drawn: usize) {
         assert_eq!(f[0]["x"].as_array().unwrap().len(), drawn);
         assert_eq!(f[1]["x"].as_array().unwrap().len(), 1, "the tip");
     }
+    // The joint panels' markers: one update per step and animated panel trace, each trace a
+    // panel's "current step" markers.
+    let panel_traces = p["panel_traces"].as_array().expect("panel traces");
+    let panel_frames = p["panel_frames"].as_array().expect("panel frames");
+    assert_eq!(panel_frames.len(), steps, "one panel frame per step");
+    let figures = panels(html);
+    assert_eq!(panel_traces.len(), figures.len(), "a marker per panel");
+    for pt in panel_traces {
+        let at = numbers(pt);
+        let trace = &figures[at[0] as usize]["data"][at[1] as usize];
+        assert_eq!(trace["name"], "current step", "{pt}");
+    }
+    for f in panel_frames {
+        assert_eq!(f.as_array().unwrap().len(), panel_traces.len());
+    }
     // No plotly.js animation frames: the page's player redraws the animated traces.
     assert!(fig
         .get("frames")
@@ -255,7 +291,7 @@ fn a_deployment_page_states_the_numbers_of_ftl_and_solve() {
     let dmax = numbers(&last["deviation"]).into_iter().fold(0.0, f64::max);
     assert!(dmax > 1e-3 && top >= dmax * 1e3 * 0.999, "{top} {dmax}");
     // The title states E and the verdict.
-    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    let title = heading(&html);
     assert!(
         title.contains("E = 2.") && title.contains("exact follow-the-leader"),
         "{title}"
@@ -599,9 +635,10 @@ fn reproduce_writes_and_links_its_pages() {
     }
 }
 
-/// Runs Chromium headless on `page` with `args`, no network (a dead proxy for every host),
-/// a fresh profile, for at most two minutes; returns (stdout, stderr).
-fn chromium(page: &Path, fragment: &str, args: &[&str]) -> (String, String) {
+/// Runs Chromium headless on `page` in a window of `window` (width, height) CSS pixels with
+/// `args`, no network (a dead proxy for every host), a fresh profile, for at most two
+/// minutes; returns (stdout, stderr).
+fn chromium(page: &Path, fragment: &str, window: (u32, u32), args: &[&str]) -> (String, String) {
     let profile = tmp();
     let mut child = Command::new(browser())
         .args([
@@ -615,7 +652,7 @@ fn chromium(page: &Path, fragment: &str, args: &[&str]) -> (String, String) {
             "--disable-sync",
             "--enable-unsafe-swiftshader",
             "--use-angle=swiftshader",
-            "--window-size=1400,900",
+            "--hide-scrollbars",
             "--virtual-time-budget=20000",
             "--proxy-server=127.0.0.1:9",
             "--proxy-bypass-list=<-loopback>",
@@ -623,6 +660,7 @@ fn chromium(page: &Path, fragment: &str, args: &[&str]) -> (String, String) {
             "--v=0",
         ])
         .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("--window-size={},{}", window.0, window.1))
         .args(args)
         .arg(format!("file://{}{fragment}", page.display()))
         .stdout(Stdio::piped())
@@ -673,11 +711,12 @@ fn console_errors(stderr: &str) -> Vec<String> {
         .collect()
 }
 
-/// Saturated pixels (the robot's colours, not the grey grid or black text) in the middle of
-/// the screenshot, away from the title, the legend, the colour bar and the slider.
-fn coloured_pixels_in_the_scene(png: &Path, scene: (u32, u32)) -> (usize, f64) {
+/// Saturated pixels (the robot's colours, not the grey grid or black text) of the screenshot
+/// inside `scene` (the 3-D scene's box, CSS px = screenshot px), and the variance of the
+/// whole screenshot's brightness; asserts that the screenshot is `window` large.
+fn coloured_pixels_in_the_scene(png: &Path, window: (u32, u32), scene: &Rect) -> (usize, f64) {
     let img = image::open(png).expect("decode the screenshot").to_rgb8();
-    let (w, h) = img.dimensions();
+    assert_eq!(img.dimensions(), window, "the screenshot is the window");
     let mut coloured = 0;
     let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
     for (x, y, p) in img.enumerate_pixels() {
@@ -685,8 +724,8 @@ fn coloured_pixels_in_the_scene(png: &Path, scene: (u32, u32)) -> (usize, f64) {
         sum += v;
         sum2 += v * v;
         n += 1.0;
-        let inside =
-            x > w * scene.0 / 100 && x < w * scene.1 / 100 && y > h * 14 / 100 && y < h * 78 / 100;
+        let (x, y) = (x as f64 + 0.5, y as f64 + 0.5);
+        let inside = x > scene.left && x < scene.right && y > scene.top && y < scene.bottom;
         let spread = p.0.iter().max().unwrap() - p.0.iter().min().unwrap();
         if inside && spread > 60 {
             coloured += 1;
@@ -694,6 +733,221 @@ fn coloured_pixels_in_the_scene(png: &Path, scene: (u32, u32)) -> (usize, f64) {
     }
     let mean = sum / n;
     (coloured, sum2 / n - mean * mean)
+}
+
+/// A box on the page (CSS px, from the viewport's top left), as getBoundingClientRect gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rect {
+    left: f64,
+    top: f64,
+    right: f64,
+    bottom: f64,
+}
+
+impl Rect {
+    fn of(v: &Value) -> Rect {
+        let n = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("no {k} in {v}"));
+        Rect {
+            left: n("left"),
+            top: n("top"),
+            right: n("right"),
+            bottom: n("bottom"),
+        }
+    }
+
+    fn width(&self) -> f64 {
+        self.right - self.left
+    }
+
+    /// Whether `self` lies within `outer`, to half a pixel (boxes are fractional).
+    fn inside(&self, outer: &Rect) -> bool {
+        self.left >= outer.left - 0.5
+            && self.right <= outer.right + 0.5
+            && self.top >= outer.top - 0.5
+            && self.bottom <= outer.bottom + 0.5
+    }
+}
+
+/// The script the layout check adds to a copy of a page. Once the page has drawn (or failed),
+/// it writes into `<pre id="cannula-layout">` the window's size, the document's width and
+/// the boxes (getBoundingClientRect) of the page's parts: the heading, the 3-D figure's
+/// element, its scene, its legend (the legend's box and each entry) and its colour bar, the
+/// tubes' legend and each of its entries, each panel with its axis titles and tick labels,
+/// the player's controls and the time shown.
+const MEASURE: &str = r##"<script>
+(function () {
+  function box(e) {
+    const r = e.getBoundingClientRect();
+    return { left: r.left, top: r.top, right: r.right, bottom: r.bottom };
+  }
+  function all(selector) { return Array.prototype.map.call(document.querySelectorAll(selector), box); }
+  function one(selector) { const e = document.querySelector(selector); return e ? box(e) : null; }
+  function report() {
+    const b = document.body;
+    if (!b.hasAttribute("data-cannula") && !b.hasAttribute("data-cannula-error")) {
+      setTimeout(report, 50);
+      return;
+    }
+    const title = document.getElementById("cannula-title");
+    const out = {
+      window: [window.innerWidth, window.innerHeight],
+      document_width: document.documentElement.scrollWidth,
+      title: box(title),
+      title_overflow: title.scrollWidth - title.clientWidth,
+      plot: one("#plot"),
+      scene: one("#plot #scene"),
+      legend: one("#plot .legend .bg"),
+      legend_entries: all("#plot .legend .traces"),
+      colorbar: one("#plot .colorbar"),
+      tubes: one("#cannula-tubes"),
+      tube_entries: all("#cannula-tubes .tube"),
+      panels: Array.prototype.map.call(document.querySelectorAll(".cannula-panel"), function (p) {
+        return {
+          box: box(p),
+          texts: all("#" + p.id + " .g-xtitle, #" + p.id + " .g-ytitle, #" + p.id + " .xtick text, #" + p.id + " .ytick text"),
+        };
+      }),
+      controls: one("#cannula-controls"),
+      time: one("#cannula-t"),
+    };
+    const pre = document.createElement("pre");
+    pre.id = "cannula-layout";
+    pre.textContent = JSON.stringify(out);
+    document.body.appendChild(pre);
+  }
+  window.addEventListener("load", function () { setTimeout(report, 0); });
+})();
+</script>
+"##;
+
+/// The boxes [`MEASURE`] reports for `page` in a `window`, from Chromium's dump of the DOM.
+fn layout_report(page: &Path, fragment: &str, window: (u32, u32)) -> Value {
+    let html = std::fs::read_to_string(page).unwrap();
+    let at = html.rfind("</body>").expect("a body");
+    let measured = page.with_extension("measured.html");
+    std::fs::write(
+        &measured,
+        format!("{}{MEASURE}{}", &html[..at], &html[at..]),
+    )
+    .unwrap();
+    let (dom, log) = chromium(&measured, fragment, window, &["--dump-dom"]);
+    std::fs::remove_file(&measured).unwrap();
+    assert!(console_errors(&log).is_empty(), "{log}");
+    let open = "<pre id=\"cannula-layout\">";
+    let start = dom
+        .find(open)
+        .unwrap_or_else(|| panic!("{}: no layout report", page.display()))
+        + open.len();
+    let len = dom[start..].find("</pre>").unwrap();
+    serde_json::from_str(&dom[start..start + len].replace("&amp;", "&")).expect("report JSON")
+}
+
+/// Nothing of the page's text is cut in a `window`, and its parts are where they belong:
+/// every text box (the heading, the 3-D legend's entries, the colour bar, the tubes' legend
+/// and its entries, the panels' axis titles and tick labels, the time shown) inside the
+/// window; the 3-D legend's entries inside its box (not scrolled away) and, with the colour
+/// bar, inside the figure's element and beside the scene, not over it; the panels' texts
+/// inside their panels; the page no wider than the window. On a wide window the scene is at
+/// least half the window wide and the panels are beside it; on a narrow one below it.
+/// Returns the scene's box.
+fn assert_layout(name: &str, r: &Value, window: (u32, u32), wide: bool) -> Rect {
+    let w = numbers(&r["window"]);
+    assert_eq!(w[0], window.0 as f64, "{name}: the window's width");
+    assert!(w[1] >= 600.0, "{name}: a window {w:?} too short to judge");
+    let view = Rect {
+        left: 0.0,
+        top: 0.0,
+        right: w[0],
+        bottom: w[1],
+    };
+    let at = format!("{name} at {} px", window.0);
+    assert!(
+        r["document_width"].as_f64().unwrap() <= w[0],
+        "{at}: wider than the window"
+    );
+    assert!(
+        r["title_overflow"].as_f64().unwrap() <= 0.0,
+        "{at}: the heading overflows"
+    );
+    let plot = Rect::of(&r["plot"]);
+    let scene = Rect::of(&r["scene"]);
+    let mut texts = vec![("heading", Rect::of(&r["title"]))];
+    let legend = Rect::of(&r["legend"]);
+    let entries = r["legend_entries"].as_array().unwrap();
+    assert!(!entries.is_empty(), "{at}: no legend");
+    for e in entries {
+        let e = Rect::of(e);
+        assert!(
+            e.inside(&legend),
+            "{at}: a legend entry {e:?} outside the legend {legend:?}"
+        );
+        texts.push(("a legend entry", e));
+    }
+    assert!(
+        legend.inside(&plot),
+        "{at}: the legend {legend:?} is cut ({plot:?})"
+    );
+    assert!(
+        legend.right <= scene.left + 0.5,
+        "{at}: the legend is over the scene"
+    );
+    if !r["colorbar"].is_null() {
+        let c = Rect::of(&r["colorbar"]);
+        assert!(
+            c.inside(&plot),
+            "{at}: the colour bar {c:?} is cut ({plot:?})"
+        );
+        assert!(
+            c.left >= scene.right - 0.5,
+            "{at}: the colour bar is over the scene"
+        );
+        texts.push(("the colour bar", c));
+    }
+    if !r["tubes"].is_null() {
+        texts.push(("the tubes' legend", Rect::of(&r["tubes"])));
+        let tubes = r["tube_entries"].as_array().unwrap();
+        assert!(!tubes.is_empty(), "{at}: no tube in the tubes' legend");
+        for t in tubes {
+            texts.push(("a tube's name", Rect::of(t)));
+        }
+        let panels = r["panels"].as_array().unwrap();
+        assert_eq!(panels.len(), 2, "{at}");
+        for p in panels {
+            let b = Rect::of(&p["box"]);
+            if wide {
+                assert!(
+                    b.left >= plot.right - 0.5,
+                    "{at}: a panel {b:?} not beside {plot:?}"
+                );
+            } else {
+                assert!(
+                    b.top >= plot.bottom - 0.5,
+                    "{at}: a panel {b:?} not below {plot:?}"
+                );
+            }
+            let inner = p["texts"].as_array().unwrap();
+            assert!(inner.len() > 4, "{at}: a panel without its axes' labels");
+            for t in inner {
+                let t = Rect::of(t);
+                assert!(t.inside(&b), "{at}: a panel's label {t:?} is cut ({b:?})");
+                texts.push(("a panel's label", t));
+            }
+        }
+    }
+    if !r["time"].is_null() {
+        texts.push(("the time shown", Rect::of(&r["time"])));
+    }
+    for (what, t) in &texts {
+        assert!(t.inside(&view), "{at}: {what} {t:?} is outside the window");
+    }
+    if wide {
+        assert!(
+            scene.width() >= 0.5 * w[0],
+            "{at}: the scene is {} px wide",
+            scene.width()
+        );
+    }
+    scene
 }
 
 /// The browser the tests drive: `CANNULA_CHROMIUM`, or `chromium` (Debian's package).
@@ -747,14 +1001,18 @@ fn headless_chromium_draws_the_pages() {
     // A loaded deployment (joint panels, arrows), opened on its 6th step.
     let loaded = dir.path().join("loaded.html");
     view(&loaded_pair(dir.path(), true), &loaded, &[]);
-    // (page, URL fragment, frames, step shown, the scene's columns in % of the width)
+    // Three tubes, whose names fill the tubes' legend.
+    let three = dir.path().join("three.html");
+    view(&example("nitinol-three-tube.toml"), &three, &[]);
+    // (page, URL fragment, frames, step shown)
     let pages = [
-        (&deployment, "", Some(24), Some(24), (18, 60)),
-        (&loaded, "#step=6", Some(24), Some(6), (18, 60)),
-        (&shape, "", None, None, (30, 84)),
+        (&deployment, "", Some(24), Some(24)),
+        (&loaded, "#step=6", Some(24), Some(6)),
+        (&three, "", Some(150), Some(150)),
+        (&shape, "", None, None),
     ];
-    for (page, fragment, frames, step, scene) in pages {
-        let (dom, log) = chromium(page, fragment, &["--dump-dom"]);
+    for (page, fragment, frames, step) in pages {
+        let (dom, log) = chromium(page, fragment, (1400, 900), &["--dump-dom"]);
         let errors = console_errors(&log);
         assert!(
             errors.is_empty(),
@@ -778,26 +1036,39 @@ fn headless_chromium_draws_the_pages() {
                 "{body}"
             );
             // The time shown beside the slider is that step's.
-            assert!(dom.contains(&format!("(step {k} of 24)")), "no time label");
+            let n = frames.unwrap();
+            assert!(dom.contains(&format!("(step {k} of {n})")), "no time label");
         }
         // plotly drew a WebGL scene.
         assert!(dom.contains("gl-container"), "no 3-D scene in the DOM");
 
-        let png = dir.path().join("shot.png");
-        let (_, log) = chromium(
-            page,
-            fragment,
-            &[&format!("--screenshot={}", png.display())],
-        );
-        assert!(console_errors(&log).is_empty(), "{log}");
-        let (coloured, variance) = coloured_pixels_in_the_scene(&png, scene);
-        assert!(variance > 100.0, "{}: blank screenshot", page.display());
-        assert!(
-            coloured > 200,
-            "{}: no robot drawn ({coloured} coloured pixels)",
-            page.display()
-        );
-        std::fs::remove_file(&png).unwrap();
+        // A narrow and a wide window: nothing cut, the panels below or beside the scene;
+        // the screenshot shows the robot in the scene's box.
+        let name = page.file_name().unwrap().to_string_lossy().into_owned();
+        for (window, wide) in [((1000, 900), false), ((1920, 1080), true)] {
+            let report = layout_report(page, fragment, window);
+            let scene = assert_layout(&name, &report, window, wide);
+            // Chromium's window of this size shows a shorter page when it dumps the DOM than
+            // when it takes a screenshot (whose page is the window): the screenshot is taken
+            // of a window as tall as the page measured, so that it shows the same layout.
+            let window = (window.0, numbers(&report["window"])[1] as u32);
+            let png = dir.path().join(format!("{name}-{}.png", window.0));
+            let (_, log) = chromium(
+                page,
+                fragment,
+                window,
+                &[&format!("--screenshot={}", png.display())],
+            );
+            assert!(console_errors(&log).is_empty(), "{log}");
+            let (coloured, variance) = coloured_pixels_in_the_scene(&png, window, &scene);
+            assert!(variance > 100.0, "{name}: blank screenshot");
+            assert!(
+                coloured > 200,
+                "{name} at {} px: no robot drawn ({coloured} coloured pixels)",
+                window.0
+            );
+            std::fs::remove_file(&png).unwrap();
+        }
     }
 }
 
@@ -858,29 +1129,68 @@ fn a_deployment_page_has_the_joints_against_t() {
         let r = numbers(&page["joints"]["rotation"][i]);
         assert!(r.iter().all(|&a| a == [0.0, rot][i]));
     }
-    // Two panels beside the scene, which is narrowed to make room for them.
+    // Two panels, each a figure in its own element under the tubes' legend (the browser test
+    // checks that they are beside the scene in a wide window and below it in a narrow one);
+    // the 3-D figure has no 2-D axes or traces.
     let fig = figure(&html);
-    let layout = &fig["layout"];
-    assert!(
-        layout["xaxis"]["domain"][0].as_f64().unwrap()
-            > layout["scene"]["domain"]["x"][1].as_f64().unwrap()
-    );
-    assert!(layout["yaxis2"]["title"]["text"]
-        .as_str()
-        .unwrap()
-        .contains("rotation"));
-    let p = player(&html);
-    // The current step's markers on both panels: at the last step, the extensions in mm.
-    let last = &p["frames"][23];
-    let marks: Vec<&Value> = last
+    assert!(fig["layout"].get("xaxis").is_none() && fig["layout"].get("xaxis2").is_none());
+    assert!(fig["data"]
         .as_array()
         .unwrap()
         .iter()
-        .filter(|f| f.get("z").is_none())
-        .collect();
-    assert_eq!(marks.len(), 2);
-    assert_eq!(numbers(&marks[0]["y"]), vec![100.0, 100.0]);
-    assert_eq!(numbers(&marks[0]["x"]), vec![1.0, 1.0]);
+        .all(|t| t["type"] != "scatter"));
+    let figures = panels(&html);
+    let ids: Vec<&str> = figures.iter().map(|f| f["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["cannula-extension", "cannula-rotation"]);
+    let aside = &html[html
+        .find("<aside id=\"cannula-panels\">")
+        .expect("the panels")..];
+    let aside = &aside[..aside.find("</aside>").unwrap()];
+    for id in &ids {
+        assert!(aside.contains(&format!("<div id=\"{id}\" class=\"cannula-panel\">")));
+    }
+    let legend = &aside[aside.find("<div id=\"cannula-tubes\">").expect("a legend")..];
+    assert!(legend.contains("tube 1 (inner)") && legend.contains("tube 2 (outer)"));
+    assert_eq!(
+        figures[0]["layout"]["yaxis"]["title"]["text"],
+        "extension (mm)"
+    );
+    assert!(figures[1]["layout"]["yaxis"]["title"]["text"]
+        .as_str()
+        .unwrap()
+        .contains("rotation"));
+    // The curves: one per tube, its joint values (mm, degrees). Both tubes advance together,
+    // so their extension curves coincide: tube 2's is drawn over tube 1's, narrower and
+    // dashed, and each shows.
+    for (panel, key, scale) in [(0, "extension", 1e3), (1, "rotation", 180.0 / PI)] {
+        let data = figures[panel]["data"].as_array().unwrap();
+        for i in 0..2 {
+            let y = numbers(&data[i]["y"]);
+            let want = numbers(&page["joints"][key][i]);
+            assert_eq!(y.len(), want.len());
+            for (a, b) in y.iter().zip(&want) {
+                assert!((a - b * scale).abs() <= 5e-7, "{key}: {a} vs {b}");
+            }
+        }
+        let (a, b) = (&data[0]["line"], &data[1]["line"]);
+        assert!(b["width"].as_f64().unwrap() < a["width"].as_f64().unwrap());
+        assert_eq!(
+            (a["dash"].as_str(), b["dash"].as_str()),
+            (Some("solid"), Some("dash"))
+        );
+    }
+    let p = player(&html);
+    // The current step's markers on both panels: at the last step, the extensions in mm and
+    // the rotations in degrees.
+    let last = p["panel_frames"][23].as_array().unwrap();
+    assert_eq!(last.len(), 2);
+    assert_eq!(numbers(&last[0]["y"]), vec![100.0, 100.0]);
+    assert_eq!(numbers(&last[0]["x"]), vec![1.0, 1.0]);
+    assert_eq!(numbers(&last[1]["y"]), vec![0.0, 160.0]);
+    // The scene's frames hold no joint markers: every update is of a 3-D trace.
+    for f in p["frames"][23].as_array().unwrap() {
+        assert!(f.get("z").is_some(), "{f}");
+    }
 }
 
 /// A design task: the example's, with a lumen around the straight line to the target wide
@@ -973,7 +1283,7 @@ fn a_design_task_page_shows_the_best_design_with_the_numbers_of_design() {
     assert_eq!(numbers(&target_traces[0]["x"]), vec![30.0]);
     let finals = named("final shape");
     assert!(!finals.is_empty() && finals.iter().all(|t| t["type"] == "mesh3d"));
-    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    let title = heading(&html);
     assert!(title.contains("design 1 of 2"), "{title}");
 }
 
@@ -1014,10 +1324,7 @@ fn an_optimize_page_states_the_numbers_of_optimize() {
     assert_eq!(page["steps"], 40);
     assert_frames(&html, 40, 101);
     assert_joints(&page, &opt["deployment"]["waypoints"]);
-    let title = figure(&html)["layout"]["title"]["text"]
-        .as_str()
-        .unwrap()
-        .to_owned();
+    let title = heading(&html);
     assert!(
         title.contains("baselines: all together (Fig. 4) E = "),
         "{title}"
@@ -1176,7 +1483,7 @@ fn a_loaded_configuration_page_states_the_numbers_of_solve() {
     assert_eq!(segments(arrow_trace(&fig, "distributed force").1), 25);
     assert_eq!(segments(arrow_trace(&fig, "gravity").1), 25);
     assert_eq!(segments(arrow_trace(&fig, "point forces").1), 5);
-    let title = fig["layout"]["title"]["text"].as_str().unwrap();
+    let title = heading(&html);
     assert!(title.contains("under [loads]"), "{title}");
 }
 

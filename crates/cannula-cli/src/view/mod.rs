@@ -276,8 +276,8 @@ body { display: flex; flex-direction: column; height: 100vh; } \
 font-weight: normal; line-height: 1.4; overflow-wrap: anywhere; } \
 #cannula-main { flex: 1 1 auto; min-height: 420px; display: grid; \
 grid-template-columns: minmax(0, 1fr); grid-template-rows: minmax(420px, 1fr); } \
-#cannula-main.with-panels { min-height: 700px; \
-grid-template-rows: minmax(420px, 3fr) minmax(280px, 2fr); } \
+#cannula-main.with-panels { min-height: 560px; \
+grid-template-rows: minmax(320px, 3fr) minmax(240px, 2fr); } \
 #plot { min-width: 0; min-height: 0; } \
 #cannula-panels { min-width: 0; min-height: 0; display: grid; gap: 0 16px; padding: 0 12px; \
 grid-template-columns: minmax(0, 1fr) minmax(0, 1fr); grid-template-rows: auto minmax(0, 1fr); } \
