@@ -8,6 +8,8 @@
 
 use std::sync::OnceLock;
 
+mod raster;
+
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::MultiLineText;
@@ -203,7 +205,8 @@ pub fn draw_title<DB: DrawingBackend>(
     .map_err(err)
 }
 
-/// Draws `fig` as SVG and as PNG.
+/// Draws `fig` as SVG and as PNG (antialiased: drawn at [`raster::FACTOR`] times the size
+/// and averaged down, [`raster`]).
 pub fn render(fig: &impl Figure) -> Result<Rendered, String> {
     fonts()?;
     let (w, h) = fig.size();
@@ -214,13 +217,15 @@ pub fn render(fig: &impl Figure) -> Result<Rendered, String> {
         fig.draw(&root)?;
         root.present().map_err(err)?;
     }
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    let k = raster::FACTOR as usize;
+    let mut big = vec![0u8; w as usize * h as usize * 3 * k * k];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        let root = raster::Supersampled::new(&mut big, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         fig.draw(&root)?;
         root.present().map_err(err)?;
     }
+    let rgb = raster::downsample(&big, (w, h));
     let mut png = Vec::new();
     {
         use image::ImageEncoder;
@@ -349,27 +354,8 @@ impl Figure for LineChart {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let area = titled_area(root, &self.title, self.subtitle.as_deref())?;
-        let (xs, mut ys) = self.ranges();
-        let names: Vec<&str> = self.lines.iter().map(|l| l.name.as_str()).collect();
-        let legend = legend_size(&names)?;
-        // The legend goes in a corner no line crosses; when every corner is crossed the y
-        // axis is extended upwards, a legend's height at a time, to make room above the data.
-        let mut at = None;
-        for _ in 0..4 {
-            let chart = self.build(&area, xs, ys)?;
-            let lines: Vec<Vec<(i32, i32)>> = self
-                .lines
-                .iter()
-                .map(|l| l.points.iter().map(|p| chart.backend_coord(p)).collect())
-                .collect();
-            let plot = chart.plotting_area().get_pixel_range();
-            at = free_corner(&plot, legend, &lines, &self.legend_at);
-            if at.is_some() {
-                break;
-            }
-            let h = f64::from((plot.1.end - plot.1.start).max(1));
-            ys.1 += (ys.1 - ys.0) * f64::from(legend.1 + 2 * LEGEND_INSET) / h;
-        }
+        let (xs, ys) = self.ranges();
+        let (ys, at) = self.place_legend(&area, xs, ys)?;
         let mut chart = self.build(&area, xs, ys)?;
         let mesh = Mesh {
             x: &self.x_label,
@@ -393,6 +379,35 @@ impl LineChart {
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let ((x0, x1), (y0, y1)) = extent_2d(self.lines.iter().flat_map(|l| l.points.iter()));
         (padded(x0, x1, false), padded(y0, y1, true))
+    }
+
+    /// Where the legend goes on `area` over `xs` × `ys`: in a corner no line crosses, the
+    /// preferred one first; when every corner is crossed the y axis is extended upwards, a
+    /// legend's height at a time (three times at most), to make room above the data.
+    /// Returns the y range and the corner (`None`: none free, use the preferred one).
+    fn place_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        xs: (f64, f64),
+        mut ys: (f64, f64),
+    ) -> Result<((f64, f64), Option<SeriesLabelPosition>), String> {
+        let names: Vec<&str> = self.lines.iter().map(|l| l.name.as_str()).collect();
+        let legend = legend_size(&names)?;
+        for _ in 0..4 {
+            let chart = self.build(area, xs, ys)?;
+            let lines: Vec<Vec<(i32, i32)>> = self
+                .lines
+                .iter()
+                .map(|l| l.points.iter().map(|p| chart.backend_coord(p)).collect())
+                .collect();
+            let plot = chart.plotting_area().get_pixel_range();
+            if let Some(at) = free_corner(&plot, legend, &lines, &self.legend_at) {
+                return Ok((ys, Some(at)));
+            }
+            let h = f64::from((plot.1.end - plot.1.start).max(1));
+            ys.1 += (ys.1 - ys.0) * f64::from(legend.1 + 2 * LEGEND_INSET) / h;
+        }
+        Ok((ys, None))
     }
 
     /// The chart on `area` over `xs` × `ys`, its y label area as wide as its ticks need.
@@ -451,6 +466,20 @@ pub struct Stacked {
     pub unit: String,
 }
 
+impl Stacked {
+    /// Each panel's y range: its line's values, [`padded`].
+    fn panel_ranges(&self) -> Vec<(f64, f64)> {
+        self.chart
+            .lines
+            .iter()
+            .map(|l| {
+                let (_, (y0, y1)) = extent_2d(l.points.iter());
+                padded(y0, y1, true)
+            })
+            .collect()
+    }
+}
+
 /// Height (px) of one panel of a [`Stacked`] chart.
 const STACKED_PANEL: u32 = 230;
 
@@ -471,14 +500,7 @@ impl Figure for Stacked {
         let bottom = 48;
         let panel = (h.saturating_sub(bottom) / n as u32).max(1);
         let mut rest = area;
-        let ranges: Vec<(f64, f64)> = c
-            .lines
-            .iter()
-            .map(|l| {
-                let (_, (y0, y1)) = extent_2d(l.points.iter());
-                padded(y0, y1, true)
-            })
-            .collect();
+        let ranges = self.panel_ranges();
         let label_width = ranges
             .iter()
             .map(|&r| y_label_width(&rest, r, 13))
@@ -747,6 +769,152 @@ fn center(p: &ShapePanel, axis: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn chart(lines: Vec<Vec<(f64, f64)>>, at: SeriesLabelPosition) -> LineChart {
+        LineChart {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            lines: lines
+                .into_iter()
+                .enumerate()
+                .map(|(i, points)| Line {
+                    name: format!("line {i}"),
+                    points,
+                    color: PALETTE[i],
+                })
+                .collect(),
+            subtitle: None,
+            legend_at: at,
+        }
+    }
+
+    #[test]
+    fn y_ranges_are_scaled_to_the_data() {
+        // Values far from 0: the axis hugs them, 5 % room on each side, so a 4 µm change
+        // (in mm) fills 10/11 of it.
+        let (lo, hi) = padded(2.520, 2.524, true);
+        assert!(
+            (lo - 2.5198).abs() < 1e-12 && (hi - 2.5242).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+        assert!(0.004 / (hi - lo) > 0.9);
+        // Values from 0, or close to it: the axis starts at 0.
+        assert_eq!(padded(0.0, 2.5, true).0, 0.0);
+        assert_eq!(padded(0.2, 2.5, true).0, 0.0);
+        assert!(padded(0.3, 2.5, true).0 > 0.0);
+        // Negative values, and the x axis: never floored.
+        assert!(padded(-1.0, 1.0, true).0 < -1.0);
+        assert!(padded(0.0, 1.0, false).0 < 0.0);
+        // A constant, and nothing finite: never an empty range.
+        let (lo, hi) = padded(80.0, 80.0, true);
+        assert!(lo < 80.0 && hi > 80.0);
+        let (lo, hi) = padded(f64::MAX, f64::MIN, true);
+        assert!(lo < hi);
+        // A chart of a tip 80 mm up that moves 4 µm: its y axis is the 4 µm, not 0 to 80.
+        let c = chart(
+            vec![vec![(0.0, 80.0), (1.0, 80.002), (2.0, 80.004)]],
+            SeriesLabelPosition::UpperRight,
+        );
+        let (_, (lo, hi)) = c.ranges();
+        assert!(lo > 79.99 && hi < 80.01, "{lo} {hi}");
+    }
+
+    #[test]
+    fn segments_and_boxes() {
+        let r = [10, 20, 10, 20];
+        assert!(segment_hits((0, 15), (30, 15), r));
+        assert!(segment_hits((12, 12), (13, 13), r), "inside");
+        assert!(!segment_hits((0, 0), (30, 5), r));
+        assert!(!segment_hits((0, 30), (30, 30), r));
+        assert!(segment_hits((0, 0), (30, 30), r), "diagonal");
+        assert!(!segment_hits((0, 10), (9, 30), r));
+        assert!(segment_hits((15, 15), (15, 15), r), "a point inside");
+    }
+
+    #[test]
+    fn the_legend_goes_where_no_line_is() {
+        let plot = (0..400, 0..300);
+        let size = (100, 40);
+        use SeriesLabelPosition::*;
+        // A line along the top: a lower corner, the preferred side first.
+        let top = vec![vec![(0, 20), (400, 20)]];
+        assert!(matches!(
+            free_corner(&plot, size, &top, &UpperRight),
+            Some(LowerRight)
+        ));
+        assert!(matches!(
+            free_corner(&plot, size, &top, &UpperLeft),
+            Some(LowerLeft)
+        ));
+        // Nothing in the way: the preferred corner.
+        assert!(matches!(
+            free_corner(&plot, size, &[], &UpperRight),
+            Some(UpperRight)
+        ));
+        // Lines along the top and the bottom: no corner.
+        let both = vec![top[0].clone(), vec![(0, 280), (400, 280)]];
+        assert!(free_corner(&plot, size, &both, &UpperRight).is_none());
+        // A chart whose line crosses every corner gets room above it: the y axis is
+        // extended and the legend goes in an upper corner.
+        let c = chart(
+            vec![vec![
+                (0.0, 0.1),
+                (0.0, 1.0),
+                (3.0, 1.0),
+                (3.0, 0.1),
+                (0.0, 0.1),
+            ]],
+            SeriesLabelPosition::UpperRight,
+        );
+        let mut buf = vec![0u8; 900 * 600 * 3];
+        let root = BitMapBackend::with_buffer(&mut buf, (900, 600)).into_drawing_area();
+        fonts().unwrap();
+        let (xs, ys) = c.ranges();
+        let (ys2, at) = c.place_legend(&root, xs, ys).unwrap();
+        assert!(ys2.1 > ys.1 && ys2.0 == ys.0, "{ys:?} → {ys2:?}");
+        assert!(matches!(at, Some(UpperRight) | Some(UpperLeft)), "{at:?}");
+    }
+
+    #[test]
+    fn thinning_keeps_the_ends_and_drops_points_closer_than_a_step() {
+        let pts: Vec<(i32, i32)> = (0..=100).map(|i| (i, 0)).collect();
+        let t = thinned(&pts, |p| *p);
+        assert_eq!(t.first(), Some(&(0, 0)));
+        assert_eq!(t.last(), Some(&(100, 0)));
+        assert!(t.windows(2).all(|w| w[1].0 - w[0].0 >= 3), "{t:?}");
+        assert_eq!(t.len(), 34, "every third point, and the end");
+        // Points far apart are all kept.
+        let far: Vec<(i32, i32)> = (0..10).map(|i| (10 * i, 0)).collect();
+        assert_eq!(thinned(&far, |p| *p), far);
+        assert_eq!(thinned(&[(5, 5)], |p| *p), vec![(5, 5)]);
+    }
+
+    #[test]
+    fn stacked_panels_each_have_their_own_scale() {
+        let c = chart(
+            vec![
+                vec![(0.0, 20.0), (1.0, 20.003)],
+                vec![(0.0, -5.0), (1.0, -5.001)],
+                vec![(0.0, 95.6), (1.0, 95.604)],
+            ],
+            SeriesLabelPosition::UpperRight,
+        );
+        let s = Stacked {
+            chart: c,
+            unit: "mm".into(),
+        };
+        let r = s.panel_ranges();
+        for ((lo, hi), line) in r.iter().zip(&s.chart.lines) {
+            let (a, b) = (line.points[0].1, line.points[1].1);
+            let (a, b) = (a.min(b), a.max(b));
+            assert!(*lo < a && *hi > b && (b - a) / (hi - lo) > 0.9, "{lo} {hi}");
+        }
+        let out = render(&s).unwrap();
+        assert!(out.svg.contains("line 0 (mm)") && out.svg.contains("line 2 (mm)"));
+        let img = image::load_from_memory(&out.png).unwrap();
+        assert_eq!((img.width(), img.height()), s.size());
+    }
 
     #[test]
     fn renders_text_into_the_png() {

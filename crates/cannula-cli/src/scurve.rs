@@ -9,7 +9,7 @@ use cannula::analysis::stability::Branches;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plot::{draw_series_legend, thinned, Figure, PALETTE};
+use crate::plot::{draw_series_legend, free_corner, legend_size, thinned, Figure, PALETTE};
 
 /// One branch: a stretch of the curve of one stability, (input, relative tip angle) in
 /// degrees, in order along the curve.
@@ -214,6 +214,144 @@ impl Figure for SCurve {
                 .label("fold (snap)")
                 .legend(|(x, y)| Cross::new((x + 12, y), 6, BLACK.stroke_width(2)));
         }
-        draw_series_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        // The legend in a corner no branch and no fold crosses (upper left when every one is).
+        let mut labels = Vec::new();
+        for (stable, name) in [(true, "stable"), (false, "UNSTABLE (dashed)")] {
+            if self.branches.iter().any(|b| b.stable == stable) {
+                labels.push(name);
+            }
+        }
+        if !self.folds.is_empty() {
+            labels.push("fold (snap)");
+        }
+        let mut lines: Vec<Vec<(i32, i32)>> = self
+            .branches
+            .iter()
+            .map(|b| b.points.iter().map(|p| chart.backend_coord(p)).collect())
+            .collect();
+        for (x, y) in self.folds.iter().map(|p| chart.backend_coord(p)) {
+            // The × of each fold: its two strokes.
+            lines.push(vec![(x - 7, y - 7), (x + 7, y + 7)]);
+            lines.push(vec![(x - 7, y + 7), (x + 7, y - 7)]);
+        }
+        let plot = chart.plotting_area().get_pixel_range();
+        let at = free_corner(
+            &plot,
+            legend_size(&labels)?,
+            &lines,
+            &SeriesLabelPosition::UpperLeft,
+        )
+        .unwrap_or(SeriesLabelPosition::UpperLeft);
+        draw_series_legend(&mut chart, at)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cannula::analysis::stability::{BranchPoint, Fold};
+    use nalgebra::Vector3;
+
+    fn point(rotation: f64, tip: f64, stable: bool) -> BranchPoint {
+        BranchPoint {
+            rotation,
+            tip_angles: vec![Some(0.25), Some(0.25 + tip)],
+            stable,
+            energy: 0.0,
+            measure: 0.0,
+            tip_position: Vector3::zeros(),
+        }
+    }
+
+    /// A curve over one period: the tip angle relative to the other tube's advancing by 2π
+    /// (given wrapped to (−π, π], as the library may), the input with it; points 10 to 14
+    /// unstable.
+    fn curve() -> Branches {
+        let n = 40;
+        let points = (0..n)
+            .map(|i| {
+                let theta = 0.5 + TAU * i as f64 / n as f64;
+                let wrapped = theta - TAU * (theta / TAU).round();
+                point(
+                    2.0 + theta + 0.3 * theta.sin(),
+                    wrapped,
+                    !(10..15).contains(&i),
+                )
+            })
+            .collect();
+        Branches {
+            tube: 1,
+            points,
+            folds: vec![Fold {
+                rotation: 2.0 + 2.1 + 0.3 * 2.1f64.sin() - TAU,
+                tip_angles: vec![Some(0.25), Some(0.25 + 2.1 + TAU)],
+            }],
+            snaps: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn branches_are_input_and_continuous_tip_angle_in_degrees() {
+        let c = curve();
+        let b = branches(&c);
+        // Stable, unstable, stable: one line each, neighbours sharing their joint.
+        assert_eq!(
+            b.iter().map(|b| b.stable).collect::<Vec<_>>(),
+            [true, false, true]
+        );
+        assert_eq!(b[0].points.len(), 10);
+        assert_eq!(b[1].points.len(), 6);
+        assert_eq!(b[2].points.len(), 26);
+        assert_eq!(b[0].points.last(), b[1].points.first());
+        assert_eq!(b[1].points.last(), b[2].points.first());
+        // x is the input, y the relative tip angle, both in degrees; y continuous (the
+        // wrapped angles unwrapped), advancing by 360° less one step over the period.
+        let all: Vec<(f64, f64)> = b
+            .iter()
+            .flat_map(|b| b.points.iter().skip(1))
+            .copied()
+            .collect();
+        let first = b[0].points[0];
+        assert!((first.0 - (2.5 + 0.3 * 0.5f64.sin()).to_degrees()).abs() < 1e-9);
+        assert!((first.1 - 0.5f64.to_degrees()).abs() < 1e-9);
+        let mut last = first;
+        for p in &all {
+            assert!((p.1 - last.1 - 9.0).abs() < 1e-9, "{p:?} after {last:?}");
+            last = *p;
+        }
+        // The fold, given a turn away in both angles, is put on the curve: y within the
+        // period, x next to the curve's input there.
+        let f = folds(&c);
+        assert_eq!(f.len(), 1);
+        assert!((f[0].1 - 2.1f64.to_degrees()).abs() < 1e-9, "{f:?}");
+        assert!(
+            (f[0].0 - (4.1 + 0.3 * 2.1f64.sin()).to_degrees()).abs() < 1e-9,
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn the_figure_renders_with_degrees_on_both_axes() {
+        let fig = SCurve::new(&curve(), "tube 2", "rotation");
+        assert!(fig.x_label.ends_with("rotation (°)"), "{}", fig.x_label);
+        assert!(fig.y_label.contains("tip angle") && fig.y_label.ends_with("(°)"));
+        let r = crate::plot::render(&fig).unwrap();
+        assert!(r.svg.contains("UNSTABLE (dashed)") && r.svg.contains("fold (snap)"));
+        // One polyline per stable branch, not one per point (the unstable one is drawn as
+        // dashes, the legend's sample is two points).
+        let doc = roxmltree::Document::parse(&r.svg).unwrap();
+        let c = PALETTE[0];
+        let stable = format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+        let lines: Vec<usize> = doc
+            .descendants()
+            .filter(|n| n.tag_name().name() == "polyline")
+            .filter(|n| n.attribute("stroke") == Some(stable.as_str()))
+            .map(|n| {
+                n.attribute("points")
+                    .map_or(0, |p| p.split_whitespace().count())
+            })
+            .filter(|&n| n > 2)
+            .collect();
+        assert_eq!(lines.len(), 2, "{lines:?}");
     }
 }

@@ -176,6 +176,64 @@ fn quick_reproduce_writes_valid_files_and_reuses_its_folder() {
     );
     assert!(md.contains("λ = 1.8720"), "report lacks λ");
     assert!(md.contains("| Δ (°) |") && md.contains("| ℓ (cm) |"));
+    // One unit per column: every E of the Fig. 4 and Fig. 5 tables is a bare number in the
+    // mm its column names (an exponent where 4 decimals would read 0), and it is the CSV's E.
+    let fig5_e = |k: f64, l: f64| {
+        fig5.iter()
+            .find(|r| num(&r[0]) == k && (num(&r[1]) - l).abs() < 1e-12)
+            .map(|r| num(&r[2]))
+            .unwrap_or_else(|| panic!("no row {k}, {l}"))
+    };
+    for (section, x_scale) in [("## Fig. 4:", 1.0), ("## Fig. 5:", 0.01)] {
+        let table = &md[md.find(section).expect(section)..];
+        let rows: Vec<&str> = table
+            .lines()
+            .skip_while(|l| !l.starts_with('|'))
+            .take_while(|l| l.starts_with('|'))
+            .collect();
+        let cells = |l: &str| -> Vec<String> {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_owned())
+                .collect()
+        };
+        let head = cells(rows[0]);
+        assert_eq!(head.len(), 4, "{head:?}");
+        let kappa: Vec<f64> = head[1..]
+            .iter()
+            .map(|h| {
+                let k = h.strip_prefix("E (mm), κ = ").expect("E in mm");
+                num(k.strip_suffix(" 1/m").expect("κ in 1/m"))
+            })
+            .collect();
+        assert!(rows.len() > 3, "{section}: {rows:?}");
+        for row in &rows[2..] {
+            let c = cells(row);
+            let x = num(&c[0]) * x_scale;
+            for (k, cell) in kappa.iter().zip(&c[1..]) {
+                let shown = num(cell);
+                let want = if section.contains('4') {
+                    e(*k, x)
+                } else {
+                    fig5_e(*k, x)
+                } * 1e3;
+                let tol = if cell.contains('e') {
+                    assert!(
+                        want.abs() < 5e-5,
+                        "{section} {cell}: an exponent for {want} mm"
+                    );
+                    0.05 * want.abs()
+                } else {
+                    assert_eq!(cell.split('.').nth(1).map(str::len), Some(4), "{cell}");
+                    5e-5
+                };
+                assert!(
+                    (shown - want).abs() <= tol,
+                    "{section} κ = {k}, {x}: {cell} for {want} mm"
+                );
+            }
+        }
+    }
     assert!(
         md.contains("partly contradicted"),
         "the κ = 4 peak is not flagged"

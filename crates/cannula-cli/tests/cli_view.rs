@@ -820,8 +820,9 @@ const MEASURE: &str = r##"<script>
 </script>
 "##;
 
-/// The boxes [`MEASURE`] reports for `page` in a `window`, from Chromium's dump of the DOM.
-fn layout_report(page: &Path, fragment: &str, window: (u32, u32)) -> Value {
+/// Chromium's dump of the DOM of `page` in a `window` with [`MEASURE`] added, and the boxes
+/// it reports. The console has no error.
+fn layout_report(page: &Path, fragment: &str, window: (u32, u32)) -> (String, Value) {
     let html = std::fs::read_to_string(page).unwrap();
     let at = html.rfind("</body>").expect("a body");
     let measured = page.with_extension("measured.html");
@@ -832,14 +833,22 @@ fn layout_report(page: &Path, fragment: &str, window: (u32, u32)) -> Value {
     .unwrap();
     let (dom, log) = chromium(&measured, fragment, window, &["--dump-dom"]);
     std::fs::remove_file(&measured).unwrap();
-    assert!(console_errors(&log).is_empty(), "{log}");
+    let errors = console_errors(&log);
+    assert!(
+        errors.is_empty(),
+        "{}: console errors:\n{}",
+        page.display(),
+        errors.join("\n")
+    );
     let open = "<pre id=\"cannula-layout\">";
     let start = dom
         .find(open)
         .unwrap_or_else(|| panic!("{}: no layout report", page.display()))
         + open.len();
     let len = dom[start..].find("</pre>").unwrap();
-    serde_json::from_str(&dom[start..start + len].replace("&amp;", "&")).expect("report JSON")
+    let report =
+        serde_json::from_str(&dom[start..start + len].replace("&amp;", "&")).expect("report JSON");
+    (dom, report)
 }
 
 /// Nothing of the page's text is cut in a `window`, and its parts are where they belong:
@@ -1012,41 +1021,12 @@ fn headless_chromium_draws_the_pages() {
         (&shape, "", None, None),
     ];
     for (page, fragment, frames, step) in pages {
-        let (dom, log) = chromium(page, fragment, (1400, 900), &["--dump-dom"]);
-        let errors = console_errors(&log);
-        assert!(
-            errors.is_empty(),
-            "{}: console errors:\n{}",
-            page.display(),
-            errors.join("\n")
-        );
-        let body = &dom[dom.find("<body").expect("a body")..];
-        let body = &body[..body.find('>').unwrap()];
-        assert!(body.contains("data-cannula=\"drawn\""), "not drawn: {body}");
-        assert!(!body.contains("data-cannula-error"), "{body}");
-        if let Some(n) = frames {
-            assert!(
-                body.contains(&format!("data-cannula-frames=\"{n}\"")),
-                "{body}"
-            );
-        }
-        if let Some(k) = step {
-            assert!(
-                body.contains(&format!("data-cannula-step=\"{k}\"")),
-                "{body}"
-            );
-            // The time shown beside the slider is that step's.
-            let n = frames.unwrap();
-            assert!(dom.contains(&format!("(step {k} of {n})")), "no time label");
-        }
-        // plotly drew a WebGL scene.
-        assert!(dom.contains("gl-container"), "no 3-D scene in the DOM");
-
-        // A narrow and a wide window: nothing cut, the panels below or beside the scene;
-        // the screenshot shows the robot in the scene's box.
+        // A narrow and a wide window: drawn, nothing cut, the panels below or beside the
+        // scene; the screenshot shows the robot in the scene's box.
         let name = page.file_name().unwrap().to_string_lossy().into_owned();
         for (window, wide) in [((1000, 900), false), ((1920, 1080), true)] {
-            let report = layout_report(page, fragment, window);
+            let (dom, report) = layout_report(page, fragment, window);
+            assert_drawn(&name, &dom, frames, step);
             let scene = assert_layout(&name, &report, window, wide);
             // Chromium's window of this size shows a shorter page when it dumps the DOM than
             // when it takes a screenshot (whose page is the window): the screenshot is taken
@@ -1070,6 +1050,41 @@ fn headless_chromium_draws_the_pages() {
             std::fs::remove_file(&png).unwrap();
         }
     }
+}
+
+/// The page `name`'s DOM as Chromium left it: drawn without an error, with `frames` frames
+/// and showing step `step` (1-based) when it is a deployment, and a WebGL scene.
+fn assert_drawn(name: &str, dom: &str, frames: Option<usize>, step: Option<usize>) {
+    let body = &dom[dom.find("<body").expect("a body")..];
+    let body = &body[..body.find('>').unwrap()];
+    assert!(
+        body.contains("data-cannula=\"drawn\""),
+        "{name}: not drawn: {body}"
+    );
+    assert!(!body.contains("data-cannula-error"), "{name}: {body}");
+    if let Some(n) = frames {
+        assert!(
+            body.contains(&format!("data-cannula-frames=\"{n}\"")),
+            "{name}: {body}"
+        );
+    }
+    if let Some(k) = step {
+        assert!(
+            body.contains(&format!("data-cannula-step=\"{k}\"")),
+            "{name}: {body}"
+        );
+        // The time shown beside the slider is that step's.
+        let n = frames.unwrap();
+        assert!(
+            dom.contains(&format!("(step {k} of {n})")),
+            "{name}: no time label"
+        );
+    }
+    // plotly drew a WebGL scene.
+    assert!(
+        dom.contains("gl-container"),
+        "{name}: no 3-D scene in the DOM"
+    );
 }
 
 /// The joint panels: each tube's extension and rotation at every step, the waypoints.
