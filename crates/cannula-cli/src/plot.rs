@@ -161,36 +161,79 @@ pub fn free_corner(
     })
 }
 
-/// The points of a polyline kept for drawing: the first, the last, and each one at least
-/// [`MIN_STEP`] pixels (by `pixel`, the chart's mapping) from the last kept. plotters fills a
-/// line wider than a pixel as one polygon around the whole polyline, and points closer than
-/// that polygon's rounding to whole pixels fold it into blotches: thinned, the line is drawn
-/// smooth. The figure's data are not changed, only which of them are joined.
+/// The points of a polyline kept for drawing (by `pixel`, the chart's mapping to whole
+/// pixels): first each one at least [`MIN_STEP`] pixels from the last kept (the first and the
+/// last always kept), then only those the line needs to stay within [`TOLERANCE`] pixels of
+/// the others (Ramer–Douglas–Peucker). plotters fills a line wider than a pixel as one polygon
+/// around the whole polyline at whole pixels: points closer than its rounding fold it into
+/// blotches, and many short chords between rounded points make it wiggle; thinned, the line
+/// is drawn smooth. The figure's data are not changed, only which of them are joined.
 pub fn thinned<P: Copy>(points: &[P], pixel: impl Fn(&P) -> (i32, i32)) -> Vec<P> {
-    let mut out: Vec<P> = Vec::with_capacity(points.len());
-    let mut last: Option<(i32, i32)> = None;
+    let mut spaced: Vec<(P, (f64, f64))> = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let q = pixel(p);
-        let far = last.map_or(true, |l| {
-            let (dx, dy) = (f64::from(q.0 - l.0), f64::from(q.1 - l.1));
-            dx.hypot(dy) >= MIN_STEP
-        });
+        let q = (f64::from(q.0), f64::from(q.1));
+        let far = spaced
+            .last()
+            .map_or(true, |(_, l)| (q.0 - l.0).hypot(q.1 - l.1) >= MIN_STEP);
         if far {
-            out.push(*p);
-            last = Some(q);
+            spaced.push((*p, q));
         } else if i + 1 == points.len() {
             // The last point ends the line: it replaces a kept point too close to it.
-            if out.len() > 1 {
-                out.pop();
+            if spaced.len() > 1 {
+                spaced.pop();
             }
-            out.push(*p);
+            spaced.push((*p, q));
         }
     }
-    out
+    let mut keep = vec![false; spaced.len()];
+    if let Some(k) = keep.last_mut() {
+        *k = true;
+    }
+    if let Some(k) = keep.first_mut() {
+        *k = true;
+    }
+    let mut stack = vec![(0, spaced.len().saturating_sub(1))];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
+            continue;
+        }
+        let (pa, pb) = (spaced[a].1, spaced[b].1);
+        let far = (a + 1..b)
+            .map(|i| (i, distance_to_segment(spaced[i].1, pa, pb)))
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((i, d)) = far {
+            if d > TOLERANCE {
+                keep[i] = true;
+                stack.push((a, i));
+                stack.push((i, b));
+            }
+        }
+    }
+    spaced
+        .into_iter()
+        .zip(keep)
+        .filter_map(|((p, _), k)| k.then_some(p))
+        .collect()
 }
 
-/// Smallest distance (px) between the points of a thick line as drawn ([`thinned`]).
+/// Distance (px) of `p` from the segment `a`–`b`.
+fn distance_to_segment(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+}
+
+/// Smallest distance (px) between the points of a line as drawn ([`thinned`]).
 const MIN_STEP: f64 = 3.0;
+
+/// Largest distance (px) of a point left out of a line as drawn from the line ([`thinned`]).
+const TOLERANCE: f64 = 0.75;
 
 /// A figure's title at the top left of `area`.
 pub fn draw_title<DB: DrawingBackend>(
@@ -877,17 +920,42 @@ mod tests {
     }
 
     #[test]
-    fn thinning_keeps_the_ends_and_drops_points_closer_than_a_step() {
+    fn thinning_keeps_the_ends_and_what_the_shape_needs() {
+        // A straight line of points a pixel apart: its ends.
         let pts: Vec<(i32, i32)> = (0..=100).map(|i| (i, 0)).collect();
-        let t = thinned(&pts, |p| *p);
-        assert_eq!(t.first(), Some(&(0, 0)));
-        assert_eq!(t.last(), Some(&(100, 0)));
-        assert!(t.windows(2).all(|w| w[1].0 - w[0].0 >= 3), "{t:?}");
-        assert_eq!(t.len(), 34, "every third point, and the end");
-        // Points far apart are all kept.
-        let far: Vec<(i32, i32)> = (0..10).map(|i| (10 * i, 0)).collect();
-        assert_eq!(thinned(&far, |p| *p), far);
+        assert_eq!(thinned(&pts, |p| *p), vec![(0, 0), (100, 0)]);
+        // An arc of radius 100 px, a point per pixel: the first and last kept, the kept ones
+        // at least 3 px apart, and every point within 0.75 px (and its rounding to whole
+        // pixels) of the line drawn.
+        let arc: Vec<(i32, i32)> = (0..=157)
+            .map(|i| {
+                let a = i as f64 / 100.0;
+                (
+                    (100.0 * a.cos()).round() as i32,
+                    (100.0 * a.sin()).round() as i32,
+                )
+            })
+            .collect();
+        let t = thinned(&arc, |p| *p);
+        assert_eq!((t.first(), t.last()), (arc.first(), arc.last()));
+        assert!(t.len() > 4 && t.len() < 40, "{}", t.len());
+        let f = |p: (i32, i32)| (f64::from(p.0), f64::from(p.1));
+        for w in t.windows(2) {
+            let (a, b) = (f(w[0]), f(w[1]));
+            assert!((b.0 - a.0).hypot(b.1 - a.1) >= 3.0, "{w:?}");
+        }
+        for p in &arc {
+            let d = t
+                .windows(2)
+                .map(|w| distance_to_segment(f(*p), f(w[0]), f(w[1])))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d <= 1.0, "{p:?} is {d} px from the line");
+        }
+        // Points far apart on a zigzag are all kept; one point is itself.
+        let zig: Vec<(i32, i32)> = (0..10).map(|i| (10 * i, 10 * (i % 2))).collect();
+        assert_eq!(thinned(&zig, |p| *p), zig);
         assert_eq!(thinned(&[(5, 5)], |p| *p), vec![(5, 5)]);
+        assert!(thinned::<(i32, i32)>(&[], |p| *p).is_empty());
     }
 
     #[test]

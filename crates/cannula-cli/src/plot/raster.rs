@@ -71,8 +71,9 @@ impl<'a> DrawingBackend for Supersampled<'a> {
     }
 
     fn draw_pixel(&mut self, p: BackendCoord, color: BackendColor) -> Result<(), Error<'a>> {
+        // The bitmap fills a rectangle up to, not including, its second corner.
         let a = (p.0 * FACTOR, p.1 * FACTOR);
-        let b = (a.0 + FACTOR - 1, a.1 + FACTOR - 1);
+        let b = (a.0 + FACTOR, a.1 + FACTOR);
         self.inner.draw_rect(a, b, &color, true)
     }
 
@@ -94,8 +95,9 @@ impl<'a> DrawingBackend for Supersampled<'a> {
     ) -> Result<(), Error<'a>> {
         let (a, b) = (upper_left, bottom_right);
         if fill {
+            // Filled up to, not including, the second corner, as the bitmap fills.
             let big = (a.0 * FACTOR, a.1 * FACTOR);
-            let end = (b.0 * FACTOR + FACTOR - 1, b.1 * FACTOR + FACTOR - 1);
+            let end = (b.0 * FACTOR, b.1 * FACTOR);
             return self.inner.draw_rect(big, end, &style.color(), true);
         }
         let corners = [a, (b.0, a.1), b, (a.0, b.1), a];
@@ -119,7 +121,8 @@ impl<'a> DrawingBackend for Supersampled<'a> {
         fill: bool,
     ) -> Result<(), Error<'a>> {
         let r = radius * FACTOR as u32 + FACTOR as u32 / 2;
-        self.inner.draw_circle(centre(center), r, &wide(style), fill)
+        self.inner
+            .draw_circle(centre(center), r, &wide(style), fill)
     }
 
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -181,6 +184,27 @@ mod tests {
     }
 
     #[test]
+    fn a_pixel_is_drawn_whole() {
+        let size = (3u32, 3u32);
+        let k = FACTOR as u32;
+        let mut big = vec![255u8; (size.0 * k * size.1 * k * 3) as usize];
+        {
+            let mut b = Supersampled::new(&mut big, size);
+            let black = BackendColor {
+                alpha: 1.0,
+                rgb: (0, 0, 0),
+            };
+            b.draw_pixel((1, 1), black).unwrap();
+            b.present().unwrap();
+        }
+        let small = downsample(&big, size);
+        for (i, px) in small.chunks(3).enumerate() {
+            let want = if i == 4 { 0 } else { 255 };
+            assert_eq!(px, [want; 3], "pixel {i}");
+        }
+    }
+
+    #[test]
     fn a_thick_line_gets_shaded_edges() {
         let size = (60u32, 40u32);
         let k = FACTOR as u32;
@@ -190,7 +214,7 @@ mod tests {
             root.fill(&WHITE).unwrap();
             root.draw(&PathElement::new(
                 vec![(5, 5), (55, 30)],
-                BLACK.stroke_width(3),
+                Color::stroke_width(&BLACK, 3),
             ))
             .unwrap();
             root.present().unwrap();
