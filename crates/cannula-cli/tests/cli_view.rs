@@ -1024,7 +1024,12 @@ fn headless_chromium_draws_the_pages() {
         // A narrow and a wide window: drawn, nothing cut, the panels below or beside the
         // scene; the screenshot shows the robot in the scene's box.
         let name = page.file_name().unwrap().to_string_lossy().into_owned();
-        for (window, wide) in [((1000, 900), false), ((1920, 1080), true)] {
+        // The three tubes' page also at 1400 px, where its legend once lost "tube 3 (outer)".
+        let mut windows = vec![((1000, 900), false), ((1920, 1080), true)];
+        if page == &three {
+            windows.push(((1400, 900), true));
+        }
+        for (window, wide) in windows {
             let (dom, report) = layout_report(page, fragment, window);
             assert_drawn(&name, &dom, frames, step);
             let scene = assert_layout(&name, &report, window, wide);
