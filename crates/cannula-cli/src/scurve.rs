@@ -6,6 +6,7 @@
 use std::f64::consts::TAU;
 
 use cannula::analysis::stability::Branches;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -176,6 +177,20 @@ impl Figure for SCurve {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
+        self.draw_branches(&mut chart)?;
+        let at = self.legend_corner(&chart)?;
+        draw_series_legend(&mut chart, at)
+    }
+}
+
+/// A chart of the S-curve: degrees on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+impl SCurve {
+    /// The branches, each one polyline (stable solid, unstable dashed), and the folds,
+    /// labelled for the legend.
+    fn draw_branches<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> Result<(), String> {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (stable, unstable) = (PALETTE[0], PALETTE[3]);
         let mut labelled = [false, false];
         for b in &self.branches {
@@ -214,7 +229,15 @@ impl Figure for SCurve {
                 .label("fold (snap)")
                 .legend(|(x, y)| Cross::new((x + 12, y), 6, BLACK.stroke_width(2)));
         }
-        // The legend in a corner no branch and no fold crosses (upper left when every one is).
+        Ok(())
+    }
+
+    /// The corner of the legend: one that no branch and no fold crosses (upper left when
+    /// every one is).
+    fn legend_corner<DB: DrawingBackend>(
+        &self,
+        chart: &Chart<'_, DB>,
+    ) -> Result<SeriesLabelPosition, String> {
         let mut labels = Vec::new();
         for (stable, name) in [(true, "stable"), (false, "UNSTABLE (dashed)")] {
             if self.branches.iter().any(|b| b.stable == stable) {
@@ -240,9 +263,8 @@ impl Figure for SCurve {
             legend_size(&labels)?,
             &lines,
             &SeriesLabelPosition::UpperLeft,
-        )
-        .unwrap_or(SeriesLabelPosition::UpperLeft);
-        draw_series_legend(&mut chart, at)
+        );
+        Ok(at.unwrap_or(SeriesLabelPosition::UpperLeft))
     }
 }
 

@@ -322,6 +322,35 @@ fn data<S>(
     v
 }
 
+/// The animation of the traces `animated` of the 3-D figure (each added with `add`, which
+/// returns its index) and of the panels' `panel_animated`, at `times`.
+fn player(
+    times: &[f64],
+    animated: Vec<Animated>,
+    panel_animated: Vec<joints::PanelAnimated>,
+    mut add: impl FnMut(Value) -> usize,
+) -> Player {
+    let mut player = Player {
+        times: times.to_vec(),
+        frames: vec![Vec::new(); times.len()],
+        panel_frames: vec![Vec::new(); times.len()],
+        ..Default::default()
+    };
+    for (trace, frames) in animated {
+        player.traces.push(add(trace));
+        for (k, f) in frames.into_iter().enumerate() {
+            player.frames[k].push(f);
+        }
+    }
+    for (at, frames) in panel_animated {
+        player.panel_traces.push(at);
+        for (k, f) in frames.into_iter().enumerate() {
+            player.panel_frames[k].push(f);
+        }
+    }
+    player
+}
+
 /// The page of a solved and analysed deployment of `robot`, with `extras`. `label` names the
 /// file.
 pub fn page<S: Equilibrium>(
@@ -396,25 +425,8 @@ pub fn page<S: Equilibrium>(
         ),
     ];
     animated.extend(extras.animated);
-    let mut player = Player {
-        times: times.clone(),
-        frames: vec![Vec::new(); times.len()],
-        panel_frames: vec![Vec::new(); times.len()],
-        ..Default::default()
-    };
-    for (trace, frames) in animated {
-        player.traces.push(add(&mut plot, trace));
-        for (k, f) in frames.into_iter().enumerate() {
-            player.frames[k].push(f);
-        }
-    }
     let (panels, panel_animated) = joints.panels();
-    for (at, frames) in panel_animated {
-        player.panel_traces.push(at);
-        for (k, f) in frames.into_iter().enumerate() {
-            player.panel_frames[k].push(f);
-        }
-    }
+    let player = player(times, animated, panel_animated, |t| add(&mut plot, t));
 
     let mut bounds = Bounds::new();
     for b in &shapes {
