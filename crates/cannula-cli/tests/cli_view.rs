@@ -1305,6 +1305,15 @@ fn a_design_task_page_shows_the_best_design_with_the_numbers_of_design() {
     assert!(!finals.is_empty() && finals.iter().all(|t| t["type"] == "mesh3d"));
     let title = heading(&html);
     assert!(title.contains("design 1 of 2"), "{title}");
+    // Each tube's base rotation, as `cannula design --json` gives them (degrees, 0.1°).
+    let rotations: Vec<String> = numbers(&best["configuration"]["rotation"])
+        .iter()
+        .map(|r| format!("{:.1}°", r.to_degrees()))
+        .collect();
+    assert!(
+        title.contains(&format!("base rotations ψ(0) [{}]", rotations.join(", "))),
+        "{title}"
+    );
 }
 
 /// The pair of the paper with small optimisation settings (as cli_optimize.rs).

@@ -229,12 +229,18 @@ pub fn page(
     }
     extras.points.push(task.target.point);
     let ext: Vec<String> = best.extension.iter().map(|e| fixed(e * 1e3, 2)).collect();
+    let rot: Vec<String> = best
+        .rotation
+        .iter()
+        .map(|r| format!("{}°", fixed(r.to_degrees(), 1)))
+        .collect();
     extras.title.push(format!(
-        "design 1 of {}: {} (inner first), stops at [{}] mm, rotation {}°; tip {} from the \
-         target (tolerance {}){}",
+        "design 1 of {}: {} (inner first), stops at [{}] mm, base rotations ψ(0) [{}] (the set \
+         turned by {}°); tip {} from the target (tolerance {}){}",
         report.designs.len(),
         super::escape_plotly(&best.names.join(" + ")),
         ext.join(", "),
+        rot.join(", "),
         fixed(best.set_rotation.to_degrees(), 1),
         reading_length(best.tip_error),
         reading_length(task.target.tolerance),
