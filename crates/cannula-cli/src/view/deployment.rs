@@ -142,7 +142,7 @@ fn current_shape(top: f64) -> Value {
             "showscale": true,
             "colorbar": {
                 "title": {"text": "d(s) from earlier shapes (mm)", "side": "right"},
-                "x": joints::SCENE_RIGHT, "len": 0.55, "y": 0.35, "thickness": 14,
+                "x": 1.0, "xanchor": "left", "len": 0.6, "y": 0.5, "thickness": 14,
             },
         },
         "hovertemplate": "t = %{meta:.4f}<br>s = %{customdata[0]:.2f} mm<br>x = %{x:.3f} mm<br>\
@@ -322,6 +322,35 @@ fn data<S>(
     v
 }
 
+/// The animation of the traces `animated` of the 3-D figure (each added with `add`, which
+/// returns its index) and of the panels' `panel_animated`, at `times`.
+fn player(
+    times: &[f64],
+    animated: Vec<Animated>,
+    panel_animated: Vec<joints::PanelAnimated>,
+    mut add: impl FnMut(Value) -> usize,
+) -> Player {
+    let mut player = Player {
+        times: times.to_vec(),
+        frames: vec![Vec::new(); times.len()],
+        panel_frames: vec![Vec::new(); times.len()],
+        ..Default::default()
+    };
+    for (trace, frames) in animated {
+        player.traces.push(add(trace));
+        for (k, f) in frames.into_iter().enumerate() {
+            player.frames[k].push(f);
+        }
+    }
+    for (at, frames) in panel_animated {
+        player.panel_traces.push(at);
+        for (k, f) in frames.into_iter().enumerate() {
+            player.panel_frames[k].push(f);
+        }
+    }
+    player
+}
+
 /// The page of a solved and analysed deployment of `robot`, with `extras`. `label` names the
 /// file.
 pub fn page<S: Equilibrium>(
@@ -379,9 +408,6 @@ pub fn page<S: Equilibrium>(
         add(&mut plot, t);
     }
     let joints = joints::Joints::new(robot, &report.run.configurations, times, deployment);
-    for t in joints.traces() {
-        add(&mut plot, t);
-    }
     let mut animated: Vec<Animated> = vec![
         (
             current_shape(top),
@@ -398,40 +424,22 @@ pub fn page<S: Equilibrium>(
                 .collect(),
         ),
     ];
-    animated.extend(joints.animated());
     animated.extend(extras.animated);
-    let mut player = Player {
-        times: times.clone(),
-        traces: Vec::new(),
-        frames: vec![Vec::new(); times.len()],
-    };
-    for (trace, frames) in animated {
-        player.traces.push(add(&mut plot, trace));
-        for (k, f) in frames.into_iter().enumerate() {
-            player.frames[k].push(f);
-        }
-    }
+    let (panels, panel_animated) = joints.panels();
+    let player = player(times, animated, panel_animated, |t| add(&mut plot, t));
 
     let mut bounds = Bounds::new();
     for b in &shapes {
         bounds.extend(&b.position);
     }
     bounds.extend(&extras.points);
-    plot.set_layout(scene::layout(
-        &title(label, report, &extras.title),
-        &bounds,
-        &tip,
-    ));
+    plot.set_layout(scene::layout(&bounds, &tip));
     plot.set_configuration(
         plotly::Configuration::new()
             .display_logo(false)
             .responsive(true),
     );
-    let mut layout = joints.layout();
-    layout["uirevision"] = json!("cannula");
-    // The scene is narrower beside the panels: the camera steps back to keep it whole.
-    let [ex, ey, ez] = scene::eye(&tip, 1.7);
-    layout["scene"]["camera"] = json!({"eye": {"x": ex, "y": ey, "z": ez}});
+    let layout = json!({"uirevision": "cannula"});
     let kind = extras.kind.unwrap_or("deployment");
     let mut data = data(
         label,
@@ -447,8 +455,10 @@ pub fn page<S: Equilibrium>(
     }
     Ok(Page {
         title: format!("{label}: {kind} — cannula view"),
+        heading: title(label, report, &extras.title),
         plot,
         layout,
+        panels: Some(panels),
         data,
         player: Some(player),
     })
