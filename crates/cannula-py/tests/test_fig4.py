@@ -3,6 +3,7 @@ tasks (when Ray is installed), equal bit for bit to the same sweep in this proce
 
 import importlib.util
 import math
+import os
 import sys
 
 import pytest
@@ -53,12 +54,30 @@ def test_multiprocessing_sweep(fig4, serial):
     same_results(fig4.sweep_multiprocessing(ANGLES, STEPS, SAMPLES, processes=2), serial)
 
 
-def test_ray_sweep(fig4, serial):
-    ray = pytest.importorskip(
+def import_ray():
+    """Ray, set up for a local cluster that stays on this machine: no usage statistics sent,
+    and every Ray process bound to 127.0.0.1 (Ray's single-machine mode) rather than to the
+    machine's outward address. With CANNULA_REQUIRE_RAY=1 (ci.sh sets it) a missing Ray
+    fails the test instead of skipping it."""
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+    if os.environ.get("CANNULA_REQUIRE_RAY") == "1":
+        import ray  # an ImportError fails the test
+
+        return ray
+    return pytest.importorskip(
         "ray", reason="Ray is not installed (`pip install ray` to run the Ray example's test)"
     )
+
+
+def test_ray_sweep(fig4, serial):
+    """The sweep as Ray tasks on a local cluster of two worker processes (no dashboard)."""
+    ray = import_ray()
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
+        assert ray.cluster_resources()["CPU"] == 2
+        if os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] == "0":
+            assert [n["NodeManagerAddress"] for n in ray.nodes()] == ["127.0.0.1"]
         same_results(fig4.sweep_ray(ANGLES, STEPS, SAMPLES), serial)
     finally:
         ray.shutdown()
