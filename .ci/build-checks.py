@@ -7,13 +7,16 @@
         but for the pairs in ALLOWED_DUPLICATES, which say why.
 
     build-checks.py rebuilds --built A.json [B.json ...] (--then C.json | --then-log C.log)
-        fails when the later build compiled again a unit that an earlier one had built.
-        A.json, B.json, C.json: the standard output of cargo with
-        `--message-format=json-render-diagnostics`; a unit is recompiled when C.json has a
-        compiler artifact of it that is not `fresh` (test harnesses, examples and benches,
-        built by `cargo test` only, are new units, not rebuilds). C.log: the human output
-        of a build that cannot give JSON (maturin), whose `Compiling NAME vVERSION` lines
-        must name no package that A.json, B.json ... built.
+        fails when the later build compiled again a crate that an earlier one had built
+        for the same use: for the target (the program's code) or for the host (proc
+        macros, build scripts and their dependencies, which release builds compile at
+        opt-level 0). A crate compiled again with other features, or unchanged because
+        the environment differs, is the same crate built twice; its first build for the
+        other use is not. A.json, B.json, C.json: the standard output of cargo with
+        `--message-format=json-render-diagnostics` (C.json: a compiler artifact that is not
+        `fresh`; test harnesses, examples and benches, which only `cargo test` builds, are
+        new, not again). C.log: the verbose output (CARGO_TERM_VERBOSE=true) of a build that
+        cannot give JSON (maturin): its `Running `rustc --crate-name ...`` lines.
 
 Exit status 0 when the check holds, 1 (with the offending crates on stderr) when it does not.
 """
@@ -76,6 +79,12 @@ def package(package_id):
     return name, version
 
 
+def use(opt_level):
+    """What a release build compiles a unit for: at opt-level 0 for the host, else for
+    the target (Cargo.toml lowers some to 1, none to 0)."""
+    return "host" if str(opt_level) == "0" else "target"
+
+
 def artifacts(path):
     with open(path, encoding="utf-8") as f:
         for line in f:
@@ -91,34 +100,67 @@ def is_new_unit(msg):
     return msg["profile"]["test"] or NEW_UNIT_KINDS & set(msg["target"]["kind"])
 
 
+def unit(msg):
+    name, version = package(msg["package_id"])
+    return name.replace("-", "_"), version, use(msg["profile"]["opt_level"])
+
+
+RUSTC = re.compile(r"Running `.*?rustc --crate-name (\S+) (?:--edition=\S+ )?(\S+\.rs)")
+
+
+def compiled_in_log(path):
+    """(crate, version, use) of each rustc run in a verbose cargo log; version "" for
+    the workspace's own crates, whose source path has none."""
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            m = RUSTC.search(line)
+            if not m:
+                continue
+            opt = re.search(r"-C opt-level=(\S+)", line)
+            src = re.search(r"/([A-Za-z0-9_.-]+?)-(\d+\.\d+\.\d+[^/]*)/", m.group(2))
+            if src:
+                name, version = src.group(1), src.group(2)
+            else:
+                name, version = m.group(1), ""
+            yield name.replace("-", "_"), version, use(opt.group(1) if opt else 0)
+
+
 def rebuilds(built, then, then_log):
-    before = set()
+    before, members = set(), set()
     for path in built:
-        before.update(package(a["package_id"]) for a in artifacts(path) if not is_new_unit(a))
+        for a in artifacts(path):
+            if not is_new_unit(a):
+                before.add(unit(a))
+                if a["package_id"].startswith("path+"):
+                    members.add(unit(a)[0])
     if not before:
         print(f"error: no compiler artifact in {', '.join(built)}", file=sys.stderr)
         return 1
     again = set()
     if then:
         for a in artifacts(then):
-            name = package(a["package_id"])
-            if not a["fresh"] and not is_new_unit(a) and name in before:
-                again.add((name, "/".join(a["target"]["kind"]) + " " + a["target"]["name"]))
+            if not a["fresh"] and not is_new_unit(a) and unit(a) in before:
+                again.add(unit(a) + ("/".join(a["target"]["kind"]) + " " + a["target"]["name"],))
         source = then
     else:
-        with open(then_log, encoding="utf-8", errors="replace") as f:
-            for line in f:
-                m = re.match(r"\s*Compiling (\S+) v(\S+)", line)
-                if m and (m.group(1), m.group(2)) in before:
-                    again.add(((m.group(1), m.group(2)), "(maturin)"))
+        runs = 0
+        for name, version, how in compiled_in_log(then_log):
+            runs += 1
+            if (name, version, how) in before or (not version and name in members):
+                again.add((name, version or "(workspace)", how, "rustc"))
+        if not runs and not re.search(r"\bFresh\b", open(then_log, errors="replace").read()):
+            print(f"error: {then_log} has no `Running rustc` nor `Fresh` line: not a "
+                  "verbose cargo log", file=sys.stderr)
+            return 1
         source = then_log
     if again:
-        for (name, version), what in sorted(again):
-            print(f"error: {source} compiled {name} {version} {what} again", file=sys.stderr)
-        print("(features differ between the builds: see crates/workspace-hack/Cargo.toml)",
-              file=sys.stderr)
+        for name, version, how, what in sorted(again):
+            print(f"error: {source} compiled {name} {version} ({what}, for the {how}) again",
+                  file=sys.stderr)
+        print("(features or the environment differ between the builds: see "
+              "crates/workspace-hack/Cargo.toml)", file=sys.stderr)
         return 1
-    print(f"{source}: nothing of the {len(before)} packages built before was compiled again")
+    print(f"{source}: nothing of the {len(before)} crates built before was compiled again")
     return 0
 
 

@@ -70,9 +70,11 @@ main() {
     step "$work/build/bin/python" -m pip install --quiet 'maturin>=1.7,<2'
     printf '\n==> maturin build --release -m crates/cannula-py/Cargo.toml --out %s\n' \
         "$work/dist"
-    "$work/build/bin/maturin" build --release -m crates/cannula-py/Cargo.toml \
-        --interpreter "$work/build/bin/python" --out "$work/dist" 2>&1 |
-        tee "$work/maturin.log"
+    # Cargo's verbose output (every rustc command) goes to the log, which the check reads.
+    CARGO_TERM_VERBOSE=true "$work/build/bin/maturin" build --release \
+        -m crates/cannula-py/Cargo.toml --interpreter "$work/build/bin/python" \
+        --out "$work/dist" 2>&1 | tee "$work/maturin.log" |
+        { grep -v -E '^ +(Running|Fresh) ' || true; }
     if [[ -n "${CANNULA_BUILT_JSON:-}" ]]; then
         # shellcheck disable=SC2086  # a list of files
         "$python" "$checks" rebuilds --built ${CANNULA_BUILT_JSON} "$work/cli.json" \
