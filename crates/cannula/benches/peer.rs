@@ -7,7 +7,7 @@
 use cannula::test_problems::{paper_configuration, paper_pair};
 use cannula::{Solver, SolverOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use ode_solvers::{Dop853, OutputType, System, Vector4};
+use ode_solvers::{dop_shared::OutputType, Dop853, System, Vector4};
 
 const KAPPA: f64 = 12.0;
 const LENGTH: f64 = 0.1;
