@@ -33,6 +33,8 @@ ALLOWED_DUPLICATES = {
     "(`cannula view`) on rand 0.10; plotly 0.12, the last on rand 0.8, would bring more "
     "crates than it removes",
     "rand_core": "with rand",
+    "bitflags": "png 0.17 (image 0.24, which plotters-bitmap 0.3 requires) is on bitflags 1, "
+    "rustix 1 (cannula-cli's output paths) on bitflags 2",
 }
 
 NEW_UNIT_KINDS = {"test", "bench", "example"}

@@ -85,6 +85,17 @@ pub enum CliError {
         #[source]
         source: std::io::Error,
     },
+    /// An output path that cannot take the output: a folder where a file is expected, a
+    /// socket, a block device, a file where a folder is expected.
+    #[error("{}: cannot {what}: {problem}", .path.display())]
+    Output {
+        /// The path, as given.
+        path: std::path::PathBuf,
+        /// What was to be done ("write the file", "create the folder").
+        what: String,
+        /// What the path is, and what it should be.
+        problem: String,
+    },
     /// Anything else, as a complete message.
     #[error("{0}")]
     Message(String),

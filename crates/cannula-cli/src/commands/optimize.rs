@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{to_toml_string, InputFile};
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
 use cannula::study::optimize::{optimize_with, OptimizeSettings, Optimized, Origin};
 use cannula::{Configuration, Deployment};
 use serde_json::{json, Value};
@@ -24,7 +24,8 @@ pub struct OptimizeArgs {
     /// Input file (.toml or .json) with the tubes, the target [configuration] and optional
     /// [optimize] settings (and [deployment], whose first waypoint is then the start)
     pub file: PathBuf,
-    /// Write the optimised input file (tubes, target, [deployment]) here
+    /// Write the optimised input file (tubes, target, [deployment]) here (`-`: to standard
+    /// output, the summary then to standard error)
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Print the result as JSON instead of the summary
@@ -103,6 +104,7 @@ pub fn search<'a>(
         target,
         start.as_ref(),
         &settings,
+        &file.model,
         &options,
         &|p| bar.update(p.evaluations.min(p.budget), p.budget),
     );
@@ -175,6 +177,7 @@ fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Opt
         Some(target),
         Some(&r.deployment),
     ));
+    out.push_str(&model_to_toml_string(&file.model));
     out
 }
 
@@ -322,7 +325,7 @@ fn summary(
     }
     snap_lines(&mut out, &r.report, r.deployment.steps);
     if let Some(p) = &args.output {
-        let _ = writeln!(out, "wrote {}", p.display());
+        let _ = writeln!(out, "wrote {}", crate::destination::shown(p));
     }
     out
 }

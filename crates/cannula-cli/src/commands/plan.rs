@@ -6,10 +6,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{loads_to_toml_string, to_toml_string, InputFile};
-use cannula::study::plan::plan_loaded;
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
 use cannula::study::{plan, Plan, Strategy};
-use cannula::{Configuration, Equilibrium};
+use cannula::Configuration;
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
@@ -28,7 +27,8 @@ pub struct PlanArgs {
     /// Input file (.toml or .json) with the tubes and the target [configuration]
     pub file: PathBuf,
     /// Write the planned input file (tubes, target, [deployment]) here and print a summary;
-    /// without it the TOML goes to standard output and the summary to standard error
+    /// without it (or with `-`) the TOML goes to standard output and the summary to
+    /// standard error
     #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
     pub output: Option<PathBuf>,
     /// Number of shapes of the deployment [default: the file's [deployment], else 200]
@@ -90,26 +90,17 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         file: label.clone(),
         source,
     };
-    match file.loads.as_ref().filter(|l| !l.is_zero()) {
-        Some(loads) => {
-            let planned =
-                plan_loaded(&file.robot, target, steps, samples, &options, loads).map_err(fail)?;
-            finish(args, &label, &file, target, &planned, start)
-        }
-        None => {
-            let planned = plan(&file.robot, target, steps, samples, &options).map_err(fail)?;
-            finish(args, &label, &file, target, &planned, start)
-        }
-    }
+    let planned = plan(&file.robot, target, steps, samples, &file.model, &options).map_err(fail)?;
+    finish(args, &label, &file, target, &planned, start)
 }
 
-/// Output of `cannula plan` for a plan with the shapes of either model.
-fn finish<S: Equilibrium>(
+/// Output of `cannula plan`.
+fn finish(
     args: &PlanArgs,
     label: &str,
     file: &InputFile,
     target: &Configuration,
-    planned: &Plan<S>,
+    planned: &Plan,
     start: Instant,
 ) -> Result<String, CliError> {
     let elapsed = start.elapsed();
@@ -150,12 +141,7 @@ fn finish<S: Equilibrium>(
 
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
-fn planned_file<S>(
-    label: &str,
-    file: &InputFile,
-    target: &Configuration,
-    planned: &Plan<S>,
-) -> String {
+fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
@@ -176,13 +162,11 @@ fn planned_file<S>(
         Some(target),
         Some(&planned.deployment),
     ));
-    if let Some(loads) = &file.loads {
-        out.push_str(&loads_to_toml_string(loads));
-    }
+    out.push_str(&model_to_toml_string(&file.model));
     out
 }
 
-fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
+fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
     let ex = &planned.report.exact;
     let candidates: Vec<Value> = planned
         .candidates
@@ -209,7 +193,7 @@ fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
         "samples": planned.deployment.samples,
         "snaps": planned.report.run.snaps.len(),
     });
-    if let Some(u) = &planned.report.unloaded_error {
+    if let Some(u) = planned.report.unloaded_error() {
         v["unloaded_ftl_error"] = json!(u.value);
     }
     if args.output.is_none() {
@@ -218,10 +202,10 @@ fn json_report<S>(planned: &Plan<S>, args: &PlanArgs, toml: &str) -> Value {
     v
 }
 
-fn summary<S>(
+fn summary(
     label: &str,
     target: &Configuration,
-    planned: &Plan<S>,
+    planned: &Plan,
     elapsed: Duration,
     args: &PlanArgs,
     file: &InputFile,
@@ -242,7 +226,7 @@ fn summary<S>(
         planned.deployment.waypoints.len()
     );
     let _ = writeln!(out, "strategy: {}", planned.strategy.name());
-    if let Some(loads) = file.loads.as_ref().filter(|l| !l.is_zero()) {
+    if let Some(loads) = file.model.loads() {
         super::ftl::loaded_lines(&mut out, &planned.report, loads);
         let _ = writeln!(
             out,
@@ -288,7 +272,7 @@ fn summary<S>(
     super::ftl::stability_line(&mut out, &planned.report, planned.deployment.steps);
     match &args.output {
         Some(p) => {
-            let _ = writeln!(out, "wrote {}", p.display());
+            let _ = writeln!(out, "wrote {}", crate::destination::shown(p));
         }
         None => {
             let _ = writeln!(out, "planned file written to standard output");
