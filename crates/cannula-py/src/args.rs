@@ -165,6 +165,26 @@ pub fn array1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, data)
 }
 
+/// A new 1-D float64 array of optional values, NaN where a value is absent (`null` in the
+/// CLI's JSON: a tube that is not present).
+pub fn array1_or_nan<'py>(py: Python<'py>, data: &[Option<f64>]) -> Bound<'py, PyArray1<f64>> {
+    let v: Vec<f64> = data.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
+    PyArray1::from_vec(py, v)
+}
+
+/// A count given in Python (`steps=`, `points=`, …) that must be at least `min`: InputError
+/// naming `key` otherwise.
+pub fn count(key: &str, x: i64, min: i64) -> Result<usize, Failure> {
+    if x < min {
+        Err(Failure::input(
+            key,
+            format!("must be at least {min}, got {x}"),
+        ))
+    } else {
+        usize::try_from(x).map_err(|_| Failure::input(key, format!("is too large, got {x}")))
+    }
+}
+
 /// A new C-ordered float64 array of `shape` holding a copy of `data` (numpy owns its memory).
 pub fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
     let arr = PyArrayDyn::<f64>::zeros(py, shape, false);

@@ -13,8 +13,11 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use cannula::analysis::stability::StabilityError;
 use cannula::ftl::DeploymentError;
 use cannula::io::InputError as FileError;
+use cannula::study::optimize::OptimizeError;
+use cannula::study::sweep::{EvaluateError, SweepError};
 use cannula::{ModelError, SolveError as LibSolveError};
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -79,6 +82,37 @@ impl Failure {
             message,
             key,
             file: None,
+        }
+    }
+
+    /// Bad input naming `key`, with a whole `message` (that names the key itself).
+    pub fn input_message(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Failure::Input {
+            message: message.into(),
+            key: key.into(),
+            file: None,
+        }
+    }
+
+    /// The same failure with its message replaced by `message`.
+    pub fn with_message(self, message: String) -> Self {
+        match self {
+            Failure::Input { key, file, .. } => Failure::Input { message, key, file },
+            Failure::Solve {
+                residual,
+                iterations,
+                lambda,
+                extra,
+                ..
+            } => Failure::Solve {
+                message,
+                residual,
+                iterations,
+                lambda,
+                extra,
+            },
+            Failure::Memory(_) => Failure::Memory(message),
+            Failure::Internal(_) => Failure::Internal(message),
         }
     }
 
@@ -251,6 +285,53 @@ impl From<&FileError> for Failure {
             message: e.to_string(),
             key,
             file: Some(e.file().to_owned()),
+        }
+    }
+}
+
+impl From<&StabilityError> for Failure {
+    /// A point that does not converge is a SolveError; a request the analysis cannot answer
+    /// (tubes retracted, another model than the torsion model: the loads) is bad input, named
+    /// `loads` for the model.
+    fn from(e: &StabilityError) -> Self {
+        match e {
+            StabilityError::Solve(source) => source.into(),
+            StabilityError::Model { .. } => Failure::input_message("loads", e.to_string()),
+            _ => Failure::input("", e.to_string()),
+        }
+    }
+}
+
+impl From<&OptimizeError> for Failure {
+    /// A bad setting names its keyword (`knots`, `budget`, …); no feasible deployment is a
+    /// SolveError.
+    fn from(e: &OptimizeError) -> Self {
+        match e {
+            OptimizeError::Setting(s) => Failure::input(s.key.as_str(), &s.problem),
+            OptimizeError::Model(m) => m.into(),
+            _ => other_solve_failure(e),
+        }
+    }
+}
+
+impl From<&SweepError> for Failure {
+    /// A path that does not fit the file or a value that makes it invalid is bad input
+    /// (named by the path); a variant that cannot be solved is a SolveError with the solver's
+    /// numbers. The message is the library's, starting with the path.
+    fn from(e: &SweepError) -> Self {
+        match e {
+            SweepError::Path { path, .. } | SweepError::Invalid { path, .. } => {
+                Failure::input_message(path, e.to_string())
+            }
+            SweepError::Evaluate { source, .. } => {
+                let inner = match source.as_ref() {
+                    EvaluateError::Solve(s) => Failure::from(s),
+                    EvaluateError::Deployment(d) => Failure::from(d),
+                    other => Failure::input("", other.to_string()),
+                };
+                inner.with_message(e.to_string())
+            }
+            _ => other_solve_failure(e),
         }
     }
 }

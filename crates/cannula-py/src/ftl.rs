@@ -3,7 +3,21 @@
 //! of Sec. IV–V, λ of eq. 13, the profile d(t_k)). The numbers are those of
 //! `cannula ftl --json`, bit for bit: the same library call with the same options.
 
-use cannula::ftl::{analyze, ExactCase, FtlReport};
+use std::sync::{Arc, OnceLock};
+
+use cannula::ftl::{analyze, run_deployment, ExactCase, FtlReport};
+use cannula::{
+    Configuration, Deployment, Model, ModelShape, Robot, Rotation, SolverOptions, Tube, Waypoint,
+};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
+
+use crate::args::{array, array1, count, vector};
+use crate::errors::Failure;
+use crate::io::PyInput;
+use crate::loads::{loads_of, model_of, PyLoads};
+use crate::model::{PyConfiguration, PyRobot};
 
 /// Bytes a solution keeps per Runge–Kutta step of its dense output (an upper estimate: the
 /// DOP853 stages and interpolation coefficients of the state).
@@ -12,16 +26,6 @@ const BYTES_PER_RK_STEP: usize = 1024;
 /// Bytes every step of a deployment run keeps at least (its time, configuration and a
 /// solution of one interval): a lower estimate.
 const BYTES_PER_STEP: usize = 512;
-use cannula::{Configuration, Deployment, Model, Robot, Rotation, SolverOptions, Tube, Waypoint};
-use numpy::PyArray1;
-use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
-
-use crate::args::{array1, vector};
-use crate::errors::{guard, Failure};
-use crate::io::PyInput;
-use crate::loads::{model_of, PyLoads};
-use crate::model::{PyConfiguration, PyRobot};
 
 /// A deployment (docs/python.md): joint values move linearly between ``waypoints`` at times
 /// t from 0 to 1, each a mapping with ``t``, ``extension`` and one of ``rotation`` and
@@ -120,18 +124,6 @@ fn check_structure(d: &Deployment) -> Result<(), Failure> {
     d.validate(&any, "").map_err(|e| Failure::from(&e))
 }
 
-/// A count that must be at least `min`.
-fn count(key: &str, x: i64, min: i64) -> Result<usize, Failure> {
-    if x < min {
-        Err(Failure::input(
-            key,
-            format!("must be at least {min}, got {x}"),
-        ))
-    } else {
-        Ok(x as usize)
-    }
-}
-
 #[pymethods]
 impl PyDeployment {
     #[new]
@@ -210,8 +202,24 @@ impl PyDeployment {
 /// A snap found along a deployment: (step, t, jump in rad, determinant sign change).
 type Snap = (usize, f64, f64, bool);
 
-/// The follow-the-leader analysis of a deployment: the keys of ``cannula ftl --json``.
-/// Plain data (no solver state); pickles exactly.
+/// What an analysis was run on: enough to run it again (for the shapes of an unpickled
+/// result).
+#[derive(Debug)]
+pub struct Source {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The deployment.
+    pub deployment: Deployment,
+    /// The model (the loads).
+    pub model: Model,
+    /// The solver options.
+    pub options: SolverOptions,
+}
+
+/// The follow-the-leader analysis of a deployment: the keys of ``cannula ftl --json``, and
+/// the solved shapes (``shapes()``). Pickles as its values and its inputs, not its shapes: an
+/// unpickled result solves the deployment again when ``shapes()`` is first called (the solver
+/// is deterministic: the same bits).
 #[pyclass(module = "cannula", name = "FtlResult", frozen)]
 #[derive(Debug, Clone)]
 pub struct PyFtlResult {
@@ -263,6 +271,10 @@ pub struct PyFtlResult {
     refined_steps: Vec<usize>,
     /// Stability along the deployment (``stability`` of ``cannula ftl --json``).
     run_stability: Option<RunStability>,
+    /// The solved shape of every step (t_k = k/steps), once known.
+    solutions: OnceLock<Arc<Vec<ModelShape>>>,
+    /// The inputs of the analysis; `None` for a result unpickled from a state without them.
+    source: Option<Arc<Source>>,
 }
 
 /// `stability` along a run: least measure, its step, the unstable steps.
@@ -285,6 +297,14 @@ fn case_name(case: Option<ExactCase>) -> Option<String> {
 }
 
 impl PyFtlResult {
+    /// The result of `report`, which analysed `source` (and keeps the shapes of its run).
+    pub fn new(report: FtlReport, source: Source) -> Self {
+        let mut r = PyFtlResult::of(&report, &source.deployment);
+        let _ = r.solutions.set(Arc::new(report.run.solutions));
+        r.source = Some(Arc::new(source));
+        r
+    }
+
     fn of(r: &FtlReport, d: &Deployment) -> Self {
         let ex = &r.exact;
         PyFtlResult {
@@ -316,7 +336,32 @@ impl PyFtlResult {
                     st.unstable_steps.clone(),
                 )
             }),
+            solutions: OnceLock::new(),
+            source: None,
         }
+    }
+
+    /// The solved shapes: kept from the analysis, or (for an unpickled result) solved again
+    /// from its inputs, interruptibly, and kept.
+    fn solutions(&self, py: Python<'_>) -> PyResult<Arc<Vec<ModelShape>>> {
+        if let Some(s) = self.solutions.get() {
+            return Ok(Arc::clone(s));
+        }
+        let source = self.source.clone().ok_or_else(|| {
+            Failure::input(
+                "",
+                "this FtlResult was unpickled without the inputs of its analysis, so its shapes \
+                 cannot be solved again: run the analysis again",
+            )
+        })?;
+        check_deployment(&source.robot, &source.deployment, &source.model, &source.options)?;
+        let run = crate::interrupt::run(py, move |_| {
+            let s = &source;
+            run_deployment(&s.robot, &s.deployment, &s.model, &s.options)
+                .map_err(|e| Failure::from(&e))
+        })?;
+        let solved = Arc::new(run.solutions);
+        Ok(Arc::clone(self.solutions.get_or_init(|| solved)))
     }
 }
 
@@ -405,23 +450,73 @@ impl PyFtlResult {
             ),
             (r.unloaded_ftl_error, r.refined_steps, r.run_stability),
         );
+        let source = match &r.source {
+            Some(src) => Some((
+                PyRobot {
+                    inner: Arc::clone(&src.robot),
+                },
+                PyDeployment {
+                    inner: src.deployment.clone(),
+                },
+                crate::solve::options_dict(py, &src.options)?,
+                loads_of(&src.model),
+            )),
+            None => None,
+        };
         let restore = py
             .import("cannula._cannula")?
             .getattr("_ftl_result_from_state")?;
-        let args = PyTuple::new(py, [state.into_pyobject(py)?.into_any()])?;
+        let args = (state, source).into_pyobject(py)?;
         PyTuple::new(py, [restore, args.into_any()])
+    }
+
+    /// The solved shape of every step of the deployment, in order (t_k = k/steps, as
+    /// ``times``): a list of ``steps`` pairs ``(s, positions)`` of shapes (samples,) and
+    /// (samples, 3), each shape sampled at the deployment's ``samples`` evenly spaced arc
+    /// lengths from 0 to its length, ends included — the samples E is computed from, and the
+    /// numbers of ``worst_shapes.csv`` of ``cannula ftl --csv`` for the worst pair. A shape of
+    /// zero length has every sample at s = 0. A result unpickled in another process solves
+    /// the deployment again on the first call (the same bits; releases the GIL, Ctrl-C
+    /// interrupts it). MemoryError if the samples cannot fit in memory.
+    fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let solutions = self.solutions(py)?;
+        let n = self.samples;
+        // s, x, y, z per sample, and the library's Vector3 samples.
+        crate::args::ensure_memory("samples", solutions.len().saturating_mul(n), 7 * 8)?;
+        let sampled: Vec<cannula::Backbone> =
+            py.detach(|| solutions.iter().map(|sol| sol.sample(n)).collect());
+        let list = PyList::empty(py);
+        for b in &sampled {
+            let flat: Vec<f64> = b.position.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+            list.append((array1(py, &b.s), array(py, &flat, &[b.s.len(), 3])))?;
+        }
+        Ok(list)
     }
 }
 
-/// Unpickles an FtlResult.
+/// Unpickles an FtlResult: its values and, when pickled with them, the inputs of its
+/// analysis (robot, deployment, solver options, loads), from which ``shapes()`` solves again.
 #[pyfunction]
-fn _ftl_result_from_state(state: State) -> PyFtlResult {
+#[pyo3(signature = (state, source=None))]
+fn _ftl_result_from_state(
+    state: State,
+    source: Option<(PyRobot, PyDeployment, Bound<'_, PyDict>, Option<PyLoads>)>,
+) -> PyResult<PyFtlResult> {
     let (
         (ftl_error, worst, worst_steps, exact_possible, exact_reason, exact_case, eq10_residual),
         (bifurcation_parameter, bifurcation_margin, profile, times, snaps, steps, samples),
         (unloaded_ftl_error, refined_steps, run_stability),
     ) = state;
-    PyFtlResult {
+    let source = match source {
+        Some((robot, deployment, options, loads)) => Some(Arc::new(Source {
+            robot: robot.inner,
+            deployment: deployment.inner,
+            model: model_of(loads.as_ref()),
+            options: crate::args::options(Some(&options))?,
+        })),
+        None => None,
+    };
+    Ok(PyFtlResult {
         ftl_error,
         worst,
         worst_steps,
@@ -439,25 +534,27 @@ fn _ftl_result_from_state(state: State) -> PyFtlResult {
         unloaded_ftl_error,
         refined_steps,
         run_stability,
-    }
+        solutions: OnceLock::new(),
+        source,
+    })
 }
 
-/// Analyses `deployment` of `robot` (checked first) under `model` without the GIL.
-fn analyse(
-    py: Python<'_>,
+/// Refuses, before anything is solved, a deployment that does not fit `robot` or `model`,
+/// whose steps would need more Runge–Kutta steps than the library's bound, or whose run (every
+/// step's configuration and dense solution, at least [`BYTES_PER_STEP`] and
+/// [`BYTES_PER_RK_STEP`] per Runge–Kutta step, and `samples` positions of each shape for the
+/// metric) cannot fit in memory. Checked from the cheapest bound up, so that an impossible
+/// `steps` is refused before the steps are even listed.
+pub fn check_deployment(
     robot: &Robot,
     deployment: &Deployment,
     model: &Model,
     options: &SolverOptions,
-) -> PyResult<PyFtlResult> {
+) -> Result<(), Failure> {
     deployment
         .validate(robot, "")
         .map_err(|e| Failure::from(&e))?;
     model.validate(robot).map_err(|e| Failure::from(&e))?;
-    // The run keeps every step's configuration and dense solution (at least
-    // BYTES_PER_STEP, and BYTES_PER_RK_STEP per Runge–Kutta step) and `samples` positions of
-    // each shape for the metric. Checked from the cheapest bound up, so that an impossible
-    // `steps` is refused before the steps are even listed.
     crate::args::ensure_memory("steps", deployment.steps, BYTES_PER_STEP)?;
     crate::args::ensure_memory(
         "samples",
@@ -479,11 +576,31 @@ fn analyse(
         })?;
         rk_steps = rk_steps.saturating_add(steps);
     }
-    crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)?;
-    let report = py.detach(|| {
-        guard(|| analyze(robot, deployment, model, options).map_err(|e| Failure::from(&e)))
-    })?;
-    Ok(PyFtlResult::of(&report, deployment))
+    crate::args::ensure_memory("deployment", rk_steps, BYTES_PER_RK_STEP)
+}
+
+/// Analyses `deployment` of `robot` (checked first) under `model` on a worker thread, without
+/// the GIL and interruptibly (Ctrl-C raises KeyboardInterrupt at once).
+fn analyse(
+    py: Python<'_>,
+    robot: &Arc<Robot>,
+    deployment: &Deployment,
+    model: &Model,
+    options: &SolverOptions,
+) -> PyResult<PyFtlResult> {
+    check_deployment(robot, deployment, model, options)?;
+    let source = Source {
+        robot: Arc::clone(robot),
+        deployment: deployment.clone(),
+        model: model.clone(),
+        options: options.clone(),
+    };
+    crate::interrupt::run(py, move |_| {
+        let s = &source;
+        let report =
+            analyze(&s.robot, &s.deployment, &s.model, &s.options).map_err(|e| Failure::from(&e))?;
+        Ok(PyFtlResult::new(report, source))
+    })
 }
 
 #[pymethods]

@@ -112,6 +112,18 @@ impl PyInput {
     }
 }
 
+impl PyInput {
+    /// The error for a table `key` that the file lacks and a call needs: `text` says what it
+    /// holds and which command needs it, as the CLI's message does.
+    pub fn missing(&self, key: &str, text: &str) -> Failure {
+        Failure::Input {
+            message: format!("{}: {key}: {text}", self.label),
+            key: key.into(),
+            file: Some(self.label.clone()),
+        }
+    }
+}
+
 /// Reads and checks an input file (TOML, or JSON with the same structure; the format follows
 /// the extension ``.toml``/``.json``, else the content). Raises InputError with the CLI's
 /// message (file, key, problem) for a missing file, a syntax error or a bad value.

@@ -7,20 +7,32 @@
 //! - [`loads`]: `Loads` (the loaded model's input; `loads=` on `solve` and `ftl`);
 //! - [`io`]: `load`, `loads`, `Input`;
 //! - [`solve`]: `Robot.solve`, `Robot.solve_many`, `Solution`, `cannula.solve`;
-//! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult`;
+//! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult` (with its shapes);
+//! - [`plan`]: `cannula.plan`;
+//! - [`optimize`]: `cannula.optimize`;
+//! - [`design`]: `Task`, `cannula.load_task`, `cannula.design`;
+//! - [`stability`]: `Robot.branches`, `Robot.snap_free`;
+//! - [`sweep`]: `cannula.sweep`;
+//! - [`interrupt`]: long calls on a worker thread, interruptible by Ctrl-C;
 //! - [`bench`]: the hidden timing helper of `bench/bench.py`.
 //!
-//! A new capability (optimize, design, loads, stability) is one more file: its classes, its
-//! `#[pymethods] impl PyRobot` block (the `multiple-pymethods` feature) and its `register`.
+//! A new capability is one more file: its classes, its `#[pymethods] impl PyRobot` block
+//! (the `multiple-pymethods` feature) and its `register`.
 
 mod args;
 mod bench;
+mod design;
 mod errors;
 mod ftl;
+mod interrupt;
 mod io;
 mod loads;
 mod model;
+mod optimize;
+mod plan;
 mod solve;
+mod stability;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -37,6 +49,10 @@ fn _cannula(m: &Bound<'_, PyModule>) -> PyResult<()> {
     io::register(m)?;
     solve::register(m)?;
     ftl::register(m)?;
+    plan::register(m)?;
+    optimize::register(m)?;
+    design::register(m)?;
+    sweep::register(m)?;
     bench::register(m)?;
     Ok(())
 }

@@ -300,24 +300,39 @@ impl PyRobot {
 }
 
 /// Joint values: ``extension`` e_i (m) and exactly one of ``rotation`` ψ_i(0) and
-/// ``actuator_rotation`` α_i (rad), one value per tube, innermost first. Checked for
-/// finiteness here and against a robot when it is solved.
+/// ``actuator_rotation`` α_i (rad; in degrees with ``degrees=True``, converted once to
+/// radians by x·π/180), one value per tube, innermost first. Checked for finiteness here and
+/// against a robot when it is solved. The angles are kept (and returned) in radians.
 #[pyclass(module = "cannula", name = "Configuration", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyConfiguration {
     pub inner: Configuration,
 }
 
-/// A configuration from the three arguments of `solve`, before it is checked against a robot.
+/// Angles given in degrees (`degrees=True`) in radians, each converted once by
+/// `f64::to_radians` (x · π/180, as `numpy.radians` and the input files' `[units] angle =
+/// "degree"` do); radians are returned as they are.
+pub fn radians(values: Vec<f64>, degrees: bool) -> Vec<f64> {
+    if degrees {
+        values.into_iter().map(f64::to_radians).collect()
+    } else {
+        values
+    }
+}
+
+/// A configuration from the three arguments of `solve`, before it is checked against a robot;
+/// with `degrees` the rotation values are in degrees.
 pub fn configuration(
     extension: &Bound<'_, PyAny>,
     rotation: Option<&Bound<'_, PyAny>>,
     actuator_rotation: Option<&Bound<'_, PyAny>>,
+    degrees: bool,
 ) -> Result<Configuration, Failure> {
     let ext = vector(extension, "extension")?;
+    let angles = |a: &Bound<'_, PyAny>, key| vector(a, key).map(|v| radians(v, degrees));
     let rotation = match (rotation, actuator_rotation) {
-        (Some(r), None) => Rotation::Base(vector(r, "rotation")?),
-        (None, Some(a)) => Rotation::Actuator(vector(a, "actuator_rotation")?),
+        (Some(r), None) => Rotation::Base(angles(r, "rotation")?),
+        (None, Some(a)) => Rotation::Actuator(angles(a, "actuator_rotation")?),
         (Some(_), Some(_)) => {
             return Err(Failure::input(
                 "",
@@ -340,13 +355,14 @@ pub fn configuration(
 #[pymethods]
 impl PyConfiguration {
     #[new]
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None))]
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, degrees=false))]
     fn new(
         extension: &Bound<'_, PyAny>,
         rotation: Option<&Bound<'_, PyAny>>,
         actuator_rotation: Option<&Bound<'_, PyAny>>,
+        degrees: bool,
     ) -> PyResult<Self> {
-        let c = configuration(extension, rotation, actuator_rotation)?;
+        let c = configuration(extension, rotation, actuator_rotation, degrees)?;
         crate::args::finite(&c.extension, "extension")?;
         crate::args::finite(c.rotation.values(), c.rotation.key())?;
         if c.rotation.values().len() != c.extension.len() {

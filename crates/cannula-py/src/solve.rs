@@ -7,7 +7,6 @@
 
 use std::sync::Arc;
 
-use cannula::geometry::DenseCurve;
 use cannula::mechanics::torsion::integration_steps;
 use cannula::model::limits::MAX_INTEGRATION_STEPS;
 use cannula::{
@@ -47,7 +46,7 @@ pub struct PySolution {
 type Sampled<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArrayDyn<f64>>);
 
 /// The solver options as keyword arguments.
-fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, PyDict>> {
+pub fn options_dict<'py>(py: Python<'py>, o: &SolverOptions) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("tolerance", o.tolerance)?;
     d.set_item("max_iterations", o.max_iterations)?;
@@ -531,25 +530,30 @@ impl PyRobot {
     /// 1e-11), ``max_iterations`` (30), ``max_step`` (m, 0.02), ``max_step_angle`` (rad, 0.3),
     /// ``continuation`` (True), ``prefer_stable`` (True); see docs/solver.md. ``loads`` (a
     /// Loads, or None) solves under external loads with the loaded model (docs/loads.md), as
-    /// ``cannula solve`` does for a file with ``[loads]``.
+    /// ``cannula solve`` does for a file with ``[loads]``. ``degrees=True``: the rotation
+    /// values are in degrees (converted once to radians by x·π/180, as ``numpy.radians``);
+    /// not with a Configuration, which holds radians.
     ///
     /// Raises InputError (a bad shape, NaN, an extension beyond a tube's length, a bad
     /// option, loads the robot cannot carry; checked before the solver runs) or SolveError
     /// (no convergence, with ``residual``). Releases the GIL while it solves.
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, loads=None, **options))]
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, degrees=false, loads=None, **options))]
+    #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
         py: Python<'_>,
         extension: &Bound<'_, PyAny>,
         rotation: Option<&Bound<'_, PyAny>>,
         actuator_rotation: Option<&Bound<'_, PyAny>>,
+        degrees: bool,
         loads: Option<&PyLoads>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySolution> {
         let o = crate::args::options(options)?;
         let config = match extension.cast::<PyConfiguration>() {
+            Ok(_) if degrees => return Err(degrees_with_configuration().into()),
             Ok(c) if rotation.is_none() && actuator_rotation.is_none() => c.get().inner.clone(),
-            _ => configuration(extension, rotation, actuator_rotation)?,
+            _ => configuration(extension, rotation, actuator_rotation, degrees)?,
         };
         solve_one(py, &self.inner, config, model_of(loads), o)
     }
@@ -563,7 +567,9 @@ impl PyRobot {
     /// so the result does not depend on ``threads``; with ``warm_start=False`` every row is
     /// ``robot.solve(row).tip_position`` exactly. Every row is checked before any is solved;
     /// the first row that does not converge raises SolveError with ``row``.
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, loads=None, **options))]
+    /// ``degrees=True``: the rotation array is in degrees (converted once to radians by
+    /// x·π/180, as ``numpy.radians``).
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, degrees=false, loads=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve_many<'py>(
         &self,
@@ -573,6 +579,7 @@ impl PyRobot {
         actuator_rotation: Option<&Bound<'py, PyAny>>,
         threads: Option<i64>,
         warm_start: bool,
+        degrees: bool,
         loads: Option<&PyLoads>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
@@ -600,7 +607,8 @@ impl PyRobot {
                 )
             }
         };
-        let b = arrays(&self.inner, extension, rotation, actuator_rotation)?;
+        let mut b = arrays(&self.inner, extension, rotation, actuator_rotation)?;
+        b.rot = crate::model::radians(std::mem::take(&mut b.rot), degrees);
         let robot = &self.inner;
         let run = || {
             tips(
@@ -619,6 +627,15 @@ impl PyRobot {
         })?;
         Ok(array(py, &flat, &[b.rows, 3]))
     }
+}
+
+/// The refusal of `degrees=True` with a Configuration (whose angles are radians already).
+fn degrees_with_configuration() -> Failure {
+    Failure::input(
+        "degrees",
+        "applies to rotation values given as numbers; a Configuration holds radians already \
+         (make it with Configuration(..., degrees=True) instead)",
+    )
 }
 
 /// Solves the ``[configuration]`` of a loaded input file, with the solver options as
@@ -648,8 +665,15 @@ fn solve_file(
     solve_one(py, &loaded.robot, config, model, o).map_err(|e| labelled(py, e, &loaded.label))
 }
 
-/// `e` with the file's label before its message, as the CLI prints it.
+/// `e` with the file's label before its message, as the CLI prints it (for the package's
+/// errors only: a KeyboardInterrupt raised by a signal handler passes unchanged).
 pub fn labelled(py: Python<'_>, e: PyErr, label: &str) -> PyErr {
+    let ours = e.is_instance_of::<crate::errors::InputError>(py)
+        || e.is_instance_of::<crate::errors::SolveError>(py)
+        || e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py);
+    if !ours {
+        return e;
+    }
     let v = e.value(py);
     let message = v.str().map(|s| s.to_string()).unwrap_or_default();
     if message.starts_with(&format!("{label}: ")) {

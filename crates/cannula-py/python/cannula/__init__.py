@@ -1,9 +1,9 @@
 """cannula: mechanics of concentric tube robots and follow-the-leader deployment.
 
 The Rust library behind the ``cannula`` command, for Python: load an input file or build
-tubes and robots, solve configurations (one, or many in parallel), and analyse deployments.
-SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See docs/python.md and
-docs/python.md.
+tubes and robots, solve configurations (one, or many in parallel), analyse deployments, and
+run the studies of the command line (plan, optimize, design, branches, the snap-free test,
+sweep). SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See docs/python.md.
 
 >>> import cannula
 >>> tube = cannula.Tube(length=0.3, curvature=12.0, bending_stiffness=1.0,
@@ -24,12 +24,18 @@ from ._cannula import (
     Robot,
     Solution,
     SolveError,
+    Task,
     Tube,
     __version__,
+    design,
     ftl,
     load,
+    load_task,
     loads,
+    optimize,
+    plan,
     solve,
+    sweep,
 )
 
 __all__ = [
@@ -42,10 +48,16 @@ __all__ = [
     "Robot",
     "Solution",
     "SolveError",
+    "Task",
     "Tube",
     "__version__",
+    "design",
     "ftl",
     "load",
+    "load_task",
     "loads",
+    "optimize",
+    "plan",
     "solve",
+    "sweep",
 ]

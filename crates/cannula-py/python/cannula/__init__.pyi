@@ -1,7 +1,7 @@
 """Type stubs of the cannula package (the API of docs/python.md, "Python")."""
 
 import os
-from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -100,6 +100,8 @@ class Configuration:
         extension: ArrayLike,
         rotation: Optional[ArrayLike] = None,
         actuator_rotation: Optional[ArrayLike] = None,
+        *,
+        degrees: bool = False,
     ) -> None: ...
     @property
     def extension(self) -> FloatArray: ...
@@ -191,6 +193,7 @@ class FtlResult:
     def times(self) -> FloatArray: ...  # (steps,)
     @property
     def stability(self) -> Optional[dict]: ...  # least_measure, least_measure_step, unstable_steps
+    def shapes(self) -> List[Tuple[FloatArray, FloatArray]]: ...  # steps × ((samples,), (samples, 3))
 
 class Robot:
     """A set of nested tubes, innermost first."""
@@ -212,6 +215,7 @@ class Robot:
         rotation: Optional[ArrayLike] = None,
         actuator_rotation: Optional[ArrayLike] = None,
         *,
+        degrees: bool = False,
         loads: Optional[Loads] = None,
         **options: Any,
     ) -> Solution: ...
@@ -223,12 +227,25 @@ class Robot:
         *,
         threads: Optional[int] = None,
         warm_start: bool = True,
+        degrees: bool = False,
         loads: Optional[Loads] = None,
         **options: Any,
     ) -> FloatArray: ...  # (M, 3)
     def ftl(
         self, deployment: Deployment, *, loads: Optional[Loads] = None, **options: Any
     ) -> FtlResult: ...
+    def branches(
+        self,
+        configuration: Configuration,
+        tube: int,
+        points: int = 360,
+        *,
+        loads: Optional[Loads] = None,
+        **options: Any,
+    ) -> Dict[str, Any]: ...  # the keys of `cannula branches --json`
+    def snap_free(
+        self, configuration: Configuration, *, loads: Optional[Loads] = None, **options: Any
+    ) -> Dict[str, Any]: ...  # the keys of `cannula stability --json`
 
 class Input:
     """The contents of an input file."""
@@ -245,7 +262,36 @@ class Input:
     def label(self) -> str: ...
     def to_toml(self) -> str: ...
 
+class Task:
+    """A design task: a catalog of named tubes, a target, obstacles, a lumen, options."""
+
+    @property
+    def label(self) -> str: ...
+    @property
+    def catalog(self) -> List[Tube]: ...
+    @property
+    def target(self) -> dict: ...  # point, tolerance, direction, direction_tolerance
+    @property
+    def options(self) -> dict: ...  # clearance, max_tubes, stability_margin, steps, samples
+
 def load(path: Union[str, "os.PathLike[str]"]) -> Input: ...
 def loads(text: str, format: Optional[str] = None, label: str = "<string>") -> Input: ...
 def solve(loaded: Input, **options: Any) -> Solution: ...
 def ftl(loaded: Input, **options: Any) -> FtlResult: ...
+def plan(
+    loaded: Input, steps: Optional[int] = None, samples: Optional[int] = None, **options: Any
+) -> Dict[str, Any]: ...  # the keys of `cannula plan --json`, deployment, analysis
+def optimize(
+    loaded: Input,
+    knots: Optional[int] = None,
+    budget: Optional[int] = None,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    samples: Optional[int] = None,
+    **options: Any,
+) -> Dict[str, Any]: ...  # the keys of `cannula optimize --json` but seconds, analysis
+def load_task(path: Union[str, "os.PathLike[str]"]) -> Task: ...
+def design(task: Task, top: int = 5, **options: Any) -> Dict[str, Any]: ...  # `cannula design --json`
+def sweep(
+    loaded: Input, param: str, start: float, stop: float, count: int, **options: Any
+) -> Dict[str, Any]: ...  # the keys of `cannula sweep --json` but out
