@@ -169,7 +169,7 @@ pub fn array1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
 /// CLI's JSON: a tube that is not present).
 pub fn array1_or_nan<'py>(py: Python<'py>, data: &[Option<f64>]) -> Bound<'py, PyArray1<f64>> {
     let v: Vec<f64> = data.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
-    PyArray1::from_vec(py, v)
+    array1(py, &v)
 }
 
 /// A count given in Python (`steps=`, `points=`, …) that must be at least `min`: InputError

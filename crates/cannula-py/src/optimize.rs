@@ -140,6 +140,10 @@ fn optimize_file<'py>(
         ("samples", samples),
     ];
     let s = settings(loaded, counts, seed)?;
+    // The search's CMA-ES keeps a few n × n matrices of its n ≤ 2N(K + 1) variables: a
+    // `knots` no memory holds is refused here, not by an allocation failure (an abort).
+    let vars = (2 * loaded.robot.len()).saturating_mul(s.knots.saturating_add(1));
+    crate::args::ensure_memory("knots", vars.saturating_mul(vars), 4 * 8)?;
     let (robot, model) = (loaded.robot.clone(), loaded.file.model.clone());
     // The full-resolution runs (the baselines, the search's result) are checked for size and
     // cost before the search starts.

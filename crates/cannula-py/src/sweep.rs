@@ -127,11 +127,13 @@ fn sweep_file<'py>(
         .parse()
         .map_err(|e: SweepError| Failure::input("param", e.to_string()))?;
     let label = loaded.label.clone();
-    let sweep = Sweep::new(loaded.file.clone(), path, values)
-        .map_err(|e| Failure::from(&e))
-        .map_err(|e| crate::solve::labelled(py, e.into(), &label))?;
-    check_variants(&sweep, &o).map_err(|e| crate::solve::labelled(py, e.into(), &label))?;
+    let file = loaded.file.clone();
+    // The variants are built and checked on the worker too: for thousands of values that
+    // takes a moment, which Ctrl-C can interrupt.
     let (sweep, points) = crate::interrupt::run(py, move |cancel| {
+        let sweep = Sweep::new(file, path, values).map_err(|e| Failure::from(&e))?;
+        check_variants(&sweep, &o)?;
+        cancel.check();
         let progress = |_: usize, _: usize| cancel.check();
         let points = run_sweep(&sweep, &o, &progress).map_err(|e| Failure::from(&e))?;
         Ok((sweep, points))
