@@ -139,9 +139,8 @@ fn load_task(path: PathBuf) -> PyResult<PyTask> {
     let label = path.display().to_string();
     // The library's reader gives the messages; the text is kept for pickling.
     read_task(&path).map_err(|e| Failure::from(&e))?;
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        Failure::input("", format!("{label}: cannot read the file again: {e}"))
-    })?;
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Failure::input("", format!("{label}: cannot read the file again: {e}")))?;
     let format = Format::from_path(&path).unwrap_or_else(|| Format::guess(&text));
     Ok(PyTask::parse(text, format, label)?)
 }

@@ -354,7 +354,12 @@ impl PyFtlResult {
                  cannot be solved again: run the analysis again",
             )
         })?;
-        check_deployment(&source.robot, &source.deployment, &source.model, &source.options)?;
+        check_deployment(
+            &source.robot,
+            &source.deployment,
+            &source.model,
+            &source.options,
+        )?;
         let run = crate::interrupt::run(py, move |_| {
             let s = &source;
             run_deployment(&s.robot, &s.deployment, &s.model, &s.options)
@@ -597,8 +602,8 @@ fn analyse(
     };
     crate::interrupt::run(py, move |_| {
         let s = &source;
-        let report =
-            analyze(&s.robot, &s.deployment, &s.model, &s.options).map_err(|e| Failure::from(&e))?;
+        let report = analyze(&s.robot, &s.deployment, &s.model, &s.options)
+            .map_err(|e| Failure::from(&e))?;
         Ok(PyFtlResult::new(report, source))
     })
 }

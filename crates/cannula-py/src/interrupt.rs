@@ -90,7 +90,9 @@ pub fn run<T: Send + 'static>(
             }
             Err(RecvTimeoutError::Disconnected) => {
                 let _ = worker.join();
-                return Err(Failure::Internal("the worker thread ended without a result".into()).into());
+                return Err(
+                    Failure::Internal("the worker thread ended without a result".into()).into(),
+                );
             }
         }
     }

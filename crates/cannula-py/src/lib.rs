@@ -8,11 +8,11 @@
 //! - [`io`]: `load`, `loads`, `Input`;
 //! - [`solve`]: `Robot.solve`, `Robot.solve_many`, `Solution`, `cannula.solve`;
 //! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult` (with its shapes);
-//! - [`plan`]: `cannula.plan`;
-//! - [`optimize`]: `cannula.optimize`;
+//! - [`plan`]: the function `cannula.plan`;
+//! - [`optimize`]: the function `cannula.optimize`;
 //! - [`design`]: `Task`, `cannula.load_task`, `cannula.design`;
 //! - [`stability`]: `Robot.branches`, `Robot.snap_free`;
-//! - [`sweep`]: `cannula.sweep`;
+//! - [`sweep`]: the function `cannula.sweep`;
 //! - [`interrupt`]: long calls on a worker thread, interruptible by Ctrl-C;
 //! - [`bench`]: the hidden timing helper of `bench/bench.py`.
 //!

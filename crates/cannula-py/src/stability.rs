@@ -20,11 +20,7 @@ use crate::model::{PyConfiguration, PyRobot};
 pub const MAX_POINTS: i64 = 100_000;
 
 /// The dict of `cannula branches --json`.
-fn branches_report<'py>(
-    py: Python<'py>,
-    c: &Branches,
-    key: &str,
-) -> PyResult<Bound<'py, PyDict>> {
+fn branches_report<'py>(py: Python<'py>, c: &Branches, key: &str) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("tube", c.tube + 1)?;
     d.set_item("input", key)?;
@@ -62,11 +58,7 @@ fn branches_report<'py>(
 }
 
 /// The dict of `cannula stability --json`.
-fn snap_free_report<'py>(
-    py: Python<'py>,
-    v: &SnapFree,
-    key: &str,
-) -> PyResult<Bound<'py, PyDict>> {
+fn snap_free_report<'py>(py: Python<'py>, v: &SnapFree, key: &str) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("snap_free", v.snap_free)?;
     let worst = PyDict::new(py);
@@ -95,7 +87,8 @@ fn checked(
 ) -> Result<Configuration, Failure> {
     let c = configuration.inner.clone();
     if model.is_torsion() {
-        c.validate(&robot.inner, "").map_err(|e| Failure::from(&e))?;
+        c.validate(&robot.inner, "")
+            .map_err(|e| Failure::from(&e))?;
         crate::solve::check_cost(&robot.inner, &c, options)?;
     }
     Ok(c)

@@ -6,7 +6,9 @@
 //! numbers, bit for bit.
 
 use cannula::model::limits::{check_count, MAX_SWEEP_COUNT};
-use cannula::study::sweep::{linspace, run_sweep, Measure, ParamPath, Sweep, SweepError, SweepPoint};
+use cannula::study::sweep::{
+    linspace, run_sweep, Measure, ParamPath, Sweep, SweepError, SweepPoint,
+};
 use cannula::SolverOptions;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
