@@ -617,7 +617,9 @@ impl PyRobot {
     /// for a file with ``[loads]`` (docs/loads.md); ``unloaded_ftl_error`` then gives E without
     /// them. Raises InputError for a deployment that does not fit the robot, SolveError (with
     /// ``step``, ``t`` and ``residual``) when a step does not converge, MemoryError when the
-    /// run (every step's shape, ``samples`` points each) cannot fit in memory. Releases the GIL.
+    /// run (every step's shape, ``samples`` points each) cannot fit in memory. Releases the GIL;
+    /// Ctrl-C raises KeyboardInterrupt at once (the run finishes on its thread, unused). The
+    /// result keeps the solved shapes (``shapes()``).
     #[pyo3(signature = (deployment, *, loads=None, **options))]
     fn ftl(
         &self,

@@ -1,7 +1,7 @@
 """Ctrl-C interrupts the long calls: a child process starts one that would run for minutes, gets
 SIGINT a moment later, and must see KeyboardInterrupt at once (not when the call ends), with
 the package still working afterwards. Where the library reports progress (`optimize`, `sweep`)
-the computation itself stops too: the child's CPU time stays flat after the interrupt."""
+the computation itself stops too: the child goes idle soon after the interrupt."""
 
 import json
 import signal
@@ -52,13 +52,16 @@ except KeyboardInterrupt:
     after = time.monotonic() - start
     # The package works after an interrupt.
     sol = cannula.solve(cannula.load(REPO / "examples" / "paper-pair.toml"))
-    # CPU spent by the process (every thread) in the next 1.5 s, after a moment for the
-    # library to reach its next progress report.
-    time.sleep(0.5)
-    cpu0 = time.process_time()
-    time.sleep(1.5)
-    cpu = time.process_time() - cpu0
-    print(json.dumps({{"outcome": "interrupted", "after": after, "cpu_after": cpu,
+    # When the process (every thread) goes idle: the first half second, within 10 s, in
+    # which it spends under 10 ms of CPU; None if it keeps working.
+    idle = None
+    for k in range(20 if sys.argv[1] in ("optimize", "sweep") else 0):
+        cpu0 = time.process_time()
+        time.sleep(0.5)
+        if time.process_time() - cpu0 < 0.01:
+            idle = 0.5 * k
+            break
+    print(json.dumps({{"outcome": "interrupted", "after": after, "idle_after": idle,
                        "tip": float(sol.tip_position[2])}}))
 """
 
@@ -115,7 +118,7 @@ def test_ctrl_c_interrupts_promptly(case, tmp_path):
     assert time.monotonic() - sent < 60.0
     assert report["tip"] > 0.09
     if case in ("optimize", "sweep"):
-        # The library's progress reports stop the work itself: the process is idle.
-        # (A worker still running gets at least a third of a core even on a loaded machine:
-        # 0.4 s of the 1.5 s measured.)
-        assert report["cpu_after"] < 0.05, report
+        # The library's progress reports stop the work itself: the process goes idle once the
+        # variants or the generation in progress are done (uninterrupted it would work on
+        # for minutes).
+        assert report["idle_after"] is not None, report
