@@ -83,11 +83,28 @@ pub fn vector(obj: &Bound<'_, PyAny>, key: &str) -> Result<Vec<f64>, Failure> {
     Ok(arr.readonly().as_array().iter().copied().collect())
 }
 
-/// A 2-D array of `cols` columns, row by row; returns the values and the number of rows.
+/// A 2-D array of `cols` columns, row by row (one row per configuration, one column per
+/// tube); returns the values and the number of rows.
 pub fn matrix(
     obj: &Bound<'_, PyAny>,
     key: &str,
     cols: usize,
+) -> Result<(Vec<f64>, usize), Failure> {
+    rows(
+        obj,
+        key,
+        cols,
+        "one row per configuration, one column per tube",
+    )
+}
+
+/// A 2-D array of `cols` columns, row by row, `what` saying what rows and columns are in
+/// messages; returns the values and the number of rows.
+pub fn rows(
+    obj: &Bound<'_, PyAny>,
+    key: &str,
+    cols: usize,
+    what: &str,
 ) -> Result<(Vec<f64>, usize), Failure> {
     let arr = as_float_array(obj, key)?;
     let shape = arr.shape().to_vec();
@@ -95,7 +112,7 @@ pub fn matrix(
         return Err(Failure::input(
             key,
             format!(
-                "must be an array of shape (M, {cols}) (one row per configuration, one column per tube), got shape {}",
+                "must be an array of shape (M, {cols}) ({what}), got shape {}",
                 shape_text(&shape)
             ),
         ));

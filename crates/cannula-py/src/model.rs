@@ -4,11 +4,11 @@
 
 use std::sync::Arc;
 
-use cannula::model::{ConstantCurvature, Precurvature, StiffnessKeys};
+use cannula::model::{ConstantCurvature, Precurvature, Profile, Segment, StiffnessKeys};
 use cannula::{Configuration, Robot, Rotation, Tube};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
 
 use crate::args::{array1, vector};
 use crate::errors::Failure;
@@ -31,14 +31,15 @@ pub struct PyTube {
 impl PyTube {
     #[new]
     #[pyo3(signature = (
-        length, curvature, bending_stiffness=None, torsional_stiffness=None, curved_length=None,
-        torsion=0.0, name=None, youngs_modulus=None, poisson_ratio=None, shear_modulus=None,
-        outer_diameter=None, inner_diameter=None, density=None
+        length, curvature=None, bending_stiffness=None, torsional_stiffness=None,
+        curved_length=None, torsion=0.0, name=None, youngs_modulus=None, poisson_ratio=None,
+        shear_modulus=None, outer_diameter=None, inner_diameter=None, density=None,
+        segments=None, profile=None, keyed=false, key_angle=0.0
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         length: f64,
-        curvature: f64,
+        curvature: Option<f64>,
         bending_stiffness: Option<f64>,
         torsional_stiffness: Option<f64>,
         curved_length: Option<f64>,
@@ -50,6 +51,10 @@ impl PyTube {
         outer_diameter: Option<f64>,
         inner_diameter: Option<f64>,
         density: Option<f64>,
+        segments: Option<&Bound<'_, PyAny>>,
+        profile: Option<&Bound<'_, PyAny>>,
+        keyed: bool,
+        key_angle: f64,
     ) -> PyResult<Self> {
         let keys = StiffnessKeys {
             bending_stiffness,
@@ -64,11 +69,26 @@ impl PyTube {
         let stiffness = keys
             .resolve()
             .map_err(|e| Failure::input(e.keyword().unwrap_or(""), e.to_string()))?;
-        let precurvature =
-            Precurvature::constant(curved_length.unwrap_or(length), curvature, torsion);
+        let form = Form {
+            curvature,
+            curved_length,
+            torsion,
+            segments,
+            profile,
+        };
+        let precurvature = form.precurvature(length)?;
         let mut tube = Tube::with_stiffness(length, precurvature, &stiffness);
         tube.name = name;
         tube.density = density;
+        if keyed {
+            tube.key = Some(key_angle);
+        } else if key_angle != 0.0 {
+            return Err(Failure::input(
+                "key_angle",
+                "needs keyed=True (a key angle of a tube that is not keyed)",
+            )
+            .into());
+        }
         tube.validate(0).map_err(|e| match e {
             cannula::ModelError::Tube { key, problem, .. } => Failure::input(key, problem),
             other => Failure::from(&other),
@@ -105,6 +125,53 @@ impl PyTube {
     #[getter]
     fn density(&self) -> Option<f64> {
         self.inner.density
+    }
+    /// The precurvature segments, proximal first: a list of ``{"length", "precurvature"}``
+    /// (the precurvature a (3,) array), or None for a tube of another form.
+    #[getter]
+    fn segments<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyList>>> {
+        let Precurvature::Segments(segments) = &self.inner.precurvature else {
+            return Ok(None);
+        };
+        let items = segments
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("length", s.length)?;
+                d.set_item("precurvature", array1(py, s.precurvature.as_slice()))?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Some(PyList::new(py, items)?))
+    }
+    /// The sampled profile: ``{"arc_length": (K,), "precurvature": (K, 3)}``, or None.
+    #[getter]
+    fn profile<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Precurvature::Profile(p) = &self.inner.precurvature else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("arc_length", array1(py, &p.arc_length))?;
+        let rows: Vec<f64> = p
+            .precurvature
+            .iter()
+            .flat_map(|u| [u.x, u.y, u.z])
+            .collect();
+        d.set_item(
+            "precurvature",
+            crate::args::array(py, &rows, &[p.precurvature.len(), 3]),
+        )?;
+        Ok(Some(d))
+    }
+    /// Whether the tube is keyed to the next tube out.
+    #[getter]
+    fn keyed(&self) -> bool {
+        self.inner.key.is_some()
+    }
+    /// The key angle (rad): ψ_i − ψ_{i+1} of a keyed tube, 0 otherwise.
+    #[getter]
+    fn key_angle(&self) -> f64 {
+        self.inner.key.unwrap_or(0.0)
     }
     /// Bending stiffness EI (N·m²), given or computed from the material.
     #[getter]
@@ -157,12 +224,154 @@ impl PyTube {
         kwargs.set_item("outer_diameter", t.outer_diameter)?;
         kwargs.set_item("inner_diameter", t.inner_diameter)?;
         kwargs.set_item("density", t.density)?;
+        kwargs.set_item("keyed", t.key.is_some())?;
+        kwargs.set_item("key_angle", t.key.unwrap_or(0.0))?;
+        if t.precurvature.constant_form().is_none() {
+            for key in ["curvature", "curved_length", "torsion"] {
+                kwargs.del_item(key)?;
+            }
+            kwargs.set_item("segments", slf.get().segments(py)?)?;
+            kwargs.set_item("profile", slf.get().profile(py)?)?;
+        }
         let restore = py
             .import("cannula._cannula")?
             .getattr("_tube_from_kwargs")?;
         let args = PyTuple::new(py, [kwargs])?;
         PyTuple::new(py, [restore, args.into_any()])
     }
+}
+
+/// The precurvature keywords of `cannula.Tube`, as given: exactly one of the three forms.
+struct Form<'a, 'py> {
+    curvature: Option<f64>,
+    curved_length: Option<f64>,
+    torsion: f64,
+    segments: Option<&'a Bound<'py, PyAny>>,
+    profile: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl Form<'_, '_> {
+    /// The precurvature of a tube of `length` (checked by the library with the tube).
+    fn precurvature(&self, length: f64) -> Result<Precurvature, Failure> {
+        let given: Vec<&str> = [
+            ("curvature", self.curvature.is_some()),
+            ("segments", self.segments.is_some()),
+            ("profile", self.profile.is_some()),
+        ]
+        .iter()
+        .filter(|(_, g)| *g)
+        .map(|(k, _)| *k)
+        .collect();
+        match (given.as_slice(), self.segments, self.profile) {
+            ([_, _, ..], _, _) => Err(Failure::input(
+                "",
+                format!(
+                    "give the precurvature in one form only: `curvature` (with `curved_length`, \
+                     `torsion`), `segments` or `profile`; found `{}` and `{}`",
+                    given[0], given[1]
+                ),
+            )),
+            ([], _, _) => Err(Failure::input(
+                "curvature",
+                "missing: give `curvature` (with `curved_length`, `torsion`), `segments` or `profile`",
+            )),
+            (_, Some(s), _) => self.plain_only("segments").and_then(|()| segments(s)),
+            (_, _, Some(p)) => self.plain_only("profile").and_then(|()| profile(p)),
+            _ => Ok(Precurvature::constant(
+                self.curved_length.unwrap_or(length),
+                self.curvature.unwrap_or(0.0),
+                self.torsion,
+            )),
+        }
+    }
+
+    /// Refuses the constant form's `curved_length` and `torsion` beside `form`.
+    fn plain_only(&self, form: &str) -> Result<(), Failure> {
+        for (key, given) in [
+            ("curved_length", self.curved_length.is_some()),
+            ("torsion", self.torsion != 0.0),
+        ] {
+            if given {
+                return Err(Failure::input(
+                    key,
+                    format!("belongs to the constant form (`curvature`), not to `{form}`"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A (3,) vector argument.
+fn vector3(obj: &Bound<'_, PyAny>, key: &str) -> Result<nalgebra::Vector3<f64>, Failure> {
+    let v = vector(obj, key)?;
+    if v.len() != 3 {
+        return Err(Failure::input(
+            key,
+            format!("must have 3 components [x, y, z], got {}", v.len()),
+        ));
+    }
+    Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
+}
+
+/// `segments=[{"length", "precurvature"}, …]`, proximal first.
+fn segments(obj: &Bound<'_, PyAny>) -> Result<Precurvature, Failure> {
+    let items = obj.try_iter().map_err(|_| {
+        Failure::input(
+            "segments",
+            "must be a list of {\"length\", \"precurvature\"}",
+        )
+    })?;
+    let mut out = Vec::new();
+    for (i, item) in items.enumerate() {
+        let key = format!("segments[{}]", i + 1);
+        let item = item.map_err(|_| Failure::input(&key, "cannot be read"))?;
+        let map = item.cast::<PyMapping>().map_err(|_| {
+            Failure::input(&key, "must be a mapping with `length` and `precurvature`")
+        })?;
+        let get = |k: &str| map.get_item(k).ok();
+        let length: f64 = get("length")
+            .ok_or_else(|| Failure::input(format!("{key}.length"), "missing"))?
+            .extract()
+            .map_err(|_| Failure::input(format!("{key}.length"), "must be a number"))?;
+        let precurvature = match get("precurvature") {
+            Some(p) if !p.is_none() => vector3(&p, &format!("{key}.precurvature"))?,
+            _ => nalgebra::Vector3::zeros(),
+        };
+        out.push(Segment {
+            length,
+            precurvature,
+        });
+    }
+    Ok(Precurvature::Segments(out))
+}
+
+/// `profile={"arc_length": (K,), "precurvature": (K, 3)}`.
+fn profile(obj: &Bound<'_, PyAny>) -> Result<Precurvature, Failure> {
+    let map = obj.cast::<PyMapping>().map_err(|_| {
+        Failure::input(
+            "profile",
+            "must be a mapping with `arc_length` and `precurvature`",
+        )
+    })?;
+    let get = |k: &str| {
+        map.get_item(k)
+            .map_err(|_| Failure::input(format!("profile.{k}"), "missing"))
+    };
+    let arc_length = vector(&get("arc_length")?, "profile.arc_length")?;
+    let (rows, k) = crate::args::rows(
+        &get("precurvature")?,
+        "profile.precurvature",
+        3,
+        "one row [u*_x, u*_y, u*_z] per sample",
+    )?;
+    let precurvature = (0..k)
+        .map(|i| nalgebra::Vector3::new(rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]))
+        .collect();
+    Ok(Precurvature::Profile(Profile {
+        arc_length,
+        precurvature,
+    }))
 }
 
 /// The straight constant form, for a tube given in another form.

@@ -33,7 +33,7 @@ class Tube:
     def __init__(
         self,
         length: float,
-        curvature: float,
+        curvature: Optional[float] = None,
         bending_stiffness: Optional[float] = None,
         torsional_stiffness: Optional[float] = None,
         curved_length: Optional[float] = None,
@@ -45,6 +45,10 @@ class Tube:
         outer_diameter: Optional[float] = None,
         inner_diameter: Optional[float] = None,
         density: Optional[float] = None,
+        segments: Optional[Sequence[Mapping[str, Any]]] = None,
+        profile: Optional[Mapping[str, ArrayLike]] = None,
+        keyed: bool = False,
+        key_angle: float = 0.0,
     ) -> None: ...
     @property
     def name(self) -> Optional[str]: ...
@@ -58,6 +62,14 @@ class Tube:
     def torsion(self) -> Optional[float]: ...
     @property
     def density(self) -> Optional[float]: ...
+    @property
+    def segments(self) -> Optional[List[dict]]: ...
+    @property
+    def profile(self) -> Optional[dict]: ...
+    @property
+    def keyed(self) -> bool: ...
+    @property
+    def key_angle(self) -> float: ...
     @property
     def bending_stiffness(self) -> float: ...
     @property

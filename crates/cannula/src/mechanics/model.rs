@@ -173,6 +173,9 @@ impl ModelShape {
 }
 
 /// A solver of a [`Model`]: one arm per model, each keeping its scratch space between solves.
+// The arms are as large as their solvers' scratch space; a solver is made once per study and
+// moved rarely, so boxing would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 #[non_exhaustive]
 pub enum ModelSolver {
@@ -239,6 +242,9 @@ impl Mechanics for ModelSolver {
 }
 
 /// A solved equilibrium of any [`Model`]: one arm per model.
+// A loaded shape carries its fixed-size state inline; shapes are returned once per solve and
+// matched on everywhere, so a box would cost an allocation and a deref for no gain.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 #[non_exhaustive]
 pub enum ModelShape {

@@ -3,7 +3,7 @@
 //! reads the fields of one form.
 //!
 //! σ is the arc length along the tube from its proximal end (0 … `length`). The forms
-//! (CONVENTIONS, "Tubes as they are made"; docs/tubes.md):
+//! (docs/tubes.md):
 //! - [`Precurvature::Constant`]: straight, then the distal `curved_length` with the constant
 //!   u* = [κ, 0, τ] (τ = 0 a circular arc, τ ≠ 0 a helix);
 //! - [`Precurvature::Segments`]: piecewise constant u*, proximal first (`[[tubes.segments]]`);
@@ -312,8 +312,8 @@ impl Precurvature {
     }
 
     /// ∫ u*_z dσ over the part of a tube of `length` held behind s = 0 at `extension` (rad):
-    /// the twist of a held transmission under `actuator_rotation` (CONVENTIONS, "Joint
-    /// values"); for the constant form τ·max(0, curved_length − e).
+    /// the twist of a held transmission under `actuator_rotation` (docs/file-format.md,
+    /// "Joint values"); for the constant form τ·max(0, curved_length − e).
     pub fn held_twist(&self, length: f64, extension: f64) -> f64 {
         match self {
             Precurvature::Constant(c) => c.torsion * (c.curved_length - extension).max(0.0),

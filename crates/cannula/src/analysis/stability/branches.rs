@@ -33,6 +33,18 @@ pub enum StabilityError {
     },
 }
 
+/// Refuses keyed robots for `analysis`: it walks one tip angle per tube, and a keyed chain
+/// has one for all its tubes.
+pub(super) fn unkeyed(robot: &Robot, analysis: &'static str) -> Result<(), StabilityError> {
+    match robot.is_keyed() {
+        false => Ok(()),
+        true => Err(StabilityError::Unsupported(format!(
+            "{analysis}: walks one tip angle per tube, and this robot has keyed tubes (a keyed \
+             chain turns as one); `cannula solve` gives the stability of one configuration"
+        ))),
+    }
+}
+
 /// Refuses a model other than the torsion model for `analysis`.
 pub(super) fn torsion_only(model: &Model, analysis: &'static str) -> Result<(), StabilityError> {
     match model.is_torsion() {
@@ -168,6 +180,7 @@ pub fn branches(
     options: &SolverOptions,
 ) -> Result<Branches, StabilityError> {
     torsion_only(model, "branches")?;
+    unkeyed(robot, "branches")?;
     config.validate(robot, "").map_err(SolveError::from)?;
     let present: Vec<usize> = (0..robot.len())
         .filter(|&i| config.extension[i] > 0.0)

@@ -58,6 +58,7 @@ pub fn snap_free(
     options: &SolverOptions,
 ) -> Result<SnapFree, StabilityError> {
     super::branches::torsion_only(model, "the snap-free test")?;
+    super::branches::unkeyed(robot, "the snap-free test")?;
     config.validate(robot, "").map_err(SolveError::from)?;
     let present: Vec<usize> = (0..robot.len())
         .filter(|&i| config.extension[i] > 0.0)

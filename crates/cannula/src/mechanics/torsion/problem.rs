@@ -1,8 +1,8 @@
 //! The torsional boundary value problem of one configuration, cut into segments on which
 //! the coefficients of eq. 7–9 are constant (or, on a sampled profile's piece, linear in s).
 //!
-//! The torsional unknowns are *bodies*: a tube, or a chain of keyed tubes (CONVENTIONS,
-//! "keyed tubes"), which turns as one, ψ_m = ψ_b + offset_m for each member m. Bodies that
+//! The torsional unknowns are *bodies*: a tube, or a chain of keyed tubes (docs/tubes.md,
+//! "Keyed tubes"), which turns as one, ψ_m = ψ_b + offset_m for each member m. Bodies that
 //! are present (some member's extension e > 0) are renumbered in *compact* order: by
 //! extension (a body's is its longest member's), longest first, ties innermost first. The
 //! bodies present on a segment are then a prefix `0..np` of that order, and compact body 0
@@ -219,39 +219,9 @@ impl Problem {
         let ext: Vec<f64> = bodies.iter().map(|b| body_extension(b, config)).collect();
         let bend = pick(&|i| tubes[i].bending_stiffness);
         let tors = pick(&|i| tubes[i].torsional_stiffness);
-        let single = |j: usize| bodies[j].members.len() == 1;
-        let form = |j: usize| {
-            let t = &tubes[active[j]];
-            t.precurvature
-                .uniform_distal(t.length)
-                .filter(|_| single(j))
-        };
-        let constant_form = (0..n).all(|j| form(j).is_some());
-        let kappa: Vec<f64> = (0..n)
-            .map(|j| form(j).map_or(0.0, |c| c.curvature))
-            .collect();
-        let tau: Vec<f64> = (0..n).map(|j| form(j).map_or(0.0, |c| c.torsion)).collect();
-        let transition: Vec<f64> = (0..n)
-            .map(|j| form(j).map_or(0.0, |c| ext[j] - c.curved_length))
-            .collect();
-        let actuator = matches!(config.rotation, Rotation::Actuator(_));
+        let (kappa, tau, transition, constant_form) = constant_forms(tubes, &bodies, &active, &ext);
         let target = pick(&|i| config.rotation.values()[i]);
-        let held = pick(&|i| {
-            if actuator {
-                tubes[i].length - config.extension[i]
-            } else {
-                0.0
-            }
-        });
-        let held_twist = pick(&|i| {
-            if actuator {
-                tubes[i]
-                    .precurvature
-                    .held_twist(tubes[i].length, config.extension[i])
-            } else {
-                0.0
-            }
-        });
+        let (held, held_twist) = held_parts(tubes, config, &active);
         let length = ext.first().copied().unwrap_or(0.0);
         let mut tube_body = vec![None; tubes.len()];
         for (j, b) in bodies.iter().enumerate() {
@@ -622,6 +592,51 @@ impl Problem {
     pub fn has_coarse_grid(&self) -> bool {
         self.segments.iter().any(|s| s.coarse_steps < s.steps)
     }
+}
+
+/// Per compact body, for bodies of one tube of the constant form's shape: κ, τ and the
+/// start of the curved part e − curved_length (0, 0, 0 for other bodies); and whether every
+/// body is such a tube.
+fn constant_forms(
+    tubes: &[Tube],
+    bodies: &[Body],
+    active: &[usize],
+    ext: &[f64],
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, bool) {
+    let form = |j: usize| {
+        let t = &tubes[active[j]];
+        t.precurvature
+            .uniform_distal(t.length)
+            .filter(|_| bodies[j].members.len() == 1)
+    };
+    let n = bodies.len();
+    let kappa = (0..n)
+        .map(|j| form(j).map_or(0.0, |c| c.curvature))
+        .collect();
+    let tau = (0..n).map(|j| form(j).map_or(0.0, |c| c.torsion)).collect();
+    let transition = (0..n)
+        .map(|j| form(j).map_or(0.0, |c| ext[j] - c.curved_length))
+        .collect();
+    (kappa, tau, transition, (0..n).all(|j| form(j).is_some()))
+}
+
+/// Per compact body (its root tube), under `actuator_rotation`: the held length d = length − e
+/// behind s = 0 and the twist ∫ u*_z over it; zeros for `rotation`.
+fn held_parts(tubes: &[Tube], config: &Configuration, active: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    let actuator = matches!(config.rotation, Rotation::Actuator(_));
+    let each = |f: &dyn Fn(&Tube, f64) -> f64| -> Vec<f64> {
+        active
+            .iter()
+            .map(|&i| match actuator {
+                true => f(&tubes[i], config.extension[i]),
+                false => 0.0,
+            })
+            .collect()
+    };
+    (
+        each(&|t, e| t.length - e),
+        each(&|t, e| t.precurvature.held_twist(t.length, e)),
+    )
 }
 
 /// A present tube on a segment, with its precurvature there.

@@ -540,21 +540,28 @@ pub(crate) fn shoot(
         }
         ws.steps += steps;
     }
+    record_shot(p, lay, &ws.y, parts.variational, shot);
+}
+
+/// The shooting's result from the state at s = 0: φ_j and, with the variational equations,
+/// its derivatives (see [`Shot`]).
+fn record_shot(p: &Problem, lay: Layout, y: &[f64], variational: bool, shot: &mut Shot) {
+    let (n, p0) = (lay.n, lay.psi());
     shot.phi.clear();
     shot.dphi.clear();
     shot.dpsi0.clear();
     shot.dm0.clear();
     for j in 0..n {
         shot.phi
-            .push(ws.y[p0 + j] - p.held[j] * ws.y[p0 + n + j] - p.held_twist[j]);
+            .push(y[p0 + j] - p.held[j] * y[p0 + n + j] - p.held_twist[j]);
     }
-    if parts.variational {
+    if variational {
         for j in 0..n {
             for col in 0..lay.cols {
                 let o = lay.var() + col * 2 * n;
-                shot.dphi.push(ws.y[o + j] - p.held[j] * ws.y[o + n + j]);
-                shot.dpsi0.push(ws.y[o + j]);
-                shot.dm0.push(ws.y[o + n + j]);
+                shot.dphi.push(y[o + j] - p.held[j] * y[o + n + j]);
+                shot.dpsi0.push(y[o + j]);
+                shot.dm0.push(y[o + n + j]);
             }
         }
     }

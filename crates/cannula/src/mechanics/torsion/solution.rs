@@ -532,8 +532,8 @@ fn general_energy(p: &Problem, si: usize, y: &[f64], s: f64) -> f64 {
         e += 0.5 * m.gj * (uz - u.z) * (uz - u.z) + 0.5 * m.ei * (u.x * u.x + u.y * u.y);
     }
     let (mut sx, mut sy) = (0.0, 0.0);
-    for j in 0..seg.np {
-        let (sn, c) = y[j].sin_cos();
+    for (j, psi) in y.iter().enumerate().take(seg.np) {
+        let (sn, c) = psi.sin_cos();
         let (kx, ky) = (g.kx[j] + t * g.dkx[j], g.ky[j] + t * g.dky[j]);
         sx += c * kx - sn * ky;
         sy += sn * kx + c * ky;
