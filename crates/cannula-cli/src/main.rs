@@ -19,6 +19,7 @@ mod plot3d;
 mod progress;
 mod report;
 mod scurve;
+mod shapes;
 mod temporaries;
 mod view;
 

@@ -30,6 +30,10 @@ pub struct BranchesArgs {
     /// Print the result as JSON (keys of docs/branches.md) instead of a summary
     #[arg(long)]
     pub json: bool,
+    /// Give the summary's angles (rotation inputs at the folds, tip angles) in degrees
+    /// only; the JSON is in radians
+    #[arg(long, conflicts_with = "json")]
+    pub degrees: bool,
     /// Also draw the S-curve (branches.svg, branches.png) into this folder, created if needed
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
@@ -98,7 +102,12 @@ pub fn run(args: &BranchesArgs) -> Result<String, CliError> {
         s.push('\n');
         s
     } else {
-        summary(&label, &file, &curve, key, elapsed, args.plot.as_deref())
+        let angles = if args.degrees {
+            Angles::Degrees
+        } else {
+            Angles::Both
+        };
+        summary(&label, &file, &curve, key, angles, elapsed, args.plot.as_deref())
     };
     if let Some(dir) = &args.plot {
         publish(dir, &FILES, &files)?;
@@ -153,8 +162,23 @@ fn json_report(c: &Branches, key: &str) -> Value {
     })
 }
 
-fn angle(x: f64) -> String {
-    format!("{} rad ({}°)", fixed(x, 4), fixed(x.to_degrees(), 1))
+/// How the summary writes an angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Angles {
+    /// `2.7925 rad (160.0°)`.
+    Both,
+    /// `160.00°` (`--degrees`).
+    Degrees,
+}
+
+impl Angles {
+    /// Angle `x` (rad) as this style writes it.
+    fn show(self, x: f64) -> String {
+        match self {
+            Angles::Both => format!("{} rad ({}°)", fixed(x, 4), fixed(x.to_degrees(), 1)),
+            Angles::Degrees => format!("{}°", fixed(x.to_degrees(), 2)),
+        }
+    }
 }
 
 fn summary(
@@ -162,6 +186,7 @@ fn summary(
     file: &cannula::io::InputFile,
     c: &Branches,
     key: &str,
+    angles: Angles,
     elapsed: Duration,
     plot: Option<&std::path::Path>,
 ) -> String {
@@ -191,14 +216,18 @@ fn summary(
             c.folds.len()
         );
         for (i, f) in c.folds.iter().enumerate() {
-            let mut line = format!("  fold {} at {k}'s input {}", i + 1, angle(f.rotation));
+            let mut line = format!(
+                "  fold {} at {k}'s input {}",
+                i + 1,
+                angles.show(f.rotation)
+            );
             if let Some(s) = c.snaps.iter().find(|s| s.fold == i) {
                 let _ = write!(
                     line,
                     ": snaps to the stable equilibrium with tip angle {} of {k}, the tip \
                      jumps {} mm",
                     s.to_tip_angles[c.tube]
-                        .map(angle)
+                        .map(|a| angles.show(a))
                         .unwrap_or_else(|| "-".into()),
                     fixed(s.tip_jump * 1e3, 3)
                 );

@@ -7,11 +7,12 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{load_task, to_toml_string, InputError};
+use cannula::io::{to_toml_string, InputError, Units};
 use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP};
 use cannula::SolverOptions;
 use serde_json::{json, Value};
 
+use super::read_task;
 use crate::error::CliError;
 use crate::outdir::publish;
 use crate::output::{ensure_finite, fixed, reading_length, write_file};
@@ -53,9 +54,10 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
     if top < 1 {
         return Err(CliError::flag("top", "must be at least 1, got 0"));
     }
-    let task = load_task(&args.task)?;
+    let loaded = read_task(&args.task)?;
+    let task = &loaded.value;
     let start = Instant::now();
-    let report = design(&task, top, &options).map_err(|source| CliError::Design {
+    let report = design(task, top, &options).map_err(|source| CliError::Design {
         file: label.clone(),
         source: Box::new(source),
     })?;
@@ -66,20 +68,20 @@ pub fn run(args: &DesignArgs) -> Result<String, CliError> {
     // Everything is computed before anything is written.
     let best = &report.designs[0];
     let file_text = match &args.output {
-        Some(_) => Some(input_file(&label, &task, best)?),
+        Some(_) => Some(input_file(&label, task, &loaded.units, best)?),
         None => None,
     };
     let plot = match &args.plot {
-        Some(_) => Some(plot_files(&label, &task, best, &options)?),
+        Some(_) => Some(plot_files(&label, task, best, &options)?),
         None => None,
     };
     let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(&task, &report))
+        let mut s = serde_json::to_string_pretty(&json_report(task, &report))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
     } else {
-        table(&label, &task, &report, elapsed, args)
+        table(&label, task, &report, elapsed, args)
     };
     // Both outputs are checked before either is written.
     if let Some(path) = &args.output {
@@ -110,7 +112,12 @@ fn design_numbers(d: &Design) -> Vec<f64> {
 
 /// The best design as an input file: its tubes (catalog names kept, innermost first), the
 /// final `[configuration]` and its exact `[deployment]` from every tube retracted.
-fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliError> {
+fn input_file(
+    label: &str,
+    task: &DesignTask,
+    units: &Units,
+    d: &Design,
+) -> Result<String, CliError> {
     let robot = d.robot(task).map_err(|source| InputError::Model {
         file: label.to_owned(),
         source,
@@ -127,6 +134,7 @@ fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliE
             .as_ref()
             .map_or("?".into(), |c| reading_length(c.0))
     );
+    out.push_str(&super::units_note(units, label));
     out.push_str(&to_toml_string(
         &robot,
         Some(&d.configuration()),

@@ -16,7 +16,8 @@ use serde_json::{json, Value};
 
 use super::load_input;
 use crate::error::CliError;
-use crate::output::{ensure_finite, exact, fixed, reading_length};
+use crate::output::{ensure_finite, exact, fixed, reading_length, write_file};
+use crate::shapes::{ShapeTable, ShapesFormat};
 
 /// Arguments of `cannula ftl`.
 #[derive(Debug, clap::Args)]
@@ -30,6 +31,14 @@ pub struct FtlArgs {
     /// this directory, created if needed
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
+    /// Also write every shape of the deployment, one row per sample (step,t,s,x,y,z; each
+    /// shape's last row is its tip), to OUT: CSV, JSON or NumPy .npz by the extension, `-`
+    /// for CSV on standard output
+    #[arg(long, value_name = "OUT")]
+    pub shapes: Option<PathBuf>,
+    /// With --shapes: add each sample's frame R(s), columns r11..r33 (row i, column j)
+    #[arg(long, requires = "shapes")]
+    pub frames: bool,
     #[command(flatten)]
     pub solver: super::SolverArgs,
 }
@@ -43,6 +52,11 @@ pub const SHAPES_HEADER: &str = "shape,t,s,x,y,z";
 /// Runs `cannula ftl`; returns the text for standard output.
 pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
+    let shapes_format = args
+        .shapes
+        .as_deref()
+        .map(ShapesFormat::for_path)
+        .transpose()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
     let deployment = file.deployment.as_ref().ok_or_else(|| {
@@ -59,6 +73,19 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     };
     let report = analyze(&file.robot, deployment, &file.model, &options).map_err(fail)?;
     let elapsed = start.elapsed();
+    let shapes = match (&args.shapes, shapes_format) {
+        (Some(path), Some(format)) => {
+            let table = ShapeTable::new(
+                &report.run.times,
+                &report.run.solutions,
+                deployment.samples,
+                args.frames,
+            );
+            ensure_finite(&format!("{label}: a shape of the deployment"), table.numbers())?;
+            Some((path.clone(), table.rows(), table.encode(format)?))
+        }
+        _ => None,
+    };
     finish(
         args,
         &label,
@@ -66,9 +93,13 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
         deployment,
         &report,
         file.model.loads(),
+        shapes,
         elapsed,
     )
 }
+
+/// The `--shapes` output: its path, its rows and its bytes.
+type ShapesOut = Option<(PathBuf, usize, Vec<u8>)>;
 
 /// Output of `cannula ftl` for an analysis with the shapes of either model.
 fn finish<S: Equilibrium>(
@@ -78,6 +109,7 @@ fn finish<S: Equilibrium>(
     deployment: &Deployment,
     report: &FtlReport<S>,
     loads: Option<&Loads>,
+    shapes: ShapesOut,
     elapsed: Duration,
 ) -> Result<String, CliError> {
     let what = format!("{label}: the follow-the-leader error");
@@ -103,11 +135,15 @@ fn finish<S: Equilibrium>(
         let written: Vec<(&Path, usize)> = files
             .iter()
             .map(|(p, text)| (p.as_path(), text.lines().count().saturating_sub(1)))
+            .chain(shapes.iter().map(|(p, rows, _)| (p.as_path(), *rows)))
             .collect();
         summary(label, file, deployment, report, loads, elapsed, &written)
     };
     if let Some(dir) = &args.csv {
         crate::outdir::write_in(dir, &files)?;
+    }
+    if let Some((path, _, bytes)) = &shapes {
+        write_file(path, bytes)?;
     }
     Ok(text)
 }
@@ -419,7 +455,7 @@ fn summary<S: Equilibrium>(
     snap_lines(&mut out, report, deployment.steps);
     stability_line(&mut out, report, deployment.steps);
     for (path, rows) in written {
-        let _ = writeln!(out, "wrote {} ({rows} rows)", path.display());
+        let _ = writeln!(out, "wrote {} ({rows} rows)", crate::destination::shown(path));
     }
     let _ = writeln!(
         out,

@@ -15,15 +15,68 @@ pub mod view;
 
 use std::path::Path;
 
-use cannula::io::{self, InputFile};
+use cannula::io::{self, AngleUnit, InputError, InputFile, InputWarning, Loaded, Units};
+use cannula::study::design::DesignTask;
 use cannula::SolverOptions;
 use clap::Args;
 
 use crate::error::CliError;
 
-/// Loads and validates an input file; errors name the file, the key and the problem.
+/// Loads and validates an input file; errors name the file, the key and the problem. The
+/// file's warnings (angles in radians above a turn) go to standard error, once.
 pub fn load_input(path: &Path) -> Result<InputFile, CliError> {
-    Ok(io::load(path)?)
+    read_input(path).map(|file| file.value)
+}
+
+/// [`load_input`], with the file's `[units]` (for the commands that write a file back).
+pub fn read_input(path: &Path) -> Result<Loaded<InputFile>, CliError> {
+    let file = io::read(path).map_err(|e| match e {
+        InputError::DesignTask { file } => CliError::new(format!(
+            "{file}: this is a design task ([[catalog]], [target]): use `cannula design {file}`"
+        )),
+        other => CliError::Input(other),
+    })?;
+    warn(&file.warnings);
+    Ok(file)
+}
+
+/// Loads and validates a design task file; its warnings go to standard error, once.
+pub fn read_task(path: &Path) -> Result<Loaded<DesignTask>, CliError> {
+    let task = io::read_task(path)?;
+    warn(&task.warnings);
+    Ok(task)
+}
+
+/// Most warnings of one file printed one by one; the rest are counted in one line.
+pub const MAX_WARNINGS: usize = 5;
+
+/// Prints a file's warnings on standard error, `warning: ` first: the first
+/// [`MAX_WARNINGS`], then how many more there are.
+fn warn(warnings: &[InputWarning]) {
+    for w in warnings.iter().take(MAX_WARNINGS) {
+        eprintln!("warning: {w}");
+    }
+    if warnings.len() > MAX_WARNINGS {
+        eprintln!(
+            "warning: … and {} more like these",
+            warnings.len() - MAX_WARNINGS
+        );
+    }
+}
+
+/// The comment line a command writes at the head of a file it writes back (`plan -o`,
+/// `optimize -o`, `design -o`) when the file it read gave its angles in another unit:
+/// written files hold radians (docs/file-format.md "Units"). Empty for a file in radians,
+/// so those outputs are unchanged.
+pub fn units_note(units: &Units, label: &str) -> String {
+    match units.angle {
+        AngleUnit::Radian => String::new(),
+        other => format!(
+            "# angles in radians (from {}'s [units] angle = \"{}\", converted once)\n",
+            label.replace(|c: char| c.is_control(), " "),
+            other.name()
+        ),
+    }
 }
 
 /// How a file's tube `index` (0-based) is called in messages: `tube 2 (outer)`.

@@ -7,13 +7,13 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile, Units};
 use cannula::study::optimize::{optimize_with, OptimizeSettings, Optimized, Origin};
 use cannula::{Configuration, Deployment};
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
-use super::load_input;
+use super::{read_input, units_note};
 use crate::error::CliError;
 use crate::output::{ensure_finite, reading_length, write_file};
 use crate::progress::Progress;
@@ -132,10 +132,11 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
     // A bad solver flag is reported before the file is read.
     args.solver.options()?;
     let label = args.file.display().to_string();
-    let file = load_input(&args.file)?;
-    let (result, target, seconds, settings) = search(args, &file, &label)?;
+    let loaded = read_input(&args.file)?;
+    let file = &loaded.value;
+    let (result, target, seconds, settings) = search(args, file, &label)?;
 
-    let toml = optimised_file(&label, &file, target, &result);
+    let toml = optimised_file(&label, file, &loaded.units, target, &result);
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&json_report(&result, args, seconds, &settings))
             .expect("JSON of finite numbers");
@@ -152,7 +153,13 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
 
 /// The optimised input file: a comment saying where it comes from, then the tubes, the
 /// target as `[configuration]` and the optimised `[deployment]`.
-fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Optimized) -> String {
+fn optimised_file(
+    label: &str,
+    file: &InputFile,
+    units: &Units,
+    target: &Configuration,
+    r: &Optimized,
+) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(
@@ -172,6 +179,7 @@ fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Opt
         optional_length(r.baseline.together),
         optional_length(r.baseline.plan)
     );
+    out.push_str(&units_note(units, label));
     out.push_str(&to_toml_string(
         &file.robot,
         Some(target),

@@ -6,13 +6,13 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::{model_to_toml_string, to_toml_string, InputFile, Units};
 use cannula::study::{plan, Plan, Strategy};
 use cannula::Configuration;
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
-use super::load_input;
+use super::{read_input, units_note};
 use crate::error::CliError;
 use crate::output::{ensure_finite, reading_length, write_file};
 
@@ -57,7 +57,8 @@ fn strategy_id(s: Strategy) -> &'static str {
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
-    let file = load_input(&args.file)?;
+    let loaded = read_input(&args.file)?;
+    let (file, units) = (&loaded.value, &loaded.units);
     let target = file.configuration.as_ref().ok_or_else(|| {
         CliError::new(format!(
             "{label}: configuration: missing table `[configuration]` (the target: `extension` \
@@ -91,7 +92,7 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         source,
     };
     let planned = plan(&file.robot, target, steps, samples, &file.model, &options).map_err(fail)?;
-    finish(args, &label, &file, target, &planned, start)
+    finish(args, &label, file, units, target, &planned, start)
 }
 
 /// Output of `cannula plan`.
@@ -99,6 +100,7 @@ fn finish(
     args: &PlanArgs,
     label: &str,
     file: &InputFile,
+    units: &Units,
     target: &Configuration,
     planned: &Plan,
     start: Instant,
@@ -117,7 +119,7 @@ fn finish(
         ),
     )?;
 
-    let toml = planned_file(label, file, target, planned);
+    let toml = planned_file(label, file, units, target, planned);
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&json_report(planned, args, &toml))
             .expect("JSON of finite numbers");
@@ -141,7 +143,13 @@ fn finish(
 
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
-fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
+fn planned_file(
+    label: &str,
+    file: &InputFile,
+    units: &Units,
+    target: &Configuration,
+    planned: &Plan,
+) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
     let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
@@ -157,6 +165,7 @@ fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: 
         }
     );
     let _ = writeln!(out, "# {}", clean(&planned.report.exact.reason));
+    out.push_str(&units_note(units, label));
     out.push_str(&to_toml_string(
         &file.robot,
         Some(target),

@@ -34,10 +34,10 @@ pub struct SweepArgs {
     /// `deployment.waypoints[2].rotation[2]` (indices from 1; leave one out for all)
     #[arg(long, value_name = "PATH")]
     pub param: String,
-    /// First value (SI units)
+    /// First value (SI units; degrees with --degrees)
     #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub from: f64,
-    /// Last value (SI units)
+    /// Last value (SI units; degrees with --degrees)
     #[arg(long, value_name = "B", allow_negative_numbers = true)]
     pub to: f64,
     /// Number of evenly spaced values, ends included
@@ -49,6 +49,10 @@ pub struct SweepArgs {
     /// Print the results as JSON instead of a table
     #[arg(long)]
     pub json: bool,
+    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation): the
+    /// table, sweep.csv and the plot show degrees; the JSON's `values` stay in radians
+    #[arg(long)]
+    pub degrees: bool,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
@@ -61,6 +65,63 @@ pub const FILES: [&str; 3] = ["sweep.csv", "sweep.svg", "sweep.png"];
 pub const FTL_HEADER: &str = "value,ftl_error";
 /// CSV header for a sweep of the tip position.
 pub const TIP_HEADER: &str = "value,tip_x,tip_y,tip_z";
+/// The first column's name in sweep.csv under `--degrees` (instead of `value`).
+pub const DEGREES_COLUMN: &str = "value_deg";
+
+/// The values of a sweep as the user gave them: in the parameter's SI unit, or in degrees.
+struct Shown {
+    /// The values, one per point, as printed (degrees under `--degrees`).
+    values: Vec<f64>,
+    /// Whether they are degrees of an angle path.
+    degrees: bool,
+}
+
+impl Shown {
+    /// The values of `args` (`--from`, `--to`, `--count`) and the SI values the sweep
+    /// applies: x.to_radians() of each under `--degrees`, which only an angle path takes.
+    fn of(args: &SweepArgs, path: &ParamPath) -> Result<(Shown, Vec<f64>), CliError> {
+        let values = linspace(args.from, args.to, args.count);
+        if !args.degrees {
+            return Ok((
+                Shown {
+                    values: values.clone(),
+                    degrees: false,
+                },
+                values,
+            ));
+        }
+        if path.unit() != "rad" {
+            return Err(CliError::flag(
+                "degrees",
+                format!(
+                    "`{path}` is not an angle (its unit is {}); --degrees is for rotation \
+                     and actuator_rotation paths",
+                    match path.unit() {
+                        "" => "none",
+                        u => u,
+                    }
+                ),
+            ));
+        }
+        let si = values.iter().map(|x| x.to_radians()).collect();
+        Ok((
+            Shown {
+                values,
+                degrees: true,
+            },
+            si,
+        ))
+    }
+
+    /// The unit after the path in a heading: ` (deg)`, or the path's own.
+    fn unit(&self, path: &ParamPath) -> String {
+        if self.degrees {
+            " (deg)".into()
+        } else {
+            unit(path)
+        }
+    }
+}
 
 /// Runs `cannula sweep`.
 pub fn run(args: &SweepArgs) -> Result<String, CliError> {
@@ -83,8 +144,8 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
         .parse()
         .map_err(|e: SweepError| CliError::flag("param", e.to_string()))?;
     let label = args.file.display().to_string();
+    let (shown, values) = Shown::of(args, &path)?;
     let file = load_input(&args.file)?;
-    let values = linspace(args.from, args.to, args.count);
     let sweep_error = |source| CliError::Sweep {
         file: label.clone(),
         source,
@@ -99,8 +160,8 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
         points.iter().flat_map(numbers).collect::<Vec<_>>().iter(),
     )?;
 
-    let csv = csv(sweep.measure, &points);
-    let chart = chart(&label, &sweep, &points);
+    let csv = csv(sweep.measure, &points, &shown);
+    let chart = chart(&label, &sweep, &points, &shown);
     let plot =
         render(&chart).map_err(|e| CliError::new(format!("sweep: cannot draw the plot: {e}")))?;
     publish(
@@ -113,12 +174,12 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
         ],
     )?;
     Ok(if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(&sweep, &points, args))
+        let mut s = serde_json::to_string_pretty(&json_report(&sweep, &points, args, &shown))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
     } else {
-        table(&label, &sweep, &points, args)
+        table(&label, &sweep, &points, args, &shown)
     })
 }
 
@@ -129,14 +190,20 @@ fn numbers(p: &SweepPoint) -> Vec<f64> {
     }
 }
 
-fn csv(measure: Measure, points: &[SweepPoint]) -> String {
-    let mut out = String::from(match measure {
+fn csv(measure: Measure, points: &[SweepPoint], shown: &Shown) -> String {
+    let header = match measure {
         Measure::FtlError => FTL_HEADER,
         Measure::TipPosition => TIP_HEADER,
-    });
+    };
+    let mut out = if shown.degrees {
+        header.replacen("value", DEGREES_COLUMN, 1)
+    } else {
+        header.to_owned()
+    };
     out.push('\n');
-    for p in points {
-        let fields: Vec<String> = numbers(p).into_iter().map(exact).collect();
+    for (p, &value) in points.iter().zip(&shown.values) {
+        let mut fields: Vec<String> = numbers(p).into_iter().map(exact).collect();
+        fields[0] = exact(value);
         out.push_str(&fields.join(","));
         out.push('\n');
     }
@@ -150,14 +217,16 @@ fn unit(path: &ParamPath) -> String {
     }
 }
 
-fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
-    let x_label = format!("{}{}", sweep.path, unit(&sweep.path));
+fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint], shown: &Shown) -> LineChart {
+    let x_label = format!("{}{}", sweep.path, shown.unit(&sweep.path));
+    let x = &shown.values;
     let lines = match sweep.measure {
         Measure::FtlError => vec![Line {
             name: "E".into(),
             points: points
                 .iter()
-                .map(|p| (p.value, p.outcome.ftl_error().unwrap_or(0.0) * 1e3))
+                .zip(x)
+                .map(|(p, &v)| (v, p.outcome.ftl_error().unwrap_or(0.0) * 1e3))
                 .collect(),
             color: PALETTE[0],
         }],
@@ -166,7 +235,8 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
                 name: format!("tip {}", ["x", "y", "z"][i]),
                 points: points
                     .iter()
-                    .map(|p| (p.value, p.outcome.tip().map_or(0.0, |t| t[i]) * 1e3))
+                    .zip(x)
+                    .map(|(p, &v)| (v, p.outcome.tip().map_or(0.0, |t| t[i]) * 1e3))
                     .collect(),
                 color: PALETTE[i],
             })
@@ -188,7 +258,13 @@ fn chart(label: &str, sweep: &Sweep, points: &[SweepPoint]) -> LineChart {
     }
 }
 
-fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> String {
+fn table(
+    label: &str,
+    sweep: &Sweep,
+    points: &[SweepPoint],
+    args: &SweepArgs,
+    shown: &Shown,
+) -> String {
     let mut out = String::new();
     let what = match sweep.measure {
         Measure::FtlError => "E of the [deployment]",
@@ -196,24 +272,25 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
     };
     let _ = writeln!(
         out,
-        "{label}: {} from {} to {} ({} value{}), {what}",
+        "{label}: {} from {} to {}{} ({} value{}), {what}",
         sweep.path,
         args.from,
         args.to,
+        if shown.degrees { " deg" } else { "" },
         points.len(),
         if points.len() == 1 { "" } else { "s" }
     );
-    let head = format!("{}{}", sweep.path, unit(&sweep.path));
+    let head = format!("{}{}", sweep.path, shown.unit(&sweep.path));
     let w = head.chars().count().max(12);
     match sweep.measure {
         Measure::FtlError => {
             let _ = writeln!(out, "  {head:>w$} {:>14}", "E (mm)");
-            for p in points {
+            for (p, value) in points.iter().zip(&shown.values) {
                 let e = p.outcome.ftl_error().unwrap_or(0.0);
                 let _ = writeln!(
                     out,
                     "  {:>w$} {:>14}{}",
-                    p.value,
+                    value,
                     fixed(e * 1e3, 6),
                     stability_note(p.stable, "  UNSTABLE steps")
                 );
@@ -225,12 +302,12 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
                 "  {head:>w$} {:>12} {:>12} {:>12}",
                 "x (mm)", "y (mm)", "z (mm)"
             );
-            for p in points {
+            for (p, value) in points.iter().zip(&shown.values) {
                 let t = p.outcome.tip().unwrap_or_default();
                 let _ = writeln!(
                     out,
                     "  {:>w$} {:>12} {:>12} {:>12}{}",
-                    p.value,
+                    value,
                     fixed(t.x * 1e3, 6),
                     fixed(t.y * 1e3, 6),
                     fixed(t.z * 1e3, 6),
@@ -247,7 +324,12 @@ fn table(label: &str, sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) ->
     out
 }
 
-fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_json::Value {
+fn json_report(
+    sweep: &Sweep,
+    points: &[SweepPoint],
+    args: &SweepArgs,
+    shown: &Shown,
+) -> serde_json::Value {
     let values: Vec<f64> = points.iter().map(|p| p.value).collect();
     let mut v = json!({
         "param": sweep.path.to_string(),
@@ -256,6 +338,9 @@ fn json_report(sweep: &Sweep, points: &[SweepPoint], args: &SweepArgs) -> serde_
         "out": args.out.display().to_string(),
         "stable": points.iter().map(|p| p.stable).collect::<Vec<_>>(),
     });
+    if shown.degrees {
+        v["values_degrees"] = json!(shown.values);
+    }
     match sweep.measure {
         Measure::FtlError => {
             v["measure"] = json!("ftl_error");

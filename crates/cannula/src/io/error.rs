@@ -54,6 +54,13 @@ pub enum InputError {
         #[source]
         source: ModelError,
     },
+    /// A design task file (it has `[[catalog]]`) was given where a robot input file is
+    /// expected; it is read by `load_task`.
+    #[error("{file}: this is a design task ([[catalog]], [target]), not a robot input file")]
+    DesignTask {
+        /// The file's label.
+        file: String,
+    },
 }
 
 fn position(line: Option<usize>, column: Option<usize>) -> String {
@@ -79,7 +86,8 @@ impl InputError {
             InputError::Read { file, .. }
             | InputError::Syntax { file, .. }
             | InputError::Invalid { file, .. }
-            | InputError::Model { file, .. } => file,
+            | InputError::Model { file, .. }
+            | InputError::DesignTask { file } => file,
         }
     }
 }

@@ -8,7 +8,9 @@
 //! - `scenario.rs`: an input file into a [`Scenario`] (`[configuration]`, `[deployment]`,
 //!   `[loads]` → the model); `tube.rs`: one `[[tubes]]` table; `optimize.rs`: `[optimize]`;
 //! - `write.rs`: writing input files that read back exactly;
-//! - `task.rs`: design task files.
+//! - `task.rs`: design task files;
+//! - `units.rs`: the `[units]` table, the one conversion every angle key goes through
+//!   ([`AngleUnit::to_radians`]) and the [`InputWarning`]s of a file ([`Loaded`]).
 
 mod error;
 mod format;
@@ -17,11 +19,13 @@ mod scenario;
 mod task;
 mod tree;
 mod tube;
+mod units;
 mod walker;
 mod write;
 
 pub use error::InputError;
 pub use format::Format;
-pub use scenario::{load, parse_str, InputFile, Scenario};
-pub use task::{is_task, load_task, parse_task_str};
+pub use scenario::{load, parse_str, read, read_str, InputFile, Scenario, TOP_KEYS};
+pub use task::{is_task, load_task, parse_task_str, read_task, read_task_str, TASK_TOP_KEYS};
+pub use units::{AngleUnit, InputWarning, Loaded, Units, UNITS_KEYS};
 pub use write::{loads_to_toml_string, model_to_toml_string, to_toml_string};

@@ -62,7 +62,7 @@ impl Walker<'_> {
                 *field = v;
             }
         }
-        o.max_rotation_excursion = self.opt_number(&t, "max_rotation_excursion")?;
+        o.max_rotation_excursion = self.opt_angle(&t, "max_rotation_excursion")?;
         match t.get("insertion_only") {
             None => {}
             Some(Node::Bool(b)) => o.insertion_only = *b,

@@ -33,6 +33,7 @@ use std::path::Path;
 use crate::io::error::InputError;
 use crate::io::format::{parse_tree, read_text, Format};
 use crate::io::tree::Node;
+use crate::io::units::Loaded;
 use crate::io::walker::{kind, show, Table, Walker};
 use crate::mechanics::Model;
 use crate::model::Robot;
@@ -46,19 +47,45 @@ pub type InputFile = Scenario;
 
 /// Reads and validates an input file. The format follows the extension (`.toml`, `.json`);
 /// for any other extension it is guessed from the content (JSON if it starts with `{`).
-/// Errors are labelled with `path` as given.
+/// Errors are labelled with `path` as given. [`read`] also gives the file's units and
+/// warnings.
 pub fn load(path: &Path) -> Result<InputFile, InputError> {
-    let (text, format, label) = read_text(path)?;
-    parse_str(&text, format, &label)
+    read(path).map(|file| file.value)
 }
 
 /// Parses and validates the text of an input file; `file_label` starts every error message.
 pub fn parse_str(text: &str, format: Format, file_label: &str) -> Result<InputFile, InputError> {
-    let root = parse_tree(text, format, file_label)?;
-    Walker { file: file_label }.input_file(&root)
+    read_str(text, format, file_label).map(|file| file.value)
 }
 
-const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment", "loads", "optimize"];
+/// [`load`], with the file's `[units]` and the warnings raised while reading it (angles in
+/// radians above a turn: docs/file-format.md "Units").
+pub fn read(path: &Path) -> Result<Loaded<InputFile>, InputError> {
+    let (text, format, label) = read_text(path)?;
+    read_str(&text, format, &label)
+}
+
+/// [`parse_str`], with the file's `[units]` and warnings.
+pub fn read_str(
+    text: &str,
+    format: Format,
+    file_label: &str,
+) -> Result<Loaded<InputFile>, InputError> {
+    let root = parse_tree(text, format, file_label)?;
+    let walker = Walker::for_document(file_label, format, &root)?;
+    let file = walker.input_file(&root)?;
+    Ok(walker.finish(file))
+}
+
+/// The top-level keys of an input file (docs/file-format.md "Top level").
+pub const TOP_KEYS: &[&str] = &[
+    "tubes",
+    "configuration",
+    "deployment",
+    "loads",
+    "optimize",
+    "units",
+];
 const LOADS_KEYS: &[&str] = &[
     "tip_force",
     "tip_moment",
@@ -73,6 +100,11 @@ const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotatio
 impl Walker<'_> {
     fn input_file(&self, root: &Node) -> Result<InputFile, InputError> {
         let top = self.table(root, String::new(), "a table of keys")?;
+        if top.get("catalog").is_some() {
+            return Err(InputError::DesignTask {
+                file: self.file.to_owned(),
+            });
+        }
         self.check_keys(&top, TOP_KEYS)?;
         let tubes = match self.required(&top, "tubes")? {
             Node::Array(items) => items,
@@ -131,8 +163,8 @@ impl Walker<'_> {
         let both = "give exactly one of `rotation` and `actuator_rotation`, not both";
         let neither = "give exactly one of `rotation` and `actuator_rotation`; neither is given";
         let rotation = match self.one_of(t, ["rotation", "actuator_rotation"], both, neither)? {
-            (0, r) => Rotation::Base(self.number_array(r, &t.key("rotation"))?),
-            (_, a) => Rotation::Actuator(self.number_array(a, &t.key("actuator_rotation"))?),
+            (0, r) => Rotation::Base(self.angle_array(r, &t.key("rotation"))?),
+            (_, a) => Rotation::Actuator(self.angle_array(a, &t.key("actuator_rotation"))?),
         };
         Ok(Configuration {
             extension,

@@ -29,6 +29,7 @@ use nalgebra::Vector3;
 use crate::io::error::InputError;
 use crate::io::format::{parse_tree, read_text, Format};
 use crate::io::tree::Node;
+use crate::io::units::Loaded;
 use crate::io::walker::{kind, show, Table, Walker};
 use crate::model::{ModelError, Tube};
 use crate::study::design::task::{
@@ -36,7 +37,8 @@ use crate::study::design::task::{
     DEFAULT_TOLERANCE,
 };
 
-const TOP_KEYS: &[&str] = &["catalog", "target", "obstacles", "lumen", "design"];
+/// The top-level keys of a design task file (docs/design.md "Design tasks").
+pub const TASK_TOP_KEYS: &[&str] = &["catalog", "target", "obstacles", "lumen", "design", "units"];
 const TARGET_KEYS: &[&str] = &["point", "tolerance", "direction", "direction_tolerance"];
 const OBSTACLE_KEYS: &[&str] = &["center", "radius"];
 const LUMEN_KEYS: &[&str] = &["centreline", "radius"];
@@ -64,10 +66,10 @@ pub fn is_task(path: &Path) -> bool {
 }
 
 /// Reads and validates a design task file; the format follows the extension, else the
-/// content. Errors are labelled with `path` as given.
+/// content. Errors are labelled with `path` as given. [`read_task`] also gives the file's
+/// units and warnings.
 pub fn load_task(path: &Path) -> Result<DesignTask, InputError> {
-    let (text, format, label) = read_text(path)?;
-    parse_task_str(&text, format, &label)
+    read_task(path).map(|task| task.value)
 }
 
 /// Parses and validates the text of a design task; `file_label` starts every error message.
@@ -76,23 +78,43 @@ pub fn parse_task_str(
     format: Format,
     file_label: &str,
 ) -> Result<DesignTask, InputError> {
+    read_task_str(text, format, file_label).map(|task| task.value)
+}
+
+/// [`load_task`], with the file's `[units]` and the warnings raised while reading it.
+pub fn read_task(path: &Path) -> Result<Loaded<DesignTask>, InputError> {
+    let (text, format, label) = read_text(path)?;
+    read_task_str(&text, format, &label)
+}
+
+/// [`parse_task_str`], with the file's `[units]` and warnings.
+pub fn read_task_str(
+    text: &str,
+    format: Format,
+    file_label: &str,
+) -> Result<Loaded<DesignTask>, InputError> {
     let root = parse_tree(text, format, file_label)?;
-    let w = Walker { file: file_label };
-    let top = w.table(&root, String::new(), "a table of keys")?;
-    w.check_keys(&top, TOP_KEYS)?;
-    let catalog = catalog(&w, w.required(&top, "catalog")?)?;
-    let target = target(&w, w.required(&top, "target")?)?;
+    let w = Walker::for_document(file_label, format, &root)?;
+    let task = task(&w, &root)?;
+    Ok(w.finish(task))
+}
+
+fn task(w: &Walker, root: &Node) -> Result<DesignTask, InputError> {
+    let top = w.table(root, String::new(), "a table of keys")?;
+    w.check_keys(&top, TASK_TOP_KEYS)?;
+    let catalog = catalog(w, w.required(&top, "catalog")?)?;
+    let target = target(w, w.required(&top, "target")?)?;
     let obstacles = match top.get("obstacles") {
-        Some(node) => array_of_tables(&w, node, "obstacles")?
+        Some(node) => array_of_tables(w, node, "obstacles")?
             .iter()
             .enumerate()
-            .map(|(i, n)| obstacle(&w, n, i))
+            .map(|(i, n)| obstacle(w, n, i))
             .collect::<Result<Vec<_>, _>>()?,
         None => Vec::new(),
     };
-    let lumen = top.get("lumen").map(|n| lumen(&w, n)).transpose()?;
+    let lumen = top.get("lumen").map(|n| lumen(w, n)).transpose()?;
     let design = match top.get("design") {
-        Some(node) => design(&w, node)?,
+        Some(node) => design(w, node)?,
         None => DesignOptions::default(),
     };
     Ok(DesignTask {
@@ -192,8 +214,14 @@ fn target(w: &Walker, node: &Node) -> Result<Target, InputError> {
         }
         None => None,
     };
-    let direction_tolerance =
-        positive_or(w, &t, "direction_tolerance", DEFAULT_DIRECTION_TOLERANCE)?;
+    // An angle: positive as written, then in radians.
+    let direction_tolerance = match w.opt_number(&t, "direction_tolerance")? {
+        Some(x) => {
+            let x = w.positive(&t, "direction_tolerance", x)?;
+            w.angle_value(x, &t.key("direction_tolerance"))
+        }
+        None => DEFAULT_DIRECTION_TOLERANCE,
+    };
     if t.get("direction_tolerance").is_some() && direction.is_none() {
         return Err(w.invalid(t.key("direction_tolerance"), "is given without `direction`"));
     }

@@ -4,6 +4,7 @@
 
 use crate::io::error::InputError;
 use crate::io::tree::Node;
+use crate::io::units::UnitState;
 use crate::model::ModelError;
 
 pub(crate) fn kind(node: &Node) -> &'static str {
@@ -52,6 +53,18 @@ impl<'a> Table<'a> {
 
 pub(crate) struct Walker<'f> {
     pub(crate) file: &'f str,
+    /// The file's `[units]` and the warnings raised so far (`io/units.rs`).
+    pub(crate) units: UnitState,
+}
+
+impl<'f> Walker<'f> {
+    /// A walker of file `file` in SI units.
+    pub(crate) fn new(file: &'f str) -> Walker<'f> {
+        Walker {
+            file,
+            units: UnitState::default(),
+        }
+    }
 }
 
 impl Walker<'_> {
