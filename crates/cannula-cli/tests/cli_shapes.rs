@@ -62,16 +62,25 @@ fn from_csv(path: &Path) -> Table {
 }
 
 fn from_json(path: &Path) -> Table {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let text = std::fs::read_to_string(path).unwrap();
+    let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["steps"], STEPS);
     assert_eq!(v["samples"], SAMPLES);
+    // The numbers from the text with Rust's exact parser (serde_json's default parser may
+    // miss the last bit).
+    let raw = |name: &str| -> Vec<f64> {
+        let start = text.find(&format!("\"{name}\":[")).unwrap() + name.len() + 4;
+        let end = start + text[start..].find(']').unwrap();
+        text[start..end].split(',').map(|x| x.parse().unwrap()).collect()
+    };
     v["columns"]
         .as_array()
         .unwrap()
         .iter()
         .map(|n| {
             let n = n.as_str().unwrap();
-            (n.to_owned(), numbers(&v[n]))
+            assert_eq!(numbers(&v[n]).len(), STEPS * SAMPLES);
+            (n.to_owned(), raw(n))
         })
         .collect()
 }

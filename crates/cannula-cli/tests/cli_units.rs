@@ -311,7 +311,7 @@ fn the_loaded_example_moves_millimetres() {
     let (ftl, _) = json_of(&["ftl", s(&f), "--json"]);
     let e = ftl["ftl_error"].as_f64().unwrap();
     let e0 = ftl["unloaded_ftl_error"].as_f64().unwrap();
-    assert!((e - 3.30e-3).abs() < 5e-6, "E = {e}");
-    assert!((e0 - 1.94e-3).abs() < 5e-6, "E without loads = {e0}");
+    assert!((e - 3.3028e-3).abs() < 0.1e-6, "E = {e}");
+    assert!((e0 - 1.9400e-3).abs() < 0.1e-6, "E without loads = {e0}");
     assert!(e - e0 > 1e-3, "the loads change E by millimetres");
 }

@@ -2,8 +2,9 @@
 //! and `[optimize]` settings, read into a [`Scenario`].
 //!
 //! The structure is documented in docs/file-format.md: a top-level array of tables `tubes` (innermost
-//! first), an optional table `configuration` and an optional table `deployment`. Unknown keys
-//! are errors. Every error names the file, the key (tubes and waypoints numbered from 1) and
+//! first), an optional table `configuration` and an optional table `deployment` (and
+//! `loads`, `optimize`, `units`: [`TOP_KEYS`]). Unknown keys are errors; a file with a
+//! `catalog` is a design task ([`InputError::DesignTask`]). Every error names the file, the key (tubes and waypoints numbered from 1) and
 //! what is wrong; syntax errors give the line and column.
 //!
 //! ```
