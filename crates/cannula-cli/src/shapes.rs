@@ -202,7 +202,10 @@ impl ShapeTable {
 }
 
 /// A 1-D `.npy` array of `len` values (little-endian, the dtype numpy gives `T`).
-fn npy<T: npyz::AutoSerialize>(len: u64, values: impl Iterator<Item = T>) -> std::io::Result<Vec<u8>> {
+fn npy<T: npyz::AutoSerialize>(
+    len: u64,
+    values: impl Iterator<Item = T>,
+) -> std::io::Result<Vec<u8>> {
     let mut out = Vec::with_capacity(128 + 8 * len as usize);
     let mut writer = npyz::WriteOptions::new()
         .default_dtype()
@@ -226,7 +229,10 @@ mod tests {
         assert_eq!(f("a.npz").unwrap(), ShapesFormat::Npz);
         assert_eq!(f("-").unwrap(), ShapesFormat::Csv);
         let e = f("shapes.txt").unwrap_err().to_string();
-        assert!(e.starts_with("--shapes: cannot tell the format of `shapes.txt`"), "{e}");
+        assert!(
+            e.starts_with("--shapes: cannot tell the format of `shapes.txt`"),
+            "{e}"
+        );
         assert!(f("shapes").is_err());
     }
 }

@@ -71,7 +71,10 @@ fn from_json(path: &Path) -> Table {
     let raw = |name: &str| -> Vec<f64> {
         let start = text.find(&format!("\"{name}\":[")).unwrap() + name.len() + 4;
         let end = start + text[start..].find(']').unwrap();
-        text[start..end].split(',').map(|x| x.parse().unwrap()).collect()
+        text[start..end]
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect()
     };
     v["columns"]
         .as_array()
@@ -99,7 +102,11 @@ fn from_npz(path: &Path) -> Table {
         let column = name.strip_suffix(".npy").unwrap().to_owned();
         let values: Vec<f64> = if column == "step" {
             assert_eq!(npy.dtype().descr(), "'<i8'");
-            npy.into_vec::<i64>().unwrap().into_iter().map(|k| k as f64).collect()
+            npy.into_vec::<i64>()
+                .unwrap()
+                .into_iter()
+                .map(|k| k as f64)
+                .collect()
         } else {
             assert_eq!(npy.dtype().descr(), "'<f8'");
             npy.into_vec::<f64>().unwrap()
@@ -130,7 +137,9 @@ fn run_shapes(dir: &Path, name: &str, frames: bool) -> (std::path::PathBuf, Stri
 fn check(t: &Table, frames: bool) {
     let mut names = vec!["step", "t", "s", "x", "y", "z"];
     if frames {
-        names.extend(["r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"]);
+        names.extend([
+            "r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33",
+        ]);
     }
     assert_eq!(t.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), names);
     for (_, c) in t {
@@ -149,13 +158,20 @@ fn check(t: &Table, frames: bool) {
             assert!((s[i] - length * m as f64 / (SAMPLES - 1) as f64).abs() < 1e-15);
             let (p, tangent) = arc(s[i]);
             for (got, want) in [x[i], y[i], z[i]].iter().zip(p) {
-                assert!((got - want).abs() < 1e-9, "step {} s {}: {got} vs {want}", k + 1, s[i]);
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "step {} s {}: {got} vs {want}",
+                    k + 1,
+                    s[i]
+                );
             }
             if frames {
-                let r: Vec<f64> = ["r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"]
-                    .iter()
-                    .map(|n| column(t, n)[i])
-                    .collect();
+                let r: Vec<f64> = [
+                    "r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33",
+                ]
+                .iter()
+                .map(|n| column(t, n)[i])
+                .collect();
                 let r = nalgebra::Matrix3::from_row_slice(&r);
                 assert!((r.transpose() * r - nalgebra::Matrix3::identity()).norm() < 1e-9);
                 assert!((r.determinant() - 1.0).abs() < 1e-9);
@@ -178,7 +194,11 @@ fn every_format_holds_every_shape_and_the_same_numbers() {
     for frames in [false, true] {
         let (csv, out) = run_shapes(dir.path(), "shapes.csv", frames);
         assert!(
-            out.contains(&format!("wrote {} ({} rows)", csv.display(), STEPS * SAMPLES)),
+            out.contains(&format!(
+                "wrote {} ({} rows)",
+                csv.display(),
+                STEPS * SAMPLES
+            )),
             "{out}"
         );
         let (json, _) = run_shapes(dir.path(), "shapes.json", frames);
@@ -198,9 +218,18 @@ fn the_last_row_of_the_last_shape_is_the_tip_of_solve() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/paper-pair.toml"),
     )
     .unwrap();
-    let f = write(dir.path(), "pair.toml", &text.replace("steps = 200", "steps = 20"));
+    let f = write(
+        dir.path(),
+        "pair.toml",
+        &text.replace("steps = 200", "steps = 20"),
+    );
     let out = dir.path().join("pair.csv");
-    let r = cannula(["ftl", f.to_str().unwrap(), "--shapes", out.to_str().unwrap()]);
+    let r = cannula([
+        "ftl",
+        f.to_str().unwrap(),
+        "--shapes",
+        out.to_str().unwrap(),
+    ]);
     assert!(r.ok, "{}", r.stderr);
     let t = from_csv(&out);
     assert_eq!(column(&t, "x").len(), 20 * 1000);
@@ -218,18 +247,28 @@ fn shapes_to_standard_output_and_refusals() {
     let f = write(dir.path(), "one.toml", &one_tube());
     let r = cannula(["ftl", f.to_str().unwrap(), "--shapes", "-", "--json"]);
     assert!(r.ok, "{}", r.stderr);
-    assert!(r.stdout.starts_with("step,t,s,x,y,z\n1,"), "{}", &r.stdout[..40]);
+    assert!(
+        r.stdout.starts_with("step,t,s,x,y,z\n1,"),
+        "{}",
+        &r.stdout[..40]
+    );
     assert_eq!(r.stdout.lines().count(), 1 + STEPS * SAMPLES);
     // The JSON report went to standard error.
     let v: Value = serde_json::from_str(&r.stderr).unwrap();
     assert!(v["ftl_error"].is_number());
 
     let bad = dir.path().join("shapes.txt");
-    let r = cannula(["ftl", f.to_str().unwrap(), "--shapes", bad.to_str().unwrap()]);
+    let r = cannula([
+        "ftl",
+        f.to_str().unwrap(),
+        "--shapes",
+        bad.to_str().unwrap(),
+    ]);
     assert!(!r.ok);
     assert_eq!(r.stdout, "");
     assert!(
-        r.stderr.starts_with("error: --shapes: cannot tell the format of `"),
+        r.stderr
+            .starts_with("error: --shapes: cannot tell the format of `"),
         "{}",
         r.stderr
     );
@@ -244,7 +283,12 @@ fn shapes_to_standard_output_and_refusals() {
         &one_tube().replace("samples = 21", "samples = 0"),
     );
     let out = dir.path().join("never.npz");
-    let r = cannula(["ftl", broken.to_str().unwrap(), "--shapes", out.to_str().unwrap()]);
+    let r = cannula([
+        "ftl",
+        broken.to_str().unwrap(),
+        "--shapes",
+        out.to_str().unwrap(),
+    ]);
     assert!(!r.ok);
     assert!(!out.exists());
 }

@@ -104,10 +104,27 @@ fn radians_above_a_turn_warn_once_on_stderr() {
 #[test]
 fn a_design_task_given_to_a_robot_command_names_cannula_design() {
     let task = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/design-task.toml");
-    for command in ["solve", "ftl", "plan", "sweep", "branches", "stability", "optimize"] {
+    for command in [
+        "solve",
+        "ftl",
+        "plan",
+        "sweep",
+        "branches",
+        "stability",
+        "optimize",
+    ] {
         let mut args = vec![command, s(&task)];
         if command == "sweep" {
-            args.extend(["--param", "tubes.curvature", "--from", "1", "--to", "2", "--count", "2"]);
+            args.extend([
+                "--param",
+                "tubes.curvature",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--count",
+                "2",
+            ]);
         }
         if command == "branches" {
             args.extend(["--tube", "2"]);
@@ -141,7 +158,10 @@ fn files_written_from_degrees_hold_radians_and_give_the_same_e() {
         "{text}"
     );
     assert!(!text.contains("[units]\n"), "{text}");
-    assert!(text.contains("rotation = [0.0, 2.792526803190927]"), "{text}");
+    assert!(
+        text.contains("rotation = [0.0, 2.792526803190927]"),
+        "{text}"
+    );
     let (ftl, stderr) = json_of(&["ftl", s(&out), "--json"]);
     assert_eq!(stderr, "");
     assert_eq!(ftl["ftl_error"], plan["ftl_error"]);
@@ -169,14 +189,14 @@ fn sweep(dir: &Path, file: &Path, extra: &[&str]) -> (Value, PathBuf) {
 fn sweep_takes_and_prints_degrees_with_degrees() {
     let dir = tmp();
     let f = write(dir.path(), "pair.toml", PAIR);
-    let (v, out) = sweep(
-        dir.path(),
-        &f,
-        &["--from", "0", "--to", "180", "--degrees"],
-    );
+    let (v, out) = sweep(dir.path(), &f, &["--from", "0", "--to", "180", "--degrees"]);
     let degrees = [0.0, 45.0, 90.0, 135.0, 180.0];
     let radians: Vec<f64> = degrees.iter().map(|x: &f64| x.to_radians()).collect();
-    assert_eq!(numbers(&v["values"]), radians, "JSON values stay in radians");
+    assert_eq!(
+        numbers(&v["values"]),
+        radians,
+        "JSON values stay in radians"
+    );
     assert_eq!(numbers(&v["values_degrees"]), degrees);
     assert_eq!(v["unit"], "rad");
     // Each point is the solve of the file in degrees at that angle, bit for bit.
@@ -214,11 +234,16 @@ fn sweep_takes_and_prints_degrees_with_degrees() {
     ]);
     assert!(r.ok, "{}", r.stderr);
     assert!(
-        r.stdout.contains("configuration.rotation[2] from 0 to 180 deg (5 values)"),
+        r.stdout
+            .contains("configuration.rotation[2] from 0 to 180 deg (5 values)"),
         "{}",
         r.stdout
     );
-    assert!(r.stdout.contains("configuration.rotation[2] (deg)"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("configuration.rotation[2] (deg)"),
+        "{}",
+        r.stdout
+    );
     let rows: Vec<&str> = r.stdout.lines().skip(2).take(5).collect();
     for (row, d) in rows.iter().zip(["0", "45", "90", "135", "180"]) {
         assert_eq!(row.split_whitespace().next(), Some(d), "{}", r.stdout);
@@ -264,7 +289,13 @@ fn branches_prints_degrees_with_degrees() {
     );
     let plain = cannula(["branches", s(&f), "--tube", "2", "--points", "180"]);
     let deg = cannula([
-        "branches", s(&f), "--tube", "2", "--points", "180", "--degrees",
+        "branches",
+        s(&f),
+        "--tube",
+        "2",
+        "--points",
+        "180",
+        "--degrees",
     ]);
     assert!(plain.ok && deg.ok, "{}{}", plain.stderr, deg.stderr);
     let folds = |text: &str| -> Vec<String> {
@@ -304,10 +335,16 @@ fn the_loaded_example_moves_millimetres() {
         &text[..text.find("\n[loads]").unwrap()],
     );
     let free = solve_json(&plain, &[]);
-    let (a, b) = (numbers(&loaded["tip_position"]), numbers(&free["tip_position"]));
+    let (a, b) = (
+        numbers(&loaded["tip_position"]),
+        numbers(&free["tip_position"]),
+    );
     let moved = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     // The numbers docs/loads.md and the example's comment quote.
-    assert!((moved - 12.386e-3).abs() < 0.5e-6, "the tip moves {moved} m");
+    assert!(
+        (moved - 12.386e-3).abs() < 0.5e-6,
+        "the tip moves {moved} m"
+    );
     let (ftl, _) = json_of(&["ftl", s(&f), "--json"]);
     let e = ftl["ftl_error"].as_f64().unwrap();
     let e0 = ftl["unloaded_ftl_error"].as_f64().unwrap();

@@ -171,7 +171,8 @@ fn a_json_file_is_told_the_json_spelling_of_the_fix() {
 }
 
 fn error(units: &str) -> String {
-    let text = format!("{units}{TUBES}\n[configuration]\nextension = [0.1, 0.1]\nrotation = [0, 1]\n");
+    let text =
+        format!("{units}{TUBES}\n[configuration]\nextension = [0.1, 0.1]\nrotation = [0, 1]\n");
     parse_str(&text, Format::Toml, "robot.toml")
         .unwrap_err()
         .to_string()
@@ -234,8 +235,12 @@ fn task_files_take_units_for_their_angles() {
             .to_string(),
         "t.toml: target.direction_tolerance: must be positive, got -5"
     );
-    let warned = read_task_str(&format!("{TASK}direction_tolerance = 10\n"), Format::Toml, "t.toml")
-        .unwrap();
+    let warned = read_task_str(
+        &format!("{TASK}direction_tolerance = 10\n"),
+        Format::Toml,
+        "t.toml",
+    )
+    .unwrap();
     assert_eq!(warned.warnings.len(), 1);
 }
 

@@ -107,7 +107,15 @@ pub fn run(args: &BranchesArgs) -> Result<String, CliError> {
         } else {
             Angles::Both
         };
-        summary(&label, &file, &curve, key, angles, elapsed, args.plot.as_deref())
+        summary(
+            &label,
+            &file,
+            &curve,
+            key,
+            angles,
+            elapsed,
+            args.plot.as_deref(),
+        )
     };
     if let Some(dir) = &args.plot {
         publish(dir, &FILES, &files)?;

@@ -81,7 +81,10 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
                 deployment.samples,
                 args.frames,
             );
-            ensure_finite(&format!("{label}: a shape of the deployment"), table.numbers())?;
+            ensure_finite(
+                &format!("{label}: a shape of the deployment"),
+                table.numbers(),
+            )?;
             Some((path.clone(), table.rows(), table.encode(format)?))
         }
         _ => None,
@@ -455,7 +458,11 @@ fn summary<S: Equilibrium>(
     snap_lines(&mut out, report, deployment.steps);
     stability_line(&mut out, report, deployment.steps);
     for (path, rows) in written {
-        let _ = writeln!(out, "wrote {} ({rows} rows)", crate::destination::shown(path));
+        let _ = writeln!(
+            out,
+            "wrote {} ({rows} rows)",
+            crate::destination::shown(path)
+        );
     }
     let _ = writeln!(
         out,

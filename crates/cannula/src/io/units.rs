@@ -223,8 +223,6 @@ impl<'f> Walker<'f> {
     /// `key_angle`), in radians.
     pub(crate) fn opt_angle(&self, t: &Table, key: &str) -> Result<Option<f64>, InputError> {
         let path = t.key(key);
-        Ok(self
-            .opt_number(t, key)?
-            .map(|x| self.angle_value(x, &path)))
+        Ok(self.opt_number(t, key)?.map(|x| self.angle_value(x, &path)))
     }
 }
