@@ -1,4 +1,5 @@
-//! Output helpers shared by the subcommands: writing an output file and number formatting.
+//! Output helpers shared by the subcommands: writing an output file, the comment header of
+//! the input files they write, and number formatting.
 
 use std::path::Path;
 
@@ -18,6 +19,20 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
         bytes,
     };
     write_all(&[out], &[], Batch::new())
+}
+
+/// A file's text with a header of comment lines: each of `comments` as `# …`, its control
+/// characters (a label's newline, say) replaced by spaces so that it stays one comment; then
+/// `body`.
+pub fn commented(comments: &[String], body: &str) -> String {
+    let mut out = String::new();
+    for c in comments {
+        out.push_str("# ");
+        out.push_str(&c.replace(|c: char| c.is_control(), " "));
+        out.push('\n');
+    }
+    out.push_str(body);
+    out
 }
 
 /// `x` with `decimals` decimals, without a minus sign on a value that rounds to zero.
@@ -209,6 +224,12 @@ pub fn reading_length(x: f64) -> String {
         2
     };
     format!("{} {unit}", fixed(value, decimals))
+}
+
+/// Lengths (m) for people to read ([`reading_length`]), comma separated.
+pub fn reading_lengths(xs: &[f64]) -> String {
+    let parts: Vec<String> = xs.iter().map(|&x| reading_length(x)).collect();
+    parts.join(", ")
 }
 
 #[cfg(test)]

@@ -59,7 +59,15 @@ fn exact_deployment(steps: usize) -> (Vec<Solution>, Vec<f64>) {
         &SolverOptions::default(),
     )
     .expect("deployment");
-    (run.solutions, run.times)
+    let solutions = run
+        .solutions
+        .into_iter()
+        .map(|s| match s {
+            cannula::ModelShape::Torsion(s) => s,
+            _ => unreachable!("the torsion model gives torsion shapes"),
+        })
+        .collect();
+    (solutions, run.times)
 }
 
 /// Dense evaluations of the fast path and the brute force, and their results.

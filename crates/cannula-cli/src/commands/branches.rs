@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use cannula::analysis::stability::{branches, Branches, StabilityError};
 use serde_json::{json, Value};
 
-use super::{load_input, tube_label};
+use super::{configuration, load_input, tube_label, CONFIGURATION_HOLDS};
 use crate::error::CliError;
 use crate::outdir::publish;
 use crate::output::{ensure_finite, fixed};
@@ -61,12 +61,7 @@ pub fn run(args: &BranchesArgs) -> Result<String, CliError> {
             format!("must be a tube of the file, 1 to {n}, got {}", args.tube),
         ));
     }
-    let config = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (with `extension` and \
-             `rotation` or `actuator_rotation`), which `cannula branches` needs"
-        ))
-    })?;
+    let config = configuration(&file, &label, CONFIGURATION_HOLDS, "branches")?;
     let start = Instant::now();
     let curve = branches(
         &file.robot,

@@ -14,7 +14,7 @@ use serde_json::{json, Value};
 
 use crate::error::CliError;
 use crate::outdir::publish;
-use crate::output::{ensure_finite, fixed, reading_length, write_file};
+use crate::output::{commented, ensure_finite, fixed, reading_length, write_file};
 use crate::plot::render;
 use crate::plot3d::DesignFigure;
 
@@ -115,24 +115,23 @@ fn input_file(label: &str, task: &DesignTask, d: &Design) -> Result<String, CliE
         file: label.to_owned(),
         source,
     })?;
-    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
-    let mut out = String::new();
-    let _ = writeln!(out, "# Designed by `cannula design` from {}", clean(label));
-    let _ = writeln!(
-        out,
-        "# tubes {}; tip {} from the target; E = {}",
-        clean(&d.names.join(", ")),
-        reading_length(d.tip_error),
-        d.checked
-            .as_ref()
-            .map_or("?".into(), |c| reading_length(c.0))
-    );
-    out.push_str(&to_toml_string(
+    let comments = [
+        format!("Designed by `cannula design` from {label}"),
+        format!(
+            "tubes {}; tip {} from the target; E = {}",
+            d.names.join(", "),
+            reading_length(d.tip_error),
+            d.checked
+                .as_ref()
+                .map_or("?".into(), |c| reading_length(c.0))
+        ),
+    ];
+    let body = to_toml_string(
         &robot,
         Some(&d.configuration()),
         Some(&d.deployment(task.design.steps, task.design.samples)),
-    ));
-    Ok(out)
+    );
+    Ok(commented(&comments, &body))
 }
 
 fn plot_files(

@@ -14,9 +14,9 @@ use cannula::model::Loads;
 use cannula::{Backbone, Deployment, Equilibrium};
 use serde_json::{json, Value};
 
-use super::load_input;
+use super::{load_input, missing_table};
 use crate::error::CliError;
-use crate::output::{ensure_finite, exact, fixed, reading_length};
+use crate::output::{ensure_finite, exact, fixed, reading_length, tube_count};
 
 /// Arguments of `cannula ftl`.
 #[derive(Debug, clap::Args)]
@@ -45,12 +45,11 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
-    let deployment = file.deployment.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
-             `[[deployment.waypoints]]`), which `cannula ftl` needs"
-        ))
-    })?;
+    let holds = "with `steps`, `samples` and `[[deployment.waypoints]]`";
+    let deployment = file
+        .deployment
+        .as_ref()
+        .ok_or_else(|| missing_table(&label, "deployment", holds, "ftl"))?;
 
     let start = Instant::now();
     let fail = |source| CliError::Deployment {
@@ -59,15 +58,7 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     };
     let report = analyze(&file.robot, deployment, &file.model, &options).map_err(fail)?;
     let elapsed = start.elapsed();
-    finish(
-        args,
-        &label,
-        &file,
-        deployment,
-        &report,
-        file.model.loads(),
-        elapsed,
-    )
+    finish(args, &label, &file, deployment, &report, elapsed)
 }
 
 /// Output of `cannula ftl` for an analysis with the shapes of either model.
@@ -77,7 +68,6 @@ fn finish<S: Equilibrium>(
     file: &InputFile,
     deployment: &Deployment,
     report: &FtlReport<S>,
-    loads: Option<&Loads>,
     elapsed: Duration,
 ) -> Result<String, CliError> {
     let what = format!("{label}: the follow-the-leader error");
@@ -104,7 +94,7 @@ fn finish<S: Equilibrium>(
             .iter()
             .map(|(p, text)| (p.as_path(), text.lines().count().saturating_sub(1)))
             .collect();
-        summary(label, file, deployment, report, loads, elapsed, &written)
+        summary(label, file, deployment, report, elapsed, &written)
     };
     if let Some(dir) = &args.csv {
         crate::outdir::write_in(dir, &files)?;
@@ -355,17 +345,11 @@ fn summary<S: Equilibrium>(
     file: &InputFile,
     deployment: &Deployment,
     report: &FtlReport<S>,
-    loads: Option<&Loads>,
     elapsed: Duration,
     written: &[(&Path, usize)],
 ) -> String {
     let mut out = String::new();
-    let n = file.robot.len();
-    let tubes = if n == 1 {
-        "1 tube".to_owned()
-    } else {
-        format!("{n} tubes")
-    };
+    let tubes = tube_count(file.robot.len());
     let final_length = report
         .run
         .solutions
@@ -401,7 +385,7 @@ fn summary<S: Equilibrium>(
             let _ = writeln!(out, "  no two shapes of non-zero length to compare");
         }
     }
-    if let Some(loads) = loads {
+    if let Some(loads) = file.model.loads() {
         loaded_lines(&mut out, report, loads);
     }
     let ex = &report.exact;
@@ -452,6 +436,16 @@ pub fn loaded_lines<S>(out: &mut String, report: &FtlReport<S>, loads: &Loads) {
     );
 }
 
+/// The vectors of the `[loads]` table, each with its name for reading and its unit.
+pub fn load_vectors(loads: &Loads) -> [(&'static str, &nalgebra::Vector3<f64>, &'static str); 4] {
+    [
+        ("tip force", &loads.tip_force, "N"),
+        ("tip moment", &loads.tip_moment, "N·m"),
+        ("distributed force", &loads.distributed_force, "N/m"),
+        ("gravity", &loads.gravity, "m/s²"),
+    ]
+}
+
 /// The non-zero loads in one line.
 pub fn loads_summary(loads: &Loads) -> String {
     let v = |x: &nalgebra::Vector3<f64>| {
@@ -462,15 +456,9 @@ pub fn loads_summary(loads: &Loads) -> String {
             reading_number(x.z)
         )
     };
-    let zero = nalgebra::Vector3::zeros();
     let mut parts = Vec::new();
-    for (name, x, unit) in [
-        ("tip force", &loads.tip_force, "N"),
-        ("tip moment", &loads.tip_moment, "N·m"),
-        ("distributed force", &loads.distributed_force, "N/m"),
-        ("gravity", &loads.gravity, "m/s²"),
-    ] {
-        if *x != zero {
+    for (name, x, unit) in load_vectors(loads) {
+        if *x != nalgebra::Vector3::zeros() {
             parts.push(format!("{name} {} {unit}", v(x)));
         }
     }

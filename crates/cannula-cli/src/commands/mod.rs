@@ -15,15 +15,66 @@ pub mod view;
 
 use std::path::Path;
 
-use cannula::io::{self, InputFile};
-use cannula::SolverOptions;
+use cannula::io::{self, model_to_toml_string, to_toml_string, InputFile};
+use cannula::{Configuration, Deployment, SolverOptions};
 use clap::Args;
 
 use crate::error::CliError;
+use crate::output::commented;
 
 /// Loads and validates an input file; errors name the file, the key and the problem.
 pub fn load_input(path: &Path) -> Result<InputFile, CliError> {
     Ok(io::load(path)?)
+}
+
+/// What a `[configuration]` holds, in the message of a command that needs one.
+pub const CONFIGURATION_HOLDS: &str = "with `extension` and `rotation` or `actuator_rotation`";
+/// What a `[configuration]` holds, in the message of a command that needs it as its target.
+pub const TARGET_HOLDS: &str = "the target: `extension` and `rotation` or `actuator_rotation`";
+
+/// The error for a table the file lacks and `cannula COMMAND` needs, naming the file, the
+/// table and what it holds: `FILE: TABLE: missing table `[TABLE]` (HOLDS), which `cannula
+/// COMMAND` needs`.
+pub fn missing_table(label: &str, table: &str, holds: &str, command: &str) -> CliError {
+    CliError::new(format!(
+        "{label}: {table}: missing table `[{table}]` ({holds}), which `cannula {command}` needs"
+    ))
+}
+
+/// The file's `[configuration]`, or the [`missing_table`] error of `command`.
+pub fn configuration<'f>(
+    file: &'f InputFile,
+    label: &str,
+    holds: &str,
+    command: &str,
+) -> Result<&'f Configuration, CliError> {
+    file.configuration
+        .as_ref()
+        .ok_or_else(|| missing_table(label, "configuration", holds, command))
+}
+
+/// The input file a command writes for a deployment it found (`plan`, `optimize`), for
+/// `cannula ftl`: `comments` as `# …` lines, then the tubes, `target` as `[configuration]`,
+/// `deployment` and the file's model (its `[loads]`), so that the file analyses as reported.
+pub fn deployment_file(
+    comments: &[String],
+    file: &InputFile,
+    target: &Configuration,
+    deployment: &Deployment,
+) -> String {
+    let mut body = to_toml_string(&file.robot, Some(target), Some(deployment));
+    body.push_str(&model_to_toml_string(&file.model));
+    commented(comments, &body)
+}
+
+/// Every number of a deployment's waypoints: extensions and rotations (for `ensure_finite`).
+pub fn waypoint_numbers(d: &Deployment) -> impl Iterator<Item = &f64> {
+    d.waypoints.iter().flat_map(|w| {
+        w.configuration
+            .extension
+            .iter()
+            .chain(w.configuration.rotation.values())
+    })
 }
 
 /// How a file's tube `index` (0-based) is called in messages: `tube 2 (outer)`.

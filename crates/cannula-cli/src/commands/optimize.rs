@@ -7,15 +7,15 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::InputFile;
 use cannula::study::optimize::{optimize_with, OptimizeSettings, Optimized, Origin};
 use cannula::{Configuration, Deployment};
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
-use super::load_input;
+use super::{configuration, deployment_file, load_input, waypoint_numbers, TARGET_HOLDS};
 use crate::error::CliError;
-use crate::output::{ensure_finite, reading_length, write_file};
+use crate::output::{ensure_finite, reading_length, reading_lengths, write_file};
 use crate::progress::Progress;
 
 /// Arguments of `cannula optimize`.
@@ -85,12 +85,7 @@ pub fn search<'a>(
     label: &str,
 ) -> Result<(Optimized, &'a Configuration, f64, OptimizeSettings), CliError> {
     let options = args.solver.options()?;
-    let target = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (the target: `extension` \
-             and `rotation` or `actuator_rotation`), which `cannula optimize` needs"
-        ))
-    })?;
+    let target = configuration(file, label, TARGET_HOLDS, "optimize")?;
     let settings = settings(args, file)?;
     let start = file
         .deployment
@@ -117,12 +112,7 @@ pub fn search<'a>(
     let d = &result.deployment;
     ensure_finite(
         &format!("{label}: the optimised deployment"),
-        std::iter::once(&result.ftl_error).chain(d.waypoints.iter().flat_map(|w| {
-            w.configuration
-                .extension
-                .iter()
-                .chain(w.configuration.rotation.values())
-        })),
+        std::iter::once(&result.ftl_error).chain(waypoint_numbers(d)),
     )?;
     Ok((result, target, seconds, settings))
 }
@@ -153,32 +143,21 @@ pub fn run(args: &OptimizeArgs) -> Result<String, CliError> {
 /// The optimised input file: a comment saying where it comes from, then the tubes, the
 /// target as `[configuration]` and the optimised `[deployment]`.
 fn optimised_file(label: &str, file: &InputFile, target: &Configuration, r: &Optimized) -> String {
-    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# Optimised by `cannula optimize` from {}",
-        clean(label)
-    );
-    let _ = writeln!(
-        out,
-        "# E = {} (from the {}); all together: {}; plan: {}",
-        reading_length(r.ftl_error),
-        match r.origin {
-            Origin::Search => "search",
-            Origin::Together => "all-together baseline",
-            Origin::Plan => "plan baseline",
-        },
-        optional_length(r.baseline.together),
-        optional_length(r.baseline.plan)
-    );
-    out.push_str(&to_toml_string(
-        &file.robot,
-        Some(target),
-        Some(&r.deployment),
-    ));
-    out.push_str(&model_to_toml_string(&file.model));
-    out
+    let from = match r.origin {
+        Origin::Search => "search",
+        Origin::Together => "all-together baseline",
+        Origin::Plan => "plan baseline",
+    };
+    let comments = [
+        format!("Optimised by `cannula optimize` from {label}"),
+        format!(
+            "E = {} (from the {from}); all together: {}; plan: {}",
+            reading_length(r.ftl_error),
+            optional_length(r.baseline.together),
+            optional_length(r.baseline.plan)
+        ),
+    ];
+    deployment_file(&comments, file, target, &r.deployment)
 }
 
 fn optional_length(x: Option<f64>) -> String {
@@ -231,16 +210,11 @@ fn summary(
     s: &OptimizeSettings,
 ) -> String {
     let mut out = String::new();
-    let ext: Vec<String> = target
-        .extension
-        .iter()
-        .map(|&e| reading_length(e))
-        .collect();
     let _ = writeln!(
         out,
         "{label}: optimised the deployment to the target extension [{}], {} steps × {} \
          samples, K = {} interior waypoints",
-        ext.join(", "),
+        reading_lengths(&target.extension),
         s.steps,
         s.samples,
         s.knots

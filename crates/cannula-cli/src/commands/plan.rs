@@ -6,15 +6,15 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::InputFile;
 use cannula::study::{plan, Plan, Strategy};
 use cannula::Configuration;
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
-use super::load_input;
+use super::{configuration, deployment_file, load_input, waypoint_numbers, TARGET_HOLDS};
 use crate::error::CliError;
-use crate::output::{ensure_finite, reading_length, write_file};
+use crate::output::{ensure_finite, reading_length, reading_lengths, write_file};
 
 /// Shapes of a plan when neither `--steps` nor the file's `[deployment]` gives them.
 pub const DEFAULT_STEPS: usize = 200;
@@ -58,12 +58,7 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
-    let target = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (the target: `extension` \
-             and `rotation` or `actuator_rotation`), which `cannula plan` needs"
-        ))
-    })?;
+    let target = configuration(&file, &label, TARGET_HOLDS, "plan")?;
     let steps = args
         .steps
         .or(file.deployment.as_ref().map(|d| d.steps))
@@ -107,14 +102,11 @@ fn finish(
     let what = format!("{label}: the planned deployment");
     ensure_finite(
         &what,
-        planned.candidates.iter().map(|(_, e)| e).chain(
-            planned.deployment.waypoints.iter().flat_map(|w| {
-                w.configuration
-                    .extension
-                    .iter()
-                    .chain(w.configuration.rotation.values())
-            }),
-        ),
+        planned
+            .candidates
+            .iter()
+            .map(|(_, e)| e)
+            .chain(waypoint_numbers(&planned.deployment)),
     )?;
 
     let toml = planned_file(label, file, target, planned);
@@ -142,28 +134,21 @@ fn finish(
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
 fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
-    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
-    let mut out = String::new();
-    let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
-    let _ = writeln!(
-        out,
-        "# strategy: {}; E = {}; exact follow-the-leader: {}",
-        planned.strategy.name(),
-        reading_length(planned.report.error.value),
-        if planned.report.exact.possible {
-            "yes"
-        } else {
-            "no"
-        }
-    );
-    let _ = writeln!(out, "# {}", clean(&planned.report.exact.reason));
-    out.push_str(&to_toml_string(
-        &file.robot,
-        Some(target),
-        Some(&planned.deployment),
-    ));
-    out.push_str(&model_to_toml_string(&file.model));
-    out
+    let exact = if planned.report.exact.possible {
+        "yes"
+    } else {
+        "no"
+    };
+    let comments = [
+        format!("Planned by `cannula plan` from {label}"),
+        format!(
+            "strategy: {}; E = {}; exact follow-the-leader: {exact}",
+            planned.strategy.name(),
+            reading_length(planned.report.error.value),
+        ),
+        planned.report.exact.reason.clone(),
+    ];
+    deployment_file(&comments, file, target, &planned.deployment)
 }
 
 fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
@@ -211,16 +196,11 @@ fn summary(
     file: &InputFile,
 ) -> String {
     let mut out = String::new();
-    let ext: Vec<String> = target
-        .extension
-        .iter()
-        .map(|&e| reading_length(e))
-        .collect();
     let _ = writeln!(
         out,
         "{label}: planned a deployment to the target extension [{}], {} steps × {} samples, \
          {} waypoints",
-        ext.join(", "),
+        reading_lengths(&target.extension),
         planned.deployment.steps,
         planned.deployment.samples,
         planned.deployment.waypoints.len()

@@ -9,7 +9,8 @@ use cannula::{Backbone, Equilibrium, Mechanics, Model, ModelShape};
 use nalgebra::{DMatrix, Matrix3};
 use serde_json::{json, Value};
 
-use super::{load_input, tube_label};
+use super::solve_loads::matrix_rows;
+use super::{configuration, load_input, tube_label, CONFIGURATION_HOLDS};
 use crate::error::CliError;
 use crate::output::{ensure_finite, exact, fixed, tube_count, write_file};
 
@@ -55,12 +56,7 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
-    let config = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (with `extension` and \
-             `rotation` or `actuator_rotation`), which `cannula solve` needs"
-        ))
-    })?;
+    let config = configuration(&file, &label, CONFIGURATION_HOLDS, "solve")?;
 
     let fail = |source| CliError::Solve {
         file: label.clone(),
@@ -164,12 +160,6 @@ fn check_finite(
     Ok(())
 }
 
-pub(super) fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
-    (0..3)
-        .map(|i| (0..3).map(|j| m[(i, j)]).collect())
-        .collect()
-}
-
 /// The `--json` report: the stable keys of docs/json-output.md plus `length` and `stats`;
 /// under loads `base_force` and `base_moment`; `tip_compliance` and `actuation_jacobian` when
 /// asked for.
@@ -183,7 +173,7 @@ fn json_report(
     let tip = solution.tip_position();
     let mut v = json!({
         "tip_position": [tip.x, tip.y, tip.z],
-        "tip_rotation": rows(&solution.tip_rotation()),
+        "tip_rotation": matrix_rows(&solution.tip_rotation()),
         "base_twist": solution.base_twist(),
         "backbone": backbone,
         "stability": solution.stability(),
@@ -197,10 +187,10 @@ fn json_report(
     }
     if let Some(s) = sensitivity.filter(|_| args.compliance) {
         let c = DMatrix::from_iterator(6, 6, s.tip_compliance.iter().copied());
-        v["tip_compliance"] = json!(super::solve_loads::matrix_rows(&c));
+        v["tip_compliance"] = json!(matrix_rows(&c));
     }
     if let Some(s) = sensitivity.filter(|_| args.jacobian) {
-        v["actuation_jacobian"] = json!(super::solve_loads::matrix_rows(&s.actuation_jacobian));
+        v["actuation_jacobian"] = json!(matrix_rows(&s.actuation_jacobian));
     }
     v
 }

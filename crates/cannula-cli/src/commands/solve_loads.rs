@@ -7,13 +7,16 @@ use std::fmt::Write as _;
 use cannula::mechanics::loaded::sensitivity::Sensitivity;
 use cannula::model::Loads;
 use cannula::Equilibrium;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Dim, Matrix, RawStorage, Vector3};
 
 use super::solve::SolveArgs;
 use crate::output::fixed;
 
-/// A matrix as a list of rows.
-pub(super) fn matrix_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+/// A matrix (a rotation, a compliance, a Jacobian) as a list of rows, for JSON and the
+/// summary's blocks.
+pub(super) fn matrix_rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    m: &Matrix<f64, R, C, S>,
+) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect()
@@ -32,15 +35,9 @@ fn vector(x: &Vector3<f64>, decimals: usize) -> String {
 /// reaction.
 pub(super) fn load_lines<S: Equilibrium>(out: &mut String, loads: &Loads, sol: &S, unloaded: &S) {
     let _ = writeln!(out, "loads (base frame):");
-    let zero = Vector3::zeros();
-    for (name, v, unit) in [
-        ("tip force", loads.tip_force, "N"),
-        ("tip moment", loads.tip_moment, "N·m"),
-        ("distributed force", loads.distributed_force, "N/m"),
-        ("gravity", loads.gravity, "m/s²"),
-    ] {
-        if v != zero {
-            let _ = writeln!(out, "  {name:<18} {} {unit}", vector(&v, 6));
+    for (name, v, unit) in super::ftl::load_vectors(loads) {
+        if *v != Vector3::zeros() {
+            let _ = writeln!(out, "  {name:<18} {} {unit}", vector(v, 6));
         }
     }
     for p in &loads.point_forces {

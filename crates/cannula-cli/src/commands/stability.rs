@@ -10,7 +10,7 @@ use cannula::analysis::stability::{snap_free, SnapFree};
 use serde_json::{json, Value};
 
 use super::branches::stability_error;
-use super::{load_input, tube_label};
+use super::{configuration, load_input, tube_label};
 use crate::error::CliError;
 use crate::output::{ensure_finite, fixed};
 
@@ -32,12 +32,8 @@ pub fn run(args: &StabilityArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
-    let config = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (its `extension` and the \
-             kind of rotation input), which `cannula stability` needs"
-        ))
-    })?;
+    let holds = "its `extension` and the kind of rotation input";
+    let config = configuration(&file, &label, holds, "stability")?;
     let start = Instant::now();
     let verdict = snap_free(&file.robot, config, &file.model, &options)
         .map_err(|e| stability_error(&label, e))?;

@@ -11,8 +11,8 @@ use cannula::io::{is_task, load_task, InputFile};
 use cannula::study::design::design;
 use cannula::{Model, SolverOptions};
 
-use super::load_input;
 use super::optimize::OptimizeArgs;
+use super::{load_input, missing_table, CONFIGURATION_HOLDS};
 use crate::error::CliError;
 use crate::output::{reading_length, write_file};
 use crate::view;
@@ -247,11 +247,13 @@ pub fn run(args: &ViewArgs) -> Result<String, CliError> {
             (Some(deployment), _) => deployment_page(&label, &file, deployment, &options)?,
             (None, Some(config)) => configuration_page(&label, &file, config, &options)?,
             (None, None) if args.configuration => {
-                return Err(CliError::new(format!(
-                    "{label}: configuration: missing table `[configuration]` (with `extension` \
-                     and `rotation` or `actuator_rotation`), which `cannula view \
-                     --configuration` needs"
-                )))
+                let command = "view --configuration";
+                return Err(missing_table(
+                    &label,
+                    "configuration",
+                    CONFIGURATION_HOLDS,
+                    command,
+                ));
             }
             (None, None) => {
                 return Err(CliError::new(format!(

@@ -159,60 +159,8 @@ impl Walker<'_> {
         };
         let mut waypoints: Vec<Waypoint> = Vec::with_capacity(items.len());
         for (i, item) in items.iter().enumerate() {
-            let w = self.table(
-                item,
-                format!("deployment.waypoints[{}]", i + 1),
-                "a table ([[deployment.waypoints]])",
-            )?;
-            self.check_keys(&w, WAYPOINT_KEYS)?;
-            let tkey = w.key("t");
-            let time = self.req_number(&w, "t")?;
-            if !(0.0..=1.0).contains(&time) {
-                return Err(self.invalid(
-                    tkey,
-                    format!("must be a number in [0, 1], got {}", show(time)),
-                ));
-            }
-            if i == 0 && time != 0.0 {
-                return Err(self.invalid(
-                    tkey,
-                    format!("the first waypoint must be at t = 0, got {}", show(time)),
-                ));
-            }
-            if let Some(prev) = waypoints.last() {
-                if time <= prev.t {
-                    return Err(self.invalid(
-                        tkey,
-                        format!(
-                            "{} does not come after the previous waypoint's t = {}",
-                            show(time),
-                            show(prev.t)
-                        ),
-                    ));
-                }
-            }
-            if i + 1 == items.len() && i > 0 && time != 1.0 {
-                return Err(self.invalid(
-                    tkey,
-                    format!("the last waypoint must be at t = 1, got {}", show(time)),
-                ));
-            }
-            let c = self.joints(&w)?;
-            if let Some(first) = waypoints.first() {
-                let k0 = first.configuration.rotation.key();
-                if c.rotation.key() != k0 {
-                    return Err(self.invalid(
-                        w.key(c.rotation.key()),
-                        format!("every waypoint must give the same rotation input; waypoints[1] gives `{k0}`"),
-                    ));
-                }
-            }
-            c.validate(robot, &format!("{}.", w.path))
-                .map_err(|e| self.model(e))?;
-            waypoints.push(Waypoint {
-                t: time,
-                configuration: c,
-            });
+            let w = self.waypoint(item, i, items.len(), &waypoints, robot)?;
+            waypoints.push(w);
         }
         let d = Deployment {
             steps,
@@ -222,6 +170,84 @@ impl Walker<'_> {
         d.validate(robot, "deployment.")
             .map_err(|e| self.model(e))?;
         Ok(d)
+    }
+
+    /// Waypoint `i` (0-based) of `count`, after the waypoints `before` it.
+    fn waypoint(
+        &self,
+        item: &Node,
+        i: usize,
+        count: usize,
+        before: &[Waypoint],
+        robot: &Robot,
+    ) -> Result<Waypoint, InputError> {
+        let w = self.table(
+            item,
+            format!("deployment.waypoints[{}]", i + 1),
+            "a table ([[deployment.waypoints]])",
+        )?;
+        self.check_keys(&w, WAYPOINT_KEYS)?;
+        let time = self.waypoint_time(&w, i, count, before.last())?;
+        let c = self.joints(&w)?;
+        if let Some(first) = before.first() {
+            let k0 = first.configuration.rotation.key();
+            if c.rotation.key() != k0 {
+                return Err(self.invalid(
+                    w.key(c.rotation.key()),
+                    format!("every waypoint must give the same rotation input; waypoints[1] gives `{k0}`"),
+                ));
+            }
+        }
+        c.validate(robot, &format!("{}.", w.path))
+            .map_err(|e| self.model(e))?;
+        Ok(Waypoint {
+            t: time,
+            configuration: c,
+        })
+    }
+
+    /// The `t` of waypoint `i` (0-based) of `count`: in [0, 1], after the previous
+    /// waypoint's, 0 for the first and 1 for the last.
+    fn waypoint_time(
+        &self,
+        w: &Table,
+        i: usize,
+        count: usize,
+        prev: Option<&Waypoint>,
+    ) -> Result<f64, InputError> {
+        let tkey = w.key("t");
+        let time = self.req_number(w, "t")?;
+        if !(0.0..=1.0).contains(&time) {
+            return Err(self.invalid(
+                tkey,
+                format!("must be a number in [0, 1], got {}", show(time)),
+            ));
+        }
+        if i == 0 && time != 0.0 {
+            return Err(self.invalid(
+                tkey,
+                format!("the first waypoint must be at t = 0, got {}", show(time)),
+            ));
+        }
+        if let Some(prev) = prev {
+            if time <= prev.t {
+                return Err(self.invalid(
+                    tkey,
+                    format!(
+                        "{} does not come after the previous waypoint's t = {}",
+                        show(time),
+                        show(prev.t)
+                    ),
+                ));
+            }
+        }
+        if i + 1 == count && i > 0 && time != 1.0 {
+            return Err(self.invalid(
+                tkey,
+                format!("the last waypoint must be at t = 1, got {}", show(time)),
+            ));
+        }
+        Ok(time)
     }
 
     /// The `[loads]` table (docs/loads.md "External loads").

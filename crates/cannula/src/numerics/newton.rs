@@ -169,118 +169,41 @@ impl Newton {
         approx: &mut Option<nalgebra::DMatrix<f64>>,
         progress: &mut Progress,
     ) -> bool {
-        let fine = resolution == Resolution::Fine;
-        let first = if chord {
-            Output::Residual
-        } else {
-            Output::Jacobian
+        let mut pass = Pass {
+            sys,
+            x,
+            approx,
+            progress,
+            mu,
+            resolution,
+            tol,
+            fine: resolution == Resolution::Fine,
+            reuse: false,
+            res: 0.0,
+            has_jac: true,
+            has_solution: false,
+            stale: chord,
+            rate: None,
+            r_old: Vec::new(),
+            x_old: Vec::new(),
         };
-        let mut res = sys.evaluate(x, mu, resolution, first);
-        let (mut has_jac, mut has_solution) = (true, false);
-        let reuse = sys.reuse_jacobian();
-        if reuse && !(chord && approx.is_some()) {
-            *approx = Some(jacobian_of(sys));
-        }
-        // The last iterate and its residual, for Broyden's update (reusing systems only).
-        let (mut r_old, mut x_old) = if reuse {
-            (sys.residual().to_vec(), x.to_vec())
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        // Whether the Jacobian at hand is from an earlier iterate (the coarse one, here).
-        let mut stale = chord;
-        // The last chord step's contraction of the residual.
-        let mut rate: Option<f64> = None;
-        progress.residual = res;
+        pass.begin(chord);
         for _ in 0..=self.max_iterations {
-            if res <= tol {
-                if fine && !has_solution {
-                    res = sys.evaluate(x, mu, resolution, Output::Solution);
-                    progress.residual = res;
-                }
+            if pass.res <= tol {
+                pass.finish();
                 return true;
             }
-            if progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
+            if pass.progress.iterations >= self.max_iterations * MAX_ATTEMPTS {
                 break;
             }
-            if reuse && !fine && has_jac {
-                // Hand over to the fine resolution without evaluating a step predicted to
-                // land within `tol` (quadratic convergence after a fresh Jacobian, the last
-                // contraction after a chord step): the fine resolution evaluates it anyway.
-                let predicted = if stale {
-                    rate.map_or(f64::INFINITY, |q| q * res)
-                } else {
-                    res * res
-                };
-                if predicted <= tol {
-                    let Some(dx) = newton_step(sys, approx.as_ref()) else {
-                        return false;
-                    };
-                    progress.iterations += 1;
-                    for (xi, d) in x.iter_mut().zip(dx.iter()) {
-                        *xi += d;
-                    }
-                    return true;
-                }
+            if let Some(done) = pass.hand_over() {
+                return done;
             }
-            if reuse && has_jac && stale {
-                progress.iterations += 1;
-                let jm = approx.get_or_insert_with(|| jacobian_of(sys));
-                match chord_step(sys, Some(jm), x, res, mu, resolution, fine, tol) {
-                    Some((r, solution)) => {
-                        rate = (r / res < CHORD_CONTRACTION).then_some(r / res);
-                        res = r;
-                        has_solution = solution;
-                        progress.residual = res;
-                        broyden(jm, x, &x_old, sys.residual(), &r_old);
-                        x_old.copy_from_slice(x);
-                        r_old.clone_from_slice(sys.residual());
-                        continue;
-                    }
-                    None => {
-                        res = sys.evaluate(x, mu, resolution, Output::Jacobian);
-                        has_jac = true;
-                        *approx = Some(jacobian_of(sys));
-                    }
-                }
+            if pass.chord() {
+                continue;
             }
-            if !has_jac {
-                res = sys.evaluate(x, mu, resolution, Output::Jacobian);
-                if reuse {
-                    *approx = Some(jacobian_of(sys));
-                }
-            }
-            progress.iterations += 1;
-            let Some(dx) = newton_step(sys, approx.as_ref()) else {
+            if !pass.newton() {
                 return false;
-            };
-            let output = if fine && res <= PREDICT_FINAL {
-                Output::Solution
-            } else if reuse {
-                Output::Residual
-            } else {
-                Output::Jacobian
-            };
-            match line_search(sys, x, &dx, mu, resolution, output, tol) {
-                Ok(r) => res = r,
-                Err(r) => {
-                    progress.residual = r;
-                    return false;
-                }
-            }
-            // A reusing system keeps the Jacobian it had, now from an earlier iterate.
-            has_jac = reuse || output == Output::Jacobian;
-            stale = output != Output::Jacobian;
-            has_solution = output == Output::Solution;
-            progress.residual = res;
-            if reuse {
-                if output == Output::Jacobian {
-                    *approx = Some(jacobian_of(sys));
-                } else if let Some(jm) = approx.as_mut() {
-                    broyden(jm, x, &x_old, sys.residual(), &r_old);
-                }
-                x_old.copy_from_slice(x);
-                r_old.clone_from_slice(sys.residual());
             }
         }
         false
@@ -323,6 +246,179 @@ impl Newton {
             }
         }
         true
+    }
+}
+
+/// One damped Newton pass at one resolution ([`Newton::iterate`]): the system, the iterate
+/// and what the loop knows about them between iterations.
+struct Pass<'p, S> {
+    sys: &'p mut S,
+    x: &'p mut [f64],
+    /// The Jacobian kept by a system that reuses Jacobians, corrected by Broyden's update.
+    approx: &'p mut Option<nalgebra::DMatrix<f64>>,
+    progress: &'p mut Progress,
+    mu: f64,
+    resolution: Resolution,
+    tol: f64,
+    /// Whether this is the fine resolution (the one the solution is recorded on).
+    fine: bool,
+    /// [`NewtonSystem::reuse_jacobian`].
+    reuse: bool,
+    /// max |r_i| at `x`.
+    res: f64,
+    /// Whether the system holds a Jacobian to step with.
+    has_jac: bool,
+    /// Whether the last evaluation recorded the solution.
+    has_solution: bool,
+    /// Whether the Jacobian at hand is from an earlier iterate (the coarse one, at first).
+    stale: bool,
+    /// The last chord step's contraction of the residual.
+    rate: Option<f64>,
+    /// The last iterate's residual, for Broyden's update (reusing systems only).
+    r_old: Vec<f64>,
+    /// The last iterate, for Broyden's update (reusing systems only).
+    x_old: Vec<f64>,
+}
+
+impl<S: NewtonSystem> Pass<'_, S> {
+    /// The first evaluation at `x`: the residual alone with `chord` (the coarse Jacobian is
+    /// reused), else with the Jacobian.
+    fn begin(&mut self, chord: bool) {
+        let first = if chord {
+            Output::Residual
+        } else {
+            Output::Jacobian
+        };
+        self.res = self.sys.evaluate(self.x, self.mu, self.resolution, first);
+        self.reuse = self.sys.reuse_jacobian();
+        if self.reuse && !(chord && self.approx.is_some()) {
+            *self.approx = Some(jacobian_of(self.sys));
+        }
+        if self.reuse {
+            self.r_old = self.sys.residual().to_vec();
+            self.x_old = self.x.to_vec();
+        }
+        self.progress.residual = self.res;
+    }
+
+    /// Converged: on the fine resolution, records the solution if the last evaluation did
+    /// not.
+    fn finish(&mut self) {
+        if self.fine && !self.has_solution {
+            self.res = self
+                .sys
+                .evaluate(self.x, self.mu, self.resolution, Output::Solution);
+            self.progress.residual = self.res;
+        }
+    }
+
+    /// A reusing system on the coarse resolution hands over to the fine one without
+    /// evaluating a step predicted to land within `tol` (quadratic convergence after a fresh
+    /// Jacobian, the last contraction after a chord step): the fine resolution evaluates it
+    /// anyway. `Some(converged)` when the pass ends here.
+    fn hand_over(&mut self) -> Option<bool> {
+        if !(self.reuse && !self.fine && self.has_jac) {
+            return None;
+        }
+        let predicted = if self.stale {
+            self.rate.map_or(f64::INFINITY, |q| q * self.res)
+        } else {
+            self.res * self.res
+        };
+        if predicted <= self.tol {
+            let Some(dx) = newton_step(self.sys, self.approx.as_ref()) else {
+                return Some(false);
+            };
+            self.progress.iterations += 1;
+            for (xi, d) in self.x.iter_mut().zip(dx.iter()) {
+                *xi += d;
+            }
+            return Some(true);
+        }
+        None
+    }
+
+    /// A reusing system with an earlier iterate's Jacobian tries a chord step; `true` when
+    /// it was taken. When it fails, the Jacobian is evaluated at `x` for a Newton step.
+    fn chord(&mut self) -> bool {
+        if !(self.reuse && self.has_jac && self.stale) {
+            return false;
+        }
+        self.progress.iterations += 1;
+        let sys = &mut *self.sys;
+        let jm = self.approx.get_or_insert_with(|| jacobian_of(sys));
+        let (mu, resolution, fine, tol) = (self.mu, self.resolution, self.fine, self.tol);
+        match chord_step(sys, Some(jm), self.x, self.res, mu, resolution, fine, tol) {
+            Some((r, solution)) => {
+                self.rate = (r / self.res < CHORD_CONTRACTION).then_some(r / self.res);
+                self.res = r;
+                self.has_solution = solution;
+                self.progress.residual = self.res;
+                broyden(jm, self.x, &self.x_old, sys.residual(), &self.r_old);
+                self.x_old.copy_from_slice(self.x);
+                self.r_old.clone_from_slice(sys.residual());
+                true
+            }
+            None => {
+                self.res = sys.evaluate(self.x, mu, resolution, Output::Jacobian);
+                self.has_jac = true;
+                *self.approx = Some(jacobian_of(sys));
+                false
+            }
+        }
+    }
+
+    /// One damped Newton step with the Jacobian at hand (evaluated first if there is none);
+    /// `false` when J is singular or the line search fails.
+    fn newton(&mut self) -> bool {
+        if !self.has_jac {
+            self.res = self
+                .sys
+                .evaluate(self.x, self.mu, self.resolution, Output::Jacobian);
+            if self.reuse {
+                *self.approx = Some(jacobian_of(self.sys));
+            }
+        }
+        self.progress.iterations += 1;
+        let Some(dx) = newton_step(self.sys, self.approx.as_ref()) else {
+            return false;
+        };
+        let output = if self.fine && self.res <= PREDICT_FINAL {
+            Output::Solution
+        } else if self.reuse {
+            Output::Residual
+        } else {
+            Output::Jacobian
+        };
+        let (mu, resolution, tol) = (self.mu, self.resolution, self.tol);
+        match line_search(self.sys, self.x, &dx, mu, resolution, output, tol) {
+            Ok(r) => self.res = r,
+            Err(r) => {
+                self.progress.residual = r;
+                return false;
+            }
+        }
+        // A reusing system keeps the Jacobian it had, now from an earlier iterate.
+        self.has_jac = self.reuse || output == Output::Jacobian;
+        self.stale = output != Output::Jacobian;
+        self.has_solution = output == Output::Solution;
+        self.progress.residual = self.res;
+        if self.reuse {
+            self.update(output);
+        }
+        true
+    }
+
+    /// After a Newton step of a reusing system: the fresh Jacobian, or Broyden's update of the
+    /// one at hand; the step's end becomes the last iterate.
+    fn update(&mut self, output: Output) {
+        if output == Output::Jacobian {
+            *self.approx = Some(jacobian_of(self.sys));
+        } else if let Some(jm) = self.approx.as_mut() {
+            broyden(jm, self.x, &self.x_old, self.sys.residual(), &self.r_old);
+        }
+        self.x_old.copy_from_slice(self.x);
+        self.r_old.clone_from_slice(self.sys.residual());
     }
 }
 

@@ -3,9 +3,9 @@
 use crate::analysis::ftl::analysis::{analyze, FtlReport};
 use crate::analysis::ftl::run::DeploymentError;
 use crate::mechanics::{Model, SolverOptions};
-use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
+use crate::model::{Robot, Tube};
 
 /// How a plan moves the tubes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,65 +111,110 @@ pub fn build(
     steps: usize,
     samples: usize,
 ) -> Deployment {
-    let tubes = robot.tubes();
-    let start: Vec<f64> = target.extension.iter().map(|e| e.min(0.0)).collect();
-    let lmax = target.robot_length();
-    // Extension of every tube at time t.
-    let ext_at = |t: f64| -> Vec<f64> {
-        match strategy {
-            Strategy::Together => start
+    let motion = Motion {
+        tubes: robot.tubes(),
+        target,
+        strategy,
+        start: target.extension.iter().map(|e| e.min(0.0)).collect(),
+        lmax: target.robot_length(),
+    };
+    let waypoints = motion
+        .breakpoints()
+        .iter()
+        .map(|&t| motion.waypoint(t))
+        .collect();
+    Deployment {
+        steps,
+        samples,
+        waypoints,
+    }
+}
+
+/// How a strategy moves the tubes from `start` (fully retracted) to the target.
+struct Motion<'a> {
+    tubes: &'a [Tube],
+    target: &'a Configuration,
+    strategy: Strategy,
+    /// Extensions at t = 0: 0, or the target's where it is negative.
+    start: Vec<f64>,
+    /// The target's robot length.
+    lmax: f64,
+}
+
+impl Motion<'_> {
+    /// Extension of every tube at time t.
+    fn extensions_at(&self, t: f64) -> Vec<f64> {
+        let target = self.target;
+        match self.strategy {
+            Strategy::Together => self
+                .start
                 .iter()
                 .zip(&target.extension)
                 .map(|(a, b)| a + t * (b - a))
                 .collect(),
             Strategy::Sequential => {
-                let tip = t * lmax;
+                let tip = t * self.lmax;
                 target
                     .extension
                     .iter()
-                    .zip(&start)
+                    .zip(&self.start)
                     .map(|(&e, &a)| if e <= 0.0 { a } else { tip.min(e) })
                     .collect()
             }
         }
-    };
-    // Breakpoints: where tubes stop (sequential) and where a precurved part starts to pass s = 0.
-    let mut times = vec![0.0, 1.0];
-    if lmax > 0.0 {
-        if strategy == Strategy::Sequential {
-            times.extend(
-                target
-                    .extension
-                    .iter()
-                    .filter(|&&e| e > 0.0)
-                    .map(|e| e / lmax),
-            );
+    }
+
+    /// The waypoints' times, sorted and without duplicates: 0, 1, where tubes stop
+    /// (sequential) and where a precurved part starts to pass s = 0.
+    fn breakpoints(&self) -> Vec<f64> {
+        let (target, lmax) = (self.target, self.lmax);
+        let mut times = vec![0.0, 1.0];
+        if lmax > 0.0 {
+            if self.strategy == Strategy::Sequential {
+                times.extend(
+                    target
+                        .extension
+                        .iter()
+                        .filter(|&&e| e > 0.0)
+                        .map(|e| e / lmax),
+                );
+            }
+            for i in 0..self.tubes.len() {
+                self.precurvature_breaks(i, &mut times);
+            }
         }
-        for (i, t) in tubes.iter().enumerate() {
-            let (a, b) = (start[i], target.extension[i]);
-            // Where a break of the precurvature passes s = 0: at extension = its distance
-            // from the tube's tip.
-            for c in t
-                .precurvature
-                .pieces(t.length)
-                .iter()
-                .skip(1)
-                .map(|p| p.near)
-            {
-                if c > a.min(b) && c < a.max(b) {
-                    let tc = match strategy {
-                        Strategy::Together => (c - a) / (b - a),
-                        Strategy::Sequential => c / lmax,
-                    };
-                    times.push(tc);
-                }
+        times.retain(|t| (0.0..=1.0).contains(t));
+        times.sort_by(|a, b| a.total_cmp(b));
+        times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        times
+    }
+
+    /// Pushes the times at which a break of tube `i`'s precurvature passes s = 0: at
+    /// extension = its distance from the tube's tip.
+    fn precurvature_breaks(&self, i: usize, times: &mut Vec<f64>) {
+        let t = &self.tubes[i];
+        let (a, b) = (self.start[i], self.target.extension[i]);
+        for c in t
+            .precurvature
+            .pieces(t.length)
+            .iter()
+            .skip(1)
+            .map(|p| p.near)
+        {
+            if c > a.min(b) && c < a.max(b) {
+                let tc = match self.strategy {
+                    Strategy::Together => (c - a) / (b - a),
+                    Strategy::Sequential => c / self.lmax,
+                };
+                times.push(tc);
             }
         }
     }
-    times.retain(|t| (0.0..=1.0).contains(t));
-    times.sort_by(|a, b| a.total_cmp(b));
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-    let rotation_at = |ext: &[f64]| -> Rotation {
+
+    /// The rotation input at extensions `ext`: the target's base angles, or its actuator
+    /// angles with the twist held while a helical part passes s = 0.
+    fn rotation_at(&self, ext: &[f64]) -> Rotation {
+        let (tubes, target) = (self.tubes, self.target);
         match &target.rotation {
             Rotation::Base(v) => Rotation::Base(v.clone()),
             Rotation::Actuator(alpha) => {
@@ -181,30 +226,24 @@ pub fn build(
                 )
             }
         }
-    };
-    let waypoints = times
-        .iter()
-        .map(|&t| {
-            if t == 1.0 {
-                return Waypoint {
-                    t,
-                    configuration: target.clone(),
-                };
-            }
-            let extension = ext_at(t);
-            let rotation = rotation_at(&extension);
-            Waypoint {
+    }
+
+    /// The waypoint at time t (the target itself at t = 1).
+    fn waypoint(&self, t: f64) -> Waypoint {
+        if t == 1.0 {
+            return Waypoint {
                 t,
-                configuration: Configuration {
-                    extension,
-                    rotation,
-                },
-            }
-        })
-        .collect();
-    Deployment {
-        steps,
-        samples,
-        waypoints,
+                configuration: self.target.clone(),
+            };
+        }
+        let extension = self.extensions_at(t);
+        let rotation = self.rotation_at(&extension);
+        Waypoint {
+            t,
+            configuration: Configuration {
+                extension,
+                rotation,
+            },
+        }
     }
 }
