@@ -27,6 +27,7 @@ def rebuilt(tube):
         else {"curvature": tube.curvature, "curved_length": tube.curved_length, "torsion": tube.torsion}
     )
     return cannula.Tube(
+        name=tube.name,
         length=tube.length,
         bending_stiffness=tube.bending_stiffness,
         torsional_stiffness=tube.torsional_stiffness,

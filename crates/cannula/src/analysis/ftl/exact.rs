@@ -29,6 +29,7 @@
 //! Every broken condition is a [`Violation`]; the verdict lists them in the order above
 //! (sequence by time) and its `reason` is the first one's sentence.
 
+use nalgebra::Vector2;
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -154,6 +155,23 @@ fn form(t: &Tube) -> ConstantCurvature {
         curvature: kappa,
         torsion: u.z,
     }
+}
+
+/// The length from tube `t`'s tip to the proximal end of its bent part (m): where u*_xy ≠ 0
+/// anywhere, for the overlap of λ (eq. 13). For the constant form its `curved_length`; for
+/// segments and profiles it reaches past pieces of other curvature, and λ then takes the
+/// tubes' largest |u*_xy| ([`bifurcation_parameter`]): an upper bound, since eq. 13 holds
+/// for constant curvature only.
+fn precurved_extent(t: &Tube) -> f64 {
+    if let Some(c) = t.precurvature.constant_form() {
+        return c.curved_length.min(t.length);
+    }
+    t.precurvature
+        .pieces(t.length)
+        .iter()
+        .filter(|p| p.u_near.xy() != Vector2::zeros() || p.u_far.xy() != Vector2::zeros())
+        .map(|p| p.far)
+        .fold(0.0, f64::max)
 }
 
 /// The direction φ of tube `t`'s distal precurvature about its axis (0 for u*_y = 0).
@@ -630,7 +648,7 @@ fn stability(run: &DeploymentRun, lambda: Option<f64>) -> Option<Violation> {
 fn largest_overlap(robot: &Robot, deployment: &Deployment, run: &DeploymentRun) -> f64 {
     let t = robot.tubes();
     let overlap = |e: &[f64]| {
-        let lo = |i: usize| (e[i] - form(&t[i]).curved_length).max(0.0);
+        let lo = |i: usize| (e[i] - precurved_extent(&t[i])).max(0.0);
         (e[0].min(e[1]) - lo(0).max(lo(1))).max(0.0)
     };
     let mut best = run
@@ -660,8 +678,8 @@ fn overlap_kinks(robot: &Robot, leg: &Leg) -> Vec<f64> {
         match k {
             0 | 1 => (leg.a[k], leg.b[k]),
             2 | 3 => (
-                leg.a[k - 2] - form(&t[k - 2]).curved_length,
-                leg.b[k - 2] - form(&t[k - 2]).curved_length,
+                leg.a[k - 2] - precurved_extent(&t[k - 2]),
+                leg.b[k - 2] - precurved_extent(&t[k - 2]),
             ),
             _ => (0.0, 0.0),
         }
