@@ -83,11 +83,28 @@ pub fn vector(obj: &Bound<'_, PyAny>, key: &str) -> Result<Vec<f64>, Failure> {
     Ok(arr.readonly().as_array().iter().copied().collect())
 }
 
-/// A 2-D array of `cols` columns, row by row; returns the values and the number of rows.
+/// A 2-D array of `cols` columns, row by row (one row per configuration, one column per
+/// tube); returns the values and the number of rows.
 pub fn matrix(
     obj: &Bound<'_, PyAny>,
     key: &str,
     cols: usize,
+) -> Result<(Vec<f64>, usize), Failure> {
+    rows(
+        obj,
+        key,
+        cols,
+        "one row per configuration, one column per tube",
+    )
+}
+
+/// A 2-D array of `cols` columns, row by row, `what` saying what rows and columns are in
+/// messages; returns the values and the number of rows.
+pub fn rows(
+    obj: &Bound<'_, PyAny>,
+    key: &str,
+    cols: usize,
+    what: &str,
 ) -> Result<(Vec<f64>, usize), Failure> {
     let arr = as_float_array(obj, key)?;
     let shape = arr.shape().to_vec();
@@ -95,7 +112,7 @@ pub fn matrix(
         return Err(Failure::input(
             key,
             format!(
-                "must be an array of shape (M, {cols}) (one row per configuration, one column per tube), got shape {}",
+                "must be an array of shape (M, {cols}) ({what}), got shape {}",
                 shape_text(&shape)
             ),
         ));
@@ -163,6 +180,26 @@ pub fn options(kwargs: Option<&Bound<'_, PyDict>>) -> Result<SolverOptions, Fail
 /// A new 1-D float64 array holding a copy of `data` (numpy owns its memory).
 pub fn array1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, data)
+}
+
+/// A new 1-D float64 array of optional values, NaN where a value is absent (`null` in the
+/// CLI's JSON: a tube that is not present).
+pub fn array1_or_nan<'py>(py: Python<'py>, data: &[Option<f64>]) -> Bound<'py, PyArray1<f64>> {
+    let v: Vec<f64> = data.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
+    array1(py, &v)
+}
+
+/// A count given in Python (`steps=`, `points=`, …) that must be at least `min`: InputError
+/// naming `key` otherwise.
+pub fn count(key: &str, x: i64, min: i64) -> Result<usize, Failure> {
+    if x < min {
+        Err(Failure::input(
+            key,
+            format!("must be at least {min}, got {x}"),
+        ))
+    } else {
+        usize::try_from(x).map_err(|_| Failure::input(key, format!("is too large, got {x}")))
+    }
 }
 
 /// A new C-ordered float64 array of `shape` holding a copy of `data` (numpy owns its memory).

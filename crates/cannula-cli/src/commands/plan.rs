@@ -6,15 +6,16 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::{InputFile, Units};
 use cannula::study::{plan, Plan, Strategy};
 use cannula::Configuration;
 use serde_json::{json, Value};
 
 use super::ftl::snap_lines;
-use super::load_input;
+use super::TARGET_HOLDS;
+use super::{configuration, deployment_file, read_input, units_comment, waypoint_numbers};
 use crate::error::CliError;
-use crate::output::{ensure_finite, reading_length, write_file};
+use crate::output::{ensure_finite, reading_length, reading_lengths, write_file};
 
 /// Shapes of a plan when neither `--steps` nor the file's `[deployment]` gives them.
 pub const DEFAULT_STEPS: usize = 200;
@@ -57,13 +58,9 @@ fn strategy_id(s: Strategy) -> &'static str {
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
     let label = args.file.display().to_string();
-    let file = load_input(&args.file)?;
-    let target = file.configuration.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: configuration: missing table `[configuration]` (the target: `extension` \
-             and `rotation` or `actuator_rotation`), which `cannula plan` needs"
-        ))
-    })?;
+    let loaded = read_input(&args.file)?;
+    let (file, units) = (&loaded.value, &loaded.units);
+    let target = configuration(file, &label, TARGET_HOLDS, "plan")?;
     let steps = args
         .steps
         .or(file.deployment.as_ref().map(|d| d.steps))
@@ -91,7 +88,7 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         source,
     };
     let planned = plan(&file.robot, target, steps, samples, &file.model, &options).map_err(fail)?;
-    finish(args, &label, &file, target, &planned, start)
+    finish(args, &label, file, units, target, &planned, start)
 }
 
 /// Output of `cannula plan`.
@@ -99,6 +96,7 @@ fn finish(
     args: &PlanArgs,
     label: &str,
     file: &InputFile,
+    units: &Units,
     target: &Configuration,
     planned: &Plan,
     start: Instant,
@@ -107,17 +105,14 @@ fn finish(
     let what = format!("{label}: the planned deployment");
     ensure_finite(
         &what,
-        planned.candidates.iter().map(|(_, e)| e).chain(
-            planned.deployment.waypoints.iter().flat_map(|w| {
-                w.configuration
-                    .extension
-                    .iter()
-                    .chain(w.configuration.rotation.values())
-            }),
-        ),
+        planned
+            .candidates
+            .iter()
+            .map(|(_, e)| e)
+            .chain(waypoint_numbers(&planned.deployment)),
     )?;
 
-    let toml = planned_file(label, file, target, planned);
+    let toml = planned_file(label, file, units, target, planned);
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&json_report(planned, args, &toml))
             .expect("JSON of finite numbers");
@@ -141,29 +136,29 @@ fn finish(
 
 /// The planned input file: a comment saying where it comes from, then the tubes, the target
 /// as `[configuration]` and the planned `[deployment]`.
-fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
-    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
-    let mut out = String::new();
-    let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
-    let _ = writeln!(
-        out,
-        "# strategy: {}; E = {}; exact follow-the-leader: {}",
-        planned.strategy.name(),
-        reading_length(planned.report.error.value),
-        if planned.report.exact.possible {
-            "yes"
-        } else {
-            "no"
-        }
-    );
-    let _ = writeln!(out, "# {}", clean(&planned.report.exact.reason));
-    out.push_str(&to_toml_string(
-        &file.robot,
-        Some(target),
-        Some(&planned.deployment),
-    ));
-    out.push_str(&model_to_toml_string(&file.model));
-    out
+fn planned_file(
+    label: &str,
+    file: &InputFile,
+    units: &Units,
+    target: &Configuration,
+    planned: &Plan,
+) -> String {
+    let exact = if planned.report.exact.possible {
+        "yes"
+    } else {
+        "no"
+    };
+    let mut comments = vec![
+        format!("Planned by `cannula plan` from {label}"),
+        format!(
+            "strategy: {}; E = {}; exact follow-the-leader: {exact}",
+            planned.strategy.name(),
+            reading_length(planned.report.error.value),
+        ),
+        planned.report.exact.reason.clone(),
+    ];
+    comments.extend(units_comment(units, label));
+    deployment_file(&comments, file, target, &planned.deployment)
 }
 
 fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
@@ -211,16 +206,11 @@ fn summary(
     file: &InputFile,
 ) -> String {
     let mut out = String::new();
-    let ext: Vec<String> = target
-        .extension
-        .iter()
-        .map(|&e| reading_length(e))
-        .collect();
     let _ = writeln!(
         out,
         "{label}: planned a deployment to the target extension [{}], {} steps × {} samples, \
          {} waypoints",
-        ext.join(", "),
+        reading_lengths(&target.extension),
         planned.deployment.steps,
         planned.deployment.samples,
         planned.deployment.waypoints.len()

@@ -31,6 +31,15 @@ pub enum InputError {
         /// The maximum.
         limit: u64,
     },
+    /// The file has more values than [`crate::model::limits::MAX_INPUT_VALUES`]: refused
+    /// before they are built.
+    #[error("{file}: the file has more than {limit} values (numbers, strings, arrays and tables), the most an input file may have (docs/limits.md)")]
+    TooManyValues {
+        /// The file's label.
+        file: String,
+        /// The maximum.
+        limit: usize,
+    },
     /// The text is not valid TOML or JSON.
     #[error("{file}: {}{format} syntax error: {message}", position(*.line, *.column))]
     Syntax {
@@ -65,11 +74,21 @@ pub enum InputError {
         #[source]
         source: ModelError,
     },
+    /// A design task file (it has `[[catalog]]`) was given where a robot input file is
+    /// expected; it is read by `load_task`.
+    #[error("{file}: this is a design task ([[catalog]], [target]), not a robot input file")]
+    DesignTask {
+        /// The file's label.
+        file: String,
+    },
 }
 
 fn size_text(size: Option<u64>, limit: u64) -> String {
     match size {
-        Some(b) => format!("{b} bytes ({})", crate::model::limits::memory(b as f64, 1.0)),
+        Some(b) => format!(
+            "{b} bytes ({})",
+            crate::model::limits::memory(b as f64, 1.0)
+        ),
         None => format!("longer than {limit} bytes (it has no size: read until then)"),
     }
 }
@@ -96,9 +115,11 @@ impl InputError {
         match self {
             InputError::Read { file, .. }
             | InputError::TooLarge { file, .. }
+            | InputError::TooManyValues { file, .. }
             | InputError::Syntax { file, .. }
             | InputError::Invalid { file, .. }
-            | InputError::Model { file, .. } => file,
+            | InputError::Model { file, .. }
+            | InputError::DesignTask { file } => file,
         }
     }
 }

@@ -9,8 +9,9 @@ use std::path::Path;
 use serde::de::DeserializeSeed;
 
 use crate::io::error::InputError;
-use crate::io::tree::{Node, NodeSeed, Schema};
-use crate::model::limits::MAX_INPUT_BYTES;
+use crate::io::toml_scan;
+use crate::io::tree::{Budget, Node, NodeSeed, Schema};
+use crate::model::limits::{MAX_INPUT_BYTES, MAX_INPUT_VALUES};
 
 /// The syntax of an input file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -120,8 +121,44 @@ pub(crate) fn parse_tree(
     }
 }
 
+/// The tree of a TOML text. The text is scanned first ([`toml_scan`]): a text with too many
+/// values is refused before the parser builds anything, and one with unknown keys is parsed
+/// with their values replaced by a placeholder, so that only the walker's message about the
+/// first of them is left to give. Where the scan cannot follow the text, or the placeholder
+/// is kept in the tree (the scan and the tree disagree about a key path), the text itself
+/// is parsed.
 fn parse_toml(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> {
-    NodeSeed::root(keys).deserialize(toml::Deserializer::new(text)).map_err(|e| {
+    let too_many = || InputError::TooManyValues {
+        file: file.to_owned(),
+        limit: MAX_INPUT_VALUES,
+    };
+    if let Some(scan) = toml_scan::scan(text, keys) {
+        if scan.too_many_values() {
+            return Err(too_many());
+        }
+        if !scan.unknown.is_empty() {
+            let light = toml_scan::without_spans(text, &scan.unknown);
+            if let Ok(node) = toml_tree(&light, file, keys) {
+                if !node.holds_str(toml_scan::PLACEHOLDER_VALUE) {
+                    return Ok(node);
+                }
+            }
+        }
+    }
+    toml_tree(text, file, keys)
+}
+
+/// The tree of a TOML text, as the toml crate parses it.
+fn toml_tree(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> {
+    let budget = Budget::default();
+    let tree = NodeSeed::root(keys, &budget).deserialize(toml::Deserializer::new(text));
+    tree.map_err(|e| {
+        if budget.exceeded() {
+            return InputError::TooManyValues {
+                file: file.to_owned(),
+                limit: MAX_INPUT_VALUES,
+            };
+        }
         let (line, column) = match e.span() {
             Some(span) => {
                 let (l, c) = line_column(text, span.start);
@@ -140,11 +177,18 @@ fn parse_toml(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> 
 }
 
 fn parse_json(text: &str, file: &str, keys: Schema) -> Result<Node, InputError> {
+    let budget = Budget::default();
     let mut de = serde_json::Deserializer::from_str(text);
-    NodeSeed::root(keys)
+    let tree = NodeSeed::root(keys, &budget)
         .deserialize(&mut de)
-        .and_then(|node| de.end().map(|()| node))
-        .map_err(|e| {
+        .and_then(|node| de.end().map(|()| node));
+    tree.map_err(|e| {
+        if budget.exceeded() {
+            return InputError::TooManyValues {
+                file: file.to_owned(),
+                limit: MAX_INPUT_VALUES,
+            };
+        }
         // serde_json appends " at line L column C" to the message; keep the bare problem.
         let full = e.to_string();
         let message = match full.rfind(" at line ") {

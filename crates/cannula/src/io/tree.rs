@@ -3,9 +3,13 @@
 //! a key its table does not know ([`Schema`]) is skipped unread, so that a huge unknown
 //! array costs no memory here before the walker names the key.
 
+use std::cell::Cell;
+use std::collections::HashSet;
 use std::fmt;
 
 use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
+
+use crate::model::limits::MAX_INPUT_VALUES;
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Node {
@@ -22,40 +26,84 @@ pub(crate) enum Node {
     Skipped,
 }
 
+impl Node {
+    /// Whether the string `s` is among the tree's values (at any depth).
+    pub(crate) fn holds_str(&self, s: &str) -> bool {
+        match self {
+            Node::Str(v) => v == s,
+            Node::Table(entries) => entries.iter().any(|(_, n)| n.holds_str(s)),
+            Node::Array(items) => items.iter().any(|n| n.holds_str(s)),
+            _ => false,
+        }
+    }
+}
+
 /// The keys the walker knows in the table at a key path (the path's keys from the top,
 /// array indices left out; `[]` is the top level), or `None` where every key is kept: the
 /// walker's own lists, so that the tree and the walker agree on what is unknown.
-pub(crate) type Schema = fn(&[String]) -> Option<Vec<&'static str>>;
+pub(crate) type Schema = fn(&[String]) -> Option<&'static [&'static str]>;
 
-/// Builds a [`Node`] at a key path, skipping the values of keys its [`Schema`] does not know.
-pub(crate) struct NodeSeed {
+/// Builds a [`Node`] at a key path, skipping the values of keys its [`Schema`] does not know
+/// and counting the values it keeps against a limit ([`Budget`]).
+pub(crate) struct NodeSeed<'a> {
     keys: Schema,
-    path: Vec<String>,
+    path: &'a [String],
+    budget: &'a Budget,
 }
 
-impl NodeSeed {
+/// The values a tree may still take (a document's arrays, tables and scalars together):
+/// past [`MAX_INPUT_VALUES`] building stops with an error.
+#[derive(Debug, Default)]
+pub(crate) struct Budget {
+    used: Cell<usize>,
+}
+
+impl Budget {
+    /// Whether more values than [`MAX_INPUT_VALUES`] were met (the error of the parse that
+    /// stopped is then this one).
+    pub(crate) fn exceeded(&self) -> bool {
+        self.used.get() > MAX_INPUT_VALUES
+    }
+
+    /// Counts one more value; the error once there are more than [`MAX_INPUT_VALUES`].
+    fn take<E: de::Error>(&self) -> Result<(), E> {
+        let used = self.used.get() + 1;
+        self.used.set(used);
+        if used > MAX_INPUT_VALUES {
+            return Err(E::custom("too many values"));
+        }
+        Ok(())
+    }
+}
+
+impl<'a> NodeSeed<'a> {
     /// The seed of a whole document.
-    pub(crate) fn root(keys: Schema) -> Self {
+    pub(crate) fn root(keys: Schema, budget: &'a Budget) -> Self {
         NodeSeed {
             keys,
-            path: Vec::new(),
+            path: &[],
+            budget,
         }
     }
 
-    fn at(&self, key: Option<&str>) -> Self {
-        let mut path = self.path.clone();
-        path.extend(key.map(str::to_owned));
+    /// The seed of a value at `path` (an array's elements keep their array's path).
+    fn at<'b>(&self, path: &'b [String]) -> NodeSeed<'b>
+    where
+        'a: 'b,
+    {
         NodeSeed {
             keys: self.keys,
             path,
+            budget: self.budget,
         }
     }
 }
 
-impl<'de> DeserializeSeed<'de> for NodeSeed {
+impl<'de> DeserializeSeed<'de> for NodeSeed<'_> {
     type Value = Node;
 
     fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Node, D::Error> {
+        self.budget.take()?;
         d.deserialize_any(NodeVisitor(self))
     }
 }
@@ -63,9 +111,9 @@ impl<'de> DeserializeSeed<'de> for NodeSeed {
 /// The key under which the toml crate passes date-times through serde.
 const TOML_DATETIME_KEY: &str = "$__toml_private_datetime";
 
-struct NodeVisitor(NodeSeed);
+struct NodeVisitor<'a>(NodeSeed<'a>);
 
-impl<'de> Visitor<'de> for NodeVisitor {
+impl<'de> Visitor<'de> for NodeVisitor<'_> {
     type Value = Node;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -103,28 +151,35 @@ impl<'de> Visitor<'de> for NodeVisitor {
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Node, A::Error> {
         let mut v = Vec::new();
-        while let Some(x) = seq.next_element_seed(self.0.at(None))? {
+        while let Some(x) = seq.next_element_seed(self.0.at(self.0.path))? {
             v.push(x);
         }
         Ok(Node::Array(v))
     }
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Node, A::Error> {
-        let known = (self.0.keys)(&self.0.path);
+        let known = (self.0.keys)(self.0.path);
         let mut entries: Vec<(String, Node)> = Vec::new();
+        let mut seen: HashSet<String> = HashSet::new();
+        let mut path = self.0.path.to_vec();
         while let Some(key) = map.next_key::<String>()? {
             if key == TOML_DATETIME_KEY {
                 let _: de::IgnoredAny = map.next_value()?;
                 return Ok(Node::Datetime);
             }
-            if entries.iter().any(|(k, _)| *k == key) {
+            if !seen.insert(key.clone()) {
                 return Err(de::Error::custom(format_args!("duplicate key `{key}`")));
             }
-            let value = match &known {
+            let value = match known {
                 Some(k) if !k.contains(&key.as_str()) => {
                     map.next_value::<IgnoredAny>()?;
                     Node::Skipped
                 }
-                _ => map.next_value_seed(self.0.at(Some(&key)))?,
+                _ => {
+                    path.push(key.clone());
+                    let value = map.next_value_seed(self.0.at(&path));
+                    path.pop();
+                    value?
+                }
             };
             entries.push((key, value));
         }

@@ -86,6 +86,14 @@ pub enum SolveError {
         /// What could not be computed ("tip compliance and actuation Jacobian").
         what: &'static str,
     },
+    /// The model cannot take this robot yet (a tube form or keys it has no equations for).
+    #[error("{model} {problem}")]
+    Unsupported {
+        /// The model's description.
+        model: &'static str,
+        /// What it cannot take, naming the tubes.
+        problem: String,
+    },
     /// The solver options are invalid.
     #[error("solver option {option}: {problem}")]
     Options {
@@ -110,7 +118,9 @@ pub enum LoadStop {
         limit: usize,
     },
     /// The solve integrated the most Runge–Kutta steps it may.
-    #[error("the {limit} Runge–Kutta steps a loaded solve may integrate are spent (docs/limits.md)")]
+    #[error(
+        "the {limit} Runge–Kutta steps a loaded solve may integrate are spent (docs/limits.md)"
+    )]
     Work {
         /// The maximum ([`crate::model::limits::MAX_LOAD_WORK`]).
         limit: usize,

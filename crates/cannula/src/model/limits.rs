@@ -40,12 +40,18 @@ pub const MAX_POINTS: usize = 10_000_000;
 /// results are kept (about a kilobyte each, more with deployments).
 pub const MAX_SWEEP_COUNT: usize = 100_000;
 
-/// Most bytes an input or task file may have (8 MiB), checked before it is read (from its
-/// size, and by a bounded read where it has none). Parsing takes about 40 bytes of memory per
-/// byte of a file of numbers (the TOML parser's document), so a file at the limit needs
-/// about 350 MB; a real input is a few kilobytes (a measured tube profile or a long
-/// deployment, a few hundred).
-pub const MAX_INPUT_BYTES: u64 = 8 << 20;
+/// Most bytes an input or task file may have (32 MiB), checked before it is read (from its
+/// size, and by a bounded read where it has none, such as a pipe). A real input is a few
+/// kilobytes (a measured tube profile or a long deployment, a few hundred); a file at the
+/// limit that is mostly comment or one long string is read in well under a second.
+pub const MAX_INPUT_BYTES: u64 = 32 << 20;
+
+/// Most values (numbers, strings, booleans, arrays and tables, counted alike) an input or
+/// task file may have: 4 Mi, counted before the TOML parser builds its document (about 180
+/// bytes a number, so at most about 750 MB) and as a JSON file is read (values of unknown
+/// keys are skipped uncounted). The largest real input, 100 000 waypoints of ten tubes, has
+/// about 2.1 million.
+pub const MAX_INPUT_VALUES: usize = 4 << 20;
 
 /// Most tubes a robot may have. Real concentric tube robots have two to six; each Newton
 /// iteration of a solve costs about N³ per Runge–Kutta step (N variational columns of N
@@ -146,7 +152,7 @@ pub fn check_count(count: usize, max: usize, item_bytes: f64, what: &str) -> Res
 pub(crate) fn check_tube(t: &Tube, index: usize) -> Result<(), ModelError> {
     let bad = |key: &'static str, problem: String| ModelError::Tube {
         index,
-        key,
+        key: key.into(),
         problem,
     };
     for (key, v) in [

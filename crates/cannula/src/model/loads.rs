@@ -144,8 +144,14 @@ impl Loads {
                 out.push((key, value));
             }
         };
-        push("loads.tip_force".into(), self.tip_force.norm() * moment_integral(l, 1));
-        push("loads.tip_moment".into(), self.tip_moment.norm() * moment_integral(l, 0));
+        push(
+            "loads.tip_force".into(),
+            self.tip_force.norm() * moment_integral(l, 1),
+        );
+        push(
+            "loads.tip_moment".into(),
+            self.tip_moment.norm() * moment_integral(l, 0),
+        );
         push(
             "loads.distributed_force".into(),
             0.5 * self.distributed_force.norm() * moment_integral(l, 2),

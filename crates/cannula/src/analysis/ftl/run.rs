@@ -247,7 +247,13 @@ impl<M: Mechanics> Walk<'_, M> {
     /// `direct` (its solve at t) for snaps: a suspect step ([`suspect`]) is bisected, and the
     /// refined path's end replaces `direct` when it is another equilibrium (the direct solve
     /// jumped). The snaps found, or the step as refined or unresolved, are recorded.
-    fn check(&mut self, step: usize, prev: &M::Shape, [t0, t]: [f64; 2], direct: M::Shape) -> M::Shape {
+    fn check(
+        &mut self,
+        step: usize,
+        prev: &M::Shape,
+        [t0, t]: [f64; 2],
+        direct: M::Shape,
+    ) -> M::Shape {
         let change = twist_changes(prev, &direct);
         if !suspect(prev, &direct, &change, self.last_change.as_deref()) {
             self.last_change = Some(change);

@@ -102,7 +102,10 @@ impl LoadedSolver {
         let o = &self.options;
         let p = LoadedProblem::new(robot, config, &self.loads, o.max_step, o.max_step_angle)?;
         check_work(&p, &self.loads, robot, config)?;
-        let newton = Newton::new(o.tolerance, o.max_iterations);
+        let newton = Newton {
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
+        };
         let mut progress = Progress::default();
         let mut stats = Stats::default();
         let mut sys = System {
@@ -115,7 +118,7 @@ impl LoadedSolver {
             full: Vec::new(),
             r_full: Vec::new(),
             work: 0,
-            budget: work_budget(),
+            budget: limits::MAX_LOAD_WORK,
         };
         let mut warm = None;
         if let Some(mut xw) = previous.and_then(|prev| warm_start(&p, prev)) {
@@ -216,22 +219,14 @@ fn unloaded_start(
 
 /// The bounds of the continuation in the load ([`limits::MAX_LOAD_STAGES`],
 /// [`limits::MAX_LOAD_STAGE_ITERATIONS`]).
-fn ramp_limits() -> RampLimits {
-    let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-    RampLimits {
-        stages: env("CANNULA_MAX_STAGES", limits::MAX_LOAD_STAGES),
-        stage_iterations: env("CANNULA_STAGE_ITS", limits::MAX_LOAD_STAGE_ITERATIONS),
-    }
-}
-
-/// The loaded solve's work budget (Runge–Kutta steps over all integrations).
-fn work_budget() -> usize {
-    std::env::var("CANNULA_WORK").ok().and_then(|v| v.parse().ok()).unwrap_or(limits::MAX_LOAD_WORK)
-}
+const RAMP_LIMITS: RampLimits = RampLimits {
+    stages: limits::MAX_LOAD_STAGES,
+    stage_iterations: limits::MAX_LOAD_STAGE_ITERATIONS,
+};
 
 /// The loads applied from `x0` (the unloaded equilibrium's unknowns): in one Newton solve
 /// when they are small ([`DIRECT_LOAD`]), else (or when that fails) Newton at zero load and
-/// continuation in the load within [`ramp_limits`]. Fails with the load fraction reached.
+/// continuation in the load within [`RAMP_LIMITS`]. Fails with the load fraction reached.
 fn ramp(
     newton: &Newton,
     sys: &mut System,
@@ -253,14 +248,14 @@ fn ramp(
             stages: progress.stages,
         });
     }
-    let stop = match newton.continuation_within(sys, &mut x, progress, Some(ramp_limits())) {
+    let stop = match newton.continuation_within(sys, &mut x, progress, Some(RAMP_LIMITS)) {
         RampEnd::Reached => return Ok(x),
         RampEnd::StageTooShort => LoadStop::StageTooShort,
         RampEnd::Stages => LoadStop::Stages {
             limit: limits::MAX_LOAD_STAGES,
         },
         RampEnd::Iterations => LoadStop::Iterations {
-            limit: newton.total_iterations,
+            limit: newton.total_iterations(),
         },
         RampEnd::Work => LoadStop::Work {
             limit: limits::MAX_LOAD_WORK,

@@ -235,11 +235,7 @@ fn levels(knots: usize) -> Vec<usize> {
 /// the first from the all-together deployment (x = 0), the budget shared in proportion to the
 /// levels' dimensions. Returns the best point for K knots, the evaluations and the infeasible
 /// trials.
-fn global_phase(
-    search: &Search,
-    param: &Parametrisation,
-    budget: usize,
-) -> (Best, usize, usize) {
+fn global_phase(search: &Search, param: &Parametrisation, budget: usize) -> (Best, usize, usize) {
     let ks = levels(search.settings.knots);
     let params: Vec<Parametrisation> = ks.iter().map(|&k| param.with_knots(k)).collect();
     let total: usize = params.iter().map(|p| p.dimension().max(1)).sum();
@@ -314,9 +310,25 @@ fn global_level(
         0
     };
     let start = Best { x: x0, value: v0 };
-    let best = cmaes_phase(&coarse, &start, settings.step_size, rotations, seed, head, &report);
+    let best = cmaes_phase(
+        &coarse,
+        &start,
+        settings.step_size,
+        rotations,
+        seed,
+        head,
+        &report,
+    );
     let rest = (share - 1).saturating_sub(coarse.count() - 1);
-    let best = cmaes_phase(&coarse, &best, settings.step_size, rest, seed + 1, 0, &report);
+    let best = cmaes_phase(
+        &coarse,
+        &best,
+        settings.step_size,
+        rest,
+        seed + 1,
+        0,
+        &report,
+    );
     let infeasible = coarse.infeasible.load(Ordering::Relaxed);
     (best, coarse.count(), infeasible)
 }
