@@ -222,6 +222,10 @@ fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment) -> Value {
     if let Some(u) = report.unloaded_error() {
         v["unloaded_ftl_error"] = json!(u.value);
     }
+    // Only where there are some, so that the reports of resolved runs stay as they were.
+    if !report.run.unresolved_steps.is_empty() {
+        v["unresolved_steps"] = json!(report.run.unresolved_steps);
+    }
     v
 }
 
@@ -280,10 +284,18 @@ pub fn snap_lines<S>(out: &mut String, report: &FtlReport<S>, steps: usize) {
     } else {
         String::new()
     };
-    if snaps.is_empty() {
+    let unresolved = unresolved_note(&run.unresolved_steps, steps);
+    if snaps.is_empty() && unresolved.is_empty() {
         let _ = writeln!(
             out,
             "snaps: none (the solution moved continuously from step to step{refined_note})"
+        );
+        return;
+    }
+    if snaps.is_empty() {
+        let _ = writeln!(
+            out,
+            "snaps: none found, but the steps are TOO COARSE TO RULE SNAPS OUT{unresolved}"
         );
         return;
     }
@@ -322,6 +334,34 @@ pub fn snap_lines<S>(out: &mut String, report: &FtlReport<S>, steps: usize) {
         }
         let _ = writeln!(out, "{line}");
     }
+    if !unresolved.is_empty() {
+        let _ = writeln!(
+            out,
+            "  the steps are too coarse to rule out other snaps{unresolved}"
+        );
+    }
+}
+
+/// Where the steps are too coarse to rule snaps out (`DeploymentRun::unresolved_steps`):
+/// empty when nowhere, else the steps and what to do.
+fn unresolved_note(unresolved: &[usize], steps: usize) -> String {
+    if unresolved.is_empty() {
+        return String::new();
+    }
+    let shown: Vec<String> = unresolved.iter().take(10).map(usize::to_string).collect();
+    let more = match unresolved.len() {
+        n if n > 10 => format!(", and {} more", n - 10),
+        _ => String::new(),
+    };
+    format!(
+        " at {} of {steps} steps ({}{more}): each moves an input by more than {} rad (a \
+         rotation, or an extension times the largest precurvature) or could not be bisected \
+         to the end, so a jump can hide in it; use more steps (docs/stability.md, \"Snaps \
+         along a deployment\")",
+        unresolved.len(),
+        shown.join(", "),
+        cannula::ftl::RESOLVED_MOTION
+    )
 }
 
 /// The line about stability along the deployment (docs/stability.md).

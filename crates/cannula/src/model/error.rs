@@ -59,9 +59,10 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
-    /// More tubes than [`crate::model::limits::MAX_TUBES`]: the work of every solve (about N³
-    /// per step) and of the search over the tip angles would be unbounded.
-    #[error("tubes: {count} tubes are more than the maximum of {limit} (the work of a solve grows as the cube of the number of tubes; docs/limits.md)")]
+    /// More tubes than [`crate::model::limits::MAX_TUBES`]: the work of the search for a
+    /// stable equilibrium (6^(N − 1) scanned tip angles) and of every step (about N³) would
+    /// be unbounded.
+    #[error("tubes: {count} tubes are more than the maximum of {limit} (the search for a stable equilibrium scans 6^(N − 1) tip angles and each step costs about N³: docs/limits.md)")]
     TooManyTubes {
         /// The number of tubes given.
         count: usize,

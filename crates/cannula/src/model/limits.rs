@@ -53,11 +53,13 @@ pub const MAX_INPUT_BYTES: u64 = 32 << 20;
 /// about 2.1 million.
 pub const MAX_INPUT_VALUES: usize = 4 << 20;
 
-/// Most tubes a robot may have. Real concentric tube robots have two to six; each Newton
-/// iteration of a solve costs about N³ per Runge–Kutta step (N variational columns of N
-/// states, N-square Jacobians), and the search for a stable equilibrium scans the torus of
-/// N − 1 tip angles. A 300-tube robot took two minutes to solve.
-pub const MAX_TUBES: usize = 10;
+/// Most tubes a robot may have (6). Real concentric tube robots have two to six. The work
+/// that grows fastest with the number N is the torsion model's search for a stable
+/// equilibrium when Newton lands on an unstable one: it scans a grid of 6^(N − 1) points of
+/// the torus of relative tip angles (one coarse integration each), 7 776 at six tubes (about
+/// a second), 279 936 at eight (about 30 s) and ten million at ten; each Newton iteration
+/// besides costs about N³ per Runge–Kutta step (N variational columns of N states).
+pub const MAX_TUBES: usize = 6;
 
 /// Most turns the loads may give the tip of the straight robot in linear theory: the sum of
 /// the loads' bending numbers Θ = ∫₀ᴸ m(s)/EI(s) ds ([`Loads::bending_numbers`]) is at most
@@ -70,17 +72,21 @@ pub const MAX_LOAD_TURNS: f64 = 100.0;
 
 /// Most stages of the loaded model's continuation in the load (each a Newton solve at a
 /// larger fraction of the loads); past them the solve fails with the fraction reached
-/// ([`crate::SolveError::LoadRampStopped`]).
-pub const MAX_LOAD_STAGES: usize = 1000;
-/// Most Newton iterations of one stage of the continuation in the load (per grid, coarse
-/// and fine); a stage that needs more fails and a shorter one is tried.
-pub const MAX_LOAD_STAGE_ITERATIONS: usize = 1000;
+/// ([`crate::SolveError::LoadRampStopped`]). A solve that succeeds takes at most about 15.
+pub const MAX_LOAD_STAGES: usize = 50;
 
 /// Most Runge–Kutta steps one loaded solve may integrate, over all its integrations (each a
-/// pass over the grid, its variational columns included): a solve, failing or not, then
-/// takes at most about ten seconds. Newton takes no further iteration and the continuation
-/// no further stage once they are spent.
-pub const MAX_LOAD_WORK: usize = 4_000_000;
+/// pass over the grid, with or without its variational columns): Newton takes no further
+/// iteration and the continuation no further stage once they are spent, and the solve fails
+/// with the load fraction reached. Of 314 random loaded solves that succeeded (bending
+/// numbers Θ from 0.01 to 630 rad) the costliest integrated 1.7 million; one step takes about
+/// a microsecond, so a failing solve ends within a few seconds.
+pub const MAX_LOAD_WORK: usize = 2_000_000;
+
+/// Most Runge–Kutta steps of one stage of the continuation in the load (and of each Newton
+/// solve before it: from the previous step's shape, at the full load directly, at zero
+/// load): a stage that needs more fails, and a shorter one is tried.
+pub const MAX_LOAD_STAGE_WORK: usize = 500_000;
 
 /// The largest bending number of the loads, 2π·[`MAX_LOAD_TURNS`] rad.
 pub fn max_load_angle() -> f64 {

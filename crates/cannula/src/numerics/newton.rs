@@ -51,11 +51,27 @@ pub(crate) trait NewtonSystem {
         false
     }
 
-    /// Whether the system's work budget is spent: Newton then takes no further iteration
-    /// (as when its iterations are spent) and a bounded continuation no further stage.
-    fn exhausted(&self) -> bool {
-        false
+    /// What is left of the system's work budget ([`Budget::Left`] for a system without one).
+    /// Newton takes no further iteration once the stage's or the whole budget is spent (as
+    /// when its iterations are), and a continuation no further stage once the whole is.
+    fn budget(&self) -> Budget {
+        Budget::Left
     }
+
+    /// A continuation's stage begins: a system with a budget per stage starts it afresh.
+    fn begin_stage(&mut self) {}
+}
+
+/// What is left of a system's work budget ([`NewtonSystem::budget`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Budget {
+    /// Work is left.
+    Left,
+    /// The current stage of a continuation has spent its share: the stage fails, and a
+    /// shorter one may be tried.
+    StageSpent,
+    /// The whole budget is spent.
+    Spent,
 }
 
 /// Iterations and the residual reached, accumulated over every attempt of one solve.
@@ -69,20 +85,6 @@ pub(crate) struct Progress {
     pub stages: usize,
     /// The parameter μ of the last converged continuation stage (0 before any).
     pub reached: f64,
-    /// A bound on `iterations` below Newton's own ([`Newton::total_iterations`]), set by a
-    /// bounded continuation for the stage it runs ([`RampLimits::stage_iterations`]).
-    stage_cap: Option<usize>,
-}
-
-/// Bounds on the work of a continuation ([`Newton::continuation_within`]): the loaded
-/// model's ramp in the load, whose stages can each be costly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct RampLimits {
-    /// Most stages tried, successful or not.
-    pub stages: usize,
-    /// Most Newton iterations of one stage (both resolutions); a stage that needs more
-    /// fails, and the next is shorter.
-    pub stage_iterations: usize,
 }
 
 /// How a continuation ended.
@@ -92,11 +94,11 @@ pub(crate) enum RampEnd {
     Reached,
     /// The stage length fell below [`MIN_STAGE`] (every shorter stage failed too).
     StageTooShort,
-    /// [`RampLimits::stages`] stages were tried.
+    /// The most stages allowed ([`Newton::continuation_within`]) were tried.
     Stages,
     /// The solve's Newton iterations ([`Newton::total_iterations`]) are spent.
     Iterations,
-    /// The system's work budget is spent ([`NewtonSystem::exhausted`]).
+    /// The system's work budget is spent ([`NewtonSystem::budget`]).
     Work,
 }
 
@@ -238,9 +240,8 @@ impl Newton {
                 pass.finish();
                 return true;
             }
-            let cap = pass.progress.stage_cap.unwrap_or(usize::MAX);
-            let spent = pass.progress.iterations >= self.total_iterations().min(cap);
-            if spent || pass.sys.exhausted() {
+            let spent = pass.progress.iterations >= self.total_iterations();
+            if spent || pass.sys.budget() != Budget::Left {
                 break;
             }
             if let Some(done) = pass.hand_over() {
@@ -268,17 +269,17 @@ impl Newton {
         self.continuation_within(sys, x, progress, None) == RampEnd::Reached
     }
 
-    /// [`Newton::continuation`] within `limits`, if any: at most that many stages, each of at
-    /// most that many iterations, and no stage begun once the solve's iterations are spent.
-    /// Stages start at 0.25, grow by half after a success and halve after a failure, down to
-    /// [`MIN_STAGE`]. Whatever the end, `x` is the solution at `progress.reached`, the μ of
-    /// the last converged stage.
+    /// [`Newton::continuation`] within at most `max_stages` stages (if given; then none is
+    /// begun once the solve's iterations are spent), none begun once the system's work budget
+    /// is spent. Stages start at 0.25,
+    /// grow by half after a success and halve after a failure, down to [`MIN_STAGE`]. Whatever
+    /// the end, `x` is the solution at `progress.reached`, the μ of the last converged stage.
     pub fn continuation_within<S: NewtonSystem>(
         &self,
         sys: &mut S,
         x: &mut Vec<f64>,
         progress: &mut Progress,
-        limits: Option<RampLimits>,
+        max_stages: Option<usize>,
     ) -> RampEnd {
         let first_stage = progress.stages;
         let mut mu: f64 = 0.0;
@@ -287,18 +288,18 @@ impl Newton {
         let mut prev_mu = 0.0;
         progress.reached = 0.0;
         while mu < 1.0 {
-            if let Some(l) = limits {
-                if progress.stages - first_stage >= l.stages {
+            if let Some(m) = max_stages {
+                if progress.stages - first_stage >= m {
                     return RampEnd::Stages;
                 }
                 if progress.iterations >= self.total_iterations() {
                     return RampEnd::Iterations;
                 }
-                if sys.exhausted() {
-                    return RampEnd::Work;
-                }
-                progress.stage_cap = Some(progress.iterations + l.stage_iterations);
             }
+            if sys.budget() == Budget::Spent {
+                return RampEnd::Work;
+            }
+            sys.begin_stage();
             let next = (mu + dmu).min(1.0);
             let mut trial: Vec<f64> = x.clone();
             if mu > prev_mu {
@@ -308,9 +309,7 @@ impl Newton {
                 }
             }
             progress.stages += 1;
-            let converged = self.solve(sys, &mut trial, next, progress);
-            progress.stage_cap = None;
-            if converged {
+            if self.solve(sys, &mut trial, next, progress) {
                 prev_x.clone_from(x);
                 prev_mu = mu;
                 *x = trial;

@@ -14,6 +14,6 @@ pub use exact::{exact_conditions, ExactCase, ExactVerdict};
 pub use metric::{ftl_error, ftl_error_brute_force, ftl_error_within, FtlMetric, WorstPair};
 pub use run::{
     run_deployment, run_deployment_with, DeploymentError, DeploymentRun, RunStability, Snap,
-    REFINE_BUDGET, REFINE_DEPTH, SNAP_ANGLE, SUSPECT_ANGLE,
+    REFINE_BUDGET, REFINE_DEPTH, RESOLVED_MOTION, SNAP_ANGLE, SUSPECT_ANGLE,
 };
 pub use violation::{TubeRef, Violation};

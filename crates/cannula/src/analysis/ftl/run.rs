@@ -1,11 +1,10 @@
 //! Solving a deployment: one warm-started solve per step, with snaps detected.
 
 use crate::geometry::wrap;
-use crate::mechanics::{Equilibrium, Mechanics, Model, ModelShape, SolverOptions};
+use crate::mechanics::{Equilibrium, Mechanics, Model, ModelShape, ModelSolver, SolverOptions};
 use crate::model::Configuration;
 use crate::model::Deployment;
 use crate::model::Robot;
-use crate::model::{limits, Loads};
 use crate::{mechanics::SolveError, model::ModelError};
 
 /// Why a deployment could not be solved.
@@ -108,6 +107,12 @@ pub const SNAP_ANGLE: f64 = 0.25;
 /// unrefined (sub-)step only behind continuous motion the other way of at least
 /// `SNAP_ANGLE − SUSPECT_ANGLE` that starts within that one step.
 pub const SUSPECT_ANGLE: f64 = SNAP_ANGLE / 4.0;
+/// A step, or a sub-step of its bisection, that moves an input by more than this (a
+/// rotation, in rad, or an extension times the robot's largest precurvature:
+/// [`Walk::motion`]) and is accepted as continuous is too coarse to rule snaps out there: a
+/// jump can hide behind the continuous motion such a step allows. The step is then
+/// unresolved ([`DeploymentRun::unresolved_steps`]).
+pub const RESOLVED_MOTION: f64 = 0.25;
 /// Bisection depth of the refinement of a step.
 pub const REFINE_DEPTH: usize = 12;
 /// Most extra solves the refinement may spend on one step; past it the step is reported as
@@ -125,10 +130,30 @@ pub fn run_deployment(
     model: &Model,
     options: &SolverOptions,
 ) -> Result<DeploymentRun, DeploymentError> {
+    run_model(robot, deployment, model, options, true)
+}
+
+/// [`run_deployment`] without the midpoint probe of each step ([`Walk::midpoint_agrees`])
+/// and without checking the first step from the robot's first shape ([`Walk::start`]):
+/// about half the solves, for a search whose trials are many and whose result is analysed
+/// again with [`run_deployment`] (`optimize`).
+pub(crate) fn run_deployment_unprobed(
+    robot: &Robot,
+    deployment: &Deployment,
+    model: &Model,
+    options: &SolverOptions,
+) -> Result<DeploymentRun, DeploymentError> {
+    run_model(robot, deployment, model, options, false)
+}
+
+fn run_model(
+    robot: &Robot,
+    deployment: &Deployment,
+    model: &Model,
+    options: &SolverOptions,
+    probe: bool,
+) -> Result<DeploymentRun, DeploymentError> {
     deployment.validate(robot, "deployment.")?;
-    if let Some(loads) = model.loads() {
-        check_loads_along(robot, deployment, loads)?;
-    }
     let mut solver = model
         .deployment_solver(options)
         .map_err(|e| DeploymentError::Step {
@@ -137,25 +162,34 @@ pub fn run_deployment(
             t: 0.0,
             source: e,
         })?;
-    run_deployment_with(&mut solver, robot, deployment)
+    check_steps(&solver, robot, deployment)?;
+    walk(&mut solver, robot, deployment, probe)
 }
 
-/// Refuses, before any step is solved, a deployment whose loads are too large at some step
-/// ([`limits::check_loads`], docs/limits.md "Loads"), naming the first such step.
-fn check_loads_along(
+/// Refuses, before any step is solved, a deployment that some step of it cannot be solved
+/// within the bounds checked up front (the loaded model's
+/// [`LoadedSolver::check_configuration`](crate::mechanics::loaded::LoadedSolver::check_configuration):
+/// its loads' bending number, the Runge–Kutta steps of one integration; docs/limits.md
+/// "Loads"), naming the first such step.
+fn check_steps(
+    solver: &ModelSolver,
     robot: &Robot,
     deployment: &Deployment,
-    loads: &Loads,
 ) -> Result<(), DeploymentError> {
+    let ModelSolver::Loaded(loaded) = solver else {
+        return Ok(());
+    };
     let times = deployment.times();
     for (k, &t) in times.iter().enumerate() {
         let config = deployment.configuration_at(t);
-        limits::check_loads(robot, &config, loads).map_err(|e| DeploymentError::Step {
-            step: k + 1,
-            steps: times.len(),
-            t,
-            source: e.into(),
-        })?;
+        loaded
+            .check_configuration(robot, &config)
+            .map_err(|source| DeploymentError::Step {
+                step: k + 1,
+                steps: times.len(),
+                t,
+                source,
+            })?;
     }
     Ok(())
 }
@@ -167,18 +201,32 @@ pub fn run_deployment_with<M: Mechanics>(
     robot: &Robot,
     deployment: &Deployment,
 ) -> Result<DeploymentRun<M::Shape>, DeploymentError> {
+    walk(mechanics, robot, deployment, true)
+}
+
+/// [`run_deployment_with`], the midpoint probe of each step as `probe` says.
+fn walk<M: Mechanics>(
+    mechanics: &mut M,
+    robot: &Robot,
+    deployment: &Deployment,
+    probe: bool,
+) -> Result<DeploymentRun<M::Shape>, DeploymentError> {
     deployment.validate(robot, "deployment.")?;
     let times = deployment.times();
     let mut walk = Walk {
         mechanics,
         robot,
         deployment,
+        probe,
         snaps: Vec::new(),
         refined_steps: Vec::new(),
         unresolved_steps: Vec::new(),
         last_change: None,
     };
-    let start = walk.start();
+    let start = match probe {
+        true => times.first().and_then(|&t1| walk.start(t1)),
+        false => None,
+    };
     let mut configurations: Vec<Configuration> = Vec::with_capacity(times.len());
     let mut solutions: Vec<M::Shape> = Vec::with_capacity(times.len());
     for (k, &t) in times.iter().enumerate() {
@@ -196,7 +244,7 @@ pub fn run_deployment_with<M: Mechanics>(
             source,
         })?;
         let from = match k {
-            0 => start.as_ref().map(|a| (a.as_ref(), 0.0)),
+            0 => start.as_ref().map(|(a, t0)| (a.as_ref(), *t0)),
             _ => Some((solutions.last(), times[k - 1])),
         };
         let sol = match from {
@@ -227,6 +275,8 @@ struct Walk<'a, M: Mechanics> {
     mechanics: &'a mut M,
     robot: &'a Robot,
     deployment: &'a Deployment,
+    /// Whether each steady step is probed at its midpoint ([`Walk::midpoint_agrees`]).
+    probe: bool,
     snaps: Vec<Snap>,
     refined_steps: Vec<usize>,
     unresolved_steps: Vec<usize>,
@@ -236,11 +286,39 @@ struct Walk<'a, M: Mechanics> {
 }
 
 impl<M: Mechanics> Walk<'_, M> {
-    /// The shape the first step is checked from: the robot at t = 0 when it has a length
-    /// there (`Some(None)` when that shape could not be solved); `None` for an empty robot.
-    fn start(&mut self) -> Option<Option<M::Shape>> {
-        let config = self.deployment.configuration_at(0.0);
-        (config.robot_length() > 0.0).then(|| self.mechanics.solve(self.robot, &config).ok())
+    /// The shape the first step, [0, `t1`], is checked from, and its time: the robot at
+    /// t = 0, or where it is empty there, at the first t = m·t1/2^[`REFINE_DEPTH`] where it
+    /// has a length (a snap as it comes out is then found too); `None` when it is empty until
+    /// the last of those, and the shape `None` when it could not be solved (the step is then
+    /// unresolved).
+    fn start(&mut self, t1: f64) -> Option<(Option<M::Shape>, f64)> {
+        let parts = 1usize << REFINE_DEPTH;
+        let t0 = (0..parts)
+            .map(|m| t1 * m as f64 / parts as f64)
+            .find(|&t| self.deployment.configuration_at(t).robot_length() > 0.0)?;
+        let config = self.deployment.configuration_at(t0);
+        Some((self.mechanics.solve(self.robot, &config).ok(), t0))
+    }
+
+    /// Whether the solution at the step's midpoint, warm-started from `prev` (at t0), moved
+    /// from it steadily ([`suspect`] against half the step's `change`): a direct solve can
+    /// land on another equilibrium whose twist is close to `prev`'s while the robot's own
+    /// branch moves fast (or ends at a fold) within the step, and its midpoint then shows it.
+    /// One solve per step; a failed solve disagrees.
+    fn midpoint_agrees(
+        &mut self,
+        prev: &M::Shape,
+        [t0, t]: [f64; 2],
+        change: &[Option<f64>],
+    ) -> bool {
+        let tm = 0.5 * (t0 + t);
+        let config = self.deployment.configuration_at(tm);
+        let from = self.deployment.configuration_at(t0);
+        let Ok(mid) = self.mechanics.solve_warm(self.robot, &config, prev, &from) else {
+            return false;
+        };
+        let half: Vec<Option<f64>> = change.iter().map(|c| c.map(|v| 0.5 * v)).collect();
+        !suspect(prev, &mid, &twist_changes(prev, &mid), Some(&half))
     }
 
     /// Checks step `step` (1-based) over `[t0, t]` from `prev` (the solution at t0) to
@@ -255,10 +333,41 @@ impl<M: Mechanics> Walk<'_, M> {
         direct: M::Shape,
     ) -> M::Shape {
         let change = twist_changes(prev, &direct);
-        if !suspect(prev, &direct, &change, self.last_change.as_deref()) {
+        let steady = !suspect(prev, &direct, &change, self.last_change.as_deref());
+        if steady && (!self.probe || self.midpoint_agrees(prev, [t0, t], &change)) {
+            if self.motion(t0, t) > RESOLVED_MOTION {
+                self.unresolved_steps.push(step);
+            }
             self.last_change = Some(change);
             return direct;
         }
+        self.bisect(step, prev, [t0, t], direct, &change)
+    }
+
+    /// The largest change of an input over [`ta`, `tb`]: of a rotation (rad), or of an
+    /// extension times the largest precurvature of the robot's tubes (the angle by which
+    /// that much tube bends).
+    fn motion(&self, ta: f64, tb: f64) -> f64 {
+        let (a, b) = (
+            self.deployment.configuration_at(ta),
+            self.deployment.configuration_at(tb),
+        );
+        input_motion(self.robot, &a, &b)
+    }
+
+    /// The bisection of a suspect step ([`Refine`]): the refined path's end replaces
+    /// `direct` when it is another equilibrium (the direct solve jumped); the snaps it
+    /// located are recorded, or the step as refined (continuous) or unresolved (the
+    /// bisection could not finish, or accepted a sub-step that moves an input by more than
+    /// [`RESOLVED_MOTION`]).
+    fn bisect(
+        &mut self,
+        step: usize,
+        prev: &M::Shape,
+        [t0, t]: [f64; 2],
+        direct: M::Shape,
+        change: &[Option<f64>],
+    ) -> M::Shape {
         let mut refine = Refine {
             mechanics: &mut *self.mechanics,
             robot: self.robot,
@@ -266,9 +375,10 @@ impl<M: Mechanics> Walk<'_, M> {
             budget: REFINE_BUDGET,
             located: Vec::new(),
             failed: false,
+            coarse: false,
         };
-        let end = refine.split(prev, t0, t, 0, &change);
-        let (located, failed) = (refine.located, refine.failed);
+        let end = refine.split(prev, t0, t, 0, change);
+        let (located, failed, coarse) = (refine.located, refine.failed, refine.coarse);
         let sol = match end {
             Some(end) if !same_equilibrium(&end, &direct) => end,
             _ => direct,
@@ -288,16 +398,34 @@ impl<M: Mechanics> Walk<'_, M> {
         if !located.is_empty() {
             let snaps = located.iter().map(|&(a, b, j)| snap([a, b], j, !failed));
             self.snaps.extend(snaps);
-        } else if failed && largest(&change) > SNAP_ANGLE {
-            self.snaps.push(snap([t0, t], largest(&change), false));
-        } else if failed {
+        } else if failed && largest(change) > SNAP_ANGLE {
+            self.snaps.push(snap([t0, t], largest(change), false));
+        }
+        if failed || coarse {
             self.unresolved_steps.push(step);
-        } else {
+        } else if located.is_empty() {
             self.refined_steps.push(step);
         }
         self.last_change = located.is_empty().then(|| twist_changes(prev, &sol));
         sol
     }
+}
+
+/// [`Walk::motion`] between two configurations of `robot`.
+fn input_motion(robot: &Robot, a: &Configuration, b: &Configuration) -> f64 {
+    let kappa = robot
+        .tubes()
+        .iter()
+        .map(|t| t.precurvature.max_curvature())
+        .fold(0.0, f64::max);
+    let largest = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    };
+    let rotation = largest(a.rotation.values(), b.rotation.values());
+    rotation.max(kappa * largest(&a.extension, &b.extension))
 }
 
 /// The stability summary of the solved steps, when the model has a stability test.
@@ -335,6 +463,9 @@ struct Refine<'a, M: Mechanics> {
     located: Vec<(f64, f64, f64)>,
     /// Whether a solve failed or the budget ran out.
     failed: bool,
+    /// Whether a sub-step that moves an input by more than [`RESOLVED_MOTION`] was accepted
+    /// as continuous.
+    coarse: bool,
 }
 
 impl<M: Mechanics> Refine<'_, M> {
@@ -372,6 +503,11 @@ impl<M: Mechanics> Refine<'_, M> {
         let b = self.solve(a, ta, tb)?;
         let change = twist_changes(a, &b);
         if !suspect(a, &b, &change, Some(expected)) {
+            let (ca, cb) = (
+                self.deployment.configuration_at(ta),
+                self.deployment.configuration_at(tb),
+            );
+            self.coarse |= input_motion(self.robot, &ca, &cb) > RESOLVED_MOTION;
             return Some(b);
         }
         if depth >= REFINE_DEPTH {

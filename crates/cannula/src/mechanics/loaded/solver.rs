@@ -10,7 +10,7 @@ use crate::mechanics::SolverOptions;
 use crate::mechanics::{LoadStop, SolveError, Stats};
 use crate::model::{limits, Configuration, Loads, Robot};
 use crate::numerics::newton::{
-    Newton, NewtonSystem, Output, Progress, RampEnd, RampLimits, Resolution,
+    Budget, Newton, NewtonSystem, Output, Progress, RampEnd, Resolution,
 };
 
 /// Loads whose dimensionless size ([`LoadedProblem`]'s Σ|F|L²/EI + |M|L/EI + |f|L³/EI)
@@ -98,10 +98,8 @@ impl LoadedSolver {
         config: &Configuration,
         previous: Option<&LoadedSolution>,
     ) -> Result<LoadedSolution, SolveError> {
-        self.check(robot, config)?;
+        let p = self.problem(robot, config)?;
         let o = &self.options;
-        let p = LoadedProblem::new(robot, config, &self.loads, o.max_step, o.max_step_angle)?;
-        check_work(&p, &self.loads, robot, config)?;
         let newton = Newton {
             tolerance: o.tolerance,
             max_iterations: o.max_iterations,
@@ -118,11 +116,12 @@ impl LoadedSolver {
             full: Vec::new(),
             r_full: Vec::new(),
             work: 0,
-            budget: limits::MAX_LOAD_WORK,
+            stage_start: 0,
         };
         let mut warm = None;
         if let Some(mut xw) = previous.and_then(|prev| warm_start(&p, prev)) {
             stats.warm_started = true;
+            sys.begin_stage();
             if newton.solve(&mut sys, &mut xw, 1.0, &mut progress) {
                 warm = Some(xw);
             }
@@ -149,17 +148,32 @@ impl LoadedSolver {
         Ok(LoadedSolution::new(p, nodes, node_s, node_seg, x, stats))
     }
 
-    /// The checks before anything is built: the configuration, the loads (finite, point
-    /// forces on the robot unless in a deployment) and their size
-    /// ([`limits::check_loads`]).
-    fn check(&self, robot: &Robot, config: &Configuration) -> Result<(), SolveError> {
+    /// Whether `config` can be solved within the bounds checked before anything is
+    /// integrated (docs/limits.md "Loads"): the configuration, the loads (finite, point forces
+    /// on the robot unless in a deployment), their bending number ([`limits::check_loads`])
+    /// and the Runge–Kutta steps of one integration ([`limits::MAX_INTEGRATION_STEPS`]). A
+    /// deployment checks every step with this before it solves the first.
+    pub fn check_configuration(
+        &self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<(), SolveError> {
+        self.problem(robot, config).map(drop)
+    }
+
+    /// The loaded problem of `config`, after the checks of
+    /// [`LoadedSolver::check_configuration`].
+    fn problem(&self, robot: &Robot, config: &Configuration) -> Result<LoadedProblem, SolveError> {
         config.validate(robot, "")?;
         self.loads.validate(robot)?;
         if !self.deployment {
             self.loads.check_length(config.robot_length().max(0.0))?;
         }
         limits::check_loads(robot, config, &self.loads)?;
-        Ok(())
+        let o = &self.options;
+        let p = LoadedProblem::new(robot, config, &self.loads, o.max_step, o.max_step_angle)?;
+        check_work(&p, &self.loads, robot, config)?;
+        Ok(p)
     }
 }
 
@@ -217,16 +231,11 @@ fn unloaded_start(
     Ok(x0)
 }
 
-/// The bounds of the continuation in the load ([`limits::MAX_LOAD_STAGES`],
-/// [`limits::MAX_LOAD_STAGE_ITERATIONS`]).
-const RAMP_LIMITS: RampLimits = RampLimits {
-    stages: limits::MAX_LOAD_STAGES,
-    stage_iterations: limits::MAX_LOAD_STAGE_ITERATIONS,
-};
-
 /// The loads applied from `x0` (the unloaded equilibrium's unknowns): in one Newton solve
 /// when they are small ([`DIRECT_LOAD`]), else (or when that fails) Newton at zero load and
-/// continuation in the load within [`RAMP_LIMITS`]. Fails with the load fraction reached.
+/// continuation in the load, in at most [`limits::MAX_LOAD_STAGES`] stages, each (as each
+/// of the solves before them) within [`limits::MAX_LOAD_STAGE_WORK`] Runge–Kutta steps and
+/// all within [`limits::MAX_LOAD_WORK`]. Fails with the load fraction reached.
 fn ramp(
     newton: &Newton,
     sys: &mut System,
@@ -236,11 +245,13 @@ fn ramp(
 ) -> Result<Vec<f64>, SolveError> {
     if p.load_size <= DIRECT_LOAD {
         let mut x = x0.clone();
+        sys.begin_stage();
         if newton.solve(sys, &mut x, 1.0, progress) {
             return Ok(x);
         }
     }
     let mut x = x0;
+    sys.begin_stage();
     if !newton.solve(sys, &mut x, 0.0, progress) {
         return Err(SolveError::LoadNotConverged {
             iterations: progress.iterations,
@@ -248,7 +259,8 @@ fn ramp(
             stages: progress.stages,
         });
     }
-    let stop = match newton.continuation_within(sys, &mut x, progress, Some(RAMP_LIMITS)) {
+    let stages = Some(limits::MAX_LOAD_STAGES);
+    let stop = match newton.continuation_within(sys, &mut x, progress, stages) {
         RampEnd::Reached => return Ok(x),
         RampEnd::StageTooShort => LoadStop::StageTooShort,
         RampEnd::Stages => LoadStop::Stages {
@@ -308,8 +320,8 @@ struct System<'a> {
     r_full: Vec<f64>,
     /// Runge–Kutta steps integrated so far, on either grid.
     work: usize,
-    /// The most steps the solve may integrate ([`limits::MAX_LOAD_WORK`]).
-    budget: usize,
+    /// `work` when the current stage (or solve) began ([`NewtonSystem::begin_stage`]).
+    stage_start: usize,
 }
 
 impl System<'_> {
@@ -360,10 +372,9 @@ impl NewtonSystem for System<'_> {
         self.full = self.full_unknowns(x, mu);
         shoot(self.p, &self.full, mu, pass, self.ws, None);
         self.integrations += 1;
-        self.work += match grid {
-            Grid::Fine => self.p.total_steps(),
-            Grid::Coarse => self.p.segs.iter().map(|s| s.coarse_steps).sum(),
-            Grid::Refined(k) => self.p.total_steps() * k.max(1),
+        self.work += match resolution {
+            Resolution::Fine => self.p.total_steps(),
+            Resolution::Coarse => self.p.segs.iter().map(|s| s.coarse_steps).sum(),
         };
         let cols = self.unknowns();
         let jac = jacobian.then_some((&mut *self.jac, cols));
@@ -382,9 +393,21 @@ impl NewtonSystem for System<'_> {
         }
     }
 
-    /// The loaded solve's work bound: [`limits::MAX_LOAD_WORK`] steps in all.
-    fn exhausted(&self) -> bool {
-        self.work >= self.budget
+    /// The loaded solve's work bounds: [`limits::MAX_LOAD_WORK`] Runge–Kutta steps in all,
+    /// [`limits::MAX_LOAD_STAGE_WORK`] in one stage of the continuation (or one solve before
+    /// it).
+    fn budget(&self) -> Budget {
+        if self.work >= limits::MAX_LOAD_WORK {
+            Budget::Spent
+        } else if self.work - self.stage_start >= limits::MAX_LOAD_STAGE_WORK {
+            Budget::StageSpent
+        } else {
+            Budget::Left
+        }
+    }
+
+    fn begin_stage(&mut self) {
+        self.stage_start = self.work;
     }
 
     fn residual(&self) -> &[f64] {

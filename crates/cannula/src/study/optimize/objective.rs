@@ -3,7 +3,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::analysis::ftl::metric::ftl_error_within;
-use crate::analysis::ftl::run::run_deployment;
+use crate::analysis::ftl::run::run_deployment_unprobed;
 use crate::mechanics::{Model, SolverOptions};
 use crate::model::Robot;
 
@@ -20,7 +20,7 @@ pub const INFEASIBLE: f64 = 1.0e3;
 pub const SEARCH_TOLERANCE: f64 = 1.0e-4;
 
 /// E of the deployment of x at `steps` × `samples`, by the code of `cannula ftl`
-/// ([`run_deployment`], then [`ftl_error_within`] to the relative [`SEARCH_TOLERANCE`]);
+/// ([`run_deployment_unprobed`], then [`ftl_error_within`] to the relative [`SEARCH_TOLERANCE`]);
 /// counts evaluations and infeasible trials.
 pub(crate) struct Objective<'a> {
     pub robot: &'a Robot,
@@ -60,7 +60,7 @@ impl<'a> Objective<'a> {
     pub fn value(&self, x: &[f64]) -> Option<f64> {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let d = self.param.deployment(x, self.steps, self.samples);
-        let e = match run_deployment(self.robot, &d, self.model, self.options) {
+        let e = match run_deployment_unprobed(self.robot, &d, self.model, self.options) {
             Ok(run) if run.snaps.is_empty() => Some(
                 ftl_error_within(&run.solutions, &run.times, self.samples, SEARCH_TOLERANCE).value,
             ),
