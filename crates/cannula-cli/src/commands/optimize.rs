@@ -231,12 +231,18 @@ fn baseline_lines(out: &mut String, r: &Optimized) {
             _ => String::new(),
         };
         let _ = writeln!(out, "  baseline {name}: E = {}{ratio}", optional_length(b));
-        if let (Some(_), Some(why)) = (b, excluded) {
-            let _ = writeln!(
-                out,
-                "    EXCLUDED: it {why} (docs/optimize.md): a deployment that snaps is no \
-                 candidate, so the result may be worse than this E"
-            );
+        match (b, excluded) {
+            (Some(_), Some(why)) => {
+                let _ = writeln!(
+                    out,
+                    "    EXCLUDED: it {why}: a deployment that snaps is no candidate, so the \
+                     result may be worse than this E (docs/optimize.md)"
+                );
+            }
+            (None, Some(why)) => {
+                let _ = writeln!(out, "    ({why}: no candidate)");
+            }
+            _ => {}
         }
     }
 }

@@ -83,7 +83,11 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
     check_finite(&label, &solution, &backbone, &frames, sensitivity.as_ref())?;
     // The torsion model has a stability test; a model without one says nothing here.
     if let Some(stability) = solution.stability().filter(|st| !st.stable) {
-        eprintln!("{}", unstable_warning(&label, &file.model, stability));
+        let warning = unstable_warning(&label, &file.model, stability);
+        match file.model.is_torsion() {
+            true => eprintln!("{warning} {}", search_note(solution.stats().restarts)),
+            false => eprintln!("{warning}"),
+        }
     }
 
     let text = if args.json {
@@ -330,6 +334,21 @@ fn unstable_warning(label: &str, model: &Model, st: &cannula::Stability) -> Stri
              returned is {}: a saddle of the elastic energy that a real robot cannot hold (it \
              snaps to another shape). See `cannula branches` and `cannula stability`.",
             stability_text(st)
+        ),
+    }
+}
+
+/// What the torsion model's solve tried before it returned an unstable equilibrium
+/// (docs/stability.md, "The search for a stable equilibrium").
+fn search_note(restarts: usize) -> String {
+    match restarts {
+        0 => "Tried: Newton from the default start only (no search over the tip angles: \
+              `prefer_stable` is off, the solve was warm-started, or the scan found no start)."
+            .to_owned(),
+        n => format!(
+            "Tried: Newton from the default start, then from {n} starts at the minima of the \
+             residual on a scan of the relative tip angles (a second scan, four times as fine, \
+             where the first found no stable equilibrium)."
         ),
     }
 }

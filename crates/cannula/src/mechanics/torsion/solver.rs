@@ -228,10 +228,15 @@ fn scan_points(unknowns: usize) -> usize {
 /// Most Newton starts taken from the scan.
 const MAX_STARTS: usize = 48;
 
-/// Scans the torus of relative tip angles around `center` (one coarse integration per grid
-/// point), takes the local minima of |r|² as starts, and runs Newton from each in parallel.
-/// Returns the converged solutions (in start order), the starts tried, and the Newton
-/// iterations and integrations spent.
+/// Most grid points of the finer scan [`search`] makes when the first finds no stable
+/// equilibrium.
+const MAX_FINE_SCAN: usize = 20_000;
+
+/// The search for a stable equilibrium: [`search_on`] the grid of [`scan_points`], then,
+/// where that finds no stable equilibrium, on a grid four times as fine in each dimension
+/// (at most [`MAX_FINE_SCAN`] points): the equilibria of a long or much-twisted robot can lie
+/// closer together in the tip angles than the first grid's spacing. Returns what both found
+/// (in order), the starts tried, and the Newton iterations and integrations spent.
 fn search(
     newton: &Newton,
     p: &Arc<Problem>,
@@ -242,6 +247,36 @@ fn search(
         return (Vec::new(), 0, 0, 0);
     }
     let m = scan_points(c);
+    let first = search_on(newton, p, center, m);
+    let mut fine = 4 * m;
+    while fine > m && fine.pow(c as u32) > MAX_FINE_SCAN {
+        fine -= 1;
+    }
+    if fine <= m || first.0.iter().any(|s| s.stability().stable) {
+        return first;
+    }
+    let (mut found, tries, iterations, integrations) = first;
+    let second = search_on(newton, p, center, fine);
+    found.extend(second.0);
+    (
+        found,
+        tries + second.1,
+        iterations + second.2,
+        integrations + second.3,
+    )
+}
+
+/// Scans the torus of relative tip angles around `center` on a grid of `m` points per unknown
+/// (one coarse integration per grid point), takes the local minima of |r|² as starts, and
+/// runs Newton from each in parallel. Returns the converged solutions (in start order), the
+/// starts tried, and the Newton iterations and integrations spent.
+fn search_on(
+    newton: &Newton,
+    p: &Arc<Problem>,
+    center: &[f64],
+    m: usize,
+) -> (Vec<Solution>, usize, usize, usize) {
+    let c = p.unknowns();
     let total = m.pow(c as u32);
     let point = |idx: usize| -> Vec<f64> {
         let mut k = idx;

@@ -205,9 +205,15 @@ fn feasible(
     }
 }
 
-/// `snaps at t = …`: why a deployment that snaps is infeasible, at its snaps' times.
+/// `snaps at t = …`: why a deployment that snaps is infeasible, at its snaps' located
+/// times (the middle of the interval each was located in; 4 decimals).
 fn snaps_reason(r: &FtlReport) -> String {
-    let times: Vec<String> = r.run.snaps.iter().map(|s| format!("{:.4}", s.t)).collect();
+    let times: Vec<String> = r
+        .run
+        .snaps
+        .iter()
+        .map(|s| format!("{:.4}", 0.5 * (s.between[0] + s.between[1])))
+        .collect();
     format!("snaps at t = {}", times.join(", "))
 }
 
