@@ -67,4 +67,12 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// Friction between tubes (`[friction]`) is invalid.
+    #[error("{key}: {problem}")]
+    Friction {
+        /// The offending key, e.g. `friction.torque_per_length`.
+        key: String,
+        /// What is wrong.
+        problem: String,
+    },
 }

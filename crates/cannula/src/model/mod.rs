@@ -5,6 +5,7 @@
 mod configuration;
 mod deployment;
 mod error;
+mod friction;
 pub mod limits;
 mod loads;
 mod robot;
@@ -13,6 +14,7 @@ mod tube;
 pub use configuration::{Configuration, Rotation};
 pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
+pub use friction::{Friction, FrictionInitial};
 pub use loads::{Loads, PointForce};
 pub use robot::{bifurcation_parameter, Robot};
 pub use tube::{shear_modulus, Tube, TubeField};
