@@ -7,6 +7,7 @@
 //! the solver or the analyses. Today's model is [`torsion`]: no external load, eq. 7–9.
 
 mod error;
+pub mod friction;
 pub mod loaded;
 mod stability;
 mod stats;

@@ -1,0 +1,23 @@
+//! The frictional torsion model (docs/friction.md): eq. 7–9 with Coulomb friction between
+//! adjacent tubes — a friction torque per length bounded by τ along their common length and a
+//! point friction torque bounded by μ_c times the jump of the bending moment where it jumps —
+//! solved quasi-statically: each step is the minimiser of elastic energy plus the step's
+//! friction work, on a spectral-element grid, by a proximal Newton method whose subproblems a
+//! primal–dual active-set method solves exactly.
+//!
+//! Without friction (τ = μ_c = 0) every solve is the torsion model's, bit for bit.
+
+mod active_set;
+mod banded;
+mod contacts;
+mod energy;
+mod gll;
+mod grid;
+mod kinematics;
+mod solution;
+mod solver;
+mod step;
+
+pub use active_set::Slip;
+pub use solution::{ContactState, FrictionSolution, FrictionState, GridShape};
+pub use solver::{FrictionOptions, FrictionSolver};

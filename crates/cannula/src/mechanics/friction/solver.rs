@@ -1,0 +1,443 @@
+//! The frictional solver: cold solves from the `initial` state and quasi-static steps from a
+//! previous equilibrium (docs/friction.md, sections 1 and 4).
+
+use std::sync::Arc;
+
+use super::active_set::Slip;
+use super::contacts::{self, Contact, DEFAULT_RADIUS};
+use super::gll::Gll;
+use super::grid::{BaseCondition, Grid};
+use super::kinematics::Kinematics;
+use super::solution::{FrictionSolution, GridShape, History};
+use super::step::{slip_of, Law, StepReport, StepWork, MIN_ZETA};
+use crate::mechanics::torsion::problem::Problem;
+use crate::mechanics::torsion::{Solution, Solver, SolverOptions};
+use crate::mechanics::{SolveError, Stats};
+use crate::model::{Configuration, Friction, FrictionInitial, Robot};
+
+/// Options of the frictional solver. Every field has a documented default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrictionOptions {
+    /// A step's Newton iteration stops when its largest change of angle is at most this (rad).
+    /// Default 1e-11.
+    pub tolerance: f64,
+    /// Proximal Newton iterations allowed per step (and per round of the point bounds).
+    /// Default 60.
+    pub max_iterations: usize,
+    /// Rounds of the fixed point on the point bounds μ_c·C(ψ) allowed. Default 50.
+    pub max_bound_rounds: usize,
+    /// Longest element (m). Default 0.004 m.
+    pub max_element_length: f64,
+    /// Elements are also short enough that the frame turns and the tube angles oscillate by
+    /// at most about this much over one (rad), the torsion model's rule for its steps.
+    /// Default 0.3 rad.
+    pub max_element_angle: f64,
+    /// Polynomial degree of the elements (GLL nodes per element: degree + 1), 1 to 8.
+    /// Default 4.
+    pub degree: usize,
+    /// Options of the torsion model's solver: the frictionless model (without friction, and
+    /// for the `"frictionless"` initial state).
+    pub frictionless: SolverOptions,
+    /// Solve on the grid even without friction (τ = μ_c = 0), instead of handing the solve to
+    /// the torsion model: for checking the discretisation against it. Default false.
+    pub grid_without_friction: bool,
+}
+
+impl Default for FrictionOptions {
+    fn default() -> Self {
+        FrictionOptions {
+            tolerance: 1e-11,
+            max_iterations: 60,
+            max_bound_rounds: 50,
+            max_element_length: 0.004,
+            max_element_angle: 0.3,
+            degree: 4,
+            frictionless: SolverOptions::default(),
+            grid_without_friction: false,
+        }
+    }
+}
+
+impl FrictionOptions {
+    /// Rejects options that cannot work.
+    pub fn validate(&self) -> Result<(), SolveError> {
+        let bad = |option, problem: String| Err(SolveError::Options { option, problem });
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return bad("tolerance", format!("must be a positive number, got {}", self.tolerance));
+        }
+        if self.max_iterations == 0 || self.max_bound_rounds == 0 {
+            return bad("max_iterations", "must be at least 1".into());
+        }
+        for (option, v) in [
+            ("max_element_length", self.max_element_length),
+            ("max_element_angle", self.max_element_angle),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return bad(option, format!("must be a positive number, got {v}"));
+            }
+        }
+        if !(1..=8).contains(&self.degree) {
+            return bad("degree", format!("must be 1 to 8, got {}", self.degree));
+        }
+        self.frictionless.validate()
+    }
+}
+
+/// The frictional model's solver; keeps its scratch space between solves.
+#[derive(Debug, Clone)]
+pub struct FrictionSolver {
+    friction: Friction,
+    options: FrictionOptions,
+    torsion: Solver,
+    gll: Arc<Gll>,
+    work: StepWork,
+}
+
+/// A step's start: the previous state, and each tube's change of extension since.
+struct Start<'a> {
+    history: &'a dyn History,
+    /// Per robot tube, e_i(now) − e_i(then).
+    delta_e: Vec<f64>,
+    /// The previous grid state, for the contact sets.
+    warm: Option<&'a GridShape>,
+}
+
+/// The untwisted angles of a grid's tubes, ψ_j(s) = ψ_j(0) + ∫₀ˢ u*_jz: the `"assembled"`
+/// state (and the angle of a tube that was not there before).
+struct Untwisted<'a>(&'a Grid);
+
+impl History for Untwisted<'_> {
+    fn angle(&self, tube: usize, s: f64) -> Option<f64> {
+        let g = self.0;
+        let p = &g.problem;
+        let j = p.active.iter().position(|&i| i == tube)?;
+        let start = match g.base[j] {
+            BaseCondition::Fixed(v) => v,
+            BaseCondition::Spring { rest, .. } => rest,
+        };
+        let mut angle = start;
+        for (si, seg) in p.segments.iter().enumerate() {
+            if seg.s0 >= s || j >= seg.np {
+                break;
+            }
+            angle += g.uz(si, j) * (s.min(seg.s1) - seg.s0);
+        }
+        if s < 0.0 {
+            angle += s * p.segments.first().map_or(0.0, |_| g.uz(0, j));
+        }
+        Some(angle)
+    }
+}
+
+impl FrictionSolver {
+    /// A solver for `friction` (validated) with these options (checked).
+    pub fn new(friction: Friction, options: FrictionOptions) -> Result<Self, SolveError> {
+        friction.validate()?;
+        options.validate()?;
+        Ok(FrictionSolver {
+            friction,
+            torsion: Solver::new(options.frictionless.clone())?,
+            gll: Arc::new(Gll::new(options.degree)),
+            options,
+            work: StepWork::default(),
+        })
+    }
+
+    /// The friction it solves with.
+    pub fn friction(&self) -> &Friction {
+        &self.friction
+    }
+
+    /// The options.
+    pub fn options(&self) -> &FrictionOptions {
+        &self.options
+    }
+
+    fn frictionless(&self) -> bool {
+        self.friction.is_zero() && !self.options.grid_without_friction
+    }
+
+    /// The state from `friction.initial` at `config`: the frictionless equilibrium with every
+    /// pair stuck and no friction torque, or the equilibrium one step reaches from the
+    /// untwisted assembly. Without friction, the torsion model's solution.
+    pub fn solve(&mut self, robot: &Robot, config: &Configuration) -> Result<FrictionSolution, SolveError> {
+        config.validate(robot, "")?;
+        if self.frictionless() {
+            return Ok(FrictionSolution::Frictionless(self.torsion.solve(robot, config)?));
+        }
+        let zero = vec![0.0; robot.len()];
+        match self.friction.initial {
+            FrictionInitial::Frictionless => {
+                let start = self.torsion.solve(robot, config)?;
+                let shape = self.advance(robot, config, None, Some(&start))?;
+                Ok(FrictionSolution::Grid(shape))
+            }
+            FrictionInitial::Assembled => {
+                let p = self.problem(robot, config)?;
+                let grid = Grid::new(p, Arc::clone(&self.gll), Grid::is_actuator(&config.rotation));
+                let untwisted = Untwisted(&grid);
+                let start = Start { history: &untwisted, delta_e: zero, warm: None };
+                Ok(FrictionSolution::Grid(self.advance(robot, config, Some(start), None)?))
+            }
+        }
+    }
+
+    /// The equilibrium reached quasi-statically at `config` from `previous`, the equilibrium at
+    /// `previous_config`: the minimiser of elastic energy plus the step's friction work, the
+    /// history read at the material points (docs/friction.md). Without friction, the torsion
+    /// model's warm-started solve.
+    pub fn solve_step(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        previous: &FrictionSolution,
+        previous_config: &Configuration,
+    ) -> Result<FrictionSolution, SolveError> {
+        config.validate(robot, "")?;
+        previous_config.validate(robot, "previous ")?;
+        if self.frictionless() {
+            return Ok(FrictionSolution::Frictionless(match previous {
+                FrictionSolution::Frictionless(prev) => self.torsion.solve_warm(robot, config, prev)?,
+                FrictionSolution::Grid(_) => self.torsion.solve(robot, config)?,
+            }));
+        }
+        let delta_e = config
+            .extension
+            .iter()
+            .zip(&previous_config.extension)
+            .map(|(a, b)| a.max(0.0) - b.max(0.0))
+            .collect();
+        let start = Start { history: previous, delta_e, warm: previous.grid() };
+        Ok(FrictionSolution::Grid(self.advance(robot, config, Some(start), None)?))
+    }
+
+    fn problem(&self, robot: &Robot, config: &Configuration) -> Result<Arc<Problem>, SolveError> {
+        let o = &self.options;
+        Ok(Arc::new(Problem::new(robot, config, o.max_element_length, o.max_element_angle)?))
+    }
+
+    /// One step on the grid of `config`: from `start` (history and contact sets), or, for the
+    /// frictionless initial state, from the torsion solution `frictionless` with no friction.
+    fn advance(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        start: Option<Start>,
+        frictionless: Option<&Solution>,
+    ) -> Result<GridShape, SolveError> {
+        let p = self.problem(robot, config)?;
+        let grid = Arc::new(Grid::new(Arc::clone(&p), Arc::clone(&self.gll), Grid::is_actuator(&config.rotation)));
+        let radius: Vec<f64> = p
+            .active
+            .iter()
+            .map(|&i| robot.tubes()[i].inner_diameter.map_or(DEFAULT_RADIUS, |d| 0.5 * d))
+            .collect();
+        let contacts = Arc::new(contacts::build(&grid, &radius));
+        let untwisted = Untwisted(&grid);
+        let (psi, phi_bar, zeta) = match (&start, frictionless) {
+            (_, Some(sol)) => (initial_angles(&grid, sol, &[], &untwisted), vec![0.0; contacts.len()], vec![0.0; contacts.len()]),
+            (Some(st), None) => {
+                let then = initial_angles(&grid, st.history, &st.delta_e, &untwisted);
+                let zeta = contacts
+                    .iter()
+                    .map(|c| {
+                        let (a, b) = (p.active[c.a], p.active[c.b]);
+                        (st.delta_e[b] - st.delta_e[a]).abs() / c.radius
+                    })
+                    .collect();
+                (then.clone(), contacts.iter().map(|c| then[c.db] - then[c.da]).collect(), zeta)
+            }
+            (None, None) => unreachable!("a step starts from a history or a frictionless solution"),
+        };
+        let mut law = Law { bound: vec![0.0; contacts.len()], zeta, phi_bar };
+        let distributed = distributed_of(&self.friction, &contacts);
+        let mut state = match start.as_ref().and_then(|s| s.warm) {
+            Some(prev) => warm_sets(&grid, &contacts, prev),
+            None => vec![Slip::Stick; contacts.len()],
+        };
+        let mut psi = psi;
+        let mut force = vec![0.0; contacts.len()];
+        let none = vec![0.0; contacts.len()];
+        let first = if frictionless.is_some() { &none } else { &distributed };
+        let (report, rounds) = self.relax(&grid, &contacts, first, &mut law, &mut psi, &mut state, &mut force, frictionless.is_some());
+        if frictionless.is_some() {
+            // The frictionless state: every pair stuck where it is, no torque, nothing dissipated.
+            law.phi_bar = contacts.iter().map(|c| psi[c.db] - psi[c.da]).collect();
+            law.zeta = vec![0.0; contacts.len()];
+            law.bound = bounds(self.friction.moment_jump_coefficient, &grid, &contacts, &distributed, &psi);
+            force.iter_mut().for_each(|f| *f = 0.0);
+            state.iter_mut().for_each(|s| *s = Slip::Stick);
+        }
+        if !report.converged {
+            return Err(SolveError::NotConverged {
+                iterations: report.iterations,
+                residual: report.residual,
+                lambda: robot.bifurcation_parameter(p.length),
+            });
+        }
+        Ok(self.finish(robot, config, grid, contacts, law, state, force, distributed, psi, report, rounds, start.is_some()))
+    }
+
+    /// Minimises the step, repeating it while the point bounds μ_c·C(ψ) change.
+    #[allow(clippy::too_many_arguments)]
+    fn relax(
+        &mut self,
+        grid: &Grid,
+        contacts: &[Contact],
+        distributed: &[f64],
+        law: &mut Law,
+        psi: &mut [f64],
+        state: &mut [Slip],
+        force: &mut [f64],
+        no_friction: bool,
+    ) -> (StepReport, usize) {
+        let mu = if no_friction { 0.0 } else { self.friction.moment_jump_coefficient };
+        let bounds = |psi: &[f64]| bounds(mu, grid, contacts, distributed, psi);
+        let (tolerance, max_iterations, max_rounds) = (self.options.tolerance, self.options.max_iterations, self.options.max_bound_rounds);
+        let mut total = StepReport::default();
+        law.bound = bounds(psi);
+        for round in 1..=max_rounds {
+            let r = self.work.minimise(grid, contacts, law, psi, state, force, tolerance, max_iterations);
+            total.iterations += r.iterations;
+            total.active_iterations += r.active_iterations;
+            total.residual = r.residual;
+            total.converged = r.converged;
+            if !r.converged || mu == 0.0 {
+                return (total, round);
+            }
+            let next = bounds(psi);
+            let scale = next.iter().fold(0.0f64, |a, v| a.max(*v));
+            let change = next.iter().zip(&law.bound).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+            law.bound = next;
+            if change <= 1e-12 * scale {
+                return (total, round);
+            }
+        }
+        total.converged = false;
+        (total, max_rounds)
+    }
+
+
+
+    /// The shape: every contact's torque, the dissipation, the base torques, the backbone.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        grid: Arc<Grid>,
+        contacts: Arc<Vec<Contact>>,
+        law: Law,
+        state: Vec<Slip>,
+        mut force: Vec<f64>,
+        distributed: Vec<f64>,
+        psi: Vec<f64>,
+        report: StepReport,
+        rounds: usize,
+        warm: bool,
+    ) -> GridShape {
+        let mut dissipation = 0.0;
+        for (c, ct) in contacts.iter().enumerate() {
+            let x = slip_of(ct, &psi, law.phi_bar[c]);
+            let (b, z) = (law.bound[c], law.zeta[c]);
+            dissipation += b * law.work(c, x);
+            // Torques the active-set method did not solve for: smooth ones from their law,
+            // between held angles the slip's (0 when they do not slip).
+            if z > MIN_ZETA {
+                force[c] = b * x / x.hypot(z);
+            } else if self.work_role_off(&grid, ct, b) {
+                force[c] = if x == 0.0 { 0.0 } else { b * x.signum() };
+            }
+        }
+        let base = self.work.base_torques(&grid, &contacts, &psi, &force);
+        let p = &grid.problem;
+        let mut base_torque = vec![None; p.n_tubes];
+        let mut offsets = vec![None; p.n_tubes];
+        for (j, &tube) in p.active.iter().enumerate() {
+            base_torque[tube] = Some(base[j]);
+            offsets[tube] = Some(robot.tubes()[tube].length - config.extension[tube]);
+        }
+        let kinematics = Kinematics::new(&grid, &psi);
+        let stats = Stats {
+            iterations: report.iterations,
+            integrations: report.active_iterations,
+            steps: kinematics.steps,
+            residual: report.residual,
+            continuation_stages: rounds.saturating_sub(1),
+            warm_started: warm,
+            jacobian_determinant: None,
+            restarts: 0,
+            load_steps: 0,
+        };
+        GridShape { grid, psi, contacts, law, state, force, distributed, dissipation, base_torque, offsets, kinematics, stats }
+    }
+
+    fn work_role_off(&self, grid: &Grid, c: &Contact, bound: f64) -> bool {
+        bound == 0.0 || (grid.fixed_value(c.da).is_some() && grid.fixed_value(c.db).is_some())
+    }
+}
+
+/// Every contact's bound: its distributed part plus μ·C(ψ) at a point.
+fn bounds(mu: f64, grid: &Grid, contacts: &[Contact], distributed: &[f64], psi: &[f64]) -> Vec<f64> {
+    contacts
+        .iter()
+        .zip(distributed)
+        .map(|(c, d)| d + if mu > 0.0 && c.point.is_some() { mu * contacts::couple(grid, c, psi) } else { 0.0 })
+        .collect()
+}
+
+/// τ × the length each contact stands for.
+fn distributed_of(friction: &Friction, contacts: &[Contact]) -> Vec<f64> {
+    contacts.iter().map(|c| friction.torque_per_length * c.weight).collect()
+}
+
+/// Every unknown's start: the angle of `history` at the material point now at its node
+/// (s − Δe of its tube), the untwisted angle where the history has none, the held value at
+/// s = 0 where the input holds it.
+fn initial_angles(grid: &Grid, history: &dyn History, delta_e: &[f64], untwisted: &Untwisted) -> Vec<f64> {
+    let p = &grid.problem;
+    let mut psi = vec![0.0; grid.n_dof];
+    for (k, &s) in grid.node_s.iter().enumerate() {
+        for j in 0..grid.node_np[k] {
+            let tube = p.active[j];
+            let back = s - delta_e.get(tube).copied().unwrap_or(0.0);
+            let i = grid.dof(k, j);
+            psi[i] = history
+                .angle(tube, back)
+                .or_else(|| untwisted.angle(tube, s))
+                .unwrap_or(0.0);
+        }
+    }
+    for (i, v) in psi.iter_mut().enumerate().take(grid.node_np.first().copied().unwrap_or(0)) {
+        if let Some(x) = grid.fixed_value(i) {
+            *v = x;
+        }
+    }
+    psi
+}
+
+/// The previous step's contact sets as this step's start: per pair, the state of the nearest
+/// node (the same node when the grid is the same).
+fn warm_sets(grid: &Grid, contacts: &[Contact], prev: &GridShape) -> Vec<Slip> {
+    let same = prev.grid.node_s == grid.node_s && prev.contacts.len() == contacts.len();
+    if same {
+        return prev.state.clone();
+    }
+    let (pa, na) = (&prev.grid.problem.active, &grid.problem.active);
+    contacts
+        .iter()
+        .map(|c| {
+            let s = grid.node_s[c.node];
+            prev.contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, q)| pa[q.a] == na[c.a] && pa[q.b] == na[c.b])
+                .min_by(|(_, x), (_, y)| {
+                    let dx = (prev.grid.node_s[x.node] - s).abs();
+                    let dy = (prev.grid.node_s[y.node] - s).abs();
+                    dx.total_cmp(&dy)
+                })
+                .map_or(Slip::Stick, |(i, _)| prev.state[i])
+        })
+        .collect()
+}
