@@ -10,6 +10,7 @@
 //! ```
 
 use super::banded::Band;
+use crate::geometry::trig::sin_cos;
 use super::grid::{BaseCondition, Grid};
 
 /// Scratch for the bending terms at one node: a_j per tube.
@@ -25,7 +26,7 @@ fn bending_vectors(grid: &Grid, seg: usize, np: usize, psi_at: impl Fn(usize) ->
     let mut s = [0.0, 0.0];
     for j in 0..np {
         let k = grid.kxy(seg, j);
-        let (sn, cs) = psi_at(j).sin_cos();
+        let (sn, cs) = sin_cos(psi_at(j));
         a[j] = [cs * k[0] - sn * k[1], sn * k[0] + cs * k[1]];
         s[0] += a[j][0];
         s[1] += a[j][1];

@@ -117,12 +117,10 @@ impl Gll {
             return;
         }
         // ℓ_r′(t) = ℓ_r(t) Σ_{k≠r} 1/(t − t_k).
-        let mut l = vec![0.0; m];
-        self.basis(t, &mut l);
-        let inv: Vec<f64> = self.nodes.iter().map(|&n| 1.0 / (t - n)).collect();
-        let sum: f64 = inv.iter().sum();
-        for r in 0..m {
-            out[r] = l[r] * (sum - inv[r]);
+        self.basis(t, out);
+        let sum: f64 = self.nodes.iter().map(|&n| 1.0 / (t - n)).sum();
+        for (r, v) in out.iter_mut().enumerate() {
+            *v *= sum - 1.0 / (t - self.nodes[r]);
         }
     }
 }

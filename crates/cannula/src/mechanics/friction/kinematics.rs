@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::grid::Grid;
 use crate::geometry::hermite::{septic_coefficients, septic_eval};
+use crate::geometry::trig::sin_cos;
 use crate::numerics::tableau::{A, B as WEIGHTS, C, STAGES};
 
 /// Steps turn the frame by at most about this much (rad), as the torsion model's.
@@ -41,21 +42,66 @@ pub(crate) struct Kinematics {
     pub steps: usize,
 }
 
-/// u = S/EI (Bishop frame) and u′ at s on element `e`; `scratch` holds p + 1 values.
-fn curvature(grid: &Grid, psi: &[f64], e: usize, s: f64, scratch: &mut [f64]) -> ([f64; 2], [f64; 2]) {
+/// An explicit Runge–Kutta method: the 8th-order DOP853 for elements of degree 3 and more,
+/// the classical 4th-order method for linear and quadratic elements (whose angles are only
+/// second- or third-order accurate, so a 4th-order backbone adds nothing measurable).
+struct Method {
+    a: &'static [[f64; STAGES]],
+    b: &'static [f64],
+    c: &'static [f64],
+}
+
+const RK4_A: [[f64; STAGES]; 4] = {
+    let mut a = [[0.0; STAGES]; 4];
+    a[1][0] = 0.5;
+    a[2][1] = 0.5;
+    a[3][2] = 1.0;
+    a
+};
+const RK4: Method = Method {
+    a: &RK4_A,
+    b: &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+    c: &[0.0, 0.5, 0.5, 1.0],
+};
+const DOP853: Method = Method { a: &A, b: &WEIGHTS, c: &C };
+
+fn method(grid: &Grid) -> &'static Method {
+    if grid.per_element() <= 3 {
+        &RK4
+    } else {
+        &DOP853
+    }
+}
+
+/// u = S/EI (Bishop frame) at s on element `e`, and u′ when `rate` is given scratch for
+/// the basis derivatives; `basis` holds p + 1 values.
+fn curvature(grid: &Grid, psi: &[f64], e: usize, s: f64, basis: &mut [f64], rate: Option<&mut [f64]>) -> ([f64; 2], [f64; 2]) {
     let el = &grid.elements[e];
     let seg = &grid.problem.segments[el.seg];
+    let m = grid.per_element();
+    let t = ((s - el.s0) / el.h).clamp(0.0, 1.0);
+    grid.gll.basis(t, basis);
+    let mut dbasis = rate;
+    if let Some(db) = dbasis.as_deref_mut() {
+        grid.gll.basis_derivative(t, db);
+    }
     let (mut sx, mut sy, mut dsx, mut dsy) = (0.0, 0.0, 0.0, 0.0);
     for j in 0..seg.np {
         let k = grid.kxy(el.seg, j);
-        let v = grid.interpolate(psi, e, j, s, scratch);
-        let dv = grid.derivative(psi, e, j, s, scratch);
-        let (sn, cs) = v.sin_cos();
+        let (mut v, mut dv) = (0.0, 0.0);
+        for q in 0..m {
+            let x = psi[grid.dof(el.first + q, j)];
+            v += basis[q] * x;
+            if let Some(db) = dbasis.as_deref() {
+                dv += db[q] * x;
+            }
+        }
+        let (sn, cs) = sin_cos(v);
         let a = [cs * k[0] - sn * k[1], sn * k[0] + cs * k[1]];
         sx += a[0];
         sy += a[1];
-        dsx -= a[1] * dv;
-        dsy += a[0] * dv;
+        dsx -= a[1] * dv / el.h;
+        dsy += a[0] * dv / el.h;
     }
     ([sx / seg.ei, sy / seg.ei], [dsx / seg.ei, dsy / seg.ei])
 }
@@ -74,26 +120,28 @@ fn rhs(u: [f64; 2], y: &[f64; 12]) -> [f64; 12] {
 }
 
 /// One Runge–Kutta step of length h from (s, y) on element `e`.
-fn step(grid: &Grid, psi: &[f64], e: usize, s: f64, h: f64, y: &[f64; 12], scratch: &mut [f64]) -> [f64; 12] {
+fn step(grid: &Grid, psi: &[f64], e: usize, s: f64, h: f64, y: &[f64; 12], basis: &mut [f64]) -> [f64; 12] {
+    let rk = method(grid);
+    let stages = rk.b.len();
     let mut k = [[0.0; 12]; STAGES];
-    for i in 0..STAGES {
+    for i in 0..stages {
         let mut yi = *y;
         for (j, kj) in k.iter().enumerate().take(i) {
-            let a = A[i][j];
+            let a = rk.a[i][j];
             if a != 0.0 {
                 for l in 0..12 {
                     yi[l] += h * a * kj[l];
                 }
             }
         }
-        let (u, _) = curvature(grid, psi, e, s + C[i] * h, scratch);
+        let (u, _) = curvature(grid, psi, e, s + rk.c[i] * h, basis, None);
         k[i] = rhs(u, &yi);
     }
     let mut out = *y;
-    for (i, ki) in k.iter().enumerate() {
-        if WEIGHTS[i] != 0.0 {
+    for (i, ki) in k.iter().enumerate().take(stages) {
+        if rk.b[i] != 0.0 {
             for l in 0..12 {
-                out[l] += h * WEIGHTS[i] * ki[l];
+                out[l] += h * rk.b[i] * ki[l];
             }
         }
     }
@@ -102,7 +150,8 @@ fn step(grid: &Grid, psi: &[f64], e: usize, s: f64, h: f64, y: &[f64; 12], scrat
 
 /// p, p′, p″, p‴ at s on element e from the state y there.
 fn derivatives(grid: &Grid, psi: &[f64], e: usize, s: f64, y: &[f64; 12], scratch: &mut [f64]) -> [Vector3<f64>; 4] {
-    let (u, du) = curvature(grid, psi, e, s, scratch);
+    let mut db = vec![0.0; scratch.len()];
+    let (u, du) = curvature(grid, psi, e, s, scratch, Some(&mut db));
     let b = Matrix3::from_row_slice(&y[..9]);
     [
         Vector3::new(y[9], y[10], y[11]),

@@ -385,9 +385,23 @@ pub(crate) trait History {
     /// ψ of tube `tube` (robot index) at arc length s, extrapolated along the straight part
     /// behind the base for s < 0; `None` if the tube was not there.
     fn angle(&self, tube: usize, s: f64) -> Option<f64>;
+
+    /// The nodal angles, when the state was solved on the same nodes with the same tubes (a
+    /// step that only turns tubes): read without interpolating.
+    fn nodal(&self, _grid: &Grid) -> Option<&[f64]> {
+        None
+    }
 }
 
 impl History for FrictionSolution {
+    fn nodal(&self, grid: &Grid) -> Option<&[f64]> {
+        let g = self.grid()?;
+        let same = g.grid.node_s == grid.node_s
+            && g.grid.node_np == grid.node_np
+            && g.grid.problem.active == grid.problem.active;
+        same.then_some(&g.psi[..])
+    }
+
     fn angle(&self, tube: usize, s: f64) -> Option<f64> {
         let g = match self {
             FrictionSolution::Frictionless(sol) => return sol.angle(tube, s),

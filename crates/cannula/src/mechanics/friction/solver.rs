@@ -49,9 +49,9 @@ impl Default for FrictionOptions {
             tolerance: 1e-11,
             max_iterations: 60,
             max_bound_rounds: 50,
-            max_element_length: 0.004,
+            max_element_length: 0.0005,
             max_element_angle: 0.3,
-            degree: 4,
+            degree: 1,
             frictionless: SolverOptions::default(),
             grid_without_friction: false,
         }
@@ -235,9 +235,12 @@ impl FrictionSolver {
         let contacts = Arc::new(contacts::build(&grid, &radius));
         let untwisted = Untwisted(&grid);
         let (psi, phi_bar, zeta) = match (&start, frictionless) {
-            (_, Some(sol)) => (initial_angles(&grid, sol, &[], &untwisted), vec![0.0; contacts.len()], vec![0.0; contacts.len()]),
+            (_, Some(sol)) => {
+                let psi = hold(&grid, history_angles(&grid, sol, &[], &untwisted));
+                (psi, vec![0.0; contacts.len()], vec![0.0; contacts.len()])
+            }
             (Some(st), None) => {
-                let then = initial_angles(&grid, st.history, &st.delta_e, &untwisted);
+                let then = history_angles(&grid, st.history, &st.delta_e, &untwisted);
                 let zeta = contacts
                     .iter()
                     .map(|c| {
@@ -245,7 +248,8 @@ impl FrictionSolver {
                         (st.delta_e[b] - st.delta_e[a]).abs() / c.radius
                     })
                     .collect();
-                (then.clone(), contacts.iter().map(|c| then[c.db] - then[c.da]).collect(), zeta)
+                let phi_bar = contacts.iter().map(|c| then[c.db] - then[c.da]).collect();
+                (hold(&grid, then), phi_bar, zeta)
             }
             (None, None) => unreachable!("a step starts from a history or a frictionless solution"),
         };
@@ -391,23 +395,31 @@ fn distributed_of(friction: &Friction, contacts: &[Contact]) -> Vec<f64> {
     contacts.iter().map(|c| friction.torque_per_length * c.weight).collect()
 }
 
-/// Every unknown's start: the angle of `history` at the material point now at its node
-/// (s − Δe of its tube), the untwisted angle where the history has none, the held value at
-/// s = 0 where the input holds it.
-fn initial_angles(grid: &Grid, history: &dyn History, delta_e: &[f64], untwisted: &Untwisted) -> Vec<f64> {
+/// The angle of `history` at the material point now at every unknown's node (s − Δe of its
+/// tube), the untwisted angle where the history has none.
+fn history_angles(grid: &Grid, history: &dyn History, delta_e: &[f64], untwisted: &Untwisted) -> Vec<f64> {
+    if delta_e.iter().all(|&d| d == 0.0) {
+        if let Some(psi) = history.nodal(grid) {
+            return psi.to_vec();
+        }
+    }
     let p = &grid.problem;
     let mut psi = vec![0.0; grid.n_dof];
     for (k, &s) in grid.node_s.iter().enumerate() {
         for j in 0..grid.node_np[k] {
             let tube = p.active[j];
             let back = s - delta_e.get(tube).copied().unwrap_or(0.0);
-            let i = grid.dof(k, j);
-            psi[i] = history
+            psi[grid.dof(k, j)] = history
                 .angle(tube, back)
                 .or_else(|| untwisted.angle(tube, s))
                 .unwrap_or(0.0);
         }
     }
+    psi
+}
+
+/// `psi` with the held angles at s = 0 set to their values: a step's start.
+fn hold(grid: &Grid, mut psi: Vec<f64>) -> Vec<f64> {
     for (i, v) in psi.iter_mut().enumerate().take(grid.node_np.first().copied().unwrap_or(0)) {
         if let Some(x) = grid.fixed_value(i) {
             *v = x;
