@@ -37,7 +37,7 @@ impl Slip {
         }
     }
 
-    fn of(x: f64) -> Slip {
+    pub(crate) fn of(x: f64) -> Slip {
         if x > 0.0 {
             Slip::Forward
         } else {
@@ -55,6 +55,8 @@ pub(crate) enum Role {
     Smooth,
     /// The non-smooth term b|Δφ|, solved for here.
     Sharp,
+    /// Friction saturated one way (the band): the constant torque σb, part of G.
+    Saturated,
 }
 
 /// Scratch space of the active-set method.

@@ -34,6 +34,13 @@ fn bending_vectors(grid: &Grid, seg: usize, np: usize, psi_at: impl Fn(usize) ->
     s
 }
 
+/// ψ_j′ at the element's GLL node `mq`: Σ_r D[mq][r] ψ_r / h.
+#[inline]
+fn strain_at(grid: &Grid, psi: &[f64], el: &super::grid::Element, j: usize, mq: usize) -> f64 {
+    let m = grid.per_element();
+    (0..m).map(|r| grid.gll.diff[mq * m + r] * psi[grid.dof(el.first + r, j)]).sum::<f64>() / el.h
+}
+
 /// The constant Σ_j ½|E_jI_j u*_j,xy|²/E_jI_j of V on segment `seg`.
 fn bending_constant(grid: &Grid, seg: usize, np: usize) -> f64 {
     (0..np)
@@ -54,15 +61,13 @@ pub(crate) fn elastic_energy(grid: &Grid, psi: &[f64], scratch: &mut Scratch) ->
         let seg = &p.segments[el.seg];
         let np = seg.np;
         for j in 0..np {
+            // ½ G_jJ_j Σ_m w_m h (ψ′(s_m) − u*_z)², exact for the polynomial; the strain is
+            // formed first, so nothing cancels (the angles are large, their differences small).
             let (kt, uz) = (p.tors[j], grid.uz(el.seg, j));
-            let v = |q: usize| psi[grid.dof(el.first + q, j)];
-            let mut quad = 0.0;
-            for q in 0..m {
-                for r in 0..m {
-                    quad += grid.stiffness[q * m + r] * v(q) * v(r);
-                }
+            for mq in 0..m {
+                let strain = strain_at(grid, psi, el, j, mq) - uz;
+                total += 0.5 * kt * grid.gll.weights[mq] * el.h * strain * strain;
             }
-            total += 0.5 * kt * (quad / el.h - 2.0 * uz * (v(m - 1) - v(0)) + uz * uz * el.h);
         }
         let c = bending_constant(grid, el.seg, np);
         for q in 0..m {
@@ -97,19 +102,19 @@ pub(crate) fn add_derivatives(grid: &Grid, psi: &[f64], grad: &mut [f64], hess: 
                 scratch.local[q] = grid.dof(el.first + q, j);
             }
             let local = &scratch.local;
-            for q in 0..m {
-                let mut row = 0.0;
-                for r in 0..m {
-                    let kqr = kt * grid.stiffness[q * m + r] / el.h;
-                    row += kqr * psi[local[r]];
-                    if r <= q {
-                        hess.add(local[q], local[r], kqr);
-                    }
+            // ∂/∂ψ_q = G_jJ_j Σ_m w_m (ψ′(s_m) − u*_z) D_mq; the Hessian G_jJ_j K_ref / h.
+            for mq in 0..m {
+                let strain = strain_at(grid, psi, el, j, mq) - uz;
+                let f = kt * grid.gll.weights[mq] * strain;
+                for q in 0..m {
+                    grad[local[q]] += f * grid.gll.diff[mq * m + q];
                 }
-                grad[local[q]] += row;
             }
-            grad[local[0]] += kt * uz;
-            grad[local[m - 1]] -= kt * uz;
+            for q in 0..m {
+                for r in 0..=q {
+                    hess.add(local[q], local[r], kt * grid.stiffness[q * m + r] / el.h);
+                }
+            }
         }
         for q in 0..m {
             let k = el.first + q;

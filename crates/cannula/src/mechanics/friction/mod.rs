@@ -8,16 +8,23 @@
 //! Without friction (τ = μ_c = 0) every solve is the torsion model's, bit for bit.
 
 mod active_set;
+mod band;
 mod banded;
 mod contacts;
 mod energy;
 mod gll;
 mod grid;
+mod hysteresis;
 mod kinematics;
 mod solution;
 mod solver;
 mod step;
 
 pub use active_set::Slip;
+pub use band::{friction_band, relative_tip_angle, FrictionBand};
+pub use hysteresis::{
+    hysteresis, rotation_inputs, run_rotation, HysteresisError, HysteresisLoop, HysteresisPoint,
+    HysteresisSpec, DEAD_BAND_THRESHOLD,
+};
 pub use solution::{ContactState, FrictionSolution, FrictionState, GridShape};
 pub use solver::{FrictionOptions, FrictionSolver};

@@ -88,13 +88,13 @@ impl FrictionOptions {
 pub struct FrictionSolver {
     friction: Friction,
     options: FrictionOptions,
-    torsion: Solver,
+    pub(super) torsion: Solver,
     gll: Arc<Gll>,
     work: StepWork,
 }
 
 /// A step's start: the previous state, and each tube's change of extension since.
-struct Start<'a> {
+pub(super) struct Start<'a> {
     history: &'a dyn History,
     /// Per robot tube, e_i(now) − e_i(then).
     delta_e: Vec<f64>,
@@ -153,7 +153,7 @@ impl FrictionSolver {
         &self.options
     }
 
-    fn frictionless(&self) -> bool {
+    pub(super) fn frictionless(&self) -> bool {
         self.friction.is_zero() && !self.options.grid_without_friction
     }
 
@@ -169,15 +169,14 @@ impl FrictionSolver {
         match self.friction.initial {
             FrictionInitial::Frictionless => {
                 let start = self.torsion.solve(robot, config)?;
-                let shape = self.advance(robot, config, None, Some(&start))?;
-                Ok(FrictionSolution::Grid(shape))
+                Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Frictionless(&start))?))
             }
             FrictionInitial::Assembled => {
                 let p = self.problem(robot, config)?;
                 let grid = Grid::new(p, Arc::clone(&self.gll), Grid::is_actuator(&config.rotation));
                 let untwisted = Untwisted(&grid);
                 let start = Start { history: &untwisted, delta_e: zero, warm: None };
-                Ok(FrictionSolution::Grid(self.advance(robot, config, Some(start), None)?))
+                Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Step(start))?))
             }
         }
     }
@@ -208,7 +207,7 @@ impl FrictionSolver {
             .map(|(a, b)| a.max(0.0) - b.max(0.0))
             .collect();
         let start = Start { history: previous, delta_e, warm: previous.grid() };
-        Ok(FrictionSolution::Grid(self.advance(robot, config, Some(start), None)?))
+        Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Step(start))?))
     }
 
     fn problem(&self, robot: &Robot, config: &Configuration) -> Result<Arc<Problem>, SolveError> {
@@ -216,15 +215,8 @@ impl FrictionSolver {
         Ok(Arc::new(Problem::new(robot, config, o.max_element_length, o.max_element_angle)?))
     }
 
-    /// One step on the grid of `config`: from `start` (history and contact sets), or, for the
-    /// frictionless initial state, from the torsion solution `frictionless` with no friction.
-    fn advance(
-        &mut self,
-        robot: &Robot,
-        config: &Configuration,
-        start: Option<Start>,
-        frictionless: Option<&Solution>,
-    ) -> Result<GridShape, SolveError> {
+    /// The grid, contacts and start of one solve on the grid of `config`.
+    fn case(&self, robot: &Robot, config: &Configuration, begin: &Begin) -> Result<Case, SolveError> {
         let p = self.problem(robot, config)?;
         let grid = Arc::new(Grid::new(Arc::clone(&p), Arc::clone(&self.gll), Grid::is_actuator(&config.rotation)));
         let radius: Vec<f64> = p
@@ -233,53 +225,58 @@ impl FrictionSolver {
             .map(|&i| robot.tubes()[i].inner_diameter.map_or(DEFAULT_RADIUS, |d| 0.5 * d))
             .collect();
         let contacts = Arc::new(contacts::build(&grid, &radius));
+        let nc = contacts.len();
         let untwisted = Untwisted(&grid);
-        let (psi, phi_bar, zeta) = match (&start, frictionless) {
-            (_, Some(sol)) => {
-                let psi = hold(&grid, history_angles(&grid, sol, &[], &untwisted));
-                (psi, vec![0.0; contacts.len()], vec![0.0; contacts.len()])
+        let mut law = Law { bound: vec![0.0; nc], zeta: vec![0.0; nc], phi_bar: vec![0.0; nc], saturate: None };
+        let mut state = vec![Slip::Stick; nc];
+        let psi = match begin {
+            Begin::Frictionless(sol) => hold(&grid, history_angles(&grid, *sol, &[], &untwisted)),
+            Begin::Saturated(sigma, sol) => {
+                law.saturate = Some(*sigma);
+                state.iter_mut().for_each(|s| *s = Slip::of(*sigma));
+                hold(&grid, history_angles(&grid, *sol, &[], &untwisted))
             }
-            (Some(st), None) => {
+            Begin::Step(st) => {
                 let then = history_angles(&grid, st.history, &st.delta_e, &untwisted);
-                let zeta = contacts
-                    .iter()
-                    .map(|c| {
-                        let (a, b) = (p.active[c.a], p.active[c.b]);
-                        (st.delta_e[b] - st.delta_e[a]).abs() / c.radius
-                    })
-                    .collect();
-                let phi_bar = contacts.iter().map(|c| then[c.db] - then[c.da]).collect();
-                (hold(&grid, then), phi_bar, zeta)
+                for (c, ct) in contacts.iter().enumerate() {
+                    let (a, b) = (p.active[ct.a], p.active[ct.b]);
+                    law.zeta[c] = (st.delta_e[b] - st.delta_e[a]).abs() / ct.radius;
+                    law.phi_bar[c] = then[ct.db] - then[ct.da];
+                }
+                if let Some(prev) = st.warm {
+                    state = warm_sets(&grid, &contacts, prev);
+                }
+                hold(&grid, then)
             }
-            (None, None) => unreachable!("a step starts from a history or a frictionless solution"),
         };
-        let mut law = Law { bound: vec![0.0; contacts.len()], zeta, phi_bar };
         let distributed = distributed_of(&self.friction, &contacts);
-        let mut state = match start.as_ref().and_then(|s| s.warm) {
-            Some(prev) => warm_sets(&grid, &contacts, prev),
-            None => vec![Slip::Stick; contacts.len()],
-        };
-        let mut psi = psi;
-        let mut force = vec![0.0; contacts.len()];
-        let none = vec![0.0; contacts.len()];
-        let first = if frictionless.is_some() { &none } else { &distributed };
-        let (report, rounds) = self.relax(&grid, &contacts, first, &mut law, &mut psi, &mut state, &mut force, frictionless.is_some());
-        if frictionless.is_some() {
-            // The frictionless state: every pair stuck where it is, no torque, nothing dissipated.
-            law.phi_bar = contacts.iter().map(|c| psi[c.db] - psi[c.da]).collect();
-            law.zeta = vec![0.0; contacts.len()];
-            law.bound = bounds(self.friction.moment_jump_coefficient, &grid, &contacts, &distributed, &psi);
-            force.iter_mut().for_each(|f| *f = 0.0);
-            state.iter_mut().for_each(|s| *s = Slip::Stick);
-        }
+        Ok(Case { force: vec![0.0; nc], grid, contacts, law, distributed, psi, state })
+    }
+
+    /// One solve on the grid of `config`: a step from a history, the frictionless state
+    /// (from the torsion solution, with no friction, then every pair stuck), or a side of the
+    /// band (friction saturated one way).
+    pub(super) fn advance(&mut self, robot: &Robot, config: &Configuration, begin: Begin) -> Result<GridShape, SolveError> {
+        let mut case = self.case(robot, config, &begin)?;
+        let frictionless = matches!(begin, Begin::Frictionless(_));
+        let none = vec![0.0; case.contacts.len()];
+        let first = if frictionless { none } else { case.distributed.clone() };
+        let Case { grid, contacts, law, psi, state, force, distributed } = &mut case;
+        let (report, rounds) = self.relax(grid, contacts, &first, law, psi, state, force, frictionless);
         if !report.converged {
             return Err(SolveError::NotConverged {
                 iterations: report.iterations,
                 residual: report.residual,
-                lambda: robot.bifurcation_parameter(p.length),
+                lambda: robot.bifurcation_parameter(grid.problem.length),
             });
         }
-        Ok(self.finish(robot, config, grid, contacts, law, state, force, distributed, psi, report, rounds, start.is_some()))
+        if frictionless {
+            // The frictionless state: every pair stuck where it is, no torque, nothing dissipated.
+            law.phi_bar = contacts.iter().map(|c| psi[c.db] - psi[c.da]).collect();
+            law.bound = bounds(self.friction.moment_jump_coefficient, grid, contacts, distributed, psi);
+        }
+        let warm = matches!(begin, Begin::Step(_));
+        Ok(self.finish(robot, config, case, report, rounds, warm))
     }
 
     /// Minimises the step, repeating it while the point bounds μ_c·C(ψ) change.
@@ -321,36 +318,25 @@ impl FrictionSolver {
         (total, max_rounds)
     }
 
-
-
-    /// The shape: every contact's torque, the dissipation, the base torques, the backbone.
-    #[allow(clippy::too_many_arguments)]
-    fn finish(
-        &mut self,
-        robot: &Robot,
-        config: &Configuration,
-        grid: Arc<Grid>,
-        contacts: Arc<Vec<Contact>>,
-        law: Law,
-        state: Vec<Slip>,
-        mut force: Vec<f64>,
-        distributed: Vec<f64>,
-        psi: Vec<f64>,
-        report: StepReport,
-        rounds: usize,
-        warm: bool,
-    ) -> GridShape {
+    /// Every contact's torque where the active-set method did not solve for it, the
+    /// dissipation, the base torques, the backbone: the shape.
+    fn finish(&mut self, robot: &Robot, config: &Configuration, case: Case, report: StepReport, rounds: usize, warm: bool) -> GridShape {
+        let Case { grid, contacts, law, mut state, mut force, distributed, psi } = case;
         let mut dissipation = 0.0;
         for (c, ct) in contacts.iter().enumerate() {
             let x = slip_of(ct, &psi, law.phi_bar[c]);
             let (b, z) = (law.bound[c], law.zeta[c]);
+            if let Some(sigma) = law.saturate {
+                force[c] = sigma * b;
+                continue;
+            }
             dissipation += b * law.work(c, x);
-            // Torques the active-set method did not solve for: smooth ones from their law,
-            // between held angles the slip's (0 when they do not slip).
             if z > MIN_ZETA {
                 force[c] = b * x / x.hypot(z);
-            } else if self.work_role_off(&grid, ct, b) {
+                state[c] = if x == 0.0 { Slip::Stick } else { Slip::of(x) };
+            } else if b == 0.0 || (grid.fixed_value(ct.da).is_some() && grid.fixed_value(ct.db).is_some()) {
                 force[c] = if x == 0.0 { 0.0 } else { b * x.signum() };
+                state[c] = if x == 0.0 { Slip::Stick } else { Slip::of(x) };
             }
         }
         let base = self.work.base_torques(&grid, &contacts, &psi, &force);
@@ -375,10 +361,30 @@ impl FrictionSolver {
         };
         GridShape { grid, psi, contacts, law, state, force, distributed, dissipation, base_torque, offsets, kinematics, stats }
     }
+}
 
-    fn work_role_off(&self, grid: &Grid, c: &Contact, bound: f64) -> bool {
-        bound == 0.0 || (grid.fixed_value(c.da).is_some() && grid.fixed_value(c.db).is_some())
-    }
+/// How a solve on the grid begins.
+pub(super) enum Begin<'a> {
+    /// The frictionless state from the torsion model's solution.
+    Frictionless(&'a Solution),
+    /// A quasi-static step.
+    Step(Start<'a>),
+    /// Friction saturated one way (σ = ±1), from the torsion model's solution.
+    Saturated(f64, &'a Solution),
+}
+
+/// Everything one solve on the grid works on.
+struct Case {
+    grid: Arc<Grid>,
+    contacts: Arc<Vec<Contact>>,
+    law: Law,
+    distributed: Vec<f64>,
+    psi: Vec<f64>,
+    state: Vec<Slip>,
+    force: Vec<f64>,
+}
+
+impl FrictionSolver {
 }
 
 /// Every contact's bound: its distributed part plus μ·C(ψ) at a point.

@@ -13,6 +13,10 @@ use super::grid::{BaseCondition, Grid};
 /// curvature b/ζ would otherwise make the Newton systems ill-conditioned for nothing.
 pub(crate) const MIN_ZETA: f64 = 1e-9;
 
+/// A Newton step below STALL·√tolerance that is more than half the one before has reached the
+/// rounding floor (a quadratically converging step would be far smaller): the iteration stops.
+const STALL: f64 = 0.1;
+
 /// The friction law of one step, per contact.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Law {
@@ -22,6 +26,8 @@ pub(crate) struct Law {
     pub zeta: Vec<f64>,
     /// φ̄_c: the relative angle at the step's start of the material points now at the node.
     pub phi_bar: Vec<f64>,
+    /// For the band: friction saturated one way, f = σ b at every contact (σ = ±1), no history.
+    pub saturate: Option<f64>,
 }
 
 impl Law {
@@ -79,6 +85,8 @@ impl StepWork {
         self.role.extend(contacts.iter().enumerate().map(|(c, ct)| {
             if law.bound[c] == 0.0 || (self.held[ct.da] && self.held[ct.db]) {
                 Role::Off
+            } else if law.saturate.is_some() {
+                Role::Saturated
             } else if law.zeta[c] > MIN_ZETA {
                 Role::Smooth
             } else {
@@ -92,8 +100,12 @@ impl StepWork {
     fn merit(&mut self, grid: &Grid, contacts: &[Contact], law: &Law, psi: &[f64]) -> f64 {
         let mut total = elastic_energy(grid, psi, &mut self.energy);
         for (c, ct) in contacts.iter().enumerate() {
-            if self.role[c] != Role::Off {
-                total += law.bound[c] * law.work(c, slip_of(ct, psi, law.phi_bar[c]));
+            let x = slip_of(ct, psi, law.phi_bar[c]);
+            match self.role[c] {
+                Role::Off => {}
+                // The potential of a constant torque: Π = E + Σ σ b φ.
+                Role::Saturated => total += law.saturate.unwrap_or(0.0) * law.bound[c] * x,
+                _ => total += law.bound[c] * law.work(c, x),
             }
         }
         total
@@ -111,7 +123,11 @@ impl StepWork {
         for (c, ct) in contacts.iter().enumerate() {
             let x = slip_of(ct, psi, law.phi_bar[c]);
             self.slip.push(x);
-            if self.role[c] == Role::Smooth {
+            if self.role[c] == Role::Saturated {
+                let f = law.saturate.unwrap_or(0.0) * law.bound[c];
+                self.grad[ct.db] += f;
+                self.grad[ct.da] -= f;
+            } else if self.role[c] == Role::Smooth {
                 let (b, z) = (law.bound[c], law.zeta[c]);
                 let r = x.hypot(z);
                 let (f, k) = (b * x / r, b * z * z / (r * r * r));
@@ -165,6 +181,7 @@ impl StepWork {
     ) -> StepReport {
         self.prepare(grid, contacts, law);
         let mut report = StepReport::default();
+        let mut last = f64::INFINITY;
         for it in 1..=max_iterations {
             report.iterations = it;
             self.linearise(grid, contacts, law, psi);
@@ -175,7 +192,11 @@ impl StepWork {
             if !dmax.is_finite() {
                 break;
             }
-            if dmax <= tolerance {
+            // Converged: below the tolerance, or (on fine grids, whose Newton steps rounding
+            // keeps above it) a settled step that no longer contracts near it.
+            let stalled = out.settled && dmax <= STALL * tolerance.sqrt() && dmax > 0.5 * last;
+            last = dmax;
+            if dmax <= tolerance || stalled {
                 psi.iter_mut().zip(&self.d).for_each(|(p, d)| *p += d);
                 report.converged = true;
                 break;

@@ -1,0 +1,60 @@
+//! The band of reachable shapes (docs/friction.md, section 5; Ha, Fagogenis & Dupont 2019): the
+//! two equilibria with friction saturated one way along every common length and at every point.
+
+use super::solution::FrictionSolution;
+use super::solver::{Begin, FrictionOptions, FrictionSolver};
+use crate::mechanics::SolveError;
+use crate::model::{Configuration, Friction, Robot};
+
+/// The two sides of the band: `low` has the smaller ψ_N − ψ_1 at the tip.
+#[derive(Debug, Clone)]
+pub struct FrictionBand {
+    /// The side with the smaller ψ_N − ψ_1 at the tip.
+    pub low: FrictionSolution,
+    /// The side with the larger ψ_N − ψ_1 at the tip.
+    pub high: FrictionSolution,
+}
+
+/// ψ_N(e_N) − ψ_1(e_1): the angle of the outermost present tube at its end less the innermost
+/// present tube's at its end (0 with fewer than two tubes present) — the output of the band's
+/// order and of the hysteresis loop.
+pub fn relative_tip_angle(tip_angles: &[Option<f64>]) -> f64 {
+    let present: Vec<f64> = tip_angles.iter().filter_map(|a| *a).collect();
+    match (present.first(), present.last()) {
+        (Some(first), Some(last)) if present.len() > 1 => last - first,
+        _ => 0.0,
+    }
+}
+
+impl FrictionSolver {
+    /// The band at `config`: the equilibria with f = +b and f = −b at every contact (the
+    /// torque the outer tube of each pair exerts on the inner one), each found by Newton's
+    /// method from the frictionless equilibrium; they need no history. Without friction both
+    /// sides are the frictionless solution.
+    pub fn band(&mut self, robot: &Robot, config: &Configuration) -> Result<FrictionBand, SolveError> {
+        config.validate(robot, "")?;
+        let start = self.torsion.solve(robot, config)?;
+        if self.frictionless() {
+            let side = FrictionSolution::Frictionless(start);
+            return Ok(FrictionBand { low: side.clone(), high: side });
+        }
+        let plus = FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(1.0, &start))?);
+        let minus = FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(-1.0, &start))?);
+        let (yp, ym) = (relative_tip_angle(&plus.tip_angles()), relative_tip_angle(&minus.tip_angles()));
+        Ok(if yp <= ym {
+            FrictionBand { low: plus, high: minus }
+        } else {
+            FrictionBand { low: minus, high: plus }
+        })
+    }
+}
+
+/// The band of `robot` at `config` under `friction` (a convenience over [`FrictionSolver`]).
+pub fn friction_band(
+    robot: &Robot,
+    config: &Configuration,
+    friction: &Friction,
+    options: &FrictionOptions,
+) -> Result<FrictionBand, SolveError> {
+    FrictionSolver::new(*friction, options.clone())?.band(robot, config)
+}
