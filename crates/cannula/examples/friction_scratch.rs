@@ -1,11 +1,26 @@
-use cannula::mechanics::friction::{hysteresis, FrictionOptions, FrictionSolver, HysteresisSpec};
+use cannula::mechanics::friction::{FrictionOptions, FrictionSolver};
 use cannula::model::Friction;
 use cannula::test_problems::{paper_configuration, paper_pair};
 
 fn main() {
     let robot = paper_pair(12.0);
-    let mut fs = FrictionSolver::new(Friction::new(0.4), FrictionOptions::default()).unwrap();
-    let spec = HysteresisSpec { tube: 1, amplitude: 0.08, cycles: 1, step: 0.002 };
-    let r = hysteresis(&mut fs, &robot, &paper_configuration(0.1, std::f64::consts::PI), &spec);
-    println!("{:?}", r.map(|l| l.width));
+    let base = paper_configuration(0.1, 160f64.to_radians());
+    let mut fs = FrictionSolver::new(Friction::new(2.0), FrictionOptions::default()).unwrap();
+    let mode = std::env::args().nth(1).unwrap_or_default();
+    let t = std::time::Instant::now();
+    if mode == "band" {
+        for _ in 0..200 { let b = fs.band(&robot, &base).unwrap(); if t.elapsed().as_secs() > 100 { println!("{:?}", b.low.stats()); } }
+        let b = fs.band(&robot, &base).unwrap();
+        println!("{:?}\n{:?}", b.low.stats(), b.high.stats());
+    } else {
+        let a = 160f64.to_radians();
+        let cfg = |r: f64| cannula::Configuration::with_base_rotation(vec![0.1, 0.1], vec![0.0, r]);
+        let mut c = cfg(a);
+        let mut s = fs.solve(&robot, &c).unwrap();
+        for k in 1..=20 { let n = cfg(a + 0.01 * k as f64); s = fs.solve_step(&robot, &n, &s, &c).unwrap(); c = n; }
+        let down = cfg(a + 0.19);
+        for _ in 0..100 { let x = fs.solve_step(&robot, &down, &s, &c).unwrap(); if t.elapsed().as_secs() > 100 { println!("{:?}", x.stats()); } }
+        println!("{:?}", fs.solve_step(&robot, &down, &s, &c).unwrap().stats());
+    }
+    println!("{:?}", t.elapsed());
 }

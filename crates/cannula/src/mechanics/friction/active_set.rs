@@ -75,7 +75,26 @@ pub(crate) struct ActiveSet {
     reduced: Band,
     /// Contacts of each node: `node_contacts[k]..node_contacts[k + 1]`.
     pub node_contacts: Vec<usize>,
+    /// Per contact, the contact of the same pair at the next node and at the previous one
+    /// (`usize::MAX` where there is none).
+    next_pair: Vec<usize>,
+    prev_pair: Vec<usize>,
+    known: Vec<bool>,
 }
+
+/// Active-set iterations in which a stuck contact that starts to slip takes the run of stuck
+/// contacts of its pair beyond it along (see [`update`]).
+const RELEASE_RUNS: usize = 3;
+
+/// Only a contact whose torque exceeds its bound this many times over (a front's first stuck
+/// node, which carries the whole step's relative turn) takes its run along.
+const RUN_EXCESS: f64 = 2.0;
+
+/// A stuck contact slips when its torque exceeds its bound by more than this fraction. Where a
+/// stuck region sits exactly at its bound (the far side of a reversal holds the torque of the
+/// slip before it), the recovered torques carry rounding of a few parts in 10¹²; this keeps it
+/// from flickering between stick and slip.
+const STICK_SLACK: f64 = 1e-9;
 
 /// The data of one subproblem.
 pub(crate) struct Subproblem<'a> {
@@ -112,6 +131,21 @@ impl ActiveSet {
             }
             self.node_contacts.push(c);
         }
+        self.next_pair.clear();
+        self.next_pair.resize(contacts.len(), usize::MAX);
+        self.prev_pair.clear();
+        self.prev_pair.resize(contacts.len(), usize::MAX);
+        for (c, ct) in contacts.iter().enumerate() {
+            let k = ct.node + 1;
+            if k >= grid.node_s.len() {
+                continue;
+            }
+            let range = self.node_contacts[k]..self.node_contacts[k + 1];
+            if let Some(n) = range.into_iter().find(|&n| contacts[n].a == ct.a && contacts[n].b == ct.b) {
+                self.next_pair[c] = n;
+                self.prev_pair[n] = c;
+            }
+        }
     }
 
     /// Solves the subproblem from the sets in `state`, leaving the settled sets there, the
@@ -128,7 +162,8 @@ impl ActiveSet {
                 return Outcome { iterations: it, settled: false, indefinite: true };
             }
             self.recover(sp, state, d, force);
-            if !update(sp, state, force, d, &self.imposed) {
+            let runs = (it <= RELEASE_RUNS).then_some((&self.next_pair[..], &self.prev_pair[..]));
+            if !update(sp, state, force, d, &self.imposed, runs) {
                 return Outcome { iterations: it, settled: true, indefinite: false };
             }
         }
@@ -193,7 +228,9 @@ impl ActiveSet {
                 continue;
             }
             // Offsets from each root along the imposed contacts (a few passes: trees are small).
-            let mut known: Vec<bool> = (0..np).map(|j| find(&mut parent, j) == j).collect();
+            let mut known = std::mem::take(&mut self.known);
+            known.clear();
+            known.extend((0..np).map(|j| find(&mut parent, j) == j));
             let mut changed = true;
             while changed {
                 changed = false;
@@ -214,6 +251,7 @@ impl ActiveSet {
                     }
                 }
             }
+            self.known = known;
             for j in 0..np {
                 let r = find(&mut parent, j);
                 if r == j && !held(j) {
@@ -346,8 +384,22 @@ impl ActiveSet {
 /// Updates the sets from the step and torques; `true` if any changed. A stuck contact whose
 /// torque exceeds its bound slips that way; a slipping one whose slip would reverse sticks; a
 /// stuck contact not imposed (closing a cycle) slips if its constraint fails.
-fn update(sp: &Subproblem, state: &mut [Slip], force: &[f64], d: &[f64], imposed: &[bool]) -> bool {
+///
+/// With `runs` (the next and previous contact of each pair), a contact that starts to slip
+/// by far (more than [`RUN_EXCESS`] times its bound) also takes along the stuck contacts of its
+/// pair beyond it, up to the next one that is not stuck. A stuck chain passes a torque on one node at a time, so without this a slip front
+/// would advance by one node per iteration; released too far, the contacts whose slip then
+/// reverses all stick again at once in the next iteration.
+fn update(
+    sp: &Subproblem,
+    state: &mut [Slip],
+    force: &[f64],
+    d: &[f64],
+    imposed: &[bool],
+    runs: Option<(&[usize], &[usize])>,
+) -> bool {
     let mut changed = false;
+    let mut released = Vec::new();
     for (c, ct) in sp.contacts.iter().enumerate() {
         if sp.role[c] != Role::Sharp {
             continue;
@@ -355,7 +407,10 @@ fn update(sp: &Subproblem, state: &mut [Slip], force: &[f64], d: &[f64], imposed
         let after = sp.slip[c] + d[ct.db] - d[ct.da];
         let next = match state[c] {
             Slip::Stick if imposed[c] => {
-                if force[c].abs() > sp.bound[c] * (1.0 + 1e-12) {
+                if force[c].abs() > sp.bound[c] * (1.0 + STICK_SLACK) {
+                    if force[c].abs() > RUN_EXCESS * sp.bound[c] {
+                        released.push(c);
+                    }
                     Slip::of(force[c])
                 } else {
                     Slip::Stick
@@ -379,6 +434,17 @@ fn update(sp: &Subproblem, state: &mut [Slip], force: &[f64], d: &[f64], imposed
         if next != state[c] {
             state[c] = next;
             changed = true;
+        }
+    }
+    if let Some((next, prev)) = runs {
+        for &c in &released {
+            for link in [next, prev] {
+                let mut k = link[c];
+                while k != usize::MAX && sp.role[k] == Role::Sharp && state[k] == Slip::Stick {
+                    state[k] = state[c];
+                    k = link[k];
+                }
+            }
         }
     }
     changed
