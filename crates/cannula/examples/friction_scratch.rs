@@ -18,7 +18,8 @@ fn main() {
         let mut c = cfg(a);
         let mut s = fs.solve(&robot, &c).unwrap();
         for k in 1..=20 { let n = cfg(a + 0.01 * k as f64); s = fs.solve_step(&robot, &n, &s, &c).unwrap(); c = n; }
-        let down = cfg(a + 0.19);
+        let down = cfg(if mode == "up" { a + 0.21 } else { a + 0.19 });
+        let t = std::time::Instant::now();
         for _ in 0..100 { let x = fs.solve_step(&robot, &down, &s, &c).unwrap(); if t.elapsed().as_secs() > 100 { println!("{:?}", x.stats()); } }
         println!("{:?}", fs.solve_step(&robot, &down, &s, &c).unwrap().stats());
     }

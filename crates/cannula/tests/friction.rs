@@ -346,23 +346,26 @@ fn frictional_grid_error_falls_at_second_order() {
 /// When both tubes are inserted together (no relative insertion) and the tip region sticks, the
 /// tip's material point keeps its relative angle: the history is carried in material
 /// coordinates. The straight pair, saturated by a rotation of A: θ(L) = A − τL²/(2g); after
-/// inserting both by Δe, θ at the new tip is still that.
+/// inserting both by Δe, θ at the new tip is still that — exactly when the new nodes are the
+/// old ones moved by Δe (0.5 mm elements, Δe a multiple of them), and to the history's
+/// interpolation error h²θ″/8 = h²τ/(8g) otherwise (a region at its friction bound slips under
+/// any extra load, here that of the interpolation).
 #[test]
 fn history_follows_the_material_points() {
     let (robot, g) = straight_pair();
-    let tau = 10.0;
-    let a = 0.4;
-    let mut fs = solver(Friction::new(tau));
+    let (tau, a, h) = (10.0, 0.4, 0.0005);
+    let options = FrictionOptions { max_element_length: h, ..Default::default() };
+    let mut fs = FrictionSolver::new(Friction::new(tau), options).unwrap();
     let inputs: Vec<f64> = (1..=40).map(|k| a * k as f64 / 40.0).collect();
     let sols = run_rotation(&mut fs, &robot, &pair_config(0.0, 0.0), 1, &inputs).unwrap();
     let saturated = sols.last().unwrap();
     let tip = a - tau * L * L / (2.0 * g);
     assert!((rel(saturated) - tip).abs() < 1e-12);
     let before = pair_config(0.0, a);
-    for de in [0.0005, 0.002] {
+    for (de, within) in [(0.0005, 1e-12), (0.002, 1e-12), (0.0003, h * h * tau / (8.0 * g))] {
         let after = Configuration::with_base_rotation(vec![L + de, L + de], vec![0.0, a]);
         let moved = fs.solve_step(&robot, &after, saturated, &before).unwrap();
-        assert!((rel(&moved) - tip).abs() < 1e-12, "Δe {de}: {} vs {tip}", rel(&moved));
+        assert!((rel(&moved) - tip).abs() <= within, "Δe {de}: {} vs {tip}", rel(&moved));
         // The base held θ(0) = A against the material that came out: it slipped there.
         assert!(moved.dissipation() > 0.0);
     }

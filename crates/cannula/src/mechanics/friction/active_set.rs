@@ -80,7 +80,12 @@ pub(crate) struct ActiveSet {
     next_pair: Vec<usize>,
     prev_pair: Vec<usize>,
     known: Vec<bool>,
+    interior: super::interior::Interior,
 }
+
+/// Active-set iterations after which the sets are re-estimated by the interior-point method
+/// (once per subproblem).
+const INTERIOR_AFTER: usize = 6;
 
 /// Active-set iterations in which a stuck contact that starts to slip takes the run of stuck
 /// contacts of its pair beyond it along (see [`update`]).
@@ -165,6 +170,9 @@ impl ActiveSet {
             let runs = (it <= RELEASE_RUNS).then_some((&self.next_pair[..], &self.prev_pair[..]));
             if !update(sp, state, force, d, &self.imposed, runs) {
                 return Outcome { iterations: it, settled: true, indefinite: false };
+            }
+            if it == INTERIOR_AFTER {
+                self.interior.estimate(sp, state, d);
             }
         }
         Outcome { iterations: max_iterations, settled: false, indefinite: false }

@@ -124,6 +124,25 @@ mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
+    #[test]
+    #[ignore]
+    fn speed() {
+        let (n, w) = (402, 3);
+        let mut b = Band::default();
+        let t = std::time::Instant::now();
+        for _ in 0..10000 {
+            b.reset(n, w);
+            for i in 0..n {
+                b.add(i, i, 4.0);
+                if i > 0 {
+                    b.add(i, i - 1, -1.0);
+                }
+            }
+            assert!(b.cholesky());
+        }
+        eprintln!("cholesky + reset: {:?} per call", t.elapsed() / 10000);
+    }
+
     /// Factorisation and solve against nalgebra's dense Cholesky on a random banded SPD matrix.
     #[test]
     fn solves_like_dense_cholesky() {

@@ -15,6 +15,7 @@ mod energy;
 mod gll;
 mod grid;
 mod hysteresis;
+mod interior;
 mod kinematics;
 mod solution;
 mod solver;

@@ -26,14 +26,15 @@ pub struct FrictionOptions {
     pub max_iterations: usize,
     /// Rounds of the fixed point on the point bounds μ_c·C(ψ) allowed. Default 50.
     pub max_bound_rounds: usize,
-    /// Longest element (m). Default 0.004 m.
+    /// Longest element (m). Default 0.001 m.
     pub max_element_length: f64,
     /// Elements are also short enough that the frame turns and the tube angles oscillate by
     /// at most about this much over one (rad), the torsion model's rule for its steps.
     /// Default 0.3 rad.
     pub max_element_angle: f64,
     /// Polynomial degree of the elements (GLL nodes per element: degree + 1), 1 to 8.
-    /// Default 4.
+    /// Default 1: linear elements, whose stiffness matrix is an M-matrix, so a stuck region
+    /// stays exactly stuck (docs/friction.md, section 3).
     pub degree: usize,
     /// Options of the torsion model's solver: the frictionless model (without friction, and
     /// for the `"frictionless"` initial state).
@@ -49,7 +50,7 @@ impl Default for FrictionOptions {
             tolerance: 1e-11,
             max_iterations: 60,
             max_bound_rounds: 50,
-            max_element_length: 0.0005,
+            max_element_length: 0.001,
             max_element_angle: 0.3,
             degree: 1,
             frictionless: SolverOptions::default(),
