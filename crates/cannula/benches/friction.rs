@@ -26,7 +26,12 @@ const ANGLE: f64 = 160.0 * std::f64::consts::PI / 180.0;
 
 /// Median time per call (µs) of `a` and of `b` in alternate rounds, and the median of the
 /// rounds' ratios b/a.
-fn interleaved(mut a: impl FnMut(), mut b: impl FnMut(), rounds: usize, calls: usize) -> (f64, f64, f64) {
+fn interleaved(
+    mut a: impl FnMut(),
+    mut b: impl FnMut(),
+    rounds: usize,
+    calls: usize,
+) -> (f64, f64, f64) {
     let time = |f: &mut dyn FnMut()| {
         let start = Instant::now();
         for _ in 0..calls {
@@ -111,7 +116,12 @@ fn bench(c: &mut Criterion) {
         20,
     );
     println!("frictionless solve {tf:.1} µs; band {tb:.1} µs: {ratio:.1} frictionless solves (target ≈ 2)");
-    let spec = HysteresisSpec { tube: 1, amplitude: 0.8, cycles: 1, step: 0.01 };
+    let spec = HysteresisSpec {
+        tube: 1,
+        amplitude: 0.8,
+        cycles: 1,
+        step: 0.01,
+    };
     let start = Instant::now();
     let lp = hysteresis(&mut fs, &robot, &base, &spec).unwrap();
     println!(
@@ -121,7 +131,9 @@ fn bench(c: &mut Criterion) {
     );
 
     let mut g = c.benchmark_group("friction");
-    g.bench_function("frictionless solve (torsion model)", |b| b.iter(|| torsion.solve(&robot, &base).unwrap()));
+    g.bench_function("frictionless solve (torsion model)", |b| {
+        b.iter(|| torsion.solve(&robot, &base).unwrap())
+    });
     g.bench_function("frictional step after a reversal", |b| {
         b.iter(|| fs.solve_step(&robot, &down, &top, &top_config).unwrap())
     });

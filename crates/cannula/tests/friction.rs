@@ -16,7 +16,11 @@ const L: f64 = 0.1;
 /// g = G₁J₁G₂J₂/(G₁J₁ + G₂J₂).
 fn straight_pair() -> (Robot, f64) {
     let (k1, k2) = (0.5, 0.8);
-    let robot = Robot::new(vec![Tube::new(0.3, 10.0, 1.0, k1), Tube::new(0.3, 0.0, 2.0, k2)]).unwrap();
+    let robot = Robot::new(vec![
+        Tube::new(0.3, 10.0, 1.0, k1),
+        Tube::new(0.3, 0.0, 2.0, k2),
+    ])
+    .unwrap();
     (robot, k1 * k2 / (k1 + k2))
 }
 
@@ -51,7 +55,10 @@ fn torsion_bits(sol: &cannula::Solution) -> Vec<u64> {
 #[test]
 fn frictionless_is_the_torsion_model_bit_for_bit() {
     let cases = [
-        (paper_pair(12.0), paper_configuration(0.1, 160f64.to_radians())),
+        (
+            paper_pair(12.0),
+            paper_configuration(0.1, 160f64.to_radians()),
+        ),
         nitinol_three(),
         five_tubes(),
     ];
@@ -82,17 +89,31 @@ fn frictionless_is_the_torsion_model_bit_for_bit() {
 #[test]
 fn grid_converges_to_the_frictionless_model_at_second_order() {
     let cases = [
-        (paper_pair(12.0), paper_configuration(0.1, 160f64.to_radians())),
+        (
+            paper_pair(12.0),
+            paper_configuration(0.1, 160f64.to_radians()),
+        ),
         nitinol_three(),
     ];
     for (robot, config) in &cases {
-        let t = Solver::new(SolverOptions::default()).unwrap().solve(robot, config).unwrap();
+        let t = Solver::new(SolverOptions::default())
+            .unwrap()
+            .solve(robot, config)
+            .unwrap();
         let mut errors = Vec::new();
         for h in [0.002, 0.001, 0.0005] {
-            let o = FrictionOptions { grid_without_friction: true, max_element_length: h, ..Default::default() };
-            let f = FrictionSolver::new(Friction::default(), o).unwrap().solve(robot, config).unwrap();
+            let o = FrictionOptions {
+                grid_without_friction: true,
+                max_element_length: h,
+                ..Default::default()
+            };
+            let f = FrictionSolver::new(Friction::default(), o)
+                .unwrap()
+                .solve(robot, config)
+                .unwrap();
             let ep = (f.tip_position() - t.tip_position()).norm();
-            let ea = (relative_tip_angle(&f.tip_angles()) - relative_tip_angle(&t.tip_angles())).abs();
+            let ea =
+                (relative_tip_angle(&f.tip_angles()) - relative_tip_angle(&t.tip_angles())).abs();
             errors.push((ep, ea));
         }
         for w in errors.windows(2) {
@@ -100,7 +121,10 @@ fn grid_converges_to_the_frictionless_model_at_second_order() {
             assert!((1.8..2.3).contains(&op), "position order {op}: {errors:?}");
             // The nodal angles of linear elements can be far more accurate than their order
             // (the pair's relative tip angle is within 1e-13); the order is read above rounding.
-            assert!(w[1].1 < 1e-12 || (1.8..2.3).contains(&oa), "angle order {oa}: {errors:?}");
+            assert!(
+                w[1].1 < 1e-12 || (1.8..2.3).contains(&oa),
+                "angle order {oa}: {errors:?}"
+            );
         }
         // At the default grid (0.5 mm elements) the tip is within a few micrometres.
         assert!(errors[2].0 < 5e-6, "{errors:?}");
@@ -117,7 +141,12 @@ fn straight_pair_is_a_play_operator() {
     let alpha = tau * L * L / (2.0 * g);
     let (a, step) = (0.4, 0.01);
     let mut fs = solver(Friction::new(tau));
-    let spec = HysteresisSpec { tube: 1, amplitude: a, cycles: 1, step };
+    let spec = HysteresisSpec {
+        tube: 1,
+        amplitude: a,
+        cycles: 1,
+        step,
+    };
     let lp = hysteresis(&mut fs, &robot, &pair_config(0.0, 0.0), &spec).unwrap();
     let (_, ends) = rotation_inputs(0.0, &spec);
     let mut saturated = 0;
@@ -134,17 +163,35 @@ fn straight_pair_is_a_play_operator() {
         let travel = (p.rotation - from).abs();
         let wait = if k <= ends[0] { alpha } else { 2.0 * alpha };
         if travel > wait + step {
-            assert!((p.rotation - y - sign * alpha).abs() < 1e-12, "point {k}: r {} y {y}", p.rotation);
+            assert!(
+                (p.rotation - y - sign * alpha).abs() < 1e-12,
+                "point {k}: r {} y {y}",
+                p.rotation
+            );
             saturated += 1;
         }
         assert!(p.dissipation >= 0.0);
     }
     assert!(saturated > 60, "{saturated}");
-    assert!((lp.width - 2.0 * alpha).abs() < 1e-12, "width {} vs {}", lp.width, 2.0 * alpha);
-    assert!((lp.dead_band - 2.0 * alpha).abs() <= step, "dead band {} vs {}", lp.dead_band, 2.0 * alpha);
+    assert!(
+        (lp.width - 2.0 * alpha).abs() < 1e-12,
+        "width {} vs {}",
+        lp.width,
+        2.0 * alpha
+    );
+    assert!(
+        (lp.dead_band - 2.0 * alpha).abs() <= step,
+        "dead band {} vs {}",
+        lp.dead_band,
+        2.0 * alpha
+    );
     let energy = 4.0 * tau * L * (a - 2.0 * alpha / 3.0);
     let e = (lp.dissipated_energy - energy).abs() / energy;
-    assert!(e < 1e-5, "dissipation {} vs {energy}: {e:e}", lp.dissipated_energy);
+    assert!(
+        e < 1e-5,
+        "dissipation {} vs {energy}: {e:e}",
+        lp.dissipated_energy
+    );
 }
 
 /// Point friction at the tip only (τ = 0, μ_c > 0, the straight pair: the bending moments jump
@@ -158,7 +205,12 @@ fn tip_point_friction_is_a_play_operator() {
     let half = torque * L / g;
     let (a, step) = (0.3, 0.01);
     let mut fs = solver(Friction::new(0.0).with_moment_jump_coefficient(mu));
-    let spec = HysteresisSpec { tube: 1, amplitude: a, cycles: 1, step };
+    let spec = HysteresisSpec {
+        tube: 1,
+        amplitude: a,
+        cycles: 1,
+        step,
+    };
     let lp = hysteresis(&mut fs, &robot, &pair_config(0.0, 0.0), &spec).unwrap();
     let (_, ends) = rotation_inputs(0.0, &spec);
     let mut saturated = 0;
@@ -166,16 +218,27 @@ fn tip_point_friction_is_a_play_operator() {
         let y = relative_tip_angle(&p.tip_angles);
         let (from, sign) = if k <= ends[1] { (a, -1.0) } else { (-a, 1.0) };
         if (p.rotation - from).abs() > 2.0 * half + step {
-            assert!((p.rotation - y - sign * half).abs() < 1e-12, "point {k}: r {} y {y}", p.rotation);
+            assert!(
+                (p.rotation - y - sign * half).abs() < 1e-12,
+                "point {k}: r {} y {y}",
+                p.rotation
+            );
             saturated += 1;
         } else if (p.rotation - from).abs() < 2.0 * half - step {
             // Waiting: the tip has not moved since the reversal.
-            let y0 = relative_tip_angle(&lp.points[if k <= ends[1] { ends[0] } else { ends[1] }].tip_angles);
+            let y0 = relative_tip_angle(
+                &lp.points[if k <= ends[1] { ends[0] } else { ends[1] }].tip_angles,
+            );
             assert!((y - y0).abs() < 1e-12, "point {k}: {y} vs {y0}");
         }
     }
     assert!(saturated > 40, "{saturated}");
-    assert!((lp.width - 2.0 * half).abs() < 1e-12, "width {} vs {}", lp.width, 2.0 * half);
+    assert!(
+        (lp.width - 2.0 * half).abs() < 1e-12,
+        "width {} vs {}",
+        lp.width,
+        2.0 * half
+    );
 }
 
 /// A uniform relative twist θ_c of the paper's pair, assembled, stays put exactly when
@@ -197,7 +260,11 @@ fn assembled_uniform_twist_stays_iff_friction_holds_it() {
                 let st = sol.friction_state().unwrap();
                 for c in st.contacts.iter().filter(|c| c.s > 0.0 && c.s < L) {
                     let want = -beta * theta.sin();
-                    assert!((c.torque_per_length - want).abs() < 1e-9 * need, "{} vs {want}", c.torque_per_length);
+                    assert!(
+                        (c.torque_per_length - want).abs() < 1e-9 * need,
+                        "{} vs {want}",
+                        c.torque_per_length
+                    );
                     assert_eq!(c.slip, Slip::Stick);
                 }
             } else {
@@ -213,9 +280,16 @@ fn assembled_uniform_twist_stays_iff_friction_holds_it() {
 fn band_of_a_straight_pair_is_tau_l2_over_g_wide() {
     let (robot, g) = straight_pair();
     for (tau, theta) in [(3.0, 0.4), (10.0, -1.0), (0.5, 2.0)] {
-        let band = solver(Friction::new(tau)).band(&robot, &pair_config(0.0, theta)).unwrap();
+        let band = solver(Friction::new(tau))
+            .band(&robot, &pair_config(0.0, theta))
+            .unwrap();
         let alpha = tau * L * L / (2.0 * g);
-        assert!((rel(&band.low) - (theta - alpha)).abs() < 1e-12, "{} vs {}", rel(&band.low), theta - alpha);
+        assert!(
+            (rel(&band.low) - (theta - alpha)).abs() < 1e-12,
+            "{} vs {}",
+            rel(&band.low),
+            theta - alpha
+        );
         assert!((rel(&band.high) - (theta + alpha)).abs() < 1e-12);
         assert!(((rel(&band.high) - rel(&band.low)) - tau * L * L / g).abs() < 1e-12);
     }
@@ -245,16 +319,28 @@ fn small_friction_loop_width_is_the_linearised_one() {
         let mut errors = Vec::new();
         for (tau, a) in [(0.4, 0.08), (0.2, 0.04)] {
             let mut fs = solver(Friction::new(tau));
-            let spec = HysteresisSpec { tube: 1, amplitude: a, cycles: 1, step: a / 40.0 };
+            let spec = HysteresisSpec {
+                tube: 1,
+                amplitude: a,
+                cycles: 1,
+                step: a / 40.0,
+            };
             let lp = hysteresis(&mut fs, &robot, &paper_configuration(L, theta0), &spec).unwrap();
             let want = 2.0 * tau / g * w0(lambda, about_pi);
             errors.push((lp.width - want).abs() / want);
             // The tip waits after the reversal for about the width (the linear problem's
             // saturated branches are parallel), to within a step.
-            assert!((lp.dead_band - want).abs() <= spec.step, "{} vs {want}", lp.dead_band);
+            assert!(
+                (lp.dead_band - want).abs() <= spec.step,
+                "{} vs {want}",
+                lp.dead_band
+            );
         }
         if about_pi {
-            assert!(errors[1] < 2e-3 && errors[0] / errors[1] > 3.0, "{errors:?}");
+            assert!(
+                errors[1] < 2e-3 && errors[0] / errors[1] > 3.0,
+                "{errors:?}"
+            );
         } else {
             assert!(errors.iter().all(|&e| e < 1e-4), "{errors:?}");
         }
@@ -272,7 +358,12 @@ fn closed_cycle_input_work_equals_dissipation() {
     let mut gaps = Vec::new();
     for step in [0.02, 0.01, 0.005] {
         let mut fs = solver(Friction::new(5.0));
-        let spec = HysteresisSpec { tube: 1, amplitude: 0.3, cycles: 1, step };
+        let spec = HysteresisSpec {
+            tube: 1,
+            amplitude: 0.3,
+            cycles: 1,
+            step,
+        };
         let config = paper_configuration(L, 1.0);
         let lp = hysteresis(&mut fs, &robot, &config, &spec).unwrap();
         let (inputs, ends) = rotation_inputs(1.0, &spec);
@@ -295,19 +386,33 @@ fn closed_cycle_input_work_equals_dissipation() {
 #[test]
 fn reversed_input_mirrors_the_loop() {
     let robot = paper_pair(12.0);
-    let spec = HysteresisSpec { tube: 1, amplitude: 0.3, cycles: 1, step: 0.02 };
+    let spec = HysteresisSpec {
+        tube: 1,
+        amplitude: 0.3,
+        cycles: 1,
+        step: 0.02,
+    };
     let config = Configuration::with_base_rotation(vec![L, L], vec![0.2, 1.3]);
     let mirror = Configuration::with_base_rotation(vec![L, L], vec![-0.2, -1.3]);
     let (inputs, _) = rotation_inputs(1.3, &spec);
     let reversed: Vec<f64> = inputs.iter().map(|r| -r).collect();
     let a = run_rotation(&mut solver(Friction::new(5.0)), &robot, &config, 1, &inputs).unwrap();
-    let b = run_rotation(&mut solver(Friction::new(5.0)), &robot, &mirror, 1, &reversed).unwrap();
+    let b = run_rotation(
+        &mut solver(Friction::new(5.0)),
+        &robot,
+        &mirror,
+        1,
+        &reversed,
+    )
+    .unwrap();
     for (x, y) in a.iter().zip(&b) {
         for (p, q) in x.tip_angles().iter().zip(y.tip_angles()) {
             assert!((p.unwrap() + q.unwrap()).abs() < 1e-12);
         }
         let (p, q) = (x.tip_position(), y.tip_position());
-        assert!((p.x + q.x).abs() < 1e-13 && (p.y - q.y).abs() < 1e-13 && (p.z - q.z).abs() < 1e-13);
+        assert!(
+            (p.x + q.x).abs() < 1e-13 && (p.y - q.y).abs() < 1e-13 && (p.z - q.z).abs() < 1e-13
+        );
         assert!((x.dissipation() - y.dissipation()).abs() <= 1e-12 * x.dissipation().max(1e-300));
     }
 }
@@ -319,14 +424,23 @@ fn reversed_input_mirrors_the_loop() {
 fn frictional_grid_error_falls_at_second_order() {
     let robot = paper_pair(12.0);
     let config = paper_configuration(L, 2.0);
-    let inputs: Vec<f64> = (1..=10).map(|k| 2.0 + 0.02 * k as f64).chain((1..=5).map(|k| 2.2 - 0.02 * k as f64)).collect();
+    let inputs: Vec<f64> = (1..=10)
+        .map(|k| 2.0 + 0.02 * k as f64)
+        .chain((1..=5).map(|k| 2.2 - 0.02 * k as f64))
+        .collect();
     let run = |h: f64| {
-        let o = FrictionOptions { max_element_length: h, ..Default::default() };
+        let o = FrictionOptions {
+            max_element_length: h,
+            ..Default::default()
+        };
         let mut fs = FrictionSolver::new(Friction::new(5.0), o).unwrap();
         let sols = run_rotation(&mut fs, &robot, &config, 1, &inputs).unwrap();
         let last = sols.last().unwrap();
         let st = last.friction_state().unwrap();
-        assert!(st.contacts.iter().any(|c| c.slip == Slip::Stick) && st.contacts.iter().any(|c| c.slip != Slip::Stick));
+        assert!(
+            st.contacts.iter().any(|c| c.slip == Slip::Stick)
+                && st.contacts.iter().any(|c| c.slip != Slip::Stick)
+        );
         (rel(last), last.tip_position())
     };
     let reference = run(0.0000625);
@@ -354,7 +468,10 @@ fn frictional_grid_error_falls_at_second_order() {
 fn history_follows_the_material_points() {
     let (robot, g) = straight_pair();
     let (tau, a, h) = (10.0, 0.4, 0.0005);
-    let options = FrictionOptions { max_element_length: h, ..Default::default() };
+    let options = FrictionOptions {
+        max_element_length: h,
+        ..Default::default()
+    };
     let mut fs = FrictionSolver::new(Friction::new(tau), options).unwrap();
     let inputs: Vec<f64> = (1..=40).map(|k| a * k as f64 / 40.0).collect();
     let sols = run_rotation(&mut fs, &robot, &pair_config(0.0, 0.0), 1, &inputs).unwrap();
@@ -362,10 +479,18 @@ fn history_follows_the_material_points() {
     let tip = a - tau * L * L / (2.0 * g);
     assert!((rel(saturated) - tip).abs() < 1e-12);
     let before = pair_config(0.0, a);
-    for (de, within) in [(0.0005, 1e-12), (0.002, 1e-12), (0.0003, h * h * tau / (8.0 * g))] {
+    for (de, within) in [
+        (0.0005, 1e-12),
+        (0.002, 1e-12),
+        (0.0003, h * h * tau / (8.0 * g)),
+    ] {
         let after = Configuration::with_base_rotation(vec![L + de, L + de], vec![0.0, a]);
         let moved = fs.solve_step(&robot, &after, saturated, &before).unwrap();
-        assert!((rel(&moved) - tip).abs() <= within, "Δe {de}: {} vs {tip}", rel(&moved));
+        assert!(
+            (rel(&moved) - tip).abs() <= within,
+            "Δe {de}: {} vs {tip}",
+            rel(&moved)
+        );
         // The base held θ(0) = A against the material that came out: it slipped there.
         assert!(moved.dissipation() > 0.0);
     }
@@ -378,7 +503,11 @@ fn history_follows_the_material_points() {
 fn relative_insertion_shares_the_bound() {
     let (k1, k2) = (0.5, 0.8);
     let g = k1 * k2 / (k1 + k2);
-    let robot = Robot::new(vec![Tube::new(0.3, 0.0, 1.0, k1), Tube::new(0.3, 0.0, 2.0, k2)]).unwrap();
+    let robot = Robot::new(vec![
+        Tube::new(0.3, 0.0, 1.0, k1),
+        Tube::new(0.3, 0.0, 2.0, k2),
+    ])
+    .unwrap();
     let (tau, delta, dz) = (2.0, 0.2, 0.0005);
     let zeta = dz / 1e-3;
     let before = Configuration::with_base_rotation(vec![0.12, 0.1], vec![0.0, 0.0]);
@@ -428,14 +557,21 @@ fn histories_stay_within_the_band() {
         let mut sol = fs.solve(&robot, &config).unwrap();
         let mut seed = 11u64;
         for _ in 0..25 {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
             let next = pair_config(0.3 * (u - 0.5), 1.0 + 0.8 * (u - 0.3));
             sol = fs.solve_step(&robot, &next, &sol, &config).unwrap();
             config = next;
             let band = fs.band(&robot, &config).unwrap();
             let y = rel(&sol);
-            assert!(rel(&band.low) - 1e-12 <= y && y <= rel(&band.high) + 1e-12, "{} ≤ {y} ≤ {}", rel(&band.low), rel(&band.high));
+            assert!(
+                rel(&band.low) - 1e-12 <= y && y <= rel(&band.high) + 1e-12,
+                "{} ≤ {y} ≤ {}",
+                rel(&band.low),
+                rel(&band.high)
+            );
         }
     }
 }
@@ -447,24 +583,60 @@ fn bad_input_is_refused_with_the_key() {
     for (f, key) in [
         (Friction::new(-1.0), "friction.torque_per_length"),
         (Friction::new(f64::NAN), "friction.torque_per_length"),
-        (Friction::new(1.0).with_moment_jump_coefficient(-0.1), "friction.moment_jump_coefficient"),
-        (Friction::new(1.0).with_moment_jump_coefficient(f64::INFINITY), "friction.moment_jump_coefficient"),
+        (
+            Friction::new(1.0).with_moment_jump_coefficient(-0.1),
+            "friction.moment_jump_coefficient",
+        ),
+        (
+            Friction::new(1.0).with_moment_jump_coefficient(f64::INFINITY),
+            "friction.moment_jump_coefficient",
+        ),
     ] {
         let e = FrictionSolver::new(f, FrictionOptions::default()).unwrap_err();
-        assert!(matches!(e, SolveError::Model(ModelError::Friction { .. })), "{e:?}");
+        assert!(
+            matches!(e, SolveError::Model(ModelError::Friction { .. })),
+            "{e:?}"
+        );
         assert!(e.to_string().starts_with(key), "{e}");
     }
-    let bad = FrictionOptions { degree: 0, ..Default::default() };
-    assert!(matches!(FrictionSolver::new(Friction::new(1.0), bad), Err(SolveError::Options { option: "degree", .. })));
+    let bad = FrictionOptions {
+        degree: 0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        FrictionSolver::new(Friction::new(1.0), bad),
+        Err(SolveError::Options {
+            option: "degree",
+            ..
+        })
+    ));
     let (robot, _) = straight_pair();
     let config = pair_config(0.0, 0.0);
     let mut fs = solver(Friction::new(1.0));
     let ok = HysteresisSpec::new(1, 0.1);
     for (spec, key) in [
         (HysteresisSpec { tube: 2, ..ok }, "tube"),
-        (HysteresisSpec { amplitude: 0.0, ..ok }, "amplitude"),
-        (HysteresisSpec { amplitude: -0.1, ..ok }, "amplitude"),
-        (HysteresisSpec { amplitude: f64::NAN, ..ok }, "amplitude"),
+        (
+            HysteresisSpec {
+                amplitude: 0.0,
+                ..ok
+            },
+            "amplitude",
+        ),
+        (
+            HysteresisSpec {
+                amplitude: -0.1,
+                ..ok
+            },
+            "amplitude",
+        ),
+        (
+            HysteresisSpec {
+                amplitude: f64::NAN,
+                ..ok
+            },
+            "amplitude",
+        ),
         (HysteresisSpec { step: 0.0, ..ok }, "step"),
         (HysteresisSpec { step: -1.0, ..ok }, "step"),
         (HysteresisSpec { cycles: 0, ..ok }, "cycles"),
@@ -477,5 +649,57 @@ fn bad_input_is_refused_with_the_key() {
         }
     }
     let retracted = Configuration::with_base_rotation(vec![L, 0.0], vec![0.0, 0.0]);
-    assert!(matches!(hysteresis(&mut fs, &robot, &retracted, &ok), Err(HysteresisError::Input { key: "tube", .. })));
+    assert!(matches!(
+        hysteresis(&mut fs, &robot, &retracted, &ok),
+        Err(HysteresisError::Input { key: "tube", .. })
+    ));
+}
+
+/// The three-tube robot (actuator input: transmissions, precurvature steps, staggered ends)
+/// with distributed and point friction: a rotation cycle of the middle tube converges at every
+/// step, and every contact obeys Coulomb's law in its step: |f| ≤ b, a stuck pair has not
+/// slipped, a slipping one carries its bound against its slip; dissipation is never negative.
+#[test]
+fn three_tubes_obey_coulombs_law() {
+    let (robot, config) = nitinol_three();
+    let friction = Friction::new(2e-3).with_moment_jump_coefficient(0.05);
+    let mut fs = solver(friction);
+    let spec = HysteresisSpec {
+        tube: 1,
+        amplitude: 0.6,
+        cycles: 1,
+        step: 0.05,
+    };
+    let r0 = config.rotation.values()[1];
+    let (inputs, _) = rotation_inputs(r0, &spec);
+    let sols = run_rotation(&mut fs, &robot, &config, 1, &inputs).unwrap();
+    let (mut stuck, mut slipping, mut points) = (0, 0, 0);
+    for sol in &sols[1..] {
+        assert!(sol.dissipation() >= 0.0);
+        for c in sol.friction_state().unwrap().contacts {
+            assert!(c.torque.abs() <= c.bound * (1.0 + 1e-9) + 1e-300, "{c:?}");
+            match c.slip {
+                Slip::Stick => {
+                    stuck += 1;
+                    assert!(c.relative_slip.abs() < 1e-12, "{c:?}");
+                }
+                s => {
+                    slipping += 1;
+                    assert!(
+                        (c.torque - s.sign() * c.bound).abs() <= 1e-12 * c.bound,
+                        "{c:?}"
+                    );
+                    // (A slip of zero, to rounding, is both: stuck at the bound.)
+                    assert!(c.relative_slip * s.sign() >= -1e-14, "{c:?}");
+                }
+            }
+            if c.point_torque != 0.0 {
+                points += 1;
+            }
+        }
+    }
+    assert!(
+        stuck > 0 && slipping > 0 && points > 0,
+        "{stuck} {slipping} {points}"
+    );
 }

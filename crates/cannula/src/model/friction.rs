@@ -101,7 +101,10 @@ impl Friction {
             ("moment_jump_coefficient", self.moment_jump_coefficient),
         ] {
             if !v.is_finite() {
-                return Err(friction_error(key, format!("must be a finite number, got {v}")));
+                return Err(friction_error(
+                    key,
+                    format!("must be a finite number, got {v}"),
+                ));
             }
             if v < 0.0 {
                 return Err(friction_error(
@@ -132,14 +135,28 @@ mod tests {
         assert!(Friction::default().is_zero());
         assert!(Friction::default().validate().is_ok());
         assert!(!Friction::new(1e-300).is_zero());
-        assert!(!Friction::new(0.0).with_moment_jump_coefficient(0.1).is_zero());
+        assert!(!Friction::new(0.0)
+            .with_moment_jump_coefficient(0.1)
+            .is_zero());
         // -0.0 is zero: no friction, and not negative.
         assert!(Friction::new(-0.0).is_zero());
         assert!(Friction::new(-0.0).validate().is_ok());
         let cases = [
-            (Friction::new(-1.0), "friction.torque_per_length", "negative"),
-            (Friction::new(f64::NAN), "friction.torque_per_length", "finite"),
-            (Friction::new(f64::INFINITY), "friction.torque_per_length", "finite"),
+            (
+                Friction::new(-1.0),
+                "friction.torque_per_length",
+                "negative",
+            ),
+            (
+                Friction::new(f64::NAN),
+                "friction.torque_per_length",
+                "finite",
+            ),
+            (
+                Friction::new(f64::INFINITY),
+                "friction.torque_per_length",
+                "finite",
+            ),
             (
                 Friction::new(1.0).with_moment_jump_coefficient(-0.5),
                 "friction.moment_jump_coefficient",

@@ -146,7 +146,10 @@ impl ActiveSet {
                 continue;
             }
             let range = self.node_contacts[k]..self.node_contacts[k + 1];
-            if let Some(n) = range.into_iter().find(|&n| contacts[n].a == ct.a && contacts[n].b == ct.b) {
+            if let Some(n) = range
+                .into_iter()
+                .find(|&n| contacts[n].a == ct.a && contacts[n].b == ct.b)
+            {
                 self.next_pair[c] = n;
                 self.prev_pair[n] = c;
             }
@@ -156,7 +159,13 @@ impl ActiveSet {
     /// Solves the subproblem from the sets in `state`, leaving the settled sets there, the
     /// step in `d` and the friction torques in `force` (f = ±b where slipping, the
     /// multiplier where stuck; Sharp contacts only).
-    pub fn solve(&mut self, sp: &Subproblem, state: &mut [Slip], d: &mut Vec<f64>, force: &mut [f64]) -> Outcome {
+    pub fn solve(
+        &mut self,
+        sp: &Subproblem,
+        state: &mut [Slip],
+        d: &mut Vec<f64>,
+        force: &mut [f64],
+    ) -> Outcome {
         let n = sp.grid.n_dof;
         d.clear();
         d.resize(n, 0.0);
@@ -164,18 +173,30 @@ impl ActiveSet {
         for it in 1..=max_iterations {
             let count = self.clusters(sp, state);
             if !self.reduced_step(sp, state, count, d) {
-                return Outcome { iterations: it, settled: false, indefinite: true };
+                return Outcome {
+                    iterations: it,
+                    settled: false,
+                    indefinite: true,
+                };
             }
             self.recover(sp, state, d, force);
             let runs = (it <= RELEASE_RUNS).then_some((&self.next_pair[..], &self.prev_pair[..]));
             if !update(sp, state, force, d, &self.imposed, runs) {
-                return Outcome { iterations: it, settled: true, indefinite: false };
+                return Outcome {
+                    iterations: it,
+                    settled: true,
+                    indefinite: false,
+                };
             }
             if it == INTERIOR_AFTER {
                 self.interior.estimate(sp, state, d);
             }
         }
-        Outcome { iterations: max_iterations, settled: false, indefinite: false }
+        Outcome {
+            iterations: max_iterations,
+            settled: false,
+            indefinite: false,
+        }
     }
 
     /// Joins the unknowns of every node along its stuck Sharp contacts: a spanning forest (a
@@ -279,7 +300,13 @@ impl ActiveSet {
 
     /// Solves the reduced system for δ and sets d = Zδ + offsets; `false` if the reduced matrix
     /// is not positive definite.
-    fn reduced_step(&mut self, sp: &Subproblem, state: &[Slip], count: usize, d: &mut [f64]) -> bool {
+    fn reduced_step(
+        &mut self,
+        sp: &Subproblem,
+        state: &[Slip],
+        count: usize,
+        d: &mut [f64],
+    ) -> bool {
         let (h, n) = (sp.hess, sp.grid.n_dof);
         // rhs = −Zᵀ(g + H·offset + Bᵀ f_slip).
         self.hd.resize(n, 0.0);
@@ -322,8 +349,8 @@ impl ActiveSet {
             return false;
         }
         self.reduced.solve(&mut self.rhs);
-        for i in 0..n {
-            d[i] = self.offset[i] + if self.red[i] == usize::MAX { 0.0 } else { self.rhs[self.red[i]] };
+        for ((di, &o), &r) in d.iter_mut().zip(&self.offset).zip(&self.red) {
+            *di = o + if r == usize::MAX { 0.0 } else { self.rhs[r] };
         }
         true
     }

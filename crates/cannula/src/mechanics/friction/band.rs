@@ -31,20 +31,38 @@ impl FrictionSolver {
     /// torque the outer tube of each pair exerts on the inner one), each found by Newton's
     /// method from the frictionless equilibrium; they need no history. Without friction both
     /// sides are the frictionless solution.
-    pub fn band(&mut self, robot: &Robot, config: &Configuration) -> Result<FrictionBand, SolveError> {
+    pub fn band(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<FrictionBand, SolveError> {
         config.validate(robot, "")?;
         let start = self.torsion.solve(robot, config)?;
         if self.frictionless() {
             let side = FrictionSolution::Frictionless(start);
-            return Ok(FrictionBand { low: side.clone(), high: side });
+            return Ok(FrictionBand {
+                low: side.clone(),
+                high: side,
+            });
         }
-        let plus = FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(1.0, &start))?);
-        let minus = FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(-1.0, &start))?);
-        let (yp, ym) = (relative_tip_angle(&plus.tip_angles()), relative_tip_angle(&minus.tip_angles()));
+        let plus =
+            FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(1.0, &start))?);
+        let minus =
+            FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(-1.0, &start))?);
+        let (yp, ym) = (
+            relative_tip_angle(&plus.tip_angles()),
+            relative_tip_angle(&minus.tip_angles()),
+        );
         Ok(if yp <= ym {
-            FrictionBand { low: plus, high: minus }
+            FrictionBand {
+                low: plus,
+                high: minus,
+            }
         } else {
-            FrictionBand { low: minus, high: plus }
+            FrictionBand {
+                low: minus,
+                high: plus,
+            }
         })
     }
 }

@@ -31,12 +31,16 @@ impl Band {
     #[inline]
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let (r, c) = if i >= j { (i, j) } else { (j, i) };
-        debug_assert!(r - c <= self.w, "entry ({i}, {j}) outside the band {}", self.w);
+        debug_assert!(
+            r - c <= self.w,
+            "entry ({i}, {j}) outside the band {}",
+            self.w
+        );
         self.a[r * (self.w + 1) + (r - c)] += v;
     }
 
     /// A[i][j] (0 outside the band).
-    #[inline]
+    #[cfg(test)]
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let (r, c) = if i >= j { (i, j) } else { (j, i) };
         if r - c > self.w {
@@ -53,10 +57,10 @@ impl Band {
         for i in 0..self.n {
             let row = &self.a[i * w1..(i + 1) * w1];
             y[i] += row[0] * x[i];
-            for k in 1..=self.w.min(i) {
+            for (k, &v) in row.iter().enumerate().take(self.w.min(i) + 1).skip(1) {
                 let j = i - k;
-                y[i] += row[k] * x[j];
-                y[j] += row[k] * x[i];
+                y[i] += v * x[j];
+                y[j] += v * x[i];
             }
         }
     }
@@ -87,7 +91,7 @@ impl Band {
                     sum -= self.a[i * w1 + (i - k)] * self.a[j * w1 + (j - k)];
                 }
                 if i == j {
-                    if !(sum > 0.0) || !sum.is_finite() {
+                    if sum <= 0.0 || !sum.is_finite() {
                         return false;
                     }
                     self.a[i * w1] = sum.sqrt();
@@ -149,7 +153,9 @@ mod tests {
         let (n, w) = (23, 4);
         let mut seed = 7u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let mut dense = DMatrix::<f64>::zeros(n, n);
@@ -172,7 +178,11 @@ mod tests {
         for i in 0..n {
             assert!((y[i] - yd[i]).abs() < 1e-13);
         }
-        let expect = dense.clone().cholesky().unwrap().solve(&DVector::from_column_slice(&b));
+        let expect = dense
+            .clone()
+            .cholesky()
+            .unwrap()
+            .solve(&DVector::from_column_slice(&b));
         let mut x = b.clone();
         assert!(band.cholesky());
         band.solve(&mut x);

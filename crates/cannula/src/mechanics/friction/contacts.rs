@@ -90,7 +90,11 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
         let pairs = adjacent_pairs(grid, segs[si].np);
         let first_node = grid.elements[e].first;
         // The point at the segment's start: behind the base at s = 0, else the segment below.
-        let left = if si == 0 { Side::Held } else { Side::Segment(si - 1) };
+        let left = if si == 0 {
+            Side::Held
+        } else {
+            Side::Segment(si - 1)
+        };
         let point_pairs = if si == 0 {
             pairs.clone()
         } else {
@@ -98,7 +102,10 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
         };
         for &(a, b) in &point_pairs {
             let c = find(&mut out, first_node, a, b);
-            out[c].point = Some(Point { left, right: Side::Segment(si) });
+            out[c].point = Some(Point {
+                left,
+                right: Side::Segment(si),
+            });
         }
         while e < grid.elements.len() && grid.elements[e].seg == si {
             let el = &grid.elements[e];
@@ -111,10 +118,16 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
             e += 1;
         }
     }
-    if let (Some(last), Some(seg)) = (grid.node_s.len().checked_sub(1), segs.len().checked_sub(1)) {
+    if let (Some(last), Some(seg)) = (
+        grid.node_s.len().checked_sub(1),
+        grid.elements.last().map(|e| e.seg),
+    ) {
         for (a, b) in adjacent_pairs(grid, segs[seg].np) {
             let c = find(&mut out, last, a, b);
-            out[c].point = Some(Point { left: Side::Segment(seg), right: Side::Empty });
+            out[c].point = Some(Point {
+                left: Side::Segment(seg),
+                right: Side::Empty,
+            });
         }
     }
     out.sort_by_key(|c| (c.node, grid.problem.active[c.a]));
@@ -140,8 +153,12 @@ fn moments(grid: &Grid, side: Side, psi_at: &dyn Fn(usize) -> f64, out: &mut [[f
         }
         Side::Segment(si) => {
             let seg = &p.segments[si];
-            let a: Vec<[f64; 2]> = (0..seg.np).map(|j| rotate(grid.kxy(si, j), psi_at(j))).collect();
-            let s = a.iter().fold([0.0, 0.0], |acc, v| [acc[0] + v[0], acc[1] + v[1]]);
+            let a: Vec<[f64; 2]> = (0..seg.np)
+                .map(|j| rotate(grid.kxy(si, j), psi_at(j)))
+                .collect();
+            let s = a
+                .iter()
+                .fold([0.0, 0.0], |acc, v| [acc[0] + v[0], acc[1] + v[1]]);
             for j in 0..seg.np {
                 let f = p.bend[j] / seg.ei;
                 out[j] = [f * s[0] - a[j][0], f * s[1] - a[j][1]];
@@ -158,7 +175,13 @@ pub(crate) fn couple(grid: &Grid, c: &Contact, psi: &[f64]) -> f64 {
     };
     let n = grid.n();
     let np = grid.node_np[c.node];
-    let psi_at = |j: usize| if j < np { psi[grid.dof(c.node, j)] } else { 0.0 };
+    let psi_at = |j: usize| {
+        if j < np {
+            psi[grid.dof(c.node, j)]
+        } else {
+            0.0
+        }
+    };
     let mut left = vec![[0.0; 2]; n];
     let mut right = vec![[0.0; 2]; n];
     moments(grid, point.left, &psi_at, &mut left);

@@ -10,23 +10,41 @@
 //! ```
 
 use super::banded::Band;
-use crate::geometry::trig::sin_cos;
 use super::grid::{BaseCondition, Grid};
+use crate::geometry::trig::sin_cos;
 
 /// Scratch for the bending terms at one node: a_j per tube.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scratch {
     a: Vec<[f64; 2]>,
     local: Vec<usize>,
+    /// sin and cos of every unknown's angle, formed once per evaluation.
+    sc: Vec<(f64, f64)>,
 }
 
-/// a_j = R(ψ_j) k_j and S = Σ a_j at one GLL node of an element on segment `seg`; returns S.
+impl Scratch {
+    fn trig(&mut self, psi: &[f64]) {
+        self.sc.clear();
+        self.sc.extend(psi.iter().map(|&v| sin_cos(v)));
+    }
+}
+
+/// a_j = R(ψ_j) k_j and S = Σ a_j at node `node` of an element on segment `seg` (sines and
+/// cosines from `sc`); returns S.
 #[inline]
-fn bending_vectors(grid: &Grid, seg: usize, np: usize, psi_at: impl Fn(usize) -> f64, a: &mut [[f64; 2]]) -> [f64; 2] {
+fn bending_vectors(
+    grid: &Grid,
+    seg: usize,
+    np: usize,
+    node: usize,
+    sc: &[(f64, f64)],
+    a: &mut [[f64; 2]],
+) -> [f64; 2] {
     let mut s = [0.0, 0.0];
+    let d0 = grid.node_dof[node];
     for j in 0..np {
         let k = grid.kxy(seg, j);
-        let (sn, cs) = sin_cos(psi_at(j));
+        let (sn, cs) = sc[d0 + j];
         a[j] = [cs * k[0] - sn * k[1], sn * k[0] + cs * k[1]];
         s[0] += a[j][0];
         s[1] += a[j][1];
@@ -38,7 +56,10 @@ fn bending_vectors(grid: &Grid, seg: usize, np: usize, psi_at: impl Fn(usize) ->
 #[inline]
 fn strain_at(grid: &Grid, psi: &[f64], el: &super::grid::Element, j: usize, mq: usize) -> f64 {
     let m = grid.per_element();
-    (0..m).map(|r| grid.gll.diff[mq * m + r] * psi[grid.dof(el.first + r, j)]).sum::<f64>() / el.h
+    (0..m)
+        .map(|r| grid.gll.diff[mq * m + r] * psi[grid.dof(el.first + r, j)])
+        .sum::<f64>()
+        / el.h
 }
 
 /// The constant Σ_j ½|E_jI_j u*_j,xy|²/E_jI_j of V on segment `seg`.
@@ -56,6 +77,7 @@ pub(crate) fn elastic_energy(grid: &Grid, psi: &[f64], scratch: &mut Scratch) ->
     let m = grid.per_element();
     let p = &grid.problem;
     scratch.a.resize(grid.n(), [0.0; 2]);
+    scratch.trig(psi);
     let mut total = 0.0;
     for el in &grid.elements {
         let seg = &p.segments[el.seg];
@@ -72,7 +94,7 @@ pub(crate) fn elastic_energy(grid: &Grid, psi: &[f64], scratch: &mut Scratch) ->
         let c = bending_constant(grid, el.seg, np);
         for q in 0..m {
             let k = el.first + q;
-            let s = bending_vectors(grid, el.seg, np, |j| psi[grid.dof(k, j)], &mut scratch.a);
+            let s = bending_vectors(grid, el.seg, np, k, &scratch.sc, &mut scratch.a);
             let v = c - (s[0] * s[0] + s[1] * s[1]) / (2.0 * seg.ei);
             total += grid.gll.weights[q] * el.h * v;
         }
@@ -88,11 +110,18 @@ pub(crate) fn elastic_energy(grid: &Grid, psi: &[f64], scratch: &mut Scratch) ->
 
 /// Adds the gradient of E to `grad` and its Hessian to `hess` (both over every unknown; the
 /// caller zeroes them).
-pub(crate) fn add_derivatives(grid: &Grid, psi: &[f64], grad: &mut [f64], hess: &mut Band, scratch: &mut Scratch) {
+pub(crate) fn add_derivatives(
+    grid: &Grid,
+    psi: &[f64],
+    grad: &mut [f64],
+    hess: &mut Band,
+    scratch: &mut Scratch,
+) {
     let m = grid.per_element();
     let p = &grid.problem;
     scratch.a.resize(grid.n(), [0.0; 2]);
     scratch.local.resize(m, 0);
+    scratch.trig(psi);
     for el in &grid.elements {
         let seg = &p.segments[el.seg];
         let np = seg.np;
@@ -119,7 +148,7 @@ pub(crate) fn add_derivatives(grid: &Grid, psi: &[f64], grad: &mut [f64], hess: 
         for q in 0..m {
             let k = el.first + q;
             let w = grid.gll.weights[q] * el.h / seg.ei;
-            let s = bending_vectors(grid, el.seg, np, |j| psi[grid.dof(k, j)], &mut scratch.a);
+            let s = bending_vectors(grid, el.seg, np, k, &scratch.sc, &mut scratch.a);
             let a = &scratch.a;
             for i in 0..np {
                 let di = grid.dof(k, i);
@@ -141,6 +170,39 @@ pub(crate) fn add_derivatives(grid: &Grid, psi: &[f64], grad: &mut [f64], hess: 
     }
 }
 
+/// ∂E/∂ψ_j(0) for every compact tube j (the unknowns of node 0), from the elements that hold
+/// node 0 (the first one; with one node per element end, node 0 is in no other).
+pub(crate) fn base_gradient(grid: &Grid, psi: &[f64]) -> Vec<f64> {
+    let n = grid.n();
+    let mut out = vec![0.0; n];
+    let Some(el) = grid.elements.first() else {
+        return out;
+    };
+    let m = grid.per_element();
+    let p = &grid.problem;
+    let seg = &p.segments[el.seg];
+    for (j, g) in out.iter_mut().enumerate().take(seg.np) {
+        let (kt, uz) = (p.tors[j], grid.uz(el.seg, j));
+        for mq in 0..m {
+            let strain = strain_at(grid, psi, el, j, mq) - uz;
+            *g += kt * grid.gll.weights[mq] * strain * grid.gll.diff[mq * m];
+        }
+    }
+    let mut a = vec![[0.0; 2]; n];
+    let sc: Vec<(f64, f64)> = psi[..grid.node_np[0]].iter().map(|&v| sin_cos(v)).collect();
+    let s = bending_vectors(grid, el.seg, seg.np, 0, &sc, &mut a);
+    let w = grid.gll.weights[0] * el.h / seg.ei;
+    for (i, g) in out.iter_mut().enumerate().take(seg.np) {
+        *g -= w * (s[1] * a[i][0] - s[0] * a[i][1]);
+    }
+    for (j, b) in grid.base.iter().enumerate() {
+        if let BaseCondition::Spring { stiffness, rest } = *b {
+            out[j] += stiffness * (psi[j] - rest);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,7 +218,9 @@ mod tests {
         let p = Arc::new(Problem::new(&robot, &config, 0.01, 0.5).unwrap());
         let grid = Grid::new(p, Arc::new(Gll::new(3)), true);
         let n = grid.n_dof;
-        let psi: Vec<f64> = (0..n).map(|i| 0.3 * (i as f64 * 0.7).sin() + 0.01 * i as f64).collect();
+        let psi: Vec<f64> = (0..n)
+            .map(|i| 0.3 * (i as f64 * 0.7).sin() + 0.01 * i as f64)
+            .collect();
         let mut sc = Scratch::default();
         let mut g = vec![0.0; n];
         let mut h = Band::default();
@@ -180,11 +244,18 @@ mod tests {
             add_derivatives(&grid, &x, &mut gm, &mut scratch_band, &mut sc);
             x[i] = psi[i];
             let fd = (ep - em) / (2.0 * step);
-            assert!((fd - g[i]).abs() <= 1e-6 * (1.0 + g[i].abs()), "∂E/∂ψ{i}: {} vs {fd}", g[i]);
+            assert!(
+                (fd - g[i]).abs() <= 1e-6 * (1.0 + g[i].abs()),
+                "∂E/∂ψ{i}: {} vs {fd}",
+                g[i]
+            );
             for j in 0..n {
                 let fd = (gp[j] - gm[j]) / (2.0 * step);
                 let an = h.get(i, j);
-                assert!((fd - an).abs() <= 1e-6 * (1.0 + an.abs()), "H[{i}][{j}]: {an} vs {fd}");
+                assert!(
+                    (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
+                    "H[{i}][{j}]: {an} vs {fd}"
+                );
             }
         }
     }

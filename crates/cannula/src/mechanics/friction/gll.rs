@@ -96,6 +96,11 @@ impl Gll {
 
     /// The Lagrange basis ℓ_r(t) at t ∈ [0, 1] (barycentric form), written to `out`.
     pub fn basis(&self, t: f64, out: &mut [f64]) {
+        if self.nodes.len() == 2 {
+            out[0] = 1.0 - t;
+            out[1] = t;
+            return;
+        }
         if let Some(q) = self.nodes.iter().position(|&n| n == t) {
             out.iter_mut().for_each(|v| *v = 0.0);
             out[q] = 1.0;
@@ -112,6 +117,11 @@ impl Gll {
     /// The basis derivatives ℓ_r′(t) at t ∈ [0, 1] (d/dt), written to `out`.
     pub fn basis_derivative(&self, t: f64, out: &mut [f64]) {
         let m = self.len();
+        if m == 2 {
+            out[0] = -1.0;
+            out[1] = 1.0;
+            return;
+        }
         if let Some(q) = self.nodes.iter().position(|&n| n == t) {
             out.copy_from_slice(&self.diff[q * m..(q + 1) * m]);
             return;
@@ -136,7 +146,13 @@ mod tests {
     fn rules_are_exact() {
         let g = Gll::new(4);
         let x: Vec<f64> = g.nodes.iter().map(|t| 2.0 * t - 1.0).collect();
-        let expect = [-1.0, -(3.0f64 / 7.0).sqrt(), 0.0, (3.0f64 / 7.0).sqrt(), 1.0];
+        let expect = [
+            -1.0,
+            -(3.0f64 / 7.0).sqrt(),
+            0.0,
+            (3.0f64 / 7.0).sqrt(),
+            1.0,
+        ];
         for (a, b) in x.iter().zip(expect) {
             assert!((a - b).abs() < 1e-15, "{a} vs {b}");
         }

@@ -105,8 +105,18 @@ impl Grid {
         let m = gll.len();
         let mut elements = Vec::new();
         let mut node_s = Vec::new();
-        let mut node_np = Vec::new();
+        let mut node_np: Vec<usize> = Vec::new();
+        // Segments far shorter than the robot (cuts that differ by rounding, e.g. a tube's end
+        // and another's precurvature step computed as e − curved_length) get no element: an
+        // element of length 1e-17 m would give the Newton systems a stiffness G J/h of 1e17.
+        let tiny = 1e-12 * p.length.max(1e-9);
         for (si, seg) in p.segments.iter().enumerate() {
+            if seg.s1 - seg.s0 <= tiny {
+                if let Some(last) = node_np.last_mut() {
+                    *last = (*last).max(seg.np);
+                }
+                continue;
+            }
             for e in 0..seg.steps {
                 let s0 = seg.s0 + (seg.s1 - seg.s0) * e as f64 / seg.steps as f64;
                 let s1 = if e + 1 == seg.steps {
@@ -237,19 +247,21 @@ impl Grid {
         if self.elements.is_empty() {
             return None;
         }
-        let mut e = self
+        let e = self
             .elements
             .partition_point(|el| el.s0 + el.h < s)
             .min(self.elements.len() - 1);
-        if let Some(j) = tube {
-            while self.problem.segments[self.elements[e].seg].np <= j {
-                if e == 0 || self.elements[e].s0 < s {
-                    return None;
-                }
-                e -= 1;
-            }
+        let Some(j) = tube else {
+            return Some(e);
+        };
+        let present = |e: usize| self.problem.segments[self.elements[e].seg].np > j;
+        if present(e) {
+            return Some(e);
         }
-        Some(e)
+        // At (or within rounding of) the tube's end the element below holds it.
+        let tiny = 1e-12 * self.problem.length.max(1e-9);
+        (e > 0 && present(e - 1) && self.elements[e - 1].s0 + self.elements[e - 1].h >= s - tiny)
+            .then(|| e - 1)
     }
 
     /// ψ of compact tube `j` at s on element `e` by its Lagrange interpolant, from the nodal

@@ -29,7 +29,12 @@ pub struct HysteresisSpec {
 impl HysteresisSpec {
     /// One cycle of amplitude `amplitude` for tube `tube` in steps of 0.01 rad.
     pub fn new(tube: usize, amplitude: f64) -> Self {
-        HysteresisSpec { tube, amplitude, cycles: 1, step: 0.01 }
+        HysteresisSpec {
+            tube,
+            amplitude,
+            cycles: 1,
+            step: 0.01,
+        }
     }
 }
 
@@ -97,26 +102,58 @@ fn input(key: &'static str, problem: String) -> HysteresisError {
 }
 
 /// Checks `spec` against `robot` and `config` (tube K exists and is extended).
-fn check(robot: &Robot, config: &Configuration, spec: &HysteresisSpec) -> Result<(), HysteresisError> {
+fn check(
+    robot: &Robot,
+    config: &Configuration,
+    spec: &HysteresisSpec,
+) -> Result<(), HysteresisError> {
     let n = robot.len();
     if spec.tube >= n {
-        return Err(input("tube", format!("tube {} does not exist (the robot has {n} tube{}, 1 to {n})", spec.tube + 1, if n == 1 { "" } else { "s" })));
+        return Err(input(
+            "tube",
+            format!(
+                "tube {} does not exist (the robot has {n} tube{}, 1 to {n})",
+                spec.tube + 1,
+                if n == 1 { "" } else { "s" }
+            ),
+        ));
     }
     if !(spec.amplitude > 0.0 && spec.amplitude.is_finite()) {
-        return Err(input("amplitude", format!("must be a positive number of radians, got {}", spec.amplitude)));
+        return Err(input(
+            "amplitude",
+            format!(
+                "must be a positive number of radians, got {}",
+                spec.amplitude
+            ),
+        ));
     }
     if !(spec.step > 0.0 && spec.step.is_finite()) {
-        return Err(input("step", format!("must be a positive number of radians, got {}", spec.step)));
+        return Err(input(
+            "step",
+            format!("must be a positive number of radians, got {}", spec.step),
+        ));
     }
     if spec.cycles == 0 {
         return Err(input("cycles", "must be at least 1".into()));
     }
     let legs = (2.0 * spec.amplitude / spec.step).ceil();
     if legs > 1e6 {
-        return Err(input("step", format!("{} rad makes {legs:.0} steps per leg of amplitude {}, more than 10⁶", spec.step, spec.amplitude)));
+        return Err(input(
+            "step",
+            format!(
+                "{} rad makes {legs:.0} steps per leg of amplitude {}, more than 10⁶",
+                spec.step, spec.amplitude
+            ),
+        ));
     }
     if config.extension.get(spec.tube).is_some_and(|&e| e <= 0.0) {
-        return Err(input("tube", format!("tube {} is retracted (extension ≤ 0): turning it moves nothing", spec.tube + 1)));
+        return Err(input(
+            "tube",
+            format!(
+                "tube {} is retracted (extension ≤ 0): turning it moves nothing",
+                spec.tube + 1
+            ),
+        ));
     }
     Ok(())
 }
@@ -133,7 +170,13 @@ pub fn rotation_inputs(r0: f64, spec: &HysteresisSpec) -> (Vec<f64>, Vec<usize>)
     let (mut out, mut ends, mut from) = (Vec::new(), Vec::new(), r0);
     for to in targets {
         let n = ((to - from).abs() / spec.step).ceil().max(1.0) as usize;
-        out.extend((1..=n).map(|k| if k == n { to } else { from + (to - from) * k as f64 / n as f64 }));
+        out.extend((1..=n).map(|k| {
+            if k == n {
+                to
+            } else {
+                from + (to - from) * k as f64 / n as f64
+            }
+        }));
         ends.push(out.len());
         from = to;
     }
@@ -159,12 +202,20 @@ pub fn run_rotation(
     inputs: &[f64],
 ) -> Result<Vec<FrictionSolution>, HysteresisError> {
     let r0 = config.rotation.values().get(tube).copied().unwrap_or(0.0);
-    let fail = |point, rotation| move |source| HysteresisError::Solve { point, rotation, source };
+    let fail = |point, rotation| {
+        move |source| HysteresisError::Solve {
+            point,
+            rotation,
+            source,
+        }
+    };
     let mut out = vec![solver.solve(robot, config).map_err(fail(0, r0))?];
     let mut previous = config.clone();
     for (k, &r) in inputs.iter().enumerate() {
         let next = with_rotation(config, tube, r);
-        let sol = solver.solve_step(robot, &next, &out[k], &previous).map_err(fail(k + 1, r))?;
+        let sol = solver
+            .solve_step(robot, &next, &out[k], &previous)
+            .map_err(fail(k + 1, r))?;
         out.push(sol);
         previous = next;
     }
@@ -179,7 +230,13 @@ pub fn hysteresis(
     spec: &HysteresisSpec,
 ) -> Result<HysteresisLoop, HysteresisError> {
     check(robot, config, spec)?;
-    config.validate(robot, "").map_err(|e| HysteresisError::Solve { point: 0, rotation: 0.0, source: e.into() })?;
+    config
+        .validate(robot, "")
+        .map_err(|e| HysteresisError::Solve {
+            point: 0,
+            rotation: 0.0,
+            source: e.into(),
+        })?;
     let r0 = config.rotation.values()[spec.tube];
     let (inputs, ends) = rotation_inputs(r0, spec);
     let sols = run_rotation(solver, robot, config, spec.tube, &inputs)?;
@@ -214,7 +271,9 @@ pub fn hysteresis(
 fn input_work(points: &[HysteresisPoint]) -> Option<f64> {
     points
         .windows(2)
-        .map(|w| Some(0.5 * (w[0].input_torque? + w[1].input_torque?) * (w[1].rotation - w[0].rotation)))
+        .map(|w| {
+            Some(0.5 * (w[0].input_torque? + w[1].input_torque?) * (w[1].rotation - w[0].rotation))
+        })
         .sum()
 }
 
@@ -237,7 +296,11 @@ fn inputs_at(points: &[(f64, f64)], y: f64, out: &mut Vec<f64>) {
 /// The loop's width: the largest |r_fall − r_rise| at equal ψ_N − ψ_1 at the tip, every point
 /// of each branch against the other branch.
 fn width(fall: &[HysteresisPoint], rise: &[HysteresisPoint]) -> f64 {
-    let branch = |b: &[HysteresisPoint]| -> Vec<(f64, f64)> { b.iter().map(|p| (p.rotation, relative_tip_angle(&p.tip_angles))).collect() };
+    let branch = |b: &[HysteresisPoint]| -> Vec<(f64, f64)> {
+        b.iter()
+            .map(|p| (p.rotation, relative_tip_angle(&p.tip_angles)))
+            .collect()
+    };
     let (f, r) = (branch(fall), branch(rise));
     let mut widest = 0.0f64;
     let mut found = Vec::new();
@@ -257,12 +320,18 @@ fn width(fall: &[HysteresisPoint], rise: &[HysteresisPoint]) -> f64 {
 fn dead_band(branch: &[HysteresisPoint]) -> f64 {
     let relative = |p: &HysteresisPoint| -> Vec<f64> {
         let first = p.tip_angles.iter().find_map(|a| *a).unwrap_or(0.0);
-        p.tip_angles.iter().map(|a| a.map_or(0.0, |v| v - first)).collect()
+        p.tip_angles
+            .iter()
+            .map(|a| a.map_or(0.0, |v| v - first))
+            .collect()
     };
     let start = relative(&branch[0]);
     let mut travel = 0.0;
     for p in &branch[1..] {
-        let moved = relative(p).iter().zip(&start).any(|(a, b)| (a - b).abs() > DEAD_BAND_THRESHOLD);
+        let moved = relative(p)
+            .iter()
+            .zip(&start)
+            .any(|(a, b)| (a - b).abs() > DEAD_BAND_THRESHOLD);
         if moved {
             return travel;
         }

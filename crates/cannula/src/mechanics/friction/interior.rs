@@ -44,10 +44,21 @@ impl Interior {
         self.d.clear();
         self.d.resize(n, 0.0);
         self.f.clear();
-        self.f.extend(sp.contacts.iter().enumerate().map(|(c, _)| 0.5 * state[c].sign() * sp.bound[c]));
+        self.f.extend(
+            sp.contacts
+                .iter()
+                .enumerate()
+                .map(|(c, _)| 0.5 * state[c].sign() * sp.bound[c]),
+        );
         let sharp = |c: usize| sp.role[c] == Role::Sharp;
-        let angle = last.iter().chain(sp.slip).fold(1e-9f64, |a, v| a.max(v.abs()));
-        let bound = (0..sp.contacts.len()).filter(|&c| sharp(c)).map(|c| sp.bound[c]).fold(0.0f64, f64::max);
+        let angle = last
+            .iter()
+            .chain(sp.slip)
+            .fold(1e-9f64, |a, v| a.max(v.abs()));
+        let bound = (0..sp.contacts.len())
+            .filter(|&c| sharp(c))
+            .map(|c| sp.bound[c])
+            .fold(0.0f64, f64::max);
         let scale = angle * bound;
         let mut mu = scale.max(1e-300);
         for _ in 0..STAGES {
@@ -83,7 +94,8 @@ impl Interior {
         self.m.w = h.w;
         self.m.a.clone_from(&h.a);
         let chi = |f: f64, b: f64| 2.0 * mu * f / (b * b - f * f);
-        let dchi = |f: f64, b: f64| 2.0 * mu * (b * b + f * f) / ((b * b - f * f) * (b * b - f * f));
+        let dchi =
+            |f: f64, b: f64| 2.0 * mu * (b * b + f * f) / ((b * b - f * f) * (b * b - f * f));
         for (c, ct) in sp.contacts.iter().enumerate() {
             if sp.role[c] != Role::Sharp {
                 continue;
@@ -144,8 +156,8 @@ impl Interior {
                 alpha = alpha.min(0.99 * (-b - f) / df[c]);
             }
         }
-        for i in 0..n {
-            self.d[i] += alpha * step[i];
+        for (di, v) in self.d.iter_mut().zip(step) {
+            *di += alpha * v;
         }
         for (c, v) in df.iter().enumerate() {
             self.f[c] += alpha * v;

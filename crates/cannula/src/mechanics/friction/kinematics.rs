@@ -63,7 +63,11 @@ const RK4: Method = Method {
     b: &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
     c: &[0.0, 0.5, 0.5, 1.0],
 };
-const DOP853: Method = Method { a: &A, b: &WEIGHTS, c: &C };
+const DOP853: Method = Method {
+    a: &A,
+    b: &WEIGHTS,
+    c: &C,
+};
 
 fn method(grid: &Grid) -> &'static Method {
     if grid.per_element() <= 3 {
@@ -75,7 +79,14 @@ fn method(grid: &Grid) -> &'static Method {
 
 /// u = S/EI (Bishop frame) at s on element `e`, and u′ when `rate` is given scratch for
 /// the basis derivatives; `basis` holds p + 1 values.
-fn curvature(grid: &Grid, psi: &[f64], e: usize, s: f64, basis: &mut [f64], rate: Option<&mut [f64]>) -> ([f64; 2], [f64; 2]) {
+fn curvature(
+    grid: &Grid,
+    psi: &[f64],
+    e: usize,
+    s: f64,
+    basis: &mut [f64],
+    rate: Option<&mut [f64]>,
+) -> ([f64; 2], [f64; 2]) {
     let el = &grid.elements[e];
     let seg = &grid.problem.segments[el.seg];
     let m = grid.per_element();
@@ -120,7 +131,15 @@ fn rhs(u: [f64; 2], y: &[f64; 12]) -> [f64; 12] {
 }
 
 /// One Runge–Kutta step of length h from (s, y) on element `e`.
-fn step(grid: &Grid, psi: &[f64], e: usize, s: f64, h: f64, y: &[f64; 12], basis: &mut [f64]) -> [f64; 12] {
+fn step(
+    grid: &Grid,
+    psi: &[f64],
+    e: usize,
+    s: f64,
+    h: f64,
+    y: &[f64; 12],
+    basis: &mut [f64],
+) -> [f64; 12] {
     let rk = method(grid);
     let stages = rk.b.len();
     let mut k = [[0.0; 12]; STAGES];
@@ -149,7 +168,14 @@ fn step(grid: &Grid, psi: &[f64], e: usize, s: f64, h: f64, y: &[f64; 12], basis
 }
 
 /// p, p′, p″, p‴ at s on element e from the state y there.
-fn derivatives(grid: &Grid, psi: &[f64], e: usize, s: f64, y: &[f64; 12], scratch: &mut [f64]) -> [Vector3<f64>; 4] {
+fn derivatives(
+    grid: &Grid,
+    psi: &[f64],
+    e: usize,
+    s: f64,
+    y: &[f64; 12],
+    scratch: &mut [f64],
+) -> [Vector3<f64>; 4] {
     let mut db = vec![0.0; scratch.len()];
     let (u, du) = curvature(grid, psi, e, s, scratch, Some(&mut db));
     let b = Matrix3::from_row_slice(&y[..9]);
@@ -203,13 +229,17 @@ impl Kinematics {
     /// The interval holding s (the last one if s is beyond).
     fn interval(&self, s: f64) -> Option<&Interval> {
         let i = self.intervals.partition_point(|iv| iv.s1 < s);
-        self.intervals.get(i.min(self.intervals.len().checked_sub(1)?))
+        self.intervals
+            .get(i.min(self.intervals.len().checked_sub(1)?))
     }
 
     /// p(s) (m), s clamped to [0, L]; 0 without tubes.
     pub fn position(&self, s: f64) -> Vector3<f64> {
         match self.interval(s) {
-            Some(iv) => septic_eval(&iv.coef, ((s.clamp(iv.s0, iv.s1) - iv.s0) * iv.inv_h).clamp(0.0, 1.0)),
+            Some(iv) => septic_eval(
+                &iv.coef,
+                ((s.clamp(iv.s0, iv.s1) - iv.s0) * iv.inv_h).clamp(0.0, 1.0),
+            ),
             None => Vector3::zeros(),
         }
     }

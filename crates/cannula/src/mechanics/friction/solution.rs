@@ -123,7 +123,11 @@ impl GridShape {
                     torque: f,
                     bound: b,
                     length: ct.weight,
-                    torque_per_length: if ct.weight > 0.0 { f * share / ct.weight } else { 0.0 },
+                    torque_per_length: if ct.weight > 0.0 {
+                        f * share / ct.weight
+                    } else {
+                        0.0
+                    },
                     point_torque: f * (1.0 - share),
                     relative_slip: slip_of(ct, &self.psi, self.law.phi_bar[c]),
                 }
@@ -342,7 +346,9 @@ impl crate::geometry::DenseCurve for FrictionSolution {
                 out.extend(g.kinematics.intervals.iter().map(|iv| PolynomialPiece {
                     s0: iv.s0,
                     s1: iv.s1,
-                    coef: std::array::from_fn(|k| Vector3::new(iv.coef[k][0], iv.coef[k][1], iv.coef[k][2])),
+                    coef: std::array::from_fn(|k| {
+                        Vector3::new(iv.coef[k][0], iv.coef[k][1], iv.coef[k][2])
+                    }),
                 }));
                 !out.is_empty()
             }

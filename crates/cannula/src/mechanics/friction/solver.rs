@@ -64,7 +64,10 @@ impl FrictionOptions {
     pub fn validate(&self) -> Result<(), SolveError> {
         let bad = |option, problem: String| Err(SolveError::Options { option, problem });
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
-            return bad("tolerance", format!("must be a positive number, got {}", self.tolerance));
+            return bad(
+                "tolerance",
+                format!("must be a positive number, got {}", self.tolerance),
+            );
         }
         if self.max_iterations == 0 || self.max_bound_rounds == 0 {
             return bad("max_iterations", "must be at least 1".into());
@@ -161,23 +164,45 @@ impl FrictionSolver {
     /// The state from `friction.initial` at `config`: the frictionless equilibrium with every
     /// pair stuck and no friction torque, or the equilibrium one step reaches from the
     /// untwisted assembly. Without friction, the torsion model's solution.
-    pub fn solve(&mut self, robot: &Robot, config: &Configuration) -> Result<FrictionSolution, SolveError> {
+    pub fn solve(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<FrictionSolution, SolveError> {
         config.validate(robot, "")?;
         if self.frictionless() {
-            return Ok(FrictionSolution::Frictionless(self.torsion.solve(robot, config)?));
+            return Ok(FrictionSolution::Frictionless(
+                self.torsion.solve(robot, config)?,
+            ));
         }
         let zero = vec![0.0; robot.len()];
         match self.friction.initial {
             FrictionInitial::Frictionless => {
                 let start = self.torsion.solve(robot, config)?;
-                Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Frictionless(&start))?))
+                Ok(FrictionSolution::Grid(self.advance(
+                    robot,
+                    config,
+                    Begin::Frictionless(&start),
+                )?))
             }
             FrictionInitial::Assembled => {
                 let p = self.problem(robot, config)?;
-                let grid = Grid::new(p, Arc::clone(&self.gll), Grid::is_actuator(&config.rotation));
+                let grid = Grid::new(
+                    p,
+                    Arc::clone(&self.gll),
+                    Grid::is_actuator(&config.rotation),
+                );
                 let untwisted = Untwisted(&grid);
-                let start = Start { history: &untwisted, delta_e: zero, warm: None };
-                Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Step(start))?))
+                let start = Start {
+                    history: &untwisted,
+                    delta_e: zero,
+                    warm: None,
+                };
+                Ok(FrictionSolution::Grid(self.advance(
+                    robot,
+                    config,
+                    Begin::Step(start),
+                )?))
             }
         }
     }
@@ -197,7 +222,9 @@ impl FrictionSolver {
         previous_config.validate(robot, "previous ")?;
         if self.frictionless() {
             return Ok(FrictionSolution::Frictionless(match previous {
-                FrictionSolution::Frictionless(prev) => self.torsion.solve_warm(robot, config, prev)?,
+                FrictionSolution::Frictionless(prev) => {
+                    self.torsion.solve_warm(robot, config, prev)?
+                }
                 FrictionSolution::Grid(_) => self.torsion.solve(robot, config)?,
             }));
         }
@@ -207,28 +234,59 @@ impl FrictionSolver {
             .zip(&previous_config.extension)
             .map(|(a, b)| a.max(0.0) - b.max(0.0))
             .collect();
-        let start = Start { history: previous, delta_e, warm: previous.grid() };
-        Ok(FrictionSolution::Grid(self.advance(robot, config, Begin::Step(start))?))
+        let start = Start {
+            history: previous,
+            delta_e,
+            warm: previous.grid(),
+        };
+        Ok(FrictionSolution::Grid(self.advance(
+            robot,
+            config,
+            Begin::Step(start),
+        )?))
     }
 
     fn problem(&self, robot: &Robot, config: &Configuration) -> Result<Arc<Problem>, SolveError> {
         let o = &self.options;
-        Ok(Arc::new(Problem::new(robot, config, o.max_element_length, o.max_element_angle)?))
+        Ok(Arc::new(Problem::new(
+            robot,
+            config,
+            o.max_element_length,
+            o.max_element_angle,
+        )?))
     }
 
     /// The grid, contacts and start of one solve on the grid of `config`.
-    fn case(&self, robot: &Robot, config: &Configuration, begin: &Begin) -> Result<Case, SolveError> {
+    fn case(
+        &self,
+        robot: &Robot,
+        config: &Configuration,
+        begin: &Begin,
+    ) -> Result<Case, SolveError> {
         let p = self.problem(robot, config)?;
-        let grid = Arc::new(Grid::new(Arc::clone(&p), Arc::clone(&self.gll), Grid::is_actuator(&config.rotation)));
+        let grid = Arc::new(Grid::new(
+            Arc::clone(&p),
+            Arc::clone(&self.gll),
+            Grid::is_actuator(&config.rotation),
+        ));
         let radius: Vec<f64> = p
             .active
             .iter()
-            .map(|&i| robot.tubes()[i].inner_diameter.map_or(DEFAULT_RADIUS, |d| 0.5 * d))
+            .map(|&i| {
+                robot.tubes()[i]
+                    .inner_diameter
+                    .map_or(DEFAULT_RADIUS, |d| 0.5 * d)
+            })
             .collect();
         let contacts = Arc::new(contacts::build(&grid, &radius));
         let nc = contacts.len();
         let untwisted = Untwisted(&grid);
-        let mut law = Law { bound: vec![0.0; nc], zeta: vec![0.0; nc], phi_bar: vec![0.0; nc], saturate: None };
+        let mut law = Law {
+            bound: vec![0.0; nc],
+            zeta: vec![0.0; nc],
+            phi_bar: vec![0.0; nc],
+            saturate: None,
+        };
         let mut state = vec![Slip::Stick; nc];
         let psi = match begin {
             Begin::Frictionless(sol) => hold(&grid, history_angles(&grid, *sol, &[], &untwisted)),
@@ -251,19 +309,45 @@ impl FrictionSolver {
             }
         };
         let distributed = distributed_of(&self.friction, &contacts);
-        Ok(Case { force: vec![0.0; nc], grid, contacts, law, distributed, psi, state })
+        Ok(Case {
+            force: vec![0.0; nc],
+            grid,
+            contacts,
+            law,
+            distributed,
+            psi,
+            state,
+        })
     }
 
     /// One solve on the grid of `config`: a step from a history, the frictionless state
     /// (from the torsion solution, with no friction, then every pair stuck), or a side of the
     /// band (friction saturated one way).
-    pub(super) fn advance(&mut self, robot: &Robot, config: &Configuration, begin: Begin) -> Result<GridShape, SolveError> {
+    pub(super) fn advance(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        begin: Begin,
+    ) -> Result<GridShape, SolveError> {
         let mut case = self.case(robot, config, &begin)?;
         let frictionless = matches!(begin, Begin::Frictionless(_));
         let none = vec![0.0; case.contacts.len()];
-        let first = if frictionless { none } else { case.distributed.clone() };
-        let Case { grid, contacts, law, psi, state, force, distributed } = &mut case;
-        let (report, rounds) = self.relax(grid, contacts, &first, law, psi, state, force, frictionless);
+        let first = if frictionless {
+            none
+        } else {
+            case.distributed.clone()
+        };
+        let Case {
+            grid,
+            contacts,
+            law,
+            psi,
+            state,
+            force,
+            distributed,
+        } = &mut case;
+        let (report, rounds) =
+            self.relax(grid, contacts, &first, law, psi, state, force, frictionless);
         if !report.converged {
             return Err(SolveError::NotConverged {
                 iterations: report.iterations,
@@ -274,7 +358,13 @@ impl FrictionSolver {
         if frictionless {
             // The frictionless state: every pair stuck where it is, no torque, nothing dissipated.
             law.phi_bar = contacts.iter().map(|c| psi[c.db] - psi[c.da]).collect();
-            law.bound = bounds(self.friction.moment_jump_coefficient, grid, contacts, distributed, psi);
+            law.bound = bounds(
+                self.friction.moment_jump_coefficient,
+                grid,
+                contacts,
+                distributed,
+                psi,
+            );
         }
         let warm = matches!(begin, Begin::Step(_));
         Ok(self.finish(robot, config, case, report, rounds, warm))
@@ -293,13 +383,30 @@ impl FrictionSolver {
         force: &mut [f64],
         no_friction: bool,
     ) -> (StepReport, usize) {
-        let mu = if no_friction { 0.0 } else { self.friction.moment_jump_coefficient };
+        let mu = if no_friction {
+            0.0
+        } else {
+            self.friction.moment_jump_coefficient
+        };
         let bounds = |psi: &[f64]| bounds(mu, grid, contacts, distributed, psi);
-        let (tolerance, max_iterations, max_rounds) = (self.options.tolerance, self.options.max_iterations, self.options.max_bound_rounds);
+        let (tolerance, max_iterations, max_rounds) = (
+            self.options.tolerance,
+            self.options.max_iterations,
+            self.options.max_bound_rounds,
+        );
         let mut total = StepReport::default();
         law.bound = bounds(psi);
         for round in 1..=max_rounds {
-            let r = self.work.minimise(grid, contacts, law, psi, state, force, tolerance, max_iterations);
+            let r = self.work.minimise(
+                grid,
+                contacts,
+                law,
+                psi,
+                state,
+                force,
+                tolerance,
+                max_iterations,
+            );
             total.iterations += r.iterations;
             total.active_iterations += r.active_iterations;
             total.residual = r.residual;
@@ -309,7 +416,10 @@ impl FrictionSolver {
             }
             let next = bounds(psi);
             let scale = next.iter().fold(0.0f64, |a, v| a.max(*v));
-            let change = next.iter().zip(&law.bound).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+            let change = next
+                .iter()
+                .zip(&law.bound)
+                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
             law.bound = next;
             if change <= 1e-12 * scale {
                 return (total, round);
@@ -321,8 +431,24 @@ impl FrictionSolver {
 
     /// Every contact's torque where the active-set method did not solve for it, the
     /// dissipation, the base torques, the backbone: the shape.
-    fn finish(&mut self, robot: &Robot, config: &Configuration, case: Case, report: StepReport, rounds: usize, warm: bool) -> GridShape {
-        let Case { grid, contacts, law, mut state, mut force, distributed, psi } = case;
+    fn finish(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        case: Case,
+        report: StepReport,
+        rounds: usize,
+        warm: bool,
+    ) -> GridShape {
+        let Case {
+            grid,
+            contacts,
+            law,
+            mut state,
+            mut force,
+            distributed,
+            psi,
+        } = case;
         let mut dissipation = 0.0;
         for (c, ct) in contacts.iter().enumerate() {
             let x = slip_of(ct, &psi, law.phi_bar[c]);
@@ -335,7 +461,9 @@ impl FrictionSolver {
             if z > MIN_ZETA {
                 force[c] = b * x / x.hypot(z);
                 state[c] = if x == 0.0 { Slip::Stick } else { Slip::of(x) };
-            } else if b == 0.0 || (grid.fixed_value(ct.da).is_some() && grid.fixed_value(ct.db).is_some()) {
+            } else if b == 0.0
+                || (grid.fixed_value(ct.da).is_some() && grid.fixed_value(ct.db).is_some())
+            {
                 force[c] = if x == 0.0 { 0.0 } else { b * x.signum() };
                 state[c] = if x == 0.0 { Slip::Stick } else { Slip::of(x) };
             }
@@ -360,7 +488,20 @@ impl FrictionSolver {
             restarts: 0,
             load_steps: 0,
         };
-        GridShape { grid, psi, contacts, law, state, force, distributed, dissipation, base_torque, offsets, kinematics, stats }
+        GridShape {
+            grid,
+            psi,
+            contacts,
+            law,
+            state,
+            force,
+            distributed,
+            dissipation,
+            base_torque,
+            offsets,
+            kinematics,
+            stats,
+        }
     }
 }
 
@@ -385,26 +526,45 @@ struct Case {
     force: Vec<f64>,
 }
 
-impl FrictionSolver {
-}
+impl FrictionSolver {}
 
 /// Every contact's bound: its distributed part plus μ·C(ψ) at a point.
-fn bounds(mu: f64, grid: &Grid, contacts: &[Contact], distributed: &[f64], psi: &[f64]) -> Vec<f64> {
+fn bounds(
+    mu: f64,
+    grid: &Grid,
+    contacts: &[Contact],
+    distributed: &[f64],
+    psi: &[f64],
+) -> Vec<f64> {
     contacts
         .iter()
         .zip(distributed)
-        .map(|(c, d)| d + if mu > 0.0 && c.point.is_some() { mu * contacts::couple(grid, c, psi) } else { 0.0 })
+        .map(|(c, d)| {
+            d + if mu > 0.0 && c.point.is_some() {
+                mu * contacts::couple(grid, c, psi)
+            } else {
+                0.0
+            }
+        })
         .collect()
 }
 
 /// τ × the length each contact stands for.
 fn distributed_of(friction: &Friction, contacts: &[Contact]) -> Vec<f64> {
-    contacts.iter().map(|c| friction.torque_per_length * c.weight).collect()
+    contacts
+        .iter()
+        .map(|c| friction.torque_per_length * c.weight)
+        .collect()
 }
 
 /// The angle of `history` at the material point now at every unknown's node (s − Δe of its
 /// tube), the untwisted angle where the history has none.
-fn history_angles(grid: &Grid, history: &dyn History, delta_e: &[f64], untwisted: &Untwisted) -> Vec<f64> {
+fn history_angles(
+    grid: &Grid,
+    history: &dyn History,
+    delta_e: &[f64],
+    untwisted: &Untwisted,
+) -> Vec<f64> {
     if delta_e.iter().all(|&d| d == 0.0) {
         if let Some(psi) = history.nodal(grid) {
             return psi.to_vec();
@@ -427,7 +587,11 @@ fn history_angles(grid: &Grid, history: &dyn History, delta_e: &[f64], untwisted
 
 /// `psi` with the held angles at s = 0 set to their values: a step's start.
 fn hold(grid: &Grid, mut psi: Vec<f64>) -> Vec<f64> {
-    for (i, v) in psi.iter_mut().enumerate().take(grid.node_np.first().copied().unwrap_or(0)) {
+    for (i, v) in psi
+        .iter_mut()
+        .enumerate()
+        .take(grid.node_np.first().copied().unwrap_or(0))
+    {
         if let Some(x) = grid.fixed_value(i) {
             *v = x;
         }

@@ -55,6 +55,8 @@ pub(crate) struct StepWork {
     held: Vec<bool>,
     active: ActiveSet,
     energy: Scratch,
+    /// Π at the current iterate, when the line search has evaluated it.
+    merit_here: Option<f64>,
 }
 
 /// How a step's minimisation went.
@@ -80,7 +82,8 @@ impl StepWork {
     /// Sets every contact's role and every unknown's held flag for `law`.
     fn prepare(&mut self, grid: &Grid, contacts: &[Contact], law: &Law) {
         self.held.clear();
-        self.held.extend((0..grid.n_dof).map(|i| grid.fixed_value(i).is_some()));
+        self.held
+            .extend((0..grid.n_dof).map(|i| grid.fixed_value(i).is_some()));
         self.role.clear();
         self.role.extend(contacts.iter().enumerate().map(|(c, ct)| {
             if law.bound[c] == 0.0 || (self.held[ct.da] && self.held[ct.db]) {
@@ -142,7 +145,14 @@ impl StepWork {
 
     /// The subproblem's solution (shifting the Hessian until the reduced systems are positive
     /// definite); returns the active-set outcome.
-    fn direction(&mut self, grid: &Grid, contacts: &[Contact], law: &Law, state: &mut [Slip], force: &mut [f64]) -> Outcome {
+    fn direction(
+        &mut self,
+        grid: &Grid,
+        contacts: &[Contact],
+        law: &Law,
+        state: &mut [Slip],
+        force: &mut [f64],
+    ) -> Outcome {
         let mut shift = 0.0;
         loop {
             let sp = Subproblem {
@@ -159,7 +169,9 @@ impl StepWork {
             if !out.indefinite {
                 return out;
             }
-            let step = (1e-9 * self.hess.max_diagonal()).max(9.0 * shift).max(1e-300);
+            let step = (1e-9 * self.hess.max_diagonal())
+                .max(9.0 * shift)
+                .max(1e-300);
             self.hess.shift(step);
             shift += step;
         }
@@ -180,6 +192,7 @@ impl StepWork {
         max_iterations: usize,
     ) -> StepReport {
         self.prepare(grid, contacts, law);
+        self.merit_here = None;
         let mut report = StepReport::default();
         let mut last = f64::INFINITY;
         for it in 1..=max_iterations {
@@ -195,8 +208,12 @@ impl StepWork {
             // Converged: below the tolerance, or (on fine grids, whose Newton steps rounding
             // keeps above it) a settled step that no longer contracts near it.
             let stalled = out.settled && dmax <= STALL * tolerance.sqrt() && dmax > 0.5 * last;
+            // Quadratic convergence: the next step would be about dmax³/last²; when that is
+            // far below the tolerance, this step is the last one.
+            let predicted =
+                out.settled && dmax <= 1e-6 && dmax * dmax * dmax <= 1e-2 * tolerance * last * last;
             last = dmax;
-            if dmax <= tolerance || stalled {
+            if dmax <= tolerance || stalled || predicted {
                 psi.iter_mut().zip(&self.d).for_each(|(p, d)| *p += d);
                 report.converged = true;
                 break;
@@ -217,9 +234,13 @@ impl StepWork {
                 .map(|(c, ct)| law.bound[c] * slip_of(ct, x, law.phi_bar[c]).abs())
                 .sum()
         };
-        let base = self.merit(grid, contacts, law, psi);
+        let base = match self.merit_here {
+            Some(v) => v,
+            None => self.merit(grid, contacts, law, psi),
+        };
         self.trial.clear();
-        self.trial.extend(psi.iter().zip(&self.d).map(|(p, d)| p + d));
+        self.trial
+            .extend(psi.iter().zip(&self.d).map(|(p, d)| p + d));
         let gd: f64 = self.grad.iter().zip(&self.d).map(|(g, d)| g * d).sum();
         let trial = std::mem::take(&mut self.trial);
         let decrease = gd + sharp(self, &trial) - sharp(self, psi);
@@ -235,8 +256,10 @@ impl StepWork {
             let value = self.merit(grid, contacts, law, &trial);
             self.trial = trial;
             if value <= base + 0.25 * alpha * decrease.min(0.0) + noise {
+                self.merit_here = Some(value);
                 break;
             }
+            self.merit_here = None;
             alpha *= 0.5;
         }
         psi.copy_from_slice(&self.trial);
@@ -245,13 +268,14 @@ impl StepWork {
     /// Per compact tube, the torque its actuator applies (N·m): ∂Π/∂ψ_j(0) = ∂E/∂ψ_j(0) plus
     /// the friction torques of the contacts at s = 0 (`force`, every contact) where ψ_j(0) is
     /// held; −k_j (ψ_j(0) − rest_j) through a transmission.
-    pub fn base_torques(&mut self, grid: &Grid, contacts: &[Contact], psi: &[f64], force: &[f64]) -> Vec<f64> {
-        let n = grid.n_dof;
-        self.grad.clear();
-        self.grad.resize(n, 0.0);
-        self.hess.reset(n, grid.bandwidth);
-        add_derivatives(grid, psi, &mut self.grad, &mut self.hess, &mut self.energy);
-        let mut out: Vec<f64> = (0..grid.n()).map(|j| self.grad[j]).collect();
+    pub fn base_torques(
+        &mut self,
+        grid: &Grid,
+        contacts: &[Contact],
+        psi: &[f64],
+        force: &[f64],
+    ) -> Vec<f64> {
+        let mut out = super::energy::base_gradient(grid, psi);
         for (c, ct) in contacts.iter().enumerate().filter(|(_, ct)| ct.node == 0) {
             out[ct.b] += force[c];
             out[ct.a] -= force[c];
