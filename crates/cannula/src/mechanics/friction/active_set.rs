@@ -85,7 +85,7 @@ pub(crate) struct ActiveSet {
 
 /// Active-set iterations after which the sets are re-estimated by the interior-point method
 /// (once per subproblem).
-const INTERIOR_AFTER: usize = 6;
+const INTERIOR_AFTER: usize = 3;
 
 /// Active-set iterations in which a stuck contact that starts to slip takes the run of stuck
 /// contacts of its pair beyond it along (see [`update`]).

@@ -20,7 +20,7 @@ use super::active_set::{Role, Slip, Subproblem};
 use super::banded::Band;
 
 /// Stages of μ (each a tenth of the one before).
-const STAGES: usize = 12;
+const STAGES: usize = 6;
 
 /// Newton steps per stage.
 const STEPS: usize = 2;
