@@ -2,7 +2,7 @@
 //! two equilibria with friction saturated one way along every common length and at every point.
 
 use super::solution::FrictionSolution;
-use super::solver::{Begin, FrictionOptions, FrictionSolver};
+use super::solver::{solution_angles, Begin, FrictionOptions, FrictionSolver, Guess};
 use crate::mechanics::SolveError;
 use crate::model::{Configuration, Friction, Robot};
 
@@ -45,10 +45,13 @@ impl FrictionSolver {
                 high: side,
             });
         }
-        let plus =
-            FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(1.0, &start))?);
-        let minus =
-            FrictionSolution::Grid(self.advance(robot, config, Begin::Saturated(-1.0, &start))?);
+        let plus = self.advance(robot, config, Begin::Saturated(1.0, Guess::Solution(&start)))?;
+        // The other side from the reflection of this one in the frictionless solution (exact
+        // where the response is linear in the friction).
+        let frictionless = solution_angles(&plus.grid, &start);
+        let guess = frictionless.iter().zip(&plus.psi).map(|(a, b)| 2.0 * a - b).collect();
+        let minus = self.advance(robot, config, Begin::Saturated(-1.0, Guess::Nodal(guess)))?;
+        let (plus, minus) = (FrictionSolution::Grid(plus), FrictionSolution::Grid(minus));
         let (yp, ym) = (
             relative_tip_angle(&plus.tip_angles()),
             relative_tip_angle(&minus.tip_angles()),

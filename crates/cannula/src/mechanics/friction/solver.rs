@@ -289,11 +289,15 @@ impl FrictionSolver {
         };
         let mut state = vec![Slip::Stick; nc];
         let psi = match begin {
-            Begin::Frictionless(sol) => hold(&grid, history_angles(&grid, *sol, &[], &untwisted)),
-            Begin::Saturated(sigma, sol) => {
+            Begin::Frictionless(sol) => hold(&grid, solution_angles(&grid, sol)),
+            Begin::Saturated(sigma, guess) => {
                 law.saturate = Some(*sigma);
                 state.iter_mut().for_each(|s| *s = Slip::of(*sigma));
-                hold(&grid, history_angles(&grid, *sol, &[], &untwisted))
+                match guess {
+                    Guess::Solution(sol) => hold(&grid, solution_angles(&grid, sol)),
+                    Guess::Nodal(v) if v.len() == grid.n_dof => hold(&grid, v.clone()),
+                    Guess::Nodal(_) => hold(&grid, history_angles(&grid, &untwisted, &[], &untwisted)),
+                }
             }
             Begin::Step(st) => {
                 let then = history_angles(&grid, st.history, &st.delta_e, &untwisted);
@@ -511,8 +515,16 @@ pub(super) enum Begin<'a> {
     Frictionless(&'a Solution),
     /// A quasi-static step.
     Step(Start<'a>),
-    /// Friction saturated one way (σ = ±1), from the torsion model's solution.
-    Saturated(f64, &'a Solution),
+    /// Friction saturated one way (σ = ±1), from a guess.
+    Saturated(f64, Guess<'a>),
+}
+
+/// Where Newton's method starts on a side of the band.
+pub(super) enum Guess<'a> {
+    /// The torsion model's solution.
+    Solution(&'a Solution),
+    /// Nodal angles on the configuration's grid.
+    Nodal(Vec<f64>),
 }
 
 /// Everything one solve on the grid works on.
@@ -555,6 +567,20 @@ fn distributed_of(friction: &Friction, contacts: &[Contact]) -> Vec<f64> {
         .iter()
         .map(|c| friction.torque_per_length * c.weight)
         .collect()
+}
+
+/// The angles of the torsion model's solution at every node (one evaluation of its state per
+/// node).
+pub(super) fn solution_angles(grid: &Grid, sol: &Solution) -> Vec<f64> {
+    let p = &grid.problem;
+    let mut psi = vec![0.0; grid.n_dof];
+    for (k, &s) in grid.node_s.iter().enumerate() {
+        let all = sol.psi_all(s.min(p.length));
+        for j in 0..grid.node_np[k] {
+            psi[grid.dof(k, j)] = all[p.active[j]].or_else(|| sol.psi(p.active[j], p.ext[j])).unwrap_or(0.0);
+        }
+    }
+    psi
 }
 
 /// The angle of `history` at the material point now at every unknown's node (s − Δe of its
