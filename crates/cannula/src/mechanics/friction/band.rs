@@ -45,11 +45,19 @@ impl FrictionSolver {
                 high: side,
             });
         }
-        let plus = self.advance(robot, config, Begin::Saturated(1.0, Guess::Solution(&start)))?;
+        let plus = self.advance(
+            robot,
+            config,
+            Begin::Saturated(1.0, Guess::Solution(&start)),
+        )?;
         // The other side from the reflection of this one in the frictionless solution (exact
         // where the response is linear in the friction).
         let frictionless = solution_angles(&plus.grid, &start);
-        let guess = frictionless.iter().zip(&plus.psi).map(|(a, b)| 2.0 * a - b).collect();
+        let guess = frictionless
+            .iter()
+            .zip(&plus.psi)
+            .map(|(a, b)| 2.0 * a - b)
+            .collect();
         let minus = self.advance(robot, config, Begin::Saturated(-1.0, Guess::Nodal(guess)))?;
         let (plus, minus) = (FrictionSolution::Grid(plus), FrictionSolution::Grid(minus));
         let (yp, ym) = (

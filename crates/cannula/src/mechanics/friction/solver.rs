@@ -296,7 +296,9 @@ impl FrictionSolver {
                 match guess {
                     Guess::Solution(sol) => hold(&grid, solution_angles(&grid, sol)),
                     Guess::Nodal(v) if v.len() == grid.n_dof => hold(&grid, v.clone()),
-                    Guess::Nodal(_) => hold(&grid, history_angles(&grid, &untwisted, &[], &untwisted)),
+                    Guess::Nodal(_) => {
+                        hold(&grid, history_angles(&grid, &untwisted, &[], &untwisted))
+                    }
                 }
             }
             Begin::Step(st) => {
@@ -577,7 +579,9 @@ pub(super) fn solution_angles(grid: &Grid, sol: &Solution) -> Vec<f64> {
     for (k, &s) in grid.node_s.iter().enumerate() {
         let all = sol.psi_all(s.min(p.length));
         for j in 0..grid.node_np[k] {
-            psi[grid.dof(k, j)] = all[p.active[j]].or_else(|| sol.psi(p.active[j], p.ext[j])).unwrap_or(0.0);
+            psi[grid.dof(k, j)] = all[p.active[j]]
+                .or_else(|| sol.psi(p.active[j], p.ext[j]))
+                .unwrap_or(0.0);
         }
     }
     psi
