@@ -56,6 +56,9 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Can the tubes snap at the file's extensions, however they are turned?
     Stability(commands::stability::StabilityArgs),
+    /// Cycle one tube's rotation under the file's [friction]: the hysteresis loop, its width,
+    /// dead band and energy per cycle
+    Hysteresis(commands::hysteresis::HysteresisArgs),
     /// Write an interactive 3-D page (self-contained HTML) of the file's deployment or shape
     View(commands::view::ViewArgs),
 }
@@ -72,6 +75,7 @@ impl Command {
             Command::Design(args) => commands::design::run(args),
             Command::Branches(args) => commands::branches::run(args),
             Command::Stability(args) => commands::stability::run(args),
+            Command::Hysteresis(args) => commands::hysteresis::run(args),
             Command::View(args) => commands::view::run(args),
         }
     }

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use cannula::ftl::{analyze, ExactCase, FtlReport};
 use cannula::geometry::{sample_arc_length, DenseCurve};
 use cannula::io::InputFile;
-use cannula::model::Loads;
-use cannula::{Backbone, Deployment, Equilibrium};
+use cannula::model::{Friction, Loads};
+use cannula::{Backbone, Deployment, Equilibrium, Model};
 use serde_json::{json, Value};
 
 use super::{load_input, missing_table};
@@ -119,7 +119,7 @@ fn finish<S: Equilibrium>(
         None => Vec::new(),
     };
     let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(report, deployment))
+        let mut s = serde_json::to_string_pretty(&json_report(report, deployment, &file.model))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
@@ -196,7 +196,7 @@ pub fn case_name(case: Option<ExactCase>) -> Option<&'static str> {
 }
 
 /// The `--json` report: the stable keys of docs/json-output.md and a few more.
-fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment) -> Value {
+fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment, model: &Model) -> Value {
     let ex = &report.exact;
     let mut v = json!({
         "ftl_error": report.error.value,
@@ -219,10 +219,45 @@ fn json_report<S>(report: &FtlReport<S>, deployment: &Deployment) -> Value {
         "steps": deployment.steps,
         "samples": deployment.samples,
     });
-    if let Some(u) = report.unloaded_error() {
-        v["unloaded_ftl_error"] = json!(u.value);
-    }
+    baseline_entries(&mut v, report, model);
     v
+}
+
+/// The JSON entries of the baseline analysis without the model's extra effect:
+/// `unloaded_ftl_error` under loads, `frictionless_ftl_error` under friction (E of the same
+/// deployment in the torsion model); under friction also `friction_effect`, where the two
+/// profiles d(t) differ most (docs/friction.md).
+pub fn baseline_entries<S>(v: &mut Value, report: &FtlReport<S>, model: &Model) {
+    let (Some(name), Some(u)) = (model.baseline_name(), report.unloaded_error()) else {
+        return;
+    };
+    v[format!("{name}_ftl_error")] = json!(u.value);
+    if let (Model::Friction(_), Some((k, d0))) = (model, largest_difference(report)) {
+        v["friction_effect"] = json!({
+            "t": report.run.times[k],
+            "d": report.error.profile[k],
+            "frictionless_d": d0,
+        });
+    }
+}
+
+/// The step where the profile d(t) differs most from the baseline's, and the baseline's d
+/// there.
+pub fn largest_difference<S>(report: &FtlReport<S>) -> Option<(usize, f64)> {
+    let base = &report.unloaded_error()?.profile;
+    let gaps = report
+        .error
+        .profile
+        .iter()
+        .zip(base)
+        .map(|(d, d0)| (d - d0).abs());
+    let (k, _) = gaps
+        .enumerate()
+        .fold(None, |best: Option<(usize, f64)>, (k, g)| match best {
+            Some((_, b)) if b >= g => best,
+            _ => Some((k, g)),
+        })?;
+    Some((k, base[k]))
 }
 
 /// A number for reading: three significant digits, with an exponent when very small or
@@ -417,8 +452,10 @@ fn summary<S: Equilibrium>(
             let _ = writeln!(out, "  no two shapes of non-zero length to compare");
         }
     }
-    if let Some(loads) = file.model.loads() {
-        loaded_lines(&mut out, report, loads);
+    match &file.model {
+        Model::Loaded(loads) => loaded_lines(&mut out, report, loads),
+        Model::Friction(friction) => friction_lines(&mut out, report, friction),
+        _ => {}
     }
     let ex = &report.exact;
     verdict_lines(&mut out, ex);
@@ -469,6 +506,40 @@ pub fn loaded_lines<S>(out: &mut String, report: &FtlReport<S>, loads: &Loads) {
     let _ = writeln!(
         out,
         "  the exact-FTL verdict below is that of the unloaded model"
+    );
+}
+
+/// What the friction is and what it does to E.
+pub fn friction_lines<S>(out: &mut String, report: &FtlReport<S>, friction: &Friction) {
+    let _ = writeln!(
+        out,
+        "under friction (τ = {} N·m/m, μ_c = {}), every step reached from the previous one \
+         from the \"{}\" state",
+        reading_number(friction.torque_per_length),
+        reading_number(friction.moment_jump_coefficient),
+        friction.initial.key()
+    );
+    if let Some(u) = report.unloaded_error() {
+        let _ = writeln!(
+            out,
+            "  without it E = {}; friction adds {}",
+            reading_length(u.value),
+            reading_length(report.error.value - u.value)
+        );
+    }
+    if let Some((k, d0)) = largest_difference(report) {
+        let _ = writeln!(
+            out,
+            "  d(t) differs most at t = {} (step {}): {} with friction, {} without",
+            time(report.run.times[k]),
+            k + 1,
+            reading_length(report.error.profile[k]),
+            reading_length(d0)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  the exact-FTL verdict below is that of the frictionless model"
     );
 }
 

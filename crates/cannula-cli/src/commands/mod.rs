@@ -4,10 +4,12 @@
 pub mod branches;
 pub mod design;
 pub mod ftl;
+pub mod hysteresis;
 pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
+mod solve_friction;
 mod solve_loads;
 pub mod stability;
 pub mod sweep;

@@ -114,7 +114,7 @@ fn finish(
 
     let toml = planned_file(label, file, units, target, planned);
     let text = if args.json {
-        let mut s = serde_json::to_string_pretty(&json_report(planned, args, &toml))
+        let mut s = serde_json::to_string_pretty(&json_report(planned, args, &toml, &file.model))
             .expect("JSON of finite numbers");
         s.push('\n');
         s
@@ -161,7 +161,7 @@ fn planned_file(
     deployment_file(&comments, file, target, &planned.deployment)
 }
 
-fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
+fn json_report(planned: &Plan, args: &PlanArgs, toml: &str, model: &cannula::Model) -> Value {
     let ex = &planned.report.exact;
     let candidates: Vec<Value> = planned
         .candidates
@@ -188,9 +188,7 @@ fn json_report(planned: &Plan, args: &PlanArgs, toml: &str) -> Value {
         "samples": planned.deployment.samples,
         "snaps": planned.report.run.snaps.len(),
     });
-    if let Some(u) = planned.report.unloaded_error() {
-        v["unloaded_ftl_error"] = json!(u.value);
-    }
+    super::ftl::baseline_entries(&mut v, &planned.report, model);
     if args.output.is_none() {
         v["toml"] = json!(toml);
     }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use cannula::mechanics::loaded::sensitivity::Sensitivity;
-use cannula::{Backbone, Equilibrium, Mechanics, Model, ModelShape};
+use cannula::{Backbone, Equilibrium, Mechanics, Model, ModelShape, ModelSolver};
 use nalgebra::{DMatrix, Matrix3};
 use serde_json::{json, Value};
 
@@ -73,6 +73,10 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
         ),
         false => None,
     };
+    let band = match &mut solver {
+        ModelSolver::Friction(s) => Some(s.band(&file.robot, config).map_err(fail)?),
+        _ => None,
+    };
     let elapsed = start.elapsed();
 
     let backbone = solution.sample(args.points);
@@ -81,6 +85,10 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
         None => Vec::new(),
     };
     check_finite(&label, &solution, &backbone, &frames, sensitivity.as_ref())?;
+    if let Some(band) = &band {
+        let what = format!("{label}: the friction band");
+        ensure_finite(&what, super::solve_friction::band_numbers(band).iter())?;
+    }
     // The torsion model has a stability test; a model without one says nothing here.
     if let Some(stability) = solution.stability().filter(|st| !st.stable) {
         eprintln!("{}", unstable_warning(&label, &file.model, stability));
@@ -94,6 +102,10 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
             sensitivity.as_ref(),
             args,
         );
+        let mut report = report;
+        if let Some(band) = &band {
+            report["friction_band"] = super::solve_friction::band_json(band);
+        }
         let mut s = serde_json::to_string_pretty(&report).expect("JSON of finite numbers");
         s.push('\n');
         s
@@ -104,6 +116,9 @@ pub fn run(args: &SolveArgs) -> Result<String, CliError> {
                 .solve(&file.robot, config, &options)
                 .map_err(fail)?;
             super::solve_loads::load_lines(&mut s, loads, &solution, &unloaded);
+        }
+        if let (Some(friction), Some(band)) = (file.model.friction(), &band) {
+            super::solve_friction::friction_lines(&mut s, friction, &solution, band);
         }
         solver_line(&mut s, &file.model, solution.stats(), elapsed);
         if let Some(sens) = &sensitivity {
@@ -207,9 +222,10 @@ fn summary(
     let n = file.robot.len();
     let mut out = String::new();
     let tubes = tube_count(n);
-    let model = match file.model.loads() {
-        Some(_) => ", loaded model (Cosserat rods)",
-        None => "",
+    let model = match &file.model {
+        Model::Loaded(_) => ", loaded model (Cosserat rods)",
+        Model::Friction(_) => ", friction model (torsion with friction between tubes)",
+        _ => "",
     };
     let _ = writeln!(
         out,
@@ -257,6 +273,24 @@ fn summary(
 /// The summary's `solver:` line: iterations, the residual as the model words it, RK steps
 /// and integrations, the stages of its continuation when there were any, and the wall time.
 fn solver_line(out: &mut String, model: &Model, st: &cannula::mechanics::Stats, elapsed: Duration) {
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    if let Model::Friction(_) = model {
+        // The grid's proximal Newton method (docs/friction.md, section 4).
+        let rounds = st.continuation_stages + 1;
+        let _ = writeln!(
+            out,
+            "solver: {} proximal Newton iteration{} ({} active-set iteration{}), last step \
+             {:.2e} rad, {rounds} round{} of the point bounds, {:.3} ms",
+            st.iterations,
+            plural(st.iterations),
+            st.integrations,
+            plural(st.integrations),
+            st.residual,
+            plural(rounds),
+            elapsed.as_secs_f64() * 1e3
+        );
+        return;
+    }
     let (residual, stages) = match model.loads() {
         Some(_) => (
             format!("scaled residual {:.2e}", st.residual),

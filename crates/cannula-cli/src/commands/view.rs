@@ -108,20 +108,35 @@ fn deployment_page(
         source,
     };
     let report = analyze(&file.robot, deployment, &file.model, options).map_err(fail)?;
-    let extras = match (file.model.loads(), &report.baseline) {
+    let mut extras = match (file.model.loads(), &report.baseline) {
         (Some(loads), Some(unloaded)) => {
             let points = view::deployment::frame_points(deployment.samples);
             view::loads::deployment_extras(loads, &report, unloaded, points)
         }
-        _ => Default::default(),
+        _ => view::deployment::Extras::default(),
     };
+    if let Some(f) = file.model.friction() {
+        extras.title.push(format!(
+            "friction τ = {} N·m/m, μ_c = {}; without it E = {}",
+            f.torque_per_length,
+            f.moment_jump_coefficient,
+            report
+                .unloaded_error()
+                .map_or("?".into(), |u| reading_length(u.value))
+        ));
+    }
+    let mut baseline = serde_json::json!({});
+    super::ftl::baseline_entries(&mut baseline, &report, &file.model);
+    if let serde_json::Value::Object(entries) = baseline {
+        extras.data.extend(entries);
+    }
     let page = view::deployment::page(label, &file.robot, deployment, &report, extras)?;
     let what = format!(
         "the {}deployment, {} frames; E = {} (eq. 14), exact follow-the-leader: {}",
-        if file.model.loads().is_some() {
-            "loaded "
-        } else {
-            ""
+        match &file.model {
+            cannula::Model::Loaded(_) => "loaded ",
+            cannula::Model::Friction(_) => "frictional ",
+            _ => "",
         },
         report.run.times.len(),
         reading_length(report.error.value),

@@ -297,7 +297,7 @@ fn data<S>(
     let worst = e
         .worst
         .map(|w| json!({"t1": w.t1, "t2": w.t2, "s": w.s, "step1": w.k1 + 1, "step2": w.k2 + 1}));
-    let mut v = json!({
+    json!({
         "kind": kind,
         "file": label,
         "ftl_error": e.value,
@@ -315,11 +315,7 @@ fn data<S>(
             "position": last.position.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
             "deviation": deviation,
         },
-    });
-    if let Some(u) = report.unloaded_error() {
-        v["unloaded_ftl_error"] = json!(u.value);
-    }
-    v
+    })
 }
 
 /// The animation of the traces `animated` of the 3-D figure (each added with `add`, which

@@ -28,4 +28,6 @@ pub use format::Format;
 pub use scenario::{load, parse_str, read, read_str, InputFile, Scenario, TOP_KEYS};
 pub use task::{is_task, load_task, parse_task_str, read_task, read_task_str, TASK_TOP_KEYS};
 pub use units::{AngleUnit, InputWarning, Loaded, Units, UNITS_KEYS};
-pub use write::{loads_to_toml_string, model_to_toml_string, to_toml_string};
+pub use write::{
+    friction_to_toml_string, loads_to_toml_string, model_to_toml_string, to_toml_string,
+};

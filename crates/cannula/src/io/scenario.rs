@@ -40,7 +40,7 @@ use crate::mechanics::Model;
 use crate::model::Robot;
 use crate::model::{Configuration, Rotation};
 use crate::model::{Deployment, Waypoint};
-use crate::model::{Loads, PointForce};
+use crate::model::{Friction, FrictionInitial, Loads, PointForce};
 pub use crate::study::Scenario;
 
 /// The contents of an input file, validated: a [`Scenario`], the studies' view of it.
@@ -84,6 +84,7 @@ pub const TOP_KEYS: &[&str] = &[
     "configuration",
     "deployment",
     "loads",
+    "friction",
     "optimize",
     "units",
 ];
@@ -94,6 +95,7 @@ const LOADS_KEYS: &[&str] = &[
     "gravity",
     "point_forces",
 ];
+const FRICTION_KEYS: &[&str] = &["torque_per_length", "moment_jump_coefficient", "initial"];
 const CONFIGURATION_KEYS: &[&str] = &["extension", "rotation", "actuator_rotation"];
 const DEPLOYMENT_KEYS: &[&str] = &["steps", "samples", "waypoints"];
 const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotation"];
@@ -141,10 +143,15 @@ impl Walker<'_> {
             Some(node) => Some(self.deployment(node, &robot)?),
             None => None,
         };
-        let model = match top.get("loads") {
-            Some(node) => Model::with_loads(Some(self.loads(node, &robot)?)),
-            None => Model::Torsion,
+        let loads = match top.get("loads") {
+            Some(node) => Some(self.loads(node, &robot)?),
+            None => None,
         };
+        let friction = match top.get("friction") {
+            Some(node) => Some(self.friction(node)?),
+            None => None,
+        };
+        let model = Model::of_file(loads, friction).map_err(|e| self.model(e))?;
         let optimize = match top.get("optimize") {
             Some(node) => Some(self.optimize(node, &robot)?),
             None => None,
@@ -318,5 +325,37 @@ impl Walker<'_> {
         }
         loads.validate(robot).map_err(|e| self.model(e))?;
         Ok(loads)
+    }
+
+    /// The `[friction]` table (docs/friction.md): τ and μ_c default to 0, `initial` to
+    /// `"frictionless"`.
+    fn friction(&self, node: &Node) -> Result<Friction, InputError> {
+        let t = self.table(node, "friction".into(), "a table ([friction])")?;
+        self.check_keys(&t, FRICTION_KEYS)?;
+        let mut friction = Friction::default();
+        if let Some(x) = self.opt_number(&t, "torque_per_length")? {
+            friction.torque_per_length = x;
+        }
+        if let Some(x) = self.opt_number(&t, "moment_jump_coefficient")? {
+            friction.moment_jump_coefficient = x;
+        }
+        if let Some(n) = t.get("initial") {
+            let known = FrictionInitial::KEYS
+                .map(|k| format!("\"{k}\""))
+                .join(" or ");
+            friction.initial = match n {
+                Node::Str(s) => FrictionInitial::from_key(s).ok_or_else(|| {
+                    self.invalid(t.key("initial"), format!("must be {known}, got \"{s}\""))
+                })?,
+                other => {
+                    return Err(self.invalid(
+                        t.key("initial"),
+                        format!("must be {known}, got {}", kind(other)),
+                    ))
+                }
+            };
+        }
+        friction.validate().map_err(|e| self.model(e))?;
+        Ok(friction)
     }
 }

@@ -3,7 +3,9 @@
 use crate::mechanics::Model;
 use nalgebra::Vector3;
 
-use crate::model::{Configuration, Deployment, Loads, Precurvature, Robot, Tube, TubeField};
+use crate::model::{
+    Configuration, Deployment, Friction, Loads, Precurvature, Robot, Tube, TubeField,
+};
 
 fn toml_float(x: f64) -> String {
     toml::Value::Float(x).to_string()
@@ -141,13 +143,28 @@ pub fn loads_to_toml_string(loads: &Loads) -> String {
     out
 }
 
-/// The tables of `model` in the file format (`[loads]` for the loaded model; nothing for the
-/// torsion model), to append to [`to_toml_string`]'s text: every file a command writes for a
-/// robot keeps the model it was given.
+/// The `[friction]` table of `friction` in the file format (numbers written to read back
+/// exactly), to append to [`to_toml_string`]'s text; empty when there is no friction.
+pub fn friction_to_toml_string(friction: &Friction) -> String {
+    if friction.is_zero() {
+        return String::new();
+    }
+    format!(
+        "\n[friction]\ntorque_per_length = {}\nmoment_jump_coefficient = {}\ninitial = \"{}\"\n",
+        toml_float(friction.torque_per_length),
+        toml_float(friction.moment_jump_coefficient),
+        friction.initial.key()
+    )
+}
+
+/// The tables of `model` in the file format (`[loads]` for the loaded model, `[friction]`
+/// for the friction model; nothing for the torsion model), to append to [`to_toml_string`]'s
+/// text: every file a command writes for a robot keeps the model it was given.
 pub fn model_to_toml_string(model: &Model) -> String {
-    match model.loads() {
-        Some(loads) => loads_to_toml_string(loads),
-        None => String::new(),
+    match model {
+        Model::Loaded(loads) => loads_to_toml_string(loads),
+        Model::Friction(friction) => friction_to_toml_string(friction),
+        _ => String::new(),
     }
 }
 

@@ -8,12 +8,13 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::friction::{FrictionOptions, FrictionSolution, FrictionSolver};
 use super::loaded::sensitivity::Sensitivity;
 use super::loaded::{LoadedSolution, LoadedSolver};
 use super::torsion::{Solution, Solver};
 use super::{Equilibrium, Mechanics, SolveError, SolverOptions, Stability, Stats};
 use crate::geometry::{DenseCurve, PolynomialPiece};
-use crate::model::{Configuration, Loads, ModelError, Robot};
+use crate::model::{Configuration, Friction, Loads, ModelError, Robot};
 
 /// The mechanics of a robot, as data: the model and its parameters.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -27,9 +28,51 @@ pub enum Model {
     /// docs/loads.md). [`Model::with_loads`] makes it only for loads that are not all zero;
     /// built directly with zero loads, it solves the loaded equations at zero load.
     Loaded(Loads),
+    /// The torsion model with Coulomb friction between adjacent tubes (`[friction]`,
+    /// docs/friction.md): quasi-static and path-dependent, each step of a deployment the
+    /// equilibrium reached from the previous one. [`Model::of_file`] makes it only for
+    /// friction that is not all zero; built directly with zero friction, it hands every solve
+    /// to the torsion model (the same results bit for bit).
+    Friction(Friction),
 }
 
 impl Model {
+    /// The model of a file's optional `[loads]` and `[friction]`: [`Model::Friction`] for
+    /// friction that is not all zero, else [`Model::with_loads`]. Friction and loads together
+    /// are not modelled yet: both not all zero is an error naming `friction`.
+    pub fn of_file(loads: Option<Loads>, friction: Option<Friction>) -> Result<Model, ModelError> {
+        match friction {
+            Some(f) if !f.is_zero() => match loads {
+                Some(l) if !l.is_zero() => Err(ModelError::Friction {
+                    key: "friction".into(),
+                    problem: "friction together with `[loads]` is not modelled yet (the friction \
+                              model is the torsion model's, without external loads): give one \
+                              of the two tables"
+                        .into(),
+                }),
+                _ => Ok(Model::Friction(f)),
+            },
+            _ => Ok(Model::with_loads(loads)),
+        }
+    }
+
+    /// The friction, for the friction model.
+    pub fn friction(&self) -> Option<&Friction> {
+        match self {
+            Model::Friction(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// What the baseline analysis without the model's extra effect is called, in keys such as
+    /// `unloaded_ftl_error` and `frictionless_ftl_error`; `None` for the torsion model.
+    pub fn baseline_name(&self) -> Option<&'static str> {
+        match self {
+            Model::Torsion => None,
+            Model::Loaded(_) => Some("unloaded"),
+            Model::Friction(_) => Some("frictionless"),
+        }
+    }
     /// The model of optional loads: [`Model::Loaded`] for loads that are not all zero,
     /// [`Model::Torsion`] otherwise (without loads the torsion model applies, docs/loads.md).
     pub fn with_loads(loads: Option<Loads>) -> Model {
@@ -42,17 +85,22 @@ impl Model {
     /// The loads, for the loaded model.
     pub fn loads(&self) -> Option<&Loads> {
         match self {
-            Model::Torsion => None,
             Model::Loaded(l) => Some(l),
+            _ => None,
         }
     }
 
     /// This model with its loads replaced by `loads` (the torsion model for loads all zero,
     /// as for a file without `[loads]`): what a sweep over a load path makes of each value.
-    pub fn with_loads_replaced(&self, loads: Loads) -> Model {
-        match self {
-            Model::Torsion | Model::Loaded(_) => Model::with_loads(Some(loads)),
-        }
+    /// Under friction, loads that are not all zero are the error of [`Model::of_file`].
+    pub fn with_loads_replaced(&self, loads: Loads) -> Result<Model, ModelError> {
+        Model::of_file(Some(loads), self.friction().cloned())
+    }
+
+    /// This model with its friction replaced by `friction` (the file's other tables kept):
+    /// what a sweep over a `friction.…` path makes of each value.
+    pub fn with_friction_replaced(&self, friction: Friction) -> Result<Model, ModelError> {
+        Model::of_file(self.loads().cloned(), Some(friction))
     }
 
     /// Whether this is the torsion model (no effect beyond eq. 7–9).
@@ -65,6 +113,7 @@ impl Model {
         match self {
             Model::Torsion => "torsion",
             Model::Loaded(_) => "loaded",
+            Model::Friction(_) => "friction",
         }
     }
 
@@ -73,6 +122,9 @@ impl Model {
         match self {
             Model::Torsion => "the torsion model (no external load)",
             Model::Loaded(_) => "the loaded model (Cosserat rods under `[loads]`)",
+            Model::Friction(_) => {
+                "the friction model (torsion with friction between tubes, `[friction]`)"
+            }
         }
     }
 
@@ -82,6 +134,7 @@ impl Model {
         match self {
             Model::Torsion => Ok(()),
             Model::Loaded(l) => l.validate(robot),
+            Model::Friction(f) => f.validate(),
         }
     }
 
@@ -91,6 +144,13 @@ impl Model {
         Ok(match self {
             Model::Torsion => ModelSolver::Torsion(Solver::new(options.clone())?),
             Model::Loaded(l) => ModelSolver::Loaded(LoadedSolver::new(options.clone(), l.clone())?),
+            Model::Friction(f) => ModelSolver::Friction(FrictionSolver::new(
+                f.clone(),
+                FrictionOptions {
+                    frictionless: options.clone(),
+                    ..FrictionOptions::default()
+                },
+            )?),
         })
     }
 
@@ -183,6 +243,8 @@ pub enum ModelSolver {
     Torsion(Solver),
     /// [`Model::Loaded`].
     Loaded(LoadedSolver),
+    /// [`Model::Friction`].
+    Friction(FrictionSolver),
 }
 
 impl ModelSolver {
@@ -207,6 +269,12 @@ impl ModelSolver {
                 let sol = s.solve(robot, config)?;
                 s.sensitivity(&sol)
             }
+            (ModelSolver::Friction(_), _) => Err(SolveError::Unsupported {
+                model: Model::Friction(Friction::default()).description(),
+                problem: "has no tip compliance or actuation Jacobian: a stuck pair does not \
+                          respond smoothly to a small change (docs/friction.md)"
+                    .into(),
+            }),
         }
     }
 }
@@ -218,6 +286,7 @@ impl Mechanics for ModelSolver {
         Ok(match self {
             ModelSolver::Torsion(s) => ModelShape::Torsion(s.solve(robot, config)?),
             ModelSolver::Loaded(s) => ModelShape::Loaded(s.solve(robot, config)?),
+            ModelSolver::Friction(s) => ModelShape::Friction(s.solve(robot, config)?),
         })
     }
 
@@ -236,6 +305,9 @@ impl Mechanics for ModelSolver {
             (ModelSolver::Loaded(s), ModelShape::Loaded(p)) => {
                 ModelShape::Loaded(Mechanics::solve_warm(s, robot, config, p, previous_config)?)
             }
+            (ModelSolver::Friction(s), ModelShape::Friction(p)) => {
+                ModelShape::Friction(s.solve_step(robot, config, p, previous_config)?)
+            }
             (s, _) => s.solve(robot, config)?,
         })
     }
@@ -252,6 +324,8 @@ pub enum ModelShape {
     Torsion(Solution),
     /// A shape of [`Model::Loaded`].
     Loaded(LoadedSolution),
+    /// A shape of [`Model::Friction`].
+    Friction(FrictionSolution),
 }
 
 /// Calls `$body` on the shape inside `$self`, whichever model it is of.
@@ -260,6 +334,7 @@ macro_rules! each {
         match $self {
             ModelShape::Torsion($s) => $body,
             ModelShape::Loaded($s) => $body,
+            ModelShape::Friction($s) => $body,
         }
     };
 }
@@ -277,6 +352,14 @@ impl ModelShape {
     pub fn as_loaded(&self) -> Option<&LoadedSolution> {
         match self {
             ModelShape::Loaded(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The friction model's solution, if this is one.
+    pub fn as_friction(&self) -> Option<&FrictionSolution> {
+        match self {
+            ModelShape::Friction(s) => Some(s),
             _ => None,
         }
     }

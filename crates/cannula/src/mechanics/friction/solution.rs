@@ -9,8 +9,8 @@ use super::contacts::Contact;
 use super::grid::Grid;
 use super::kinematics::Kinematics;
 use super::step::{slip_of, Law};
-use crate::geometry::{sample_arc_length, PolynomialPiece};
 use crate::geometry::Backbone;
+use crate::geometry::{sample_arc_length, PolynomialPiece};
 use crate::mechanics::torsion::Solution;
 use crate::mechanics::{Equilibrium, Stats};
 

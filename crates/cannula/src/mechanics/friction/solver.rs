@@ -16,6 +16,28 @@ use crate::mechanics::SolverOptions;
 use crate::mechanics::{SolveError, Stats};
 use crate::model::{Configuration, Friction, FrictionInitial, Robot};
 
+/// The model's description in messages.
+const MODEL: &str = "the friction model (`[friction]`)";
+
+/// What of `robot` the grid has no equations for (keys, tubes of another form).
+fn unsupported_part(robot: &Robot) -> String {
+    let tubes = robot.tubes();
+    if let Some(i) = tubes.iter().position(|t| t.key.is_some()) {
+        return format!("keyed tubes (tubes[{}] is keyed)", i + 1);
+    }
+    match tubes
+        .iter()
+        .position(|t| !t.precurvature.is_constant_form(t.length))
+    {
+        Some(i) => format!(
+            "tubes[{}] with its precurvature given as `{}`",
+            i + 1,
+            tubes[i].precurvature.key()
+        ),
+        None => "tubes with non-planar precurvature".into(),
+    }
+}
+
 /// Options of the frictional solver. Every field has a documented default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionOptions {
@@ -249,12 +271,18 @@ impl FrictionSolver {
 
     fn problem(&self, robot: &Robot, config: &Configuration) -> Result<Arc<Problem>, SolveError> {
         let o = &self.options;
-        Ok(Arc::new(Problem::new(
-            robot,
-            config,
-            o.max_element_length,
-            o.max_element_angle,
-        )?))
+        let p = Problem::new(robot, config, o.max_element_length, o.max_element_angle)?;
+        if !p.is_classic() {
+            return Err(SolveError::Unsupported {
+                model: MODEL,
+                problem: format!(
+                    "takes tubes of the constant form (`curvature`, `curved_length`, `torsion`), \
+                     unkeyed, so far; this robot has {}",
+                    unsupported_part(robot)
+                ),
+            });
+        }
+        Ok(Arc::new(p))
     }
 
     /// The grid, contacts and start of one solve on the grid of `config`.

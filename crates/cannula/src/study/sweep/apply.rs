@@ -41,7 +41,17 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
             Some(c) => v[c] = value,
             None => v.fill(value),
         }
-        out.model = out.model.with_loads_replaced(loads);
+        out.model = out
+            .model
+            .with_loads_replaced(loads)
+            .map_err(|e| invalid(e.to_string()))?;
+    } else if let ParamPath::Friction { key } = *path {
+        let mut friction = out.model.friction().cloned().unwrap_or_default();
+        *key.value(&mut friction) = value;
+        out.model = out
+            .model
+            .with_friction_replaced(friction)
+            .map_err(|e| invalid(e.to_string()))?;
     } else {
         path.visit_joints(&mut out, &mut |x| *x = value)?;
     }

@@ -41,7 +41,7 @@ impl Measure {
                     Err(err(missing_table("configuration")))
                 }
             }
-            ParamPath::Tube { .. } | ParamPath::Load { .. } => match (
+            ParamPath::Tube { .. } | ParamPath::Load { .. } | ParamPath::Friction { .. } => match (
                 &file.deployment,
                 &file.configuration,
             ) {
@@ -94,7 +94,8 @@ pub struct SweepPoint {
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
     /// Whether the shape (every step's shape, for a deployment) is stable by the Jacobi test
-    /// (docs/stability.md); `None` for a model without the test (the loaded model).
+    /// (docs/stability.md); `None` for a model without the test (the friction model's stuck
+    /// states).
     pub stable: Option<bool>,
 }
 

@@ -7,7 +7,7 @@ use std::str::FromStr;
 use nalgebra::Vector3;
 
 use super::error::{missing_table, SweepError};
-use crate::model::{Configuration, Deployment, Loads, Rotation, TubeField};
+use crate::model::{Configuration, Deployment, Friction, Loads, Rotation, TubeField};
 use crate::study::Scenario;
 
 /// A joint-value array of a configuration or waypoint.
@@ -106,6 +106,51 @@ impl LoadKey {
     }
 }
 
+/// A number of the `[friction]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FrictionKey {
+    /// `torque_per_length` τ (N·m/m).
+    TorquePerLength,
+    /// `moment_jump_coefficient` μ_c (dimensionless).
+    MomentJumpCoefficient,
+}
+
+impl FrictionKey {
+    /// Every key, in the file format's order.
+    pub const ALL: [FrictionKey; 2] = [
+        FrictionKey::TorquePerLength,
+        FrictionKey::MomentJumpCoefficient,
+    ];
+
+    /// The key in files.
+    pub fn key(self) -> &'static str {
+        match self {
+            FrictionKey::TorquePerLength => "torque_per_length",
+            FrictionKey::MomentJumpCoefficient => "moment_jump_coefficient",
+        }
+    }
+
+    /// The unit, for labels.
+    pub fn unit(self) -> &'static str {
+        match self {
+            FrictionKey::TorquePerLength => "N·m/m",
+            FrictionKey::MomentJumpCoefficient => "",
+        }
+    }
+
+    /// The number in `friction`.
+    pub fn value(self, friction: &mut Friction) -> &mut f64 {
+        match self {
+            FrictionKey::TorquePerLength => &mut friction.torque_per_length,
+            FrictionKey::MomentJumpCoefficient => &mut friction.moment_jump_coefficient,
+        }
+    }
+
+    fn parse(s: &str) -> Option<FrictionKey> {
+        FrictionKey::ALL.into_iter().find(|k| k.key() == s)
+    }
+}
+
 /// A parameter of an input file. Indices are 0-based here (`None`: every tube or waypoint) and
 /// 1-based in the text form ([`FromStr`], [`fmt::Display`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -145,6 +190,11 @@ pub enum ParamPath {
         /// 0-based component (x, y, z); `None` for every component.
         component: Option<usize>,
     },
+    /// `friction.KEY`.
+    Friction {
+        /// The number of `[friction]`.
+        key: FrictionKey,
+    },
 }
 
 /// The accepted forms of a path, for messages.
@@ -152,7 +202,8 @@ pub const VALID_FORMS: &str = "tubes[I].FIELD (FIELD: length, curved_length, cur
 torsion, bending_stiffness, torsional_stiffness), configuration.KEY[J] and \
 deployment.waypoints[W].KEY[J] (KEY: extension, rotation, actuator_rotation), \
 deployment.waypoints[W].t, loads.KEY[J] (KEY: tip_force, tip_moment, distributed_force, \
-gravity; J = 1, 2, 3 for x, y, z); indices count from 1, and leaving one out sets every tube or \
+gravity; J = 1, 2, 3 for x, y, z), friction.KEY (KEY: torque_per_length, \
+moment_jump_coefficient); indices count from 1, and leaving one out sets every tube or \
 waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
 /// One `name` or `name[index]` segment of a path (index as written, 1-based).
@@ -236,6 +287,9 @@ impl FromStr for ParamPath {
                     }),
                 }
             }
+            [("friction", None), (key, None)] => Ok(ParamPath::Friction {
+                key: FrictionKey::parse(key).ok_or_else(unknown)?,
+            }),
             _ => Err(unknown()),
         }
     }
@@ -269,6 +323,7 @@ impl fmt::Display for ParamPath {
             ParamPath::Load { key, component } => {
                 write!(f, "loads.{}{}", key.key(), index(component))
             }
+            ParamPath::Friction { key } => write!(f, "friction.{}", key.key()),
         }
     }
 }
@@ -281,6 +336,7 @@ impl ParamPath {
             ParamPath::Configuration { key, .. } | ParamPath::Waypoint { key, .. } => key.unit(),
             ParamPath::WaypointTime { .. } => "",
             ParamPath::Load { key, .. } => key.unit(),
+            ParamPath::Friction { key } => key.unit(),
         }
     }
 
@@ -303,6 +359,10 @@ impl ParamPath {
                 None => v.iter().copied().collect(),
             });
         }
+        if let ParamPath::Friction { key } = *self {
+            let mut friction = file.model.friction().cloned().unwrap_or_default();
+            return Ok(vec![*key.value(&mut friction)]);
+        }
         let mut out = Vec::new();
         self.visit_joints(&mut file.clone(), &mut |x| out.push(*x))?;
         Ok(out)
@@ -317,7 +377,7 @@ impl ParamPath {
     ) -> Result<(), SweepError> {
         let n = file.robot.len();
         match *self {
-            ParamPath::Tube { .. } | ParamPath::Load { .. } => Ok(()),
+            ParamPath::Tube { .. } | ParamPath::Load { .. } | ParamPath::Friction { .. } => Ok(()),
             ParamPath::Configuration { key, tube } => {
                 let c = file
                     .configuration
