@@ -62,8 +62,16 @@ fn band_of_a_straight_pair_is_tau_l2_over_g_wide() {
     assert!((high - (0.3 + half)).abs() < 1e-10, "{high}");
     let summary = cannula(["solve", f.to_str().unwrap()]);
     assert!(summary.ok, "{}", summary.stderr);
-    assert!(summary.stdout.contains("friction band"), "{}", summary.stdout);
-    assert!(summary.stdout.contains("friction model"), "{}", summary.stdout);
+    assert!(
+        summary.stdout.contains("friction band"),
+        "{}",
+        summary.stdout
+    );
+    assert!(
+        summary.stdout.contains("friction model"),
+        "{}",
+        summary.stdout
+    );
 }
 
 #[test]
@@ -111,7 +119,11 @@ fn ftl_reports_the_frictionless_error_beside_its_own() {
         numbers(&v["profile"]["d"])[k]
     );
     let summary = cannula(["ftl", with.to_str().unwrap()]);
-    assert!(summary.stdout.contains("without it E ="), "{}", summary.stdout);
+    assert!(
+        summary.stdout.contains("without it E ="),
+        "{}",
+        summary.stdout
+    );
 }
 
 #[test]
@@ -138,7 +150,11 @@ fn hysteresis_of_a_straight_pair_is_a_play_operator() {
     let alpha = tau * L * L / (2.0 * G);
     let width = v["width"].as_f64().unwrap();
     // At equal output the two branches are 2α apart in input.
-    assert!((width - 2.0 * alpha).abs() < 1e-9, "{width} vs {}", 2.0 * alpha);
+    assert!(
+        (width - 2.0 * alpha).abs() < 1e-9,
+        "{width} vs {}",
+        2.0 * alpha
+    );
     // After a reversal the output waits while the input travels 2α (to within one step).
     let dead = v["dead_band"].as_f64().unwrap();
     assert!(dead <= 2.0 * alpha && dead > 2.0 * alpha - step, "{dead}");
@@ -203,15 +219,13 @@ fn sweep_and_plan_keep_the_friction() {
     assert_eq!(e(1), own["ftl_error"].as_f64().unwrap());
 
     let out = dir.path().join("planned.toml");
-    let r = cannula([
-        "plan",
-        with.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let r = cannula(["plan", with.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(r.ok, "{}", r.stderr);
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.contains("[friction]\ntorque_per_length = 2.0"), "{text}");
+    assert!(
+        text.contains("[friction]\ntorque_per_length = 2.0"),
+        "{text}"
+    );
     let again = cannula(["ftl", out.to_str().unwrap(), "--json"]);
     assert!(again.ok, "{}", again.stderr);
     assert!(again.stdout.contains("frictionless_ftl_error"));
@@ -221,8 +235,14 @@ fn sweep_and_plan_keep_the_friction() {
 fn bad_friction_is_refused_naming_the_key() {
     let dir = tmp();
     let cases = [
-        ("[friction]\ntorque_per_length = -1.0\n", "friction.torque_per_length"),
-        ("[friction]\nmoment_jump_coefficient = nan\n", "friction.moment_jump_coefficient"),
+        (
+            "[friction]\ntorque_per_length = -1.0\n",
+            "friction.torque_per_length",
+        ),
+        (
+            "[friction]\nmoment_jump_coefficient = nan\n",
+            "friction.moment_jump_coefficient",
+        ),
         ("[friction]\ninitial = \"relaxed\"\n", "friction.initial"),
         ("[friction]\ninitial = 3\n", "friction.initial"),
         ("[friction]\ntau = 1.0\n", "unknown key `tau`"),
@@ -234,13 +254,24 @@ fn bad_friction_is_refused_naming_the_key() {
     for (i, (extra, part)) in cases.iter().enumerate() {
         let f = write(dir.path(), &format!("bad{i}.toml"), &straight_pair(extra));
         for command in ["solve", "ftl", "hysteresis"] {
-            let r = cannula([command, f.to_str().unwrap(), "--tube", "1", "--amplitude", "0.1"]);
+            let r = cannula([
+                command,
+                f.to_str().unwrap(),
+                "--tube",
+                "1",
+                "--amplitude",
+                "0.1",
+            ]);
             let r = if command == "hysteresis" {
                 r
             } else {
                 cannula([command, f.to_str().unwrap()])
             };
-            assert!(!r.ok && r.stdout.is_empty(), "{command} {extra}: {}", r.stdout);
+            assert!(
+                !r.ok && r.stdout.is_empty(),
+                "{command} {extra}: {}",
+                r.stdout
+            );
             assert!(r.stderr.contains(part), "{command} {extra}: {}", r.stderr);
         }
     }
@@ -257,30 +288,62 @@ fn commands_that_cannot_honour_friction_refuse() {
     let p = f.to_str().unwrap();
     let compliance = cannula(["solve", p, "--compliance"]);
     assert!(!compliance.ok && compliance.stdout.is_empty());
-    assert!(compliance.stderr.contains("friction model"), "{}", compliance.stderr);
-    for args in [
-        vec!["branches", p, "--tube", "2"],
-        vec!["stability", p],
-    ] {
+    assert!(
+        compliance.stderr.contains("friction model"),
+        "{}",
+        compliance.stderr
+    );
+    for args in [vec!["branches", p, "--tube", "2"], vec!["stability", p]] {
         let r = cannula(&args);
         assert!(!r.ok && r.stdout.is_empty(), "{args:?}: {}", r.stdout);
         assert!(r.stderr.contains("friction"), "{args:?}: {}", r.stderr);
     }
     for (args, flag) in [
-        (vec!["hysteresis", p, "--tube", "3", "--amplitude", "0.1"], "--tube"),
-        (vec!["hysteresis", p, "--tube", "0", "--amplitude", "0.1"], "--tube"),
-        (vec!["hysteresis", p, "--tube", "1", "--amplitude", "0"], "--amplitude"),
         (
-            vec!["hysteresis", p, "--tube", "1", "--amplitude", "0.1", "--step", "-1"],
+            vec!["hysteresis", p, "--tube", "3", "--amplitude", "0.1"],
+            "--tube",
+        ),
+        (
+            vec!["hysteresis", p, "--tube", "0", "--amplitude", "0.1"],
+            "--tube",
+        ),
+        (
+            vec!["hysteresis", p, "--tube", "1", "--amplitude", "0"],
+            "--amplitude",
+        ),
+        (
+            vec![
+                "hysteresis",
+                p,
+                "--tube",
+                "1",
+                "--amplitude",
+                "0.1",
+                "--step",
+                "-1",
+            ],
             "--step",
         ),
         (
-            vec!["hysteresis", p, "--tube", "1", "--amplitude", "1", "--degrees", "--json"],
+            vec![
+                "hysteresis",
+                p,
+                "--tube",
+                "1",
+                "--amplitude",
+                "1",
+                "--degrees",
+                "--json",
+            ],
             "--degrees",
         ),
     ] {
         let r = cannula(&args);
         assert!(!r.ok && r.stdout.is_empty(), "{args:?}: {}", r.stdout);
-        assert!(r.stderr.starts_with(&format!("error: {flag}")), "{args:?}: {}", r.stderr);
+        assert!(
+            r.stderr.starts_with(&format!("error: {flag}")),
+            "{args:?}: {}",
+            r.stderr
+        );
     }
 }

@@ -522,7 +522,7 @@ pub fn friction_lines<S>(out: &mut String, report: &FtlReport<S>, friction: &Fri
     if let Some(u) = report.unloaded_error() {
         let _ = writeln!(
             out,
-            "  without it E = {}; friction adds {}",
+            "  without it E = {}; friction changes E by {}",
             reading_length(u.value),
             reading_length(report.error.value - u.value)
         );

@@ -371,11 +371,11 @@ fn json_report(
 }
 
 /// The note after a sweep row: nothing when stable, `unstable` when not, and a note when the
-/// model has no stability test (the loaded model).
+/// shape has no stability test (a frictional state: docs/friction.md, "Limits").
 fn stability_note(stable: Option<bool>, unstable: &'static str) -> &'static str {
     match stable {
         Some(true) => "",
         Some(false) => unstable,
-        None => "  (stability not tested: loaded model)",
+        None => "  (stability not tested: no test for frictional states)",
     }
 }

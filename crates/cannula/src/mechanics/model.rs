@@ -94,7 +94,7 @@ impl Model {
     /// as for a file without `[loads]`): what a sweep over a load path makes of each value.
     /// Under friction, loads that are not all zero are the error of [`Model::of_file`].
     pub fn with_loads_replaced(&self, loads: Loads) -> Result<Model, ModelError> {
-        Model::of_file(Some(loads), self.friction().cloned())
+        Model::of_file(Some(loads), self.friction().copied())
     }
 
     /// This model with its friction replaced by `friction` (the file's other tables kept):
@@ -145,7 +145,7 @@ impl Model {
             Model::Torsion => ModelSolver::Torsion(Solver::new(options.clone())?),
             Model::Loaded(l) => ModelSolver::Loaded(LoadedSolver::new(options.clone(), l.clone())?),
             Model::Friction(f) => ModelSolver::Friction(FrictionSolver::new(
-                f.clone(),
+                *f,
                 FrictionOptions {
                     frictionless: options.clone(),
                     ..FrictionOptions::default()

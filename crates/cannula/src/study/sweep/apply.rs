@@ -46,7 +46,7 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
             .with_loads_replaced(loads)
             .map_err(|e| invalid(e.to_string()))?;
     } else if let ParamPath::Friction { key } = *path {
-        let mut friction = out.model.friction().cloned().unwrap_or_default();
+        let mut friction = out.model.friction().copied().unwrap_or_default();
         *key.value(&mut friction) = value;
         out.model = out
             .model

@@ -360,7 +360,7 @@ impl ParamPath {
             });
         }
         if let ParamPath::Friction { key } = *self {
-            let mut friction = file.model.friction().cloned().unwrap_or_default();
+            let mut friction = file.model.friction().copied().unwrap_or_default();
             return Ok(vec![*key.value(&mut friction)]);
         }
         let mut out = Vec::new();
