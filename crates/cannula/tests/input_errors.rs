@@ -185,7 +185,7 @@ fn unknown_key_in_second_tube_and_elsewhere() {
     let text = format!("robots = 1\n{BASE}");
     assert_eq!(
         toml_msg(&text),
-        "robot.toml: unknown top-level key `robots` (known keys: tubes, configuration, deployment, loads, optimize, units)"
+        "robot.toml: unknown top-level key `robots` (known keys: tubes, configuration, deployment, loads, friction, optimize, units)"
     );
 }
 
