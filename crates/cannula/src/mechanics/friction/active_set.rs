@@ -216,83 +216,101 @@ impl ActiveSet {
         let mut next = 0;
         let mut parent = Vec::new();
         for k in 0..grid.node_s.len() {
-            let (d0, np) = (grid.node_dof[k], grid.node_np[k]);
-            let range = self.node_contacts[k]..self.node_contacts[k + 1];
             parent.clear();
-            parent.extend(0..np);
-            let find = |parent: &mut Vec<usize>, mut x: usize| {
-                while parent[x] != x {
-                    parent[x] = parent[parent[x]];
-                    x = parent[x];
-                }
-                x
-            };
-            let held = |x: usize| sp.held[d0 + x];
-            // Union: the root of a set is its held member when it has one.
-            let mut any = false;
-            for c in range.clone() {
-                let ct = &sp.contacts[c];
-                if sp.role[c] != Role::Sharp || state[c] != Slip::Stick {
-                    continue;
-                }
-                let (ra, rb) = (find(&mut parent, ct.a), find(&mut parent, ct.b));
-                if ra == rb || (held(ra) && held(rb)) {
-                    continue;
-                }
-                if held(rb) {
-                    parent[ra] = rb;
-                } else {
-                    parent[rb] = ra;
-                }
-                self.imposed[c] = true;
-                any = true;
+            parent.extend(0..grid.node_np[k]);
+            if self.join_node(sp, state, k, &mut parent) {
+                self.node_offsets(sp, k, &mut parent);
             }
-            if !any {
-                for j in 0..np {
-                    if !held(j) {
-                        self.red[d0 + j] = next;
-                        next += 1;
-                    }
-                }
+            next = self.number_node(sp, k, &mut parent, next);
+        }
+        next
+    }
+
+    /// Joins node `k`'s unknowns along its stuck Sharp contacts (union–find in `parent`, the
+    /// root of a set its held member when it has one), marking the contacts imposed; whether
+    /// any was.
+    fn join_node(
+        &mut self,
+        sp: &Subproblem,
+        state: &[Slip],
+        k: usize,
+        parent: &mut [usize],
+    ) -> bool {
+        let d0 = sp.grid.node_dof[k];
+        let held = |x: usize| sp.held[d0 + x];
+        let mut any = false;
+        for c in self.node_contacts[k]..self.node_contacts[k + 1] {
+            let ct = &sp.contacts[c];
+            if sp.role[c] != Role::Sharp || state[c] != Slip::Stick {
                 continue;
             }
-            // Offsets from each root along the imposed contacts (a few passes: trees are small).
-            let mut known = std::mem::take(&mut self.known);
-            known.clear();
-            known.extend((0..np).map(|j| find(&mut parent, j) == j));
-            let mut changed = true;
-            while changed {
-                changed = false;
-                for c in range.clone() {
-                    if !self.imposed[c] {
-                        continue;
-                    }
-                    let ct = &sp.contacts[c];
-                    let (a, b) = (d0 + ct.a, d0 + ct.b);
-                    if known[ct.a] && !known[ct.b] {
-                        self.offset[b] = self.offset[a] - sp.slip[c];
-                        known[ct.b] = true;
-                        changed = true;
-                    } else if known[ct.b] && !known[ct.a] {
-                        self.offset[a] = self.offset[b] + sp.slip[c];
-                        known[ct.a] = true;
-                        changed = true;
-                    }
+            let (ra, rb) = (find(parent, ct.a), find(parent, ct.b));
+            if ra == rb || (held(ra) && held(rb)) {
+                continue;
+            }
+            if held(rb) {
+                parent[ra] = rb;
+            } else {
+                parent[rb] = ra;
+            }
+            self.imposed[c] = true;
+            any = true;
+        }
+        any
+    }
+
+    /// The offsets of node `k`'s unknowns from their roots along the imposed contacts (a few
+    /// passes: trees are small).
+    fn node_offsets(&mut self, sp: &Subproblem, k: usize, parent: &mut [usize]) {
+        let (d0, np) = (sp.grid.node_dof[k], sp.grid.node_np[k]);
+        let range = self.node_contacts[k]..self.node_contacts[k + 1];
+        let mut known = std::mem::take(&mut self.known);
+        known.clear();
+        known.extend((0..np).map(|j| find(parent, j) == j));
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for c in range.clone() {
+                if !self.imposed[c] {
+                    continue;
+                }
+                let ct = &sp.contacts[c];
+                let (a, b) = (d0 + ct.a, d0 + ct.b);
+                if known[ct.a] && !known[ct.b] {
+                    self.offset[b] = self.offset[a] - sp.slip[c];
+                    known[ct.b] = true;
+                    changed = true;
+                } else if known[ct.b] && !known[ct.a] {
+                    self.offset[a] = self.offset[b] + sp.slip[c];
+                    known[ct.a] = true;
+                    changed = true;
                 }
             }
-            self.known = known;
-            for j in 0..np {
-                let r = find(&mut parent, j);
-                if r == j && !held(j) {
-                    self.red[d0 + j] = next;
-                    next += 1;
-                }
+        }
+        self.known = known;
+    }
+
+    /// Reduced indices of node `k`'s unknowns from `next` on: one per free root, shared by
+    /// the members of its set (held sets have none). Returns the next free index.
+    fn number_node(
+        &mut self,
+        sp: &Subproblem,
+        k: usize,
+        parent: &mut [usize],
+        mut next: usize,
+    ) -> usize {
+        let (d0, np) = (sp.grid.node_dof[k], sp.grid.node_np[k]);
+        let held = |x: usize| sp.held[d0 + x];
+        for j in 0..np {
+            if find(parent, j) == j && !held(j) {
+                self.red[d0 + j] = next;
+                next += 1;
             }
-            for j in 0..np {
-                let r = find(&mut parent, j);
-                if r != j && !held(r) {
-                    self.red[d0 + j] = self.red[d0 + r];
-                }
+        }
+        for j in 0..np {
+            let r = find(parent, j);
+            if r != j && !held(r) {
+                self.red[d0 + j] = self.red[d0 + r];
             }
         }
         next
@@ -483,4 +501,13 @@ fn update(
         }
     }
     changed
+}
+
+/// The root of `x`'s set in the union–find forest `parent`, halving the path.
+fn find(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
 }

@@ -101,52 +101,8 @@ impl Grid {
     /// The grid of `problem` (built with the element rules as its step rules: `seg.steps`
     /// elements per segment) with elements of degree `degree`.
     pub fn new(problem: Arc<Problem>, gll: Arc<Gll>, actuator: bool) -> Self {
-        let p = &problem;
         let m = gll.len();
-        let mut elements = Vec::new();
-        let mut node_s = Vec::new();
-        let mut node_np: Vec<usize> = Vec::new();
-        // Segments far shorter than the robot (cuts that differ by rounding, e.g. a tube's end
-        // and another's precurvature step computed as e − curved_length) get no element: an
-        // element of length 1e-17 m would give the Newton systems a stiffness G J/h of 1e17.
-        let tiny = 1e-12 * p.length.max(1e-9);
-        for (si, seg) in p.segments.iter().enumerate() {
-            if seg.s1 - seg.s0 <= tiny {
-                if let Some(last) = node_np.last_mut() {
-                    *last = (*last).max(seg.np);
-                }
-                continue;
-            }
-            for e in 0..seg.steps {
-                let s0 = seg.s0 + (seg.s1 - seg.s0) * e as f64 / seg.steps as f64;
-                let s1 = if e + 1 == seg.steps {
-                    seg.s1
-                } else {
-                    seg.s0 + (seg.s1 - seg.s0) * (e + 1) as f64 / seg.steps as f64
-                };
-                let first = node_s.len().saturating_sub(1);
-                if node_s.is_empty() {
-                    node_s.push(s0);
-                    node_np.push(seg.np);
-                } else {
-                    node_np[first] = node_np[first].max(seg.np);
-                }
-                for q in 1..m {
-                    node_s.push(if q + 1 == m {
-                        s1
-                    } else {
-                        s0 + (s1 - s0) * gll.nodes[q]
-                    });
-                    node_np.push(seg.np);
-                }
-                elements.push(Element {
-                    seg: si,
-                    s0,
-                    h: s1 - s0,
-                    first,
-                });
-            }
-        }
+        let (elements, node_s, node_np) = mesh(&problem, &gll);
         let mut node_dof = Vec::with_capacity(node_s.len());
         let mut n_dof = 0;
         for &np in &node_np {
@@ -161,39 +117,18 @@ impl Grid {
             })
             .max()
             .unwrap_or(0);
-        let stiffness = (0..m * m)
-            .map(|qr| {
-                let (q, r) = (qr / m, qr % m);
-                (0..m)
-                    .map(|k| gll.weights[k] * gll.diff[k * m + q] * gll.diff[k * m + r])
-                    .sum()
-            })
-            .collect();
-        let base = (0..p.n())
-            .map(|j| {
-                let rest = p.target[j] + p.held_twist[j];
-                if actuator && p.held[j] > 0.0 {
-                    BaseCondition::Spring {
-                        stiffness: p.tors[j] / p.held[j],
-                        rest,
-                    }
-                } else {
-                    BaseCondition::Fixed(rest)
-                }
-            })
-            .collect();
         Grid {
-            pre: Precurvature::of(p),
+            pre: Precurvature::of(&problem),
+            stiffness: element_stiffness(&gll),
+            base: base_conditions(&problem, actuator),
             problem,
             gll,
-            stiffness,
             elements,
             node_s,
             node_np,
             node_dof,
             n_dof,
             bandwidth,
-            base,
         }
     }
 
@@ -285,4 +220,88 @@ impl Grid {
             .sum::<f64>()
             / el.h
     }
+}
+
+/// The elements of `p` (`seg.steps` per segment, none on a segment of rounding length) and
+/// their GLL nodes: each node's arc length and the number of tubes present there (the larger
+/// of the two elements' at a shared node).
+fn mesh(p: &Problem, gll: &Gll) -> (Vec<Element>, Vec<f64>, Vec<usize>) {
+    let m = gll.len();
+    let mut elements = Vec::new();
+    let mut node_s = Vec::new();
+    let mut node_np: Vec<usize> = Vec::new();
+    // Segments far shorter than the robot (cuts that differ by rounding, e.g. a tube's end
+    // and another's precurvature step computed as e − curved_length) get no element: an
+    // element of length 1e-17 m would give the Newton systems a stiffness G J/h of 1e17.
+    let tiny = 1e-12 * p.length.max(1e-9);
+    for (si, seg) in p.segments.iter().enumerate() {
+        if seg.s1 - seg.s0 <= tiny {
+            if let Some(last) = node_np.last_mut() {
+                *last = (*last).max(seg.np);
+            }
+            continue;
+        }
+        for e in 0..seg.steps {
+            let s0 = seg.s0 + (seg.s1 - seg.s0) * e as f64 / seg.steps as f64;
+            let s1 = if e + 1 == seg.steps {
+                seg.s1
+            } else {
+                seg.s0 + (seg.s1 - seg.s0) * (e + 1) as f64 / seg.steps as f64
+            };
+            let first = node_s.len().saturating_sub(1);
+            if node_s.is_empty() {
+                node_s.push(s0);
+                node_np.push(seg.np);
+            } else {
+                node_np[first] = node_np[first].max(seg.np);
+            }
+            for q in 1..m {
+                node_s.push(if q + 1 == m {
+                    s1
+                } else {
+                    s0 + (s1 - s0) * gll.nodes[q]
+                });
+                node_np.push(seg.np);
+            }
+            elements.push(Element {
+                seg: si,
+                s0,
+                h: s1 - s0,
+                first,
+            });
+        }
+    }
+    (elements, node_s, node_np)
+}
+
+/// The reference element's stiffness ∫ φ_q′ φ_r′ by the GLL rule, row-major m × m.
+fn element_stiffness(gll: &Gll) -> Vec<f64> {
+    let m = gll.len();
+    (0..m * m)
+        .map(|qr| {
+            let (q, r) = (qr / m, qr % m);
+            (0..m)
+                .map(|k| gll.weights[k] * gll.diff[k * m + q] * gll.diff[k * m + r])
+                .sum()
+        })
+        .collect()
+}
+
+/// The condition at s = 0 of every compact tube: its angle held at the target (plus the held
+/// transmission's own twist), or, under `actuator_rotation` with a transmission of length
+/// d > 0, a torsion spring GJ/d about that angle.
+fn base_conditions(p: &Problem, actuator: bool) -> Vec<BaseCondition> {
+    (0..p.n())
+        .map(|j| {
+            let rest = p.target[j] + p.held_twist[j];
+            if actuator && p.held[j] > 0.0 {
+                BaseCondition::Spring {
+                    stiffness: p.tors[j] / p.held[j],
+                    rest,
+                }
+            } else {
+                BaseCondition::Fixed(rest)
+            }
+        })
+        .collect()
 }
