@@ -198,6 +198,7 @@ fn model_key(e: &ModelError) -> String {
         ModelError::CannotNest { inner, .. } => format!("tubes[{}].outer_diameter", inner + 1),
         ModelError::JointCount { key, .. } | ModelError::Deployment { key, .. } => key.clone(),
         ModelError::JointValue { key, index, .. } => format!("{key}[{}]", index + 1),
+        ModelError::Friction { key, .. } => key.clone(),
         _ => String::new(),
     }
 }

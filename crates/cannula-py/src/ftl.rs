@@ -15,8 +15,9 @@ use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
 
 use crate::args::{array, array1, count, vector};
 use crate::errors::Failure;
+use crate::friction::{model_of, model_of_parameters, parameters_of, PyFriction};
 use crate::io::PyInput;
-use crate::loads::{loads_of, model_of, PyLoads};
+use crate::loads::PyLoads;
 use crate::model::{PyConfiguration, PyRobot};
 
 /// Bytes a solution keeps per Runge–Kutta step of its dense output (an upper estimate: the
@@ -263,9 +264,16 @@ pub struct PyFtlResult {
     #[pyo3(get)]
     samples: usize,
     /// Under loads, E of the same deployment without them (m, ``unloaded_ftl_error`` of
-    /// ``cannula ftl --json``); None for the torsion model.
+    /// ``cannula ftl --json``); None for another model.
     #[pyo3(get)]
     unloaded_ftl_error: Option<f64>,
+    /// Under friction, E of the same deployment without it (m, ``frictionless_ftl_error`` of
+    /// ``cannula ftl --json``); None for another model.
+    #[pyo3(get)]
+    frictionless_ftl_error: Option<f64>,
+    /// Under friction, (t, d, d without friction) at the step where the two profiles d(t)
+    /// differ most (``friction_effect`` of ``cannula ftl --json``).
+    friction_effect: Option<Effect>,
     /// Steps with a large change of twist that the bisection found continuous (1-based).
     #[pyo3(get)]
     refined_steps: Vec<usize>,
@@ -280,6 +288,85 @@ pub struct PyFtlResult {
 /// `stability` along a run: least measure, its step, the unstable steps.
 type RunStability = (f64, usize, Vec<usize>);
 
+/// `friction_effect`: t, d(t) with friction and d(t) without it, at one step.
+type Effect = (f64, f64, f64);
+
+/// The step where the profile d(t) differs most from the baseline's (the analysis without the
+/// model's extra effect), and the baseline's d there: the first of the largest |d − d₀|, the
+/// CLI's rule (`largest_difference` of its `ftl` command), so `friction_effect` is its
+/// numbers, bit for bit.
+fn largest_difference(report: &FtlReport) -> Option<(usize, f64)> {
+    let base = &report.unloaded_error()?.profile;
+    let gaps = report
+        .error
+        .profile
+        .iter()
+        .zip(base)
+        .map(|(d, d0)| (d - d0).abs());
+    let (k, _) = gaps
+        .enumerate()
+        .fold(None, |best: Option<(usize, f64)>, (k, g)| match best {
+            Some((_, b)) if b >= g => best,
+            _ => Some((k, g)),
+        })?;
+    Some((k, base[k]))
+}
+
+/// The baseline analysis's numbers under `model`: E without loads (loaded model), E without
+/// friction and the friction effect (friction model); all None for the torsion model.
+struct Baseline {
+    unloaded: Option<f64>,
+    frictionless: Option<f64>,
+    effect: Option<Effect>,
+}
+
+impl Baseline {
+    fn of(report: &FtlReport, model: &Model) -> Self {
+        let e = report.unloaded_error().map(|u| u.value);
+        let (unloaded, frictionless, effect) = match model.baseline_name() {
+            Some("unloaded") => (e, None, None),
+            Some("frictionless") => (
+                None,
+                e,
+                largest_difference(report)
+                    .map(|(k, d0)| (report.run.times[k], report.error.profile[k], d0)),
+            ),
+            _ => (None, None, None),
+        };
+        Baseline {
+            unloaded,
+            frictionless,
+            effect,
+        }
+    }
+}
+
+/// `friction_effect` as the JSON has it: ``{"t", "d", "frictionless_d"}``.
+fn effect_dict<'py>(py: Python<'py>, (t, d, d0): Effect) -> PyResult<Bound<'py, PyDict>> {
+    let e = PyDict::new(py);
+    e.set_item("t", t)?;
+    e.set_item("d", d)?;
+    e.set_item("frictionless_d", d0)?;
+    Ok(e)
+}
+
+/// Adds the JSON entries of the baseline analysis to a study's dict, as the CLI's
+/// `baseline_entries`: `unloaded_ftl_error` under loads; `frictionless_ftl_error` and
+/// `friction_effect` (where the profiles differ most) under friction.
+pub fn baseline_entries(d: &Bound<'_, PyDict>, report: &FtlReport, model: &Model) -> PyResult<()> {
+    let b = Baseline::of(report, model);
+    if let Some(u) = b.unloaded {
+        d.set_item("unloaded_ftl_error", u)?;
+    }
+    if let Some(f) = b.frictionless {
+        d.set_item("frictionless_ftl_error", f)?;
+    }
+    if let Some(effect) = b.effect {
+        d.set_item("friction_effect", effect_dict(d.py(), effect)?)?;
+    }
+    Ok(())
+}
+
 fn finite(x: Option<f64>) -> Option<f64> {
     x.filter(|v| v.is_finite())
 }
@@ -292,14 +379,15 @@ fn case_name(case: Option<ExactCase>) -> Option<String> {
 impl PyFtlResult {
     /// The result of `report`, which analysed `source` (and keeps the shapes of its run).
     pub fn new(report: FtlReport, source: Source) -> Self {
-        let mut r = PyFtlResult::of(&report, &source.deployment);
+        let mut r = PyFtlResult::of(&report, &source.deployment, &source.model);
         let _ = r.solutions.set(Arc::new(report.run.solutions));
         r.source = Some(Arc::new(source));
         r
     }
 
-    fn of(r: &FtlReport, d: &Deployment) -> Self {
+    fn of(r: &FtlReport, d: &Deployment, model: &Model) -> Self {
         let ex = &r.exact;
+        let baseline = Baseline::of(r, model);
         PyFtlResult {
             ftl_error: r.error.value,
             worst: r.error.worst.map(|w| (w.t1, w.t2, w.s)),
@@ -320,7 +408,9 @@ impl PyFtlResult {
                 .collect(),
             steps: d.steps,
             samples: d.samples,
-            unloaded_ftl_error: r.unloaded_error().map(|u| u.value),
+            unloaded_ftl_error: baseline.unloaded,
+            frictionless_ftl_error: baseline.frictionless,
+            friction_effect: baseline.effect,
             refined_steps: r.run.refined_steps.clone(),
             run_stability: r.run.stability.as_ref().map(|st| {
                 (
@@ -383,7 +473,13 @@ type State = (
         usize,
         usize,
     ),
-    (Option<f64>, Vec<usize>, Option<RunStability>),
+    (
+        Option<f64>,
+        Vec<usize>,
+        Option<RunStability>,
+        Option<f64>,
+        Option<Effect>,
+    ),
 );
 
 #[pymethods]
@@ -397,6 +493,15 @@ impl PyFtlResult {
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array1(py, &self.times)
+    }
+    /// Under friction, where the profile d(t) differs most from the frictionless one
+    /// (``friction_effect`` of ``cannula ftl --json``): a dict with ``t``, ``d`` (m, with
+    /// friction) and ``frictionless_d`` (m, without) at that step; None for another model.
+    #[getter]
+    fn friction_effect<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.friction_effect
+            .map(|e| effect_dict(py, e))
+            .transpose()
     }
     /// Stability along the deployment (docs/stability.md), as ``stability`` in
     /// ``cannula ftl --json``: a dict with ``least_measure``, ``least_measure_step`` and
@@ -446,7 +551,13 @@ impl PyFtlResult {
                 r.steps,
                 r.samples,
             ),
-            (r.unloaded_ftl_error, r.refined_steps, r.run_stability),
+            (
+                r.unloaded_ftl_error,
+                r.refined_steps,
+                r.run_stability,
+                r.frictionless_ftl_error,
+                r.friction_effect,
+            ),
         );
         let source = match &r.source {
             Some(src) => Some((
@@ -457,7 +568,7 @@ impl PyFtlResult {
                     inner: src.deployment.clone(),
                 },
                 crate::solve::options_dict(py, &src.options)?,
-                loads_of(&src.model),
+                parameters_of(py, &src.model)?,
             )),
             None => None,
         };
@@ -493,23 +604,24 @@ impl PyFtlResult {
 }
 
 /// Unpickles an FtlResult: its values and, when pickled with them, the inputs of its
-/// analysis (robot, deployment, solver options, loads), from which ``shapes()`` solves again.
+/// analysis (robot, deployment, solver options, the model's Loads or Friction or None), from
+/// which ``shapes()`` solves again.
 #[pyfunction]
 #[pyo3(signature = (state, source=None))]
 fn _ftl_result_from_state(
     state: State,
-    source: Option<(PyRobot, PyDeployment, Bound<'_, PyDict>, Option<PyLoads>)>,
+    source: Option<(PyRobot, PyDeployment, Bound<'_, PyDict>, Bound<'_, PyAny>)>,
 ) -> PyResult<PyFtlResult> {
     let (
         (ftl_error, worst, worst_steps, exact_possible, exact_reason, exact_case, eq10_residual),
         (bifurcation_parameter, bifurcation_margin, profile, times, snaps, steps, samples),
-        (unloaded_ftl_error, refined_steps, run_stability),
+        (unloaded_ftl_error, refined_steps, run_stability, frictionless_ftl_error, friction_effect),
     ) = state;
     let source = match source {
-        Some((robot, deployment, options, loads)) => Some(Arc::new(Source {
+        Some((robot, deployment, options, model)) => Some(Arc::new(Source {
             robot: robot.inner,
             deployment: deployment.inner,
-            model: model_of(loads.as_ref()),
+            model: model_of_parameters(Some(&model), "model")?,
             options: crate::args::options(Some(&options))?,
         })),
         None => None,
@@ -530,6 +642,8 @@ fn _ftl_result_from_state(
         steps,
         samples,
         unloaded_ftl_error,
+        frictionless_ftl_error,
+        friction_effect,
         refined_steps,
         run_stability,
         solutions: OnceLock::new(),
@@ -608,21 +722,27 @@ impl PyRobot {
     /// the exact-FTL verdict, λ, the profile. Solver options as keywords (see
     /// ``Robot.solve``). ``loads`` (a Loads, or None) act at every step, as in ``cannula ftl``
     /// for a file with ``[loads]`` (docs/loads.md); ``unloaded_ftl_error`` then gives E without
-    /// them. Raises InputError for a deployment that does not fit the robot, SolveError (with
+    /// them. ``friction`` (a Friction, or None; not with loads) solves every step from the
+    /// previous one with friction between the tubes, from the ``initial`` state at the first
+    /// step, as ``cannula ftl`` for a file with ``[friction]`` (docs/friction.md);
+    /// ``frictionless_ftl_error`` and ``friction_effect`` then compare with the frictionless
+    /// deployment. Raises InputError for a deployment that does not fit the robot, SolveError (with
     /// ``step``, ``t`` and ``residual``) when a step does not converge, MemoryError when the
     /// run (every step's shape, ``samples`` points each) cannot fit in memory. Releases the GIL;
     /// Ctrl-C raises KeyboardInterrupt at once (the run finishes on its thread, unused). The
     /// result keeps the solved shapes (``shapes()``).
-    #[pyo3(signature = (deployment, *, loads=None, **options))]
+    #[pyo3(signature = (deployment, *, loads=None, friction=None, **options))]
     fn ftl(
         &self,
         py: Python<'_>,
         deployment: &PyDeployment,
         loads: Option<&PyLoads>,
+        friction: Option<&PyFriction>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyFtlResult> {
         let o = crate::args::options(options)?;
-        analyse(py, &self.inner, &deployment.inner, &model_of(loads), &o)
+        let model = model_of(loads, friction)?;
+        analyse(py, &self.inner, &deployment.inner, &model, &o)
     }
 }
 

@@ -3,7 +3,7 @@
 //! [`POLL`]. A signal (Ctrl-C: `KeyboardInterrupt`) raises in the caller at once, and the
 //! worker is told to stop: the library's progress callbacks (`optimize`, `sweep`) call
 //! [`Cancel::check`], which leaves the computation at its next report; a call without progress
-//! reports (`design`, `ftl`) finishes on its thread and its result is dropped.
+//! reports (`design`, `ftl`, `hysteresis`) finishes on its thread and its result is dropped.
 
 use std::panic::resume_unwind;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::errors::Failure;
+use crate::friction::{friction_of, PyFriction};
 use crate::ftl::PyDeployment;
 use crate::loads::{loads_of, PyLoads};
 use crate::model::{PyConfiguration, PyRobot};
@@ -66,6 +67,12 @@ impl PyInput {
     fn loads(&self) -> Option<PyLoads> {
         loads_of(&self.file.model)
     }
+    /// The file's ``[friction]`` (a Friction), or None (no table, or both bounds zero): the
+    /// model every call on this Input uses.
+    #[getter]
+    fn friction(&self) -> Option<PyFriction> {
+        friction_of(&self.file.model)
+    }
     /// The file's label (its path as given).
     #[getter]
     fn label(&self) -> String {
@@ -73,7 +80,7 @@ impl PyInput {
     }
 
     /// The TOML input file of these contents (the library's writer; reads back exactly),
-    /// its ``[loads]`` included.
+    /// its ``[loads]`` or ``[friction]`` included.
     fn to_toml(&self) -> String {
         let mut text = to_toml_string(
             &self.file.robot,

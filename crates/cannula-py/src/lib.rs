@@ -5,6 +5,9 @@
 //! - [`args`]: reading arrays and solver options, making numpy results;
 //! - [`model`]: `Tube`, `Robot`, `Configuration`;
 //! - [`loads`]: `Loads` (the loaded model's input; `loads=` on `solve` and `ftl`);
+//! - [`friction`]: `Friction` (the friction model's input; `friction=` on `solve` and `ftl`);
+//! - [`hysteresis`]: `Robot.hysteresis`, `cannula.hysteresis` (the loop of a rotation cycle
+//!   under friction);
 //! - [`io`]: `load`, `loads`, `Input`;
 //! - [`solve`]: `Robot.solve`, `Robot.solve_many`, `Solution`, `cannula.solve`;
 //! - [`ftl`]: `Deployment`, `Robot.ftl`, `cannula.ftl`, `FtlResult` (with its shapes);
@@ -23,7 +26,9 @@ mod args;
 mod bench;
 mod design;
 mod errors;
+mod friction;
 mod ftl;
+mod hysteresis;
 mod interrupt;
 mod io;
 mod loads;
@@ -45,6 +50,7 @@ fn _cannula(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyRobot>()?;
     m.add_class::<model::PyConfiguration>()?;
     m.add_class::<loads::PyLoads>()?;
+    m.add_class::<friction::PyFriction>()?;
     m.add_function(wrap_pyfunction!(model::_tube_from_kwargs, m)?)?;
     io::register(m)?;
     solve::register(m)?;
@@ -53,6 +59,7 @@ fn _cannula(m: &Bound<'_, PyModule>) -> PyResult<()> {
     optimize::register(m)?;
     design::register(m)?;
     sweep::register(m)?;
+    hysteresis::register(m)?;
     bench::register(m)?;
     Ok(())
 }

@@ -103,7 +103,8 @@ fn report<'py>(
 
 /// The deployment to the file's ``[configuration]`` (the target) with the least
 /// follow-the-leader error E that the search finds, never worse than the two baselines (all
-/// tubes together, and ``cannula.plan``), under the file's model (its ``[loads]``), as
+/// tubes together, and ``cannula.plan``), under the file's model (its ``[loads]`` or
+/// ``[friction]``), as
 /// ``cannula optimize FILE --json`` gives it. The file's ``[deployment]``, if any, gives the
 /// start (its first waypoint). ``knots`` (interior waypoints K), ``budget`` (E evaluations),
 /// ``seed``, ``steps`` and ``samples`` override the file's ``[optimize]`` (defaults 3, 3000, 0,

@@ -88,7 +88,8 @@ fn fixed(x: f64, decimals: usize) -> String {
 }
 
 /// The planned input file (the JSON's `toml`): the CLI's comment lines, then the tubes, the
-/// target as `[configuration]`, the planned `[deployment]` and the file's `[loads]`.
+/// target as `[configuration]`, the planned `[deployment]` and the file's `[loads]` or
+/// `[friction]`.
 fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
@@ -144,9 +145,7 @@ fn report<'py>(
     d.set_item("steps", planned.deployment.steps)?;
     d.set_item("samples", planned.deployment.samples)?;
     d.set_item("snaps", planned.report.run.snaps.len())?;
-    if let Some(u) = planned.report.unloaded_error() {
-        d.set_item("unloaded_ftl_error", u.value)?;
-    }
+    crate::ftl::baseline_entries(&d, &planned.report, &source.model)?;
     d.set_item(
         "toml",
         planned_file(&loaded.label, &loaded.file, target, &planned),
@@ -162,7 +161,8 @@ fn report<'py>(
 }
 
 /// Plans a deployment that reaches the file's ``[configuration]`` (the target) following the
-/// leader, as ``cannula plan FILE --json`` does, under the file's model (its ``[loads]``):
+/// leader, as ``cannula plan FILE --json`` does, under the file's model (its ``[loads]`` or
+/// ``[friction]``):
 /// the Sec. V.E sequence when it meets the exact-FTL conditions, otherwise the strategy with
 /// the smaller E. ``steps`` and ``samples`` default to the file's ``[deployment]``, else 200
 /// and 1000; solver options as keywords (see ``Robot.solve``).
@@ -170,7 +170,8 @@ fn report<'py>(
 /// Returns a dict with the keys of ``cannula plan --json``: ``strategy``, ``strategy_id``,
 /// ``exact`` {``possible``, ``reason``}, ``ftl_error`` (m), ``candidates`` [{``strategy``,
 /// ``strategy_id``, ``ftl_error``}], ``output`` (None), ``steps``, ``samples``, ``snaps``
-/// (how many), ``unloaded_ftl_error`` (under loads), ``toml`` (the planned input file), and
+/// (how many), ``unloaded_ftl_error`` (under loads), ``frictionless_ftl_error`` and
+/// ``friction_effect`` (under friction), ``toml`` (the planned input file), and
 /// ``deployment`` (a Deployment) and ``analysis`` (its FtlResult, as ``cannula ftl`` gives it
 /// for the planned file). InputError (the CLI's message) without a ``[configuration]`` or for
 /// bad counts, SolveError when a step does not converge. Releases the GIL; Ctrl-C interrupts.

@@ -1,26 +1,30 @@
 //! Solving configurations: `robot.solve(...)` → `Solution`, `robot.solve_many(...)` (many
 //! configurations in parallel, without the GIL) and `cannula.solve(loaded)`.
 //!
-//! `robot.solve` goes through the library's model seam (`cannula::Model`, the torsion model or,
-//! with `loads=`, the loaded model) with the same options as the CLI, so its numbers are those
-//! of `cannula solve --json`, bit for bit.
+//! `robot.solve` goes through the library's model seam (`cannula::Model`: the torsion model,
+//! with `loads=` the loaded model, with `friction=` the friction model) with the same options
+//! as the CLI, so its numbers are those of `cannula solve --json`, bit for bit; under friction
+//! `Solution.friction_band` is its `friction_band`.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+use cannula::mechanics::friction::{FrictionBand, FrictionSolution};
 use cannula::mechanics::torsion::integration_steps;
 use cannula::model::limits::MAX_INTEGRATION_STEPS;
 use cannula::{
-    Configuration, Equilibrium, Mechanics, Model, ModelShape, Robot, Rotation, SolverOptions,
+    Configuration, Equilibrium, Mechanics, Model, ModelShape, ModelSolver, Robot, Rotation,
+    SolverOptions,
 };
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 
-use crate::args::{array, array1, matrix, vector};
+use crate::args::{array, array1, array1_or_nan, matrix, vector};
 use crate::errors::{guard, Failure};
+use crate::friction::{friction_of, model_of, model_of_parameters, parameters_of, PyFriction};
 use crate::io::PyInput;
-use crate::loads::{loads_of, model_of, PyLoads};
+use crate::loads::{loads_of, PyLoads};
 use crate::model::{configuration, PyConfiguration, PyRobot};
 
 /// Rows of `solve_many` solved one after the other by one task, each warm-started from the
@@ -31,8 +35,8 @@ pub const CHUNK: usize = 256;
 /// positions at any arc length are evaluated on the integrator's own interpolant, not
 /// interpolated between samples. Every array returned is new and owns its memory.
 ///
-/// Pickles as its robot, configuration, loads and solver options; unpickling solves again,
-/// which gives the same numbers (the solver is deterministic).
+/// Pickles as its robot, configuration, loads or friction and solver options; unpickling
+/// solves again, which gives the same numbers (the solver is deterministic).
 #[pyclass(module = "cannula", name = "Solution", frozen)]
 pub struct PySolution {
     sol: ModelShape,
@@ -40,6 +44,8 @@ pub struct PySolution {
     robot: Arc<Robot>,
     config: Configuration,
     options: SolverOptions,
+    /// Under friction, the band of reachable shapes, once asked for.
+    band: OnceLock<FrictionBand>,
 }
 
 /// Arc lengths (n,) and positions (n, 3) of a sampled backbone.
@@ -114,7 +120,18 @@ fn solve_one(
         robot: Arc::clone(robot),
         config,
         options,
+        band: OnceLock::new(),
     })
+}
+
+/// One side of a friction band as `friction_band`'s JSON has it: `tip_angles` (N,), NaN for
+/// a retracted tube, and `tip_position` (3,).
+fn band_side<'py>(py: Python<'py>, side: &FrictionSolution) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tip_angles", array1_or_nan(py, &side.tip_angles()))?;
+    let p = side.tip_position();
+    d.set_item("tip_position", array1(py, &[p.x, p.y, p.z]))?;
+    Ok(d)
 }
 
 /// A (6, n) matrix as a numpy array, rows first.
@@ -264,6 +281,31 @@ impl PySolution {
         loads_of(&self.model)
     }
 
+    /// The friction the configuration was solved under (a Friction), or None without it.
+    #[getter]
+    fn friction(&self) -> Option<PyFriction> {
+        friction_of(&self.model)
+    }
+
+    /// Under friction, the band of reachable shapes (docs/friction.md; ``friction_band`` of
+    /// ``cannula solve --json``): a dict with ``low`` and ``high``, each a dict with
+    /// ``tip_angles`` (N,) (ψ_i at each tube's end, NaN for a retracted tube) and
+    /// ``tip_position`` (3,): the two equilibria with friction saturated one way along every
+    /// common length; every equilibrium any history reaches lies between them, ``low`` has
+    /// the smaller ψ_N − ψ_1 at the tip. None without friction. Solved on first access (two
+    /// solves of the friction model, without the GIL; SolveError if one does not converge)
+    /// and kept.
+    #[getter]
+    fn friction_band<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(band) = self.band(py)? else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("low", band_side(py, &band.low)?)?;
+        d.set_item("high", band_side(py, &band.high)?)?;
+        Ok(Some(d))
+    }
+
     /// The tip compliance, shape (6, 6): rows and columns [x, y, z, θx, θy, θz], mapping a
     /// small change of [tip_force; tip_moment] to the change of [tip position; tip rotation
     /// vector] (``tip_compliance`` of ``cannula solve --json --compliance``). Releases the GIL.
@@ -348,7 +390,8 @@ impl PySolution {
         )
     }
 
-    /// Pickles as (robot, configuration, options, loads); unpickling solves again.
+    /// Pickles as (robot, configuration, options, loads or friction); unpickling solves
+    /// again.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let me = slf.get();
@@ -359,7 +402,7 @@ impl PySolution {
             me.robot(),
             me.configuration(),
             options_dict(py, &me.options)?,
-            me.loads(),
+            parameters_of(py, &me.model)?,
         )
             .into_pyobject(py)?;
         PyTuple::new(py, [restore, args.into_any()])
@@ -367,6 +410,31 @@ impl PySolution {
 }
 
 impl PySolution {
+    /// Under friction, the band at this solution's configuration, solved once (without the
+    /// GIL) as `cannula solve` solves it: a new solver of the model solves the configuration,
+    /// then the band; `None` without friction.
+    fn band(&self, py: Python<'_>) -> PyResult<Option<&FrictionBand>> {
+        if self.model.friction().is_none() {
+            return Ok(None);
+        }
+        if let Some(b) = self.band.get() {
+            return Ok(Some(b));
+        }
+        let run = || {
+            let fail = |e: &cannula::SolveError| Failure::from(e);
+            let mut solver = self.model.solver(&self.options).map_err(|e| fail(&e))?;
+            let ModelSolver::Friction(s) = &mut solver else {
+                return Err(Failure::Internal(
+                    "the friction model's solver is not the friction solver".into(),
+                ));
+            };
+            s.solve(&self.robot, &self.config).map_err(|e| fail(&e))?;
+            s.band(&self.robot, &self.config).map_err(|e| fail(&e))
+        };
+        let band = py.detach(|| guard(run))?;
+        Ok(Some(self.band.get_or_init(|| band)))
+    }
+
     /// The compliance and actuation Jacobian of this solution, without the GIL.
     fn sensitivity(
         &self,
@@ -385,19 +453,19 @@ impl PySolution {
     }
 }
 
-/// Unpickles a Solution: solves `configuration` of `robot` with `options` (under `loads`)
-/// again.
+/// Unpickles a Solution: solves `configuration` of `robot` with `options` (under `model`,
+/// its Loads or Friction) again.
 #[pyfunction]
-#[pyo3(signature = (robot, configuration, options, loads=None))]
+#[pyo3(signature = (robot, configuration, options, model=None))]
 fn _solution_from_state(
     py: Python<'_>,
     robot: &PyRobot,
     configuration: &PyConfiguration,
     options: &Bound<'_, PyDict>,
-    loads: Option<&PyLoads>,
+    model: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let o = crate::args::options(Some(options))?;
-    let model = model_of(loads);
+    let model = model_of_parameters(model, "model")?;
     solve_one(py, &robot.inner, configuration.inner.clone(), model, o)
 }
 
@@ -530,14 +598,18 @@ impl PyRobot {
     /// 1e-11), ``max_iterations`` (30), ``max_step`` (m, 0.02), ``max_step_angle`` (rad, 0.3),
     /// ``continuation`` (True), ``prefer_stable`` (True); see docs/solver.md. ``loads`` (a
     /// Loads, or None) solves under external loads with the loaded model (docs/loads.md), as
-    /// ``cannula solve`` does for a file with ``[loads]``. ``degrees=True``: the rotation
-    /// values are in degrees (converted once to radians by x·π/180, as ``numpy.radians``);
-    /// not with a Configuration, which holds radians.
+    /// ``cannula solve`` does for a file with ``[loads]``. ``friction`` (a Friction, or None)
+    /// solves with friction between the tubes (docs/friction.md), as for a file with
+    /// ``[friction]``: the ``initial`` state at this configuration, with its
+    /// ``friction_band``; not together with loads (InputError naming ``friction``, the
+    /// library's message). ``degrees=True``: the rotation values are in degrees (converted
+    /// once to radians by x·π/180, as ``numpy.radians``); not with a Configuration, which
+    /// holds radians.
     ///
     /// Raises InputError (a bad shape, NaN, an extension beyond a tube's length, a bad
     /// option, loads the robot cannot carry; checked before the solver runs) or SolveError
     /// (no convergence, with ``residual``). Releases the GIL while it solves.
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, degrees=false, loads=None, **options))]
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, degrees=false, loads=None, friction=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
@@ -547,15 +619,17 @@ impl PyRobot {
         actuator_rotation: Option<&Bound<'_, PyAny>>,
         degrees: bool,
         loads: Option<&PyLoads>,
+        friction: Option<&PyFriction>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySolution> {
         let o = crate::args::options(options)?;
+        let model = model_of(loads, friction)?;
         let config = match extension.cast::<PyConfiguration>() {
             Ok(_) if degrees => return Err(degrees_with_configuration().into()),
             Ok(c) if rotation.is_none() && actuator_rotation.is_none() => c.get().inner.clone(),
             _ => configuration(extension, rotation, actuator_rotation, degrees)?,
         };
-        solve_one(py, &self.inner, config, model_of(loads), o)
+        solve_one(py, &self.inner, config, model, o)
     }
 
     /// Solves M configurations given as arrays of shape (M, N) (``extension`` and one of
@@ -568,8 +642,14 @@ impl PyRobot {
     /// ``robot.solve(row).tip_position`` exactly. Every row is checked before any is solved;
     /// the first row that does not converge raises SolveError with ``row``.
     /// ``degrees=True``: the rotation array is in degrees (converted once to radians by
-    /// x·π/180, as ``numpy.radians``).
-    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=true, degrees=false, loads=None, **options))]
+    /// x·π/180, as ``numpy.radians``). ``loads`` and ``friction`` as for ``solve``.
+    ///
+    /// ``warm_start`` defaults to True, and to False under friction: there a warm start would
+    /// be a quasi-static step from the previous row, carrying friction's history from row to
+    /// row within each chunk, so every row is ``robot.solve(row, friction=…).tip_position``
+    /// (the ``initial`` state at that row) and ``warm_start=True`` is refused (InputError
+    /// naming ``warm_start``; a path with history is ``ftl`` or ``hysteresis``).
+    #[pyo3(signature = (extension, rotation=None, actuator_rotation=None, *, threads=None, warm_start=None, degrees=false, loads=None, friction=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve_many<'py>(
         &self,
@@ -578,14 +658,28 @@ impl PyRobot {
         rotation: Option<&Bound<'py, PyAny>>,
         actuator_rotation: Option<&Bound<'py, PyAny>>,
         threads: Option<i64>,
-        warm_start: bool,
+        warm_start: Option<bool>,
         degrees: bool,
         loads: Option<&PyLoads>,
+        friction: Option<&PyFriction>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let o = crate::args::options(options)?;
-        let model = model_of(loads);
+        let model = model_of(loads, friction)?;
         model.validate(&self.inner).map_err(|e| Failure::from(&e))?;
+        let warm_start = match (warm_start, model.friction()) {
+            (Some(true), Some(_)) => {
+                return Err(Failure::input(
+                    "warm_start",
+                    "a warm start under friction would be a quasi-static step from the previous \
+                     row (friction's history carried from row to row): under friction every row \
+                     is solved from the `initial` state, give warm_start=False (or None); for a \
+                     path with history use Robot.ftl or Robot.hysteresis",
+                )
+                .into())
+            }
+            (w, f) => w.unwrap_or(f.is_none()),
+        };
         let pool = match threads {
             None => None,
             Some(t) if t > crate::args::MAX_THREADS => {

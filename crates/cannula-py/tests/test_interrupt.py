@@ -16,7 +16,8 @@ from conftest import REPO
 
 # Each case builds its arguments, then prints "ready" and makes the call; each call would run
 # for minutes on two cores (ftl: 20 000 loaded steps; sweep: 4000 deployments; optimize: a
-# budget of 10⁷ evaluations; design: 48 catalog tubes in sets of up to three).
+# budget of 10⁷ evaluations; design: 48 catalog tubes in sets of up to three; hysteresis:
+# 125 000 friction steps).
 CASES = {
     "ftl": """
         l = cannula.load(REPO / "examples" / "loaded-pair.toml")
@@ -34,6 +35,10 @@ CASES = {
     "design": """
         task = cannula.load_task(sys.argv[2])
         call = lambda: cannula.design(task, top=20)
+    """,
+    "hysteresis": """
+        l = cannula.load(REPO / "examples" / "friction-pair.toml")
+        call = lambda: cannula.hysteresis(l, 2, 0.5, step=2e-5)
     """,
 }
 

@@ -3,7 +3,8 @@
 The Rust library behind the ``cannula`` command, for Python: load an input file or build
 tubes and robots, solve configurations (one, or many in parallel), analyse deployments, and
 run the studies of the command line (plan, optimize, design, branches, the snap-free test,
-sweep). SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See docs/python.md.
+sweep, the hysteresis loop under friction). SI units everywhere (m, rad, N·m², 1/m); tubes
+innermost first. See docs/python.md.
 
 >>> import cannula
 >>> tube = cannula.Tube(length=0.3, curvature=12.0, bending_stiffness=1.0,
@@ -17,6 +18,7 @@ sweep). SI units everywhere (m, rad, N·m², 1/m); tubes innermost first. See do
 from ._cannula import (
     Configuration,
     Deployment,
+    Friction,
     FtlResult,
     Input,
     InputError,
@@ -29,6 +31,7 @@ from ._cannula import (
     __version__,
     design,
     ftl,
+    hysteresis,
     load,
     load_task,
     loads,
@@ -41,6 +44,7 @@ from ._cannula import (
 __all__ = [
     "Configuration",
     "Deployment",
+    "Friction",
     "FtlResult",
     "Input",
     "InputError",
@@ -53,6 +57,7 @@ __all__ = [
     "__version__",
     "design",
     "ftl",
+    "hysteresis",
     "load",
     "load_task",
     "loads",

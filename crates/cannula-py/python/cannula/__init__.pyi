@@ -104,6 +104,24 @@ class Loads:
     def is_zero(self) -> bool: ...
     def __eq__(self, other: object) -> bool: ...
 
+class Friction:
+    """Coulomb friction between adjacent tubes, with the keys of `[friction]`."""
+
+    def __init__(
+        self,
+        torque_per_length: float = 0.0,
+        moment_jump_coefficient: float = 0.0,
+        initial: str = "frictionless",  # or "assembled"
+    ) -> None: ...
+    @property
+    def torque_per_length(self) -> float: ...  # τ, N·m/m
+    @property
+    def moment_jump_coefficient(self) -> float: ...  # μ_c
+    @property
+    def initial(self) -> str: ...
+    def is_zero(self) -> bool: ...
+    def __eq__(self, other: object) -> bool: ...
+
 class Configuration:
     """Joint values: extension and exactly one of rotation and actuator_rotation."""
 
@@ -152,6 +170,10 @@ class Solution:
     def base_moment(self) -> FloatArray: ...  # (3,), zero without loads
     @property
     def loads(self) -> Optional[Loads]: ...
+    @property
+    def friction(self) -> Optional[Friction]: ...
+    @property
+    def friction_band(self) -> Optional[dict]: ...  # low, high: {tip_angles (N,), tip_position (3,)}
     def compliance(self) -> FloatArray: ...  # (6, 6)
     def actuation_jacobian(self) -> FloatArray: ...  # (6, 2N)
     def backbone(self, points: int = 100) -> Tuple[FloatArray, FloatArray]: ...
@@ -198,7 +220,10 @@ class FtlResult:
     steps: int
     samples: int
     unloaded_ftl_error: Optional[float]
+    frictionless_ftl_error: Optional[float]
     refined_steps: List[int]
+    @property
+    def friction_effect(self) -> Optional[dict]: ...  # t, d, frictionless_d
     @property
     def profile(self) -> FloatArray: ...  # (steps,)
     @property
@@ -218,7 +243,12 @@ class Robot:
     def bifurcation_parameter(self, length: float) -> Optional[float]: ...
     @overload
     def solve(
-        self, extension: Configuration, *, loads: Optional[Loads] = None, **options: Any
+        self,
+        extension: Configuration,
+        *,
+        loads: Optional[Loads] = None,
+        friction: Optional[Friction] = None,
+        **options: Any,
     ) -> Solution: ...
     @overload
     def solve(
@@ -229,6 +259,7 @@ class Robot:
         *,
         degrees: bool = False,
         loads: Optional[Loads] = None,
+        friction: Optional[Friction] = None,
         **options: Any,
     ) -> Solution: ...
     def solve_many(
@@ -238,14 +269,32 @@ class Robot:
         actuator_rotation: Optional[ArrayLike] = None,
         *,
         threads: Optional[int] = None,
-        warm_start: bool = True,
+        warm_start: Optional[bool] = None,  # None: True, False under friction
         degrees: bool = False,
         loads: Optional[Loads] = None,
+        friction: Optional[Friction] = None,
         **options: Any,
     ) -> FloatArray: ...  # (M, 3)
     def ftl(
-        self, deployment: Deployment, *, loads: Optional[Loads] = None, **options: Any
+        self,
+        deployment: Deployment,
+        *,
+        loads: Optional[Loads] = None,
+        friction: Optional[Friction] = None,
+        **options: Any,
     ) -> FtlResult: ...
+    def hysteresis(
+        self,
+        configuration: Configuration,
+        tube: int,
+        amplitude: float,
+        cycles: int = 1,
+        step: Optional[float] = None,  # None: 0.01 rad
+        *,
+        friction: Optional[Friction] = None,
+        degrees: bool = False,
+        **options: Any,
+    ) -> Dict[str, Any]: ...  # the keys of `cannula hysteresis --json`
     def branches(
         self,
         configuration: Configuration,
@@ -270,6 +319,8 @@ class Input:
     def deployment(self) -> Optional[Deployment]: ...
     @property
     def loads(self) -> Optional[Loads]: ...
+    @property
+    def friction(self) -> Optional[Friction]: ...
     @property
     def label(self) -> str: ...
     def to_toml(self) -> str: ...
@@ -307,3 +358,13 @@ def design(task: Task, top: int = 5, **options: Any) -> Dict[str, Any]: ...  # `
 def sweep(
     loaded: Input, param: str, start: float, stop: float, count: int, **options: Any
 ) -> Dict[str, Any]: ...  # the keys of `cannula sweep --json` but out
+def hysteresis(
+    loaded: Input,
+    tube: int,
+    amplitude: float,
+    cycles: int = 1,
+    step: Optional[float] = None,  # None: 0.01 rad
+    *,
+    degrees: bool = False,
+    **options: Any,
+) -> Dict[str, Any]: ...  # the keys of `cannula hysteresis --json`
