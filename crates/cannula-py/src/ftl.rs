@@ -499,9 +499,7 @@ impl PyFtlResult {
     /// friction) and ``frictionless_d`` (m, without) at that step; None for another model.
     #[getter]
     fn friction_effect<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.friction_effect
-            .map(|e| effect_dict(py, e))
-            .transpose()
+        self.friction_effect.map(|e| effect_dict(py, e)).transpose()
     }
     /// Stability along the deployment (docs/stability.md), as ``stability`` in
     /// ``cannula ftl --json``: a dict with ``least_measure``, ``least_measure_step`` and

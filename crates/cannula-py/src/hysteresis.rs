@@ -20,9 +20,20 @@ use crate::friction::PyFriction;
 use crate::io::PyInput;
 use crate::model::{PyConfiguration, PyRobot};
 
-/// Bytes every point of a loop keeps at least while it runs (its solved state): a lower
-/// estimate, for the check that the loop fits in memory.
-const BYTES_PER_POINT: usize = 1024;
+/// Bytes every point of a loop keeps at least while it runs (its solved state), per element
+/// of the friction grid and tube: a lower estimate (measured: about 730 for the paper pair at
+/// 10 cm, 100 elements of 1 mm, 2 tubes), for the check that the loop fits in memory.
+const BYTES_PER_ELEMENT: usize = 512;
+
+/// The lower estimate of a point's bytes for `robot` at `config`: [`BYTES_PER_ELEMENT`] per
+/// tube and element of the longest length the grid's default elements give it.
+fn bytes_per_point(robot: &Robot, config: &Configuration) -> usize {
+    let longest = FrictionOptions::default().max_element_length;
+    let elements = (config.robot_length() / longest).ceil().clamp(1.0, 1e12) as usize;
+    elements
+        .saturating_mul(robot.len())
+        .saturating_mul(BYTES_PER_ELEMENT)
+}
 
 /// The settings as given in Python, before they are checked.
 struct Settings {
@@ -127,14 +138,12 @@ fn run(
     options: SolverOptions,
 ) -> PyResult<(HysteresisLoop, HysteresisSpec)> {
     let spec = settings.spec()?;
-    config
-        .validate(robot, "")
-        .map_err(|e| Failure::from(&e))?;
+    config.validate(robot, "").map_err(|e| Failure::from(&e))?;
     friction.validate().map_err(|e| Failure::from(&e))?;
     crate::solve::check_cost(robot, config, &options)?;
     if let Some(points) = points(&spec) {
         // The library bounds the steps per leg, not the cycles: their points must fit.
-        crate::args::ensure_memory("cycles", points, BYTES_PER_POINT)?;
+        crate::args::ensure_memory("cycles", points, bytes_per_point(robot, config))?;
     }
     let options = FrictionOptions {
         frictionless: options,
@@ -142,8 +151,7 @@ fn run(
     };
     let (robot, config) = (Arc::clone(robot), config.clone());
     let result = crate::interrupt::run(py, move |_| {
-        let mut solver =
-            FrictionSolver::new(friction, options).map_err(|e| Failure::from(&e))?;
+        let mut solver = FrictionSolver::new(friction, options).map_err(|e| Failure::from(&e))?;
         let l = hysteresis(&mut solver, &robot, &config, &spec).map_err(|e| failure(&e))?;
         check_finite(&l)?;
         Ok(l)

@@ -667,19 +667,18 @@ impl PyRobot {
         let o = crate::args::options(options)?;
         let model = model_of(loads, friction)?;
         model.validate(&self.inner).map_err(|e| Failure::from(&e))?;
-        let warm_start = match (warm_start, model.friction()) {
-            (Some(true), Some(_)) => {
-                return Err(Failure::input(
+        let warm_start =
+            match (warm_start, model.friction()) {
+                (Some(true), Some(_)) => return Err(Failure::input(
                     "warm_start",
                     "a warm start under friction would be a quasi-static step from the previous \
                      row (friction's history carried from row to row): under friction every row \
                      is solved from the `initial` state, give warm_start=False (or None); for a \
                      path with history use Robot.ftl or Robot.hysteresis",
                 )
-                .into())
-            }
-            (w, f) => w.unwrap_or(f.is_none()),
-        };
+                .into()),
+                (w, f) => w.unwrap_or(f.is_none()),
+            };
         let pool = match threads {
             None => None,
             Some(t) if t > crate::args::MAX_THREADS => {

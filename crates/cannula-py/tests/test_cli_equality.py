@@ -42,7 +42,7 @@ def test_solve_equals_cli(cli_json, path, points):
 @pytest.mark.parametrize("path", CONSTANT_EXAMPLES, ids=lambda p: p.name)
 def test_solve_from_python_objects_equals_cli(cli_json, path):
     """The same robot built in Python (not loaded) gives the same bits, under the file's
-    loads when it has them."""
+    loads or friction when it has them."""
     expected = cli_json("solve", path)
     loaded = cannula.load(path)
     tubes = [
@@ -65,6 +65,7 @@ def test_solve_from_python_objects_equals_cli(cli_json, path):
         rotation=c.rotation,
         actuator_rotation=c.actuator_rotation,
         loads=loaded.loads,
+        friction=loaded.friction,
     )
     assert same(sol.tip_position, expected["tip_position"])
     assert same(sol.tip_rotation, expected["tip_rotation"])

@@ -402,3 +402,50 @@ def test_sweep_of_a_configuration_under_friction_equals_the_cli(cli_json, pair):
     r = cannula.sweep(pair, "configuration.rotation[2]", 2.0, 3.0, 3)
     assert_matches(r, expected)
     assert r["stable"] == [None, None, None]  # no stability test for frictional states
+
+
+def test_plan_and_optimize_under_friction_equal_the_cli(cli_json, pair, tmp_path):
+    expected = cli_json("plan", FRICTION, "--steps", 40, "--samples", 100)
+    p = cannula.plan(pair, steps=40, samples=100)
+    assert_matches(p, expected)
+    assert "frictionless_ftl_error" in p and "friction_effect" in p
+    assert cannula.loads(p["toml"]).friction == pair.friction  # the planned file keeps it
+    assert p["analysis"].frictionless_ftl_error == p["frictionless_ftl_error"]
+    kw = dict(knots=1, budget=30, steps=30, samples=100)
+    flags = [x for k, v in kw.items() for x in (f"--{k}", v)]
+    expected = cli_json("optimize", FRICTION, "--quiet", *flags)
+    o = cannula.optimize(pair, **kw)
+    assert_matches(o, expected, leave_out=("seconds",))
+    # E under the file's friction, not the frictionless E.
+    assert o["analysis"].ftl_error == o["ftl_error"]
+    assert o["analysis"].frictionless_ftl_error != o["ftl_error"]
+
+
+# ---------------------------------------------------------------- wrong types and sizes
+
+
+def test_hysteresis_arguments_of_the_wrong_type(pair):
+    from test_wrong_types import WEIRD, outcome
+
+    c, f = pair.configuration, pair.friction
+    calls = {
+        "tube": lambda w: pair.robot.hysteresis(c, w, 0.5, friction=f),
+        "amplitude": lambda w: pair.robot.hysteresis(c, 2, w, friction=f),
+        "cycles": lambda w: pair.robot.hysteresis(c, 2, 0.05, w, friction=f),
+        "step": lambda w: pair.robot.hysteresis(c, 2, 0.05, step=w, friction=f),
+        "friction": lambda w: pair.robot.hysteresis(c, 2, 0.05, friction=w),
+        "configuration": lambda w: pair.robot.hysteresis(w, 2, 0.05, friction=f),
+    }
+    for name, call in calls.items():
+        kinds = {outcome(lambda: call(w)) for w in WEIRD}
+        assert kinds - {"ok"}, name
+    for w in WEIRD:
+        outcome(lambda: cannula.Friction(w))
+        outcome(lambda: cannula.Friction(0.1, w))
+        outcome(lambda: cannula.Friction(0.1, 0.0, w))
+        outcome(lambda: pair.robot.solve(c, friction=w))
+
+
+def test_a_loop_no_memory_holds_is_a_memory_error(pair):
+    with pytest.raises(MemoryError):
+        pair.robot.hysteresis(pair.configuration, 2, 0.5, cycles=10**15, friction=pair.friction)

@@ -16,8 +16,8 @@ from conftest import REPO
 
 # Each case builds its arguments, then prints "ready" and makes the call; each call would run
 # for minutes on two cores (ftl: 20 000 loaded steps; sweep: 4000 deployments; optimize: a
-# budget of 10⁷ evaluations; design: 48 catalog tubes in sets of up to three; hysteresis:
-# 125 000 friction steps).
+# budget of 10⁷ evaluations; design: 48 catalog tubes in sets of up to three) but hysteresis:
+# 12 500 friction steps, about 14 s, as the loop keeps every state (about 150 kB each).
 CASES = {
     "ftl": """
         l = cannula.load(REPO / "examples" / "loaded-pair.toml")
@@ -38,7 +38,7 @@ CASES = {
     """,
     "hysteresis": """
         l = cannula.load(REPO / "examples" / "friction-pair.toml")
-        call = lambda: cannula.hysteresis(l, 2, 0.5, step=2e-5)
+        call = lambda: cannula.hysteresis(l, 2, 0.5, step=1e-4)
     """,
 }
 
