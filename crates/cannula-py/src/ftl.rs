@@ -323,9 +323,9 @@ struct Baseline {
 impl Baseline {
     fn of(report: &FtlReport, model: &Model) -> Self {
         let e = report.unloaded_error().map(|u| u.value);
-        let (unloaded, frictionless, effect) = match model.baseline_name() {
-            Some("unloaded") => (e, None, None),
-            Some("frictionless") => (
+        let (unloaded, frictionless, effect) = match model {
+            Model::Loaded(_) => (e, None, None),
+            Model::Friction(_) => (
                 None,
                 e,
                 largest_difference(report)
