@@ -128,6 +128,45 @@ def test_loads_with_friction_is_the_librarys_refusal(cli, tmp_path, pair):
     assert zero.friction == pair.friction and zero.loads is None
 
 
+# ---------------------------------------------------------------- closed forms
+
+
+@pytest.fixture()
+def straight_pair():
+    """A co-terminating pair at L = 0.1 m, the inner tube curved and the outer straight, so
+    λ = 0 and nothing drives the relative angle θ = ψ_2 − ψ_1 but the base angles and friction:
+    g θ'' = f with g = GJ_1 GJ_2 / (GJ_1 + GJ_2) = 0.48 N·m²."""
+    inner = cannula.Tube(length=0.3, curvature=10.0, bending_stiffness=1.0, torsional_stiffness=0.8)
+    outer = cannula.Tube(length=0.3, curvature=0.0, bending_stiffness=1.5, torsional_stiffness=1.2)
+    return cannula.Robot([inner, outer]), cannula.Configuration([0.1, 0.1], rotation=[0.0, 0.3])
+
+
+G, L, TAU = 0.8 * 1.2 / 2.0, 0.1, 0.4
+
+
+def test_the_band_of_a_straight_pair_is_tau_l2_over_g_wide(straight_pair):
+    robot, c = straight_pair
+    band = robot.solve(c, friction=cannula.Friction(TAU)).friction_band
+    # g θ'' = ±τ, θ(0) = 0.3, θ'(L) = 0: θ(L) = 0.3 ∓ τL²/(2g).
+    half = TAU * L * L / (2.0 * G)
+    assert abs(relative_tip_angle(band["low"]["tip_angles"]) - (0.3 - half)) < 1e-10
+    assert abs(relative_tip_angle(band["high"]["tip_angles"]) - (0.3 + half)) < 1e-10
+
+
+def test_the_loop_of_a_straight_pair_is_a_play_operator(straight_pair):
+    robot, c = straight_pair
+    a, step = 0.2, 0.005
+    r = robot.hysteresis(c, 2, a, step=step, friction=cannula.Friction(TAU))
+    alpha = TAU * L * L / (2.0 * G)
+    # At equal output the branches are 2α apart in input; after a reversal the output waits
+    # while the input travels 2α (to within one step); a cycle dissipates 4τL(A − 2α/3).
+    assert abs(r["width"] - 2.0 * alpha) < 1e-9
+    assert 2.0 * alpha - step < r["dead_band"] <= 2.0 * alpha
+    expected = 4.0 * TAU * L * (a - 2.0 * alpha / 3.0)
+    assert abs(r["dissipated_energy"] - expected) < 1e-4 * expected
+    assert len(r["points"]) == 1 + 40 + 80 + 80
+
+
 # ---------------------------------------------------------------- solve and the band
 
 
