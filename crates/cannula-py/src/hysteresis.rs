@@ -20,19 +20,11 @@ use crate::friction::PyFriction;
 use crate::io::PyInput;
 use crate::model::{PyConfiguration, PyRobot};
 
-/// Bytes every point of a loop keeps at least while it runs (its solved state), per element
-/// of the friction grid and tube: a lower estimate (measured: about 730 for the paper pair at
-/// 10 cm, 100 elements of 1 mm, 2 tubes), for the check that the loop fits in memory.
-const BYTES_PER_ELEMENT: usize = 512;
-
-/// The lower estimate of a point's bytes for `robot` at `config`: [`BYTES_PER_ELEMENT`] per
-/// tube and element of the longest length the grid's default elements give it.
-fn bytes_per_point(robot: &Robot, config: &Configuration) -> usize {
-    let longest = FrictionOptions::default().max_element_length;
-    let elements = (config.robot_length() / longest).ceil().clamp(1.0, 1e12) as usize;
-    elements
-        .saturating_mul(robot.len())
-        .saturating_mul(BYTES_PER_ELEMENT)
+/// The lower estimate of the bytes a point of the loop keeps for `robot` (the library keeps
+/// the points and only the previous state: its rotation, tip position, dissipation, input
+/// torque and one optional angle per tube), for the check that the loop fits in memory.
+fn bytes_per_point(robot: &Robot, _config: &Configuration) -> usize {
+    72usize.saturating_add(robot.len().saturating_mul(16))
 }
 
 /// The settings as given in Python, before they are checked.

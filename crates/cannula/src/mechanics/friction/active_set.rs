@@ -239,7 +239,8 @@ impl ActiveSet {
         let d0 = sp.grid.node_dof[k];
         let held = |x: usize| sp.held[d0 + x];
         let mut any = false;
-        for c in self.node_contacts[k]..self.node_contacts[k + 1] {
+        let range = self.node_contacts[k]..self.node_contacts[k + 1];
+        for c in range {
             let ct = &sp.contacts[c];
             if sp.role[c] != Role::Sharp || state[c] != Slip::Stick {
                 continue;

@@ -239,21 +239,36 @@ pub fn hysteresis(
         })?;
     let r0 = config.rotation.values()[spec.tube];
     let (inputs, ends) = rotation_inputs(r0, spec);
-    let sols = run_rotation(solver, robot, config, spec.tube, &inputs)?;
-    let points: Vec<HysteresisPoint> = std::iter::once(r0)
-        .chain(inputs.iter().copied())
-        .zip(&sols)
-        .map(|(rotation, s)| {
-            let p = s.tip_position();
-            HysteresisPoint {
-                rotation,
-                tip_angles: s.tip_angles(),
-                tip_position: [p.x, p.y, p.z],
-                dissipation: s.dissipation(),
-                input_torque: s.base_torques()[spec.tube],
-            }
-        })
-        .collect();
+    let point = |rotation: f64, s: &FrictionSolution| {
+        let p = s.tip_position();
+        HysteresisPoint {
+            rotation,
+            tip_angles: s.tip_angles(),
+            tip_position: [p.x, p.y, p.z],
+            dissipation: s.dissipation(),
+            input_torque: s.base_torques()[spec.tube],
+        }
+    };
+    // Only the previous state is kept: a state holds its whole grid.
+    let fail = |point, rotation| {
+        move |source| HysteresisError::Solve {
+            point,
+            rotation,
+            source,
+        }
+    };
+    let mut state = solver.solve(robot, config).map_err(fail(0, r0))?;
+    let mut points = Vec::with_capacity(inputs.len() + 1);
+    points.push(point(r0, &state));
+    let mut previous = config.clone();
+    for (k, &r) in inputs.iter().enumerate() {
+        let next = with_rotation(config, spec.tube, r);
+        state = solver
+            .solve_step(robot, &next, &state, &previous)
+            .map_err(fail(k + 1, r))?;
+        points.push(point(r, &state));
+        previous = next;
+    }
     // Points of the last cycle: the falling leg from its start, the rising leg from its start.
     let (fall_start, rise_start) = (ends[ends.len() - 3], ends[ends.len() - 2]);
     let fall = &points[fall_start..=rise_start];
