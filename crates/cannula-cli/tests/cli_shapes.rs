@@ -1,5 +1,5 @@
 //! `cannula ftl FILE --shapes OUT [--frames]`: every shape of the deployment, one row per
-//! sample, as CSV, JSON or NumPy's .npz (read back here with the zip and npyz crates), with
+//! sample, as CSV, JSON or NumPy's .npz (read back here with the zip crate and the .npy format's own header, parsed below), with
 //! steps × samples rows whose last row per shape is that step's tip (docs/json-output.md
 //! "Every shape").
 
@@ -88,6 +88,28 @@ fn from_json(path: &Path) -> Table {
         .collect()
 }
 
+/// A `.npy` file's dtype, its 1-D shape and its data, read as numpy's NEP 1 lays them out:
+/// `\x93NUMPY`, version 1.0, a little-endian u16 header length, a Python dict literal
+/// `{'descr': …, 'fortran_order': False, 'shape': (N,), }` padded so that the data start on a
+/// multiple of 64 bytes.
+fn npy_parts(bytes: &[u8]) -> (String, String, &[u8]) {
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!((10 + len) % 64, 0, "data not aligned");
+    let header = std::str::from_utf8(&bytes[10..10 + len]).unwrap();
+    assert!(header.ends_with('\n'));
+    let field = |key: &str, open: char, close: char| {
+        let at = header.find(&format!("'{key}': ")).unwrap() + key.len() + 4;
+        let rest = &header[at..];
+        assert!(rest.starts_with(open), "{header}");
+        rest[1..rest[1..].find(close).unwrap() + 1].to_owned()
+    };
+    assert!(header.contains("'fortran_order': False"), "{header}");
+    let shape = field("shape", '(', ')');
+    let shape = shape.strip_suffix(',').unwrap_or(&shape).to_owned();
+    (field("descr", '\'', '\''), shape, &bytes[10 + len..])
+}
+
 fn from_npz(path: &Path) -> Table {
     let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
     let names: Vec<String> = zip.file_names().map(String::from).collect();
@@ -97,19 +119,19 @@ fn from_npz(path: &Path) -> Table {
         let mut member = zip.by_name(&name).unwrap();
         assert_eq!(member.compression(), zip::CompressionMethod::Stored);
         member.read_to_end(&mut bytes).unwrap();
-        let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
-        assert_eq!(npy.shape(), &[(STEPS * SAMPLES) as u64], "{name}");
+        let (descr, shape, data) = npy_parts(&bytes);
+        assert_eq!(shape, (STEPS * SAMPLES).to_string(), "{name}");
+        assert_eq!(data.len(), 8 * STEPS * SAMPLES, "{name}");
         let column = name.strip_suffix(".npy").unwrap().to_owned();
+        let word = |c: &[u8]| <[u8; 8]>::try_from(c).unwrap();
         let values: Vec<f64> = if column == "step" {
-            assert_eq!(npy.dtype().descr(), "'<i8'");
-            npy.into_vec::<i64>()
-                .unwrap()
-                .into_iter()
-                .map(|k| k as f64)
+            assert_eq!(descr, "<i8");
+            data.chunks(8)
+                .map(|c| i64::from_le_bytes(word(c)) as f64)
                 .collect()
         } else {
-            assert_eq!(npy.dtype().descr(), "'<f8'");
-            npy.into_vec::<f64>().unwrap()
+            assert_eq!(descr, "<f8");
+            data.chunks(8).map(|c| f64::from_le_bytes(word(c))).collect()
         };
         t.push((column, values));
     }
