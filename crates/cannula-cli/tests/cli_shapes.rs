@@ -131,7 +131,9 @@ fn from_npz(path: &Path) -> Table {
                 .collect()
         } else {
             assert_eq!(descr, "<f8");
-            data.chunks(8).map(|c| f64::from_le_bytes(word(c))).collect()
+            data.chunks(8)
+                .map(|c| f64::from_le_bytes(word(c)))
+                .collect()
         };
         t.push((column, values));
     }
