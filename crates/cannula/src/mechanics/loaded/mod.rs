@@ -16,6 +16,8 @@
 //! With zero load it reproduces the torsion model. [`sensitivity`] gives the tip compliance
 //! and the actuation Jacobian by the implicit-function theorem.
 
+mod general;
+mod moving;
 mod problem;
 pub mod sensitivity;
 mod shooting;

@@ -12,11 +12,9 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
+use super::moving::Extensions;
 use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
-use super::shooting::{
-    residual, rhs_core, rhs_state, shoot, triple, Coefficients, Grid, Pass, Workspace, CM, CPHI,
-    CPSI,
-};
+use super::shooting::{residual, shoot, triple, Grid, Pass, Workspace, CM, CPHI, CPSI};
 use super::solution::LoadedSolution;
 use crate::mechanics::SolveError;
 
@@ -63,37 +61,38 @@ fn sensitivity_with(
     }
     let d = p.dim();
     let unk = p.unknowns();
-    let cols = unk + 2 * n;
-    // Columns: the unknowns, the rotation inputs (ψ_j(0) moves with α_j, either input),
-    // then the extensions. An extension's seed is a multiple of its rotation's (with an
-    // actuator input the held length d_j = length_j − e_j shrinks, moving ψ_j(0)), so its
-    // column is that multiple of the rotation's plus the response to its break points'
-    // jumps alone: that response waits, zero and not integrated, until its first jump,
-    // and is never integrated for a tube whose only break point is the tip. A rotation
-    // column found by the symmetry comes last and is never integrated.
+    // Columns: the unknowns, the bodies' rotation inputs (ψ_b(0) moves with α_b, either
+    // input), then every present tube's extension. An extension's seed is a multiple of its
+    // body's rotation's (with an actuator input the held length d_j = length_j − e_j
+    // shrinks, moving ψ_j(0)), so its column is that multiple of the rotation's plus the
+    // response to its break points' jumps alone: that response waits, zero and not
+    // integrated, until its first jump (or a segment that forces it), and is never
+    // integrated for a tube whose only break point is the tip. A rotation column found by
+    // the symmetry comes last and is never integrated.
     let derived = usize::from(symmetric);
     let integrated = n - derived;
+    let mut ext = Extensions::new(p, unk + integrated);
+    let ne = ext.tubes.len();
+    let cols = unk + n + ne;
     let rot_col: Vec<usize> = (0..n)
         .map(|j| if j < integrated { unk + j } else { cols - 1 })
         .collect();
-    let ext_col = extension_columns(p, unk + integrated);
-    let mut extra = vec![vec![0.0; d]; 2 * n];
-    let w0: Vec<f64> = (0..n).map(|j| sol.x[5 + j] / p.scale_w).collect();
-    let b = &p.base;
+    let mut extra = vec![vec![0.0; d]; n + ne];
     for (j, e) in extra.iter_mut().take(integrated).enumerate() {
         e[PSI + j] = 1.0;
     }
-    let seed_multiple: Vec<f64> = (0..n)
-        .map(|j| match p.actuator {
-            // The held part's twist moves with it where it is curved (behind s = 0).
-            true => -w0[j] - if b.transition[j] < 0.0 { b.tau[j] } else { 0.0 },
+    let seed_multiple: Vec<f64> = ext
+        .tubes
+        .iter()
+        .map(|&(_, j)| match p.actuator {
+            // The held part's twist moves with it (behind s = 0).
+            true => -sol.x[5 + j] / p.scale_w - p.held_rate[j],
             false => 0.0,
         })
         .collect();
-    let mut end_adjust = vec![0.0; n];
     {
-        let mut hook =
-            |si: usize, ws: &mut Workspace| break_jumps(p, si, &ext_col, ws, &mut end_adjust);
+        let slides = std::mem::take(&mut ext.slides);
+        let mut hook = |si: usize, ws: &mut Workspace| ext.break_jumps(p, si, ws);
         let pass = Pass {
             grid: Grid::Fine,
             jacobian: true,
@@ -102,7 +101,8 @@ fn sensitivity_with(
             cuts: false,
             positions: true,
             fixed: 0,
-            waiting: n + derived,
+            waiting: ne + derived,
+            slides: &slides,
         };
         shoot(p, &sol.x, 1.0, pass, ws, Some(&mut hook));
     }
@@ -110,28 +110,29 @@ fn sensitivity_with(
     if symmetric {
         rotation_by_symmetry(p, &sol.x, ws, &rot_col);
     }
-    for j in 0..n {
-        ws.col_axpy(ext_col[j], seed_multiple[j], rot_col[j]);
+    for (e, &(_, j)) in ext.tubes.iter().enumerate() {
+        ws.col_axpy(ext.col[e], seed_multiple[e], rot_col[j]);
     }
-    tip_jumps(p, ws, &ext_col, &mut end_adjust);
-    for (j, adjust) in end_adjust.iter().enumerate() {
-        ws.ends[j * (cols + 1) + 1 + ext_col[j]] += adjust;
-    }
-    implicit_derivatives(p, ws, &ext_col, &rot_col, &mut out)?;
+    ext.tip_jumps(p, ws);
+    ext.adjust_ends(ws);
+    implicit_derivatives(p, ws, &ext, &rot_col, &mut out)?;
     Ok(out)
 }
 
 /// The matrices by the implicit-function theorem from the columns at the tip (`ws`, after
 /// the integration and the jumps): one LU solve of ∂r/∂x for every right-hand side, then
-/// Y_x dx + Y_λ into `out`.
+/// Y_x dx + Y_λ into `out`. A keyed chain's rotation is one input: its column goes to its
+/// root (outermost) tube's rotation, its other members' stay zero, so that J δq is the
+/// change of the tip for any δq that keeps the keys.
 fn implicit_derivatives(
     p: &LoadedProblem,
     ws: &Workspace,
-    ext_col: &[usize],
+    ext: &Extensions,
     rot_col: &[usize],
     out: &mut Sensitivity,
 ) -> Result<(), SolveError> {
     let n = p.n();
+    let ne = ext.tubes.len();
     let n_tubes = p.base.n_tubes;
     let unk = p.unknowns();
     let cols = ws.cols;
@@ -139,13 +140,15 @@ fn implicit_derivatives(
     let mut jac = Vec::new();
     residual(p, ws, 1.0, &mut r, Some((&mut jac, cols)));
     let jfull = DMatrix::from_row_slice(unk, cols, &jac);
-    // One solve for every right-hand side: ∂r/∂[F; M], then each tube's extension and
-    // rotation columns.
-    let mut rhs = DMatrix::zeros(unk, 6 + 2 * n);
+    // One solve for every right-hand side: ∂r/∂[F; M], then each tube's extension column
+    // and each body's rotation column.
+    let mut rhs = DMatrix::zeros(unk, 6 + ne + n);
     rhs.columns_mut(0, 6).copy_from(&compliance_rhs(p, ws));
-    for (j, (&ext, &rot)) in ext_col.iter().zip(rot_col).enumerate() {
-        rhs.column_mut(6 + 2 * j).copy_from(&jfull.column(ext));
-        rhs.column_mut(7 + 2 * j).copy_from(&jfull.column(rot));
+    for (e, &c) in ext.col.iter().enumerate() {
+        rhs.column_mut(6 + e).copy_from(&jfull.column(c));
+    }
+    for (j, &c) in rot_col.iter().enumerate() {
+        rhs.column_mut(6 + ne + j).copy_from(&jfull.column(c));
     }
     let dx = jfull
         .columns(0, unk)
@@ -166,24 +169,22 @@ fn implicit_derivatives(
     for at in 0..6 {
         out.tip_compliance.set_column(at, &through(at));
     }
-    for (j, (&ext, &rot)) in ext_col.iter().zip(rot_col).enumerate() {
-        let tube = p.base.active[j];
+    for (e, &(tube, j)) in ext.tubes.iter().enumerate() {
         // A tube grown past the tip tube it was level with becomes the tip tube: the
         // one-sided derivative is that of its material frame.
-        let f = if p.base.ext[j] == p.base.length {
+        let f = if p.base.tube_ext[tube] == p.base.length {
             j
         } else {
             tc
         };
-        for (c, f, at, col_out) in [
-            (ext, f, 6 + 2 * j, tube),
-            (rot, tc, 7 + 2 * j, n_tubes + tube),
-        ] {
-            let column = pose_column(f, ws, c) + through(at);
-            out.actuation_jacobian
-                .column_mut(col_out)
-                .copy_from(&column);
-        }
+        let column = pose_column(f, ws, ext.col[e]) + through(6 + e);
+        out.actuation_jacobian.column_mut(tube).copy_from(&column);
+    }
+    for (j, &c) in rot_col.iter().enumerate() {
+        let column = pose_column(tc, ws, c) + through(6 + ne + j);
+        out.actuation_jacobian
+            .column_mut(n_tubes + p.base.active[j])
+            .copy_from(&column);
     }
     Ok(())
 }
@@ -272,140 +273,6 @@ fn pose_column(frame: usize, ws: &Workspace, c: usize) -> Vector6<f64> {
     let th = b * phi + b.column(2) * v(CPSI + frame);
     let dp = ws.col_p(c);
     Vector6::new(dp[0], dp[1], dp[2], th[0], th[1], th[2])
-}
-
-/// The right-hand side just beyond a break point s_b that moves with e_j: the coefficients
-/// of the segment above (`next`, `None` beyond the tip) with tube j added at its end
-/// (`grown`: curved there if its curved part is) or, at its straight-to-curved transition,
-/// still straight.
-fn moved_rhs(
-    p: &LoadedProblem,
-    next: Option<usize>,
-    j: usize,
-    grown: bool,
-    y: &[f64],
-    dy: &mut [f64],
-) {
-    let n = p.n();
-    let b = &p.base;
-    let (mut k, mut tau, mut ei, mut lf) = (vec![0.0; n], vec![0.0; n], 0.0, p.distributed);
-    if let Some(si) = next {
-        let seg = &p.segs[si];
-        k.copy_from_slice(&b.seg_k[seg.tseg * n..(seg.tseg + 1) * n]);
-        tau.copy_from_slice(&b.seg_tau[seg.tseg * n..(seg.tseg + 1) * n]);
-        ei = seg.ei;
-        lf = seg.line_force;
-    }
-    let curved = grown && b.transition[j] < b.ext[j];
-    k[j] = if curved { b.bend[j] * b.kappa[j] } else { 0.0 };
-    tau[j] = if curved { b.tau[j] } else { 0.0 };
-    let kt: Vec<f64> = k.iter().zip(&b.tors).map(|(k, g)| k / g).collect();
-    if grown {
-        ei += b.bend[j];
-        lf += p.weight[j];
-    }
-    let coef = Coefficients {
-        np: n,
-        k: &k,
-        kt: &kt,
-        tau: &tau,
-        ei,
-        line_force: lf,
-    };
-    let mut sc = vec![(0.0, 0.0); n];
-    rhs_core(p, &coef, 1.0, y, dy, &mut sc);
-}
-
-/// The column of every compact tube's extension: from `first` on (after the unknowns' and
-/// the integrated rotations'), in the order of their first jump below the tip (those without one last), so that the
-/// columns started are always the leading ones ([`Workspace::start`]).
-fn extension_columns(p: &LoadedProblem, first: usize) -> Vec<usize> {
-    let n = p.n();
-    let b = &p.base;
-    let below_tip = p.segs.len().saturating_sub(1);
-    let first_jump = |j: usize| {
-        (0..below_tip)
-            .find(|&si| {
-                let s_b = p.segs[si].s1;
-                b.ext[j] == s_b || b.transition[j] == s_b && s_b > 0.0
-            })
-            .unwrap_or(usize::MAX)
-    };
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&j| (first_jump(j), j));
-    let mut col = vec![0; n];
-    for (rank, &j) in order.iter().enumerate() {
-        col[j] = first + rank;
-    }
-    col
-}
-
-/// Jumps of the extension columns (`ext_col`) at the boundary after segment `si` (below
-/// the tip); starts a column at its first.
-fn break_jumps(
-    p: &LoadedProblem,
-    si: usize,
-    ext_col: &[usize],
-    ws: &mut Workspace,
-    end_adjust: &mut [f64],
-) {
-    let n = p.n();
-    let d = p.dim();
-    let Some(next) = p.segs.get(si + 1) else {
-        return;
-    };
-    let s_b = p.segs[si].s1;
-    let b = &p.base;
-    let (mut f_hi, mut f_new) = (vec![0.0; d], vec![0.0; d]);
-    let mut sc = vec![(0.0, 0.0); n];
-    let y = ws.y[..d].to_vec();
-    rhs_state(p, next, 1.0, &y, &mut f_hi, &mut sc);
-    for j in 0..n {
-        let col = ext_col[j];
-        if b.ext[j] == s_b {
-            moved_rhs(p, Some(si + 1), j, true, &y, &mut f_new);
-            end_adjust[j] = f_new[PSI + n + j];
-            ws.start(col);
-            ws.col_add(col, &f_new, Some(&f_hi));
-        } else if b.transition[j] == s_b && s_b > 0.0 {
-            moved_rhs(p, Some(si + 1), j, false, &y, &mut f_new);
-            ws.start(col);
-            ws.col_add(col, &f_new, Some(&f_hi));
-        }
-    }
-}
-
-/// Extension columns of tubes ending at the tip: the tip moves by δL with the rate of the
-/// grown backbone.
-fn tip_jumps(p: &LoadedProblem, ws: &mut Workspace, ext_col: &[usize], end_adjust: &mut [f64]) {
-    let n = p.n();
-    let d = p.dim();
-    let l = p.base.length;
-    let mut f_new = vec![0.0; d];
-    let last = p.segs.len() - 1;
-    let prefix = p.segs[last].np;
-    for j in 0..n {
-        if p.base.ext[j] != l {
-            continue;
-        }
-        // Beyond L, tube j alone is present: the tubes above are none; when it was alone at
-        // L already this is the last segment's rate.
-        let y = ws.y[..d].to_vec();
-        if prefix == 1 {
-            rhs_state(
-                p,
-                &p.segs[last],
-                1.0,
-                &y,
-                &mut f_new,
-                &mut vec![(0.0, 0.0); n],
-            );
-        } else {
-            moved_rhs(p, None, j, true, &y, &mut f_new);
-        }
-        end_adjust[j] = f_new[PSI + n + j];
-        ws.col_add(ext_col[j], &f_new, None);
-    }
 }
 
 #[cfg(test)]

@@ -32,7 +32,8 @@
 use nalgebra::{Matrix3, Vector3};
 use wide::f64x2;
 
-use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
+use super::general::{self, GeneralStep};
+use super::problem::{LSeg, LoadedProblem, Slope, BF, MM, NF, P, PSI};
 use crate::geometry::trig::sin_cos;
 use crate::numerics::simd::avx2_dispatch;
 use crate::numerics::tableau::{SPARSE_A, SPARSE_B, STAGES};
@@ -255,9 +256,28 @@ impl Workspace {
     }
 }
 
-/// The state derivative f(y) on `seg` at load `mu` (state part only, `dim` values).
+/// The state derivative f(y) on `seg` at load `mu`, `t` (m) beyond its lower end (state
+/// part only, `dim` values): the classic equations above or, on a general segment, those of
+/// [`super::general`].
 #[inline(always)]
 pub(crate) fn rhs_state(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    t: f64,
+    mu: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) -> Bending {
+    match seg.general {
+        None => rhs_classic(p, seg, mu, y, dy, sc),
+        Some(gi) => super::general::rhs_state(p, seg, gi, t, mu, y, dy, sc),
+    }
+}
+
+/// [`rhs_state`] on a classic segment.
+#[inline(always)]
+fn rhs_classic(
     p: &LoadedProblem,
     seg: &LSeg,
     mu: f64,
@@ -304,7 +324,7 @@ pub(crate) struct Bending {
     pub b: [f64; 3],
 }
 
-/// [`rhs_state`] with explicit coefficients.
+/// [`rhs_state`] with explicit classic coefficients.
 #[inline(always)]
 pub(crate) fn rhs_core(
     p: &LoadedProblem,
@@ -325,28 +345,8 @@ pub(crate) fn rhs_core(
         sx += k[j] * c;
         sy += k[j] * s;
     }
-    let b = &y[BF..BF + 9];
-    let m = &y[MM..MM + 3];
-    let bx = b[0] * m[0] + b[3] * m[1] + b[6] * m[2];
-    let by = b[1] * m[0] + b[4] * m[1] + b[7] * m[2];
-    let bz = b[2] * m[0] + b[5] * m[1] + b[8] * m[2];
-    let ux = (bx + sx) / seg.ei;
-    let uy = (by + sy) / seg.ei;
-    let t = [b[2], b[5], b[8]];
-    dy[P..P + 3].copy_from_slice(&t);
-    for r in 0..3 {
-        let (a, bb, c) = (b[3 * r], b[3 * r + 1], b[3 * r + 2]);
-        dy[BF + 3 * r] = -c * uy;
-        dy[BF + 3 * r + 1] = c * ux;
-        dy[BF + 3 * r + 2] = a * uy - bb * ux;
-    }
-    let nf = &y[NF..NF + 3];
-    for r in 0..3 {
-        dy[NF + r] = -mu * seg.line_force[r];
-    }
-    dy[MM] = -(t[1] * nf[2] - t[2] * nf[1]);
-    dy[MM + 1] = -(t[2] * nf[0] - t[0] * nf[2]);
-    dy[MM + 2] = -(t[0] * nf[1] - t[1] * nf[0]);
+    let bending = backbone(seg.ei, seg.line_force, mu, [sx, sy], y, dy);
+    let [ux, uy] = bending.u;
     let w0 = PSI + n;
     for j in 0..np {
         let (s, c) = sc[j];
@@ -357,14 +357,51 @@ pub(crate) fn rhs_core(
         dy[PSI + j] = 0.0;
         dy[w0 + j] = 0.0;
     }
+    bending
+}
+
+/// The backbone's part of the right-hand side, whatever the tubes' coefficients, given the
+/// precurvature moment S in the Bishop frame (`s` = [S_x, S_y]): u_xy = (b_xy + S)/EI,
+/// p' = B e₃, B' = B \[u\]×, n' = −μ f, m' = −p' × n.
+#[inline(always)]
+pub(crate) fn backbone(
+    ei: f64,
+    line_force: Vector3<f64>,
+    mu: f64,
+    [sx, sy]: [f64; 2],
+    y: &[f64],
+    dy: &mut [f64],
+) -> Bending {
+    let b = &y[BF..BF + 9];
+    let m = &y[MM..MM + 3];
+    let bx = b[0] * m[0] + b[3] * m[1] + b[6] * m[2];
+    let by = b[1] * m[0] + b[4] * m[1] + b[7] * m[2];
+    let bz = b[2] * m[0] + b[5] * m[1] + b[8] * m[2];
+    let ux = (bx + sx) / ei;
+    let uy = (by + sy) / ei;
+    let t = [b[2], b[5], b[8]];
+    dy[P..P + 3].copy_from_slice(&t);
+    for r in 0..3 {
+        let (a, bb, c) = (b[3 * r], b[3 * r + 1], b[3 * r + 2]);
+        dy[BF + 3 * r] = -c * uy;
+        dy[BF + 3 * r + 1] = c * ux;
+        dy[BF + 3 * r + 2] = a * uy - bb * ux;
+    }
+    let nf = &y[NF..NF + 3];
+    for r in 0..3 {
+        dy[NF + r] = -mu * line_force[r];
+    }
+    dy[MM] = -(t[1] * nf[2] - t[2] * nf[1]);
+    dy[MM + 1] = -(t[2] * nf[0] - t[0] * nf[2]);
+    dy[MM + 2] = -(t[0] * nf[1] - t[1] * nf[0]);
     Bending {
         u: [ux, uy],
         b: [bx, by, bz],
     }
 }
 
-/// f(y) and its linearisation along every variational column (layout `lay`, δn in `dn`);
-/// with `positions`, adds `weight` δt of every column to its δp in `dp`.
+/// f(y) and its linearisation along every variational column (layout `lay`, δn in `dn`) on
+/// a classic segment; with `positions`, adds `weight` δt of every column to its δp in `dp`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rhs(
@@ -379,37 +416,55 @@ fn rhs(
     sc: &mut [(f64, f64)],
 ) {
     let d = p.dim();
-    let bending = rhs_state(p, seg, mu, &y[..d], &mut dy[..d], sc);
+    let bending = rhs_classic(p, seg, mu, &y[..d], &mut dy[..d], sc);
     if cols == 0 {
         return;
     }
     let at = Stage {
-        p,
-        seg,
+        seg_ei: seg.ei,
         bending,
         y,
-        sc,
         positions: lay.positions,
     };
-    match p.n() {
-        1 => columns(Fixed::<1>, &at, cols, by, dy),
-        2 => columns(Fixed::<2>, &at, cols, by, dy),
-        3 => columns(Fixed::<3>, &at, cols, by, dy),
-        4 => columns(Fixed::<4>, &at, cols, by, dy),
-        n => columns(Dynamic(n), &at, cols, by, dy),
+    let (n, base) = (p.n(), seg.tseg * p.n());
+    let terms = Classic {
+        np: seg.np,
+        k: &p.base.seg_k[base..base + n],
+        kt: &p.seg_kt[base..base + n],
+        sc: &sc[..n],
+    };
+    for_count(p.n(), &at, &terms, cols, by, dy);
+}
+
+/// [`columns`] for `n` present bodies, with `n` a constant for the common counts.
+#[inline(always)]
+pub(crate) fn for_count<B: BodyTerms>(
+    n: usize,
+    at: &Stage<'_>,
+    terms: &B,
+    cols: usize,
+    by: (&[f64], &mut [f64], f64),
+    dy: &mut [f64],
+) {
+    match n {
+        1 => columns(Fixed::<1>, at, terms, cols, by, dy),
+        2 => columns(Fixed::<2>, at, terms, cols, by, dy),
+        3 => columns(Fixed::<3>, at, terms, cols, by, dy),
+        4 => columns(Fixed::<4>, at, terms, cols, by, dy),
+        n => columns(Dynamic(n), at, terms, cols, by, dy),
     }
 }
 
 /// The number of present tubes, known at compile time for the common counts ([`Fixed`]) so
 /// that the loops over tubes of [`columns`] unroll and its indices are constants.
-trait TubeCount: Copy {
+pub(crate) trait TubeCount: Copy {
     /// The count.
     fn n(self) -> usize;
 }
 
 /// A count known at compile time.
 #[derive(Debug, Clone, Copy)]
-struct Fixed<const N: usize>;
+pub(crate) struct Fixed<const N: usize>;
 
 impl<const N: usize> TubeCount for Fixed<N> {
     #[inline(always)]
@@ -420,7 +475,7 @@ impl<const N: usize> TubeCount for Fixed<N> {
 
 /// Any other count.
 #[derive(Debug, Clone, Copy)]
-struct Dynamic(usize);
+pub(crate) struct Dynamic(usize);
 
 impl TubeCount for Dynamic {
     #[inline(always)]
@@ -430,43 +485,89 @@ impl TubeCount for Dynamic {
 }
 
 /// What the columns' right-hand side reads of one stage.
-struct Stage<'a> {
-    p: &'a LoadedProblem,
-    seg: &'a LSeg,
-    bending: Bending,
-    y: &'a [f64],
-    sc: &'a [(f64, f64)],
-    positions: bool,
+pub(crate) struct Stage<'a> {
+    /// Σ E_jI_j of the present tubes.
+    pub seg_ei: f64,
+    /// The stage's curvature and body-frame moment.
+    pub bending: Bending,
+    /// The stage's state and columns.
+    pub y: &'a [f64],
+    /// Whether δp is summed.
+    pub positions: bool,
 }
 
-/// The variational columns' part of [`rhs`], block by block ([`LANES`] columns at once).
+/// The bodies' terms of the variational equations at one stage, for [`columns`]: body j's
+/// precurvature moment in the Bishop frame e^{iψ_j} K_j = (a_j, b_j) enters δS =
+/// Σ δψ_j (−b_j, a_j), and its torsion equation w_j' = c_j (u_x L_s − u_y L_c) with the
+/// lever (L_s, L_c) and coupling c_j; ψ_j' = r_j w_j + τ_j.
+pub(crate) trait BodyTerms {
+    /// Bodies `0..np` are present.
+    fn np(&self) -> usize;
+    /// (b_j, a_j).
+    fn moment(&self, j: usize) -> (f64, f64);
+    /// (L_s, L_c).
+    fn lever(&self, j: usize) -> (f64, f64);
+    /// c_j.
+    fn coupling(&self, j: usize) -> f64;
+    /// r_j δw_j.
+    fn twist(&self, j: usize, dw: f64x2) -> f64x2;
+}
+
+/// The classic terms: one tube per body, u* = [κ_j, 0, τ_j], (a_j, b_j) = k_j (cos ψ_j,
+/// sin ψ_j), lever (sin ψ_j, cos ψ_j), coupling k_j/G_jJ_j, r_j = 1.
+pub(crate) struct Classic<'a> {
+    /// Present tubes.
+    pub np: usize,
+    /// E_jI_j κ_j.
+    pub k: &'a [f64],
+    /// E_jI_j κ_j / G_jJ_j.
+    pub kt: &'a [f64],
+    /// (sin ψ_j, cos ψ_j).
+    pub sc: &'a [(f64, f64)],
+}
+
+impl BodyTerms for Classic<'_> {
+    #[inline(always)]
+    fn np(&self) -> usize {
+        self.np
+    }
+    #[inline(always)]
+    fn moment(&self, j: usize) -> (f64, f64) {
+        let (s, c) = self.sc[j];
+        (self.k[j] * s, self.k[j] * c)
+    }
+    #[inline(always)]
+    fn lever(&self, j: usize) -> (f64, f64) {
+        self.sc[j]
+    }
+    #[inline(always)]
+    fn coupling(&self, j: usize) -> f64 {
+        self.kt[j]
+    }
+    #[inline(always)]
+    fn twist(&self, _j: usize, dw: f64x2) -> f64x2 {
+        dw
+    }
+}
+
+/// The variational columns' part of the right-hand side, block by block ([`LANES`]
+/// columns at once), the bodies' terms from `terms`.
 #[inline(always)]
-fn columns<T: TubeCount>(
+fn columns<T: TubeCount, B: BodyTerms>(
     tubes: T,
     at: &Stage<'_>,
+    terms: &B,
     cols: usize,
     (dn_all, dp, weight): (&[f64], &mut [f64], f64),
     dy: &mut [f64],
 ) {
-    let Stage { p, seg, y, sc, .. } = *at;
-    let Bending {
-        u: [ux, uy],
-        b: [bx, by, bz],
-    } = at.bending;
+    let Stage { y, bending, .. } = *at;
+    let [ux, uy] = bending.u;
     let n = tubes.n();
     let d = PSI + 2 * n;
-    let np = seg.np;
-    let base = seg.tseg * n;
-    let k = &p.base.seg_k[base..base + n];
-    let kt = &p.seg_kt[base..base + n];
-    let sc = &sc[..n];
-    let b = &y[BF..BF + 9];
-    let nf = &y[NF..NF + 3];
-    let t = [b[2], b[5], b[8]];
-    let inv_ei = 1.0 / seg.ei;
+    let np = terms.np();
     let dvn = CPSI + 2 * n;
     let cw = CPSI + n;
-    let positions = at.positions && weight != 0.0;
     let bv = LANES * dvn;
     let zero = f64x2::ZERO;
     for blk in 0..cols.div_ceil(LANES) {
@@ -476,74 +577,100 @@ fn columns<T: TubeCount>(
         let mut st = |i: usize, v: f64x2| {
             dv[LANES * i..LANES * i + LANES].copy_from_slice(&v.to_array());
         };
-        let c0 = blk * LANES;
         let ld = |i: usize| f64x2::new([yv[LANES * i], yv[LANES * i + 1]]);
-        let o3 = 3 * c0;
-        let dn = [0, 1, 2].map(|r| {
-            let at = o3 + LANES * r;
-            f64x2::new([dn_all[at], dn_all[at + 1]])
-        });
         let (mut dsx, mut dsy) = (zero, zero);
         for j in 0..n {
             if j < np {
-                let (s, c) = sc[j];
+                let (ks, kc) = terms.moment(j);
                 let dpsi = ld(CPSI + j);
-                dsx -= dpsi * (k[j] * s);
-                dsy += dpsi * (k[j] * c);
+                dsx -= dpsi * ks;
+                dsy += dpsi * kc;
             }
         }
-        let (fx, fy, fz) = (ld(CPHI), ld(CPHI + 1), ld(CPHI + 2));
-        let (dm0, dm1, dm2) = (ld(CM), ld(CM + 1), ld(CM + 2));
-        // δb = Bᵀ δm − φ × b (x and y).
-        let dbx = dm0 * b[0] + dm1 * b[3] + dm2 * b[6] - (fy * bz - fz * by);
-        let dby = dm0 * b[1] + dm1 * b[4] + dm2 * b[7] - (fz * bx - fx * bz);
-        let dux = (dbx + dsx) * inv_ei;
-        let duy = (dby + dsy) * inv_ei;
-        // φ' = δu − u × φ, u = (u_x, u_y, 0).
-        st(CPHI, dux - fz * uy);
-        st(CPHI + 1, duy + fz * ux);
-        st(CPHI + 2, fx * uy - fy * ux);
-        // δt = B (φ × e₃) = B (φ_y, −φ_x, 0).
-        let dt = [
-            fy * b[0] - fx * b[1],
-            fy * b[3] - fx * b[4],
-            fy * b[6] - fx * b[7],
-        ];
-        // δm' = −δt × n − t × δn.
-        st(
-            CM,
-            zero - (dt[1] * nf[2] - dt[2] * nf[1] + dn[2] * t[1] - dn[1] * t[2]),
-        );
-        st(
-            CM + 1,
-            zero - (dt[2] * nf[0] - dt[0] * nf[2] + dn[0] * t[2] - dn[2] * t[0]),
-        );
-        st(
-            CM + 2,
-            zero - (dt[0] * nf[1] - dt[1] * nf[0] + dn[1] * t[0] - dn[0] * t[1]),
-        );
+        let by = (dn_all, &mut *dp, weight);
+        let (dux, duy) = frame_columns(at, blk, [dsx, dsy], &ld, &mut st, by);
         for j in 0..n {
             if j < np {
-                let (s, c) = sc[j];
+                let (s, c) = terms.lever(j);
                 let dpsi = ld(CPSI + j);
-                st(CPSI + j, ld(cw + j));
+                st(CPSI + j, terms.twist(j, ld(cw + j)));
                 st(
                     cw + j,
-                    (dpsi * (c * ux) + dux * s + dpsi * (s * uy) - duy * c) * kt[j],
+                    (dpsi * (c * ux) + dux * s + dpsi * (s * uy) - duy * c) * terms.coupling(j),
                 );
             } else {
                 st(CPSI + j, zero);
                 st(cw + j, zero);
             }
         }
-        if positions {
-            for (r, t) in dt.iter().enumerate() {
-                let at = o3 + LANES * r;
-                let sum = f64x2::new([dp[at], dp[at + 1]]) + *t * weight;
-                dp[at..at + LANES].copy_from_slice(&sum.to_array());
-            }
+    }
+}
+
+/// The backbone's part of one block of columns, given δS = (`ds`): δu, φ' = δu − u × φ,
+/// δm' = −δt × n − t × δn (stored through `st`), and δp += `weight` δt with `positions`.
+/// Returns (δu_x, δu_y).
+#[inline(always)]
+fn frame_columns(
+    at: &Stage<'_>,
+    blk: usize,
+    [dsx, dsy]: [f64x2; 2],
+    ld: &impl Fn(usize) -> f64x2,
+    st: &mut impl FnMut(usize, f64x2),
+    (dn_all, dp, weight): (&[f64], &mut [f64], f64),
+) -> (f64x2, f64x2) {
+    let Bending {
+        u: [ux, uy],
+        b: [bx, by, bz],
+    } = at.bending;
+    let y = at.y;
+    let b = &y[BF..BF + 9];
+    let nf = &y[NF..NF + 3];
+    let t = [b[2], b[5], b[8]];
+    let inv_ei = 1.0 / at.seg_ei;
+    let zero = f64x2::ZERO;
+    let o3 = 3 * blk * LANES;
+    let dn = [0, 1, 2].map(|r| {
+        let at = o3 + LANES * r;
+        f64x2::new([dn_all[at], dn_all[at + 1]])
+    });
+    let (fx, fy, fz) = (ld(CPHI), ld(CPHI + 1), ld(CPHI + 2));
+    let (dm0, dm1, dm2) = (ld(CM), ld(CM + 1), ld(CM + 2));
+    // δb = Bᵀ δm − φ × b (x and y).
+    let dbx = dm0 * b[0] + dm1 * b[3] + dm2 * b[6] - (fy * bz - fz * by);
+    let dby = dm0 * b[1] + dm1 * b[4] + dm2 * b[7] - (fz * bx - fx * bz);
+    let dux = (dbx + dsx) * inv_ei;
+    let duy = (dby + dsy) * inv_ei;
+    // φ' = δu − u × φ, u = (u_x, u_y, 0).
+    st(CPHI, dux - fz * uy);
+    st(CPHI + 1, duy + fz * ux);
+    st(CPHI + 2, fx * uy - fy * ux);
+    // δt = B (φ × e₃) = B (φ_y, −φ_x, 0).
+    let dt = [
+        fy * b[0] - fx * b[1],
+        fy * b[3] - fx * b[4],
+        fy * b[6] - fx * b[7],
+    ];
+    // δm' = −δt × n − t × δn.
+    st(
+        CM,
+        zero - (dt[1] * nf[2] - dt[2] * nf[1] + dn[2] * t[1] - dn[1] * t[2]),
+    );
+    st(
+        CM + 1,
+        zero - (dt[2] * nf[0] - dt[0] * nf[2] + dn[0] * t[2] - dn[2] * t[0]),
+    );
+    st(
+        CM + 2,
+        zero - (dt[0] * nf[1] - dt[1] * nf[0] + dn[1] * t[0] - dn[0] * t[1]),
+    );
+    if at.positions && weight != 0.0 {
+        for (r, t) in dt.iter().enumerate() {
+            let at = o3 + LANES * r;
+            let sum = f64x2::new([dp[at], dp[at + 1]]) + *t * weight;
+            dp[at..at + LANES].copy_from_slice(&sum.to_array());
         }
     }
+    (dux, duy)
 }
 
 /// Stage vectors are padded to a multiple of this many values, so that the vectorised loop
@@ -627,9 +754,7 @@ avx2_dispatch! {
 }
 
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
-/// variational columns (layout `lay`, δn in `dn`): every stage's sum is one pass over the
-/// values ([`combine`]); the columns' δp (in `dp`, with `positions`), which no stage reads,
-/// is summed from the stages' δt with the weights of the step's final sum.
+/// variational columns (layout `lay`, δn in `dn`) of a classic segment ([`rk_stages`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rk_step_body(
@@ -646,6 +771,25 @@ fn rk_step_body(
     sc: &mut [(f64, f64)],
 ) {
     let used = p.dim() + lay.block_values(cols);
+    rk_stages(used, h, y, ytmp, k, |_, weight, yv, kv| {
+        rhs(p, seg, mu, cols, lay, (dn, &mut *dp, weight), yv, kv, sc)
+    });
+}
+
+/// The stages and final sum of one step over the first `used` values of `y`, the stage's
+/// right-hand side from `stage(i, weight_i, y_i, k_i)`, weight_i = h b_i being stage i's
+/// weight in the final sum: every stage's sum is one pass over the values ([`combine`]); the
+/// columns' δp, which no stage reads, is summed by `stage` from the stages' δt with those
+/// weights.
+#[inline(always)]
+pub(crate) fn rk_stages(
+    used: usize,
+    h: f64,
+    y: &mut [f64],
+    ytmp: &mut [f64],
+    k: &mut [f64],
+    mut stage: impl FnMut(usize, f64, &[f64], &mut [f64]),
+) {
     let len = padded(used);
     let (rows, lens) = &SPARSE_A;
     let (brow, blen) = &SPARSE_B;
@@ -653,55 +797,48 @@ fn rk_step_body(
     for &(i, b) in &brow[..*blen] {
         weight[i] = h * b;
     }
-    let by = (dn, &mut *dp, weight[0]);
-    rhs(p, seg, mu, cols, lay, by, &y[..used], &mut k[..used], sc);
+    stage(0, weight[0], &y[..used], &mut k[..used]);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * len);
         let yt = &mut ytmp[..len];
         combine_any(yt, &y[..len], done, len, &rows[i][..lens[i]], h);
-        let by = (dn, &mut *dp, weight[i]);
-        rhs(
-            p,
-            seg,
-            mu,
-            cols,
-            lay,
-            by,
-            &yt[..used],
-            &mut rest[..used],
-            sc,
-        );
+        stage(i, weight[i], &yt[..used], &mut rest[..used]);
     }
     ytmp[..len].copy_from_slice(&y[..len]);
     combine_any(&mut y[..len], &ytmp[..len], k, len, &brow[..*blen], h);
 }
 
-/// One Runge–Kutta step of the state alone (dense evaluation of a solution).
-pub(crate) fn state_step(p: &LoadedProblem, si: usize, h: f64, y: &mut [f64]) {
+/// One Runge–Kutta step of the state alone on segment `si` from `t` beyond its lower end
+/// (dense evaluation of a solution).
+pub(crate) fn state_step(p: &LoadedProblem, si: usize, t: f64, h: f64, y: &mut [f64]) {
     let d = p.dim();
     let len = padded(d);
     let mut yp = vec![0.0; len];
     yp[..d].copy_from_slice(&y[..d]);
     let mut ytmp = vec![0.0; len];
     let mut k = vec![0.0; STAGES * len];
-    let mut sc = vec![(0.0, 0.0); p.n()];
+    let mut sc = vec![(0.0, 0.0); 2 * p.n()];
     let lay = Cols {
         n: p.n(),
         positions: false,
     };
-    rk_step(
-        p,
-        &p.segs[si],
-        1.0,
-        0,
-        lay,
-        (&[], &mut []),
-        h,
-        &mut yp,
-        &mut ytmp,
-        &mut k,
-        &mut sc,
-    );
+    let seg = &p.segs[si];
+    let dpn = (&[][..], &mut [][..]);
+    match seg.general {
+        None => rk_step(
+            p, seg, 1.0, 0, lay, dpn, h, &mut yp, &mut ytmp, &mut k, &mut sc,
+        ),
+        Some(gi) => {
+            let at = GeneralStep {
+                gi,
+                t,
+                forcing: &[],
+            };
+            general::rk_step(
+                p, seg, at, 1.0, 0, lay, dpn, h, &mut yp, &mut ytmp, &mut k, &mut sc,
+            )
+        }
+    }
     y[..d].copy_from_slice(&yp[..d]);
 }
 
@@ -770,8 +907,12 @@ pub(crate) struct Pass<'a> {
     /// n(0), known in closed form under dead loads, for Newton's method).
     pub fixed: usize,
     /// The last this many `extra` columns (seeded zero) wait, not integrated, until the
-    /// boundary hook starts them ([`Workspace::start`]) as it adds a jump to them.
+    /// boundary hook starts them ([`Workspace::start`]) as it adds a jump to them, or a
+    /// segment on which their tube's precurvature varies (`slides`) begins.
     pub waiting: usize,
+    /// Per tube of the robot, the column of its extension (`usize::MAX` for none), which a profile's varying precurvature forces on
+    /// general segments ([`super::general`]); empty for no such columns.
+    pub slides: &'a [usize],
 }
 
 /// Integrates from s = 0 to L as `pass` says.
@@ -783,22 +924,83 @@ pub(crate) fn shoot(
     ws: &mut Workspace,
     mut boundary: Option<Boundary<'_>>,
 ) {
-    let Pass {
-        grid,
-        jacobian,
-        extra,
-        record,
-        cuts,
-        positions,
-        fixed,
-        waiting,
-    } = pass;
-    let cuts = cuts && jacobian;
     let d = p.dim();
     let n = p.n();
-    let fixed = fixed.min(p.unknowns());
-    let unk = if jacobian { p.unknowns() - fixed } else { 0 };
+    let cols = prepare(p, x, &pass, ws);
+    let cuts = pass.cuts && pass.jacobian;
+    let mut dtmp = vec![0.0; d];
+    let cw = ws.lay.w();
+    let mut forcing = Vec::new();
+    for (si, seg) in p.segs.iter().enumerate() {
+        for r in 0..3 {
+            ws.y[NF + r] -= mu * seg.jump[r];
+        }
+        let steps = match pass.grid {
+            Grid::Fine => seg.steps,
+            Grid::Coarse => seg.coarse_steps,
+            Grid::Refined(k) => seg.steps * k.max(1),
+        };
+        let h = (seg.s1 - seg.s0) / steps as f64;
+        if pass.record {
+            push_node(ws, d, seg.s0, si);
+        }
+        if cuts && si == 0 {
+            push_cut(p, ws, seg.np, seg.s0);
+        }
+        forcing_on(p, seg, pass.slides, ws, &mut forcing);
+        for step in 0..steps {
+            integrate_step(p, seg, mu, h, step, &forcing, ws);
+            let s = if step + 1 == steps {
+                seg.s1
+            } else {
+                seg.s0 + h * (step + 1) as f64
+            };
+            if pass.record {
+                push_node(ws, d, s, si);
+            }
+            if cuts {
+                push_cut(p, ws, seg.np, s);
+            }
+        }
+        let np_next = p.segs.get(si + 1).map_or(0, |s| s.np);
+        if np_next < seg.np {
+            rhs_state(
+                p,
+                seg,
+                seg.s1 - seg.s0,
+                mu,
+                &ws.y[..d],
+                &mut dtmp,
+                &mut ws.sc,
+            );
+        }
+        for j in np_next..seg.np {
+            ws.ends[j * (cols + 1)] = ws.y[PSI + n + j];
+            for c in 0..ws.active {
+                ws.ends[j * (cols + 1) + c + 1] = ws.col_value(c, cw + j);
+            }
+            ws.end_rates[j] = dtmp[PSI + n + j];
+        }
+        if let Some(hook) = boundary.as_mut() {
+            hook(si, ws);
+        }
+    }
+}
+
+/// Sizes and clears the workspace for `pass` and sets the state at s = 0 and the columns'
+/// seeds; returns the number of columns.
+fn prepare(p: &LoadedProblem, x: &[f64], pass: &Pass<'_>, ws: &mut Workspace) -> usize {
+    let d = p.dim();
+    let n = p.n();
+    let fixed = pass.fixed.min(p.unknowns());
+    let unk = if pass.jacobian {
+        p.unknowns() - fixed
+    } else {
+        0
+    };
+    let extra = pass.extra;
     let cols = unk + extra.len();
+    let positions = pass.positions;
     let lay = Cols { n, positions };
     ws.cols = cols;
     ws.lay = lay;
@@ -812,13 +1014,13 @@ pub(crate) fn shoot(
     ws.dn.resize(3 * lanes, 0.0);
     ws.dp.clear();
     ws.dp.resize(if positions { 3 * lanes } else { 0 }, 0.0);
-    ws.active = cols - waiting.min(extra.len());
+    ws.active = cols - pass.waiting.min(extra.len());
     // Scratch, only grown: what an earlier pass left there is overwritten before it is read,
     // but for the stage vectors' padding (values `used..len`), which the stage sums combine
     // into padding only, never read (and `Workspace::start` zeroes where columns begin).
     grow(&mut ws.ytmp, len);
     grow(&mut ws.k, STAGES * len);
-    ws.sc.resize(n, (0.0, 0.0));
+    ws.sc.resize(2 * n, (0.0, 0.0));
     ws.ends.clear();
     ws.ends.resize(n * (cols + 1), 0.0);
     ws.end_rates.clear();
@@ -841,60 +1043,61 @@ pub(crate) fn shoot(
         );
         ws.col_add(unk + e, v, None);
     }
-    let cw = lay.w();
-    for (si, seg) in p.segs.iter().enumerate() {
-        for r in 0..3 {
-            ws.y[NF + r] -= mu * seg.jump[r];
+    cols
+}
+
+/// The forced columns of general segment `seg` (see [`Pass::slides`]) into `forcing`, each
+/// with its tube's slope; starts them ([`Workspace::start`]).
+fn forcing_on(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    slides: &[usize],
+    ws: &mut Workspace,
+    forcing: &mut Vec<(usize, Slope)>,
+) {
+    forcing.clear();
+    let Some(gi) = seg.general.filter(|_| !slides.is_empty()) else {
+        return;
+    };
+    for slope in &p.general[gi].slopes {
+        let col = slides[slope.tube];
+        if col != usize::MAX {
+            ws.start(col);
+            forcing.push((col, *slope));
         }
-        let steps = match grid {
-            Grid::Fine => seg.steps,
-            Grid::Coarse => seg.coarse_steps,
-            Grid::Refined(k) => seg.steps * k.max(1),
-        };
-        let h = (seg.s1 - seg.s0) / steps as f64;
-        if record {
-            push_node(ws, d, seg.s0, si);
-        }
-        if cuts && si == 0 {
-            push_cut(p, ws, seg.np, seg.s0);
-        }
-        for step in 0..steps {
-            let Workspace {
-                y,
-                ytmp,
-                k,
-                sc,
-                dn,
-                dp,
-                active,
-                ..
-            } = ws;
-            rk_step(p, seg, mu, *active, lay, (dn, dp), h, y, ytmp, k, sc);
-            let s = if step + 1 == steps {
-                seg.s1
-            } else {
-                seg.s0 + h * (step + 1) as f64
+    }
+}
+
+/// Step `step` of length `h` on segment `seg`, classic or general.
+fn integrate_step(
+    p: &LoadedProblem,
+    seg: &LSeg,
+    mu: f64,
+    h: f64,
+    step: usize,
+    forcing: &[(usize, Slope)],
+    ws: &mut Workspace,
+) {
+    let Workspace {
+        y,
+        ytmp,
+        k,
+        sc,
+        dn,
+        dp,
+        active,
+        lay,
+        ..
+    } = ws;
+    match seg.general {
+        None => rk_step(p, seg, mu, *active, *lay, (dn, dp), h, y, ytmp, k, sc),
+        Some(gi) => {
+            let at = GeneralStep {
+                gi,
+                t: h * step as f64,
+                forcing,
             };
-            if record {
-                push_node(ws, d, s, si);
-            }
-            if cuts {
-                push_cut(p, ws, seg.np, s);
-            }
-        }
-        let np_next = p.segs.get(si + 1).map_or(0, |s| s.np);
-        if np_next < seg.np {
-            rhs_state(p, seg, mu, &ws.y[..d], &mut dtmp, &mut ws.sc);
-        }
-        for j in np_next..seg.np {
-            ws.ends[j * (cols + 1)] = ws.y[PSI + n + j];
-            for c in 0..ws.active {
-                ws.ends[j * (cols + 1) + c + 1] = ws.col_value(c, cw + j);
-            }
-            ws.end_rates[j] = dtmp[PSI + n + j];
-        }
-        if let Some(hook) = boundary.as_mut() {
-            hook(si, ws);
+            general::rk_step(p, seg, at, mu, *active, *lay, (dn, dp), h, y, ytmp, k, sc)
         }
     }
 }

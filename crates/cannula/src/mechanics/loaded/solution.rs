@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::problem::{LoadedProblem, BF, MM, NF, P, PSI};
+use super::problem::{LSeg, LoadedProblem, BF, MM, NF, P, PSI};
 use super::shooting::{rhs_state, state_step};
 use crate::geometry::hermite::{septic_coefficients, septic_eval};
 use crate::geometry::Backbone;
@@ -70,15 +70,10 @@ impl LoadedSolution {
         let y = &self.nodes[i * d..(i + 1) * d];
         let seg = &p.segs[self.node_seg[i]];
         let mut dy = vec![0.0; d];
-        let mut sc = vec![(0.0, 0.0); n];
-        let [ux, uy] = rhs_state(p, seg, 1.0, y, &mut dy, &mut sc).u;
-        let k = &p.base.seg_k[seg.tseg * n..(seg.tseg + 1) * n];
-        let (mut dsx, mut dsy) = (0.0, 0.0);
-        for j in 0..seg.np {
-            let (s, c) = sc[j];
-            dsx -= k[j] * s * dy[PSI + j];
-            dsy += k[j] * c * dy[PSI + j];
-        }
+        let mut sc = vec![(0.0, 0.0); 2 * n];
+        let t = self.node_s[i] - seg.s0;
+        let [ux, uy] = rhs_state(p, seg, t, 1.0, y, &mut dy, &mut sc).u;
+        let [dsx, dsy] = moment_rate(p, seg, &dy, &sc);
         let b = Matrix3::from_row_slice(&y[BF..BF + 9]);
         let bm = b.transpose() * Vector3::from_row_slice(&y[MM..MM + 3]);
         let v = b.transpose() * Vector3::from_row_slice(&y[NF..NF + 3]);
@@ -174,7 +169,8 @@ impl LoadedSolution {
         let si = self.node_seg[iv.node];
         let h = s.clamp(0.0, self.length()) - iv.s0;
         if h != 0.0 {
-            state_step(&self.problem, si, h, &mut y);
+            let t = iv.s0 - self.problem.segs[si].s0;
+            state_step(&self.problem, si, t, h, &mut y);
         }
         Some((y, si))
     }
@@ -184,9 +180,11 @@ impl LoadedSolution {
     pub fn frame(&self, s: f64) -> Matrix3<f64> {
         match self.state(s) {
             Some((y, si)) => {
-                let j = self.problem.segs[si].frame;
+                let seg = &self.problem.segs[si];
+                let offset = self.problem.base.segments[seg.tseg].frame_offset;
+                let angle = with_offset(y[PSI + seg.frame], offset);
                 Matrix3::from_row_slice(&y[BF..BF + 9])
-                    * Rotation3::from_axis_angle(&Vector3::z_axis(), y[PSI + j]).into_inner()
+                    * Rotation3::from_axis_angle(&Vector3::z_axis(), angle).into_inner()
             }
             None => Matrix3::identity(),
         }
@@ -224,32 +222,47 @@ impl LoadedSolution {
         Vector3::from_row_slice(&self.nodes[i * d + at..i * d + at + 3])
     }
 
-    fn compact(&self, tube: usize, s: f64) -> Option<usize> {
-        let j = self.problem.base.active.iter().position(|&i| i == tube)?;
-        (s >= 0.0 && s <= self.problem.base.ext[j]).then_some(j)
+    /// Compact body of tube `tube` and the tube's offset in it, if the tube is present at s.
+    fn compact(&self, tube: usize, s: f64) -> Option<(usize, f64)> {
+        let b = &self.problem.base;
+        let (j, offset) = b.tube_body.get(tube).copied().flatten()?;
+        (s >= 0.0 && s <= b.tube_ext[tube]).then_some((j, offset))
     }
 
-    /// ψ_i(s) of tube `tube`, `None` where it is absent.
+    /// ψ_i(s) of tube `tube` (its body's angle and key offset), `None` where it is absent.
     pub fn psi(&self, tube: usize, s: f64) -> Option<f64> {
-        let j = self.compact(tube, s)?;
-        self.state(s).map(|(y, _)| y[PSI + j])
+        let (j, offset) = self.compact(tube, s)?;
+        self.state(s).map(|(y, _)| with_offset(y[PSI + j], offset))
     }
 
-    /// Torsional strain u_iz − u_iz* of tube `tube` at s.
+    /// Torsional strain u_iz − u_iz* of tube `tube` at s: its body's state on a classic
+    /// segment, the body's twist rate less the tube's u*_z on a general one.
     pub fn torsional_strain(&self, tube: usize, s: f64) -> Option<f64> {
-        let j = self.compact(tube, s)?;
-        let n = self.problem.n();
-        self.state(s).map(|(y, _)| y[PSI + n + j])
+        let (j, _) = self.compact(tube, s)?;
+        let p = &self.problem;
+        let n = p.n();
+        let (y, si) = self.state(s)?;
+        let seg = &p.segs[si];
+        let w = y[PSI + n + j];
+        Some(match seg.general {
+            None => w,
+            Some(_) => {
+                let s = s.clamp(0.0, self.length());
+                p.base.body_twist(seg.tseg, j, w, s) - p.base.tube_torsion(seg.tseg, tube, s)
+            }
+        })
     }
 
-    /// `base_twist`: u_iz(0) per tube, `None` for a tube not present at s = 0.
+    /// `base_twist`: u_iz(0) per tube (its body's, equal within a keyed chain), `None` for
+    /// a tube not present at s = 0.
     pub fn base_twist(&self) -> Vec<Option<f64>> {
         let n = self.problem.n();
         (0..self.tube_count())
             .map(|i| {
-                let j = self.compact(i, 0.0)?;
+                let (j, _) = self.compact(i, 0.0)?;
                 let seg = self.problem.segs.first()?;
-                Some(self.torsional_strain(i, 0.0)? + self.problem.base.seg_tau[seg.tseg * n + j])
+                let w = *self.nodes.get(PSI + n + j)?;
+                Some(self.problem.base.body_twist(seg.tseg, j, w, 0.0))
             })
             .collect()
     }
@@ -266,13 +279,14 @@ impl LoadedSolution {
 
     /// ψ_i at each tube's own end, `None` for tubes not present.
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
-        let mut out = vec![None; self.tube_count()];
-        for (j, &tube) in self.problem.base.active.iter().enumerate() {
-            out[tube] = self
-                .state(self.problem.base.ext[j])
-                .map(|(y, _)| y[PSI + j]);
-        }
-        out
+        let b = &self.problem.base;
+        (0..self.tube_count())
+            .map(|tube| {
+                let (j, offset) = b.tube_body[tube]?;
+                self.state(b.tube_ext[tube])
+                    .map(|(y, _)| with_offset(y[PSI + j], offset))
+            })
+            .collect()
     }
 
     /// Physical base unknowns: n(0), (m_x, m_y)(0) and w_j(0) per tube (`None` if absent).
@@ -291,6 +305,44 @@ impl LoadedSolution {
             w,
         )
     }
+}
+
+/// A tube's angle from its body's: ψ_b + offset (ψ_b itself for offset 0, so that a tube
+/// alone in its body has its body's angle to the bit).
+fn with_offset(psi: f64, offset: f64) -> f64 {
+    if offset == 0.0 {
+        psi
+    } else {
+        psi + offset
+    }
+}
+
+/// dS/ds at a state on `seg`, with the state's derivative `dy`
+/// and the right-hand side's scratch `sc`: Σ_b d(e^{iψ_b} K_b)/ds = Σ_b (−b_b, a_b) ψ_b' +
+/// e^{iψ_b} dK_b/ds (classic: Σ_j k_j (−sin ψ_j, cos ψ_j) ψ_j').
+fn moment_rate(p: &LoadedProblem, seg: &LSeg, dy: &[f64], sc: &[(f64, f64)]) -> [f64; 2] {
+    let n = p.n();
+    let (mut dsx, mut dsy) = (0.0, 0.0);
+    match seg.general {
+        None => {
+            let k = &p.base.seg_k[seg.tseg * n..(seg.tseg + 1) * n];
+            for j in 0..seg.np {
+                let (s, c) = sc[j];
+                dsx -= k[j] * s * dy[PSI + j];
+                dsy += k[j] * c * dy[PSI + j];
+            }
+        }
+        Some(gi) => {
+            let g = &p.base.general[gi];
+            for j in 0..seg.np {
+                let ((a, b), (s, c)) = (sc[j], sc[n + j]);
+                let rate = dy[PSI + j];
+                dsx += -b * rate + (c * g.dkx[j] - s * g.dky[j]);
+                dsy += a * rate + (s * g.dkx[j] + c * g.dky[j]);
+            }
+        }
+    }
+    [dsx, dsy]
 }
 
 impl crate::geometry::DenseCurve for LoadedSolution {

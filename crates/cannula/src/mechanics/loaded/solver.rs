@@ -138,8 +138,8 @@ impl LoadedSolver {
                 Vec::new()
             } else {
                 let mut x0 = vec![0.0; p.unknowns() - FIXED];
-                for (j, &tube) in p.base.active.iter().enumerate() {
-                    x0[2 + j] = unloaded.torsional_strain(tube, 0.0).unwrap_or(0.0) * p.scale_w;
+                for j in 0..p.n() {
+                    x0[2 + j] = p.body_strain(robot, j, &unloaded) * p.scale_w;
                 }
                 x0
             };
@@ -258,6 +258,7 @@ impl NewtonSystem for System<'_> {
             positions: false,
             fixed: FIXED,
             waiting: 0,
+            slides: &[],
         };
         self.full = self.full_unknowns(x, mu);
         shoot(self.p, &self.full, mu, pass, self.ws, None);

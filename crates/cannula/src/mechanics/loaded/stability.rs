@@ -87,6 +87,7 @@ pub fn stability(sol: &LoadedSolution) -> Stability {
         positions: false,
         fixed: 0,
         waiting: 0,
+        slides: &[],
     };
     shoot(p, &sol.x, 1.0, pass, &mut ws, None);
     let points = conjugate_points(&ws.cut_s, &ws.cut_det);
