@@ -276,7 +276,7 @@ fn pose_column(frame: usize, ws: &Workspace, c: usize) -> Vector6<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use nalgebra::Vector3;
 
     use super::{rotation_symmetric, sensitivity_with, Workspace};
@@ -342,9 +342,61 @@ mod tests {
                 "two tubes level at the tip, actuator",
                 two,
                 Configuration::with_actuator_rotation(vec![0.1, 0.1], vec![0.3, 2.0]),
+                axial.clone(),
+            ),
+            (
+                "a keyed profile, a segmented tube, a circular one",
+                general_robot(),
+                general_configuration(),
                 axial,
             ),
         ]
+    }
+
+    /// A profiled tube keyed to a segmented one (u*_y ≠ 0, a jump of u*_z), beside a
+    /// circular tube: general segments, a keyed chain, forced extension columns.
+    pub(crate) fn general_robot() -> Robot {
+        use crate::model::{Precurvature, Profile, Segment};
+        let profile = Precurvature::Profile(Profile {
+            arc_length: vec![0.0, 0.28, 0.34, 0.40],
+            precurvature: vec![
+                Vector3::zeros(),
+                Vector3::zeros(),
+                Vector3::new(8.0, 0.0, 0.0),
+                Vector3::new(20.0, 3.0, -5.0),
+            ],
+        });
+        let segments = Precurvature::Segments(vec![
+            Segment {
+                length: 0.2,
+                precurvature: Vector3::zeros(),
+            },
+            Segment {
+                length: 0.06,
+                precurvature: Vector3::new(10.0, 0.0, 0.0),
+            },
+            Segment {
+                length: 0.04,
+                precurvature: Vector3::new(3.0, -8.0, 20.0),
+            },
+        ]);
+        let tubes = vec![
+            crate::Tube::new(0.4, 0.0, 1.4, 1.1)
+                .with_precurvature(profile)
+                .with_key(0.7),
+            crate::Tube::new(0.3, 0.0, 1.0, 0.77).with_precurvature(segments),
+            crate::Tube::new(0.25, 6.0, 2.0, 1.5).with_curved_length(0.07),
+        ];
+        let sized = tubes.into_iter().enumerate().map(|(i, t)| {
+            let od = 1.2e-3 + 0.5e-3 * i as f64;
+            t.with_diameters(od, od - 0.3e-3).with_density(6450.0)
+        });
+        Robot::new(sized.collect()).unwrap()
+    }
+
+    /// A configuration of [`general_robot`] whose rotations agree with its key.
+    pub(crate) fn general_configuration() -> Configuration {
+        Configuration::with_base_rotation(vec![0.14, 0.11, 0.05], vec![1.7, 1.0, -2.5])
     }
 
     #[test]

@@ -1191,6 +1191,7 @@ pub(crate) fn residual(
 mod tests {
     use nalgebra::Vector3;
 
+    use crate::mechanics::loaded::sensitivity::tests::{general_configuration, general_robot};
     use crate::mechanics::loaded::LoadedSolver;
     use crate::model::Loads;
     use crate::numerics::simd::both_paths;
@@ -1233,7 +1234,8 @@ mod tests {
                 pair_tip_load(),
             ),
             (heavy, config, gravity),
-            (five, five_config, lateral),
+            (five, five_config, lateral.clone()),
+            (general_robot(), general_configuration(), lateral),
         ];
         for (robot, config, loads) in &cases {
             let (plain, wide) = both_paths(|| bits(robot, config, loads));
