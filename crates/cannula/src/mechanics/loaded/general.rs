@@ -35,7 +35,7 @@ use wide::f64x2;
 
 use super::problem::{LSeg, LoadedProblem, Slope, PSI};
 use super::shooting::{
-    backbone, for_count, rk_stages, Bending, BodyTerms, Cols, Stage, CPHI, CPSI, LANES,
+    backbone, for_count, rk_stages, Bending, BodyTerms, Cols, Stage, StageRhs, CPHI, CPSI, LANES,
 };
 use crate::geometry::trig::sin_cos;
 use crate::mechanics::torsion::problem::General;
@@ -267,10 +267,10 @@ avx2_dispatch! {
 /// coefficients are linear in s on a profile's piece).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn rk_step_body(
-    p: &LoadedProblem,
-    seg: &LSeg,
-    step: GeneralStep<'_>,
+fn rk_step_body<'a>(
+    p: &'a LoadedProblem,
+    seg: &'a LSeg,
+    step: GeneralStep<'a>,
     mu: f64,
     cols: usize,
     lay: Cols,
@@ -282,22 +282,45 @@ fn rk_step_body(
     sc: &mut [(f64, f64)],
 ) {
     let used = p.dim() + lay.block_values(cols);
-    rk_stages(used, h, y, ytmp, k, |i, weight, yv, kv| {
+    let mut stage = Stages {
+        p,
+        seg,
+        step,
+        h,
+        mu,
+        cols,
+        lay,
+        dn,
+        dp,
+        sc,
+    };
+    rk_stages(used, h, y, ytmp, k, &mut stage);
+}
+
+/// [`rhs`] on a general segment, each stage at its own arc length, as a [`StageRhs`].
+struct Stages<'a> {
+    p: &'a LoadedProblem,
+    seg: &'a LSeg,
+    step: GeneralStep<'a>,
+    h: f64,
+    mu: f64,
+    cols: usize,
+    lay: Cols,
+    dn: &'a [f64],
+    dp: &'a mut [f64],
+    sc: &'a mut [(f64, f64)],
+}
+
+impl StageRhs for Stages<'_> {
+    #[inline(always)]
+    fn eval(&mut self, i: usize, weight: f64, y: &[f64], dy: &mut [f64]) {
         let at = GeneralStep {
-            t: step.t + C[i] * h,
-            ..step
+            t: self.step.t + C[i] * self.h,
+            ..self.step
         };
+        let by = (self.dn, &mut *self.dp, weight);
         rhs(
-            p,
-            seg,
-            at,
-            mu,
-            cols,
-            lay,
-            (dn, &mut *dp, weight),
-            yv,
-            kv,
-            sc,
-        )
-    });
+            self.p, self.seg, at, self.mu, self.cols, self.lay, by, y, dy, self.sc,
+        );
+    }
 }

@@ -754,7 +754,8 @@ avx2_dispatch! {
 }
 
 /// One step of the 8th-order scheme of [`crate::numerics::tableau`] on the state and `cols`
-/// variational columns (layout `lay`, δn in `dn`) of a classic segment ([`rk_stages`]).
+/// variational columns (layout `lay`, δn in `dn`, δp in `dp`) of a classic segment
+/// ([`rk_stages`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rk_step_body(
@@ -771,24 +772,62 @@ fn rk_step_body(
     sc: &mut [(f64, f64)],
 ) {
     let used = p.dim() + lay.block_values(cols);
-    rk_stages(used, h, y, ytmp, k, |_, weight, yv, kv| {
-        rhs(p, seg, mu, cols, lay, (dn, &mut *dp, weight), yv, kv, sc)
-    });
+    let mut stage = ClassicStage {
+        p,
+        seg,
+        mu,
+        cols,
+        lay,
+        dn,
+        dp,
+        sc,
+    };
+    rk_stages(used, h, y, ytmp, k, &mut stage);
 }
 
-/// The stages and final sum of one step over the first `used` values of `y`, the stage's
-/// right-hand side from `stage(i, weight_i, y_i, k_i)`, weight_i = h b_i being stage i's
-/// weight in the final sum: every stage's sum is one pass over the values ([`combine`]); the
-/// columns' δp, which no stage reads, is summed by `stage` from the stages' δt with those
-/// weights.
+/// The right-hand side of one stage, for [`rk_stages`] (a trait rather than a closure: a
+/// closure is compiled apart from the AVX2 copy of the step that calls it, and without its
+/// instructions).
+pub(crate) trait StageRhs {
+    /// Stage `i`'s derivative `dy` at `y`, with `weight` = h b_i its weight in the step's
+    /// final sum (for the columns' δp).
+    fn eval(&mut self, i: usize, weight: f64, y: &[f64], dy: &mut [f64]);
+}
+
+/// [`rhs`] on a classic segment, as a [`StageRhs`].
+struct ClassicStage<'a> {
+    p: &'a LoadedProblem,
+    seg: &'a LSeg,
+    mu: f64,
+    cols: usize,
+    lay: Cols,
+    dn: &'a [f64],
+    dp: &'a mut [f64],
+    sc: &'a mut [(f64, f64)],
+}
+
+impl StageRhs for ClassicStage<'_> {
+    #[inline(always)]
+    fn eval(&mut self, _i: usize, weight: f64, y: &[f64], dy: &mut [f64]) {
+        let by = (self.dn, &mut *self.dp, weight);
+        rhs(
+            self.p, self.seg, self.mu, self.cols, self.lay, by, y, dy, self.sc,
+        );
+    }
+}
+
+/// The stages and final sum of one step over the first `used` values of `y`, the stages'
+/// right-hand side from `stage`: every stage's sum is one pass over the values
+/// ([`combine`]); the columns' δp, which no stage reads, is summed by `stage` from the
+/// stages' δt with the weights of the step's final sum.
 #[inline(always)]
-pub(crate) fn rk_stages(
+pub(crate) fn rk_stages<S: StageRhs>(
     used: usize,
     h: f64,
     y: &mut [f64],
     ytmp: &mut [f64],
     k: &mut [f64],
-    mut stage: impl FnMut(usize, f64, &[f64], &mut [f64]),
+    stage: &mut S,
 ) {
     let len = padded(used);
     let (rows, lens) = &SPARSE_A;
@@ -797,12 +836,12 @@ pub(crate) fn rk_stages(
     for &(i, b) in &brow[..*blen] {
         weight[i] = h * b;
     }
-    stage(0, weight[0], &y[..used], &mut k[..used]);
+    stage.eval(0, weight[0], &y[..used], &mut k[..used]);
     for i in 1..STAGES {
         let (done, rest) = k.split_at_mut(i * len);
         let yt = &mut ytmp[..len];
         combine_any(yt, &y[..len], done, len, &rows[i][..lens[i]], h);
-        stage(i, weight[i], &yt[..used], &mut rest[..used]);
+        stage.eval(i, weight[i], &yt[..used], &mut rest[..used]);
     }
     ytmp[..len].copy_from_slice(&y[..len]);
     combine_any(&mut y[..len], &ytmp[..len], k, len, &brow[..*blen], h);
