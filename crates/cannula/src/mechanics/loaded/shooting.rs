@@ -1,8 +1,11 @@
 //! Shooting from the base to the tip through the Cosserat equations of concentric tubes.
 //!
 //! State y = [p, B, n, m, ψ_j, w_j]: position, the backbone's rotation-minimising (Bishop)
-//! frame B (row-major; u_z = 0), the internal force n and moment m (base frame), every present tube's angle ψ_j about the backbone's z axis and torsional strain
-//! w_j = u_jz − u_jz*. On a segment of constant coefficients
+//! frame B (row-major; u_z = 0), the internal force n and moment m (base frame), every
+//! present body's angle ψ_j about the backbone's z axis and torsional state w_j (for a body
+//! of one tube its strain u_jz − u_jz*; keyed chains and tubes of other forms are
+//! integrated on general segments, [`super::general`]). On a classic segment (every body
+//! one tube of constant u* = [κ_j, 0, τ_j])
 //!
 //! ```text
 //! b = Bᵀ m,   u_x = (b_x + S_x)/EI,   u_y = (b_y + S_y)/EI,   S = Σ_j E_jI_j κ_j (cos ψ_j, sin ψ_j),
