@@ -219,7 +219,7 @@ fn terms_at(
     let s0 = p.base.segments[ts].s0;
     p.members[ts]
         .iter()
-        .filter(|m| only.is_none_or(|t| t == m.tube))
+        .filter(|m| only.map_or(true, |t| t == m.tube))
         .map(|m| (*m, m.u_at(s0, s)))
         .collect()
 }
