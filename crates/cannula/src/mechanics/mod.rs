@@ -9,6 +9,7 @@
 //! external load, eq. 7–9) and [`loaded`] (Cosserat rods under external loads).
 
 mod error;
+pub mod friction;
 pub mod loaded;
 mod model;
 mod options;

@@ -5,6 +5,7 @@
 mod configuration;
 mod deployment;
 mod error;
+mod friction;
 pub mod limits;
 mod loads;
 mod precurvature;
@@ -15,6 +16,7 @@ mod tube;
 pub use configuration::{Configuration, Rotation, KEY_TOLERANCE};
 pub use deployment::{Deployment, Waypoint};
 pub use error::ModelError;
+pub use friction::{Friction, FrictionInitial};
 pub use loads::{Loads, PointForce};
 pub use precurvature::{ConstantCurvature, Piece, Precurvature, Profile, Segment};
 pub use robot::{bifurcation_parameter, Robot};
