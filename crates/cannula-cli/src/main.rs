@@ -57,6 +57,8 @@ enum Command {
     Stability(commands::stability::StabilityArgs),
     /// Write an interactive 3-D page (self-contained HTML) of the file's deployment or shape
     View(commands::view::ViewArgs),
+    /// Fit a tube's precurvature profile to its measured free centreline (a CSV of points)
+    TubeFromShape(commands::tube_from_shape::TubeFromShapeArgs),
 }
 
 impl Command {
@@ -72,6 +74,7 @@ impl Command {
             Command::Branches(args) => commands::branches::run(args),
             Command::Stability(args) => commands::stability::run(args),
             Command::View(args) => commands::view::run(args),
+            Command::TubeFromShape(args) => commands::tube_from_shape::run(args),
         }
     }
 }

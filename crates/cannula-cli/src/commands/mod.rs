@@ -11,6 +11,7 @@ pub mod solve;
 mod solve_loads;
 pub mod stability;
 pub mod sweep;
+pub mod tube_from_shape;
 pub mod view;
 
 use std::path::Path;

@@ -1,6 +1,8 @@
-//! Studies over parameters of the model: plans, sweeps, the paper's study and tube-set design.
+//! Studies over parameters of the model: plans, sweeps, the paper's study, tube-set design
+//! and the fit of a measured tube's precurvature.
 
 pub mod design;
+pub mod fit;
 pub mod optimize;
 pub mod paper;
 pub mod plan;
