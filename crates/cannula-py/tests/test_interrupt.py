@@ -38,8 +38,12 @@ CASES = {
 }
 
 CHILD = """
-import json, sys, time
+import json, signal, sys, time
 from pathlib import Path
+# Python raises KeyboardInterrupt on SIGINT only if SIGINT was not ignored when it started,
+# and a shell's background job (or a CI runner) may start it ignored: restore the handler a
+# terminal session has.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import cannula
 REPO = Path({repo!r})
 {setup}

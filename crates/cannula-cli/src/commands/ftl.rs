@@ -14,9 +14,10 @@ use cannula::model::Loads;
 use cannula::{Backbone, Deployment, Equilibrium};
 use serde_json::{json, Value};
 
-use super::load_input;
+use super::{load_input, missing_table};
 use crate::error::CliError;
-use crate::output::{ensure_finite, exact, fixed, reading_length};
+use crate::output::{ensure_finite, exact, fixed, reading_length, tube_count, write_file};
+use crate::shapes::{ShapeTable, ShapesFormat};
 
 /// Arguments of `cannula ftl`.
 #[derive(Debug, clap::Args)]
@@ -30,6 +31,14 @@ pub struct FtlArgs {
     /// this directory, created if needed
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
+    /// Also write every shape of the deployment, one row per sample (step,t,s,x,y,z; each
+    /// shape's last row is its tip), to OUT: CSV, JSON or NumPy .npz by the extension, `-`
+    /// for CSV on standard output
+    #[arg(long, value_name = "OUT")]
+    pub shapes: Option<PathBuf>,
+    /// With --shapes: add each sample's frame R(s), columns r11..r33 (row i, column j)
+    #[arg(long, requires = "shapes")]
+    pub frames: bool,
     #[command(flatten)]
     pub solver: super::SolverArgs,
 }
@@ -43,14 +52,18 @@ pub const SHAPES_HEADER: &str = "shape,t,s,x,y,z";
 /// Runs `cannula ftl`; returns the text for standard output.
 pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     let options = args.solver.options()?;
+    let shapes_format = args
+        .shapes
+        .as_deref()
+        .map(ShapesFormat::for_path)
+        .transpose()?;
     let label = args.file.display().to_string();
     let file = load_input(&args.file)?;
-    let deployment = file.deployment.as_ref().ok_or_else(|| {
-        CliError::new(format!(
-            "{label}: deployment: missing table `[deployment]` (with `steps`, `samples` and \
-             `[[deployment.waypoints]]`), which `cannula ftl` needs"
-        ))
-    })?;
+    let holds = "with `steps`, `samples` and `[[deployment.waypoints]]`";
+    let deployment = file
+        .deployment
+        .as_ref()
+        .ok_or_else(|| missing_table(&label, "deployment", holds, "ftl"))?;
 
     let start = Instant::now();
     let fail = |source| CliError::Deployment {
@@ -59,16 +72,27 @@ pub fn run(args: &FtlArgs) -> Result<String, CliError> {
     };
     let report = analyze(&file.robot, deployment, &file.model, &options).map_err(fail)?;
     let elapsed = start.elapsed();
-    finish(
-        args,
-        &label,
-        &file,
-        deployment,
-        &report,
-        file.model.loads(),
-        elapsed,
-    )
+    let shapes = match (&args.shapes, shapes_format) {
+        (Some(path), Some(format)) => {
+            let table = ShapeTable::new(
+                &report.run.times,
+                &report.run.solutions,
+                deployment.samples,
+                args.frames,
+            );
+            ensure_finite(
+                &format!("{label}: a shape of the deployment"),
+                table.numbers(),
+            )?;
+            Some((path.clone(), table.rows(), table.encode(format)?))
+        }
+        _ => None,
+    };
+    finish(args, &label, &file, deployment, &report, shapes, elapsed)
 }
+
+/// The `--shapes` output: its path, its rows and its bytes.
+type ShapesOut = Option<(PathBuf, usize, Vec<u8>)>;
 
 /// Output of `cannula ftl` for an analysis with the shapes of either model.
 fn finish<S: Equilibrium>(
@@ -77,7 +101,7 @@ fn finish<S: Equilibrium>(
     file: &InputFile,
     deployment: &Deployment,
     report: &FtlReport<S>,
-    loads: Option<&Loads>,
+    shapes: ShapesOut,
     elapsed: Duration,
 ) -> Result<String, CliError> {
     let what = format!("{label}: the follow-the-leader error");
@@ -103,11 +127,15 @@ fn finish<S: Equilibrium>(
         let written: Vec<(&Path, usize)> = files
             .iter()
             .map(|(p, text)| (p.as_path(), text.lines().count().saturating_sub(1)))
+            .chain(shapes.iter().map(|(p, rows, _)| (p.as_path(), *rows)))
             .collect();
-        summary(label, file, deployment, report, loads, elapsed, &written)
+        summary(label, file, deployment, report, elapsed, &written)
     };
     if let Some(dir) = &args.csv {
         crate::outdir::write_in(dir, &files)?;
+    }
+    if let Some((path, _, bytes)) = &shapes {
+        write_file(path, bytes)?;
     }
     Ok(text)
 }
@@ -349,17 +377,11 @@ fn summary<S: Equilibrium>(
     file: &InputFile,
     deployment: &Deployment,
     report: &FtlReport<S>,
-    loads: Option<&Loads>,
     elapsed: Duration,
     written: &[(&Path, usize)],
 ) -> String {
     let mut out = String::new();
-    let n = file.robot.len();
-    let tubes = if n == 1 {
-        "1 tube".to_owned()
-    } else {
-        format!("{n} tubes")
-    };
+    let tubes = tube_count(file.robot.len());
     let final_length = report
         .run
         .solutions
@@ -395,7 +417,7 @@ fn summary<S: Equilibrium>(
             let _ = writeln!(out, "  no two shapes of non-zero length to compare");
         }
     }
-    if let Some(loads) = loads {
+    if let Some(loads) = file.model.loads() {
         loaded_lines(&mut out, report, loads);
     }
     let ex = &report.exact;
@@ -413,7 +435,11 @@ fn summary<S: Equilibrium>(
     snap_lines(&mut out, report, deployment.steps);
     stability_line(&mut out, report, deployment.steps);
     for (path, rows) in written {
-        let _ = writeln!(out, "wrote {} ({rows} rows)", path.display());
+        let _ = writeln!(
+            out,
+            "wrote {} ({rows} rows)",
+            crate::destination::shown(path)
+        );
     }
     let _ = writeln!(
         out,
@@ -446,6 +472,16 @@ pub fn loaded_lines<S>(out: &mut String, report: &FtlReport<S>, loads: &Loads) {
     );
 }
 
+/// The vectors of the `[loads]` table, each with its name for reading and its unit.
+pub fn load_vectors(loads: &Loads) -> [(&'static str, &nalgebra::Vector3<f64>, &'static str); 4] {
+    [
+        ("tip force", &loads.tip_force, "N"),
+        ("tip moment", &loads.tip_moment, "N·m"),
+        ("distributed force", &loads.distributed_force, "N/m"),
+        ("gravity", &loads.gravity, "m/s²"),
+    ]
+}
+
 /// The non-zero loads in one line.
 pub fn loads_summary(loads: &Loads) -> String {
     let v = |x: &nalgebra::Vector3<f64>| {
@@ -456,15 +492,9 @@ pub fn loads_summary(loads: &Loads) -> String {
             reading_number(x.z)
         )
     };
-    let zero = nalgebra::Vector3::zeros();
     let mut parts = Vec::new();
-    for (name, x, unit) in [
-        ("tip force", &loads.tip_force, "N"),
-        ("tip moment", &loads.tip_moment, "N·m"),
-        ("distributed force", &loads.distributed_force, "N/m"),
-        ("gravity", &loads.gravity, "m/s²"),
-    ] {
-        if *x != zero {
+    for (name, x, unit) in load_vectors(loads) {
+        if *x != nalgebra::Vector3::zeros() {
             parts.push(format!("{name} {} {unit}", v(x)));
         }
     }

@@ -2,8 +2,9 @@
 //! and `[optimize]` settings, read into a [`Scenario`].
 //!
 //! The structure is documented in docs/file-format.md: a top-level array of tables `tubes` (innermost
-//! first), an optional table `configuration` and an optional table `deployment`. Unknown keys
-//! are errors. Every error names the file, the key (tubes and waypoints numbered from 1) and
+//! first), an optional table `configuration` and an optional table `deployment` (and
+//! `loads`, `optimize`, `units`: [`TOP_KEYS`]). Unknown keys are errors; a file with a
+//! `catalog` is a design task ([`InputError::DesignTask`]). Every error names the file, the key (tubes and waypoints numbered from 1) and
 //! what is wrong; syntax errors give the line and column.
 //!
 //! ```
@@ -33,6 +34,7 @@ use std::path::Path;
 use crate::io::error::InputError;
 use crate::io::format::{parse_tree, read_text, Format};
 use crate::io::tree::Node;
+use crate::io::units::Loaded;
 use crate::io::walker::{kind, show, Table, Walker};
 use crate::mechanics::Model;
 use crate::model::Robot;
@@ -46,19 +48,45 @@ pub type InputFile = Scenario;
 
 /// Reads and validates an input file. The format follows the extension (`.toml`, `.json`);
 /// for any other extension it is guessed from the content (JSON if it starts with `{`).
-/// Errors are labelled with `path` as given.
+/// Errors are labelled with `path` as given. [`read`] also gives the file's units and
+/// warnings.
 pub fn load(path: &Path) -> Result<InputFile, InputError> {
-    let (text, format, label) = read_text(path)?;
-    parse_str(&text, format, &label)
+    read(path).map(|file| file.value)
 }
 
 /// Parses and validates the text of an input file; `file_label` starts every error message.
 pub fn parse_str(text: &str, format: Format, file_label: &str) -> Result<InputFile, InputError> {
-    let root = parse_tree(text, format, file_label)?;
-    Walker { file: file_label }.input_file(&root)
+    read_str(text, format, file_label).map(|file| file.value)
 }
 
-const TOP_KEYS: &[&str] = &["tubes", "configuration", "deployment", "loads", "optimize"];
+/// [`load`], with the file's `[units]` and the warnings raised while reading it (angles in
+/// radians above a turn: docs/file-format.md "Units").
+pub fn read(path: &Path) -> Result<Loaded<InputFile>, InputError> {
+    let (text, format, label) = read_text(path)?;
+    read_str(&text, format, &label)
+}
+
+/// [`parse_str`], with the file's `[units]` and warnings.
+pub fn read_str(
+    text: &str,
+    format: Format,
+    file_label: &str,
+) -> Result<Loaded<InputFile>, InputError> {
+    let root = parse_tree(text, format, file_label)?;
+    let walker = Walker::for_document(file_label, format, &root)?;
+    let file = walker.input_file(&root)?;
+    Ok(walker.finish(file))
+}
+
+/// The top-level keys of an input file (docs/file-format.md "Top level").
+pub const TOP_KEYS: &[&str] = &[
+    "tubes",
+    "configuration",
+    "deployment",
+    "loads",
+    "optimize",
+    "units",
+];
 const LOADS_KEYS: &[&str] = &[
     "tip_force",
     "tip_moment",
@@ -73,6 +101,11 @@ const WAYPOINT_KEYS: &[&str] = &["t", "extension", "rotation", "actuator_rotatio
 impl Walker<'_> {
     fn input_file(&self, root: &Node) -> Result<InputFile, InputError> {
         let top = self.table(root, String::new(), "a table of keys")?;
+        if top.get("catalog").is_some() {
+            return Err(InputError::DesignTask {
+                file: self.file.to_owned(),
+            });
+        }
         self.check_keys(&top, TOP_KEYS)?;
         let tubes = match self.required(&top, "tubes")? {
             Node::Array(items) => items,
@@ -131,8 +164,8 @@ impl Walker<'_> {
         let both = "give exactly one of `rotation` and `actuator_rotation`, not both";
         let neither = "give exactly one of `rotation` and `actuator_rotation`; neither is given";
         let rotation = match self.one_of(t, ["rotation", "actuator_rotation"], both, neither)? {
-            (0, r) => Rotation::Base(self.number_array(r, &t.key("rotation"))?),
-            (_, a) => Rotation::Actuator(self.number_array(a, &t.key("actuator_rotation"))?),
+            (0, r) => Rotation::Base(self.angle_array(r, &t.key("rotation"))?),
+            (_, a) => Rotation::Actuator(self.angle_array(a, &t.key("actuator_rotation"))?),
         };
         Ok(Configuration {
             extension,
@@ -159,60 +192,8 @@ impl Walker<'_> {
         };
         let mut waypoints: Vec<Waypoint> = Vec::with_capacity(items.len());
         for (i, item) in items.iter().enumerate() {
-            let w = self.table(
-                item,
-                format!("deployment.waypoints[{}]", i + 1),
-                "a table ([[deployment.waypoints]])",
-            )?;
-            self.check_keys(&w, WAYPOINT_KEYS)?;
-            let tkey = w.key("t");
-            let time = self.req_number(&w, "t")?;
-            if !(0.0..=1.0).contains(&time) {
-                return Err(self.invalid(
-                    tkey,
-                    format!("must be a number in [0, 1], got {}", show(time)),
-                ));
-            }
-            if i == 0 && time != 0.0 {
-                return Err(self.invalid(
-                    tkey,
-                    format!("the first waypoint must be at t = 0, got {}", show(time)),
-                ));
-            }
-            if let Some(prev) = waypoints.last() {
-                if time <= prev.t {
-                    return Err(self.invalid(
-                        tkey,
-                        format!(
-                            "{} does not come after the previous waypoint's t = {}",
-                            show(time),
-                            show(prev.t)
-                        ),
-                    ));
-                }
-            }
-            if i + 1 == items.len() && i > 0 && time != 1.0 {
-                return Err(self.invalid(
-                    tkey,
-                    format!("the last waypoint must be at t = 1, got {}", show(time)),
-                ));
-            }
-            let c = self.joints(&w)?;
-            if let Some(first) = waypoints.first() {
-                let k0 = first.configuration.rotation.key();
-                if c.rotation.key() != k0 {
-                    return Err(self.invalid(
-                        w.key(c.rotation.key()),
-                        format!("every waypoint must give the same rotation input; waypoints[1] gives `{k0}`"),
-                    ));
-                }
-            }
-            c.validate(robot, &format!("{}.", w.path))
-                .map_err(|e| self.model(e))?;
-            waypoints.push(Waypoint {
-                t: time,
-                configuration: c,
-            });
+            let w = self.waypoint(item, i, items.len(), &waypoints, robot)?;
+            waypoints.push(w);
         }
         let d = Deployment {
             steps,
@@ -222,6 +203,84 @@ impl Walker<'_> {
         d.validate(robot, "deployment.")
             .map_err(|e| self.model(e))?;
         Ok(d)
+    }
+
+    /// Waypoint `i` (0-based) of `count`, after the waypoints `before` it.
+    fn waypoint(
+        &self,
+        item: &Node,
+        i: usize,
+        count: usize,
+        before: &[Waypoint],
+        robot: &Robot,
+    ) -> Result<Waypoint, InputError> {
+        let w = self.table(
+            item,
+            format!("deployment.waypoints[{}]", i + 1),
+            "a table ([[deployment.waypoints]])",
+        )?;
+        self.check_keys(&w, WAYPOINT_KEYS)?;
+        let time = self.waypoint_time(&w, i, count, before.last())?;
+        let c = self.joints(&w)?;
+        if let Some(first) = before.first() {
+            let k0 = first.configuration.rotation.key();
+            if c.rotation.key() != k0 {
+                return Err(self.invalid(
+                    w.key(c.rotation.key()),
+                    format!("every waypoint must give the same rotation input; waypoints[1] gives `{k0}`"),
+                ));
+            }
+        }
+        c.validate(robot, &format!("{}.", w.path))
+            .map_err(|e| self.model(e))?;
+        Ok(Waypoint {
+            t: time,
+            configuration: c,
+        })
+    }
+
+    /// The `t` of waypoint `i` (0-based) of `count`: in [0, 1], after the previous
+    /// waypoint's, 0 for the first and 1 for the last.
+    fn waypoint_time(
+        &self,
+        w: &Table,
+        i: usize,
+        count: usize,
+        prev: Option<&Waypoint>,
+    ) -> Result<f64, InputError> {
+        let tkey = w.key("t");
+        let time = self.req_number(w, "t")?;
+        if !(0.0..=1.0).contains(&time) {
+            return Err(self.invalid(
+                tkey,
+                format!("must be a number in [0, 1], got {}", show(time)),
+            ));
+        }
+        if i == 0 && time != 0.0 {
+            return Err(self.invalid(
+                tkey,
+                format!("the first waypoint must be at t = 0, got {}", show(time)),
+            ));
+        }
+        if let Some(prev) = prev {
+            if time <= prev.t {
+                return Err(self.invalid(
+                    tkey,
+                    format!(
+                        "{} does not come after the previous waypoint's t = {}",
+                        show(time),
+                        show(prev.t)
+                    ),
+                ));
+            }
+        }
+        if i + 1 == count && i > 0 && time != 1.0 {
+            return Err(self.invalid(
+                tkey,
+                format!("the last waypoint must be at t = 1, got {}", show(time)),
+            ));
+        }
+        Ok(time)
     }
 
     /// The `[loads]` table (docs/loads.md "External loads").
