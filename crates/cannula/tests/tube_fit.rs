@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 
 use cannula::model::{Precurvature, Profile, Segment};
 use cannula::study::fit::{
-    fit_profile, free_shape, FitError, FitOptions, FitWarning, ProfileFit, Smoothing,
+    fit_profile, free_shape, precurvature_noise, shape_residual, FitError, FitOptions, FitWarning,
+    ProfileFit, Smoothing,
 };
 use cannula::{Configuration, Robot, SolverOptions, Tube};
 use nalgebra::{Rotation3, Vector3};
@@ -95,7 +96,9 @@ fn u_error(fit: &Profile, f: impl Fn(f64) -> Vector3<f64>, a: f64, b: f64) -> (f
     let (s, c) = cross.atan2(dot).sin_cos();
     let errors: Vec<f64> = pairs
         .iter()
-        .map(|(u, k)| ((c * u.x - s * u.y - k.x).powi(2) + (s * u.x + c * u.y - k.y).powi(2)).sqrt())
+        .map(|(u, k)| {
+            ((c * u.x - s * u.y - k.x).powi(2) + (s * u.x + c * u.y - k.y).powi(2)).sqrt()
+        })
         .collect();
     let max = errors.iter().copied().fold(0.0, f64::max);
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
@@ -108,11 +111,18 @@ fn exact_points_give_back_the_profile_and_the_shape() {
     let points = points_of(Precurvature::Profile(known_profile(known, 801)), n);
     let f = fit(&points, Smoothing::Auto);
     assert!(f.automatic && f.warnings.is_empty());
-    assert!((f.measured_length - LENGTH).abs() < 1e-9, "Λ = {}", f.measured_length);
+    assert!(
+        (f.measured_length - LENGTH).abs() < 1e-9,
+        "Λ = {}",
+        f.measured_length
+    );
     assert!(f.residual.rms < 2e-7, "rms {:e}", f.residual.rms);
     assert!(f.residual.max < 1e-6, "max {:e}", f.residual.max);
     let (max, rms) = u_error(&f.profile, known, 0.1 * LENGTH, 0.9 * LENGTH);
-    assert!(max < 1e-2 && rms < 3e-3, "u* off by {max:e} (rms {rms:e}) 1/m");
+    assert!(
+        max < 1e-2 && rms < 3e-3,
+        "u* off by {max:e} (rms {rms:e}) 1/m"
+    );
     // u*_z = 0 throughout, and a valid profile of the tube's length.
     assert!(f.profile.precurvature.iter().all(|u| u.z == 0.0));
     assert!(Precurvature::Profile(f.profile.clone())
@@ -124,33 +134,88 @@ fn exact_points_give_back_the_profile_and_the_shape() {
     assert!(first.norm() < 1e-6 && (first - shape.position(0.0)).norm() < 1e-6);
 }
 
+/// Points of the known profile with Gaussian noise `sigma` on every coordinate, and the
+/// noise-free points.
+fn noisy(n: usize, sigma: f64, seed: u64) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+    let truth = points_of(Precurvature::Profile(known_profile(known, 801)), n);
+    let mut points = truth.clone();
+    Noise(seed).add(&mut points, sigma);
+    (points, truth)
+}
+
 #[test]
-fn noise_shows_up_at_its_level_in_the_shape_and_smoothed_in_u() {
-    let n = 300;
-    let sigma = 5e-5;
-    let mut points = points_of(Precurvature::Profile(known_profile(known, 801)), n);
-    Noise(0x5eed_0001).add(&mut points, sigma);
+fn noise_shows_up_at_its_level_in_the_residual_and_is_estimated() {
+    for (n, sigma, seed) in [(300, 5e-5, 0x5eed_0001), (100, 2e-4, 0x5eed_0003)] {
+        let (points, _) = noisy(n, sigma, seed);
+        let f = fit(&points, Smoothing::Auto);
+        // The residuals are the noise across the curve (two of three coordinates), less
+        // what the fit absorbs: E[RSS] = 2σ²(n − tr H).
+        let expected = sigma * (2.0 * (1.0 - f.effective_parameters / n as f64)).sqrt();
+        let ratio = f.residual.rms / expected;
+        assert!(
+            (0.85..1.15).contains(&ratio),
+            "n {n}: rms = {ratio} × expected"
+        );
+        let estimate = f.noise / sigma;
+        assert!((0.85..1.15).contains(&estimate), "n {n}: σ̂ = {estimate} σ");
+        assert_eq!(f.passes, cannula::study::fit::MAX_PASSES);
+    }
+}
+
+#[test]
+fn the_fitted_shape_is_as_close_to_the_true_one_as_the_noise_allows() {
+    // Eq. F8: the fitted curve's error across it has RMS σ √(5h/(9S)); the profile's free
+    // shape keeps it (u*'s noise has no mean to build up along the tube).
+    for (n, sigma, seed) in [(300, 5e-5, 0x5eed_0001), (1000, 2e-4, 0x5eed_0004)] {
+        let (points, truth) = noisy(n, sigma, seed);
+        let f = fit(&points, Smoothing::Auto);
+        let predicted = sigma * (5.0 * LENGTH / n as f64 / (9.0 * f.smoothing)).sqrt();
+        let r = shape_residual(&truth, &f.profile, LENGTH).unwrap();
+        assert!(
+            r.rms < 1.6 * predicted,
+            "n {n}: {:e} vs eq. F8 {predicted:e}",
+            r.rms
+        );
+        // The largest error is at an end, where the fit is held from one side only.
+        assert!(r.max < 10.0 * predicted, "n {n}: max {:e}", r.max);
+    }
+}
+
+#[test]
+fn noise_in_u_star_is_as_eq_f7_predicts_and_smoothing_removes_it() {
+    let (n, sigma) = (300, 5e-5);
+    let (points, _) = noisy(n, sigma, 0x5eed_0001);
     let f = fit(&points, Smoothing::Auto);
-    // Distances from a curve: two of the three noise components, less what the fit absorbs.
-    let expected = sigma * 2f64.sqrt();
-    let ratio = f.residual.rms / expected;
-    assert!((0.85..1.1).contains(&ratio), "rms {:e} = {ratio} × σ√2", f.residual.rms);
-    assert!(f.residual.max < 5.0 * expected, "max {:e}", f.residual.max);
-    // u*: the noise σ√(h/(18 S⁵)) per component (eq. F7, docs/tubes.md) plus the bias of the
-    // smoothing on the wave of u*_y, 5 (ωS)⁶ 1/m for ω = 2π/L.
-    let (h, s) = (LENGTH / (n - 1) as f64, f.smoothing);
-    let noise = sigma * (h / (18.0 * s.powi(5))).sqrt() * 2f64.sqrt();
+    let s = f.smoothing;
+    let predicted = precurvature_noise(sigma, LENGTH / n as f64, s);
+    // The fit's own figure, from σ̂.
+    let told = f.precurvature_noise.unwrap() / predicted;
+    assert!((0.85..1.15).contains(&told), "told {told} × eq. F7");
+    // The bias of the smoothing on the wave of u*_y, 5 (ωS)⁶ 1/m for ω = 2π/L.
     let bias = 5.0 * (2.0 * PI / LENGTH * s).powi(6);
-    let (max, rms) = u_error(&f.profile, known, 0.1 * LENGTH, 0.9 * LENGTH);
+    // Away from the ends (by more than 4 S here).
+    let (a, b) = (0.1 * LENGTH, 0.9 * LENGTH);
+    assert!(a > 4.0 * s);
+    let (max, rms) = u_error(&f.profile, known, a, b);
     assert!(
-        rms < 2.0 * (noise + bias),
-        "S = {s:e}: u* rms error {rms:e}, predicted noise {noise:e} + bias {bias:e}"
+        rms < 1.6 * predicted + bias,
+        "S = {s:e}: u* rms error {rms:e}, eq. F7 {predicted:e} + bias {bias:e}"
     );
-    assert!(max < 0.5, "u* max error {max:e}");
-    // Without smoothing the noise is differentiated twice: σ/h² in u*.
-    let raw = fit(&points, Smoothing::Length(0.0));
-    let (_, raw_rms) = u_error(&raw.profile, known, 0.1 * LENGTH, 0.9 * LENGTH);
-    assert!(raw_rms > 20.0 * rms, "unsmoothed rms {raw_rms:e} vs {rms:e}");
+    // Largest of M samples of a two-component Gaussian error: below √(ln(1000 M)) × RMS
+    // but with probability 1/1000.
+    let m = f.profile.arc_length.len() as f64;
+    assert!(
+        max < bias + 1.6 * predicted * (1000.0 * m).ln().sqrt(),
+        "u* max {max:e}"
+    );
+    // With less smoothing, more of the noise is differentiated twice: S/4 has 4^2.5 = 32
+    // times the noise (eq. F7).
+    let raw = fit(&points, Smoothing::Length(0.25 * s));
+    let (_, raw_rms) = u_error(&raw.profile, known, a, b);
+    assert!(
+        raw_rms > 20.0 * rms,
+        "unsmoothed rms {raw_rms:e} vs {rms:e}"
+    );
     assert!(raw.residual.rms < f.residual.rms);
 }
 
@@ -261,15 +326,16 @@ fn points_that_are_not_a_curve_are_refused_naming_the_point() {
         smoothing: Smoothing::Auto,
     };
     let err = |p: &[Vector3<f64>], o: &FitOptions| fit_profile(p, o).unwrap_err();
-    assert_eq!(
-        err(&good[..3], &opts),
-        FitError::TooFewPoints { count: 3 }
-    );
+    assert_eq!(err(&good[..3], &opts), FitError::TooFewPoints { count: 3 });
     let mut nan = good.clone();
     nan[6].y = f64::NAN;
     let e = err(&nan, &opts);
     assert_eq!(e.point(), Some(6));
-    assert!(e.to_string().starts_with("point 7: `y` must be a finite number"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("point 7: `y` must be a finite number"),
+        "{e}"
+    );
     let mut twice = good.clone();
     twice[10] = twice[9];
     let e = err(&twice, &opts);
@@ -278,8 +344,17 @@ fn points_that_are_not_a_curve_are_refused_naming_the_point() {
     let mut swapped = good.clone();
     swapped.swap(14, 15);
     let e = err(&swapped, &opts);
-    assert!(matches!(e, FitError::TurnsBack { .. }), "{e}");
+    assert!(matches!(e, FitError::TurnsBack { stride: 1, .. }), "{e}");
     assert!(e.point() == Some(14) || e.point() == Some(15), "{e}");
+    let mut reversed = good.clone();
+    reversed[8..20].reverse();
+    let e = err(&reversed, &opts);
+    assert!(matches!(e, FitError::TurnsBack { point: 7 | 8, .. }), "{e}");
+    // … and so with noise heavier than the spacing, over a longer stride.
+    let (mut heavy, _) = noisy(300, 2e-4, 0x5eed_0005);
+    heavy[100..130].reverse();
+    let e = err(&heavy, &opts);
+    assert!(matches!(e, FitError::TurnsBack { stride: 2.., .. }), "{e}");
     // Points in millimetres for a tube in metres.
     let mm: Vec<Vector3<f64>> = good.iter().map(|p| p * 1e3).collect();
     let e = err(&mm, &opts);
@@ -306,4 +381,19 @@ fn points_that_are_not_a_curve_are_refused_naming_the_point() {
     )
     .unwrap();
     assert!(matches!(f.warnings[..], [FitWarning::Length { .. }]));
+}
+
+#[test]
+fn heavy_noise_is_not_taken_for_points_out_of_order() {
+    // Noise of a quarter of the spacing turns consecutive chords by more than 120° here and
+    // there; the points are in order all the same, and they are fitted.
+    let (points, _) = noisy(300, 2e-4, 0x5eed_0003);
+    let spacing = LENGTH / 299.0;
+    let turns = points
+        .windows(3)
+        .filter(|w| (w[1] - w[0]).angle(&(w[2] - w[1])) > 120f64.to_radians())
+        .count();
+    assert!(turns > 0 && 2e-4 > 0.2 * spacing);
+    let f = fit(&points, Smoothing::Auto);
+    assert!((0.85..1.15).contains(&(f.noise / 2e-4)));
 }

@@ -85,7 +85,13 @@ pub fn run(args: &TubeFromShapeArgs) -> Result<String, CliError> {
     let r = &fit.residual;
     ensure_finite(
         &format!("{label}: the fit's residual"),
-        [&r.rms, &r.max, &fit.smoothing, &fit.measured_length],
+        [
+            &r.rms,
+            &r.max,
+            &fit.smoothing,
+            &fit.measured_length,
+            &fit.noise,
+        ],
     )?;
     let mut tube = Tube::with_stiffness(
         args.length,
@@ -166,13 +172,24 @@ fn read_points(path: &Path, label: &str) -> Result<Points, CliError> {
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty());
-    let at = |line: usize, problem: String| CliError::new(format!("{label}: line {line}: {problem}"));
+    let at =
+        |line: usize, problem: String| CliError::new(format!("{label}: line {line}: {problem}"));
     match lines.next() {
-        None => return Err(CliError::new(format!("{label}: the file is empty; expected a header `x,y,z` and rows of points"))),
+        None => {
+            return Err(CliError::new(format!(
+                "{label}: the file is empty; expected a header `x,y,z` and rows of points"
+            )))
+        }
         Some((line, header)) => {
-            let fields: Vec<String> = header.split(',').map(|f| f.trim().to_ascii_lowercase()).collect();
+            let fields: Vec<String> = header
+                .split(',')
+                .map(|f| f.trim().to_ascii_lowercase())
+                .collect();
             if fields != ["x", "y", "z"] {
-                return Err(at(line, format!("the header must be `x,y,z`, got `{header}`")));
+                return Err(at(
+                    line,
+                    format!("the header must be `x,y,z`, got `{header}`"),
+                ));
             }
         }
     }
@@ -220,6 +237,15 @@ fn fit_error(label: &str, points: &Points, e: FitError) -> CliError {
 }
 
 /// The comment lines that open the written file.
+/// A positive `x` to read: two decimals from 0.01 up, else with an exponent.
+fn reading_number(x: f64) -> String {
+    if x >= 0.01 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.1e}")
+    }
+}
+
 fn header(label: &str, points: &Points, fit: &ProfileFit) -> String {
     let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
     let mut out = String::new();
@@ -275,6 +301,24 @@ fn summary(label: &str, points: &Points, fit: &ProfileFit, out: &Path) -> String
         worst + 1,
         points.lines.get(worst).copied().unwrap_or(0)
     );
+    let _ = write!(
+        s,
+        "noise of the points: {} per coordinate (estimated from the residual)",
+        reading_length(fit.noise)
+    );
+    match fit.precurvature_noise {
+        Some(u) => {
+            let _ = writeln!(
+                s,
+                "; it leaves about {} 1/m (RMS) of noise in u*_x, u*_y, more within S of the \
+                 ends (docs/tube-from-shape.md)",
+                reading_number(u)
+            );
+        }
+        None => {
+            let _ = writeln!(s);
+        }
+    }
     let _ = writeln!(s, "wrote {}", crate::destination::shown(out));
     s
 }

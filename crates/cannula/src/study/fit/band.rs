@@ -179,7 +179,11 @@ mod tests {
         for i in 0..n {
             for j in i..n.min(i + w + 1) {
                 x = (x * 3.7 + 0.13).fract();
-                let v = if i == j { 2.0 * w as f64 + 1.0 + x } else { x - 0.5 };
+                let v = if i == j {
+                    2.0 * w as f64 + 1.0 + x
+                } else {
+                    x - 0.5
+                };
                 b.add(i, j, v);
             }
         }

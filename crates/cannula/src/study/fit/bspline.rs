@@ -79,7 +79,11 @@ impl Knots {
     /// The knot span of `t` (clamped to [0, length]): the index of the knot interval.
     fn span(&self, t: f64) -> usize {
         let m = (t / self.length * self.intervals as f64).floor();
-        let m = if m.is_finite() { m.max(0.0) as usize } else { 0 };
+        let m = if m.is_finite() {
+            m.max(0.0) as usize
+        } else {
+            0
+        };
         let mut m = m.min(self.intervals - 1);
         // Rounding at a knot: step to the interval that holds t.
         while m > 0 && t < self.u[DEGREE + m] {
@@ -126,10 +130,7 @@ impl Knots {
             row.iter_mut().for_each(|v| *v *= factor);
             factor *= (p - k) as f64;
         }
-        BasisAt {
-            first: span - p,
-            d,
-        }
+        BasisAt { first: span - p, d }
     }
 }
 

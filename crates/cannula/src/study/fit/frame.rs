@@ -56,7 +56,11 @@ impl<'a> ArcLength<'a> {
 
     /// λ(t).
     pub(super) fn at(&self, t: f64) -> f64 {
-        let j = self.t.partition_point(|&x| x <= t).clamp(1, self.t.len() - 1) - 1;
+        let j = self
+            .t
+            .partition_point(|&x| x <= t)
+            .clamp(1, self.t.len() - 1)
+            - 1;
         self.lambda[j] + speed_integral(self.spline, self.t[j], t.clamp(self.t[j], self.t[j + 1]))
     }
 
@@ -195,7 +199,10 @@ pub(super) fn profile_samples(
             GAUSS3.map(|(x, w)| (k, a + half * (1.0 + x), w * half))
         })
         .collect();
-    let params: Vec<f64> = nodes.iter().map(|&(_, s, _)| arc.param(s * scale)).collect();
+    let params: Vec<f64> = nodes
+        .iter()
+        .map(|&(_, s, _)| arc.param(s * scale))
+        .collect();
     let u = precurvature_at(arc, &params);
     let mut mass = Band::zeros(count, 1);
     let mut rhs = vec![Vector3::zeros(); count];

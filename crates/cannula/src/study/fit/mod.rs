@@ -7,7 +7,9 @@
 //! 1. parametrises the points by their cumulative chord length scaled to L, t_i ∈ [0, L];
 //! 2. fits them by a quintic B-spline x(t) with a third-derivative penalty, eq. F1
 //!    (`bspline`), whose smoothing length S is given or chosen by generalised
-//!    cross-validation (`smooth`, eq. F3–F4);
+//!    cross-validation (`smooth`, eq. F3–F4), and corrects the parameters to the points'
+//!    feet on the fit, fitting again (`param`); estimates the points' noise σ̂ and so the
+//!    noise it leaves in u* (eq. F7);
 //! 3. takes its curvature vector in a rotation-minimising (Bishop) frame, which is the
 //!    material frame of an untwisted tube, u* = [u*_x, u*_y, 0] (`frame`, eq. F5), at the
 //!    tube's arc length σ = L λ/Λ (λ the curve's arc length, Λ its whole length);
@@ -23,13 +25,14 @@ mod align;
 mod band;
 mod bspline;
 mod frame;
+mod param;
 mod points;
 mod smooth;
 
 use nalgebra::Vector3;
 
 pub use align::Residual;
-pub use points::{MAX_TURN_DEGREES, MIN_POINTS, REPEAT_FRACTION};
+pub use points::{MAX_TURN_DEGREES, MIN_POINTS, REPEAT_FRACTION, STRIDE_NOISES};
 pub use smooth::{Smoothing, MAX_INTERVALS};
 
 use crate::mechanics::{SolveError, SolverOptions};
@@ -42,6 +45,11 @@ pub const LENGTH_WARNING: f64 = 0.01;
 pub const LENGTH_REFUSAL: f64 = 0.10;
 /// Fewest profile samples.
 pub const MIN_SAMPLES: usize = 5;
+/// Most parameter-correction passes (each a fit); they stop sooner once no parameter moves
+/// by more than [`SETTLED`] times the length.
+pub const MAX_PASSES: usize = 3;
+/// See [`MAX_PASSES`].
+pub const SETTLED: f64 = 1e-9;
 
 /// What a fit is asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,6 +74,17 @@ pub struct ProfileFit {
     pub effective_parameters: f64,
     /// The length Λ of the fitted centreline (m).
     pub measured_length: f64,
+    /// σ̂, the noise of one coordinate of the points estimated from the fit (m):
+    /// √(RSS / (2 (n − tr H))), the residuals being across the curve (two of three
+    /// coordinates) once the parameters are corrected.
+    pub noise: f64,
+    /// The RMS of the noise that σ̂ leaves in [u*_x, u*_y] (1/m), eq. F7:
+    /// σ̂ √(2h/(18 S⁵)) with h = L/n, the fit's smoothing bias not included; `None` when S
+    /// is below the knot spacing, where the spline's knots, not S, limit the fit's detail
+    /// and eq. F7 does not hold.
+    pub precurvature_noise: Option<f64>,
+    /// Parameter-correction passes made.
+    pub passes: usize,
     /// Distances of the points from the profile's free shape.
     pub residual: Residual,
     /// What the caller should be told.
@@ -139,9 +158,9 @@ pub enum FitError {
     },
     /// The centreline turns back on itself at a point.
     #[error(
-        "point {}: the centreline turns by {angle_degrees:.0}° there (more than \
-         {MAX_TURN_DEGREES}°): the points must be in order along the tube, sampled finely \
-         enough that it turns little between them",
+        "point {}: the centreline turns by {angle_degrees:.0}° there, between the chords to \
+         the points {stride} before and after it (more than {MAX_TURN_DEGREES}°): the points \
+         must be in order along the tube, from its proximal end",
         point + 1
     )]
     TurnsBack {
@@ -149,6 +168,9 @@ pub enum FitError {
         point: usize,
         /// The angle between the chords before and after it (degrees).
         angle_degrees: f64,
+        /// The stride k of the chords (points), longer than one where the noise is heavy
+        /// against the spacing.
+        stride: usize,
     },
     /// The fitted centreline's length is more than [`LENGTH_REFUSAL`] off the tube's.
     #[error(
@@ -198,7 +220,9 @@ pub fn fit_profile(points: &[Vector3<f64>], options: &FitOptions) -> Result<Prof
         }
     }
     let t = points::parameters(points, length)?;
-    let fitted = smooth::fit(&t, points, length, options.smoothing).ok_or(FitError::NoCurve)?;
+    let (fitted, t, passes) = corrected_fit(points, t, length, options.smoothing)?;
+    let n = points.len() as f64;
+    let noise = (fitted.rss / (2.0 * (n - fitted.dof)).max(f64::MIN_POSITIVE)).sqrt();
     let arc = frame::ArcLength::new(&fitted.spline, length);
     let measured = arc.total();
     let warnings = check_length(measured, length)?;
@@ -210,17 +234,54 @@ pub fn fit_profile(points: &[Vector3<f64>], options: &FitOptions) -> Result<Prof
         precurvature,
     };
     let shape = free_shape(&profile, length)?;
-    let start = t.iter().map(|&ti| arc.at(ti) * length / measured).collect();
-    let residual = align::residual(points, &shape, start);
+    let residual = align::residual(points, &shape, t);
     Ok(ProfileFit {
         profile,
         smoothing: fitted.smoothing,
         automatic: options.smoothing == Smoothing::Auto,
         effective_parameters: fitted.dof,
         measured_length: measured,
+        noise,
+        precurvature_noise: (fitted.smoothing >= length / smooth::intervals(points.len()) as f64)
+            .then(|| precurvature_noise(noise, length / n, fitted.smoothing)),
+        passes,
         residual,
         warnings,
     })
+}
+
+/// The fit of the points from their chord-length parameters `t`, with the parameters
+/// corrected to the feet on each fit (`param`) and fitted again, at most [`MAX_PASSES`]
+/// times; returns the last fit, the parameters it was made with and the passes made.
+fn corrected_fit(
+    points: &[Vector3<f64>],
+    mut t: Vec<f64>,
+    length: f64,
+    smoothing: Smoothing,
+) -> Result<(smooth::Fitted, Vec<f64>, usize), FitError> {
+    let mut fitted = smooth::fit(&t, points, length, smoothing).ok_or(FitError::NoCurve)?;
+    for pass in 1..=MAX_PASSES {
+        let next = param::corrected(&fitted.spline, points, &t, length);
+        let moved = next
+            .iter()
+            .zip(&t)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        t = next;
+        fitted = smooth::fit(&t, points, length, smoothing).ok_or(FitError::NoCurve)?;
+        if moved <= SETTLED * length {
+            return Ok((fitted, t, pass));
+        }
+    }
+    Ok((fitted, t, MAX_PASSES))
+}
+
+/// Eq. F7: the RMS noise of [u*_x, u*_y] (1/m) that a noise `sigma` (m) of each coordinate
+/// of points spaced `h` leaves after the smoothing `s`: each component across the curve is
+/// x″ of the noise passed by 1/(1 + (ωS)⁶), of variance
+/// (σ²h/2π) ∫ ω⁴/(1 + (ωS)⁶)² dω = σ² h/(18 S⁵); two components.
+pub fn precurvature_noise(sigma: f64, h: f64, s: f64) -> f64 {
+    sigma * (2.0 * h / (18.0 * s.powi(5))).sqrt()
 }
 
 /// The length check: refused beyond [`LENGTH_REFUSAL`], warned beyond [`LENGTH_WARNING`].
@@ -255,4 +316,19 @@ pub fn free_shape(profile: &Profile, length: f64) -> Result<Solution, FitError> 
     let robot = Robot::new(vec![tube]).map_err(FitError::Model)?;
     let config = Configuration::with_base_rotation(vec![length], vec![0.0]);
     crate::solve(&robot, &config, &SolverOptions::default()).map_err(FitError::Solve)
+}
+
+/// The distances of `points` (any frame) from the free shape of a tube of `length`
+/// precurved by `profile`, after the rigid motion that brings them closest (`align`), the
+/// points' arc lengths on the shape started from their chord lengths. The residual of a fit
+/// is this for the fitted points; for other points (the noise-free ones in a test, a second
+/// scan) it says how far the fitted tube is from them.
+pub fn shape_residual(
+    points: &[Vector3<f64>],
+    profile: &Profile,
+    length: f64,
+) -> Result<Residual, FitError> {
+    let t = points::parameters(points, length)?;
+    let shape = free_shape(profile, length)?;
+    Ok(align::residual(points, &shape, t))
 }

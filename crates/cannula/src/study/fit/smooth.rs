@@ -41,6 +41,8 @@ pub(super) struct Fitted {
     pub smoothing: f64,
     /// The effective number of parameters tr H per coordinate.
     pub dof: f64,
+    /// The residual sum Σ_i |x(t_i) − P_i|² (m²).
+    pub rss: f64,
 }
 
 /// Number of knot intervals for `n` points: one for every two points, at most
@@ -72,6 +74,7 @@ fn trial(design: &Design, p: &[Vector3<f64>], s: f64, length: f64) -> Option<(f6
         spline,
         smoothing: s,
         dof,
+        rss,
     };
     Some((score, fitted))
 }
@@ -108,7 +111,10 @@ fn search(design: &Design, p: &[Vector3<f64>], length: f64, spacing: f64) -> Opt
         .filter(|(_, v)| v.is_finite())
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(k, _)| k)?;
-    let (mut a, mut b) = (at(best.saturating_sub(1)), at((best + 1).min(COARSE_TRIALS - 1)));
+    let (mut a, mut b) = (
+        at(best.saturating_sub(1)),
+        at((best + 1).min(COARSE_TRIALS - 1)),
+    );
     let mut chosen = trials.into_iter().nth(best)?.1?;
     let g = 0.5 * (5f64.sqrt() - 1.0);
     for _ in 0..REFINE_STEPS {
