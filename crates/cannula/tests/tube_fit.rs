@@ -1,4 +1,4 @@
-//! From a measured tube to an input (docs/tubes.md): points sampled from the free shape of a
+//! From a measured tube to an input (docs/tube-from-shape.md): points sampled from the free shape of a
 //! known precurvature, moved rigidly, with and without noise, are fitted back to a profile;
 //! the profile's free shape must reproduce the points and its u* the known one.
 

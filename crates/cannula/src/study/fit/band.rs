@@ -1,6 +1,6 @@
 //! Symmetric banded matrices, their LDLᵀ factorisation and the band of their inverse: the
 //! linear algebra of the penalised spline fit, whose normal equations (eq. F2 of
-//! docs/tubes.md) have half-bandwidth equal to the spline's degree.
+//! docs/tube-from-shape.md) have half-bandwidth equal to the spline's degree.
 //!
 //! nalgebra has no banded solver; a dense one would cost O(M³) per trial smoothing where
 //! this costs O(M·w²), and generalised cross-validation needs the hat matrix's trace, which
@@ -28,6 +28,7 @@ impl Band {
     }
 
     /// Its size.
+    #[cfg(test)]
     pub(super) fn size(&self) -> usize {
         self.n
     }

@@ -1,5 +1,5 @@
 //! Quintic B-splines on uniform clamped knots and the penalised least-squares fit of a
-//! space curve by them (docs/tubes.md, "From a measured tube to an input"):
+//! space curve by them (docs/tube-from-shape.md):
 //!
 //! minimise Σ_i |x(t_i) − P_i|² + λ ∫₀ᴸ |x‴(t)|² dt  (eq. F1)
 //!

@@ -1,5 +1,5 @@
 //! From a measured tube to an input: the precurvature profile of a tube whose free
-//! (unloaded) centreline was measured (docs/tubes.md, "From a measured tube to an input";
+//! (unloaded) centreline was measured (docs/tube-from-shape.md;
 //! `cannula tube-from-shape`).
 //!
 //! Given points P_1 … P_n along the centreline from the proximal end, in any frame, and the
@@ -159,7 +159,7 @@ pub enum FitError {
     /// The centreline turns back on itself at a point.
     #[error(
         "point {}: the centreline turns by {angle_degrees:.0}° there, between the chords to \
-         the points {stride} before and after it (more than {MAX_TURN_DEGREES}°): the points \
+         the points {stride} places before and after it (more than {MAX_TURN_DEGREES}°): the points \
          must be in order along the tube, from its proximal end",
         point + 1
     )]
