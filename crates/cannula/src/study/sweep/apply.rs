@@ -2,6 +2,7 @@
 
 use super::error::SweepError;
 use super::path::{tube_range, ParamPath};
+use super::shape::follow_keys;
 use crate::model::Robot;
 use crate::study::Scenario;
 
@@ -10,7 +11,10 @@ use crate::study::Scenario;
 /// the path, the value and the problem (with the key the problem is in).
 ///
 /// Setting the `length` of a tube precurved over its whole length (`curved_length` equal to
-/// `length`, the file format's default) keeps it so: its `curved_length` follows.
+/// `length`, the file format's default) keeps it so: its `curved_length` follows. Setting a
+/// segment's length, or the last profile sample's arc length, sets the tube's length with
+/// it. Setting a key angle turns the tubes keyed by it: the `rotation` of every keyed tube
+/// in the configuration and the waypoints follows its key (outermost first).
 pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, SweepError> {
     let invalid = |problem: String| SweepError::Invalid {
         path: path.to_string(),
@@ -34,6 +38,19 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
             }
         }
         out.robot = Robot::new(tubes).map_err(|e| invalid(e.to_string()))?;
+    } else if let ParamPath::Shape { .. } | ParamPath::KeyAngle { .. } = *path {
+        let mut tubes = file.robot.tubes().to_vec();
+        path.visit_tubes(file.robot.tubes(), &mut |i, k| {
+            match *path {
+                ParamPath::Shape { field, .. } => field.set(&mut tubes[i], k, value),
+                _ => tubes[i].key = Some(value),
+            }
+            Ok(())
+        })?;
+        out.robot = Robot::new(tubes).map_err(|e| invalid(e.to_string()))?;
+        if let ParamPath::KeyAngle { .. } = *path {
+            keys_followed(&mut out);
+        }
     } else if let ParamPath::Load { key, component } = *path {
         let mut loads = out.model.loads().cloned().unwrap_or_default();
         let v = key.vector(&mut loads);
@@ -64,4 +81,17 @@ pub fn apply(file: &Scenario, path: &ParamPath, value: f64) -> Result<Scenario, 
         }
     }
     Ok(out)
+}
+
+/// The rotations of `file`'s configuration and waypoints with the keyed tubes' following
+/// their keys ([`follow_keys`]).
+fn keys_followed(file: &mut Scenario) {
+    if let Some(c) = &mut file.configuration {
+        follow_keys(&file.robot, c);
+    }
+    if let Some(d) = &mut file.deployment {
+        for w in &mut d.waypoints {
+            follow_keys(&file.robot, &mut w.configuration);
+        }
+    }
 }

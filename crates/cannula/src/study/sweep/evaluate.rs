@@ -41,10 +41,10 @@ impl Measure {
                     Err(err(missing_table("configuration")))
                 }
             }
-            ParamPath::Tube { .. } | ParamPath::Load { .. } => match (
-                &file.deployment,
-                &file.configuration,
-            ) {
+            ParamPath::Tube { .. }
+            | ParamPath::Shape { .. }
+            | ParamPath::KeyAngle { .. }
+            | ParamPath::Load { .. } => match (&file.deployment, &file.configuration) {
                 (Some(_), _) => Ok(Measure::FtlError),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(

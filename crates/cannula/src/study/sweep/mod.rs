@@ -7,6 +7,11 @@
 //! | path | what it sets |
 //! | --- | --- |
 //! | `tubes[I].FIELD` | a number of tube I: `length`, `curved_length`, `curvature`, `torsion`, `bending_stiffness`, `torsional_stiffness` |
+//! | `tubes[I].segments[K].length` | the length of segment K of tube I (the tube's length follows) |
+//! | `tubes[I].segments[K].precurvature[J]` | component J (x, y, z = 1, 2, 3) of segment K's u* |
+//! | `tubes[I].profile.arc_length[K]` | σ of sample K of tube I's profile (the last: the tube's length follows) |
+//! | `tubes[I].profile.precurvature[K][J]` | component J of sample K's u* |
+//! | `tubes[I].key_angle` | the key angle of keyed tube I (rad; the keyed tubes' rotations follow) |
 //! | `configuration.KEY[J]` | joint J of the `[configuration]`: `extension`, `rotation`, `actuator_rotation` |
 //! | `deployment.waypoints[W].KEY[J]` | joint J of waypoint W of the `[deployment]` (same keys) |
 //! | `deployment.waypoints[W].t` | the time of waypoint W |
@@ -51,7 +56,8 @@
 //! ```
 //!
 //! The module is split by what each part does: `path.rs` (the parameter paths, their text
-//! form and the values they cover), `apply.rs` (a variant of a file, validated), `evaluate.rs`
+//! form and the values they cover), `shape.rs` (the paths into segments, profiles and
+//! keys), `apply.rs` (a variant of a file, validated), `evaluate.rs`
 //! (what is computed for one variant), `run.rs` (sweeps and their parallel run) and
 //! `error.rs` (their errors).
 
@@ -60,12 +66,14 @@ mod error;
 mod evaluate;
 mod path;
 mod run;
+mod shape;
 
 pub use apply::apply;
 pub use error::{EvaluateError, SweepError};
 pub use evaluate::{evaluate, Measure, Outcome, SweepPoint};
 pub use path::{JointKey, LoadKey, ParamPath, VALID_FORMS};
 pub use run::{linspace, run_sweep, run_sweeps, Progress, Sweep};
+pub use shape::{follow_keys, ShapeField};
 
 #[cfg(test)]
 mod tests {
@@ -80,6 +88,14 @@ mod tests {
         for p in [
             "tubes[1].curvature",
             "tubes.bending_stiffness",
+            "tubes[1].segments[2].precurvature[1]",
+            "tubes[1].segments[2].length",
+            "tubes.segments.precurvature",
+            "tubes[2].profile.arc_length[3]",
+            "tubes[2].profile.precurvature[3][2]",
+            "tubes[2].profile.precurvature",
+            "tubes[1].key_angle",
+            "tubes.key_angle",
             "configuration.rotation[2]",
             "configuration.extension",
             "deployment.waypoints[2].rotation[2]",

@@ -7,6 +7,7 @@ use std::str::FromStr;
 use nalgebra::Vector3;
 
 use super::error::{missing_table, SweepError};
+use super::shape::ShapeField;
 use crate::model::{Configuration, Deployment, Loads, Rotation, TubeField};
 use crate::study::Scenario;
 
@@ -124,6 +125,22 @@ pub enum ParamPath {
         /// 0-based tube index; `None` for every tube.
         tube: Option<usize>,
     },
+    /// `tubes[I].segments[K].FIELD` or `tubes[I].profile.FIELD[K]`, with either index
+    /// optional: a number of a tube's precurvature segments or profile.
+    Shape {
+        /// 0-based tube index; `None` for every tube.
+        tube: Option<usize>,
+        /// 0-based segment or sample index; `None` for every one.
+        entry: Option<usize>,
+        /// The number set.
+        field: ShapeField,
+    },
+    /// `tubes[I].key_angle` or `tubes.key_angle` (rad): the key angle of a keyed tube; the
+    /// rotations of the tubes it keys follow it.
+    KeyAngle {
+        /// 0-based tube index; `None` for every keyed tube.
+        tube: Option<usize>,
+    },
     /// `deployment.waypoints[W].KEY[J]`, with either index optional.
     Waypoint {
         /// 0-based waypoint index; `None` for every waypoint.
@@ -149,30 +166,82 @@ pub enum ParamPath {
 
 /// The accepted forms of a path, for messages.
 pub const VALID_FORMS: &str = "tubes[I].FIELD (FIELD: length, curved_length, curvature, \
-torsion, bending_stiffness, torsional_stiffness), configuration.KEY[J] and \
+torsion, bending_stiffness, torsional_stiffness, key_angle), tubes[I].segments[K].length, \
+tubes[I].segments[K].precurvature[J], tubes[I].profile.arc_length[K], \
+tubes[I].profile.precurvature[K][J] (J = 1, 2, 3 for x, y, z), configuration.KEY[J] and \
 deployment.waypoints[W].KEY[J] (KEY: extension, rotation, actuator_rotation), \
 deployment.waypoints[W].t, loads.KEY[J] (KEY: tip_force, tip_moment, distributed_force, \
 gravity; J = 1, 2, 3 for x, y, z); indices count from 1, and leaving one out sets every tube or \
 waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
-/// One `name` or `name[index]` segment of a path (index as written, 1-based).
-fn segment(s: &str) -> Result<(&str, Option<usize>), String> {
+/// One `name`, `name[index]` or `name[index][index]` segment of a path (indices as
+/// written, 1-based).
+type Segment<'a> = (&'a str, Option<usize>, Option<usize>);
+
+/// Parses one segment of a path ([`Segment`]).
+fn segment(s: &str) -> Result<Segment<'_>, String> {
     let Some(open) = s.find('[') else {
-        return Ok((s, None));
+        return Ok((s, None, None));
     };
     let name = &s[..open];
-    let rest = &s[open + 1..];
-    let inner = rest
+    let rest = s[open + 1..]
         .strip_suffix(']')
         .ok_or_else(|| format!("`{s}`: an index must be written [N] at the end of the key"))?;
-    let i: usize = inner
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}`: the index `{inner}` is not a whole number"))?;
-    if i == 0 {
-        return Err(format!("`{s}`: indices count from 1"));
+    let mut indices = Vec::new();
+    for inner in rest.split("][") {
+        let i: usize = inner
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{s}`: the index `{inner}` is not a whole number"))?;
+        if i == 0 {
+            return Err(format!("`{s}`: indices count from 1"));
+        }
+        indices.push(i);
     }
-    Ok((name, Some(i)))
+    match indices[..] {
+        [i] => Ok((name, Some(i), None)),
+        [i, j] => Ok((name, Some(i), Some(j))),
+        _ => Err(format!("`{s}`: a key takes at most two indices")),
+    }
+}
+
+/// A component index (1-based, as written) checked to be 1 to 3, 0-based.
+fn component(j: Option<usize>) -> Result<Option<usize>, String> {
+    match j {
+        Some(j) if j > 3 => Err(format!(
+            "a precurvature has components 1 to 3 (x, y, z), not {j}"
+        )),
+        j => Ok(j.map(|j| j - 1)),
+    }
+}
+
+/// The paths into a tube's segments, profile or key ([`ParamPath::Shape`],
+/// [`ParamPath::KeyAngle`]), or `None` for any other path.
+fn shape_path(segs: &[Segment]) -> Option<Result<ParamPath, String>> {
+    let zero = |i: Option<usize>| i.map(|i| i - 1);
+    let shape = |tube: &Option<usize>, entry: Option<usize>, field| ParamPath::Shape {
+        tube: zero(*tube),
+        entry: zero(entry),
+        field,
+    };
+    Some(match segs {
+        [("tubes", tube, None), ("key_angle", None, None)] => {
+            Ok(ParamPath::KeyAngle { tube: zero(*tube) })
+        }
+        [("tubes", t, None), ("segments", k, None), ("length", None, None)] => {
+            Ok(shape(t, *k, ShapeField::SegmentLength))
+        }
+        [("tubes", t, None), ("segments", k, None), ("precurvature", j, None)] => {
+            component(*j).map(|c| shape(t, *k, ShapeField::SegmentPrecurvature { component: c }))
+        }
+        [("tubes", t, None), ("profile", None, None), ("arc_length", k, None)] => {
+            Ok(shape(t, *k, ShapeField::ProfileArcLength))
+        }
+        [("tubes", t, None), ("profile", None, None), ("precurvature", k, j)] => {
+            component(*j).map(|c| shape(t, *k, ShapeField::ProfilePrecurvature { component: c }))
+        }
+        _ => return None,
+    })
 }
 
 impl FromStr for ParamPath {
@@ -189,11 +258,18 @@ impl FromStr for ParamPath {
             ))
         };
         let parts: Vec<&str> = text.trim().split('.').collect();
-        let segs = parts
+        let raw = parts
             .iter()
             .map(|p| segment(p))
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
+        if let Some(path) = shape_path(&raw) {
+            return path.map_err(err);
+        }
+        if raw.iter().any(|s| s.2.is_some()) {
+            return Err(unknown());
+        }
+        let segs: Vec<(&str, Option<usize>)> = raw.iter().map(|s| (s.0, s.1)).collect();
         let zero = |i: Option<usize>| i.map(|i| i - 1);
         match segs.as_slice() {
             [("tubes", tube), (field, None)] => {
@@ -249,6 +325,10 @@ impl fmt::Display for ParamPath {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             ParamPath::Tube { tube, field } => write!(f, "tubes{}.{}", index(tube), field.key()),
+            ParamPath::Shape { tube, entry, field } => {
+                write!(f, "tubes{}.{}", index(tube), field.text(&index(entry)))
+            }
+            ParamPath::KeyAngle { tube } => write!(f, "tubes{}.key_angle", index(tube)),
             ParamPath::Configuration { key, tube } => {
                 write!(f, "configuration.{}{}", key.key(), index(tube))
             }
@@ -278,6 +358,8 @@ impl ParamPath {
     pub fn unit(&self) -> &'static str {
         match self {
             ParamPath::Tube { field, .. } => field.unit(),
+            ParamPath::Shape { field, .. } => field.unit(),
+            ParamPath::KeyAngle { .. } => "rad",
             ParamPath::Configuration { key, .. } | ParamPath::Waypoint { key, .. } => key.unit(),
             ParamPath::WaypointTime { .. } => "",
             ParamPath::Load { key, .. } => key.unit(),
@@ -294,6 +376,15 @@ impl ParamPath {
                 .iter()
                 .filter_map(|t| field.get(t))
                 .collect());
+        }
+        if let ParamPath::Shape { .. } | ParamPath::KeyAngle { .. } = *self {
+            let mut out = Vec::new();
+            let tubes = file.robot.tubes();
+            self.visit_tubes(tubes, &mut |i, k| {
+                out.extend(self.tube_values(&tubes[i], k));
+                Ok(())
+            })?;
+            return Ok(out);
         }
         if let ParamPath::Load { key, component } = *self {
             let mut loads = file.model.loads().cloned().unwrap_or_default();
@@ -317,7 +408,10 @@ impl ParamPath {
     ) -> Result<(), SweepError> {
         let n = file.robot.len();
         match *self {
-            ParamPath::Tube { .. } | ParamPath::Load { .. } => Ok(()),
+            ParamPath::Tube { .. }
+            | ParamPath::Shape { .. }
+            | ParamPath::KeyAngle { .. }
+            | ParamPath::Load { .. } => Ok(()),
             ParamPath::Configuration { key, tube } => {
                 let c = file
                     .configuration
@@ -383,6 +477,74 @@ impl ParamPath {
             }
         }
         Ok(())
+    }
+
+    /// Calls `f(tube index, entry)` for every tube (0-based) and segment or sample a
+    /// [`ParamPath::Shape`] or [`ParamPath::KeyAngle`] path covers in `tubes` (entry 0 for a
+    /// key); an error naming the path if it covers none, or names a tube or entry that is
+    /// not there or a tube without that form or key.
+    pub(super) fn visit_tubes(
+        &self,
+        tubes: &[crate::Tube],
+        f: &mut dyn FnMut(usize, usize) -> Result<(), SweepError>,
+    ) -> Result<(), SweepError> {
+        let (tube, entry, field) = match *self {
+            ParamPath::Shape { tube, entry, field } => (tube, entry, Some(field)),
+            ParamPath::KeyAngle { tube } => (tube, None, None),
+            _ => return Ok(()),
+        };
+        let mut covered = 0;
+        for i in tube_range(tubes.len(), self, tube)? {
+            let entries = match field {
+                Some(field) => field.entries(&tubes[i]),
+                None if tubes[i].key.is_some() => Ok(1),
+                None => Err("is not keyed (`keyed = true`)".to_owned()),
+            };
+            let entries = match (entries, tube) {
+                (Ok(n), _) => n,
+                (Err(_), None) => continue,
+                (Err(problem), Some(_)) => {
+                    return Err(self.error(format!("tubes[{}] {problem}", i + 1)))
+                }
+            };
+            let range = match entry {
+                None => 0..entries,
+                Some(k) if k < entries => k..k + 1,
+                Some(k) => return Err(self.no_entry(i, k, entries, field)),
+            };
+            for k in range {
+                f(i, k)?;
+                covered += 1;
+            }
+        }
+        if covered == 0 {
+            let what = field.map_or("are keyed".to_owned(), |f| format!("have `{}`", f.form()));
+            return Err(self.error(format!("no tube the path covers {what}")));
+        }
+        Ok(())
+    }
+
+    /// The value(s) of tube `i`'s entry `k` for a [`ParamPath::Shape`] or
+    /// [`ParamPath::KeyAngle`] path.
+    fn tube_values(&self, tube: &crate::Tube, k: usize) -> Vec<f64> {
+        match *self {
+            ParamPath::Shape { field, .. } => field.get(tube, k),
+            ParamPath::KeyAngle { .. } => tube.key.into_iter().collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The error for entry `k` (0-based) of tube `i`, which has `count`.
+    fn no_entry(&self, i: usize, k: usize, count: usize, field: Option<ShapeField>) -> SweepError {
+        let what = match field.map(ShapeField::form) {
+            Some("segments") => "segment",
+            _ => "sample",
+        };
+        self.error(format!(
+            "there is no {what} {}: tubes[{}] has {count}",
+            k + 1,
+            i + 1
+        ))
     }
 
     /// The file's `[deployment]`, or an error naming the path.
