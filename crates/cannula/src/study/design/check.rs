@@ -25,14 +25,18 @@ pub fn is_stable<S: Equilibrium>(solution: &S) -> bool {
 }
 
 impl Design {
-    /// The design's robot: its catalog tubes, innermost first, names kept (an error if
-    /// they do not nest).
+    /// The design's robot: its catalog tubes, innermost first, names kept, each keyed catalog
+    /// tube keyed to the next one out but the outermost (an error if they do not nest).
     pub fn robot(&self, task: &DesignTask) -> Result<Robot, ModelError> {
-        let tubes = self
+        let mut tubes: Vec<_> = self
             .tubes
             .iter()
             .map(|&i| task.catalog[i].clone())
             .collect();
+        // A keyed catalog tube as the outermost has nothing to be keyed to: used as it is.
+        if let Some(outer) = tubes.last_mut() {
+            outer.key = None;
+        }
         Robot::new(tubes)
     }
 

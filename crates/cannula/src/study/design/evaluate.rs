@@ -178,11 +178,14 @@ pub(crate) fn closed_form(task: &DesignTask, set: &TubeSet, x: &Lengths) -> Opti
         tubes: set.tubes.clone(),
         names: set.tubes.iter().map(|&i| task.name(i)).collect(),
         opposed: set.opposed.clone(),
-        rotation: set
-            .opposed
-            .iter()
-            .map(|&o| wrap(theta + if o { PI } else { 0.0 }))
-            .collect(),
+        rotation: if set.keyed {
+            keyed_rotation(task, set, theta)
+        } else {
+            set.opposed
+                .iter()
+                .map(|&o| wrap(theta + if o { PI } else { 0.0 }))
+                .collect()
+        },
         extension,
         set_rotation: theta,
         tip_error: (tip - t).norm(),
@@ -193,12 +196,27 @@ pub(crate) fn closed_form(task: &DesignTask, set: &TubeSet, x: &Lengths) -> Opti
         miss: None,
         checked: None,
     };
-    if n == 2 {
+    if n == 2 && !set.keyed {
         let (a, b) = (&task.catalog[set.tubes[0]], &task.catalog[set.tubes[1]]);
         d.bifurcation_parameter = Some(bifurcation_parameter(a, b, d.extension[1]));
     }
     d.miss = judge(task, &d, set.is_opposed(task));
     Some(d)
+}
+
+/// The base angles ψ_i(0) of a keyed set turned by θ, innermost first: wrap(θ + a_i) for a
+/// tube not keyed to the next one out, and ψ_{i+1} + key_angle_i for one that is, in the
+/// arithmetic the configuration's check of keys uses, so that they agree exactly.
+fn keyed_rotation(task: &DesignTask, set: &TubeSet, theta: f64) -> Vec<f64> {
+    let n = set.len();
+    let mut psi = vec![0.0; n];
+    for i in (0..n).rev() {
+        psi[i] = match (task.catalog[set.tubes[i]].key, i + 1 < n) {
+            (Some(key), true) => psi[i + 1] + key,
+            _ => wrap(theta),
+        };
+    }
+    psi
 }
 
 /// The first condition the design's numbers fail, if any.

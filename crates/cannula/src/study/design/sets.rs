@@ -1,5 +1,15 @@
 //! The tube sets a design can use: catalog tubes that nest, that follow the leader exactly
 //! (Sec. V.D, VI), with their closed-form shape as a chain of helix segments.
+//!
+//! A catalog tube with `keyed = true` is keyed to the next tube out of the set it is in; as
+//! the outermost tube of a set it has nothing to be keyed to, and is used as it is. A set
+//! with keyed tubes follows the leader exactly when one keyed
+//! chain holds all its precurved tubes (docs/tubes.md, "Exact follow-the-leader"): the
+//! chain turns as one and nothing twists, so on each segment the frame curvature is eq. 9's
+//! weighted sum of the present tubes' precurvatures turned by their key angles — a constant
+//! vector, not in one plane from segment to segment.
+
+use nalgebra::Vector3;
 
 use crate::geometry::helix::Piece;
 use crate::model::{ConstantCurvature, Tube};
@@ -34,6 +44,14 @@ pub struct TubeSet {
     pub(crate) caps: [f64; MAX_SET],
     /// Outer radius (m) of the outermost tube present on segment m (0 without diameters).
     pub(crate) radius: [f64; MAX_SET],
+    /// Whether the set keys tubes together (a catalog tube other than the outermost is
+    /// keyed); its relative angles are then its key angles, not 0 or π.
+    pub keyed: bool,
+    /// The frame curvature of segment m of a keyed set (1/m): eq. 9,
+    /// Σ E_iI_iκ_i [cos a_i, sin a_i] / Σ E_iI_i over the tubes present, a_i tube i's angle
+    /// to θ ([`TubeSet::offset`]), and τ; unused for an unkeyed set, whose curvature is
+    /// [k_m, 0, τ].
+    pub(crate) u: [Vector3<f64>; MAX_SET],
 }
 
 /// Whether tube `inner` fits inside tube `outer`: its outer diameter is below the other's
@@ -100,21 +118,68 @@ impl TubeSet {
             cap = cap.min(own).min(t(i).length);
             *c = cap;
         }
-        TubeSet {
+        let mut set = TubeSet {
             tubes,
             opposed,
             k,
             tau,
             caps,
             radius,
+            keyed: false,
+            u: [Vector3::zeros(); MAX_SET],
+        };
+        if is_keyed(task, &set.tubes) {
+            set.key(task);
         }
+        set
+    }
+
+    /// The angle a_i (rad) of each tube's material frame to θ in a keyed set (innermost
+    /// first): 0 for a tube not keyed to the next one out, else the next one's angle plus
+    /// its key angle (ψ_i = ψ_{i+1} + key_angle_i).
+    pub fn offset(&self, task: &DesignTask) -> Vec<f64> {
+        let n = self.len();
+        let mut a = vec![0.0; n];
+        for i in (0..n.saturating_sub(1)).rev() {
+            if let Some(key) = task.catalog[self.tubes[i]].key {
+                a[i] = a[i + 1] + key;
+            }
+        }
+        a
+    }
+
+    /// Makes the set keyed: the segments' curvature vectors from the key angles (eq. 9).
+    fn key(&mut self, task: &DesignTask) {
+        let n = self.len();
+        let a = self.offset(task);
+        let t = |i: usize| &task.catalog[self.tubes[i]];
+        for m in 0..n {
+            let (mut num, mut den) = (Vector3::zeros(), 0.0);
+            for (i, ai) in a.iter().enumerate().take(n - m) {
+                let moment = t(i).bending_stiffness * form(t(i)).curvature;
+                num += Vector3::new(ai.cos(), ai.sin(), 0.0) * moment;
+                den += t(i).bending_stiffness;
+            }
+            let u = num / den;
+            self.u[m] = Vector3::new(u.x, u.y, self.tau);
+            self.k[m] = u.xy().norm();
+        }
+        self.keyed = true;
     }
 
     /// The chain's pieces from the base for segment lengths `x` (x[0]: all tubes, …).
     pub(crate) fn pieces(&self, x: &[f64]) -> [Piece; MAX_SET] {
         let mut p = [Piece::helix(0.0, 0.0, 0.0); MAX_SET];
         for (m, piece) in p.iter_mut().enumerate().take(self.len()) {
-            *piece = Piece::helix(x[m], self.k[m], self.tau);
+            *piece = if self.keyed {
+                Piece {
+                    length: x[m],
+                    u: self.u[m],
+                    turn: 0.0,
+                }
+            } else {
+                Piece::helix(x[m], self.k[m], self.tau)
+            };
         }
         p
     }
@@ -154,8 +219,13 @@ impl TubeSet {
         (self.caps[n - 1 - m] - sum).max(0.0)
     }
 
-    /// Whether two precurved tubes of the set are opposed (their curvatures point apart).
+    /// Whether two precurved tubes of the set are opposed (their curvatures point apart);
+    /// never for a keyed set, whose tubes cannot twist against each other (eq. 13's
+    /// bifurcation does not arise).
     pub fn is_opposed(&self, task: &DesignTask) -> bool {
+        if self.keyed {
+            return false;
+        }
         let dirs: Vec<f64> = (0..self.len())
             .filter(|&i| curved(&task.catalog[self.tubes[i]]))
             .map(|i| {
@@ -214,7 +284,30 @@ fn extend(
     }
 }
 
+/// Whether a set of catalog tubes keys tubes together: a tube other than the outermost is
+/// keyed.
+fn is_keyed(task: &DesignTask, tubes: &[usize]) -> bool {
+    tubes[..tubes.len() - 1]
+        .iter()
+        .any(|&i| task.catalog[i].key.is_some())
+}
+
+/// Whether a keyed set follows the leader exactly: one keyed chain — a run of tubes each
+/// keyed to the next, with the next — holds every precurved tube.
+fn keyed_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
+    let t = |i: usize| &task.catalog[tubes[i]];
+    let n = tubes.len();
+    let curved: Vec<usize> = (0..n).filter(|&i| curved(t(i))).collect();
+    match (curved.first(), curved.last()) {
+        (Some(&a), Some(&b)) => (a..b).all(|i| t(i).key.is_some()),
+        _ => true,
+    }
+}
+
 fn follows_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
+    if is_keyed(task, tubes) && !keyed_exactly(task, tubes) {
+        return false;
+    }
     let curved: Vec<&Tube> = tubes
         .iter()
         .map(|&i| &task.catalog[i])
@@ -226,6 +319,11 @@ fn follows_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
 }
 
 fn push_flips(task: &DesignTask, tubes: &[usize], out: &mut Vec<TubeSet>) {
+    if is_keyed(task, tubes) {
+        // The keys fix the relative angles.
+        out.push(TubeSet::new(task, tubes.to_vec(), vec![false; tubes.len()]));
+        return;
+    }
     let flippable: Vec<usize> = (0..tubes.len())
         .filter(|&i| curved(&task.catalog[tubes[i]]))
         .skip(1)
