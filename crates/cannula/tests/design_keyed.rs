@@ -180,3 +180,62 @@ fn keyed_designs_reach_what_no_unkeyed_set_reaches() {
     let nearest = none.nearest.as_ref().expect("a nearest miss");
     assert!(matches!(nearest.miss, Some(Miss::Direction(_))), "{none}");
 }
+
+#[test]
+fn four_keyed_tubes_are_searched_and_checked_exact() {
+    use cannula::study::design::{check, search};
+    // Four nested circular tubes, the inner three keyed: one chain of four.
+    let catalog = vec![
+        tube("a", 18.0, 0.8e-3, 0.6e-3).with_key(FRAC_PI_2),
+        tube("b", 12.0, 1.2e-3, 0.9e-3).with_key(2.2),
+        tube("c", 8.0, 1.7e-3, 1.3e-3).with_key(-1.0),
+        tube("d", 5.0, 2.3e-3, 1.9e-3),
+    ];
+    let mut t = DesignTask::new(catalog.clone(), Vector3::zeros());
+    // The target: the tip of the four at stops 0.17, 0.12, 0.08, 0.04.
+    let d = Design {
+        names: vec![],
+        rotation: vec![0.0; 4],
+        tubes: vec![0, 1, 2, 3],
+        opposed: vec![false; 4],
+        extension: vec![0.17, 0.12, 0.08, 0.04],
+        set_rotation: 0.0,
+        tip_error: 0.0,
+        direction_error: None,
+        clearance: None,
+        bifurcation_parameter: None,
+        total_curvature: 0.0,
+        miss: None,
+        checked: None,
+    };
+    let mut d = d;
+    let mut rotation = vec![0.0; 4];
+    for i in (0..3).rev() {
+        rotation[i] = rotation[i + 1] + catalog[i].key.unwrap();
+    }
+    d.rotation = rotation;
+    t.target.point = d.chain(&t).position(0.17);
+    t.design.max_tubes = 4;
+    t.design.steps = 40;
+    t.design.samples = 200;
+    let found = search(&t);
+    let four: Vec<&Design> = found
+        .candidates
+        .iter()
+        .filter(|c| c.tubes.len() == 4 && c.miss.is_none())
+        .collect();
+    assert!(
+        !four.is_empty(),
+        "no four-tube candidate among {}",
+        found.candidates.len()
+    );
+    let (checked, report) = check(&t, four[0], &SolverOptions::default());
+    assert!(checked.miss.is_none(), "{:?}", checked.miss);
+    let report = report.expect("solved");
+    assert!(report.exact.possible, "{}", report.exact.reason);
+    assert!(report.error.value <= 1e-9, "E = {:e}", report.error.value);
+    // Unkeyed, four tubes are not a set.
+    let mut plain = t.clone();
+    plain.catalog = unkeyed(catalog);
+    assert!(tube_sets(&plain).0.iter().all(|s| s.len() <= 3));
+}

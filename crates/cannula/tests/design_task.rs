@@ -55,7 +55,7 @@ fn bad_values_are_named() {
         (task("[[obstacles]]\ncentre = [0, 0, 0.05]\nradius = 1\n"), "task.toml: obstacles[1]: unknown key `centre`"),
         (task("[lumen]\ncentreline = [[0, 0, 0]]\nradius = 0.01\n"), "task.toml: lumen.centreline: needs at least two points"),
         (task("[lumen]\ncentreline = [[0, 0, 0], [0, 0]]\nradius = 0.01\n"), "task.toml: lumen.centreline[2]: must be a point"),
-        (task("[design]\nmax_tubes = 4\n"), "task.toml: design.max_tubes: must be 1, 2 or 3, got 4"),
+        (task("[design]\nmax_tubes = 5\n"), "task.toml: design.max_tubes: must be 1, 2, 3 or 4 (4 for keyed sets only), got 5"),
         (task("[design]\nmax_tubes = 0\n"), "task.toml: design.max_tubes: must be a positive integer"),
         (task("[design]\nclearance = -0.001\n"), "task.toml: design.clearance: must not be negative"),
         (task("[design]\nstability_margin = 3\n"), "task.toml: design.stability_margin: must be in [0, π²/4"),

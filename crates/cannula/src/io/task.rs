@@ -299,8 +299,11 @@ fn design(w: &Walker, node: &Node) -> Result<DesignOptions, InputError> {
     }
     if t.get("max_tubes").is_some() {
         let n = w.positive_integer(&t, "max_tubes")?;
-        if n > 3 {
-            return Err(w.invalid(t.key("max_tubes"), format!("must be 1, 2 or 3, got {n}")));
+        if n > crate::study::design::MAX_SET {
+            return Err(w.invalid(
+                t.key("max_tubes"),
+                format!("must be 1, 2, 3 or 4 (4 for keyed sets only), got {n}"),
+            ));
         }
         d.max_tubes = n;
     }

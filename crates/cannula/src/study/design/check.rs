@@ -16,7 +16,7 @@ pub const CHECK_STEP: f64 = 5e-6;
 /// A checked design must have E of eq. 14 at most this (m).
 pub const EXACT_LIMIT: f64 = 1e-9;
 
-/// The stability test of a solved equilibrium, used for designs of three tubes: the Jacobi
+/// The stability test of a solved equilibrium, used for designs of three or four tubes: the Jacobi
 /// (conjugate point) test of docs/stability.md, which, unlike the sign of the shooting
 /// Jacobian's determinant, does not call an equilibrium with two conjugate points stable.
 /// A model without the test gives false.
@@ -127,7 +127,7 @@ fn solved_clearance(
 /// Solves the design's deployment and replaces its numbers by the solved ones; the design is
 /// feasible after the check only if the solved tip, direction, clearance and λ meet the task,
 /// the deployment follows the leader exactly by the conditions of Sec. IV–V with
-/// E ≤ [`EXACT_LIMIT`], and, for three tubes, every step is stable ([`is_stable`]).
+/// E ≤ [`EXACT_LIMIT`], and, for three or four tubes, every step is stable ([`is_stable`]).
 pub fn check(
     task: &DesignTask,
     design: &Design,
@@ -184,7 +184,7 @@ fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {
             report.error.value
         )));
     }
-    if d.tubes.len() == 3 {
+    if d.tubes.len() >= 3 {
         if let Some(k) = report.run.solutions.iter().position(|s| !is_stable(s)) {
             return Some(Miss::Mechanics(format!(
                 "the solved shape is not stable at step {} of its deployment (t = {:.4})",

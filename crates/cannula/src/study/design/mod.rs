@@ -35,7 +35,7 @@ pub use evaluate::{
     angle_between, polyline_distance, rank, Clearance, Design, Limit, Miss, CLEARANCE_STEP,
     MIN_EXTENSION, SEARCH_STEP,
 };
-pub use sets::{nests, tube_sets, TubeSet};
+pub use sets::{nests, tube_sets, TubeSet, MAX_SET, MAX_UNKEYED};
 pub use task::{DesignOptions, DesignTask, Lumen, Obstacle, Target};
 
 use crate::analysis::ftl::FtlReport;
@@ -167,7 +167,7 @@ impl fmt::Display for NoDesign {
 }
 
 /// Every closed-form candidate of one tube set, best first, at most [`PER_SET`] (one for
-/// three tubes: the best member of the family, refined).
+/// three or four tubes: the best member of the family, refined for three).
 fn search_set(task: &DesignTask, set: &TubeSet, goal: Goal) -> (Vec<Design>, usize) {
     let found = candidates(set, goal);
     let mut designs: Vec<Design> = found
@@ -176,7 +176,7 @@ fn search_set(task: &DesignTask, set: &TubeSet, goal: Goal) -> (Vec<Design>, usi
         .collect();
     let count = designs.len();
     designs.sort_by(rank);
-    if set.len() == 3 {
+    if set.len() >= 3 {
         designs.truncate(1);
         if let Some(best) = designs.pop() {
             designs.push(refine_family(task, set, goal, best));
@@ -191,6 +191,10 @@ fn search_set(task: &DesignTask, set: &TubeSet, goal: Goal) -> (Vec<Design>, usi
 /// (the length where all three overlap) around it, each continued from the best lengths, in
 /// two rounds of eight times finer spacing, keeping the best by [`rank`].
 fn refine_family(task: &DesignTask, set: &TubeSet, goal: Goal, mut best: Design) -> Design {
+    if set.len() != 3 {
+        // The four-tube family is kept at its grid's resolution.
+        return best;
+    }
     let mut spacing = set.caps[2] / solve::family_samples(set) as f64;
     for _ in 0..2 {
         spacing /= 8.0;

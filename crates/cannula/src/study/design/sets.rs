@@ -15,8 +15,10 @@ use crate::geometry::helix::Piece;
 use crate::model::{ConstantCurvature, Tube};
 use crate::study::design::task::DesignTask;
 
-/// At most this many tubes in a set.
-pub const MAX_SET: usize = 3;
+/// At most this many tubes in a set (`[design].max_tubes`): four for a keyed set.
+pub const MAX_SET: usize = 4;
+/// At most this many tubes in a set without keys.
+pub const MAX_UNKEYED: usize = 3;
 
 /// A tube set with one choice of relative angles, and its closed-form model.
 ///
@@ -239,7 +241,9 @@ impl TubeSet {
 
 /// Every set of 1 to `max_tubes` catalog tubes that nests (every tube inside every tube
 /// after it) and can follow the leader exactly — at most one precurved tube, or precurved
-/// tubes of equal torsion (coplanar arcs, equal-torsion helices) — with each choice of
+/// tubes of equal torsion (coplanar arcs, equal-torsion helices), or keyed tubes with one
+/// chain holding every precurved tube (of equal torsion); four tubes only when keyed
+/// ([`MAX_UNKEYED`]) — with each choice of
 /// relative angle (0 or π) of the precurved tubes after the first. Also returns how many
 /// ordered sets of two or more tubes nest, for messages.
 pub fn tube_sets(task: &DesignTask) -> (Vec<TubeSet>, usize) {
@@ -306,6 +310,9 @@ fn keyed_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
 
 fn follows_exactly(task: &DesignTask, tubes: &[usize]) -> bool {
     if is_keyed(task, tubes) && !keyed_exactly(task, tubes) {
+        return false;
+    }
+    if !is_keyed(task, tubes) && tubes.len() > MAX_UNKEYED {
         return false;
     }
     let curved: Vec<&Tube> = tubes

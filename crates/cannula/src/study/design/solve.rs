@@ -7,7 +7,8 @@
 //! distance are found); a pair has isolated solutions (every grid cell where both residuals
 //! change sign starts a Newton solve, so all of them are found at the grid's resolution);
 //! three tubes have a one-parameter family, sampled along the length of the segment where
-//! all three overlap, each sample solved as for a pair. Newton steps are damped
+//! all three overlap, each sample solved as for a pair; four (keyed) tubes a two-parameter
+//! family, sampled on a grid of the two segments nearest the base. Newton steps are damped
 //! (Levenberg–Marquardt) and kept inside the feasible lengths.
 
 use nalgebra::{Matrix2, Vector2, Vector3};
@@ -155,7 +156,8 @@ fn single(set: &TubeSet, goal: Goal) -> Vec<(Lengths, f64)> {
     let cap = set.caps[0];
     let n = cells(set.k[0].hypot(set.tau) * cap, 32, 400);
     let at = |i: usize| {
-        let x: Lengths = [cap * i as f64 / n as f64, 0.0, 0.0];
+        let mut x: Lengths = [0.0; MAX_SET];
+        x[0] = cap * i as f64 / n as f64;
         (x, residual(set, goal, &x).norm())
     };
     let samples: Vec<(Lengths, f64)> = (0..=n).map(at).collect();
@@ -245,6 +247,33 @@ pub(crate) fn family_samples(set: &TubeSet) -> usize {
     cells(set.k[0].hypot(set.tau) * set.caps[2], 12, 32)
 }
 
+/// Samples per parameter of the four-tube family (fewer than the three-tube family's: it has
+/// their square).
+fn family_grid(set: &TubeSet) -> usize {
+    (family_samples(set) / 2).max(6)
+}
+
+/// The four-tube family: the two segments nearest the base (all four tubes, then three)
+/// sampled on a grid of their feasible lengths, each sample solved as a pair in the other
+/// two.
+fn two_parameter_family(set: &TubeSet, goal: Goal) -> Vec<(Lengths, f64)> {
+    let m = family_grid(set);
+    let mut out = Vec::new();
+    for a in 1..=m {
+        for b in 0..m {
+            let mut base = [0.0; MAX_SET];
+            base[0] = set.room(&base, 0) * a as f64 / m as f64;
+            base[1] = set.room(&base, 1) * b as f64 / m as f64;
+            let mut found = Vec::new();
+            pair(set, goal, base, [2, 3], &mut found);
+            for (x, miss) in found {
+                push_unique(&mut out, x, miss);
+            }
+        }
+    }
+    out
+}
+
 /// Candidate segment lengths of `set` for `goal`, each with its distance from the target
 /// (ρ, z), best first. For three tubes, the samples of the one-parameter family.
 pub(crate) fn candidates(set: &TubeSet, goal: Goal) -> Vec<(Lengths, f64)> {
@@ -255,12 +284,13 @@ pub(crate) fn candidates(set: &TubeSet, goal: Goal) -> Vec<(Lengths, f64)> {
             pair(set, goal, [0.0; MAX_SET], [0, 1], &mut out);
             out
         }
-        _ => {
+        3 => {
             let cap = set.caps[2];
             let m = family_samples(set);
             let mut out = Vec::new();
             for step in 1..=m {
-                let base = [cap * step as f64 / m as f64, 0.0, 0.0];
+                let mut base = [0.0; MAX_SET];
+                base[0] = cap * step as f64 / m as f64;
                 let mut found = Vec::new();
                 pair(set, goal, base, [1, 2], &mut found);
                 for (x, miss) in found {
@@ -269,6 +299,7 @@ pub(crate) fn candidates(set: &TubeSet, goal: Goal) -> Vec<(Lengths, f64)> {
             }
             out
         }
+        _ => two_parameter_family(set, goal),
     };
     out.sort_by(|a, b| a.1.total_cmp(&b.1));
     out
