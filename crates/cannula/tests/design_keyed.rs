@@ -239,3 +239,16 @@ fn four_keyed_tubes_are_searched_and_checked_exact() {
     plain.catalog = unkeyed(catalog);
     assert!(tube_sets(&plain).0.iter().all(|s| s.len() <= 3));
 }
+
+#[test]
+fn key_angles_are_read_in_the_file_s_angle_unit() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/keyed-design-task.toml"
+    ))
+    .unwrap();
+    let t = cannula::io::parse_task_str(&text, cannula::io::Format::Toml, "task.toml").unwrap();
+    let keys: Vec<f64> = t.catalog.iter().filter_map(|c| c.key).collect();
+    assert_eq!(keys, vec![90f64.to_radians(), 200f64.to_radians()]);
+    assert_eq!(t.target.direction_tolerance, 3f64.to_radians());
+}

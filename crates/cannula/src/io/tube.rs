@@ -153,7 +153,8 @@ impl Walker<'_> {
         }))
     }
 
-    /// `keyed` (boolean) and `key_angle` (rad, default 0, only with `keyed = true`).
+    /// `keyed` (boolean) and `key_angle` (an angle: rad, or ° under `[units] angle =
+    /// "degree"`; default 0, only with `keyed = true`).
     fn key(&self, t: &Table) -> Result<Option<f64>, InputError> {
         let keyed = match t.get("keyed") {
             None => false,
@@ -165,7 +166,7 @@ impl Walker<'_> {
                 ))
             }
         };
-        let angle = self.opt_number(t, "key_angle")?;
+        let angle = self.opt_angle(t, "key_angle")?;
         match (keyed, angle) {
             (false, Some(_)) => Err(self.invalid(
                 t.key("key_angle"),
