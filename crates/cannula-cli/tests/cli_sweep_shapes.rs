@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use common::{cannula, tmp};
 
 fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
 }
 
 #[test]
@@ -40,7 +42,10 @@ fn a_key_angle_sweep_takes_degrees_and_stays_exact() {
             (a.parse().unwrap(), b.parse().unwrap())
         })
         .collect();
-    assert_eq!(rows.iter().map(|r| r.0).collect::<Vec<_>>(), [0.0, 60.0, 120.0, 180.0]);
+    assert_eq!(
+        rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+        [0.0, 60.0, 120.0, 180.0]
+    );
     // Keyed tubes follow the leader exactly at every key angle.
     assert!(rows.iter().all(|r| r.1 <= 1e-9), "{rows:?}");
 }
@@ -72,7 +77,11 @@ fn shape_paths_that_do_not_fit_are_refused() {
     assert!(r.stderr.contains("tubes[3] is not keyed"), "{}", r.stderr);
     let r = run("tubes[1].segments[1].length", &["--degrees"]);
     assert_eq!(r.code, Some(1));
-    assert!(r.stderr.contains("is not an angle (its unit is m)"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("is not an angle (its unit is m)"),
+        "{}",
+        r.stderr
+    );
     let r = run("tubes[1].segments[1].length", &[]);
     assert_eq!(r.code, Some(1));
     assert!(r.stderr.contains("not `segments`"), "{}", r.stderr);

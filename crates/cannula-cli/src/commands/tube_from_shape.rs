@@ -58,6 +58,10 @@ pub struct TubeFromShapeArgs {
     pub output: Option<PathBuf>,
 }
 
+/// Fewest points beyond the fit's effective parameters (n − tr H) for its noise estimate
+/// to be told.
+const MIN_FREE: f64 = 3.0;
+
 /// The points of a CSV file and, for each, its line number in the file.
 struct Points {
     points: Vec<Vector3<f64>>,
@@ -301,24 +305,40 @@ fn summary(label: &str, points: &Points, fit: &ProfileFit, out: &Path) -> String
         worst + 1,
         points.lines.get(worst).copied().unwrap_or(0)
     );
-    let _ = write!(
-        s,
-        "noise of the points: {} per coordinate (estimated from the residual)",
-        reading_length(fit.noise)
-    );
-    match fit.precurvature_noise {
-        Some(u) => {
-            let _ = writeln!(
-                s,
-                "; it leaves about {} 1/m (RMS) of noise in u*_x, u*_y, more within S of the \
-                 ends (docs/tube-from-shape.md)",
-                reading_number(u)
-            );
-        }
-        None => {
-            let _ = writeln!(s);
+    s.push_str(&noise_line(points.points.len(), fit));
+    let _ = writeln!(s, "wrote {}", crate::destination::shown(out));
+    s
+}
+
+/// The line on the points' noise and the noise it leaves in u* (eq. F7), or that there are
+/// too few points to tell it.
+fn noise_line(n: usize, fit: &ProfileFit) -> String {
+    let free = n as f64 - fit.effective_parameters;
+    let mut s = String::new();
+    if free < MIN_FREE {
+        let _ = writeln!(
+            s,
+            "noise of the points: not estimated ({free:.1} points beyond the fit's parameters)"
+        );
+    } else {
+        let _ = write!(
+            s,
+            "noise of the points: {} per coordinate (estimated from the residual)",
+            reading_length(fit.noise)
+        );
+        match fit.precurvature_noise {
+            Some(u) => {
+                let _ = writeln!(
+                    s,
+                    "; it leaves about {} 1/m (RMS) of noise in u*_x, u*_y, more within S of \
+                     the ends (docs/tube-from-shape.md)",
+                    reading_number(u)
+                );
+            }
+            None => {
+                let _ = writeln!(s);
+            }
         }
     }
-    let _ = writeln!(s, "wrote {}", crate::destination::shown(out));
     s
 }

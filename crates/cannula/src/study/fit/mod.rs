@@ -287,7 +287,7 @@ pub fn precurvature_noise(sigma: f64, h: f64, s: f64) -> f64 {
 /// The length check: refused beyond [`LENGTH_REFUSAL`], warned beyond [`LENGTH_WARNING`].
 fn check_length(measured: f64, given: f64) -> Result<Vec<FitWarning>, FitError> {
     let off = (measured - given).abs() / given;
-    if !(off <= LENGTH_REFUSAL) {
+    if off.is_nan() || off > LENGTH_REFUSAL {
         return Err(FitError::LengthMismatch { measured, given });
     }
     Ok(if off > LENGTH_WARNING {

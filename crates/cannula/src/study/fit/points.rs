@@ -45,7 +45,7 @@ pub(super) fn parameters(points: &[Vector3<f64>], length: f64) -> Result<Vec<f64
     let total: f64 = chords.iter().map(|c| c.norm()).sum();
     let mean = total / chords.len() as f64;
     for (i, c) in chords.iter().enumerate() {
-        if !(c.norm() > REPEAT_FRACTION * mean) {
+        if c.norm() <= REPEAT_FRACTION * mean {
             return Err(FitError::Repeated {
                 point: i + 1,
                 distance: c.norm(),
