@@ -343,14 +343,23 @@ mod tests {
             let s = 0.3 * i as f64 / 50.0;
             assert!((spline.eval(s)[0] - curve(s)).norm() < 1e-12);
         }
-        // A quadratic has no third derivative: the penalty leaves it alone, whatever λ.
+        // A quadratic has no third derivative: the penalty leaves it alone, whatever λ, up
+        // to rounding: Q's entries are ~(p³/h³)² h, so λQ c is computed with an error of
+        // about ε λ tr Q |c| per entry, which the Gram matrix turns into ε λ (tr Q / tr G)
+        // of the curve (here ε tr Q / tr G = 2.9e-7 per unit λ; the error measured at
+        // λ = 1e-2 is a fifth of that, the bound ten times it).
         let quad = |t: f64| Vector3::new(t, 2.0 * t * t, -t * t + 0.1);
         let q: Vec<Vector3<f64>> = t.iter().map(|&t| quad(t)).collect();
         let design = Design::new(Knots::uniform(0.3, 6), &t, &q);
-        let (spline, _) = design.solve(1e-2).unwrap();
-        for i in 0..=50 {
-            let s = 0.3 * i as f64 / 50.0;
-            assert!((spline.eval(s)[0] - quad(s)).norm() < 1e-11);
+        let ratio = design.penalty.trace() / design.gram.trace();
+        for lambda in [1e-8, 1e-4, 1e-2] {
+            let (spline, _) = design.solve(lambda).unwrap();
+            let bound = 1e-13 + 10.0 * f64::EPSILON * lambda * ratio;
+            for i in 0..=50 {
+                let s = 0.3 * i as f64 / 50.0;
+                let e = (spline.eval(s)[0] - quad(s)).norm();
+                assert!(e < bound, "λ = {lambda}: {e:e} (bound {bound:e})");
+            }
         }
     }
 }
