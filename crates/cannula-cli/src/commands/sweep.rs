@@ -49,8 +49,9 @@ pub struct SweepArgs {
     /// Print the results as JSON instead of a table
     #[arg(long)]
     pub json: bool,
-    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation, key_angle): the
-    /// table, sweep.csv and the plot show degrees; the JSON's `values` stay in radians
+    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation,
+    /// key_angle): the table, sweep.csv and the plot show degrees; the JSON's `values` stay
+    /// in radians
     #[arg(long)]
     pub degrees: bool,
     /// No progress bar
@@ -94,8 +95,8 @@ impl Shown {
             return Err(CliError::flag(
                 "degrees",
                 format!(
-                    "`{path}` is not an angle (its unit is {}); --degrees is for rotation, \
-                     actuator_rotation and key_angle paths",
+                    "`{path}` is not an angle (its unit is {}); --degrees is for rotation \
+                     and actuator_rotation paths",
                     match path.unit() {
                         "" => "none",
                         u => u,
