@@ -44,7 +44,8 @@ impl Measure {
             ParamPath::Tube { .. }
             | ParamPath::Shape { .. }
             | ParamPath::KeyAngle { .. }
-            | ParamPath::Load { .. } => match (&file.deployment, &file.configuration) {
+            | ParamPath::Load { .. }
+            | ParamPath::Friction { .. } => match (&file.deployment, &file.configuration) {
                 (Some(_), _) => Ok(Measure::FtlError),
                 (None, Some(_)) => Ok(Measure::TipPosition),
                 (None, None) => Err(err(
@@ -94,7 +95,8 @@ pub struct SweepPoint {
     /// Snaps (jumps to another equilibrium branch) found along the deployment; 0 for a tip.
     pub snaps: usize,
     /// Whether the shape (every step's shape, for a deployment) is stable by the Jacobi test
-    /// (docs/stability.md); `None` for a model without the test (the loaded model).
+    /// (docs/stability.md); `None` for a model without the test (the friction model's stuck
+    /// states).
     pub stable: Option<bool>,
 }
 

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::error::{missing_table, SweepError};
 use super::shape::ShapeField;
-use crate::model::{Configuration, Deployment, Loads, Rotation, TubeField};
+use crate::model::{Configuration, Deployment, Friction, Loads, Rotation, TubeField};
 use crate::study::Scenario;
 
 /// A joint-value array of a configuration or waypoint.
@@ -107,6 +107,51 @@ impl LoadKey {
     }
 }
 
+/// A number of the `[friction]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FrictionKey {
+    /// `torque_per_length` τ (N·m/m).
+    TorquePerLength,
+    /// `moment_jump_coefficient` μ_c (dimensionless).
+    MomentJumpCoefficient,
+}
+
+impl FrictionKey {
+    /// Every key, in the file format's order.
+    pub const ALL: [FrictionKey; 2] = [
+        FrictionKey::TorquePerLength,
+        FrictionKey::MomentJumpCoefficient,
+    ];
+
+    /// The key in files.
+    pub fn key(self) -> &'static str {
+        match self {
+            FrictionKey::TorquePerLength => "torque_per_length",
+            FrictionKey::MomentJumpCoefficient => "moment_jump_coefficient",
+        }
+    }
+
+    /// The unit, for labels.
+    pub fn unit(self) -> &'static str {
+        match self {
+            FrictionKey::TorquePerLength => "N·m/m",
+            FrictionKey::MomentJumpCoefficient => "",
+        }
+    }
+
+    /// The number in `friction`.
+    pub fn value(self, friction: &mut Friction) -> &mut f64 {
+        match self {
+            FrictionKey::TorquePerLength => &mut friction.torque_per_length,
+            FrictionKey::MomentJumpCoefficient => &mut friction.moment_jump_coefficient,
+        }
+    }
+
+    fn parse(s: &str) -> Option<FrictionKey> {
+        FrictionKey::ALL.into_iter().find(|k| k.key() == s)
+    }
+}
+
 /// A parameter of an input file. Indices are 0-based here (`None`: every tube or waypoint) and
 /// 1-based in the text form ([`FromStr`], [`fmt::Display`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -162,6 +207,11 @@ pub enum ParamPath {
         /// 0-based component (x, y, z); `None` for every component.
         component: Option<usize>,
     },
+    /// `friction.KEY`.
+    Friction {
+        /// The number of `[friction]`.
+        key: FrictionKey,
+    },
 }
 
 /// The accepted forms of a path, for messages.
@@ -171,7 +221,8 @@ tubes[I].segments[K].precurvature[J], tubes[I].profile.arc_length[K], \
 tubes[I].profile.precurvature[K][J] (J = 1, 2, 3 for x, y, z), configuration.KEY[J] and \
 deployment.waypoints[W].KEY[J] (KEY: extension, rotation, actuator_rotation), \
 deployment.waypoints[W].t, loads.KEY[J] (KEY: tip_force, tip_moment, distributed_force, \
-gravity; J = 1, 2, 3 for x, y, z); indices count from 1, and leaving one out sets every tube or \
+gravity; J = 1, 2, 3 for x, y, z), friction.KEY (KEY: torque_per_length, \
+moment_jump_coefficient); indices count from 1, and leaving one out sets every tube or \
 waypoint (e.g. tubes.curvature, deployment.waypoints.rotation[2])";
 
 /// One `name`, `name[index]` or `name[index][index]` segment of a path (indices as
@@ -312,6 +363,9 @@ impl FromStr for ParamPath {
                     }),
                 }
             }
+            [("friction", None), (key, None)] => Ok(ParamPath::Friction {
+                key: FrictionKey::parse(key).ok_or_else(unknown)?,
+            }),
             _ => Err(unknown()),
         }
     }
@@ -349,6 +403,7 @@ impl fmt::Display for ParamPath {
             ParamPath::Load { key, component } => {
                 write!(f, "loads.{}{}", key.key(), index(component))
             }
+            ParamPath::Friction { key } => write!(f, "friction.{}", key.key()),
         }
     }
 }
@@ -363,6 +418,7 @@ impl ParamPath {
             ParamPath::Configuration { key, .. } | ParamPath::Waypoint { key, .. } => key.unit(),
             ParamPath::WaypointTime { .. } => "",
             ParamPath::Load { key, .. } => key.unit(),
+            ParamPath::Friction { key } => key.unit(),
         }
     }
 
@@ -394,6 +450,10 @@ impl ParamPath {
                 None => v.iter().copied().collect(),
             });
         }
+        if let ParamPath::Friction { key } = *self {
+            let mut friction = file.model.friction().copied().unwrap_or_default();
+            return Ok(vec![*key.value(&mut friction)]);
+        }
         let mut out = Vec::new();
         self.visit_joints(&mut file.clone(), &mut |x| out.push(*x))?;
         Ok(out)
@@ -411,7 +471,8 @@ impl ParamPath {
             ParamPath::Tube { .. }
             | ParamPath::Shape { .. }
             | ParamPath::KeyAngle { .. }
-            | ParamPath::Load { .. } => Ok(()),
+            | ParamPath::Load { .. }
+            | ParamPath::Friction { .. } => Ok(()),
             ParamPath::Configuration { key, tube } => {
                 let c = file
                     .configuration
