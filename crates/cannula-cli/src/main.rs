@@ -61,6 +61,8 @@ enum Command {
     Hysteresis(commands::hysteresis::HysteresisArgs),
     /// Write an interactive 3-D page (self-contained HTML) of the file's deployment or shape
     View(commands::view::ViewArgs),
+    /// Fit a tube's precurvature profile to its measured free centreline (a CSV of points)
+    TubeFromShape(commands::tube_from_shape::TubeFromShapeArgs),
 }
 
 impl Command {
@@ -77,6 +79,7 @@ impl Command {
             Command::Stability(args) => commands::stability::run(args),
             Command::Hysteresis(args) => commands::hysteresis::run(args),
             Command::View(args) => commands::view::run(args),
+            Command::TubeFromShape(args) => commands::tube_from_shape::run(args),
         }
     }
 }

@@ -13,6 +13,7 @@ mod solve_friction;
 mod solve_loads;
 pub mod stability;
 pub mod sweep;
+pub mod tube_from_shape;
 pub mod view;
 
 use std::path::Path;

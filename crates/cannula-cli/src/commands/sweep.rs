@@ -49,8 +49,9 @@ pub struct SweepArgs {
     /// Print the results as JSON instead of a table
     #[arg(long)]
     pub json: bool,
-    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation): the
-    /// table, sweep.csv and the plot show degrees; the JSON's `values` stay in radians
+    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation,
+    /// key_angle): the table, sweep.csv and the plot show degrees; the JSON's `values` stay
+    /// in radians
     #[arg(long)]
     pub degrees: bool,
     /// No progress bar

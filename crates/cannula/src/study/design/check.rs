@@ -16,7 +16,7 @@ pub const CHECK_STEP: f64 = 5e-6;
 /// A checked design must have E of eq. 14 at most this (m).
 pub const EXACT_LIMIT: f64 = 1e-9;
 
-/// The stability test of a solved equilibrium, used for designs of three tubes: the Jacobi
+/// The stability test of a solved equilibrium, used for designs of three or four tubes: the Jacobi
 /// (conjugate point) test of docs/stability.md, which, unlike the sign of the shooting
 /// Jacobian's determinant, does not call an equilibrium with two conjugate points stable.
 /// A model without the test gives false.
@@ -25,14 +25,18 @@ pub fn is_stable<S: Equilibrium>(solution: &S) -> bool {
 }
 
 impl Design {
-    /// The design's robot: its catalog tubes, innermost first, names kept (an error if
-    /// they do not nest).
+    /// The design's robot: its catalog tubes, innermost first, names kept, each keyed catalog
+    /// tube keyed to the next one out but the outermost (an error if they do not nest).
     pub fn robot(&self, task: &DesignTask) -> Result<Robot, ModelError> {
-        let tubes = self
+        let mut tubes: Vec<_> = self
             .tubes
             .iter()
             .map(|&i| task.catalog[i].clone())
             .collect();
+        // A keyed catalog tube as the outermost has nothing to be keyed to: used as it is.
+        if let Some(outer) = tubes.last_mut() {
+            outer.key = None;
+        }
         Robot::new(tubes)
     }
 
@@ -123,7 +127,7 @@ fn solved_clearance(
 /// Solves the design's deployment and replaces its numbers by the solved ones; the design is
 /// feasible after the check only if the solved tip, direction, clearance and λ meet the task,
 /// the deployment follows the leader exactly by the conditions of Sec. IV–V with
-/// E ≤ [`EXACT_LIMIT`], and, for three tubes, every step is stable ([`is_stable`]).
+/// E ≤ [`EXACT_LIMIT`], and, for three or four tubes, every step is stable ([`is_stable`]).
 pub fn check(
     task: &DesignTask,
     design: &Design,
@@ -180,7 +184,7 @@ fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {
             report.error.value
         )));
     }
-    if d.tubes.len() == 3 {
+    if d.tubes.len() >= 3 {
         if let Some(k) = report.run.solutions.iter().position(|s| !is_stable(s)) {
             return Some(Miss::Mechanics(format!(
                 "the solved shape is not stable at step {} of its deployment (t = {:.4})",
