@@ -4,13 +4,16 @@
 pub mod branches;
 pub mod design;
 pub mod ftl;
+pub mod hysteresis;
 pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod solve;
+mod solve_friction;
 mod solve_loads;
 pub mod stability;
 pub mod sweep;
+pub mod tube_from_shape;
 pub mod view;
 
 use std::path::Path;

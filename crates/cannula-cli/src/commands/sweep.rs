@@ -49,8 +49,9 @@ pub struct SweepArgs {
     /// Print the results as JSON instead of a table
     #[arg(long)]
     pub json: bool,
-    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation): the
-    /// table, sweep.csv and the plot show degrees; the JSON's `values` stay in radians
+    /// --from and --to in degrees, for an angle path (rotation, actuator_rotation,
+    /// key_angle): the table, sweep.csv and the plot show degrees; the JSON's `values` stay
+    /// in radians
     #[arg(long)]
     pub degrees: bool,
     /// No progress bar
@@ -371,11 +372,11 @@ fn json_report(
 }
 
 /// The note after a sweep row: nothing when stable, `unstable` when not, and a note when the
-/// model has no stability test (the loaded model).
+/// shape has no stability test (a frictional state: docs/friction.md, "Limits").
 fn stability_note(stable: Option<bool>, unstable: &'static str) -> &'static str {
     match stable {
         Some(true) => "",
         Some(false) => unstable,
-        None => "  (stability not tested: loaded model)",
+        None => "  (stability not tested: no test for frictional states)",
     }
 }

@@ -7,7 +7,8 @@
 //! keys are the model's, and any table added later) keeps every key: the walker checks it.
 
 use crate::io::scenario::{
-    CONFIGURATION_KEYS, DEPLOYMENT_KEYS, LOADS_KEYS, POINT_FORCE_KEYS, TOP_KEYS, WAYPOINT_KEYS,
+    CONFIGURATION_KEYS, DEPLOYMENT_KEYS, FRICTION_KEYS, LOADS_KEYS, POINT_FORCE_KEYS, TOP_KEYS,
+    WAYPOINT_KEYS,
 };
 use crate::io::task::{DESIGN_KEYS, LUMEN_KEYS, OBSTACLE_KEYS, TARGET_KEYS, TASK_TOP_KEYS};
 use crate::io::tree::Schema;
@@ -24,6 +25,7 @@ pub(crate) fn input_keys(path: &[String]) -> Option<&'static [&'static str]> {
         ["deployment", "waypoints"] => WAYPOINT_KEYS,
         ["loads"] => LOADS_KEYS,
         ["loads", "point_forces"] => POINT_FORCE_KEYS,
+        ["friction"] => FRICTION_KEYS,
         ["optimize"] => OptimizeSettings::KEYS,
         ["units"] => UNITS_KEYS,
         _ => return None,
