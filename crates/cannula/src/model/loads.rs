@@ -146,17 +146,17 @@ impl Loads {
         };
         push(
             "loads.tip_force".into(),
-            self.tip_force.norm() * moment_integral(l, 1),
+            size(&self.tip_force) * moment_integral(l, 1),
         );
         push(
             "loads.tip_moment".into(),
-            self.tip_moment.norm() * moment_integral(l, 0),
+            size(&self.tip_moment) * moment_integral(l, 0),
         );
         push(
             "loads.distributed_force".into(),
-            0.5 * self.distributed_force.norm() * moment_integral(l, 2),
+            0.5 * size(&self.distributed_force) * moment_integral(l, 2),
         );
-        let g = self.gravity.norm();
+        let g = size(&self.gravity);
         if g > 0.0 {
             let weight: f64 = robot
                 .tubes()
@@ -175,7 +175,7 @@ impl Loads {
                 let at = p.s.min(l);
                 push(
                     format!("loads.point_forces[{}].force", i + 1),
-                    p.force.norm() * moment_integral(at, 1),
+                    size(&p.force) * moment_integral(at, 1),
                 );
             }
         }
@@ -219,6 +219,11 @@ fn pieces(robot: &Robot, extension: &[f64]) -> Vec<(f64, f64, f64)> {
         a = b;
     }
     out
+}
+
+/// |v|, without overflow for a finite v whose squares overflow (|F| = 1e300 N is 1e300).
+fn size(v: &Vector3<f64>) -> f64 {
+    v.x.hypot(v.y).hypot(v.z)
 }
 
 fn finite(key: &str, v: &Vector3<f64>) -> Result<(), ModelError> {
