@@ -491,3 +491,21 @@ fn more_values_than_the_limit_are_refused_before_they_are_built() {
         }
     }
 }
+
+#[test]
+fn the_second_scan_finds_the_stable_equilibrium_the_first_misses() {
+    // From a cold start Newton lands on an unstable equilibrium; the scan of 64 relative tip
+    // angles finds no stable one, the second (1 024) does: it is returned.
+    let f = open("unstable_first_scan.toml");
+    let config = f.configuration.clone().unwrap();
+    let sol = cannula::solve(&f.robot, &config, &SolverOptions::default()).unwrap();
+    assert!(sol.stability().stable, "{:?}", sol.stability());
+    assert!(sol.stats().restarts > 0);
+    // Where no grid finds one, the unstable equilibrium is returned, flagged, with the
+    // starts tried.
+    let f = open("unstable_only.toml");
+    let config = f.configuration.clone().unwrap();
+    let sol = cannula::solve(&f.robot, &config, &SolverOptions::default()).unwrap();
+    assert!(!sol.stability().stable);
+    assert!(sol.stats().restarts > 0);
+}

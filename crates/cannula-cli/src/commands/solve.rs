@@ -381,7 +381,7 @@ fn search_note(restarts: usize) -> String {
             .to_owned(),
         n => format!(
             "Tried: Newton from the default start, then from {n} starts at the minima of the \
-             residual on a scan of the relative tip angles (a second scan, four times as fine, \
+             residual on a scan of the relative tip angles (a second scan, up to 16 times as fine, \
              where the first found no stable equilibrium)."
         ),
     }

@@ -232,11 +232,16 @@ const MAX_STARTS: usize = 48;
 /// equilibrium.
 const MAX_FINE_SCAN: usize = 20_000;
 
+/// How much finer (per dimension) the second scan of [`search`] is than the first, at most.
+const FINE_FACTOR: usize = 16;
+
 /// The search for a stable equilibrium: [`search_on`] the grid of [`scan_points`], then,
-/// where that finds no stable equilibrium, on a grid four times as fine in each dimension
-/// (at most [`MAX_FINE_SCAN`] points): the equilibria of a long or much-twisted robot can lie
-/// closer together in the tip angles than the first grid's spacing. Returns what both found
-/// (in order), the starts tried, and the Newton iterations and integrations spent.
+/// where that finds no stable equilibrium, on a grid up to [`FINE_FACTOR`] times as fine in
+/// each dimension, of at most [`MAX_FINE_SCAN`] points (1 024 points for two tubes, 141² for
+/// three, 27³ for four, 11⁴ for five, 7⁵ for six): the equilibria of a long or
+/// much-twisted robot can lie closer together in the tip angles than the first grid's
+/// spacing. Returns what both found (in order), the starts tried, and the Newton iterations
+/// and integrations spent.
 fn search(
     newton: &Newton,
     p: &Arc<Problem>,
@@ -248,7 +253,7 @@ fn search(
     }
     let m = scan_points(c);
     let first = search_on(newton, p, center, m);
-    let mut fine = 4 * m;
+    let mut fine = FINE_FACTOR * m;
     while fine > m && fine.pow(c as u32) > MAX_FINE_SCAN {
         fine -= 1;
     }
