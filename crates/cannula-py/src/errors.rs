@@ -199,6 +199,8 @@ fn model_key(e: &ModelError) -> String {
         ModelError::JointCount { key, .. } | ModelError::Deployment { key, .. } => key.clone(),
         ModelError::JointValue { key, index, .. } => format!("{key}[{}]", index + 1),
         ModelError::Friction { key, .. } => key.clone(),
+        ModelError::TooManyTubes { .. } => "tubes".into(),
+        ModelError::LoadTooLarge { key, .. } => key.clone(),
         _ => String::new(),
     }
 }
@@ -231,6 +233,26 @@ impl From<&LibSolveError> for Failure {
             },
             // The message starts with the key (`tubes[i].key: ...`).
             LibSolveError::TooMuchWork { .. } => Failure::input("", e.to_string()),
+            // Refused before any work, as TooMuchWork: the key is the load's.
+            LibSolveError::LoadTooMuchWork { key, .. } => {
+                Failure::input_message(key.as_str(), e.to_string())
+            }
+            LibSolveError::LoadNotConverged {
+                iterations,
+                residual,
+                ..
+            }
+            | LibSolveError::LoadRampStopped {
+                iterations,
+                residual,
+                ..
+            } => Failure::Solve {
+                message: e.to_string(),
+                residual: *residual,
+                iterations: *iterations,
+                lambda: None,
+                extra: Vec::new(),
+            },
             _ => other_solve_failure(e),
         }
     }
@@ -267,7 +289,9 @@ impl From<&DeploymentError> for Failure {
                     lambda,
                     extra: vec![("step", *step as f64), ("t", *t)],
                 },
-                other => other,
+                // Bad input at a step (a bound of its configuration): the CLI's message, with
+                // the step, and the key of the source.
+                other => other.with_message(e.to_string()),
             },
             _ => other_solve_failure(e),
         }
