@@ -83,6 +83,8 @@ fn report<'py>(
     let baseline = PyDict::new(py);
     baseline.set_item("together", r.baseline.together)?;
     baseline.set_item("plan", r.baseline.plan)?;
+    baseline.set_item("together_excluded", r.baseline.together_excluded.as_deref())?;
+    baseline.set_item("plan_excluded", r.baseline.plan_excluded.as_deref())?;
     d.set_item("baseline", baseline)?;
     d.set_item("evaluations", r.evaluations)?;
     d.set_item(
@@ -111,7 +113,8 @@ fn report<'py>(
 /// 200, 1000) as the flags do; solver options as keywords (see ``Robot.solve``).
 ///
 /// Returns a dict with the keys of ``cannula optimize --json`` but ``seconds``:
-/// ``ftl_error`` (m), ``baseline`` {``together``, ``plan``} (m, None where one failed),
+/// ``ftl_error`` (m), ``baseline`` {``together``, ``plan``} (m, None where one failed;
+/// ``together_excluded``, ``plan_excluded``: None, or why that baseline is no candidate),
 /// ``evaluations``, ``deployment`` (a Deployment), ``origin`` (``"search"``, ``"together"``
 /// or ``"plan"``), ``coarse_evaluations``, ``infeasible``, ``knots``, ``seed``, ``output``
 /// (None), and ``analysis`` (the deployment's FtlResult). Deterministic for a seed (and a

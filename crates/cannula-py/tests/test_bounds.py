@@ -67,12 +67,24 @@ def test_a_loaded_solve_stopped_by_its_work_bound_is_a_solve_error(cli):
     assert cli("solve", path, check=False).stderr.endswith(f"{err}\n")
 
 
-def test_gravity_past_the_work_of_one_integration_is_refused_at_its_step():
-    loaded = cannula.load(REPRO / "loads_huge_gravity_slow_failure.toml")
+def test_gravity_past_the_work_of_one_integration_is_refused_at_its_step(cli):
+    path = REPRO / "loads_huge_gravity_slow_failure.toml"
     with pytest.raises(cannula.InputError) as info:
-        cannula.ftl(loaded)
+        cannula.ftl(cannula.load(path))
     assert info.value.key == "loads.gravity"
-    assert str(info.value).startswith("deployment step 7 of 23 (t = 0.3043): loads.gravity: ")
+    assert f"{path}: deployment step 7 of 23 (t = 0.3043): loads.gravity: " in str(info.value)
+    assert cli("ftl", path, check=False).stderr.splitlines()[-1] == f"error: {info.value}"
+
+
+def test_optimize_says_why_a_baseline_is_excluded(cli_json):
+    path = DATA / "optimize_plan_snaps.toml"
+    flags = dict(knots=1, budget=6, steps=12, samples=30, seed=1)
+    o = cannula.optimize(cannula.load(path), **flags)
+    args = [f"--{k}={v}" for k, v in flags.items()]
+    expected = cli_json("optimize", path, *args, "--quiet")
+    assert o["baseline"] == expected["baseline"]
+    assert o["baseline"]["plan_excluded"] == "snaps at t = 0.8937"
+    assert o["baseline"]["together_excluded"] is None
 
 
 def test_a_file_past_the_input_size_is_refused_unread(tmp_path):
