@@ -12,7 +12,9 @@ use cannula::mechanics::LoadStop;
 use cannula::model::{limits, Loads};
 use cannula::study::optimize::{optimize, OptimizeSettings, Origin};
 use cannula::study::plan;
-use cannula::{Configuration, Model, ModelError, Robot, SolveError, SolverOptions, Tube};
+use cannula::{
+    Configuration, Deployment, Model, ModelError, Robot, SolveError, SolverOptions, Tube, Waypoint,
+};
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -209,6 +211,40 @@ fn huge_gravity_is_refused_at_its_step_before_the_deployment_is_solved() {
             assert_eq!(key, "loads.gravity");
             assert!(s > limit as f64 && limit == limits::MAX_INTEGRATION_STEPS);
         }
+        other => panic!("{:?}", other.map(|r| r.snaps)),
+    }
+}
+
+#[test]
+fn a_deployment_is_refused_at_its_first_step_past_a_bound_before_any_step_is_solved() {
+    // From loads_work_bound.toml's configuration (tried, and stopped by the work bound after
+    // about two seconds) the inner tube comes out further, until its loads' bending number
+    // passes the bound at step 3: the deployment is refused naming step 3, and step 1 is
+    // never tried.
+    let f = open("loads_work_bound.toml");
+    let start = f.configuration.clone().unwrap();
+    let mut end = start.clone();
+    end.extension[0] = f.robot.tubes()[0].length;
+    let d = Deployment {
+        steps: 10,
+        samples: 10,
+        waypoints: vec![
+            Waypoint {
+                t: 0.0,
+                configuration: start,
+            },
+            Waypoint {
+                t: 1.0,
+                configuration: end,
+            },
+        ],
+    };
+    match run_deployment(&f.robot, &d, &f.model, &SolverOptions::default()) {
+        Err(DeploymentError::Step {
+            step,
+            source: SolveError::Model(ModelError::LoadTooLarge { key, .. }),
+            ..
+        }) => assert_eq!((step, key.as_str()), (3, "loads.tip_moment")),
         other => panic!("{:?}", other.map(|r| r.snaps)),
     }
 }
