@@ -63,13 +63,13 @@ fn with_unknown_array(count: usize) -> Vec<u8> {
     .unwrap();
     let at = base.find("[configuration]\n").unwrap() + "[configuration]\n".len();
     let mut out = Vec::with_capacity(base.len() + 5 * count + 16);
-    out.extend_from_slice(base[..at].as_bytes());
+    out.extend_from_slice(&base.as_bytes()[..at]);
     out.extend_from_slice(b"extra = [");
     for _ in 0..count {
         out.extend_from_slice(b"1.0, ");
     }
     out.extend_from_slice(b"]\n");
-    out.extend_from_slice(base[at..].as_bytes());
+    out.extend_from_slice(&base.as_bytes()[at..]);
     out
 }
 

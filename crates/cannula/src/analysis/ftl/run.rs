@@ -108,8 +108,8 @@ pub const SNAP_ANGLE: f64 = 0.25;
 /// `SNAP_ANGLE − SUSPECT_ANGLE` that starts within that one step.
 pub const SUSPECT_ANGLE: f64 = SNAP_ANGLE / 4.0;
 /// A step, or a sub-step of its bisection, that moves an input by more than this (a
-/// rotation, in rad, or an extension times the robot's largest precurvature:
-/// [`Walk::motion`]) and is accepted as continuous is too coarse to rule snaps out there: a
+/// rotation, in rad, or an extension times the robot's largest precurvature, the angle by
+/// which that much tube bends) and is accepted as continuous is too coarse to rule snaps out there: a
 /// jump can hide behind the continuous motion such a step allows. The step is then
 /// unresolved ([`DeploymentRun::unresolved_steps`]).
 pub const RESOLVED_MOTION: f64 = 0.25;
