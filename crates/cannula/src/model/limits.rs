@@ -49,8 +49,8 @@ pub const MAX_INPUT_BYTES: u64 = 32 << 20;
 /// Most values (numbers, strings, booleans, arrays and tables, counted alike) an input or
 /// task file may have: 4 Mi, counted before the TOML parser builds its document (about 180
 /// bytes a number, so at most about 750 MB) and as a JSON file is read (values of unknown
-/// keys are skipped uncounted). The largest real input, 100 000 waypoints of ten tubes, has
-/// about 2.1 million.
+/// keys are skipped uncounted). The largest input the other bounds allow, 100 000 waypoints
+/// of six tubes, has about 1.6 million.
 pub const MAX_INPUT_VALUES: usize = 4 << 20;
 
 /// Most tubes a robot may have (6). Real concentric tube robots have two to six. The work
