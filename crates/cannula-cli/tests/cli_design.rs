@@ -125,3 +125,69 @@ fn bad_task_keys_are_named() {
         r.stderr
     );
 }
+
+#[test]
+fn under_friction_each_design_states_its_band_and_the_file_keeps_the_friction() {
+    let dir = tempfile::tempdir().unwrap();
+    // The example's [design] table is the last: fewer steps, then the friction.
+    let text = std::fs::read_to_string(example()).unwrap().replace(
+        "max_tubes = 2\n",
+        "max_tubes = 2\nsteps = 24\nsamples = 200\n\n[friction]\ntorque_per_length = 0.05\n",
+    );
+    let task = write(dir.path(), "task.toml", &text);
+    let out = dir.path().join("design.toml");
+    let args = |extra: &[&str]| {
+        let mut a: Vec<std::ffi::OsString> = vec!["design".into(), task.clone().into()];
+        a.extend(extra.iter().map(|s| s.into()));
+        a
+    };
+    let r = cannula(args(&["--json", "--top", "2", "-o", out.to_str().unwrap()]));
+    assert!(r.ok, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    for c in v["candidates"].as_array().unwrap() {
+        let band = &c["friction_band"];
+        let keys: Vec<&str> = band
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        assert_eq!(
+            keys,
+            ["clearance", "clearance_t", "steps", "tip_error"],
+            "{band}"
+        );
+        assert!(band["clearance"].as_f64().unwrap() <= c["clearance"].as_f64().unwrap());
+        assert_eq!(band["steps"], 24);
+        assert!(band["tip_error"]["low"].as_f64().unwrap() > 1e-3, "{band}");
+    }
+    // The written file analyses under the same friction.
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        written.contains("[friction]\ntorque_per_length = 0.05"),
+        "{written}"
+    );
+    let f = cannula(["ftl".as_ref(), out.as_os_str(), "--json".as_ref()]);
+    assert!(f.ok, "{}", f.stderr);
+    let fv: serde_json::Value = serde_json::from_str(&f.stdout).unwrap();
+    assert!(
+        fv["frictionless_ftl_error"].as_f64().unwrap() <= 1e-9,
+        "{fv}"
+    );
+
+    // The table says it.
+    let t = cannula(args(&["--top", "1"]));
+    assert!(t.ok, "{}", t.stderr);
+    assert!(
+        t.stdout
+            .contains("under friction (torque_per_length 0.05 N·m/m"),
+        "{}",
+        t.stdout
+    );
+    assert!(t.stdout.contains("  1: band clearance "), "{}", t.stdout);
+
+    // Without friction the band is null.
+    let plain = cannula(["design".as_ref(), example().as_os_str(), "--json".as_ref()]);
+    let pv: serde_json::Value = serde_json::from_str(&plain.stdout).unwrap();
+    assert!(pv["candidates"][0]["friction_band"].is_null());
+}

@@ -8,13 +8,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use cannula::io::{load_task as read_task, parse_task_str, Format};
-use cannula::study::design::{design, Design, DesignReport, DesignTask};
+use cannula::study::design::{design, BandCheck, Design, DesignReport, DesignTask};
 use cannula::{Model, SolverOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::args::{array1, count};
 use crate::errors::Failure;
+use crate::friction::PyFriction;
 use crate::ftl::{PyDeployment, PyFtlResult, Source};
 use crate::model::{PyRobot, PyTube};
 
@@ -93,6 +94,15 @@ impl PyTask {
         Ok(d)
     }
 
+    /// The task's ``[friction]`` (a Friction), or None without the table or with all-zero
+    /// friction: designs must then keep their clearance over the band of reachable shapes
+    /// (docs/design.md, "Under friction").
+    #[getter]
+    fn friction(&self) -> Option<PyFriction> {
+        let f = self.task.friction;
+        (!f.is_zero()).then_some(PyFriction { inner: f })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Task(label={:?}, catalog=<{} tubes>, obstacles={}, lumen={})",
@@ -158,6 +168,10 @@ fn candidate<'py>(py: Python<'py>, task: &DesignTask, d: &Design) -> PyResult<Bo
     config.set_item("rotation", array1(py, &d.rotation))?;
     c.set_item("configuration", config)?;
     c.set_item("ftl_error", d.checked.as_ref().map(|x| x.0))?;
+    c.set_item(
+        "friction_band",
+        d.band.as_ref().map(|b| band(py, b)).transpose()?,
+    )?;
     let robot = d.robot(task).map_err(|e| Failure::from(&e))?;
     c.set_item("robot", PyRobot::of(robot))?;
     c.set_item(
@@ -167,6 +181,19 @@ fn candidate<'py>(py: Python<'py>, task: &DesignTask, d: &Design) -> PyResult<Bo
         },
     )?;
     Ok(c)
+}
+
+/// A design's `friction_band` under friction, as in `cannula design --json`.
+fn band<'py>(py: Python<'py>, b: &BandCheck) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("clearance", b.clearance.map(|c| c.value))?;
+    d.set_item("clearance_t", b.clearance_t)?;
+    let tips = PyDict::new(py);
+    tips.set_item("low", b.tip_error[0])?;
+    tips.set_item("high", b.tip_error[1])?;
+    d.set_item("tip_error", tips)?;
+    d.set_item("steps", b.steps)?;
+    Ok(d)
 }
 
 /// The dict of `cannula design --json`, plus the best design's `analysis`.
@@ -203,7 +230,9 @@ fn report<'py>(
 /// [{``tubes`` (names, innermost first), ``tip_error`` (m), ``direction_error`` (rad or None),
 /// ``clearance`` (m or None), ``bifurcation_parameter``, ``configuration`` {``extension``,
 /// ``rotation``} (arrays), ``ftl_error``, and ``robot`` (a Robot) and ``deployment`` (a
-/// Deployment): the input file ``-o`` writes}], ``tube_sets``, ``target`` (3,), and
+/// Deployment): the input file ``-o`` writes, and ``friction_band`` (None, or under the
+/// task's ``[friction]`` a dict: ``clearance`` (m or None), ``clearance_t``, ``tip_error``
+/// {``low``, ``high``} (m), ``steps``)}], ``tube_sets``, ``target`` (3,), and
 /// ``analysis`` (the best design's FtlResult). InputError when no design is feasible (the
 /// nearest miss in the message, as the CLI's). Releases the GIL; Ctrl-C raises
 /// KeyboardInterrupt at once (the search finishes on its thread and is dropped).

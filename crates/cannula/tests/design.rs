@@ -186,6 +186,7 @@ fn closed_form_agrees_with_the_solver() {
             total_curvature: 0.0,
             miss: None,
             checked: None,
+            band: None,
         };
         let chain = d.chain(&t);
         let robot = d.robot(&t).unwrap();

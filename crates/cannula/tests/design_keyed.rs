@@ -74,6 +74,7 @@ fn the_closed_form_of_keyed_sets_is_the_solver_s() {
             total_curvature: 0.0,
             miss: None,
             checked: None,
+            band: None,
         };
         let chain = d.chain(&t);
         let robot = d.robot(&t).unwrap();
@@ -145,6 +146,7 @@ fn sideways_task(catalog: Vec<Tube>) -> DesignTask {
         total_curvature: 0.0,
         miss: None,
         checked: None,
+        band: None,
     };
     let keyed = DesignTask::new(self::catalog(), Vector3::zeros());
     let robot = d.robot(&keyed).unwrap();
@@ -207,6 +209,7 @@ fn four_keyed_tubes_are_searched_and_checked_exact() {
         total_curvature: 0.0,
         miss: None,
         checked: None,
+        band: None,
     };
     let mut d = d;
     let mut rotation = vec![0.0; 4];

@@ -7,8 +7,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cannula::io::{to_toml_string, InputError, Units};
-use cannula::study::design::{design, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP};
+use cannula::io::{friction_to_toml_string, to_toml_string, InputError, Units};
+use cannula::study::design::{
+    design, BandCheck, Design, DesignReport, DesignTask, Limit, CLEARANCE_STEP,
+};
 use cannula::SolverOptions;
 use serde_json::{json, Value};
 
@@ -107,6 +109,10 @@ fn design_numbers(d: &Design) -> Vec<f64> {
     v.extend(d.clearance.map(|c| c.value));
     v.extend(d.bifurcation_parameter);
     v.extend(d.checked.as_ref().map(|c| c.0));
+    if let Some(band) = &d.band {
+        v.extend(band.clearance.map(|c| c.value));
+        v.extend(band.tip_error);
+    }
     v
 }
 
@@ -134,11 +140,14 @@ fn input_file(
         ),
     ];
     comments.extend(super::units_comment(units, label));
-    let body = to_toml_string(
+    let mut body = to_toml_string(
         &robot,
         Some(&d.configuration()),
         Some(&d.deployment(task.design.steps, task.design.samples)),
     );
+    if !task.friction.is_zero() {
+        body.push_str(&friction_to_toml_string(&task.friction));
+    }
     Ok(commented(&comments, &body))
 }
 
@@ -173,6 +182,7 @@ pub fn json_report(task: &DesignTask, report: &DesignReport) -> Value {
                     "rotation": d.rotation,
                 },
                 "ftl_error": d.checked.as_ref().map(|c| c.0),
+                "friction_band": d.band.as_ref().map(band_json),
             })
         })
         .collect();
@@ -180,6 +190,50 @@ pub fn json_report(task: &DesignTask, report: &DesignReport) -> Value {
         "candidates": candidates,
         "tube_sets": report.sets,
         "target": [task.target.point.x, task.target.point.y, task.target.point.z],
+    })
+}
+
+/// Under friction: how each design's band of reachable shapes keeps the clearance, and where
+/// its tips end.
+fn friction_lines(out: &mut String, task: &DesignTask, report: &DesignReport) {
+    if task.friction.is_zero() {
+        return;
+    }
+    let f = &task.friction;
+    let _ = writeln!(
+        out,
+        "under friction (torque_per_length {} N·m/m, moment_jump_coefficient {}): each design \
+         keeps its clearance over the band of reachable shapes at every step (its sides, \
+         halfway and the frictionless shape; docs/design.md)",
+        f.torque_per_length, f.moment_jump_coefficient
+    );
+    for (i, d) in report.designs.iter().enumerate() {
+        let Some(band) = &d.band else { continue };
+        let clearance = match (band.clearance, band.clearance_t) {
+            (Some(c), Some(t)) => format!(
+                "band clearance {} ({}, t = {t:.4})",
+                reading_length(c.value),
+                limit_name(c.limit)
+            ),
+            _ => "no obstacle or lumen".to_owned(),
+        };
+        let _ = writeln!(
+            out,
+            "  {}: {clearance}; tip {} (low side) and {} (high side) from the target",
+            i + 1,
+            reading_length(band.tip_error[0]),
+            reading_length(band.tip_error[1])
+        );
+    }
+}
+
+/// A design's band under friction (docs/design.md, "Under friction").
+fn band_json(band: &BandCheck) -> Value {
+    json!({
+        "clearance": band.clearance.map(|c| c.value),
+        "clearance_t": band.clearance_t,
+        "tip_error": {"low": band.tip_error[0], "high": band.tip_error[1]},
+        "steps": band.steps,
     })
 }
 
@@ -274,6 +328,7 @@ fn table(
     for r in &rows {
         let _ = writeln!(out, "{}", line(r.iter().map(String::as_str).collect()));
     }
+    friction_lines(&mut out, task, report);
     if let Some(p) = &args.output {
         let _ = writeln!(out, "wrote {} (design 1)", crate::destination::shown(p));
     }

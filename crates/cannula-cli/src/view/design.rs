@@ -250,6 +250,17 @@ pub fn page(
             limit_name(c.limit)
         ))
     ));
+    if let Some(band) = &best.band {
+        extras.title.push(format!(
+            "under friction ({} N·m/m): its band of reachable shapes keeps {} at every step; the \
+             band's tips end {} and {} from the target (this page draws the frictionless shapes)",
+            task.friction.torque_per_length,
+            band.clearance
+                .map_or("clear".into(), |c| reading_length(c.value)),
+            reading_length(band.tip_error[0]),
+            reading_length(band.tip_error[1])
+        ));
+    }
     extras.data.insert("design".into(), json);
     deployment::page(label, &robot, &deployment, &report.best, extras)
 }

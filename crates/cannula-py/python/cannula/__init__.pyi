@@ -336,6 +336,8 @@ class Task:
     def target(self) -> dict: ...  # point, tolerance, direction, direction_tolerance
     @property
     def options(self) -> dict: ...  # clearance, max_tubes, stability_margin, steps, samples
+    @property
+    def friction(self) -> Optional[Friction]: ...  # [friction], None when absent or zero
 
 def load(path: Union[str, "os.PathLike[str]"]) -> Input: ...
 def loads(text: str, format: Optional[str] = None, label: str = "<string>") -> Input: ...
@@ -354,7 +356,9 @@ def optimize(
     **options: Any,
 ) -> Dict[str, Any]: ...  # the keys of `cannula optimize --json` but seconds, analysis
 def load_task(path: Union[str, "os.PathLike[str]"]) -> Task: ...
-def design(task: Task, top: int = 5, **options: Any) -> Dict[str, Any]: ...  # `cannula design --json`
+def design(
+    task: Task, top: int = 5, **options: Any
+) -> Dict[str, Any]: ...  # `cannula design --json` (friction_band under [friction]), analysis
 def sweep(
     loaded: Input, param: str, start: float, stop: float, count: int, **options: Any
 ) -> Dict[str, Any]: ...  # the keys of `cannula sweep --json` but out

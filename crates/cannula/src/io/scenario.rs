@@ -329,7 +329,7 @@ impl Walker<'_> {
 
     /// The `[friction]` table (docs/friction.md): τ and μ_c default to 0, `initial` to
     /// `"frictionless"`.
-    fn friction(&self, node: &Node) -> Result<Friction, InputError> {
+    pub(crate) fn friction(&self, node: &Node) -> Result<Friction, InputError> {
         let t = self.table(node, "friction".into(), "a table ([friction])")?;
         self.check_keys(&t, FRICTION_KEYS)?;
         let mut friction = Friction::default();

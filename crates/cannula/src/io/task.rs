@@ -31,14 +31,22 @@ use crate::io::format::{parse_tree, read_text, Format};
 use crate::io::tree::Node;
 use crate::io::units::Loaded;
 use crate::io::walker::{kind, show, Table, Walker};
-use crate::model::{ModelError, Tube};
+use crate::model::{Friction, ModelError, Tube};
 use crate::study::design::task::{
     DesignOptions, DesignTask, Lumen, Obstacle, Target, DEFAULT_DIRECTION_TOLERANCE,
     DEFAULT_TOLERANCE,
 };
 
 /// The top-level keys of a design task file (docs/design.md "Design tasks").
-pub const TASK_TOP_KEYS: &[&str] = &["catalog", "target", "obstacles", "lumen", "design", "units"];
+pub const TASK_TOP_KEYS: &[&str] = &[
+    "catalog",
+    "target",
+    "obstacles",
+    "lumen",
+    "design",
+    "units",
+    "friction",
+];
 const TARGET_KEYS: &[&str] = &["point", "tolerance", "direction", "direction_tolerance"];
 const OBSTACLE_KEYS: &[&str] = &["center", "radius"];
 const LUMEN_KEYS: &[&str] = &["centreline", "radius"];
@@ -117,13 +125,38 @@ fn task(w: &Walker, root: &Node) -> Result<DesignTask, InputError> {
         Some(node) => design(w, node)?,
         None => DesignOptions::default(),
     };
+    let friction = match top.get("friction") {
+        Some(node) => w.friction(node)?,
+        None => Friction::default(),
+    };
+    if !friction.is_zero() {
+        refuse_keyed_under_friction(w, &catalog)?;
+    }
     Ok(DesignTask {
         catalog,
         target,
         obstacles,
         lumen,
         design,
+        friction,
     })
+}
+
+/// The friction model takes unkeyed tubes (docs/friction.md, "Limits"): a keyed catalog
+/// tube under `[friction]` is refused, naming it, rather than left out of the search.
+fn refuse_keyed_under_friction(w: &Walker, catalog: &[Tube]) -> Result<(), InputError> {
+    match catalog.iter().position(|t| t.key.is_some()) {
+        Some(i) => Err(w.invalid(
+            "friction",
+            format!(
+                "the friction model takes unkeyed tubes so far, and catalog[{}] (`{}`) is \
+                 keyed: remove `keyed` from it or the [friction] table (docs/friction.md)",
+                i + 1,
+                catalog[i].name.as_deref().unwrap_or("")
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 fn array_of_tables<'a>(w: &Walker, node: &'a Node, key: &str) -> Result<&'a [Node], InputError> {
@@ -162,6 +195,14 @@ fn catalog(w: &Walker, node: &Node) -> Result<Vec<Tube>, InputError> {
             return Err(w.invalid(
                 format!("{path}.name"),
                 format!("`{name}` is already the name of catalog[{}]", j + 1),
+            ));
+        }
+        if tube.precurvature.constant_form().is_none() {
+            return Err(w.invalid(
+                format!("{path}.{}", tube.precurvature.key()),
+                "`design` takes catalog tubes of the constant form (`curvature`, \
+                 `curved_length`, `torsion`): its closed forms are chains of arcs and helices \
+                 (docs/design.md)",
             ));
         }
         tube.validate(i).map_err(|e| match e {

@@ -78,6 +78,38 @@ impl FrictionSolver {
     }
 }
 
+impl FrictionSolver {
+    /// The equilibrium at `config` with the friction torque at the fraction `sigma` of its
+    /// bound, one way, at every contact: f = σb (σ = ±1 are the sides of [`FrictionSolver::band`],
+    /// σ = 0 the frictionless equilibrium, which is returned as the torsion model's solution).
+    /// It needs no history; |σ| < 1 samples the band between its sides (as `cannula design`
+    /// does under friction).
+    pub fn saturated(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        sigma: f64,
+    ) -> Result<FrictionSolution, SolveError> {
+        config.validate(robot, "")?;
+        if !(sigma.is_finite() && sigma.abs() <= 1.0) {
+            return Err(SolveError::Options {
+                option: "sigma",
+                problem: format!("must be in [-1, 1], got {sigma}"),
+            });
+        }
+        let start = self.torsion.solve(robot, config)?;
+        if self.frictionless() || sigma == 0.0 {
+            return Ok(FrictionSolution::Frictionless(start));
+        }
+        let side = self.advance(
+            robot,
+            config,
+            Begin::Saturated(sigma, Guess::Solution(&start)),
+        )?;
+        Ok(FrictionSolution::Grid(side))
+    }
+}
+
 /// The band of `robot` at `config` under `friction` (a convenience over [`FrictionSolver`]).
 pub fn friction_band(
     robot: &Robot,

@@ -546,7 +546,7 @@ pub(super) enum Begin<'a> {
     Frictionless(&'a Solution),
     /// A quasi-static step.
     Step(Start<'a>),
-    /// Friction saturated one way (σ = ±1), from a guess.
+    /// Friction saturated one way (σ = ±1), or at a fraction σ of its bound, from a guess.
     Saturated(f64, Guess<'a>),
 }
 

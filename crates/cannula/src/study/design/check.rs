@@ -6,6 +6,7 @@ use crate::analysis::ftl::{analyze, FtlReport};
 use crate::geometry::DenseCurve;
 use crate::mechanics::{Equilibrium, Model, SolverOptions};
 use crate::model::{Configuration, Deployment, ModelError, Robot, Waypoint};
+use crate::study::design::band::band_check;
 use crate::study::design::evaluate::{
     angle_between, judge, min_clearance, point_clearance, tangent, Design, Miss,
 };
@@ -96,21 +97,22 @@ impl Design {
     }
 }
 
-/// Clearance on the solved backbone: every tube's exposed segment sampled at `CHECK_STEP`,
-/// ends included, with the outer radius of the outermost tube present.
-fn solved_clearance(
+/// Clearance on a solved backbone with the tubes at `extension` (e₁ ≥ e₂ ≥ …): every tube's
+/// exposed segment sampled at `CHECK_STEP`, ends included, with the outer radius of the
+/// outermost tube present.
+pub(super) fn exposed_clearance(
     task: &DesignTask,
     d: &Design,
+    extension: &[f64],
     sol: &impl DenseCurve,
 ) -> Option<crate::study::design::Clearance> {
     if task.obstacles.is_empty() && task.lumen.is_none() {
         return None;
     }
-    let n = d.extension.len();
     let mut best = None;
     let mut start = 0.0;
-    for m in (0..n).rev() {
-        let end = d.extension[m];
+    for m in (0..extension.len()).rev() {
+        let end = extension[m];
         let radius = task.catalog[d.tubes[m]]
             .outer_diameter
             .map_or(0.0, |od| od / 2.0);
@@ -127,7 +129,9 @@ fn solved_clearance(
 /// Solves the design's deployment and replaces its numbers by the solved ones; the design is
 /// feasible after the check only if the solved tip, direction, clearance and λ meet the task,
 /// the deployment follows the leader exactly by the conditions of Sec. IV–V with
-/// E ≤ [`EXACT_LIMIT`], and, for three or four tubes, every step is stable ([`is_stable`]).
+/// E ≤ [`EXACT_LIMIT`], for three or four tubes every step is stable ([`is_stable`]), and,
+/// under the task's `[friction]`, both sides of the band of reachable shapes keep the
+/// clearance at every step ([`band_check`]).
 pub fn check(
     task: &DesignTask,
     design: &Design,
@@ -162,13 +166,41 @@ pub fn check(
         .target
         .direction
         .map(|dir| angle_between(&tangent(&last.tip_rotation()), &dir));
-    d.clearance = solved_clearance(task, &d, last);
+    d.clearance = exposed_clearance(task, &d, &d.extension, last);
     d.bifurcation_parameter =
         robot.bifurcation_parameter(d.extension.get(1).copied().unwrap_or(0.0));
     d.checked = Some((report.error.value, report.exact.reason.clone()));
     let opposed = d.is_opposed(task);
     d.miss = judge(task, &d, opposed).or_else(|| mechanics_miss(&d, &report));
+    if d.miss.is_none() && !task.friction.is_zero() {
+        d.miss = friction_miss(task, &mut d, &robot, &report, options);
+    }
     (d, Some(report))
+}
+
+/// Under friction, the band of reachable shapes at every step ([`band_check`]): kept in
+/// `d.band`; a miss when it cannot be solved or does not keep the task's clearance.
+fn friction_miss(
+    task: &DesignTask,
+    d: &mut Design,
+    robot: &Robot,
+    report: &FtlReport,
+    options: &SolverOptions,
+) -> Option<Miss> {
+    match band_check(task, d, robot, &report.run, options) {
+        Err(e) => Some(Miss::Mechanics(e.to_string())),
+        Ok(band) => {
+            let short = band
+                .clearance
+                .filter(|c| c.value < task.design.clearance)
+                .map(|clearance| Miss::FrictionBand {
+                    clearance,
+                    t: band.clearance_t.unwrap_or(1.0),
+                });
+            d.band = Some(band);
+            short
+        }
+    }
 }
 
 fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {

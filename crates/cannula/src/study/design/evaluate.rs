@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::geometry::helix::{chain_pose, rz, Chain};
 use crate::geometry::wrap;
 use crate::model::bifurcation_parameter;
+use crate::study::design::band::BandCheck;
 use crate::study::design::sets::TubeSet;
 use crate::study::design::solve::Lengths;
 use crate::study::design::task::{DesignTask, Lumen};
@@ -54,6 +55,14 @@ pub enum Miss {
     Stability(f64, f64),
     /// The mechanics (solve and FTL check) disagree with the closed form: why.
     Mechanics(String),
+    /// Under friction, a side of the band of reachable shapes keeps less than
+    /// `[design].clearance` at deployment time `t` (docs/design.md, "Under friction").
+    FrictionBand {
+        /// The least clearance of the band.
+        clearance: Clearance,
+        /// The time of the step where it is least.
+        t: f64,
+    },
 }
 
 /// A design: tubes, joint values, and its numbers (from the closed form during the search,
@@ -86,6 +95,9 @@ pub struct Design {
     pub miss: Option<Miss>,
     /// The mechanics' numbers, once checked: E of eq. 14 (m) and the exact-FTL reason.
     pub checked: Option<(f64, String)>,
+    /// Under the task's `[friction]`, once checked: the band of reachable shapes along the
+    /// deployment ([`crate::study::design::band_check`]).
+    pub band: Option<BandCheck>,
 }
 
 /// Distance from `p` to the polyline.
@@ -195,6 +207,7 @@ pub(crate) fn closed_form(task: &DesignTask, set: &TubeSet, x: &Lengths) -> Opti
         total_curvature: (0..n).map(|m| set.k[m].abs() * x[m]).sum(),
         miss: None,
         checked: None,
+        band: None,
     };
     if n == 2 && !set.keyed {
         let (a, b) = (&task.catalog[set.tubes[0]], &task.catalog[set.tubes[1]]);
@@ -247,7 +260,7 @@ pub(crate) fn judge(task: &DesignTask, d: &Design, opposed: bool) -> Option<Miss
 fn miss_key(m: &Miss) -> (u8, f64) {
     match m {
         Miss::Mechanics(_) => (0, 0.0),
-        Miss::Clearance(c) => (1, -c.value),
+        Miss::Clearance(c) | Miss::FrictionBand { clearance: c, .. } => (1, -c.value),
         Miss::Direction(e) => (2, *e),
         Miss::Stability(l, _) => (3, *l),
         Miss::Target(d) => (4, *d),
@@ -255,7 +268,8 @@ fn miss_key(m: &Miss) -> (u8, f64) {
 }
 
 /// The ranking, best first: feasible designs before the others; among feasible designs the
-/// larger clearance (in steps of [`CLEARANCE_STEP`]), then fewer tubes, then less total
+/// larger clearance (in steps of [`CLEARANCE_STEP`]; under friction the band's, the least
+/// over both of its sides at every step, once checked), then fewer tubes, then less total
 /// curvature ∫|κ| ds, then the smaller tip error; among the others the nearest miss (reaching
 /// the target before not reaching it, then by how much they miss).
 pub fn rank(a: &Design, b: &Design) -> Ordering {
@@ -268,7 +282,9 @@ pub fn rank(a: &Design, b: &Design) -> Ordering {
         }
         (None, None) => {
             let step = |d: &Design| {
-                d.clearance
+                d.band
+                    .as_ref()
+                    .map_or(d.clearance, |band| band.clearance)
                     .map_or(0.0, |c| (c.value / CLEARANCE_STEP).floor())
             };
             step(b)

@@ -22,6 +22,7 @@
 //! deployment is a part of the final curve: the volume the shaft sweeps is the final curve's,
 //! so clearance checked on the final curve holds for the whole deployment.
 
+mod band;
 mod check;
 mod evaluate;
 mod sets;
@@ -30,6 +31,7 @@ pub mod task;
 
 use std::fmt;
 
+pub use band::{band_check, BandCheck, BandFailure, BAND_SAMPLES};
 pub use check::{check, is_stable, CHECK_STEP, EXACT_LIMIT};
 pub use evaluate::{
     angle_between, polyline_distance, rank, Clearance, Design, Limit, Miss, CLEARANCE_STEP,
@@ -97,41 +99,7 @@ pub fn describe_miss(
             mm(*d),
             mm(tolerance)
         ),
-        Miss::Clearance(c) => {
-            let what = match c.limit {
-                Limit::Obstacle(i) => {
-                    let o = &obstacles[i];
-                    format!(
-                        "obstacle {} (centre [{:.4}, {:.4}, {:.4}] m, radius {})",
-                        i + 1,
-                        o.center.x,
-                        o.center.y,
-                        o.center.z,
-                        mm(o.radius)
-                    )
-                }
-                Limit::Lumen => "the lumen wall".to_string(),
-            };
-            if c.value < 0.0 {
-                let verb = match c.limit {
-                    Limit::Obstacle(_) => "hits",
-                    Limit::Lumen => "crosses",
-                };
-                format!(
-                    "it {verb} {what}, {} deep at s = {} (clearance needed {})",
-                    mm(-c.value),
-                    mm(c.s),
-                    mm(clearance)
-                )
-            } else {
-                format!(
-                    "it keeps only {} from {what} at s = {} (clearance needed {})",
-                    mm(c.value),
-                    mm(c.s),
-                    mm(clearance)
-                )
-            }
-        }
+        Miss::Clearance(c) => clearance_sentence(c, clearance, obstacles),
         Miss::Direction(e) => format!(
             "its tip tangent is {:.2}° from the wanted direction (tolerance {:.2}°)",
             e.to_degrees(),
@@ -141,6 +109,47 @@ pub fn describe_miss(
             "its tubes are opposed with λ = {l:.3}, not below π²/4 − stability_margin = {limit:.3}"
         ),
         Miss::Mechanics(why) => why.clone(),
+        Miss::FrictionBand { clearance: c, t } => format!(
+            "under friction, at t = {t:.4} a side of its band of reachable shapes: {}",
+            clearance_sentence(c, clearance, obstacles)
+        ),
+    }
+}
+
+/// "it hits …" / "it keeps only … from …": what limits a clearance `c`, for messages.
+fn clearance_sentence(c: &Clearance, clearance: f64, obstacles: &[Obstacle]) -> String {
+    let what = match c.limit {
+        Limit::Obstacle(i) => {
+            let o = &obstacles[i];
+            format!(
+                "obstacle {} (centre [{:.4}, {:.4}, {:.4}] m, radius {})",
+                i + 1,
+                o.center.x,
+                o.center.y,
+                o.center.z,
+                mm(o.radius)
+            )
+        }
+        Limit::Lumen => "the lumen wall".to_string(),
+    };
+    if c.value < 0.0 {
+        let verb = match c.limit {
+            Limit::Obstacle(_) => "hits",
+            Limit::Lumen => "crosses",
+        };
+        format!(
+            "it {verb} {what}, {} deep at s = {} (clearance needed {})",
+            mm(-c.value),
+            mm(c.s),
+            mm(clearance)
+        )
+    } else {
+        format!(
+            "it keeps only {} from {what} at s = {} (clearance needed {})",
+            mm(c.value),
+            mm(c.s),
+            mm(clearance)
+        )
     }
 }
 

@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use crate::model::Tube;
+use crate::model::{Friction, Tube};
 
 /// Default `[target].tolerance` (m).
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -91,6 +91,10 @@ pub struct DesignTask {
     pub lumen: Option<Lumen>,
     /// The options.
     pub design: DesignOptions,
+    /// Friction between the tubes (`[friction]`; zero without the table): a design must then
+    /// keep its clearance over the whole band of reachable shapes at every step of its
+    /// deployment (docs/design.md, "Under friction").
+    pub friction: Friction,
 }
 
 impl DesignTask {
@@ -107,6 +111,7 @@ impl DesignTask {
             obstacles: Vec::new(),
             lumen: None,
             design: DesignOptions::default(),
+            friction: Friction::default(),
         }
     }
 
