@@ -4,9 +4,7 @@
 //! the keys of that JSON, plus the planned `deployment` (a Deployment) and its `analysis` (an
 //! FtlResult). The same library call with the same options: the same numbers, bit for bit.
 
-use std::fmt::Write as _;
-
-use cannula::io::{model_to_toml_string, to_toml_string, InputFile};
+use cannula::io::{deployment_file, InputFile};
 use cannula::study::plan::{build, plan, Plan, Strategy};
 use cannula::Configuration;
 use pyo3::prelude::*;
@@ -44,75 +42,17 @@ pub fn target(loaded: &PyInput, command: &str) -> Result<Configuration, Failure>
     })
 }
 
-/// A length for reading, as the CLI writes it in the planned file's comment (three
-/// significant digits in m, mm, µm or nm; the CLI's `reading_length`).
-fn reading_length(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x} m");
-    }
-    if x == 0.0 {
-        return "0 m".to_owned();
-    }
-    let r: f64 = format!("{x:.2e}").parse().unwrap_or(x);
-    let a = r.abs();
-    let (value, unit) = if a >= 1.0 {
-        (r, "m")
-    } else if a >= 1e-3 {
-        (r * 1e3, "mm")
-    } else if a >= 1e-6 {
-        (r * 1e6, "µm")
-    } else if a >= 1e-9 {
-        (r * 1e9, "nm")
-    } else {
-        return format!("{x:.1e} m");
-    };
-    let v = value.abs();
-    let decimals = if v >= 100.0 {
-        0
-    } else if v >= 10.0 {
-        1
-    } else {
-        2
-    };
-    format!("{} {unit}", fixed(value, decimals))
-}
-
-/// `x` with `decimals` decimals, without a negative zero (the CLI's `fixed`).
-fn fixed(x: f64, decimals: usize) -> String {
-    let s = format!("{x:.decimals$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_owned()
-    } else {
-        s
-    }
-}
-
 /// The planned input file (the JSON's `toml`): the CLI's comment lines, then the tubes, the
 /// target as `[configuration]`, the planned `[deployment]` and the file's `[loads]` or
 /// `[friction]`.
 fn planned_file(label: &str, file: &InputFile, target: &Configuration, planned: &Plan) -> String {
-    let clean = |s: &str| s.replace(|c: char| c.is_control(), " ");
-    let mut out = String::new();
-    let _ = writeln!(out, "# Planned by `cannula plan` from {}", clean(label));
-    let _ = writeln!(
-        out,
-        "# strategy: {}; E = {}; exact follow-the-leader: {}",
-        planned.strategy.name(),
-        reading_length(planned.report.error.value),
-        if planned.report.exact.possible {
-            "yes"
-        } else {
-            "no"
-        }
-    );
-    let _ = writeln!(out, "# {}", clean(&planned.report.exact.reason));
-    out.push_str(&to_toml_string(
+    deployment_file(
+        &planned.comments(label),
         &file.robot,
-        Some(target),
-        Some(&planned.deployment),
-    ));
-    out.push_str(&model_to_toml_string(&file.model));
-    out
+        &file.model,
+        target,
+        &planned.deployment,
+    )
 }
 
 /// The dict of `cannula plan --json` (without `-o`: `output` None, `toml` the planned file),

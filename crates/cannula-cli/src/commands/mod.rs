@@ -18,16 +18,12 @@ pub mod view;
 
 use std::path::Path;
 
-use cannula::io::{
-    self, model_to_toml_string, to_toml_string, AngleUnit, InputError, InputFile, InputWarning,
-    Loaded, Units,
-};
+use cannula::io::{self, AngleUnit, InputError, InputFile, InputWarning, Loaded, Units};
 use cannula::study::design::DesignTask;
 use cannula::{Configuration, Deployment, SolverOptions};
 use clap::Args;
 
 use crate::error::CliError;
-use crate::output::commented;
 
 /// Loads and validates an input file; errors name the file, the key and the problem. The
 /// file's warnings (angles in radians above a turn) go to standard error, once.
@@ -112,17 +108,14 @@ pub fn configuration<'f>(
 }
 
 /// The input file a command writes for a deployment it found (`plan`, `optimize`), for
-/// `cannula ftl`: `comments` as `# …` lines, then the tubes, `target` as `[configuration]`,
-/// `deployment` and the file's model (its `[loads]`), so that the file analyses as reported.
+/// `cannula ftl` ([`cannula::io::deployment_file`] with the file's robot and model).
 pub fn deployment_file(
     comments: &[String],
     file: &InputFile,
     target: &Configuration,
     deployment: &Deployment,
 ) -> String {
-    let mut body = to_toml_string(&file.robot, Some(target), Some(deployment));
-    body.push_str(&model_to_toml_string(&file.model));
-    commented(comments, &body)
+    cannula::io::deployment_file(comments, &file.robot, &file.model, target, deployment)
 }
 
 /// Every number of a deployment's waypoints: extensions and rotations (for `ensure_finite`).

@@ -143,20 +143,7 @@ fn planned_file(
     target: &Configuration,
     planned: &Plan,
 ) -> String {
-    let exact = if planned.report.exact.possible {
-        "yes"
-    } else {
-        "no"
-    };
-    let mut comments = vec![
-        format!("Planned by `cannula plan` from {label}"),
-        format!(
-            "strategy: {}; E = {}; exact follow-the-leader: {exact}",
-            planned.strategy.name(),
-            reading_length(planned.report.error.value),
-        ),
-        planned.report.exact.reason.clone(),
-    ];
+    let mut comments = planned.comments(label);
     comments.extend(units_comment(units, label));
     deployment_file(&comments, file, target, &planned.deployment)
 }

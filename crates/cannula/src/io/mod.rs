@@ -8,6 +8,7 @@
 //! - `scenario.rs`: an input file into a [`Scenario`] (`[configuration]`, `[deployment]`,
 //!   `[loads]` → the model); `tube.rs`: one `[[tubes]]` table; `optimize.rs`: `[optimize]`;
 //! - `write.rs`: writing input files that read back exactly;
+//! - `text.rs`: numbers and comment lines for people to read, in summaries and written files;
 //! - `task.rs`: design task files;
 //! - `units.rs`: the `[units]` table, the one conversion every angle key goes through
 //!   ([`AngleUnit::to_radians`]) and the [`InputWarning`]s of a file ([`Loaded`]).
@@ -17,6 +18,7 @@ mod format;
 mod optimize;
 mod scenario;
 mod task;
+pub mod text;
 mod tree;
 mod tube;
 mod units;
@@ -29,5 +31,6 @@ pub use scenario::{load, parse_str, read, read_str, InputFile, Scenario, TOP_KEY
 pub use task::{is_task, load_task, parse_task_str, read_task, read_task_str, TASK_TOP_KEYS};
 pub use units::{AngleUnit, InputWarning, Loaded, Units, UNITS_KEYS};
 pub use write::{
-    friction_to_toml_string, loads_to_toml_string, model_to_toml_string, to_toml_string,
+    deployment_file, friction_to_toml_string, loads_to_toml_string, model_to_toml_string,
+    to_toml_string,
 };

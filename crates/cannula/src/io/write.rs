@@ -157,6 +157,22 @@ pub fn friction_to_toml_string(friction: &Friction) -> String {
     )
 }
 
+/// The input file a command writes for a deployment it found (`plan`, `optimize`), for
+/// `cannula ftl`: `comments` as `# …` lines ([`crate::io::text::commented`]), then the tubes,
+/// `target` as `[configuration]`, `deployment` and the model's table (`[loads]` or
+/// `[friction]`), so that the file analyses as reported.
+pub fn deployment_file(
+    comments: &[String],
+    robot: &Robot,
+    model: &Model,
+    target: &Configuration,
+    deployment: &Deployment,
+) -> String {
+    let mut body = to_toml_string(robot, Some(target), Some(deployment));
+    body.push_str(&model_to_toml_string(model));
+    crate::io::text::commented(comments, &body)
+}
+
 /// The tables of `model` in the file format (`[loads]` for the loaded model, `[friction]`
 /// for the friction model; nothing for the torsion model), to append to [`to_toml_string`]'s
 /// text: every file a command writes for a robot keeps the model it was given.

@@ -41,6 +41,28 @@ pub struct Plan {
     pub candidates: Vec<(Strategy, f64)>,
 }
 
+impl Plan {
+    /// The comment lines of the planned input file (`cannula plan -o`, and `toml` of its JSON):
+    /// where it comes from (`label`), the strategy, E ([`crate::io::text::reading_length`]),
+    /// the exact-FTL verdict and its reason.
+    pub fn comments(&self, label: &str) -> Vec<String> {
+        let exact = if self.report.exact.possible {
+            "yes"
+        } else {
+            "no"
+        };
+        vec![
+            format!("Planned by `cannula plan` from {label}"),
+            format!(
+                "strategy: {}; E = {}; exact follow-the-leader: {exact}",
+                self.strategy.name(),
+                crate::io::text::reading_length(self.report.error.value),
+            ),
+            self.report.exact.reason.clone(),
+        ]
+    }
+}
+
 /// Plans a deployment from fully retracted (extension 0, or the target where it is negative)
 /// to `target`, with `steps` shapes of `samples` samples, under `model` (loads act at every
 /// step, as in [`analyze`]). Under the torsion model, when the Sec. V.E sequence meets the
