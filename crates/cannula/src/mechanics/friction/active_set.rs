@@ -84,8 +84,10 @@ pub(crate) struct ActiveSet {
 }
 
 /// Active-set iterations after which the sets are re-estimated by the interior-point method
-/// (once per subproblem).
-const INTERIOR_AFTER: usize = 3;
+/// (once per subproblem). The bounded release of runs ([`release_run`]) moves a slip front
+/// most of the way in the first iterations (after a reversal, to within a node or two), so
+/// the estimate is left for the subproblems where that has not settled the sets.
+const INTERIOR_AFTER: usize = 6;
 
 /// Active-set iterations in which a stuck contact that starts to slip takes the run of stuck
 /// contacts of its pair beyond it along (see [`update`]).
@@ -440,9 +442,10 @@ impl ActiveSet {
 /// stuck contact not imposed (closing a cycle) slips if its constraint fails.
 ///
 /// With `runs` (the next and previous contact of each pair), a contact that starts to slip
-/// by far (more than [`RUN_EXCESS`] times its bound) also takes along the stuck contacts of its
-/// pair beyond it, up to the next one that is not stuck. A stuck chain passes a torque on one node at a time, so without this a slip front
-/// would advance by one node per iteration; released too far, the contacts whose slip then
+/// by far (more than [`RUN_EXCESS`] times its bound) also takes along stuck contacts of its
+/// pair beyond it, as many as its excess torque calls for ([`release_run`]). A stuck chain
+/// passes a torque on one node at a time, so without this a slip front would advance by one
+/// node per iteration; released too far (the whole run), the contacts whose slip then
 /// reverses all stick again at once in the next iteration.
 fn update(
     sp: &Subproblem,
@@ -492,16 +495,49 @@ fn update(
     }
     if let Some((next, prev)) = runs {
         for &c in &released {
-            for link in [next, prev] {
-                let mut k = link[c];
-                while k != usize::MAX && sp.role[k] == Role::Sharp && state[k] == Slip::Stick {
-                    state[k] = state[c];
-                    k = link[k];
-                }
-            }
+            release_run(sp, state, force, c, [next, prev]);
         }
     }
     changed
+}
+
+/// Releases the stuck contacts of `c`'s pair beyond it (along both `links`), each to slip as
+/// `c` now does, until they absorb its excess E = |f_c| − b_c: a released contact k takes
+/// a_k = |σ b_k − f_k| of it (its torque moves from f_k to the bound σ b_k).
+///
+/// Behind a stuck chain the torque of a front that lies too near is passed on to the chain's
+/// first node, so E measures how far the front must move (releasing the whole run overshoots).
+/// Where `c` already continues a slip of the same sign behind it, the slope of the relative
+/// angle jumps at c, and the released contacts take E itself: Σ a_k ≥ E. Where nothing slips
+/// behind it (a reversal, a held pair), the relative angle itself jumps at c, the front lies
+/// where the quadratic profile of the new slip, g Δθ″ = Δf, meets the old angle, and E grows
+/// as the square of its distance: release until (Σ a_k)² ≥ 4 b_c E.
+fn release_run(sp: &Subproblem, state: &mut [Slip], force: &[f64], c: usize, links: [&[usize]; 2]) {
+    let sigma = state[c].sign();
+    let excess = force[c].abs() - sp.bound[c];
+    for (side, link) in links.iter().enumerate() {
+        let behind = links[1 - side][c];
+        let kink =
+            behind != usize::MAX && sp.role[behind] == Role::Sharp && state[behind] == state[c];
+        let enough = |a: f64| {
+            if kink {
+                a >= excess
+            } else {
+                a * a >= 4.0 * sp.bound[c] * excess
+            }
+        };
+        let mut absorbed = 0.0;
+        let mut k = link[c];
+        while k != usize::MAX
+            && sp.role[k] == Role::Sharp
+            && state[k] == Slip::Stick
+            && !enough(absorbed)
+        {
+            state[k] = state[c];
+            absorbed += (sigma * sp.bound[k] - force[k]).abs();
+            k = link[k];
+        }
+    }
 }
 
 /// The root of `x`'s set in the union–find forest `parent`, halving the path.

@@ -45,20 +45,29 @@ impl FrictionSolver {
                 high: side,
             });
         }
-        let plus = self.advance(
+        // One grid for both sides, and the frictionless angles on it once: the start of the
+        // first side and the centre of the reflection that starts the second.
+        let layout = self.layout(robot, config)?;
+        let frictionless = solution_angles(&layout.grid, &start);
+        let plus = self.advance_on(
             robot,
             config,
-            Begin::Saturated(1.0, Guess::Solution(&start)),
+            &layout,
+            Begin::Saturated(1.0, Guess::Nodal(frictionless.clone())),
         )?;
         // The other side from the reflection of this one in the frictionless solution (exact
         // where the response is linear in the friction).
-        let frictionless = solution_angles(&plus.grid, &start);
         let guess = frictionless
             .iter()
             .zip(&plus.psi)
             .map(|(a, b)| 2.0 * a - b)
             .collect();
-        let minus = self.advance(robot, config, Begin::Saturated(-1.0, Guess::Nodal(guess)))?;
+        let minus = self.advance_on(
+            robot,
+            config,
+            &layout,
+            Begin::Saturated(-1.0, Guess::Nodal(guess)),
+        )?;
         let (plus, minus) = (FrictionSolution::Grid(plus), FrictionSolution::Grid(minus));
         let (yp, ym) = (
             relative_tip_angle(&plus.tip_angles()),

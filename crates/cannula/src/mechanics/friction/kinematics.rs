@@ -130,7 +130,10 @@ fn rhs(u: [f64; 2], y: &[f64; 12]) -> [f64; 12] {
     dy
 }
 
-/// One Runge–Kutta step of length h from (s, y) on element `e`.
+/// One Runge–Kutta step of length h from (s, y) on element `e`. The curvature does not depend
+/// on y, so a stage at an abscissa in `known` (with its u) or at the previous stage's abscissa
+/// (RK4's two midpoint stages) takes that u instead of evaluating it again: the same numbers.
+#[allow(clippy::too_many_arguments)]
 fn step(
     grid: &Grid,
     psi: &[f64],
@@ -139,10 +142,12 @@ fn step(
     h: f64,
     y: &[f64; 12],
     basis: &mut [f64],
+    known: &[(f64, [f64; 2])],
 ) -> [f64; 12] {
     let rk = method(grid);
     let stages = rk.b.len();
     let mut k = [[0.0; 12]; STAGES];
+    let mut last: Option<(f64, [f64; 2])> = None;
     for i in 0..stages {
         let mut yi = *y;
         for (j, kj) in k.iter().enumerate().take(i) {
@@ -153,7 +158,12 @@ fn step(
                 }
             }
         }
-        let (u, _) = curvature(grid, psi, e, s + rk.c[i] * h, basis, None);
+        let si = s + rk.c[i] * h;
+        let u = match known.iter().chain(&last).find(|(x, _)| *x == si) {
+            Some(&(_, u)) => u,
+            None => curvature(grid, psi, e, si, basis, None).0,
+        };
+        last = Some((si, u));
         k[i] = rhs(u, &yi);
     }
     let mut out = *y;
@@ -167,17 +177,8 @@ fn step(
     out
 }
 
-/// p, p′, p″, p‴ at s on element e from the state y there.
-fn derivatives(
-    grid: &Grid,
-    psi: &[f64],
-    e: usize,
-    s: f64,
-    y: &[f64; 12],
-    scratch: &mut [f64],
-) -> [Vector3<f64>; 4] {
-    let mut db = vec![0.0; scratch.len()];
-    let (u, du) = curvature(grid, psi, e, s, scratch, Some(&mut db));
+/// p, p′, p″, p‴ from the state y at an abscissa where the curvature is u and its rate u′.
+fn derivatives(u: [f64; 2], du: [f64; 2], y: &[f64; 12]) -> [Vector3<f64>; 4] {
     let b = Matrix3::from_row_slice(&y[..9]);
     [
         Vector3::new(y[9], y[10], y[11]),
@@ -191,6 +192,7 @@ impl Kinematics {
     /// Integrates the backbone of the angles `psi` on `grid`.
     pub fn new(grid: &Grid, psi: &[f64]) -> Self {
         let mut scratch = vec![0.0; grid.per_element()];
+        let mut rate_scratch = vec![0.0; grid.per_element()];
         let mut y = [0.0; 12];
         (y[0], y[4], y[8]) = (1.0, 1.0, 1.0);
         let mut out = Kinematics::default();
@@ -207,9 +209,20 @@ impl Kinematics {
             for i in 0..sub {
                 let s0 = el.s0 + h * i as f64;
                 let s1 = if i + 1 == sub { el.s0 + el.h } else { s0 + h };
-                let y1 = step(grid, psi, e, s0, s1 - s0, &y, &mut scratch);
-                let a = derivatives(grid, psi, e, s0, &y, &mut scratch);
-                let b = derivatives(grid, psi, e, s1, &y1, &mut scratch);
+                let mut at = |s| curvature(grid, psi, e, s, &mut scratch, Some(&mut rate_scratch));
+                let ((ua, dua), (ub, dub)) = (at(s0), at(s1));
+                let y1 = step(
+                    grid,
+                    psi,
+                    e,
+                    s0,
+                    s1 - s0,
+                    &y,
+                    &mut scratch,
+                    &[(s0, ua), (s1, ub)],
+                );
+                let a = derivatives(ua, dua, &y);
+                let b = derivatives(ub, dub, &y1);
                 out.nodes.push(y);
                 out.intervals.push(Interval {
                     s0,
@@ -253,7 +266,16 @@ impl Kinematics {
         let y = if s == iv.s0 {
             *y0
         } else {
-            step(grid, psi, iv.element, iv.s0, s - iv.s0, y0, &mut scratch)
+            step(
+                grid,
+                psi,
+                iv.element,
+                iv.s0,
+                s - iv.s0,
+                y0,
+                &mut scratch,
+                &[],
+            )
         };
         Some((Matrix3::from_row_slice(&y[..9]), iv.element))
     }

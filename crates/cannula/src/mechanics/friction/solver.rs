@@ -285,13 +285,12 @@ impl FrictionSolver {
         Ok(Arc::new(p))
     }
 
-    /// The grid, contacts and start of one solve on the grid of `config`.
-    fn case(
+    /// The grid of `config` and its contacts: what a solve on it works on besides the start.
+    pub(super) fn layout(
         &self,
         robot: &Robot,
         config: &Configuration,
-        begin: &Begin,
-    ) -> Result<Case, SolveError> {
+    ) -> Result<Layout, SolveError> {
         let p = self.problem(robot, config)?;
         let grid = Arc::new(Grid::new(
             Arc::clone(&p),
@@ -308,6 +307,13 @@ impl FrictionSolver {
             })
             .collect();
         let contacts = Arc::new(contacts::build(&grid, &radius));
+        Ok(Layout { grid, contacts })
+    }
+
+    /// The grid, contacts and start of one solve on `layout`.
+    fn case(&self, layout: &Layout, begin: &Begin) -> Case {
+        let (grid, contacts) = (Arc::clone(&layout.grid), Arc::clone(&layout.contacts));
+        let p = &grid.problem;
         let nc = contacts.len();
         let untwisted = Untwisted(&grid);
         let mut law = Law {
@@ -344,7 +350,7 @@ impl FrictionSolver {
             }
         };
         let distributed = distributed_of(&self.friction, &contacts);
-        Ok(Case {
+        Case {
             force: vec![0.0; nc],
             grid,
             contacts,
@@ -352,7 +358,7 @@ impl FrictionSolver {
             distributed,
             psi,
             state,
-        })
+        }
     }
 
     /// One solve on the grid of `config`: a step from a history, the frictionless state
@@ -364,7 +370,19 @@ impl FrictionSolver {
         config: &Configuration,
         begin: Begin,
     ) -> Result<GridShape, SolveError> {
-        let mut case = self.case(robot, config, &begin)?;
+        let layout = self.layout(robot, config)?;
+        self.advance_on(robot, config, &layout, begin)
+    }
+
+    /// [`FrictionSolver::advance`] on the grid and contacts of `config` already built.
+    pub(super) fn advance_on(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        layout: &Layout,
+        begin: Begin,
+    ) -> Result<GridShape, SolveError> {
+        let mut case = self.case(layout, &begin);
         let frictionless = matches!(begin, Begin::Frictionless(_));
         let none = vec![0.0; case.contacts.len()];
         let first = if frictionless {
@@ -558,6 +576,12 @@ pub(super) enum Guess<'a> {
     Nodal(Vec<f64>),
 }
 
+/// The grid of one configuration and its contacts (shared by the two sides of the band).
+pub(super) struct Layout {
+    pub(super) grid: Arc<Grid>,
+    contacts: Arc<Vec<Contact>>,
+}
+
 /// Everything one solve on the grid works on.
 struct Case {
     grid: Arc<Grid>,
@@ -568,8 +592,6 @@ struct Case {
     state: Vec<Slip>,
     force: Vec<f64>,
 }
-
-impl FrictionSolver {}
 
 /// Every contact's bound: its distributed part plus μ·C(ψ) at a point.
 fn bounds(
