@@ -703,3 +703,55 @@ fn three_tubes_obey_coulombs_law() {
         "{stuck} {slipping} {points}"
     );
 }
+
+/// The step right after a reversal (the paper's pair at 160°, τ = 2 N·m/m, turned by 0.2 rad
+/// in steps of 0.01 and back by one): a slip front leaves the base. The step obeys Coulomb's
+/// law at every contact, slips backward from the base up to one front and sticks beyond it,
+/// and the active-set method finds that front in a few iterations (the bounded release of runs;
+/// 16 active-set iterations and an interior-point estimate before).
+#[test]
+fn step_after_a_reversal_finds_its_front() {
+    let angle = 160f64.to_radians();
+    let robot = paper_pair(12.0);
+    let config = |r: f64| {
+        let mut c = paper_configuration(L, angle);
+        if let cannula::Rotation::Base(v) = &mut c.rotation {
+            v[1] = r;
+        }
+        c
+    };
+    let mut fs = solver(Friction::new(2.0));
+    let mut c = config(angle);
+    let mut s = fs.solve(&robot, &c).unwrap();
+    for k in 1..=20 {
+        let next = config(angle + 0.01 * k as f64);
+        s = fs.solve_step(&robot, &next, &s, &c).unwrap();
+        c = next;
+    }
+    let back = fs
+        .solve_step(&robot, &config(angle + 0.19), &s, &c)
+        .unwrap();
+    let contacts = back.friction_state().unwrap().contacts;
+    let slips: Vec<Slip> = contacts.iter().skip(1).map(|c| c.slip).collect();
+    let front = slips.iter().take_while(|&&x| x == Slip::Backward).count();
+    assert!(front > 10 && front < slips.len() - 10, "front at {front}");
+    assert!(
+        slips[front..].iter().all(|&x| x == Slip::Stick),
+        "{slips:?}"
+    );
+    for c in contacts.iter().skip(1) {
+        assert!(c.torque.abs() <= c.bound * (1.0 + 1e-9), "{c:?}");
+        match c.slip {
+            Slip::Stick => assert!(c.relative_slip.abs() < 1e-12, "{c:?}"),
+            x => {
+                assert!((c.torque - x.sign() * c.bound).abs() <= 1e-12 * c.bound);
+                assert!(c.relative_slip * x.sign() >= -1e-14, "{c:?}");
+            }
+        }
+    }
+    assert!(
+        back.stats().integrations <= 10,
+        "{} active-set iterations",
+        back.stats().integrations
+    );
+}

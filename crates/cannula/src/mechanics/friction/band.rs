@@ -1,8 +1,10 @@
 //! The band of reachable shapes (docs/friction.md, section 5; Ha, Fagogenis & Dupont 2019): the
 //! two equilibria with friction saturated one way along every common length and at every point.
 
+use super::grid::Grid;
 use super::solution::FrictionSolution;
-use super::solver::{solution_angles, Begin, FrictionOptions, FrictionSolver, Guess};
+use super::solver::{Begin, FrictionOptions, FrictionSolver, Guess};
+use crate::mechanics::torsion::Solution;
 use crate::mechanics::SolveError;
 use crate::model::{Configuration, Friction, Robot};
 
@@ -48,7 +50,7 @@ impl FrictionSolver {
         // One grid for both sides, and the frictionless angles on it once: the start of the
         // first side and the centre of the reflection that starts the second.
         let layout = self.layout(robot, config)?;
-        let frictionless = solution_angles(&layout.grid, &start);
+        let frictionless = sampled_angles(&layout.grid, &start);
         let plus = self.advance_on(
             robot,
             config,
@@ -110,10 +112,13 @@ impl FrictionSolver {
         if self.frictionless() || sigma == 0.0 {
             return Ok(FrictionSolution::Frictionless(start));
         }
-        let side = self.advance(
+        let layout = self.layout(robot, config)?;
+        let guess = sampled_angles(&layout.grid, &start);
+        let side = self.advance_on(
             robot,
             config,
-            Begin::Saturated(sigma, Guess::Solution(&start)),
+            &layout,
+            Begin::Saturated(sigma, Guess::Nodal(guess)),
         )?;
         Ok(FrictionSolution::Grid(side))
     }
@@ -127,4 +132,70 @@ pub fn friction_band(
     options: &FrictionOptions,
 ) -> Result<FrictionBand, SolveError> {
     FrictionSolver::new(*friction, options.clone())?.band(robot, config)
+}
+
+/// Nodes between two samples of the frictionless angles in [`sampled_angles`].
+const SAMPLE_STRIDE: usize = 4;
+
+/// The torsion model's angles on the grid's nodes as a start for Newton's method: evaluated
+/// (one Runge–Kutta step of the torsion model each) at every [`SAMPLE_STRIDE`]-th node and at
+/// every segment's ends, and between them the cubic through the four nearest samples of the
+/// segment (the angles are smooth within a segment). Their error, O(h⁴ψ⁗) with h the samples'
+/// spacing, is far below the friction's effect on the shape, so Newton's method takes the same
+/// steps as from the exact values.
+fn sampled_angles(grid: &Grid, sol: &Solution) -> Vec<f64> {
+    let p = &grid.problem;
+    let mut psi = vec![0.0; grid.n_dof];
+    let exact = |k: usize, psi: &mut [f64]| {
+        let s = grid.node_s[k];
+        let all = sol.psi_all(s.min(p.length));
+        for j in 0..grid.node_np[k] {
+            psi[grid.dof(k, j)] = all[p.active[j]]
+                .or_else(|| sol.psi(p.active[j], p.ext[j]))
+                .unwrap_or(0.0);
+        }
+    };
+    let m = grid.per_element();
+    let mut ends: Vec<usize> = (0..grid.elements.len())
+        .filter(|&e| e == 0 || grid.elements[e].seg != grid.elements[e - 1].seg)
+        .map(|e| grid.elements[e].first)
+        .collect();
+    if let Some(last) = grid.elements.last() {
+        ends.push(last.first + m - 1);
+    }
+    let mut samples = Vec::new();
+    for run in ends.windows(2) {
+        let (k0, k1) = (run[0], run[1]);
+        samples.clear();
+        samples.extend((k0..k1).step_by(SAMPLE_STRIDE).chain([k1]));
+        for &k in &samples {
+            exact(k, &mut psi);
+        }
+        for (i, pair) in samples.windows(2).enumerate() {
+            let w = i.saturating_sub(1).min(samples.len().saturating_sub(4));
+            let window = &samples[w..(w + 4).min(samples.len())];
+            for k in pair[0] + 1..pair[1] {
+                for j in 0..grid.node_np[k] {
+                    psi[grid.dof(k, j)] = lagrange(grid, &psi, window, j, grid.node_s[k]);
+                }
+            }
+        }
+    }
+    psi
+}
+
+/// The value at s of the polynomial through tube j's angles at the nodes `window`.
+fn lagrange(grid: &Grid, psi: &[f64], window: &[usize], j: usize, s: f64) -> f64 {
+    window
+        .iter()
+        .map(|&a| {
+            let sa = grid.node_s[a];
+            let weight: f64 = window
+                .iter()
+                .filter(|&&b| b != a)
+                .map(|&b| (s - grid.node_s[b]) / (sa - grid.node_s[b]))
+                .product();
+            weight * psi[grid.dof(a, j)]
+        })
+        .sum()
 }

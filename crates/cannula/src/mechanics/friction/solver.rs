@@ -329,7 +329,6 @@ impl FrictionSolver {
                 law.saturate = Some(*sigma);
                 state.iter_mut().for_each(|s| *s = Slip::of(*sigma));
                 match guess {
-                    Guess::Solution(sol) => hold(&grid, solution_angles(&grid, sol)),
                     Guess::Nodal(v) if v.len() == grid.n_dof => hold(&grid, v.clone()),
                     Guess::Nodal(_) => {
                         hold(&grid, history_angles(&grid, &untwisted, &[], &untwisted))
@@ -565,13 +564,11 @@ pub(super) enum Begin<'a> {
     /// A quasi-static step.
     Step(Start<'a>),
     /// Friction saturated one way (σ = ±1), or at a fraction σ of its bound, from a guess.
-    Saturated(f64, Guess<'a>),
+    Saturated(f64, Guess),
 }
 
 /// Where Newton's method starts on a side of the band.
-pub(super) enum Guess<'a> {
-    /// The torsion model's solution.
-    Solution(&'a Solution),
+pub(super) enum Guess {
     /// Nodal angles on the configuration's grid.
     Nodal(Vec<f64>),
 }
