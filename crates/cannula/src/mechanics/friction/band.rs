@@ -57,13 +57,23 @@ impl FrictionSolver {
             &layout,
             Begin::Saturated(1.0, Guess::Nodal(frictionless.clone())),
         )?;
-        // The other side from the reflection of this one in the frictionless solution (exact
-        // where the response is linear in the friction).
-        let guess = frictionless
-            .iter()
-            .zip(&plus.psi)
-            .map(|(a, b)| 2.0 * a - b)
-            .collect();
+        // The other side from this one less twice the first Newton step from the frictionless
+        // angles (the response linear in the friction): ψ(−b) = ψ(b) − 2Ab + O(b³), where the
+        // reflection 2ψ(0) − ψ(b) is off by 2Bb² (ψ(f) = ψ(0) + Af + Bf² + …).
+        // (Only when one minimisation found it: with point friction its bounds are a fixed
+        // point, and the last round's first step is not that response.)
+        let one_round = plus.stats.continuation_stages == 0;
+        let guess = if one_round && self.work.first_step.len() == plus.psi.len() {
+            (plus.psi.iter().zip(&self.work.first_step))
+                .map(|(p, d)| p - 2.0 * d)
+                .collect()
+        } else {
+            frictionless
+                .iter()
+                .zip(&plus.psi)
+                .map(|(a, b)| 2.0 * a - b)
+                .collect()
+        };
         let minus = self.advance_on(
             robot,
             config,

@@ -117,7 +117,7 @@ pub struct FrictionSolver {
     options: FrictionOptions,
     pub(super) torsion: Solver,
     gll: Arc<Gll>,
-    work: StepWork,
+    pub(super) work: StepWork,
 }
 
 /// A step's start: the previous state, and each tube's change of extension since.

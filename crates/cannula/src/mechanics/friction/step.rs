@@ -57,6 +57,8 @@ pub(crate) struct StepWork {
     energy: Scratch,
     /// Π at the current iterate, when the line search has evaluated it.
     merit_here: Option<f64>,
+    /// The first Newton step of the last minimisation (the band's second side starts from it).
+    pub first_step: Vec<f64>,
 }
 
 /// How a step's minimisation went.
@@ -200,6 +202,9 @@ impl StepWork {
             self.linearise(grid, contacts, law, psi);
             let out = self.direction(grid, contacts, law, state, force);
             report.active_iterations += out.iterations;
+            if it == 1 {
+                self.first_step.clone_from(&self.d);
+            }
             let dmax = self.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             report.residual = dmax;
             if !dmax.is_finite() {
