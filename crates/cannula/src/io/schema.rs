@@ -42,6 +42,7 @@ pub(crate) fn task_keys(path: &[String]) -> Option<&'static [&'static str]> {
         ["obstacles"] => OBSTACLE_KEYS,
         ["lumen"] => LUMEN_KEYS,
         ["design"] => DESIGN_KEYS,
+        ["friction"] => FRICTION_KEYS,
         ["units"] => UNITS_KEYS,
         _ => return None,
     })
