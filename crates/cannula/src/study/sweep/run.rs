@@ -84,8 +84,10 @@ pub fn run_sweep(
 /// Runs several sweeps at once: every variant of every sweep is an independent job, and the
 /// jobs run in parallel (rayon; E's metric is parallel too, and rayon shares the cores between
 /// the two levels). Identical variants (the same file and measure, e.g. a point two sweeps
-/// share) are evaluated once. `progress(done, total)` is called after each job, from any
-/// thread. Returns the points of each sweep in the order of its values; the first error (in
+/// share) are evaluated once. `progress(done, total)` is called before and after each job,
+/// from any thread (before it, so that a caller that stops the run by unwinding from its
+/// callback, as Python's Ctrl-C does, stops the jobs rayon has not begun at once: rayon runs
+/// a panicking job's siblings to their end). Returns the points of each sweep in the order of its values; the first error (in
 /// sweep and value order) if any variant fails.
 pub fn run_sweeps(
     sweeps: &[Sweep],
@@ -114,6 +116,7 @@ pub fn run_sweeps(
     progress(0, total);
     let results: Vec<Result<SweepPoint, EvaluateError>> =
         parallel::map_each(&jobs, |&(file, measure, value)| {
+            progress(done.load(Ordering::Relaxed), total);
             let r = evaluate(file, measure, value, options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             r
