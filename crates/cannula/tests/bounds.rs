@@ -545,3 +545,42 @@ fn the_second_scan_finds_the_stable_equilibrium_the_first_misses() {
     assert!(!sol.stability().stable);
     assert!(sol.stats().restarts > 0);
 }
+
+#[test]
+fn a_sweep_whose_progress_callback_unwinds_stops_the_jobs_not_yet_begun() {
+    // Python's Ctrl-C stops a sweep by unwinding from its progress callback; rayon would run
+    // the other jobs to their end (about 40 s for the 4 000 of the Python test). The jobs in
+    // progress when the callback unwinds are the most that still report.
+    use cannula::study::sweep::{linspace, run_sweep, Sweep};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let f = load(&PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/paper-pair.toml"
+    )))
+    .unwrap();
+    let jobs = 200;
+    let sweep = Sweep::new(
+        f,
+        "configuration.rotation[2]".parse().unwrap(),
+        linspace(0.0, 3.0, jobs),
+    )
+    .unwrap();
+    let calls = AtomicUsize::new(0);
+    let stop = |done: usize, _: usize| {
+        calls.fetch_add(1, Ordering::Relaxed);
+        if done >= 2 {
+            std::panic::resume_unwind(Box::new("stop"));
+        }
+    };
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_sweep(&sweep, &SolverOptions::default(), &stop)
+    }));
+    let payload = r.expect_err("the unwind reaches the caller");
+    assert_eq!(payload.downcast_ref::<&str>(), Some(&"stop"));
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let calls = calls.into_inner();
+    assert!(
+        calls <= 3 + threads,
+        "{calls} progress calls after the stop, of {jobs} jobs"
+    );
+}
