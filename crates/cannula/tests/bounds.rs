@@ -549,8 +549,9 @@ fn the_second_scan_finds_the_stable_equilibrium_the_first_misses() {
 #[test]
 fn a_sweep_whose_progress_callback_unwinds_stops_the_jobs_not_yet_begun() {
     // Python's Ctrl-C stops a sweep by unwinding from its progress callback; rayon would run
-    // the other jobs to their end (about 40 s for the 4 000 of the Python test). The jobs in
-    // progress when the callback unwinds are the most that still report.
+    // the other jobs to their end (about 40 s for the 4 000 of the Python test). Only the
+    // jobs in progress when the callback unwinds may still finish: the jobs done stay within
+    // the stop plus one per thread.
     use cannula::study::sweep::{linspace, run_sweep, Sweep};
     use std::sync::atomic::{AtomicUsize, Ordering};
     let f = load(&PathBuf::from(concat!(
@@ -565,9 +566,9 @@ fn a_sweep_whose_progress_callback_unwinds_stops_the_jobs_not_yet_begun() {
         linspace(0.0, 3.0, jobs),
     )
     .unwrap();
-    let calls = AtomicUsize::new(0);
+    let most = AtomicUsize::new(0);
     let stop = |done: usize, _: usize| {
-        calls.fetch_add(1, Ordering::Relaxed);
+        most.fetch_max(done, Ordering::Relaxed);
         if done >= 2 {
             std::panic::resume_unwind(Box::new("stop"));
         }
@@ -578,9 +579,9 @@ fn a_sweep_whose_progress_callback_unwinds_stops_the_jobs_not_yet_begun() {
     let payload = r.expect_err("the unwind reaches the caller");
     assert_eq!(payload.downcast_ref::<&str>(), Some(&"stop"));
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let calls = calls.into_inner();
+    let done = most.into_inner();
     assert!(
-        calls <= 3 + threads,
-        "{calls} progress calls after the stop, of {jobs} jobs"
+        done <= 2 + threads,
+        "{done} of {jobs} jobs done after the stop at 2"
     );
 }

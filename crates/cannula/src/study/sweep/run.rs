@@ -1,10 +1,7 @@
 //! Sweeps: a base file, a parameter and its values, every variant validated when the sweep
 //! is built, and their parallel run.
 
-use std::any::Any;
-use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Mutex, PoisonError};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::apply::apply;
 use super::error::{EvaluateError, SweepError};
@@ -87,11 +84,11 @@ pub fn run_sweep(
 /// Runs several sweeps at once: every variant of every sweep is an independent job, and the
 /// jobs run in parallel (rayon; E's metric is parallel too, and rayon shares the cores between
 /// the two levels). Identical variants (the same file and measure, e.g. a point two sweeps
-/// share) are evaluated once. `progress(done, total)` is called before the first job and
-/// after each, from any thread; a callback that unwinds stops the jobs not yet begun, and
-/// the unwind goes on to the caller once those in progress are done. Returns the points of
-/// each sweep in the order of its values; the first error (in sweep and value order) if any
-/// variant fails.
+/// share) are evaluated once. `progress(done, total)` is called before and after each job,
+/// from any thread (before it, so that a caller that stops the run by unwinding from its
+/// callback, as Python's Ctrl-C does, stops the jobs rayon has not begun at once: rayon runs
+/// a panicking job's siblings to their end). Returns the points of each sweep in the order of its values; the first error (in
+/// sweep and value order) if any variant fails.
 pub fn run_sweeps(
     sweeps: &[Sweep],
     options: &SolverOptions,
@@ -114,7 +111,16 @@ pub fn run_sweeps(
         }
         job_of.push(ids);
     }
-    let results = run_jobs(&jobs, options, progress);
+    let total = jobs.len();
+    let done = AtomicUsize::new(0);
+    progress(0, total);
+    let results: Vec<Result<SweepPoint, EvaluateError>> =
+        parallel::map_each(&jobs, |&(file, measure, value)| {
+            progress(done.load(Ordering::Relaxed), total);
+            let r = evaluate(file, measure, value, options);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            r
+        });
     sweeps
         .iter()
         .zip(&job_of)
@@ -136,43 +142,4 @@ pub fn run_sweeps(
                 .collect()
         })
         .collect()
-}
-
-/// What a progress callback unwound with, kept until the jobs in progress are done.
-type Unwound = Mutex<Option<Box<dyn Any + Send>>>;
-
-/// Evaluates `jobs` in parallel, calling `progress(done, total)` before the first and after
-/// each. A callback that unwinds (a caller stopping the run, as Python's Ctrl-C does) stops
-/// the jobs not yet begun at once, where rayon would run a panicking job's siblings to their
-/// end; the unwind goes on to the caller when the jobs in progress are done.
-fn run_jobs(
-    jobs: &[(&Scenario, Measure, f64)],
-    options: &SolverOptions,
-    progress: Progress<'_>,
-) -> Vec<Result<SweepPoint, EvaluateError>> {
-    let total = jobs.len();
-    let done = AtomicUsize::new(0);
-    let stopped = AtomicBool::new(false);
-    let unwound: Unwound = Mutex::new(None);
-    let report = |d: usize| {
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| progress(d, total))) {
-            stopped.store(true, Ordering::Relaxed);
-            let mut slot = unwound.lock().unwrap_or_else(PoisonError::into_inner);
-            slot.get_or_insert(payload);
-        }
-    };
-    report(0);
-    let results = parallel::map_each(jobs, |&(file, measure, value)| {
-        if stopped.load(Ordering::Relaxed) {
-            return None;
-        }
-        let r = evaluate(file, measure, value, options);
-        report(done.fetch_add(1, Ordering::Relaxed) + 1);
-        Some(r)
-    });
-    if let Some(payload) = unwound.into_inner().unwrap_or_else(PoisonError::into_inner) {
-        resume_unwind(payload);
-    }
-    // No callback unwound: every job ran.
-    results.into_iter().flatten().collect()
 }
