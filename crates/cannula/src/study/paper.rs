@@ -538,7 +538,8 @@ pub fn run(settings: &Settings, progress: Progress<'_>) -> Result<Study, StudyEr
         || {
             run_sweeps(&sweeps, &settings.solver, &|done, total| {
                 sweep_total.store(total, Ordering::Relaxed);
-                sweep_done.store(done, Ordering::Relaxed);
+                // `done` can arrive out of order (before and after each job, from any thread).
+                let done = sweep_done.fetch_max(done, Ordering::Relaxed).max(done);
                 report(fig3_done.load(Ordering::Relaxed), done);
             })
         },

@@ -233,7 +233,8 @@ mod tests {
             assert_eq!(total, 4 + 2);
         })
         .unwrap();
-        assert_eq!(calls.load(Ordering::Relaxed), 7);
+        // Once at the start, then before and after each of the 6 distinct jobs.
+        assert_eq!(calls.load(Ordering::Relaxed), 1 + 2 * 6);
         let tips: Vec<Vector3<f64>> = out[0].iter().map(|p| p.outcome.tip().unwrap()).collect();
         assert_eq!(
             out[0].iter().map(|p| p.value).collect::<Vec<_>>(),

@@ -87,8 +87,8 @@ pub fn run_sweep(
 /// share) are evaluated once. `progress(done, total)` is called before and after each job,
 /// from any thread (before it, so that a caller that stops the run by unwinding from its
 /// callback, as Python's Ctrl-C does, stops the jobs rayon has not begun at once: rayon runs
-/// a panicking job's siblings to their end). Returns the points of each sweep in the order of its values; the first error (in
-/// sweep and value order) if any variant fails.
+/// a panicking job's siblings to their end). Returns the points of each sweep in the order
+/// of its values; the first error (in sweep and value order) if any variant fails.
 pub fn run_sweeps(
     sweeps: &[Sweep],
     options: &SolverOptions,
