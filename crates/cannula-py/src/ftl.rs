@@ -291,27 +291,6 @@ type RunStability = (f64, usize, Vec<usize>);
 /// `friction_effect`: t, d(t) with friction and d(t) without it, at one step.
 type Effect = (f64, f64, f64);
 
-/// The step where the profile d(t) differs most from the baseline's (the analysis without the
-/// model's extra effect), and the baseline's d there: the first of the largest |d − d₀|, the
-/// CLI's rule (`largest_difference` of its `ftl` command), so `friction_effect` is its
-/// numbers, bit for bit.
-fn largest_difference(report: &FtlReport) -> Option<(usize, f64)> {
-    let base = &report.unloaded_error()?.profile;
-    let gaps = report
-        .error
-        .profile
-        .iter()
-        .zip(base)
-        .map(|(d, d0)| (d - d0).abs());
-    let (k, _) = gaps
-        .enumerate()
-        .fold(None, |best: Option<(usize, f64)>, (k, g)| match best {
-            Some((_, b)) if b >= g => best,
-            _ => Some((k, g)),
-        })?;
-    Some((k, base[k]))
-}
-
 /// The baseline analysis's numbers under `model`: E without loads (loaded model), E without
 /// friction and the friction effect (friction model); all None for the torsion model.
 struct Baseline {
@@ -328,7 +307,8 @@ impl Baseline {
             Model::Friction(_) => (
                 None,
                 e,
-                largest_difference(report)
+                report
+                    .largest_difference()
                     .map(|(k, d0)| (report.run.times[k], report.error.profile[k], d0)),
             ),
             _ => (None, None, None),

@@ -236,32 +236,13 @@ pub fn baseline_entries<S>(v: &mut Value, report: &FtlReport<S>, model: &Model) 
         return;
     };
     v[format!("{name}_ftl_error")] = json!(u.value);
-    if let (Model::Friction(_), Some((k, d0))) = (model, largest_difference(report)) {
+    if let (Model::Friction(_), Some((k, d0))) = (model, report.largest_difference()) {
         v["friction_effect"] = json!({
             "t": report.run.times[k],
             "d": report.error.profile[k],
             "frictionless_d": d0,
         });
     }
-}
-
-/// The step where the profile d(t) differs most from the baseline's, and the baseline's d
-/// there.
-pub fn largest_difference<S>(report: &FtlReport<S>) -> Option<(usize, f64)> {
-    let base = &report.unloaded_error()?.profile;
-    let gaps = report
-        .error
-        .profile
-        .iter()
-        .zip(base)
-        .map(|(d, d0)| (d - d0).abs());
-    let (k, _) = gaps
-        .enumerate()
-        .fold(None, |best: Option<(usize, f64)>, (k, g)| match best {
-            Some((_, b)) if b >= g => best,
-            _ => Some((k, g)),
-        })?;
-    Some((k, base[k]))
 }
 
 /// A number for reading: three significant digits, with an exponent when very small or
@@ -567,7 +548,7 @@ pub fn friction_lines<S>(out: &mut String, report: &FtlReport<S>, friction: &Fri
             reading_length(report.error.value - u.value)
         );
     }
-    if let Some((k, d0)) = largest_difference(report) {
+    if let Some((k, d0)) = report.largest_difference() {
         let _ = writeln!(
             out,
             "  d(t) differs most at t = {} (step {}): {} with friction, {} without",

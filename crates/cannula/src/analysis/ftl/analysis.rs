@@ -30,6 +30,25 @@ impl<S> FtlReport<S> {
     pub fn unloaded_error(&self) -> Option<&FtlMetric> {
         self.baseline.as_ref().map(|b| &b.error)
     }
+
+    /// The step where the profile d(t) differs most from the baseline's (the first of the
+    /// largest |d − d₀|), and the baseline's d there; `None` without a baseline.
+    pub fn largest_difference(&self) -> Option<(usize, f64)> {
+        let base = &self.unloaded_error()?.profile;
+        let gaps = self
+            .error
+            .profile
+            .iter()
+            .zip(base)
+            .map(|(d, d0)| (d - d0).abs());
+        let (k, _) =
+            gaps.enumerate()
+                .fold(None, |best: Option<(usize, f64)>, (k, g)| match best {
+                    Some((_, b)) if b >= g => best,
+                    _ => Some((k, g)),
+                })?;
+        Some((k, base[k]))
+    }
 }
 
 /// Solves `deployment` under `model` (each step warm-started from the previous one; under
