@@ -547,7 +547,10 @@ fn relative_insertion_shares_the_bound() {
     assert!(sol.dissipation() > 0.0);
 }
 
-/// Every state a history reaches lies within the band (λ = 0 and the paper's pair).
+/// Every state a history reaches lies within the band (λ = 0 and the paper's pair): within the
+/// band on the grid its steps are solved on, to the solver's tolerance, and within the band
+/// (solved by shooting, the grid's limit) to the grid's error, measured as the distance of
+/// the two bands' sides.
 #[test]
 fn histories_stay_within_the_band() {
     let (straight, _) = straight_pair();
@@ -564,14 +567,25 @@ fn histories_stay_within_the_band() {
             let next = pair_config(0.3 * (u - 0.5), 1.0 + 0.8 * (u - 0.3));
             sol = fs.solve_step(&robot, &next, &sol, &config).unwrap();
             config = next;
-            let band = fs.band(&robot, &config).unwrap();
+            let grid = fs.band_on_grid(&robot, &config).unwrap();
             let y = rel(&sol);
             assert!(
-                rel(&band.low) - 1e-12 <= y && y <= rel(&band.high) + 1e-12,
+                rel(&grid.low) - 1e-12 <= y && y <= rel(&grid.high) + 1e-12,
                 "{} ≤ {y} ≤ {}",
-                rel(&band.low),
-                rel(&band.high)
+                rel(&grid.low),
+                rel(&grid.high)
             );
+            let band = fs.band(&robot, &config).unwrap();
+            let (low, high) = (rel(&band.low), rel(&band.high));
+            let error = (low - rel(&grid.low))
+                .abs()
+                .max((high - rel(&grid.high)).abs());
+            assert!(
+                error < 1e-4 * (high - low),
+                "grid error {error} in a band {}",
+                high - low
+            );
+            assert!(low - error - 1e-12 <= y && y <= high + error + 1e-12);
         }
     }
 }

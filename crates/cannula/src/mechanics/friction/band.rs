@@ -2,9 +2,11 @@
 //! two equilibria with friction saturated one way along every common length and at every point.
 
 use super::grid::Grid;
+use super::saturated::SaturatedShape;
 use super::solution::FrictionSolution;
-use super::solver::{Begin, FrictionOptions, FrictionSolver, Guess};
-use crate::mechanics::torsion::Solution;
+use super::solver::{supported, Begin, FrictionOptions, FrictionSolver, Guess};
+use crate::mechanics::torsion::problem::Problem;
+use crate::mechanics::torsion::{default_start, warm_start, Solution};
 use crate::mechanics::SolveError;
 use crate::model::{Configuration, Friction, Robot};
 
@@ -30,10 +32,134 @@ pub fn relative_tip_angle(tip_angles: &[Option<f64>]) -> f64 {
 
 impl FrictionSolver {
     /// The band at `config`: the equilibria with f = +b and f = −b at every contact (the
-    /// torque the outer tube of each pair exerts on the inner one), each found by Newton's
-    /// method from the frictionless equilibrium; they need no history. Without friction both
-    /// sides are the frictionless solution.
+    /// torque the outer tube of each pair exerts on the inner one). They need no history:
+    /// each is the torsion model's shooting problem with the friction's constant torques
+    /// added (module `saturated`), solved by Newton's method to the torsion model's accuracy
+    /// — the first side from the untwisted start, the second from the first. Where either is
+    /// not found so, or the Jacobi test of its shooting problem calls it unstable, both are
+    /// found from the frictionless equilibrium of [`crate::mechanics::torsion::Solver`]
+    /// (which searches for a stable branch): the first from its tip angles, the second from
+    /// the first one's reflection about them. Without friction both sides are the
+    /// frictionless solution.
     pub fn band(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<FrictionBand, SolveError> {
+        config.validate(robot, "")?;
+        if self.frictionless() {
+            let side = FrictionSolution::Frictionless(self.torsion.solve(robot, config)?);
+            return Ok(FrictionBand {
+                low: side.clone(),
+                high: side,
+            });
+        }
+        let p = self.shooting_problem(robot, config)?;
+        let plus = self.quick_side(robot, &p, 1.0, default_start(&p));
+        let minus = plus.as_ref().and_then(|plus| {
+            let guess = warm_start(&p, &plus.solution)?;
+            self.quick_side(robot, &p, -1.0, guess)
+        });
+        if let (Some(plus), Some(minus)) = (plus, minus) {
+            return Ok(ordered(
+                FrictionSolution::Saturated(plus),
+                FrictionSolution::Saturated(minus),
+            ));
+        }
+        let start = self.torsion.solve(robot, config)?;
+        let plus = self.side_from(robot, &start, 1.0, None)?;
+        // ψ(−b) = 2ψ(0) − ψ(b) + O(b²): the reflection of the first side about the
+        // frictionless equilibrium starts the second.
+        let q = start.problem();
+        let guess = match (warm_start(q, &start), warm_start(q, &plus.solution)) {
+            (Some(a), Some(b)) => Some(a.iter().zip(&b).map(|(a, b)| 2.0 * a - b).collect()),
+            _ => None,
+        };
+        let minus = self.side_from(robot, &start, -1.0, guess)?;
+        Ok(ordered(
+            FrictionSolution::Saturated(plus),
+            FrictionSolution::Saturated(minus),
+        ))
+    }
+
+    /// The equilibrium at `config` with the friction torque at the fraction `sigma` of its
+    /// bound, one way, at every contact: f = σb (σ = ±1 are the sides of [`FrictionSolver::band`],
+    /// σ = 0 the frictionless equilibrium, which is returned as the torsion model's solution),
+    /// solved by shooting as the band is (from the untwisted start, else from the frictionless
+    /// equilibrium). It needs no history; |σ| < 1 samples the band between its sides (as
+    /// `cannula design` does under friction).
+    pub fn saturated(
+        &mut self,
+        robot: &Robot,
+        config: &Configuration,
+        sigma: f64,
+    ) -> Result<FrictionSolution, SolveError> {
+        config.validate(robot, "")?;
+        check_sigma(sigma)?;
+        if self.frictionless() || sigma == 0.0 {
+            return Ok(FrictionSolution::Frictionless(
+                self.torsion.solve(robot, config)?,
+            ));
+        }
+        let p = self.shooting_problem(robot, config)?;
+        if let Some(side) = self.quick_side(robot, &p, sigma, default_start(&p)) {
+            return Ok(FrictionSolution::Saturated(side));
+        }
+        let start = self.torsion.solve(robot, config)?;
+        let side = self.side_from(robot, &start, sigma, None)?;
+        Ok(FrictionSolution::Saturated(side))
+    }
+
+    /// The torsion model's problem of `config` with its solver's steps, if friction has
+    /// equations for it.
+    fn shooting_problem(
+        &self,
+        robot: &Robot,
+        config: &Configuration,
+    ) -> Result<Problem, SolveError> {
+        let o = self.torsion.options();
+        let p = Problem::new(robot, config, o.max_step, o.max_step_angle)?;
+        supported(robot, &p)?;
+        Ok(p)
+    }
+
+    /// The side at `sigma` from the tip angles `x`, if Newton's method finds it and the Jacobi
+    /// test of its shooting problem calls it stable.
+    fn quick_side(
+        &mut self,
+        robot: &Robot,
+        p: &Problem,
+        sigma: f64,
+        x: Vec<f64>,
+    ) -> Option<SaturatedShape> {
+        let (friction, rounds) = (*self.friction(), self.options().max_bound_rounds);
+        let side = (self.torsion)
+            .saturated_shape(robot, p, None, &friction, sigma, x, rounds)
+            .ok()?;
+        side.solution.stability().stable.then_some(side)
+    }
+
+    /// The side at `sigma` from the frictionless equilibrium `start` (its tip angles, or
+    /// `guess`).
+    fn side_from(
+        &mut self,
+        robot: &Robot,
+        start: &Solution,
+        sigma: f64,
+        guess: Option<Vec<f64>>,
+    ) -> Result<SaturatedShape, SolveError> {
+        let (friction, rounds) = (*self.friction(), self.options().max_bound_rounds);
+        let p = start.problem();
+        let x = guess.unwrap_or_else(|| warm_start(p, start).unwrap_or_default());
+        (self.torsion).saturated_shape(robot, p, Some(start), &friction, sigma, x, rounds)
+    }
+
+    /// [`FrictionSolver::band`] on the grid of a frictional step (docs/friction.md, section
+    /// 3), each side one grid solve with the contacts saturated: within the grid's error of
+    /// the band (O(h²)), and on the same discretisation as [`FrictionSolver::solve_step`], so a
+    /// history solved on the grid lies between these sides to the solver's tolerance. Slower
+    /// than `band` (about seven times on the paper's pair).
+    pub fn band_on_grid(
         &mut self,
         robot: &Robot,
         config: &Configuration,
@@ -80,58 +206,41 @@ impl FrictionSolver {
             &layout,
             Begin::Saturated(-1.0, Guess::Nodal(guess)),
         )?;
-        let (plus, minus) = (FrictionSolution::Grid(plus), FrictionSolution::Grid(minus));
-        let (yp, ym) = (
-            relative_tip_angle(&plus.tip_angles()),
-            relative_tip_angle(&minus.tip_angles()),
-        );
-        Ok(if yp <= ym {
-            FrictionBand {
-                low: plus,
-                high: minus,
-            }
-        } else {
-            FrictionBand {
-                low: minus,
-                high: plus,
-            }
-        })
+        Ok(ordered(
+            FrictionSolution::Grid(plus),
+            FrictionSolution::Grid(minus),
+        ))
     }
 }
 
-impl FrictionSolver {
-    /// The equilibrium at `config` with the friction torque at the fraction `sigma` of its
-    /// bound, one way, at every contact: f = σb (σ = ±1 are the sides of [`FrictionSolver::band`],
-    /// σ = 0 the frictionless equilibrium, which is returned as the torsion model's solution).
-    /// It needs no history; |σ| < 1 samples the band between its sides (as `cannula design`
-    /// does under friction).
-    pub fn saturated(
-        &mut self,
-        robot: &Robot,
-        config: &Configuration,
-        sigma: f64,
-    ) -> Result<FrictionSolution, SolveError> {
-        config.validate(robot, "")?;
-        if !(sigma.is_finite() && sigma.abs() <= 1.0) {
-            return Err(SolveError::Options {
-                option: "sigma",
-                problem: format!("must be in [-1, 1], got {sigma}"),
-            });
+/// The two sides in the band's order: `low` the one with the smaller ψ_N − ψ_1 at the tip.
+fn ordered(plus: FrictionSolution, minus: FrictionSolution) -> FrictionBand {
+    let (yp, ym) = (
+        relative_tip_angle(&plus.tip_angles()),
+        relative_tip_angle(&minus.tip_angles()),
+    );
+    if yp <= ym {
+        FrictionBand {
+            low: plus,
+            high: minus,
         }
-        let start = self.torsion.solve(robot, config)?;
-        if self.frictionless() || sigma == 0.0 {
-            return Ok(FrictionSolution::Frictionless(start));
+    } else {
+        FrictionBand {
+            low: minus,
+            high: plus,
         }
-        let layout = self.layout(robot, config)?;
-        let guess = sampled_angles(&layout.grid, &start);
-        let side = self.advance_on(
-            robot,
-            config,
-            &layout,
-            Begin::Saturated(sigma, Guess::Nodal(guess)),
-        )?;
-        Ok(FrictionSolution::Grid(side))
     }
+}
+
+/// Refuses a fraction of the bound outside [−1, 1].
+fn check_sigma(sigma: f64) -> Result<(), SolveError> {
+    if sigma.is_finite() && sigma.abs() <= 1.0 {
+        return Ok(());
+    }
+    Err(SolveError::Options {
+        option: "sigma",
+        problem: format!("must be in [-1, 1], got {sigma}"),
+    })
 }
 
 /// The band of `robot` at `config` under `friction` (a convenience over [`FrictionSolver`]).

@@ -2,7 +2,8 @@
 //! and pair of adjacent tubes, with the length its node stands for in the GLL rule and, at the
 //! points where bending moments jump, the contact couple that bounds the point friction.
 
-use super::grid::Grid;
+use super::grid::{Grid, Precurvature};
+use crate::mechanics::torsion::problem::Problem;
 
 /// What lies on one side of a point where bending moments jump.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,12 +48,20 @@ pub(crate) struct Contact {
     pub radius: f64,
 }
 
+/// Whether segment `seg` of `p` is of rounding length (cuts that differ by rounding, e.g. a
+/// tube's end and another's precurvature step computed as e − curved_length): the grid gives
+/// it no element, and friction's points join the segments either side of it.
+pub(crate) fn is_tiny(p: &Problem, seg: usize) -> bool {
+    let s = &p.segments[seg];
+    s.s1 - s.s0 <= 1e-12 * p.length.max(1e-9)
+}
+
 /// Default r when the outer tube's inner diameter is not given (CONVENTIONS.md).
 pub(crate) const DEFAULT_RADIUS: f64 = 1e-3;
 
-/// Adjacent pairs (a, b) of compact tubes among `0..np`: consecutive in the nesting order.
-pub(crate) fn adjacent_pairs(grid: &Grid, np: usize) -> Vec<(usize, usize)> {
-    let active = &grid.problem.active;
+/// Adjacent pairs (a, b) of compact tubes among `0..np`: consecutive in the nesting order
+/// (`active[j]`, compact tube j's index in the robot).
+pub(crate) fn adjacent_pairs(active: &[usize], np: usize) -> Vec<(usize, usize)> {
     let mut order: Vec<usize> = (0..np).collect();
     order.sort_by_key(|&j| active[j]);
     order.windows(2).map(|w| (w[0], w[1])).collect()
@@ -84,21 +93,19 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
         })
     };
     let segs = &grid.problem.segments;
+    let active = &grid.problem.active;
+    // The last segment with elements below the current one: a segment of rounding length
+    // has none (see `grid::mesh`), and the point across it joins the segments either side.
+    let mut below: Option<usize> = None;
     let mut e = 0;
     while e < grid.elements.len() {
         let si = grid.elements[e].seg;
-        let pairs = adjacent_pairs(grid, segs[si].np);
+        let pairs = adjacent_pairs(active, segs[si].np);
         let first_node = grid.elements[e].first;
         // The point at the segment's start: behind the base at s = 0, else the segment below.
-        let left = if si == 0 {
-            Side::Held
-        } else {
-            Side::Segment(si - 1)
-        };
-        let point_pairs = if si == 0 {
-            pairs.clone()
-        } else {
-            adjacent_pairs(grid, segs[si - 1].np)
+        let (left, point_pairs) = match below {
+            None => (Side::Held, pairs.clone()),
+            Some(b) => (Side::Segment(b), adjacent_pairs(active, segs[b].np)),
         };
         for &(a, b) in &point_pairs {
             let c = find(&mut out, first_node, a, b);
@@ -117,12 +124,13 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
             }
             e += 1;
         }
+        below = Some(si);
     }
     if let (Some(last), Some(seg)) = (
         grid.node_s.len().checked_sub(1),
         grid.elements.last().map(|e| e.seg),
     ) {
-        for (a, b) in adjacent_pairs(grid, segs[seg].np) {
+        for (a, b) in adjacent_pairs(active, segs[seg].np) {
             let c = find(&mut out, last, a, b);
             out[c].point = Some(Point {
                 left: Side::Segment(seg),
@@ -136,8 +144,14 @@ pub(crate) fn build(grid: &Grid, radius: &[f64]) -> Vec<Contact> {
 
 /// Tube j's bending moment M_j = E_jI_j u_xy − R(ψ_j) E_jI_j u*_j,xy (Bishop frame) on one side
 /// of a point, for every compact tube j < n (0 where absent), written to `out`.
-fn moments(grid: &Grid, side: Side, psi_at: &dyn Fn(usize) -> f64, out: &mut [[f64; 2]]) {
-    let p = &grid.problem;
+fn moments(
+    p: &Problem,
+    pre: &Precurvature,
+    side: Side,
+    psi_at: &dyn Fn(usize) -> f64,
+    out: &mut [[f64; 2]],
+) {
+    let n = p.n();
     out.iter_mut().for_each(|m| *m = [0.0, 0.0]);
     let rotate = |k: [f64; 2], psi: f64| {
         let (s, c) = psi.sin_cos();
@@ -147,14 +161,14 @@ fn moments(grid: &Grid, side: Side, psi_at: &dyn Fn(usize) -> f64, out: &mut [[f
         Side::Empty => {}
         Side::Held => {
             for (j, m) in out.iter_mut().enumerate() {
-                let a = rotate(grid.pre.behind_base[j], psi_at(j));
+                let a = rotate(pre.behind_base[j], psi_at(j));
                 *m = [-a[0], -a[1]];
             }
         }
         Side::Segment(si) => {
             let seg = &p.segments[si];
             let a: Vec<[f64; 2]> = (0..seg.np)
-                .map(|j| rotate(grid.kxy(si, j), psi_at(j)))
+                .map(|j| rotate(pre.kxy[si * n + j], psi_at(j)))
                 .collect();
             let s = a
                 .iter()
@@ -173,7 +187,6 @@ pub(crate) fn couple(grid: &Grid, c: &Contact, psi: &[f64]) -> f64 {
     let Some(point) = c.point else {
         return 0.0;
     };
-    let n = grid.n();
     let np = grid.node_np[c.node];
     let psi_at = |j: usize| {
         if j < np {
@@ -182,15 +195,28 @@ pub(crate) fn couple(grid: &Grid, c: &Contact, psi: &[f64]) -> f64 {
             0.0
         }
     };
+    point_couple(&grid.problem, &grid.pre, point, c.a, np, &psi_at)
+}
+
+/// The contact couple C = |Σ_{j inside or = a} [M_j]| at `point` of the pair whose inner tube
+/// is compact tube `a`, with compact tubes `0..np` present there at the angles `psi_at(j)`.
+pub(crate) fn point_couple(
+    p: &Problem,
+    pre: &Precurvature,
+    point: Point,
+    a: usize,
+    np: usize,
+    psi_at: &dyn Fn(usize) -> f64,
+) -> f64 {
+    let n = p.n();
     let mut left = vec![[0.0; 2]; n];
     let mut right = vec![[0.0; 2]; n];
-    moments(grid, point.left, &psi_at, &mut left);
-    moments(grid, point.right, &psi_at, &mut right);
-    let active = &grid.problem.active;
-    let limit = active[c.a];
+    moments(p, pre, point.left, psi_at, &mut left);
+    moments(p, pre, point.right, psi_at, &mut right);
+    let limit = p.active[a];
     let mut jump = [0.0, 0.0];
     for j in 0..np {
-        if active[j] <= limit {
+        if p.active[j] <= limit {
             jump[0] += right[j][0] - left[j][0];
             jump[1] += right[j][1] - left[j][1];
         }

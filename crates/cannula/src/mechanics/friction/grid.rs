@@ -233,9 +233,8 @@ fn mesh(p: &Problem, gll: &Gll) -> (Vec<Element>, Vec<f64>, Vec<usize>) {
     // Segments far shorter than the robot (cuts that differ by rounding, e.g. a tube's end
     // and another's precurvature step computed as e − curved_length) get no element: an
     // element of length 1e-17 m would give the Newton systems a stiffness G J/h of 1e17.
-    let tiny = 1e-12 * p.length.max(1e-9);
     for (si, seg) in p.segments.iter().enumerate() {
-        if seg.s1 - seg.s0 <= tiny {
+        if super::contacts::is_tiny(p, si) {
             if let Some(last) = node_np.last_mut() {
                 *last = (*last).max(seg.np);
             }

@@ -17,6 +17,7 @@ mod grid;
 mod hysteresis;
 mod interior;
 mod kinematics;
+mod saturated;
 mod solution;
 mod solver;
 mod step;
@@ -27,5 +28,6 @@ pub use hysteresis::{
     hysteresis, rotation_inputs, run_rotation, HysteresisError, HysteresisLoop, HysteresisPoint,
     HysteresisSpec, DEAD_BAND_THRESHOLD,
 };
+pub use saturated::SaturatedShape;
 pub use solution::{ContactState, FrictionSolution, FrictionState, GridShape};
 pub use solver::{FrictionOptions, FrictionSolver};

@@ -8,6 +8,7 @@ use super::active_set::Slip;
 use super::contacts::Contact;
 use super::grid::Grid;
 use super::kinematics::Kinematics;
+use super::saturated::SaturatedShape;
 use super::step::{slip_of, Law};
 use crate::geometry::Backbone;
 use crate::geometry::{sample_arc_length, PolynomialPiece};
@@ -26,6 +27,9 @@ pub enum FrictionSolution {
     Frictionless(Solution),
     /// The spectral-element solution of a frictional step.
     Grid(GridShape),
+    /// A side of the band (friction saturated one way at every contact), solved by shooting:
+    /// no history, no stick–slip state.
+    Saturated(SaturatedShape),
 }
 
 /// The spectral-element solution of one frictional step: the angles ψ_j at the grid's nodes,
@@ -169,6 +173,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(s) => s.length(),
             FrictionSolution::Grid(g) => g.grid.problem.length,
+            FrictionSolution::Saturated(t) => t.solution.length(),
         }
     }
 
@@ -177,6 +182,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(s) => s.tube_count(),
             FrictionSolution::Grid(g) => g.grid.problem.n_tubes,
+            FrictionSolution::Saturated(t) => t.solution.tube_count(),
         }
     }
 
@@ -184,14 +190,22 @@ impl FrictionSolution {
     pub fn frictionless(&self) -> Option<&Solution> {
         match self {
             FrictionSolution::Frictionless(s) => Some(s),
-            FrictionSolution::Grid(_) => None,
+            FrictionSolution::Grid(_) | FrictionSolution::Saturated(_) => None,
         }
     }
 
-    /// The grid solution, when there is friction.
+    /// A side of the band solved by shooting ([`super::FrictionSolver::band`]).
+    pub fn saturated(&self) -> Option<&SaturatedShape> {
+        match self {
+            FrictionSolution::Saturated(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The grid solution of a frictional step.
     pub fn grid(&self) -> Option<&GridShape> {
         match self {
-            FrictionSolution::Frictionless(_) => None,
+            FrictionSolution::Frictionless(_) | FrictionSolution::Saturated(_) => None,
             FrictionSolution::Grid(g) => Some(g),
         }
     }
@@ -201,6 +215,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(sol) => sol.position(s),
             FrictionSolution::Grid(g) => g.kinematics.position(s),
+            FrictionSolution::Saturated(t) => t.solution.position(s),
         }
     }
 
@@ -208,6 +223,7 @@ impl FrictionSolution {
     pub fn frame(&self, s: f64) -> Matrix3<f64> {
         match self {
             FrictionSolution::Frictionless(sol) => sol.frame(s),
+            FrictionSolution::Saturated(t) => t.solution.frame(s),
             FrictionSolution::Grid(g) => {
                 let s = s.clamp(0.0, g.grid.problem.length);
                 let Some((b, e)) = g.kinematics.bishop(&g.grid, &g.psi, s) else {
@@ -226,6 +242,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(sol) => sol.psi(tube, s),
             FrictionSolution::Grid(g) => g.angle(g.compact(tube, s)?, s),
+            FrictionSolution::Saturated(t) => t.solution.psi(tube, s),
         }
     }
 
@@ -234,6 +251,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(sol) => sol.twist(tube, s),
             FrictionSolution::Grid(g) => g.angle_rate(g.compact(tube, s)?, s),
+            FrictionSolution::Saturated(t) => t.solution.twist(tube, s),
         }
     }
 
@@ -241,6 +259,7 @@ impl FrictionSolution {
     pub fn tip_angles(&self) -> Vec<Option<f64>> {
         match self {
             FrictionSolution::Frictionless(sol) => sol.tip_angles(),
+            FrictionSolution::Saturated(t) => t.solution.tip_angles(),
             FrictionSolution::Grid(g) => {
                 let p = &g.grid.problem;
                 let mut out = vec![None; p.n_tubes];
@@ -264,8 +283,10 @@ impl FrictionSolution {
 
     /// `count` evenly spaced backbone samples from 0 to L, ends included.
     pub fn sample(&self, count: usize) -> Backbone {
-        if let FrictionSolution::Frictionless(sol) = self {
-            return sol.sample(count);
+        match self {
+            FrictionSolution::Frictionless(sol) => return sol.sample(count),
+            FrictionSolution::Saturated(t) => return t.solution.sample(count),
+            FrictionSolution::Grid(_) => {}
         }
         let l = self.length();
         let s: Vec<f64> = (0..count).map(|k| sample_arc_length(l, k, count)).collect();
@@ -273,15 +294,17 @@ impl FrictionSolution {
         Backbone { s, position }
     }
 
-    /// The friction work of the step that reached this state (J); 0 without friction.
+    /// The friction work of the step that reached this state (J); 0 without friction and
+    /// for a side of the band (no step reaches it).
     pub fn dissipation(&self) -> f64 {
         match self {
-            FrictionSolution::Frictionless(_) => 0.0,
+            FrictionSolution::Frictionless(_) | FrictionSolution::Saturated(_) => 0.0,
             FrictionSolution::Grid(g) => g.dissipation,
         }
     }
 
-    /// The friction state (`None` without friction).
+    /// The friction state of a frictional step (`None` without friction, and for a side of
+    /// the band, where every contact is at σ times its bound).
     pub fn friction_state(&self) -> Option<FrictionState> {
         self.grid().map(GridShape::friction_state)
     }
@@ -295,6 +318,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(s) => vec![None; s.tube_count()],
             FrictionSolution::Grid(g) => g.base_torque.clone(),
+            FrictionSolution::Saturated(t) => t.base_torque.clone(),
         }
     }
 
@@ -303,6 +327,7 @@ impl FrictionSolution {
         match self {
             FrictionSolution::Frictionless(s) => s.stats(),
             FrictionSolution::Grid(g) => &g.stats,
+            FrictionSolution::Saturated(t) => t.solution.stats(),
         }
     }
 
@@ -311,6 +336,7 @@ impl FrictionSolution {
     pub fn elastic_energy(&self) -> f64 {
         match self {
             FrictionSolution::Frictionless(s) => s.elastic_energy(),
+            FrictionSolution::Saturated(t) => t.elastic_energy(),
             FrictionSolution::Grid(g) => {
                 let mut scratch = super::energy::Scratch::default();
                 super::energy::elastic_energy(&g.grid, &g.psi, &mut scratch)
@@ -331,6 +357,7 @@ impl crate::geometry::DenseCurve for FrictionSolution {
     fn sample_positions(&self, count: usize, out: &mut Vec<Vector3<f64>>) {
         match self {
             FrictionSolution::Frictionless(sol) => sol.sample_positions_into(count, out),
+            FrictionSolution::Saturated(t) => t.solution.sample_positions_into(count, out),
             FrictionSolution::Grid(_) => {
                 out.clear();
                 let l = self.length();
@@ -342,6 +369,7 @@ impl crate::geometry::DenseCurve for FrictionSolution {
     fn polynomial_pieces(&self, out: &mut Vec<PolynomialPiece>) -> bool {
         match self {
             FrictionSolution::Frictionless(sol) => sol.polynomial_pieces(out),
+            FrictionSolution::Saturated(t) => t.solution.polynomial_pieces(out),
             FrictionSolution::Grid(g) => {
                 out.clear();
                 out.extend(g.kinematics.intervals.iter().map(|iv| PolynomialPiece {
@@ -395,7 +423,7 @@ impl Equilibrium for FrictionSolution {
     fn stability(&self) -> Option<&crate::mechanics::Stability> {
         match self {
             FrictionSolution::Frictionless(s) => Some(s.stability()),
-            FrictionSolution::Grid(_) => None,
+            FrictionSolution::Grid(_) | FrictionSolution::Saturated(_) => None,
         }
     }
 }
@@ -426,6 +454,7 @@ impl History for FrictionSolution {
     fn angle(&self, tube: usize, s: f64) -> Option<f64> {
         let g = match self {
             FrictionSolution::Frictionless(sol) => return sol.angle(tube, s),
+            FrictionSolution::Saturated(t) => return t.solution.angle(tube, s),
             FrictionSolution::Grid(g) => g,
         };
         if s >= 0.0 {

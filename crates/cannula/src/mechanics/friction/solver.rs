@@ -38,6 +38,22 @@ fn unsupported_part(robot: &Robot) -> String {
     }
 }
 
+/// Refuses a problem the friction model has no equations for (not classic: keyed tubes,
+/// tubes not of the constant form), naming what of `robot` it is.
+pub(super) fn supported(robot: &Robot, p: &Problem) -> Result<(), SolveError> {
+    if p.is_classic() {
+        return Ok(());
+    }
+    Err(SolveError::Unsupported {
+        model: MODEL,
+        problem: format!(
+            "takes tubes of the constant form (`curvature`, `curved_length`, `torsion`), \
+             unkeyed, so far; this robot has {}",
+            unsupported_part(robot)
+        ),
+    })
+}
+
 /// Options of the frictional solver. Every field has a documented default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionOptions {
@@ -248,7 +264,9 @@ impl FrictionSolver {
                 FrictionSolution::Frictionless(prev) => {
                     self.torsion.solve_warm(robot, config, prev)?
                 }
-                FrictionSolution::Grid(_) => self.torsion.solve(robot, config)?,
+                FrictionSolution::Grid(_) | FrictionSolution::Saturated(_) => {
+                    self.torsion.solve(robot, config)?
+                }
             }));
         }
         let delta_e = config
@@ -272,16 +290,7 @@ impl FrictionSolver {
     fn problem(&self, robot: &Robot, config: &Configuration) -> Result<Arc<Problem>, SolveError> {
         let o = &self.options;
         let p = Problem::new(robot, config, o.max_element_length, o.max_element_angle)?;
-        if !p.is_classic() {
-            return Err(SolveError::Unsupported {
-                model: MODEL,
-                problem: format!(
-                    "takes tubes of the constant form (`curvature`, `curved_length`, `torsion`), \
-                     unkeyed, so far; this robot has {}",
-                    unsupported_part(robot)
-                ),
-            });
-        }
+        supported(robot, &p)?;
         Ok(Arc::new(p))
     }
 
@@ -468,12 +477,14 @@ impl FrictionSolver {
             }
             let next = bounds(psi);
             let scale = next.iter().fold(0.0f64, |a, v| a.max(*v));
-            let change = next
+            // Every bound to 1e-12 of itself (bounds below 1e-6 of the largest to 1e-18 of
+            // it), so that a slipping contact's torque is its bound to that.
+            let settled = next
                 .iter()
                 .zip(&law.bound)
-                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+                .all(|(x, y)| (x - y).abs() <= 1e-12 * x.max(1e-6 * scale));
             law.bound = next;
-            if change <= 1e-12 * scale {
+            if settled {
                 return (total, round);
             }
         }

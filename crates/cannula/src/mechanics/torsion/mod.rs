@@ -9,5 +9,6 @@ mod solver;
 mod tip;
 
 pub use solution::Solution;
+pub(crate) use solver::{default_start, warm_start};
 pub use solver::{integration_steps, solve, Solver};
 pub use tip::{equilibrium_at_tip_angles, stability_at_tip_angles};

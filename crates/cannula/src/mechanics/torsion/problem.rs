@@ -120,6 +120,11 @@ pub(crate) struct General {
     pub g: Vec<f64>,
     /// The present tubes, for the elastic energy: (body, E_mI_m, G_mJ_m, u* at s0, du*/ds).
     pub members: Vec<MemberTerm>,
+    /// Whether only τ_b varies: every body one tube of u* = [κ, 0, τ_b(t)] with the classic
+    /// coefficients `seg_k`, `seg_coef` of its segment (K_b = `kx` constant and real, r = 1),
+    /// integrated by the classic arithmetic with the linear τ_b (the friction model's
+    /// saturated equilibria). False for the segments [`Problem::new`] builds.
+    pub twist_only: bool,
 }
 
 /// One present tube on a general segment (see [`General::members`]).

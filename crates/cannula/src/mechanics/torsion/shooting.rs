@@ -133,19 +133,45 @@ pub(crate) fn rhs(
     dy: &mut [f64],
     sc: &mut [(f64, f64)],
 ) {
+    let n = lay.n;
+    let base = si * n;
+    let k = &p.seg_k[base..base + n];
+    let coef = &p.seg_coef[base..base + n];
     if let Some(gi) = seg.general {
-        let t = s - seg.s0;
-        return rhs_general(lay, seg, &p.general[gi], t, mu, parts, y, dy, sc);
+        let (t, g) = (s - seg.s0, &p.general[gi]);
+        if g.twist_only {
+            let (tau, dtau) = (&g.tau[..n], &g.dtau[..n]);
+            let twist = |j: usize| tau[j] + t * dtau[j];
+            return rhs_classic(lay, seg, k, coef, twist, mu, parts, y, dy, sc);
+        }
+        return rhs_general(lay, seg, g, t, mu, parts, y, dy, sc);
     }
+    let tau = &p.seg_tau[base..base + n];
+    rhs_classic(lay, seg, k, coef, |j| tau[j], mu, parts, y, dy, sc)
+}
+
+/// The classic form of eq. 7 (module text) on a segment with coupling `k`, `coef` and
+/// precurved torsion `twist(j)` of compact tube j (constant on a classic segment; on a
+/// general segment with [`General::twist_only`], linear in s).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rhs_classic(
+    lay: Layout,
+    seg: &Segment,
+    k: &[f64],
+    coef: &[f64],
+    twist: impl Fn(usize) -> f64,
+    mu: f64,
+    parts: Parts,
+    y: &[f64],
+    dy: &mut [f64],
+    sc: &mut [(f64, f64)],
+) {
     let n = lay.n;
     let np = seg.np;
-    let base = si * n;
     // Kinematics first, then ψ, m and the variational columns (see `Layout`).
     let (yk, y) = y.split_at(lay.psi());
     let (dk, dy) = dy.split_at_mut(lay.psi());
-    let k = &p.seg_k[base..base + n];
-    let tau = &p.seg_tau[base..base + n];
-    let coef = &p.seg_coef[base..base + n];
     let (mut sx, mut sy) = (0.0, 0.0);
     for j in 0..np {
         let (s, c) = sin_cos(y[j]);
@@ -156,7 +182,7 @@ pub(crate) fn rhs(
     let m0 = n;
     for j in 0..np {
         let (s, c) = sc[j];
-        dy[j] = y[m0 + j] + tau[j];
+        dy[j] = y[m0 + j] + twist(j);
         dy[m0 + j] = mu * coef[j] * (s * sx - c * sy);
     }
     for j in np..n {

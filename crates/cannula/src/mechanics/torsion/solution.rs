@@ -164,6 +164,11 @@ impl Solution {
         self.problem.n_tubes
     }
 
+    /// The boundary value problem this solves.
+    pub(crate) fn problem(&self) -> &Arc<Problem> {
+        &self.problem
+    }
+
     /// Solver statistics.
     pub fn stats(&self) -> &Stats {
         &self.stats

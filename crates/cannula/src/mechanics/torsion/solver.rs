@@ -152,6 +152,41 @@ impl Solver {
 }
 
 impl Solver {
+    /// Newton's method on the shooting residuals of `p` (a problem built for this solver's
+    /// options, whose coefficients a caller may have changed: the friction model's saturated
+    /// equilibria, docs/friction.md section 5) from the relative tip angles `start`, with
+    /// continuation in the coupling from `start` if that fails; no search for a stable
+    /// branch. `robot` only names λ in the error.
+    pub(crate) fn solve_problem(
+        &mut self,
+        robot: &Robot,
+        p: Arc<Problem>,
+        start: &[f64],
+    ) -> Result<Solution, SolveError> {
+        let newton = self.newton();
+        let continuation = self.options.continuation;
+        let mut sys = self.system(&p);
+        let mut progress = Progress::default();
+        let mut x = start.to_vec();
+        let mut converged = newton.solve(&mut sys, &mut x, 1.0, &mut progress);
+        if !converged && continuation && p.unknowns() > 0 {
+            x = start.to_vec();
+            converged = newton.continuation(&mut sys, &mut x, &mut progress);
+        }
+        if !converged {
+            return Err(SolveError::NotConverged {
+                iterations: progress.iterations,
+                residual: progress.residual,
+                lambda: robot.bifurcation_parameter(p.length),
+            });
+        }
+        let integrations = sys.integrations;
+        let stats = make_stats(&p, &progress, integrations, true, sys.determinant());
+        Ok(Solution::new(Arc::clone(&p), sys.ws, sys.shot, stats))
+    }
+}
+
+impl Solver {
     /// The unloaded equilibrium as a start for the loaded model's Newton method, cheaply:
     /// Newton from the default start on the coarse grid alone (down to
     /// [`COARSE_SWITCH`]), the solution and its Jacobi test recorded on that grid. It is
@@ -468,7 +503,7 @@ pub fn integration_steps(robot: &Robot, config: &Configuration, options: &Solver
 }
 
 /// Default start: every tube untwisted (u_z = u_z*), relative to compact tube 0.
-fn default_start(p: &Problem) -> Vec<f64> {
+pub(crate) fn default_start(p: &Problem) -> Vec<f64> {
     let n = p.n();
     if n == 0 {
         return Vec::new();
@@ -478,7 +513,7 @@ fn default_start(p: &Problem) -> Vec<f64> {
 }
 
 /// Tip angles of a previous solution, relative to compact tube 0; `None` if it lacks a tube.
-fn warm_start(p: &Problem, prev: &Solution) -> Option<Vec<f64>> {
+pub(crate) fn warm_start(p: &Problem, prev: &Solution) -> Option<Vec<f64>> {
     let tips = prev.tip_angles();
     if p.n() == 0 {
         return None;

@@ -1,0 +1,118 @@
+//! The band of reachable shapes by shooting (docs/friction.md, section 5) against the band on
+//! the frictional grid, which converges to it at second order: the shooting sides are the
+//! grid's limit, within the grid's error at the default element length and closer to the
+//! grid at half of it.
+
+use cannula::mechanics::friction::{
+    relative_tip_angle, FrictionBand, FrictionOptions, FrictionSolution, FrictionSolver,
+};
+use cannula::model::Friction;
+use cannula::test_problems::{nitinol_three, paper_configuration, paper_pair};
+use cannula::{Configuration, Robot, Rotation};
+
+/// The numbers compared on each side: relative tip angle (rad), tip position (m), and every
+/// base torque present (N·m), each with a scale that turns it into a relative figure.
+fn numbers(side: &FrictionSolution) -> Vec<f64> {
+    let mut v = vec![relative_tip_angle(&side.tip_angles())];
+    v.extend(side.tip_position().iter());
+    v.extend(side.base_torques().iter().flatten());
+    v
+}
+
+fn grid_band(robot: &Robot, config: &Configuration, f: Friction, h: f64) -> FrictionBand {
+    let o = FrictionOptions {
+        max_element_length: h,
+        ..Default::default()
+    };
+    FrictionSolver::new(f, o)
+        .unwrap()
+        .band_on_grid(robot, config)
+        .unwrap()
+}
+
+/// Every number of both sides: |shot − grid(h)| ≤ 2|grid(h) − grid(h/2)| + floor (the grid's
+/// error at second order is 4/3 of that difference), and the grid at h/2 is nearer the shot.
+fn check(name: &str, robot: &Robot, config: &Configuration, f: Friction, floor: f64) {
+    let shot = FrictionSolver::new(f, FrictionOptions::default())
+        .unwrap()
+        .band(robot, config)
+        .unwrap();
+    assert!(shot.low.saturated().is_some() && shot.high.saturated().is_some());
+    let (coarse, fine) = (
+        grid_band(robot, config, f, 1e-3),
+        grid_band(robot, config, f, 5e-4),
+    );
+    for (which, s, c, g) in [
+        ("low", &shot.low, &coarse.low, &fine.low),
+        ("high", &shot.high, &coarse.high, &fine.high),
+    ] {
+        let (s, c, g) = (numbers(s), numbers(c), numbers(g));
+        assert_eq!(s.len(), c.len(), "{name} {which}");
+        for (k, ((s, c), g)) in s.iter().zip(&c).zip(&g).enumerate() {
+            let (err, step) = ((s - c).abs(), (c - g).abs());
+            assert!(
+                err <= 2.0 * step + floor,
+                "{name} {which} [{k}]: shot {s}, grid {c} (h/2: {g}): {err:e} vs step {step:e}"
+            );
+            assert!(
+                (s - g).abs() <= err + floor,
+                "{name} {which} [{k}]: the finer grid is not nearer: {} vs {err:e}",
+                (s - g).abs()
+            );
+        }
+    }
+}
+
+/// The paper's pair at 160°, distributed friction only (the benchmark's case) and with
+/// point friction.
+#[test]
+fn pair_band_is_the_grids_limit() {
+    let robot = paper_pair(12.0);
+    let config = paper_configuration(0.1, 160f64.to_radians());
+    check("pair τ", &robot, &config, Friction::new(2.0), 1e-12);
+    let both = Friction::new(1.0).with_moment_jump_coefficient(0.05);
+    check("pair τ μ_c", &robot, &config, both, 1e-12);
+    let point = Friction::new(0.0).with_moment_jump_coefficient(0.1);
+    check("pair μ_c", &robot, &config, point, 1e-12);
+}
+
+/// Three tubes under `actuator_rotation`, with precurvature steps and tube ends inside the
+/// robot: every kind of point, the transmissions behind the base.
+#[test]
+fn three_tube_band_is_the_grids_limit() {
+    let (robot, config) = nitinol_three();
+    assert!(matches!(config.rotation, Rotation::Actuator(_)));
+    check("three τ", &robot, &config, Friction::new(0.02), 1e-12);
+    let both = Friction::new(0.02).with_moment_jump_coefficient(0.05);
+    let mut base = config.clone();
+    base.rotation = Rotation::Base(config.rotation.values().to_vec());
+    check("three base τ μ_c", &robot, &base, both, 1e-12);
+    check("three τ μ_c", &robot, &config, both, 1e-12);
+}
+
+/// σ between the sides: the shape moves monotonically from one side to the other, and σ = ±1
+/// are the band's sides to the bit.
+#[test]
+fn saturated_fractions_lie_between_the_sides() {
+    let robot = paper_pair(12.0);
+    let config = paper_configuration(0.1, 160f64.to_radians());
+    let f = Friction::new(2.0).with_moment_jump_coefficient(0.05);
+    let mut fs = FrictionSolver::new(f, FrictionOptions::default()).unwrap();
+    let band = fs.band(&robot, &config).unwrap();
+    let y: Vec<f64> = [-1.0, -0.5, 0.0, 0.5, 1.0]
+        .iter()
+        .map(|&s| relative_tip_angle(&fs.saturated(&robot, &config, s).unwrap().tip_angles()))
+        .collect();
+    let increasing = y.windows(2).all(|w| w[0] < w[1]);
+    let decreasing = y.windows(2).all(|w| w[0] > w[1]);
+    assert!(increasing || decreasing, "{y:?}");
+    let (lo, hi) = (
+        relative_tip_angle(&band.low.tip_angles()),
+        relative_tip_angle(&band.high.tip_angles()),
+    );
+    let (a, b) = (y[0].min(y[4]), y[0].max(y[4]));
+    assert!(
+        (a - lo).abs() < 1e-13 && (b - hi).abs() < 1e-13,
+        "{y:?} vs {lo} {hi}"
+    );
+}
