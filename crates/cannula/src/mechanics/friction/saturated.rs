@@ -141,12 +141,7 @@ fn points(p: &Problem) -> Vec<JumpPoint> {
 /// `shape` (a solution of `p` or of a problem shifted from it).
 fn jumps(p: &Problem, pre: &Precurvature, mu: f64, shape: &Solution) -> Vec<f64> {
     let n = p.n();
-    let count = if p.segments.is_empty() {
-        0
-    } else {
-        p.segments.len() + 1
-    };
-    let mut out = vec![0.0; count * n];
+    let mut out = vec![0.0; (p.segments.len() + 1) * n];
     if mu == 0.0 {
         return out;
     }
@@ -168,62 +163,71 @@ fn jumps(p: &Problem, pre: &Precurvature, mu: f64, shape: &Solution) -> Vec<f64>
 }
 
 /// `p` with the friction's `terms` added: every segment general with only its precurved
-/// torsion changed ([`General::twist_only`]: the classic coefficients kept), τ_j + D_j(s), and the held twist of every transmission shifted by d_j·D_j(0⁻).
-/// Returns it with D_j(0⁺) and D_j(0⁻) per compact tube.
+/// torsion changed ([`General::twist_only`]: the classic coefficients kept), τ_j + D_j(s),
+/// and the held twist of every transmission shifted by d_j·D_j(0⁻). Returns it with D_j(0⁺)
+/// and D_j(0⁻) per compact tube.
 fn shifted(p: &Problem, terms: &Terms) -> (Problem, [Vec<f64>; 2]) {
     let n = p.n();
     let mut q = p.clone();
-    q.general = Vec::with_capacity(p.segments.len());
     let mut general = vec![General::default(); p.segments.len()];
     // D_j from the tip down: 0 beyond each tube's tip, jumping at the points.
-    let mut d_below = vec![0.0; n];
+    let mut d = vec![0.0; n];
     for si in (0..p.segments.len()).rev() {
         let seg = &p.segments[si];
-        for (j, d) in d_below.iter_mut().enumerate() {
-            *d += terms.jumps.get((si + 1) * n + j).copied().unwrap_or(0.0);
+        // (`Terms` holds n values per segment and per point.)
+        let jumps = &terms.jumps[(si + 1) * n..(si + 2) * n];
+        let rates = &terms.rates[si * n..(si + 1) * n];
+        for ((dj, jump), rate) in d.iter_mut().zip(jumps).zip(rates) {
+            *dj += jump - rate * (seg.s1 - seg.s0);
         }
-        let g = &mut general[si];
-        for j in 0..n {
-            let at = si * n + j;
-            let present = j < seg.np;
-            let rate = terms.rates[at];
-            d_below[j] -= rate * (seg.s1 - seg.s0);
-            let (k, tau) = (p.seg_k[at], p.seg_tau[at]);
-            g.kx.push(k);
-            g.ky.push(0.0);
-            g.dkx.push(0.0);
-            g.dky.push(0.0);
-            g.tau.push(if present { tau + d_below[j] } else { 0.0 });
-            g.dtau.push(if present { rate } else { 0.0 });
-            g.ratio.push(if present { 1.0 } else { 0.0 });
-            g.g.push(if present {
-                1.0 / (p.tors[j] * seg.ei)
-            } else {
-                0.0
+        general[si] = twisting_segment(p, si, &d, rates);
+    }
+    q.general = general;
+    for (si, seg) in q.segments.iter_mut().enumerate() {
+        seg.general = Some(si);
+    }
+    let plus = d.clone();
+    let base = &terms.jumps[..n];
+    for (((dj, jump), held), twist) in d.iter_mut().zip(base).zip(&q.held).zip(&mut q.held_twist) {
+        *dj += jump;
+        *twist += held * *dj;
+    }
+    (q, [plus, d])
+}
+
+/// Segment `si` of `p` as a [`General::twist_only`] segment: compact tube j's precurved
+/// torsion τ_j + D_j(s0⁺) + d_j·(s − s0), `start` holding D(s0⁺) and `rates` d.
+fn twisting_segment(p: &Problem, si: usize, start: &[f64], rates: &[f64]) -> General {
+    let (n, seg) = (p.n(), &p.segments[si]);
+    let mut g = General {
+        twist_only: true,
+        ..General::default()
+    };
+    for (j, (d0, rate)) in start.iter().zip(rates).enumerate() {
+        let at = si * n + j;
+        let present = j < seg.np;
+        let on = |v: f64| if present { v } else { 0.0 };
+        let (k, tau) = (p.seg_k[at], p.seg_tau[at]);
+        g.kx.push(k);
+        g.ky.push(0.0);
+        g.dkx.push(0.0);
+        g.dky.push(0.0);
+        g.tau.push(on(tau + d0));
+        g.dtau.push(on(*rate));
+        g.ratio.push(on(1.0));
+        g.g.push(on(1.0 / (p.tors[j] * seg.ei)));
+        if present {
+            g.members.push(MemberTerm {
+                tube: p.active[j],
+                body: j,
+                ei: p.bend[j],
+                gj: p.tors[j],
+                u: Vector3::new(k / p.bend[j], 0.0, tau),
+                du: Vector3::zeros(),
             });
-            if present {
-                g.members.push(MemberTerm {
-                    tube: p.active[j],
-                    body: j,
-                    ei: p.bend[j],
-                    gj: p.tors[j],
-                    u: Vector3::new(k / p.bend[j], 0.0, tau),
-                    du: Vector3::zeros(),
-                });
-            }
         }
     }
-    for (si, mut g) in general.into_iter().enumerate() {
-        g.twist_only = true;
-        q.segments[si].general = Some(si);
-        q.general.push(g);
-    }
-    let plus = d_below.clone();
-    for (j, d) in d_below.iter_mut().enumerate() {
-        *d += terms.jumps.get(j).copied().unwrap_or(0.0);
-        q.held_twist[j] += q.held[j] * *d;
-    }
-    (q, [plus, d_below])
+    g
 }
 
 impl Solver {
@@ -299,12 +303,10 @@ fn finish(
     rounds: usize,
     stats: Stats,
 ) -> SaturatedShape {
-    let n = p.n();
     let mut base_torque = vec![None; p.n_tubes];
     let mut held_energy = 0.0;
     // w(0⁺) from the twist rate; w̃(0) = w(0⁺) − D(0⁺); w(0⁻) = w̃(0) + D(0⁻).
-    for j in 0..n {
-        let tube = p.active[j];
+    for (j, &tube) in p.active.iter().enumerate() {
         let plus = sol.torsional_strain(tube, 0.0).unwrap_or(0.0);
         let tilde = plus - behind[0][j];
         let minus = tilde + behind[1][j];
