@@ -8,7 +8,7 @@ use crate::mechanics::{Equilibrium, Model, SolverOptions};
 use crate::model::{Configuration, Deployment, ModelError, Robot, Waypoint};
 use crate::study::design::band::band_check;
 use crate::study::design::evaluate::{
-    angle_between, judge, min_clearance, point_clearance, tangent, Design, Miss,
+    angle_between, judge, min_clearance, point_clearance, tangent, Clearance, Design, Miss,
 };
 use crate::study::design::task::DesignTask;
 
@@ -99,7 +99,13 @@ impl Design {
 
 /// Clearance on a solved backbone with the tubes at `extension` (e₁ ≥ e₂ ≥ …): every tube's
 /// exposed segment sampled at `CHECK_STEP`, ends included, with the outer radius of the
-/// outermost tube present.
+/// outermost tube present — the least of those samples, the first in s of equals.
+///
+/// Only the samples that can be least are evaluated: the clearance is 1-Lipschitz in s (a
+/// distance to the backbone point, which moves at unit speed), so every [`PRUNE_STRIDE`]-th
+/// sample is evaluated first, and the samples between two of them, c_a and c_b a length h
+/// apart, only where (c_a + c_b − h)/2, their lower bound, is not above the least of the first
+/// pass. Every skipped sample is above the least, so the result is the full scan's, to the bit.
 pub(super) fn exposed_clearance(
     task: &DesignTask,
     d: &Design,
@@ -109,7 +115,7 @@ pub(super) fn exposed_clearance(
     if task.obstacles.is_empty() && task.lumen.is_none() {
         return None;
     }
-    let mut best = None;
+    let mut parts = Vec::with_capacity(extension.len());
     let mut start = 0.0;
     for m in (0..extension.len()).rev() {
         let end = extension[m];
@@ -117,13 +123,72 @@ pub(super) fn exposed_clearance(
             .outer_diameter
             .map_or(0.0, |od| od / 2.0);
         let count = ((end - start) / CHECK_STEP).ceil().max(1.0) as usize;
-        for k in 0..=count {
-            let s = start + (end - start) * k as f64 / count as f64;
-            best = min_clearance(best, point_clearance(task, &sol.position(s), radius, s));
-        }
+        parts.push(Samples {
+            start,
+            end,
+            radius,
+            count,
+        });
         start = end;
     }
+    let value = |part: &Samples, k: usize| {
+        let s = part.s(k);
+        point_clearance(task, &sol.position(s), part.radius, s)
+    };
+    // First pass: every PRUNE_STRIDE-th sample and each part's last.
+    let coarse: Vec<Vec<Option<Clearance>>> = parts
+        .iter()
+        .map(|part| part.coarse().map(|k| value(part, k)).collect())
+        .collect();
+    let least = coarse
+        .iter()
+        .flatten()
+        .fold(None, |a, c| min_clearance(a, *c))?;
+    // Second pass, in the full scan's order.
+    let mut best = None;
+    for (part, values) in parts.iter().zip(&coarse) {
+        let marks: Vec<usize> = part.coarse().collect();
+        for (i, pair) in marks.windows(2).enumerate() {
+            best = min_clearance(best, values[i]);
+            let (ca, cb) = (values[i].map(|c| c.value), values[i + 1].map(|c| c.value));
+            let h = (part.s(pair[1]) - part.s(pair[0])) * (1.0 + 1e-9);
+            let skip =
+                matches!((ca, cb), (Some(a), Some(b)) if 0.5 * (a + b - h) - 1e-9 > least.value);
+            if !skip {
+                for k in pair[0] + 1..pair[1] {
+                    best = min_clearance(best, value(part, k));
+                }
+            }
+        }
+        best = min_clearance(best, values.last().copied().flatten());
+    }
     best
+}
+
+/// Samples of [`exposed_clearance`] from the tip of one tube to the next's: `count` steps of
+/// `(end − start)/count`, ends included.
+struct Samples {
+    start: f64,
+    end: f64,
+    radius: f64,
+    count: usize,
+}
+
+/// Samples between two evaluated first in [`exposed_clearance`] (0.5 mm at `CHECK_STEP`).
+pub const PRUNE_STRIDE: usize = 100;
+
+impl Samples {
+    /// The arc length of sample k, as the full scan computes it.
+    fn s(&self, k: usize) -> f64 {
+        self.start + (self.end - self.start) * k as f64 / self.count as f64
+    }
+
+    /// Every [`PRUNE_STRIDE`]-th sample and the last.
+    fn coarse(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.count)
+            .step_by(PRUNE_STRIDE)
+            .chain(std::iter::once(self.count))
+    }
 }
 
 /// Solves the design's deployment and replaces its numbers by the solved ones; the design is
@@ -226,4 +291,143 @@ fn mechanics_miss(d: &Design, report: &FtlReport) -> Option<Miss> {
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::design::{Lumen, Obstacle};
+    use crate::Tube;
+    use nalgebra::Vector3;
+
+    /// A planar arc of curvature `kappa` from the origin along z, bending toward x.
+    struct Arc {
+        kappa: f64,
+        length: f64,
+    }
+
+    impl DenseCurve for Arc {
+        fn length(&self) -> f64 {
+            self.length
+        }
+        fn position(&self, s: f64) -> Vector3<f64> {
+            let (sn, c) = (self.kappa * s).sin_cos();
+            Vector3::new((1.0 - c) / self.kappa, 0.0, sn / self.kappa)
+        }
+    }
+
+    /// Every sample of [`exposed_clearance`]'s parts, evaluated.
+    fn full_scan(task: &DesignTask, d: &Design, extension: &[f64], sol: &Arc) -> Option<Clearance> {
+        let mut best = None;
+        let mut start = 0.0;
+        for m in (0..extension.len()).rev() {
+            let end = extension[m];
+            let radius = task.catalog[d.tubes[m]]
+                .outer_diameter
+                .map_or(0.0, |od| od / 2.0);
+            let count = ((end - start) / CHECK_STEP).ceil().max(1.0) as usize;
+            for k in 0..=count {
+                let s = start + (end - start) * k as f64 / count as f64;
+                best = min_clearance(best, point_clearance(task, &sol.position(s), radius, s));
+            }
+            start = end;
+        }
+        best
+    }
+
+    /// The pruned scan gives the full scan's clearance to the bit: obstacles near the arc's
+    /// middle, near a tube's end, at the tip, a lumen, and an obstacle the arc touches at two
+    /// points equally (the first in s is kept).
+    #[test]
+    fn pruned_scan_is_the_full_scan() {
+        let tube = |od: f64| Tube::new(0.3, 10.0, 1.0, 1.0).with_diameters(od, od * 0.7);
+        let arc = Arc {
+            kappa: 10.0,
+            length: 0.12,
+        };
+        let extension = [0.12, 0.07, 0.031];
+        let mut task = DesignTask::new(
+            vec![tube(0.001), tube(0.0016), tube(0.0024)],
+            Vector3::zeros(),
+        );
+        let d = Design {
+            tubes: vec![0, 1, 2],
+            names: vec![],
+            opposed: vec![],
+            extension: extension.to_vec(),
+            rotation: vec![],
+            set_rotation: 0.0,
+            tip_error: 0.0,
+            direction_error: None,
+            clearance: None,
+            bifurcation_parameter: None,
+            total_curvature: 0.0,
+            miss: None,
+            checked: None,
+            band: None,
+        };
+        let centre = |s: f64, off: Vector3<f64>| arc.position(s) + off;
+        let cases: Vec<(Vec<Obstacle>, Option<Lumen>)> = vec![
+            (
+                vec![Obstacle {
+                    center: centre(0.05, Vector3::new(0.004, 0.0, 0.0)),
+                    radius: 0.002,
+                }],
+                None,
+            ),
+            (
+                vec![Obstacle {
+                    center: centre(0.0701, Vector3::new(0.0, 0.003, 0.0)),
+                    radius: 0.001,
+                }],
+                None,
+            ),
+            (
+                vec![Obstacle {
+                    center: centre(0.125, Vector3::zeros()),
+                    radius: 0.004,
+                }],
+                None,
+            ),
+            (
+                vec![Obstacle {
+                    center: Vector3::new(0.02, 0.0, 0.03),
+                    radius: 0.005,
+                }],
+                Some(Lumen {
+                    centreline: vec![
+                        Vector3::zeros(),
+                        Vector3::new(0.03, 0.0, 0.06),
+                        Vector3::new(0.08, 0.0, 0.09),
+                    ],
+                    radius: 0.012,
+                }),
+            ),
+            // The circle's centre: every point of the arc equally far (ties everywhere).
+            (
+                vec![Obstacle {
+                    center: Vector3::new(0.1, 0.02, 0.0),
+                    radius: 0.01,
+                }],
+                None,
+            ),
+        ];
+        for (obstacles, lumen) in cases {
+            task.obstacles = obstacles;
+            task.lumen = lumen;
+            let pruned = exposed_clearance(&task, &d, &extension, &arc).unwrap();
+            let full = full_scan(&task, &d, &extension, &arc).unwrap();
+            assert_eq!(
+                pruned.value.to_bits(),
+                full.value.to_bits(),
+                "{pruned:?} vs {full:?}"
+            );
+            assert_eq!(
+                pruned.s.to_bits(),
+                full.s.to_bits(),
+                "{pruned:?} vs {full:?}"
+            );
+            assert_eq!(pruned.limit, full.limit);
+        }
+    }
 }
