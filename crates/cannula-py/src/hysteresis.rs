@@ -93,20 +93,7 @@ fn failure(e: &HysteresisError) -> Failure {
 
 /// Refuses a loop with a number that is not finite, as the CLI does.
 fn check_finite(l: &HysteresisLoop) -> Result<(), Failure> {
-    let finite = l
-        .points
-        .iter()
-        .flat_map(|p| {
-            p.tip_angles
-                .iter()
-                .flatten()
-                .chain(&p.tip_position)
-                .chain([&p.rotation, &p.dissipation])
-                .chain(p.input_torque.iter())
-        })
-        .chain([&l.width, &l.dead_band, &l.dissipated_energy])
-        .chain(l.input_work.iter())
-        .all(|x| x.is_finite());
+    let finite = l.numbers().all(|x| x.is_finite());
     match finite {
         true => Ok(()),
         false => Err(Failure::Solve {

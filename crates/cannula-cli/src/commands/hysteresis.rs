@@ -128,21 +128,7 @@ pub fn run(args: &HysteresisArgs) -> Result<String, CliError> {
 
 /// Refuses a loop with a number that is not finite.
 fn check_finite(label: &str, l: &HysteresisLoop) -> Result<(), CliError> {
-    ensure_finite(
-        &format!("{label}: the hysteresis loop"),
-        l.points
-            .iter()
-            .flat_map(|p| {
-                p.tip_angles
-                    .iter()
-                    .flatten()
-                    .chain(&p.tip_position)
-                    .chain([&p.rotation, &p.dissipation])
-                    .chain(p.input_torque.iter())
-            })
-            .chain([&l.width, &l.dead_band, &l.dissipated_energy])
-            .chain(l.input_work.iter()),
-    )
+    ensure_finite(&format!("{label}: the hysteresis loop"), l.numbers())
 }
 
 /// The `--json` report (CONVENTIONS' keys, docs/hysteresis.md): `points`, `width`,

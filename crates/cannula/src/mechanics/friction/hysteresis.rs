@@ -72,6 +72,26 @@ pub struct HysteresisLoop {
     pub input_work: Option<f64>,
 }
 
+impl HysteresisLoop {
+    /// Every number of the loop: each point's present tip angles, tip position, rotation,
+    /// dissipation and input torque, then the width, dead band, dissipated energy and input
+    /// work — what a caller checks for finiteness before writing the loop.
+    pub fn numbers(&self) -> impl Iterator<Item = &f64> + '_ {
+        self.points
+            .iter()
+            .flat_map(|p| {
+                p.tip_angles
+                    .iter()
+                    .flatten()
+                    .chain(&p.tip_position)
+                    .chain([&p.rotation, &p.dissipation])
+                    .chain(p.input_torque.iter())
+            })
+            .chain([&self.width, &self.dead_band, &self.dissipated_energy])
+            .chain(self.input_work.iter())
+    }
+}
+
 /// Why a loop could not be run.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
