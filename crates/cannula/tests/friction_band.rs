@@ -116,3 +116,79 @@ fn saturated_fractions_lie_between_the_sides() {
         "{y:?} vs {lo} {hi}"
     );
 }
+
+mod random {
+    use super::*;
+    use cannula::Tube;
+    use proptest::prelude::*;
+
+    /// Two or three nested tubes of the constant form, each extension possibly 0 (retracted) or
+    /// equal to another's, with τ and μ_c of either size and either rotation input.
+    fn case() -> impl Strategy<Value = (Robot, Configuration, Friction)> {
+        let tube = (
+            0.05f64..0.3,
+            0.0f64..20.0,
+            0.2f64..3.0,
+            0.2f64..3.0,
+            0.0f64..0.3,
+        );
+        (
+            prop::collection::vec(tube, 2..=3),
+            prop::collection::vec(0usize..5, 3),
+            prop::collection::vec(-3.0f64..3.0, 3),
+            0.0f64..5.0,
+            0.0f64..0.2,
+            any::<bool>(),
+        )
+            .prop_map(|(tubes, picks, angles, tau, mu, actuator)| {
+                let n = tubes.len();
+                let tubes: Vec<Tube> = tubes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &(curved, kappa, ei, gj, _))| {
+                        Tube::new(0.4 - 0.05 * i as f64, kappa, ei * (1.0 + i as f64), gj)
+                            .with_curved_length(curved)
+                    })
+                    .collect();
+                let choices = [0.0, 0.05, 0.08, 0.1, 0.1];
+                let mut ext: Vec<f64> = (0..n).map(|i| choices[picks[i]]).collect();
+                ext[0] = ext[0].max(0.05);
+                let rot = angles[..n].to_vec();
+                let config = if actuator {
+                    Configuration::with_actuator_rotation(ext, rot)
+                } else {
+                    Configuration::with_base_rotation(ext, rot)
+                };
+                let friction = Friction::new(tau).with_moment_jump_coefficient(mu);
+                (Robot::new(tubes).unwrap(), config, friction)
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+        /// Any robot, configuration and friction: the band is found or refused with an error
+        /// (never a panic); found, its sides are finite, ordered, and σ = ±1 of `saturated`.
+        #[test]
+        fn band_is_finite_and_ordered((robot, config, friction) in case()) {
+            let mut fs = FrictionSolver::new(friction, FrictionOptions::default()).unwrap();
+            if config.validate(&robot, "").is_err() {
+                prop_assert!(fs.band(&robot, &config).is_err());
+                return Ok(());
+            }
+            let Ok(band) = fs.band(&robot, &config) else {
+                return Ok(());
+            };
+            for side in [&band.low, &band.high] {
+                prop_assert!(numbers(side).iter().all(|v| v.is_finite()));
+                prop_assert!(side.sample(17).position.iter().all(|p| p.iter().all(|v| v.is_finite())));
+                prop_assert!(side.elastic_energy().is_finite());
+            }
+            let (lo, hi) = (
+                relative_tip_angle(&band.low.tip_angles()),
+                relative_tip_angle(&band.high.tip_angles()),
+            );
+            prop_assert!(lo <= hi);
+        }
+    }
+}
