@@ -347,3 +347,38 @@ fn commands_that_cannot_honour_friction_refuse() {
         );
     }
 }
+
+/// A straight pair whose inner tube is given as planar segments of three curvatures: `solve`
+/// under friction gives the closed-form band θ(0) ∓ τL²/(2g) (the outer tube straight, no
+/// coupling); a segment out of the tube's plane is refused naming the tube and the form.
+#[test]
+fn planar_segments_take_friction_and_others_are_refused() {
+    let dir = tmp();
+    let tube = |y: f64| {
+        format!(
+            "[[tubes]]\nlength = 0.3\nbending_stiffness = 1.0\ntorsional_stiffness = 0.8\n\n\
+             [[tubes.segments]]\nlength = 0.22\nprecurvature = [4.0, 0.0, 0.0]\n\n\
+             [[tubes.segments]]\nlength = 0.05\nprecurvature = [12.0, {y}, 0.0]\n\n\
+             [[tubes.segments]]\nlength = 0.03\nprecurvature = [20.0, 0.0, 0.0]\n\n\
+             [[tubes]]\nlength = 0.3\ncurvature = 0.0\nbending_stiffness = 1.5\n\
+             torsional_stiffness = 1.2\n\n[configuration]\nextension = [0.1, 0.1]\n\
+             rotation = [0.0, 0.3]\n\n[friction]\ntorque_per_length = 0.4\n"
+        )
+    };
+    let f = write(dir.path(), "segments.toml", &tube(0.0));
+    let v = solve_json(&f, &[]);
+    let band = &v["friction_band"];
+    let half = 0.4 * L * L / (2.0 * G);
+    assert!((relative(&band["low"]) - (0.3 - half)).abs() < 1e-12);
+    assert!((relative(&band["high"]) - (0.3 + half)).abs() < 1e-12);
+    let f = write(dir.path(), "bent.toml", &tube(-3.0));
+    let r = cannula(&["solve", f.to_str().unwrap()]);
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains("bent.toml")
+            && r.stderr.contains("tubes[1]")
+            && r.stderr.contains("`segments`"),
+        "{}",
+        r.stderr
+    );
+}

@@ -192,3 +192,135 @@ mod random {
         }
     }
 }
+
+mod segmented {
+    use super::*;
+    use cannula::model::{Precurvature, Segment};
+    use cannula::Tube;
+    use nalgebra::Vector3;
+
+    /// `t` (of the constant form) with its precurvature written as segments, proximal first.
+    fn as_segments(t: &Tube, curved: f64, kappa: f64) -> Tube {
+        let segments = vec![
+            Segment {
+                length: t.length - curved,
+                precurvature: Vector3::zeros(),
+            },
+            Segment {
+                length: curved,
+                precurvature: Vector3::new(kappa, 0.0, 0.0),
+            },
+        ];
+        t.clone()
+            .with_precurvature(Precurvature::Segments(segments))
+    }
+
+    /// The three-tube robot with every tube given as segments is the constant-form robot: the
+    /// band, a frictional step and the point friction's couples are the same to the bit.
+    #[test]
+    fn segmented_twin_is_the_constant_form() {
+        let (robot, config) = nitinol_three();
+        let twin = Robot::new(
+            robot
+                .tubes()
+                .iter()
+                .zip([(0.10, 15.0), (0.08, 10.0), (0.06, 6.0)])
+                .map(|(t, (c, k))| as_segments(t, c, k))
+                .collect(),
+        )
+        .unwrap();
+        let f = Friction::new(0.02).with_moment_jump_coefficient(0.05);
+        let bits = |s: &FrictionSolution| -> Vec<u64> {
+            numbers(s)
+                .iter()
+                .chain(s.tip_angles().iter().flatten())
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        let mut a = FrictionSolver::new(f, FrictionOptions::default()).unwrap();
+        let mut b = FrictionSolver::new(f, FrictionOptions::default()).unwrap();
+        let (ba, bb) = (
+            a.band(&robot, &config).unwrap(),
+            b.band(&twin, &config).unwrap(),
+        );
+        assert_eq!(bits(&ba.low), bits(&bb.low));
+        assert_eq!(bits(&ba.high), bits(&bb.high));
+        let (sa, sb) = (
+            a.solve(&robot, &config).unwrap(),
+            b.solve(&twin, &config).unwrap(),
+        );
+        let mut next = config.clone();
+        if let Rotation::Actuator(v) = &mut next.rotation {
+            v[1] += 0.3;
+        }
+        let (sa, sb) = (
+            a.solve_step(&robot, &next, &sa, &config).unwrap(),
+            b.solve_step(&twin, &next, &sb, &config).unwrap(),
+        );
+        assert_eq!(bits(&sa), bits(&sb));
+        assert_eq!(sa.friction_state(), sb.friction_state());
+    }
+
+    /// A pair of a tube with two curvatures and a straight outer tube (no coupling, λ = 0):
+    /// the band is θ(0) ∓ τL²/(2g) whatever the inner tube's shape; and its band by shooting
+    /// is the grid's limit.
+    #[test]
+    fn segmented_pair_band() {
+        let (k1, k2) = (0.5, 0.8);
+        let inner = Tube::new(0.3, 0.0, 1.0, k1).with_precurvature(Precurvature::Segments(vec![
+            Segment {
+                length: 0.22,
+                precurvature: Vector3::new(4.0, 0.0, 0.0),
+            },
+            Segment {
+                length: 0.05,
+                precurvature: Vector3::new(12.0, 0.0, 0.0),
+            },
+            Segment {
+                length: 0.03,
+                precurvature: Vector3::new(20.0, 0.0, 0.0),
+            },
+        ]));
+        let outer = Tube::new(0.3, 0.0, 2.0, k2);
+        let robot = Robot::new(vec![inner.clone(), outer]).unwrap();
+        let g = k1 * k2 / (k1 + k2);
+        let l = 0.1;
+        for (tau, theta) in [(3.0, 0.4), (0.5, -2.0)] {
+            let config = Configuration::with_base_rotation(vec![l, l], vec![0.0, theta]);
+            let band = FrictionSolver::new(Friction::new(tau), FrictionOptions::default())
+                .unwrap()
+                .band(&robot, &config)
+                .unwrap();
+            let alpha = tau * l * l / (2.0 * g);
+            let (lo, hi) = (
+                relative_tip_angle(&band.low.tip_angles()),
+                relative_tip_angle(&band.high.tip_angles()),
+            );
+            assert!(
+                (lo - (theta - alpha)).abs() < 1e-12,
+                "{lo} vs {}",
+                theta - alpha
+            );
+            assert!(
+                (hi - (theta + alpha)).abs() < 1e-12,
+                "{hi} vs {}",
+                theta + alpha
+            );
+        }
+        // Coupled: both tubes segmented, the outer one longer, with point friction.
+        let outer = Tube::new(0.3, 0.0, 2.0, k2).with_precurvature(Precurvature::Segments(vec![
+            Segment {
+                length: 0.25,
+                precurvature: Vector3::zeros(),
+            },
+            Segment {
+                length: 0.05,
+                precurvature: Vector3::new(8.0, 0.0, 0.0),
+            },
+        ]));
+        let robot = Robot::new(vec![inner, outer]).unwrap();
+        let config = Configuration::with_base_rotation(vec![0.1, 0.07], vec![0.0, 2.5]);
+        let f = Friction::new(1.0).with_moment_jump_coefficient(0.05);
+        check("segmented pair", &robot, &config, f, 1e-12);
+    }
+}

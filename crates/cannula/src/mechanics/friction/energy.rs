@@ -216,7 +216,7 @@ mod tests {
     fn derivatives_match_central_differences() {
         let (robot, config) = crate::test_problems::nitinol_three();
         let p = Arc::new(Problem::new(&robot, &config, 0.01, 0.5).unwrap());
-        let grid = Grid::new(p, Arc::new(Gll::new(3)), true);
+        let grid = Grid::new(p, Arc::new(Gll::new(3)), true, &robot);
         let n = grid.n_dof;
         let psi: Vec<f64> = (0..n)
             .map(|i| 0.3 * (i as f64 * 0.7).sin() + 0.01 * i as f64)

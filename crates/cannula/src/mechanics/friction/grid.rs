@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use super::gll::Gll;
 use crate::mechanics::torsion::problem::Problem;
-use crate::model::Rotation;
+use crate::model::{Robot, Rotation};
 
 /// One element: an interval of one segment.
 #[derive(Debug, Clone)]
@@ -44,10 +44,11 @@ pub(crate) struct Precurvature {
 }
 
 impl Precurvature {
-    /// Reads the precurvature through the torsion model's segments. Today's tubes give
-    /// u* = [κ, 0, τ] on the curved part (`seg_k` = E_jI_jκ_j, `seg_tau` = τ_j); this is the one
-    /// place that knows, so a general piecewise-constant u* changes only this function.
-    pub fn of(p: &Problem) -> Self {
+    /// Reads the precurvature through the torsion model's segments, which are classic (every
+    /// tube's u* = [κ, 0, τ] constant on each: the constant form's arc, or planar segments;
+    /// `seg_k` = E_jI_jκ_j, `seg_tau` = τ_j): this is the one place that knows, so a general
+    /// u* changes only this function. The held part behind the base is read from `robot`.
+    pub fn of(p: &Problem, robot: &Robot) -> Self {
         let n = p.n();
         let mut out = Precurvature::default();
         for si in 0..p.segments.len() {
@@ -56,18 +57,35 @@ impl Precurvature {
                 out.uz.push(p.seg_tau[si * n + j]);
             }
         }
-        // The curved part reaches behind the base when it starts at s < 0.
-        out.behind_base = (0..n)
-            .map(|j| {
-                if p.transition[j] < 0.0 {
-                    [p.bend[j] * p.kappa[j], 0.0]
-                } else {
-                    [0.0, 0.0]
-                }
-            })
-            .collect();
+        out.behind_base = behind_base(p, robot);
         out
     }
+}
+
+/// E_jI_j [u*_x, u*_y] of every compact tube just behind the base (s = 0⁻): its precurvature a
+/// hair beyond e_j from its distal end — where a piece's boundary sits exactly at the base, the
+/// piece behind it.
+fn behind_base(p: &Problem, robot: &Robot) -> Vec<[f64; 2]> {
+    let tubes = robot.tubes();
+    p.active
+        .iter()
+        .map(|&i| {
+            let t = &tubes[i];
+            let e = p.tube_ext[i];
+            let pieces = t.precurvature.pieces(t.length);
+            let behind = pieces.iter().find(|piece| piece.near <= e && e < piece.far);
+            behind.map_or([0.0, 0.0], |piece| {
+                let span = piece.far - piece.near;
+                let w = if span > 0.0 {
+                    (e - piece.near) / span
+                } else {
+                    0.0
+                };
+                let u = piece.u_near + (piece.u_far - piece.u_near) * w;
+                [t.bending_stiffness * u.x, t.bending_stiffness * u.y]
+            })
+        })
+        .collect()
 }
 
 /// The grid: elements, nodes and unknowns of one configuration.
@@ -100,7 +118,7 @@ pub(crate) struct Grid {
 impl Grid {
     /// The grid of `problem` (built with the element rules as its step rules: `seg.steps`
     /// elements per segment) with elements of degree `degree`.
-    pub fn new(problem: Arc<Problem>, gll: Arc<Gll>, actuator: bool) -> Self {
+    pub fn new(problem: Arc<Problem>, gll: Arc<Gll>, actuator: bool, robot: &Robot) -> Self {
         let m = gll.len();
         let (elements, node_s, node_np) = mesh(&problem, &gll);
         let mut node_dof = Vec::with_capacity(node_s.len());
@@ -118,7 +136,7 @@ impl Grid {
             .max()
             .unwrap_or(0);
         Grid {
-            pre: Precurvature::of(&problem),
+            pre: Precurvature::of(&problem, robot),
             stiffness: element_stiffness(&gll),
             base: base_conditions(&problem, actuator),
             problem,

@@ -249,7 +249,7 @@ impl Solver {
     ) -> Result<SaturatedShape, SolveError> {
         let tol = self.options().tolerance;
         let mu = sigma * friction.moment_jump_coefficient;
-        let pre = (mu != 0.0).then(|| Precurvature::of(p));
+        let pre = (mu != 0.0).then(|| Precurvature::of(p, robot));
         let couples = |shape: Option<&Solution>| match (&pre, shape) {
             (Some(pre), Some(shape)) => jumps(p, pre, mu, shape),
             _ => vec![0.0; (p.segments.len() + 1) * p.n()],

@@ -19,36 +19,42 @@ use crate::model::{Configuration, Friction, FrictionInitial, Robot};
 /// The model's description in messages.
 const MODEL: &str = "the friction model (`[friction]`)";
 
-/// What of `robot` the grid has no equations for (keys, tubes of another form).
+/// What of `robot` the grid has no equations for (keys, precurvature that varies along a
+/// piece or leaves the tube's plane).
 fn unsupported_part(robot: &Robot) -> String {
     let tubes = robot.tubes();
     if let Some(i) = tubes.iter().position(|t| t.key.is_some()) {
         return format!("keyed tubes (tubes[{}] is keyed)", i + 1);
     }
-    match tubes
-        .iter()
-        .position(|t| !t.precurvature.is_constant_form(t.length))
-    {
+    let planar_constant = |t: &crate::model::Tube| {
+        let pieces = t.precurvature.pieces(t.length);
+        pieces.iter().all(|p| p.is_constant() && p.u_near.y == 0.0)
+    };
+    match tubes.iter().position(|t| !planar_constant(t)) {
         Some(i) => format!(
-            "tubes[{}] with its precurvature given as `{}`",
+            "tubes[{}] with its precurvature given as `{}`, varying along a piece or out of \
+             the tube's plane",
             i + 1,
             tubes[i].precurvature.key()
         ),
-        None => "tubes with non-planar precurvature".into(),
+        None => "a precurvature the grid cannot read".into(),
     }
 }
 
-/// Refuses a problem the friction model has no equations for (not classic: keyed tubes,
-/// tubes not of the constant form), naming what of `robot` it is.
+/// Refuses a problem the friction model has no equations for: one with a general segment
+/// (keyed tubes, precurvature that varies along a piece or leaves the tube's plane), naming
+/// what of `robot` it is. Tubes of the constant form and planar `segments` are taken.
 pub(super) fn supported(robot: &Robot, p: &Problem) -> Result<(), SolveError> {
-    if p.is_classic() {
+    let one_tube_bodies = p.bodies.iter().all(|b| b.members.len() == 1);
+    if p.general.is_empty() && one_tube_bodies {
         return Ok(());
     }
     Err(SolveError::Unsupported {
         model: MODEL,
         problem: format!(
-            "takes tubes of the constant form (`curvature`, `curved_length`, `torsion`), \
-             unkeyed, so far; this robot has {}",
+            "takes unkeyed tubes whose precurvature is constant on each piece and in the \
+             tube's plane (the constant form, or `segments` whose `precurvature` has no y \
+             component) so far; this robot has {}",
             unsupported_part(robot)
         ),
     })
@@ -230,6 +236,7 @@ impl FrictionSolver {
                     p,
                     Arc::clone(&self.gll),
                     Grid::is_actuator(&config.rotation),
+                    robot,
                 );
                 let untwisted = Untwisted(&grid);
                 let start = Start {
@@ -305,6 +312,7 @@ impl FrictionSolver {
             Arc::clone(&p),
             Arc::clone(&self.gll),
             Grid::is_actuator(&config.rotation),
+            robot,
         ));
         let radius: Vec<f64> = p
             .active
