@@ -372,7 +372,7 @@ fn planar_segments_take_friction_and_others_are_refused() {
     assert!((relative(&band["low"]) - (0.3 - half)).abs() < 1e-12);
     assert!((relative(&band["high"]) - (0.3 + half)).abs() < 1e-12);
     let f = write(dir.path(), "bent.toml", &tube(-3.0));
-    let r = cannula(&["solve", f.to_str().unwrap()]);
+    let r = cannula(["solve", f.to_str().unwrap()]);
     assert!(!r.ok);
     assert!(
         r.stderr.contains("bent.toml")
