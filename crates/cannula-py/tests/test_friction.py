@@ -153,6 +153,30 @@ def test_the_band_of_a_straight_pair_is_tau_l2_over_g_wide(straight_pair):
     assert abs(relative_tip_angle(band["high"]["tip_angles"]) - (0.3 + half)) < 1e-10
 
 
+def test_planar_segments_take_friction():
+    """The inner tube as planar segments of three curvatures: still no coupling with the
+    straight outer tube, so the band is the closed form; a segment out of the plane is refused
+    naming the tube."""
+    def robot(y):
+        inner = cannula.Tube(
+            length=0.3, bending_stiffness=1.0, torsional_stiffness=0.8,
+            segments=[
+                {"length": 0.22, "precurvature": [4.0, 0.0, 0.0]},
+                {"length": 0.05, "precurvature": [12.0, y, 0.0]},
+                {"length": 0.03, "precurvature": [20.0, 0.0, 0.0]},
+            ],
+        )
+        outer = cannula.Tube(length=0.3, curvature=0.0, bending_stiffness=1.5, torsional_stiffness=1.2)
+        return cannula.Robot([inner, outer])
+    c = cannula.Configuration([0.1, 0.1], rotation=[0.0, 0.3])
+    band = robot(0.0).solve(c, friction=cannula.Friction(TAU)).friction_band
+    half = TAU * L * L / (2.0 * G)
+    assert abs(relative_tip_angle(band["low"]["tip_angles"]) - (0.3 - half)) < 1e-10
+    assert abs(relative_tip_angle(band["high"]["tip_angles"]) - (0.3 + half)) < 1e-10
+    with pytest.raises(cannula.SolveError, match=r"tubes\[1\].*`segments`"):
+        robot(-3.0).solve(c, friction=cannula.Friction(TAU))
+
+
 def test_the_loop_of_a_straight_pair_is_a_play_operator(straight_pair):
     robot, c = straight_pair
     a, step = 0.2, 0.005
