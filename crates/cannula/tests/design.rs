@@ -179,14 +179,7 @@ fn closed_form_agrees_with_the_solver() {
             opposed,
             extension: extension.clone(),
             set_rotation: theta,
-            tip_error: 0.0,
-            direction_error: None,
-            clearance: None,
-            bifurcation_parameter: None,
-            total_curvature: 0.0,
-            miss: None,
-            checked: None,
-            band: None,
+            ..Design::default()
         };
         let chain = d.chain(&t);
         let robot = d.robot(&t).unwrap();

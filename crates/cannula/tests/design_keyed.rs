@@ -67,14 +67,7 @@ fn the_closed_form_of_keyed_sets_is_the_solver_s() {
             opposed: vec![false; set.len()],
             extension,
             set_rotation: theta,
-            tip_error: 0.0,
-            direction_error: None,
-            clearance: None,
-            bifurcation_parameter: None,
-            total_curvature: 0.0,
-            miss: None,
-            checked: None,
-            band: None,
+            ..Design::default()
         };
         let chain = d.chain(&t);
         let robot = d.robot(&t).unwrap();
@@ -133,20 +126,12 @@ fn sideways_task(catalog: Vec<Tube>) -> DesignTask {
     let t0 = DesignTask::new(catalog.clone(), Vector3::zeros());
     // The target: the tip and tangent of a keyed design, solved.
     let d = Design {
-        names: vec![],
         rotation: vec![0.3 + FRAC_PI_2, 0.3],
         tubes: vec![0, 1],
         opposed: vec![false, false],
         extension: vec![0.15, 0.07],
         set_rotation: 0.3,
-        tip_error: 0.0,
-        direction_error: None,
-        clearance: None,
-        bifurcation_parameter: None,
-        total_curvature: 0.0,
-        miss: None,
-        checked: None,
-        band: None,
+        ..Design::default()
     };
     let keyed = DesignTask::new(self::catalog(), Vector3::zeros());
     let robot = d.robot(&keyed).unwrap();
@@ -196,20 +181,11 @@ fn four_keyed_tubes_are_searched_and_checked_exact() {
     let mut t = DesignTask::new(catalog.clone(), Vector3::zeros());
     // The target: the tip of the four at stops 0.17, 0.12, 0.08, 0.04.
     let d = Design {
-        names: vec![],
         rotation: vec![0.0; 4],
         tubes: vec![0, 1, 2, 3],
         opposed: vec![false; 4],
         extension: vec![0.17, 0.12, 0.08, 0.04],
-        set_rotation: 0.0,
-        tip_error: 0.0,
-        direction_error: None,
-        clearance: None,
-        bifurcation_parameter: None,
-        total_curvature: 0.0,
-        miss: None,
-        checked: None,
-        band: None,
+        ..Design::default()
     };
     let mut d = d;
     let mut rotation = vec![0.0; 4];

@@ -39,10 +39,8 @@ pub struct SaturatedShape {
     /// Per robot tube, the torque its actuator applies (N·m), −G_jJ_j w_j(0⁻).
     pub(crate) base_torque: Vec<Option<f64>>,
     /// What the held transmissions' energy gains at the true w_j(0⁻) over the shifted
-    /// problem's w̃_j(0) (J): Σ ½G_jJ_j d_j (w_j(0⁻)² − w̃_j(0)²).
+    /// problem's w̃_j(0) (J): Σ ½G_jJ_j ℓ_j (w_j(0⁻)² − w̃_j(0)²), ℓ_j the held length.
     pub(crate) held_energy: f64,
-    /// Rounds of the fixed point on the point couples.
-    pub(crate) rounds: usize,
 }
 
 impl SaturatedShape {
@@ -51,9 +49,10 @@ impl SaturatedShape {
         self.sigma
     }
 
-    /// Rounds of the fixed point on the point couples μ_c·C(ψ) (1 without point friction).
+    /// Rounds of the fixed point on the point couples μ_c·C(ψ) (1 without point friction):
+    /// the stats' `continuation_stages` + 1, as on the grid.
     pub fn rounds(&self) -> usize {
-        self.rounds
+        self.solution.stats().continuation_stages + 1
     }
 
     /// The elastic energy (J) of eq. 7–9's strains, the held transmissions' at the true
@@ -258,7 +257,7 @@ impl Solver {
             rates: rates(p, sigma * friction.torque_per_length),
             jumps: couples(start),
         };
-        let (mut iterations, mut integrations) = (0, 0);
+        let (mut iterations, mut integrations, mut change) = (0, 0, f64::INFINITY);
         for round in 1..=max_rounds {
             let (q, behind) = shifted(p, &terms);
             let q = Arc::new(q);
@@ -266,7 +265,7 @@ impl Solver {
             iterations += sol.stats().iterations;
             integrations += sol.stats().integrations;
             let next = couples(Some(&sol));
-            let change = (next.iter().zip(&terms.jumps))
+            change = (next.iter().zip(&terms.jumps))
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
             // A change δ of a jump turns the angles by about δ·L.
@@ -277,19 +276,16 @@ impl Solver {
                     continuation_stages: round - 1,
                     ..sol.stats().clone()
                 };
-                return Ok(finish(p, sol, &behind, sigma, round, stats));
+                return Ok(finish(p, sol, &behind, sigma, stats));
             }
             x = warm_start(&q, &sol).unwrap_or_default();
             terms.jumps = next;
-            if round == max_rounds {
-                return Err(SolveError::NotConverged {
-                    iterations,
-                    residual: change,
-                    lambda: robot.bifurcation_parameter(p.length),
-                });
-            }
         }
-        unreachable!("max_rounds is at least 1")
+        Err(SolveError::NotConverged {
+            iterations,
+            residual: change,
+            lambda: robot.bifurcation_parameter(p.length),
+        })
     }
 }
 
@@ -300,7 +296,6 @@ fn finish(
     mut sol: Solution,
     behind: &[Vec<f64>; 2],
     sigma: f64,
-    rounds: usize,
     stats: Stats,
 ) -> SaturatedShape {
     let mut base_torque = vec![None; p.n_tubes];
@@ -319,6 +314,5 @@ fn finish(
         sigma,
         base_torque,
         held_energy,
-        rounds,
     }
 }

@@ -135,17 +135,18 @@ pub(crate) fn rhs(
 ) {
     let n = lay.n;
     let base = si * n;
-    let k = &p.seg_k[base..base + n];
-    let coef = &p.seg_coef[base..base + n];
+    let classic = || (&p.seg_k[base..base + n], &p.seg_coef[base..base + n]);
     if let Some(gi) = seg.general {
         let (t, g) = (s - seg.s0, &p.general[gi]);
-        if g.twist_only {
-            let (tau, dtau) = (&g.tau[..n], &g.dtau[..n]);
-            let twist = |j: usize| tau[j] + t * dtau[j];
-            return rhs_classic(lay, seg, k, coef, twist, mu, parts, y, dy, sc);
+        if !g.twist_only {
+            return rhs_general(lay, seg, g, t, mu, parts, y, dy, sc);
         }
-        return rhs_general(lay, seg, g, t, mu, parts, y, dy, sc);
+        let (k, coef) = classic();
+        let (tau, dtau) = (&g.tau[..n], &g.dtau[..n]);
+        let twist = |j: usize| tau[j] + t * dtau[j];
+        return rhs_classic(lay, seg, k, coef, twist, mu, parts, y, dy, sc);
     }
+    let (k, coef) = classic();
     let tau = &p.seg_tau[base..base + n];
     rhs_classic(lay, seg, k, coef, |j| tau[j], mu, parts, y, dy, sc)
 }

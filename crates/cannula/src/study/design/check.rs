@@ -352,19 +352,8 @@ mod tests {
         );
         let d = Design {
             tubes: vec![0, 1, 2],
-            names: vec![],
-            opposed: vec![],
             extension: extension.to_vec(),
-            rotation: vec![],
-            set_rotation: 0.0,
-            tip_error: 0.0,
-            direction_error: None,
-            clearance: None,
-            bifurcation_parameter: None,
-            total_curvature: 0.0,
-            miss: None,
-            checked: None,
-            band: None,
+            ..Design::default()
         };
         let centre = |s: f64, off: Vector3<f64>| arc.position(s) + off;
         let cases: Vec<(Vec<Obstacle>, Option<Lumen>)> = vec![

@@ -66,8 +66,9 @@ pub enum Miss {
 }
 
 /// A design: tubes, joint values, and its numbers (from the closed form during the search,
-/// replaced by the checked ones from the mechanics for returned designs).
-#[derive(Debug, Clone, PartialEq)]
+/// replaced by the checked ones from the mechanics for returned designs). The default is the
+/// empty design with no numbers, to be filled in field by field.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Design {
     /// Catalog indices, innermost first.
     pub tubes: Vec<usize>,
